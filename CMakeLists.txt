@@ -1,0 +1,83 @@
+cmake_minimum_required(VERSION 3.16)
+project(Strata VERSION 0.1.0 LANGUAGES C CXX)
+
+# ---- options -------------------------------------------------------------------------
+set(_strata_host ON)
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic" OR CMAKE_SYSTEM_PROCESSOR MATCHES "wasm")
+  set(_strata_host OFF)   # bare-metal / wasm: decoder and common only
+endif()
+option(STRATA_BUILD_ENCODER "Build the encoder library and the strata tool" ${_strata_host})
+option(STRATA_BUILD_TESTS "Build the Catch2 test suite" ${_strata_host})
+option(STRATA_BUILD_BENCH "Build the benchmarks against Draco and meshoptimizer" OFF)
+option(STRATA_FUZZ "Build the libFuzzer targets (clang)" OFF)
+set(STRATA_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+option(STRATA_INSTALL "Generate install rules and the CMake package" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 99)
+
+if(STRATA_SANITIZE)
+  add_compile_options(-fsanitize=${STRATA_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${STRATA_SANITIZE})
+endif()
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-Wall -Wextra)
+endif()
+
+include(GNUInstallDirs)
+
+# Flags that make common/ and decoder/ freestanding: no exceptions, no RTTI, no C++ standard
+# library headers at all (-nostdinc++ makes <vector>, <new> or <cstdint> fail to compile).
+set(STRATA_FREESTANDING_FLAGS
+  $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti -fno-threadsafe-statics -nostdinc++>
+  -ffreestanding -fno-builtin-malloc -fno-builtin-free)
+
+add_subdirectory(common)
+add_subdirectory(decoder)
+if(STRATA_BUILD_ENCODER)
+  add_subdirectory(encoder)
+endif()
+if(STRATA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(STRATA_BUILD_BENCH)
+  add_subdirectory(tests/bench)
+endif()
+if(STRATA_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
+# ---- package export ------------------------------------------------------------------
+if(STRATA_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(_targets strata_common strata_decoder)
+  if(STRATA_BUILD_ENCODER)
+    list(APPEND _targets strata_encoder strata)
+  endif()
+  install(TARGETS ${_targets} EXPORT StrataTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY common/include/strata decoder/include/strata DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  if(STRATA_BUILD_ENCODER)
+    install(DIRECTORY encoder/include/strata DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  endif()
+  install(EXPORT StrataTargets NAMESPACE Strata:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Strata)
+  export(EXPORT StrataTargets NAMESPACE Strata:: FILE ${CMAKE_CURRENT_BINARY_DIR}/StrataTargets.cmake)
+  configure_package_config_file(common/cmake/StrataConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/StrataConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Strata)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/StrataConfigVersion.cmake
+    COMPATIBILITY SameMajorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/StrataConfig.cmake
+    ${CMAKE_CURRENT_BINARY_DIR}/StrataConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Strata)
+endif()

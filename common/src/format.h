@@ -1,0 +1,57 @@
+// The .strata byte layout: constants, the fixed header and packet framing (see FORMAT.md).
+#pragma once
+#include "deps.h"
+#include "strata/common.h"
+
+namespace strata {
+
+constexpr uint8_t kMagic[4] = {'S', 'T', 'R', 'A'};
+constexpr uint16_t kVersionMajor = 1;
+constexpr uint16_t kVersionMinor = 0;
+constexpr size_t kHeaderBytes = 72;
+constexpr size_t kPacketHeaderBytes = 12;
+
+constexpr int kMinPositionBits = 8;
+constexpr int kMaxPositionBits = 16;
+
+// Hard format limits (a stream beyond them is corrupt whatever the caller allows).
+constexpr uint32_t kMaxVertices = 0x3FFFFFFFu;
+constexpr uint32_t kMaxTriangles = 0x3FFFFFFFu;
+
+enum PacketType : uint8_t {
+  kPacketBaseConnectivity = 1,  // layering + strips + fans of the base mesh (range coded)
+  kPacketBaseGeometry = 2,      // quantized positions of the base mesh (range coded)
+};
+
+struct Header {
+  uint16_t version_major, version_minor;
+  uint32_t flags;
+  uint32_t vertex_count, triangle_count, level_count, packet_count, max_packet_bytes;
+  uint64_t stream_bytes;
+  uint8_t position_bits;
+  float position_min[3];
+  float position_step;
+  uint64_t workspace_bytes;
+};
+
+// Serializes h into 72 bytes, CRC included.
+void header_write(const Header& h, uint8_t out[kHeaderBytes]);
+// Parses and validates (magic, version, CRC, field ranges and cross-checks).
+strata_status header_read(const uint8_t* data, size_t size, Header* h);
+
+struct PacketView {
+  uint8_t type;
+  uint8_t flags;
+  const uint8_t* payload;
+  uint32_t payload_bytes;
+};
+// Writes a packet header (type, flags, length, CRC over the first 8 header bytes and the
+// payload) into out[12].
+void packet_header_write(uint8_t type, uint8_t flags, const uint8_t* payload, uint32_t bytes,
+                         uint8_t out[kPacketHeaderBytes]);
+// Reads the packet at data[0..size): E_TRUNCATED if incomplete, E_CHECKSUM, E_CORRUPT.
+// On success *consumed = 12 + payload bytes.
+strata_status packet_read(const uint8_t* data, size_t size, uint32_t max_payload, PacketView* p,
+                          size_t* consumed);
+
+}  // namespace strata

@@ -1,0 +1,188 @@
+// Adaptive binary range coder (LZMA-style carry handling) and the binarizations built on it.
+// Written once for both sides: the encoder writes into a caller buffer (a full buffer sets
+// `overflow`, the caller retries with more room), the decoder reads a bounded byte range and
+// returns zeros past its end (counted in `overrun`), so no input can make it read outside.
+#pragma once
+#include "deps.h"
+
+namespace strata {
+
+constexpr int kProbBits = 15;
+constexpr uint32_t kProbOne = 1u << kProbBits;
+
+// Two-rate adaptive probability of a 0 bit: the mean of a fast and a slow estimator.
+struct Prob {
+  uint16_t fast, slow;
+};
+static inline void prob_init(Prob* p, size_t n) {
+  for (size_t i = 0; i < n; ++i) p[i].fast = p[i].slow = (uint16_t)(kProbOne / 2);
+}
+static inline uint32_t prob_p0(const Prob& p) { return ((uint32_t)p.fast + p.slow) >> 1; }
+static inline void prob_update(Prob& p, int bit) {
+  if (bit) {
+    p.fast = (uint16_t)(p.fast - (p.fast >> 4));
+    p.slow = (uint16_t)(p.slow - (p.slow >> 7));
+  } else {
+    p.fast = (uint16_t)(p.fast + ((kProbOne - p.fast) >> 4));
+    p.slow = (uint16_t)(p.slow + ((kProbOne - p.slow) >> 7));
+  }
+}
+
+struct RangeEncoder {
+  uint8_t* out;
+  size_t cap, pos;
+  uint64_t low;
+  uint32_t range;
+  uint8_t cache;
+  uint64_t cache_size;
+  bool overflow;
+
+  void init(uint8_t* buf, size_t capacity) {
+    out = buf; cap = capacity; pos = 0; low = 0; range = 0xFFFFFFFFu; cache = 0; cache_size = 1;
+    overflow = false;
+  }
+  void put(uint8_t b) {
+    if (pos < cap) out[pos] = b; else overflow = true;
+    ++pos;
+  }
+  void shift_low() {
+    if ((uint32_t)low < 0xFF000000u || (low >> 32) != 0) {
+      uint8_t carry = (uint8_t)(low >> 32);
+      uint8_t temp = cache;
+      do {
+        put((uint8_t)(temp + carry));
+        temp = 0xFF;
+      } while (--cache_size != 0);
+      cache = (uint8_t)(low >> 24);
+    }
+    ++cache_size;
+    low = (low & 0x00FFFFFFu) << 8;
+  }
+  void bit(Prob& p, int b) {
+    uint32_t bound = (range >> kProbBits) * prob_p0(p);
+    if (!b) range = bound;
+    else { low += bound; range -= bound; }
+    prob_update(p, b);
+    while (range < (1u << 24)) { range <<= 8; shift_low(); }
+  }
+  void direct(uint32_t value, int nbits) {  // equiprobable bits, most significant first
+    while (nbits-- > 0) {
+      range >>= 1;
+      if ((value >> nbits) & 1) low += range;
+      while (range < (1u << 24)) { range <<= 8; shift_low(); }
+    }
+  }
+  // Returns the number of bytes written (pos); check `overflow`.
+  size_t finish() {
+    for (int i = 0; i < 5; ++i) shift_low();
+    return pos;
+  }
+};
+
+struct RangeDecoder {
+  const uint8_t* in;
+  size_t size, pos;
+  uint32_t range, code;
+  uint32_t overrun;  // bytes requested past the end (read as zero)
+
+  uint8_t next() {
+    if (STRATA_LIKELY(pos < size)) return in[pos++];
+    ++overrun;
+    return 0;
+  }
+  void init(const uint8_t* data, size_t n) {
+    in = data; size = n; pos = 0; range = 0xFFFFFFFFu; code = 0; overrun = 0;
+    for (int i = 0; i < 5; ++i) code = (code << 8) | next();
+  }
+  int bit(Prob& p) {
+    uint32_t bound = (range >> kProbBits) * prob_p0(p);
+    int b;
+    if (code < bound) { range = bound; b = 0; }
+    else { code -= bound; range -= bound; b = 1; }
+    prob_update(p, b);
+    while (range < (1u << 24)) { range <<= 8; code = (code << 8) | next(); }
+    return b;
+  }
+  uint32_t direct(int nbits) {
+    uint32_t v = 0;
+    while (nbits-- > 0) {
+      range >>= 1;
+      uint32_t b = code >= range ? 1u : 0u;
+      if (b) code -= range;
+      v = (v << 1) | b;
+      while (range < (1u << 24)) { range <<= 8; code = (code << 8) | next(); }
+    }
+    return v;
+  }
+  // True when the decoder read well past the end of its data: the section was malformed.
+  bool overran() const { return overrun > 4; }
+};
+
+// Adaptive Exp-Golomb binarization of unsigned integers: the bit length of v+1 in unary with
+// one adaptive context per position, then the mantissa: the two highest bits adaptive (per
+// length), the rest equiprobable. Values up to 2^32-2.
+constexpr int kUintMaxLen = 32;
+struct UintModel {
+  Prob len[kUintMaxLen + 1];
+  Prob hi[kUintMaxLen + 1][3];
+  void init() {
+    prob_init(len, kUintMaxLen + 1);
+    prob_init(&hi[0][0], (kUintMaxLen + 1) * 3);
+  }
+};
+
+static inline void put_uint(RangeEncoder& rc, UintModel& m, uint32_t v) {
+  uint64_t x = (uint64_t)v + 1;
+  int n = 63 - __builtin_clzll(x);  // x in [2^n, 2^(n+1))
+  for (int i = 0; i < n; ++i) rc.bit(m.len[i], 1);
+  if (n < kUintMaxLen) rc.bit(m.len[n], 0);
+  if (n == 0) return;
+  int b1 = (int)((x >> (n - 1)) & 1);
+  rc.bit(m.hi[n][0], b1);
+  if (n == 1) return;
+  int b2 = (int)((x >> (n - 2)) & 1);
+  rc.bit(m.hi[n][1 + b1], b2);
+  if (n > 2) rc.direct((uint32_t)(x & ((1ull << (n - 2)) - 1)), n - 2);
+}
+
+// Returns false on a malformed prefix (longer than 32).
+static inline bool get_uint(RangeDecoder& rc, UintModel& m, uint32_t* out) {
+  int n = 0;
+  while (n < kUintMaxLen && rc.bit(m.len[n])) ++n;
+  if (n == kUintMaxLen) {  // 2^32 <= x: only x == 2^32 ... 2^33-1, v >= 2^32-1: out of range
+    *out = 0;
+    return false;
+  }
+  uint64_t x = 1;
+  if (n >= 1) {
+    int b1 = rc.bit(m.hi[n][0]);
+    x = (x << 1) | (uint64_t)b1;
+    if (n >= 2) {
+      int b2 = rc.bit(m.hi[n][1 + b1]);
+      x = (x << 1) | (uint64_t)b2;
+      if (n > 2) x = (x << (n - 2)) | rc.direct(n - 2);
+    }
+  }
+  *out = (uint32_t)(x - 1);
+  return true;
+}
+
+// Signed integers: magnitude with a UintModel, then an adaptive sign bit.
+struct SintModel {
+  UintModel mag;
+  Prob sign;
+  void init() { mag.init(); prob_init(&sign, 1); }
+};
+static inline void put_sint(RangeEncoder& rc, SintModel& m, int32_t v) {
+  uint32_t a = v < 0 ? (uint32_t)(-(int64_t)v) : (uint32_t)v;
+  put_uint(rc, m.mag, a);
+  if (a) rc.bit(m.sign, v < 0);
+}
+static inline bool get_sint(RangeDecoder& rc, SintModel& m, int32_t* out) {
+  uint32_t a;
+  if (!get_uint(rc, m.mag, &a) || a > 0x7FFFFFFFu) { *out = 0; return false; }
+  *out = (a && rc.bit(m.sign)) ? -(int32_t)a : (int32_t)a;
+  return true;
+}
+
+}  // namespace strata

@@ -1,0 +1,83 @@
+/* Strata decoder: C API (C99 and C++).
+ *
+ * The decoder is freestanding: it never allocates. The caller reads the stream header,
+ * asks for the exact workspace size, passes that memory in, and gets the mesh written
+ * into buffers it owns.
+ *
+ *   strata_header h; size_t need;
+ *   if (strata_peek_header(data, size, &h, &need) != STRATA_OK) ...;   // NEED_INPUT: need bytes
+ *   size_t ws_size; strata_workspace_size(&h, &ws_size);
+ *   void* ws = aligned_alloc(STRATA_WORKSPACE_ALIGN, ws_size);          // or a static buffer
+ *   float* pos = ...;  uint32_t* idx = ...;   // h.vertex_count * 3 floats, h.triangle_count * 3
+ *   strata_mesh_view out = {0};
+ *   out.positions = pos; out.vertex_capacity = h.vertex_count;
+ *   out.indices = idx; out.index_size = 4; out.triangle_capacity = h.triangle_count;
+ *   strata_status s = strata_decode(data, size, ws, ws_size, &out);
+ *
+ * Every function returns a strata_status; sizes come back through out-parameters. */
+#ifndef STRATA_DECODER_H
+#define STRATA_DECODER_H
+
+#include "strata/common.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* What the fixed stream header says. */
+typedef struct strata_header {
+  uint32_t version_major, version_minor;
+  uint32_t flags;              /* STRATA_FLAG_* */
+  uint32_t vertex_count;       /* vertices of the finest level */
+  uint32_t triangle_count;     /* triangles of the finest level */
+  uint32_t level_count;        /* levels in the stream (>= 1) */
+  uint32_t packet_count;       /* packets after the header */
+  uint32_t max_packet_bytes;   /* largest packet payload, in bytes */
+  uint64_t stream_bytes;       /* total stream size, header included */
+  uint32_t position_bits;      /* quantization bits per coordinate (8..16) */
+  float position_min[3];       /* dequantized position = min + q * step */
+  float position_step;
+  uint64_t workspace_bytes;    /* exact workspace the stream needs (== strata_workspace_size) */
+} strata_header;
+
+/* Size of the fixed header in bytes: the most strata_peek_header ever needs. */
+#define STRATA_HEADER_BYTES 64
+
+/* Parses the fixed header. Returns STRATA_OK, STRATA_NEED_INPUT with *need set to the bytes
+ * needed, or an error (E_MAGIC, E_VERSION, E_CHECKSUM, E_CORRUPT). Consumes nothing. */
+strata_status strata_peek_header(const void* data, size_t size, strata_header* header, size_t* need);
+
+/* Exact workspace, in bytes, that strata_decode needs for this stream. */
+strata_status strata_workspace_size(const strata_header* header, size_t* bytes);
+
+/* Caller-owned output. positions: vertex_capacity * 3 floats. indices: triangle_capacity * 3
+ * entries of index_size bytes (2 or 4; 2 only when the vertex count fits in 16 bits).
+ * On return vertex_count and triangle_count hold the decoded counts; on STRATA_E_OUTPUT they
+ * hold the counts that are needed. */
+typedef struct strata_mesh_view {
+  float* positions;
+  uint32_t vertex_capacity;
+  void* indices;
+  uint32_t index_size;
+  uint32_t triangle_capacity;
+  uint32_t vertex_count;     /* out */
+  uint32_t triangle_count;   /* out */
+} strata_mesh_view;
+
+/* One-shot decode of a whole stream into caller buffers. The workspace must be aligned to
+ * STRATA_WORKSPACE_ALIGN and at least strata_workspace_size() bytes. Never reads outside
+ * [data, data+size), never writes outside the workspace and the output view. */
+strata_status strata_decode(const void* data, size_t size, void* workspace, size_t workspace_size,
+                            strata_mesh_view* out);
+
+/* Quantized integer positions are kept in the workspace during decode; this variant also
+ * copies them out (3 uint16 per vertex) for engines that dequantize in a shader. May be NULL. */
+strata_status strata_decode_quantized(const void* data, size_t size, void* workspace,
+                                      size_t workspace_size, strata_mesh_view* out,
+                                      uint16_t* quantized_positions);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* STRATA_DECODER_H */

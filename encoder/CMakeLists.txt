@@ -1,0 +1,12 @@
+find_package(tinyobjloader REQUIRED)
+file(GLOB STRATA_ENCODER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(strata_encoder STATIC ${STRATA_ENCODER_SOURCES})
+add_library(Strata::encoder ALIAS strata_encoder)
+target_include_directories(strata_encoder PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/common/src)
+target_link_libraries(strata_encoder PUBLIC strata_decoder strata_common PRIVATE tinyobjloader::tinyobjloader)
+
+add_executable(strata cli/strata.cpp)
+target_link_libraries(strata PRIVATE strata_encoder)

@@ -1,0 +1,40 @@
+// Strata encoder: mesh -> .strata byte stream. Host C++17 with the STL.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "strata/mesh.hpp"
+
+namespace strata {
+
+struct EncodeOptions {
+  int position_bits = 12;   // quantization bits per coordinate, 8..16
+  bool verify = true;       // decode the stream with the real decoder and compare
+};
+
+struct EncodeStats {
+  size_t input_vertices = 0, input_triangles = 0;
+  size_t vertices = 0, triangles = 0;        // what the stream holds
+  size_t dropped_degenerate = 0;             // triangles with a repeated vertex index
+  size_t dropped_unreferenced = 0;           // vertices used by no triangle
+  size_t components = 0, layers = 0, contours = 0;
+  size_t strip_triangles = 0, fan_triangles = 0;
+  size_t header_bytes = 0, connectivity_bytes = 0, geometry_bytes = 0, total_bytes = 0;
+  uint64_t workspace_bytes = 0;
+  std::vector<std::string> notes;            // one line per thing the encoder had to change
+  // new_index[i] = index in the stream of input vertex i, or UINT32_MAX if dropped.
+  std::vector<uint32_t> new_index;
+};
+
+class EncodeError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Encodes a mesh. Throws EncodeError (bad options, empty mesh, verification failure).
+std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& options, EncodeStats* stats = nullptr);
+
+}  // namespace strata

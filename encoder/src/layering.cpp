@@ -1,0 +1,193 @@
+#include "layering.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+#include "conn.h"
+
+namespace strata {
+
+namespace {
+
+// Unique vertex neighbours in CSR form.
+struct Adjacency {
+  std::vector<uint32_t> off, nb;
+  uint32_t begin(uint32_t v) const { return off[v]; }
+  uint32_t end(uint32_t v) const { return off[v + 1]; }
+};
+
+Adjacency build_adjacency(uint32_t n, const std::vector<uint32_t>& tris) {
+  std::vector<uint32_t> deg(n + 1, 0);
+  for (size_t t = 0; t < tris.size(); t += 3)
+    for (int j = 0; j < 3; ++j) deg[tris[t + j]] += 2;
+  std::vector<uint32_t> off(n + 1, 0);
+  for (uint32_t v = 0; v < n; ++v) off[v + 1] = off[v] + deg[v];
+  std::vector<uint32_t> tmp(off[n]);
+  std::vector<uint32_t> cur(off.begin(), off.end() - 1);
+  for (size_t t = 0; t < tris.size(); t += 3)
+    for (int j = 0; j < 3; ++j) {
+      uint32_t a = tris[t + j], b = tris[t + (j + 1) % 3];
+      tmp[cur[a]++] = b;
+      tmp[cur[b]++] = a;
+    }
+  Adjacency adj;
+  adj.off.assign(n + 1, 0);
+  adj.nb.reserve(tmp.size() / 2);
+  for (uint32_t v = 0; v < n; ++v) {
+    auto b = tmp.begin() + off[v], e = tmp.begin() + off[v + 1];
+    std::sort(b, e);
+    e = std::unique(b, e);
+    adj.nb.insert(adj.nb.end(), b, e);
+    adj.off[v + 1] = (uint32_t)adj.nb.size();
+  }
+  return adj;
+}
+
+}  // namespace
+
+Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
+  Adjacency adj = build_adjacency(n, tris);
+  Layering L;
+  L.new_of_old.assign(n, kUnset);
+  L.old_of_new.reserve(n);
+  L.layer_of.assign(n, 0);
+  L.contour_start.assign(n, 0);
+  L.vflag.assign(n, 0);
+
+  std::vector<uint32_t> layer(n, kUnset);   // by old index
+  std::vector<uint32_t> key(n, 0);          // by old index: min new index of a previous-layer neighbour
+  std::vector<uint8_t> assigned(n, 0);
+  std::vector<uint32_t> cur_layer, next_layer, chain, order;
+
+  auto same_layer_degree = [&](uint32_t v) {
+    uint32_t d = 0;
+    for (uint32_t i = adj.begin(v); i < adj.end(v); ++i) d += layer[adj.nb[i]] == layer[v];
+    return d;
+  };
+  auto less_key = [&](uint32_t a, uint32_t b) { return key[a] != key[b] ? key[a] < key[b] : a < b; };
+
+  for (uint32_t seed = 0; seed < n; ++seed) {
+    if (layer[seed] != kUnset) continue;
+    Component comp;
+    layer[seed] = 0;
+    key[seed] = 0;
+    cur_layer.assign(1, seed);
+    uint32_t k = 0;
+    while (!cur_layer.empty()) {
+      // Contours of the current layer (its vertices have their keys).
+      order = cur_layer;
+      std::sort(order.begin(), order.end(), less_key);
+      std::vector<std::vector<uint32_t>> chains;
+      std::vector<bool> closed_flags;
+      for (uint32_t s : order) {
+        if (assigned[s]) continue;
+        chain.assign(1, s);
+        assigned[s] = 1;
+        bool closed = false;
+        // Walk from s (any degree), then on through vertices of transversal degree 2.
+        auto walk = [&](bool from_start_allowed) {
+          uint32_t prev = kUnset, cur = chain.back();
+          bool first = true;
+          while (true) {
+            if (!first && same_layer_degree(cur) != 2) break;
+            if (first && !from_start_allowed) break;
+            uint32_t best = kUnset;
+            bool hits_start = false;
+            for (uint32_t i = adj.begin(cur); i < adj.end(cur); ++i) {
+              uint32_t w = adj.nb[i];
+              if (layer[w] != layer[cur] || w == prev) continue;
+              if (assigned[w]) {
+                if (w == chain.front() && !first && chain.size() >= 3) hits_start = true;
+                continue;
+              }
+              if (best == kUnset || less_key(w, best)) best = w;
+            }
+            if (best == kUnset) {
+              if (hits_start) closed = true;
+              break;
+            }
+            assigned[best] = 1;
+            chain.push_back(best);
+            prev = cur;
+            cur = best;
+            first = false;
+          }
+        };
+        walk(true);
+        if (!closed && chain.size() >= 1 && same_layer_degree(s) == 2) {
+          // Extend backwards from s: reverse, walk on from s's other side, reverse back.
+          std::reverse(chain.begin(), chain.end());
+          uint32_t second = chain.size() >= 2 ? chain[chain.size() - 2] : kUnset;
+          uint32_t prev = second, cur = s;
+          bool go = true;
+          while (go) {
+            uint32_t best = kUnset;
+            for (uint32_t i = adj.begin(cur); i < adj.end(cur); ++i) {
+              uint32_t w = adj.nb[i];
+              if (layer[w] != layer[cur] || w == prev || assigned[w]) continue;
+              if (best == kUnset || less_key(w, best)) best = w;
+            }
+            if (best == kUnset) break;
+            assigned[best] = 1;
+            chain.push_back(best);
+            prev = cur;
+            cur = best;
+            go = same_layer_degree(cur) == 2;
+          }
+          std::reverse(chain.begin(), chain.end());
+        }
+        if (closed) {
+          // Start at the smallest key, run towards the smaller-keyed neighbour.
+          auto mi = std::min_element(chain.begin(), chain.end(), less_key) - chain.begin();
+          std::rotate(chain.begin(), chain.begin() + mi, chain.end());
+          if (less_key(chain.back(), chain[1])) std::reverse(chain.begin() + 1, chain.end());
+        } else if (chain.size() >= 2 && less_key(chain.back(), chain.front())) {
+          std::reverse(chain.begin(), chain.end());
+        }
+        chains.push_back(chain);
+        closed_flags.push_back(closed);
+      }
+      // Contours in the order of their first vertex's key.
+      std::vector<size_t> co(chains.size());
+      std::iota(co.begin(), co.end(), 0);
+      std::stable_sort(co.begin(), co.end(), [&](size_t a, size_t b) { return less_key(chains[a][0], chains[b][0]); });
+      Layer lay;
+      lay.first = (uint32_t)L.old_of_new.size();
+      for (size_t ci : co) {
+        const auto& c = chains[ci];
+        Contour ct{(uint32_t)L.old_of_new.size(), (uint32_t)c.size(), (bool)closed_flags[ci]};
+        for (size_t j = 0; j < c.size(); ++j) {
+          uint32_t nv = (uint32_t)L.old_of_new.size();
+          L.new_of_old[c[j]] = nv;
+          L.old_of_new.push_back(c[j]);
+          L.layer_of[nv] = k;
+          L.contour_start[nv] = ct.first;
+          L.vflag[nv] = (uint8_t)((j == 0 ? kVfStart : 0) | (j + 1 < c.size() ? kVfNext : 0) |
+                                  (ct.closed && j + 1 == c.size() ? kVfClose : 0));
+        }
+        lay.contours.push_back(ct);
+      }
+      lay.count = (uint32_t)L.old_of_new.size() - lay.first;
+      comp.layers.push_back(std::move(lay));
+      // Next layer: unvisited neighbours, keyed by their smallest new-index neighbour here.
+      next_layer.clear();
+      for (uint32_t nv = comp.layers.back().first; nv < (uint32_t)L.old_of_new.size(); ++nv) {
+        uint32_t v = L.old_of_new[nv];
+        for (uint32_t i = adj.begin(v); i < adj.end(v); ++i) {
+          uint32_t w = adj.nb[i];
+          if (layer[w] == kUnset) {
+            layer[w] = k + 1;
+            key[w] = nv;
+            next_layer.push_back(w);
+          }
+        }
+      }
+      cur_layer.swap(next_layer);
+      ++k;
+    }
+    L.components.push_back(std::move(comp));
+  }
+  return L;
+}
+
+}  // namespace strata

@@ -1,0 +1,40 @@
+// Topological layering of an arbitrary triangle set (paper, Section 2): per connected
+// component a breadth-first vertex layering from a seed, contours (chains of transversal
+// edges, open, closed or single vertices, ending at branching points) inside each layer, and
+// the vertex numbering the stream uses (component, layer, contour, position along it).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace strata {
+
+struct Contour {
+  uint32_t first;   // new index of its first vertex
+  uint32_t length;
+  bool closed;
+};
+
+struct Layer {
+  uint32_t first, count;            // new indices [first, first + count)
+  std::vector<Contour> contours;
+};
+
+struct Component {
+  std::vector<Layer> layers;        // layers[0] is the seed
+};
+
+struct Layering {
+  std::vector<Component> components;
+  std::vector<uint32_t> new_of_old;  // vertex renumbering: old index -> new index
+  std::vector<uint32_t> old_of_new;
+  std::vector<uint32_t> layer_of;    // per new index: layer number within its component
+  std::vector<uint32_t> contour_start;  // per new index: first vertex of its contour
+  std::vector<uint8_t> vflag;        // per new index: kVfStart / kVfNext / kVfClose
+};
+
+// tris: 3 indices per triangle over vertex_count vertices, no repeated index in a triangle,
+// every vertex referenced.
+Layering build_layering(uint32_t vertex_count, const std::vector<uint32_t>& tris);
+
+}  // namespace strata
