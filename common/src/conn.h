@@ -32,30 +32,37 @@ enum VertexFlag : uint8_t {
 struct ConnModels {
   UintModel components, layers, contours, contour_len[2];
   Prob closed[2];
-  Prob cnt_one[2][2][3], cnt_zero[2][2][3];  // [pass][first edge of contour][prev count class]
+  Prob cnt_one[2][3][3], cnt_zero[2][3][3];  // [pass][edge kind][prev count class]
   UintModel cnt_more[2];
-  SintModel apex_a[5];      // A pass: first apex of an edge, by previous-delta class / contour start
-  SintModel apex_b[4];      // B pass: by prediction source
+  SintModel apex_a[6];      // A pass: first apex of an edge, by previous-delta class / edge kind
+  SintModel apex_b[5];      // B pass: by prediction source / extra edge
   UintModel apex_same[2];   // further apexes on the same edge
-  Prob flip[2][2];          // [pass][previous flip]
+  Prob flip[2][3];          // [pass][previous flip, or 2 on extra edges]
   UintModel loose_count, loose_m, loose_a;
   Prob loose_in_b[2];
   SintModel loose_b;
-  Prob fan_flip[2];
+  Prob ext_zero[3], kkk_zero[2];
+  UintModel ext_more, ext_delta[2], kkk_more, kkk_same;
+  SintModel kkk_apex;
+  Prob kkk_flip[2];
   void init() {
     components.init(); layers.init(); contours.init(); contour_len[0].init(); contour_len[1].init();
     prob_init(closed, 2);
-    prob_init(&cnt_one[0][0][0], 12);
-    prob_init(&cnt_zero[0][0][0], 12);
+    prob_init(&cnt_one[0][0][0], 18);
+    prob_init(&cnt_zero[0][0][0], 18);
     cnt_more[0].init(); cnt_more[1].init();
     for (auto& m : apex_a) m.init();
     for (auto& m : apex_b) m.init();
     apex_same[0].init(); apex_same[1].init();
-    prob_init(&flip[0][0], 4);
+    prob_init(&flip[0][0], 6);
     loose_count.init(); loose_m.init(); loose_a.init();
     prob_init(loose_in_b, 2);
     loose_b.init();
-    prob_init(fan_flip, 2);
+    prob_init(ext_zero, 3);
+    prob_init(kkk_zero, 2);
+    ext_more.init(); ext_delta[0].init(); ext_delta[1].init(); kkk_more.init(); kkk_same.init();
+    kkk_apex.init();
+    prob_init(kkk_flip, 2);
   }
 };
 
@@ -68,17 +75,26 @@ struct ConnWork {
   uint32_t* last_a;   // ... and the last one
   uint32_t* tris;
   uint32_t tri_written;
+  // Non-contour transversal edges (x, y), x < y, in CSR form over the vertices.
+  uint32_t* ext_off;   // vertex_count + 1 entries
+  uint32_t* ext_list;  // ext_cap entries
+  uint32_t ext_cap, ext_count;
   // statistics (encoder reports)
   uint32_t n_components, n_layers, n_contours, n_strip_tris, n_fan_tris;
+  const ConnModels* models;  // set by conn_code (for the encoder's cost trace)
 };
 
 // Encoder / decoder adapters: the same call either writes `v` or reads it into `v`.
 struct ConnEncCoder {
   static constexpr bool kEnc = true;
   RangeEncoder rc;
-  bool u(UintModel& m, uint32_t& v) { put_uint(rc, m, v); return true; }
-  bool s(SintModel& m, int32_t& v) { put_sint(rc, m, v); return true; }
-  void b(Prob& p, int& bit) { rc.bit(p, bit); }
+  // Optional cost trace (encoder statistics): called with the model and the range before.
+  void (*trace)(void* ctx, const void* model, double bits) = nullptr;
+  void* trace_ctx = nullptr;
+  double cost = 0;
+  bool u(UintModel& m, uint32_t& v) { double c0 = cost; put_uint(rc, m, v); if (trace) trace(trace_ctx, &m, cost - c0); return true; }
+  bool s(SintModel& m, int32_t& v) { double c0 = cost; put_sint(rc, m, v); if (trace) trace(trace_ctx, &m, cost - c0); return true; }
+  void b(Prob& p, int& bit) { double c0 = cost; rc.bit(p, bit); if (trace) trace(trace_ctx, &p, cost - c0); }
 };
 struct ConnDecCoder {
   static constexpr bool kEnc = false;
@@ -96,6 +112,10 @@ struct NullOracle {
   void contour(uint32_t, uint32_t, uint32_t, uint32_t*, int*) {}
   uint32_t count(int, uint32_t, uint32_t) { return 0; }
   void item(int, uint32_t, uint32_t, uint32_t, uint32_t*, int*) {}
+  uint32_t extra_count(uint32_t) { return 0; }
+  uint32_t extra_item(uint32_t, uint32_t) { return 0; }
+  uint32_t kkk_count(uint32_t, uint32_t) { return 0; }
+  void kkk_item(uint32_t, uint32_t, uint32_t, uint32_t*, int*) {}
   uint32_t loose_count(uint32_t) { return 0; }
   void loose_item(uint32_t, uint32_t, uint32_t*, uint32_t*, uint32_t*) {}
 };
@@ -109,18 +129,18 @@ static inline int count_class(uint32_t c) { return c > 2 ? 2 : (int)c; }
 // layer k). [lo, hi) is the apex layer. Returns an error status or STRATA_OK.
 template <class Coder, class Oracle>
 strata_status conn_code_edge(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, int pass, uint32_t u,
-                             uint32_t v, int first_edge, uint32_t lo, uint32_t hi, uint32_t* prev_count,
+                             uint32_t v, int kind, uint32_t lo, uint32_t hi, uint32_t* prev_count,
                              int32_t* prev_delta, uint32_t* pointer, int* prev_flip) {
   using namespace conn_detail;
   uint32_t n = Coder::kEnc ? o.count(pass, u, v) : 0;
   {
     int cc = count_class(*prev_count);
     int one = n == 1;
-    c.b(m.cnt_one[pass][first_edge][cc], one);
+    c.b(m.cnt_one[pass][kind][cc], one);
     if (one) n = 1;
     else {
       int zero = n == 0;
-      c.b(m.cnt_zero[pass][first_edge][cc], zero);
+      c.b(m.cnt_zero[pass][kind][cc], zero);
       if (zero) n = 0;
       else {
         uint32_t more = n - 2;
@@ -132,7 +152,7 @@ strata_status conn_code_edge(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, in
       }
     }
   }
-  *prev_count = n;
+  if (kind != 2) *prev_count = n;
   if (n > w.triangle_count - w.tri_written) return STRATA_E_CORRUPT;
   uint32_t prev_apex = 0;
   for (uint32_t i = 0; i < n; ++i) {
@@ -144,27 +164,27 @@ strata_status conn_code_edge(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, in
       SintModel* sm;
       if (pass == 0) {
         pred = *pointer;
-        sm = &m.apex_a[first_edge ? 4 : delta_class(*prev_delta)];
+        sm = &m.apex_a[kind ? 3 + kind : delta_class(*prev_delta)];
       } else {
         uint32_t la = w.last_a[u], fa = w.first_a[v];
         int src;
         if (la != kUnset) { pred = la; src = (fa == la) ? 0 : 1; }
         else if (fa != kUnset) { pred = fa; src = 2; }
         else { pred = *pointer; src = 3; }
-        sm = &m.apex_b[src];
+        sm = &m.apex_b[kind == 2 ? 4 : src];
       }
       int32_t d = (int32_t)(apex - pred);
       if (!c.s(*sm, d)) return STRATA_E_CORRUPT;
       if (!Coder::kEnc) apex = pred + (uint32_t)d;
-      *prev_delta = d;
+      if (kind != 2) *prev_delta = d;
     } else {
       uint32_t d = apex - prev_apex;
       if (!c.u(m.apex_same[pass], d)) return STRATA_E_CORRUPT;
       if (!Coder::kEnc) apex = prev_apex + d;
     }
     if (apex < lo || apex >= hi) return STRATA_E_CORRUPT;  // also catches wrap-around
-    c.b(m.flip[pass][*prev_flip], flip);
-    *prev_flip = flip;
+    c.b(m.flip[pass][kind == 2 ? 2 : *prev_flip], flip);
+    if (kind != 2) *prev_flip = flip;
     prev_apex = apex;
     uint32_t* t = w.tris + 3 * (size_t)w.tri_written++;
     // Canonical windings: A edge (u, v, apex); B edge (v, u, apex). See FORMAT.md.
@@ -177,7 +197,7 @@ strata_status conn_code_edge(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, in
       w.last_a[apex] = v;
     }
   }
-  if (n) *pointer = prev_apex;
+  if (n && kind != 2) *pointer = prev_apex;
   if (pass == 1 && n) {
     // A fan of B-edge triangles around one layer-k vertex: the next edge predicts the same apex.
     if (w.last_a[v] == kUnset) w.last_a[v] = prev_apex;
@@ -186,7 +206,8 @@ strata_status conn_code_edge(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, in
   return STRATA_OK;
 }
 
-// Runs `fn(u, v, first_edge)` over the contour edges of the layer [lo, hi), in order.
+// Runs `fn(u, v, kind)` over the contour edges of the layer [lo, hi), in order; kind is 1 for
+// the first edge of a contour, 2 for an extra (non-contour) edge, else 0.
 template <class Fn>
 strata_status conn_for_edges(const ConnWork& w, uint32_t lo, uint32_t hi, Fn fn) {
   uint32_t start = lo;
@@ -201,7 +222,82 @@ strata_status conn_for_edges(const ConnWork& w, uint32_t lo, uint32_t hi, Fn fn)
       strata_status s = fn(x, start, 0);
       if (s != STRATA_OK) return s;
     }
+    for (uint32_t e = w.ext_off[x]; e < w.ext_off[x + 1]; ++e) {
+      strata_status s = fn(x, w.ext_list[e], 2);
+      if (s != STRATA_OK) return s;
+    }
   }
+  return STRATA_OK;
+}
+
+// The non-contour transversal edges of the layer [lo, hi) and the triangles inside the layer
+// that stand on them (apex in the same layer; canonical winding (x, y, apex)).
+template <class Coder, class Oracle>
+strata_status conn_code_extras(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, uint32_t lo, uint32_t hi) {
+  uint32_t prev_n = 0;
+  int prev_flip = 0;
+  for (uint32_t x = lo; x < hi; ++x) {
+    w.ext_off[x] = w.ext_count;
+    uint32_t n = Coder::kEnc ? o.extra_count(x) : 0;
+    int zero = n == 0;
+    c.b(m.ext_zero[prev_n > 2 ? 2 : prev_n], zero);
+    if (zero) n = 0;
+    else {
+      uint32_t nm1 = n - 1;
+      if (!c.u(m.ext_more, nm1)) return STRATA_E_CORRUPT;
+      if (nm1 >= w.ext_cap - w.ext_count) return STRATA_E_CORRUPT;
+      n = nm1 + 1;
+    }
+    if (n > w.ext_cap - w.ext_count) return STRATA_E_CORRUPT;
+    prev_n = n;
+    uint32_t prev_y = x;
+    for (uint32_t i = 0; i < n; ++i) {
+      uint32_t y = Coder::kEnc ? o.extra_item(x, i) : 0;
+      uint32_t d = y - prev_y - 1;
+      if (!c.u(m.ext_delta[i == 0], d)) return STRATA_E_CORRUPT;
+      if (!Coder::kEnc) y = prev_y + 1 + d;
+      if (y <= prev_y || y >= hi) return STRATA_E_CORRUPT;
+      prev_y = y;
+      w.ext_list[w.ext_count++] = y;
+      // Triangles (x, y, z) with z in the same layer.
+      uint32_t k = Coder::kEnc ? o.kkk_count(x, y) : 0;
+      int kz = k == 0;
+      c.b(m.kkk_zero[y == x + 2], kz);
+      if (kz) k = 0;
+      else {
+        uint32_t km1 = k - 1;
+        if (!c.u(m.kkk_more, km1)) return STRATA_E_CORRUPT;
+        if (km1 >= w.triangle_count - w.tri_written) return STRATA_E_CORRUPT;
+        k = km1 + 1;
+      }
+      if (k > w.triangle_count - w.tri_written) return STRATA_E_CORRUPT;
+      uint32_t prev_z = 0;
+      for (uint32_t j = 0; j < k; ++j) {
+        uint32_t z = 0;
+        int flip = 0;
+        if (Coder::kEnc) o.kkk_item(x, y, j, &z, &flip);
+        if (j == 0) {
+          int32_t dz = (int32_t)(z - (x + 1));
+          if (!c.s(m.kkk_apex, dz)) return STRATA_E_CORRUPT;
+          if (!Coder::kEnc) z = x + 1 + (uint32_t)dz;
+        } else {
+          uint32_t dz = z - prev_z;
+          if (!c.u(m.kkk_same, dz)) return STRATA_E_CORRUPT;
+          if (!Coder::kEnc) z = prev_z + dz;
+        }
+        if (z < lo || z >= hi || z == x || z == y) return STRATA_E_CORRUPT;
+        prev_z = z;
+        c.b(m.kkk_flip[prev_flip], flip);
+        prev_flip = flip;
+        uint32_t* t = w.tris + 3 * (size_t)w.tri_written++;
+        t[0] = flip ? y : x;
+        t[1] = flip ? x : y;
+        t[2] = z;
+        w.n_fan_tris++;
+      }
+    }
+  }
+  w.ext_off[hi] = w.ext_count;
   return STRATA_OK;
 }
 
@@ -209,8 +305,10 @@ template <class Coder, class Oracle>
 strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
   ConnModels m;
   m.init();
+  w.models = &m;
   const uint32_t V = w.vertex_count;
   w.tri_written = 0;
+  w.ext_count = 0;
   w.n_components = w.n_layers = w.n_contours = w.n_strip_tris = w.n_fan_tris = 0;
   uint32_t ncomp = Coder::kEnc ? o.n_components() - 1 : 0;
   if (!c.u(m.components, ncomp)) return STRATA_E_CORRUPT;
@@ -223,6 +321,7 @@ strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
     uint32_t a_lo = next_vertex, a_hi = next_vertex + 1;  // layer 0: the seed
     w.vflag[a_lo] = kVfStart;
     w.first_a[a_lo] = w.last_a[a_lo] = kUnset;
+    w.ext_off[a_lo] = w.ext_off[a_hi] = w.ext_count;
     next_vertex = a_hi;
     w.n_contours++;
     uint32_t nl = Coder::kEnc ? o.n_layers(comp) - 1 : 0;
@@ -258,6 +357,8 @@ strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
           b_hi += len;
         }
         next_vertex = b_hi;
+        strata_status s = conn_code_extras(c, o, m, w, b_lo, b_hi);
+        if (s != STRATA_OK) return s;
       }
       uint32_t before = w.tri_written;
       // A pass: triangles on the contour edges of layer k with apex in layer k+1.
@@ -323,7 +424,7 @@ strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
       a_hi = b_hi;
     }
   }
-  if (next_vertex != V || w.tri_written != w.triangle_count) return STRATA_E_CORRUPT;
+  if (next_vertex != V || w.tri_written != w.triangle_count || w.ext_count != w.ext_cap) return STRATA_E_CORRUPT;
   return STRATA_OK;
 }
 

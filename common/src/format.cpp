@@ -20,7 +20,8 @@ void header_write(const Header& h, uint8_t o[kHeaderBytes]) {
   for (int i = 0; i < 3; ++i) store_lef32(o + 44 + 4 * i, h.position_min[i]);
   store_lef32(o + 56, h.position_step);
   store_le64(o + 60, h.workspace_bytes);
-  store_le32(o + 68, crc32c(o, 68));
+  store_le32(o + 68, h.extra_edges);
+  store_le32(o + 76, crc32c(o, 76));
 }
 
 static bool finite_float(float f) {
@@ -39,7 +40,7 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if (h->version_major != kVersionMajor) return STRATA_E_VERSION;
   if (size < kHeaderBytes) return STRATA_NEED_INPUT;
 #ifndef STRATA_FUZZING_SKIP_CRC
-  if (crc32c(d, 68) != load_le32(d + 68)) return STRATA_E_CHECKSUM;
+  if (crc32c(d, 76) != load_le32(d + 76)) return STRATA_E_CHECKSUM;
 #endif
   h->flags = load_le32(d + 8);
   h->vertex_count = load_le32(d + 12);
@@ -52,6 +53,8 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   for (int i = 0; i < 3; ++i) h->position_min[i] = load_lef32(d + 44 + 4 * i);
   h->position_step = load_lef32(d + 56);
   h->workspace_bytes = load_le64(d + 60);
+  h->extra_edges = load_le32(d + 68);
+  if (load_le32(d + 72) != 0) return STRATA_E_CORRUPT;
   // Field ranges and cross-checks, before anyone sizes anything from these numbers.
   if (d[41] | d[42] | d[43]) return STRATA_E_CORRUPT;
   if (h->flags != 0) return STRATA_E_UNSUPPORTED;  // no optional features in version 1.0
@@ -60,6 +63,8 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if (h->triangle_count < 1 || h->triangle_count > kMaxTriangles) return STRATA_E_CORRUPT;
   // Every vertex is used by a triangle: V <= 3T.
   if ((uint64_t)h->vertex_count > 3ull * h->triangle_count) return STRATA_E_CORRUPT;
+  // Transversal edges lie in triangles: at most 3 per triangle.
+  if ((uint64_t)h->extra_edges > 3ull * h->triangle_count) return STRATA_E_CORRUPT;
   if (h->level_count != 1 || h->packet_count != 2) return STRATA_E_CORRUPT;
   if (h->max_packet_bytes == 0) return STRATA_E_CORRUPT;
   if (h->stream_bytes < kHeaderBytes + (uint64_t)h->packet_count * kPacketHeaderBytes) return STRATA_E_CORRUPT;

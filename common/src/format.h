@@ -8,7 +8,7 @@ namespace strata {
 constexpr uint8_t kMagic[4] = {'S', 'T', 'R', 'A'};
 constexpr uint16_t kVersionMajor = 1;
 constexpr uint16_t kVersionMinor = 0;
-constexpr size_t kHeaderBytes = 72;
+constexpr size_t kHeaderBytes = 80;
 constexpr size_t kPacketHeaderBytes = 12;
 
 constexpr int kMinPositionBits = 8;
@@ -32,9 +32,10 @@ struct Header {
   float position_min[3];
   float position_step;
   uint64_t workspace_bytes;
+  uint32_t extra_edges;  // non-contour transversal edges of the base mesh (sizes the workspace)
 };
 
-// Serializes h into 72 bytes, CRC included.
+// Serializes h into 80 bytes, CRC included.
 void header_write(const Header& h, uint8_t out[kHeaderBytes]);
 // Parses and validates (magic, version, CRC, field ranges and cross-checks).
 strata_status header_read(const uint8_t* data, size_t size, Header* h);

@@ -36,6 +36,7 @@ struct RangeEncoder {
   uint8_t cache;
   uint64_t cache_size;
   bool overflow;
+  double* cost_acc = nullptr;  // encoder statistics only: ideal cost in bits
 
   void init(uint8_t* buf, size_t capacity) {
     out = buf; cap = capacity; pos = 0; low = 0; range = 0xFFFFFFFFu; cache = 0; cache_size = 1;
@@ -59,6 +60,10 @@ struct RangeEncoder {
     low = (low & 0x00FFFFFFu) << 8;
   }
   void bit(Prob& p, int b) {
+    if (cost_acc) {
+      double p0 = prob_p0(p) / (double)kProbOne;
+      *cost_acc -= __builtin_log2(b ? 1.0 - p0 : p0);
+    }
     uint32_t bound = (range >> kProbBits) * prob_p0(p);
     if (!b) range = bound;
     else { low += bound; range -= bound; }
@@ -66,6 +71,7 @@ struct RangeEncoder {
     while (range < (1u << 24)) { range <<= 8; shift_low(); }
   }
   void direct(uint32_t value, int nbits) {  // equiprobable bits, most significant first
+    if (cost_acc) *cost_acc += nbits;
     while (nbits-- > 0) {
       range >>= 1;
       if ((value >> nbits) & 1) low += range;

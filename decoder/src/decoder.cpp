@@ -23,6 +23,7 @@ void to_public(const Header& h, strata_header* o) {
   for (int i = 0; i < 3; ++i) o->position_min[i] = h.position_min[i];
   o->position_step = h.position_step;
   o->workspace_bytes = h.workspace_bytes;
+  o->extra_edges = h.extra_edges;
 }
 
 struct Layout {
@@ -31,15 +32,19 @@ struct Layout {
   uint32_t* tris;
   uint32_t* list;
   uint16_t* q;
+  uint32_t* ext_off;
+  uint32_t* ext_list;
 };
 
 // The single layout routine (measure mode when arena.base is null).
-void layout(Arena& a, uint32_t V, uint32_t T, Layout* l) {
+void layout(Arena& a, uint32_t V, uint32_t T, uint32_t E, Layout* l) {
   l->vflag = a.array<uint8_t>(V);
   l->first_a = a.array<uint32_t>(2ull * V + 1);
   l->tris = a.array<uint32_t>(3ull * T);
   l->list = a.array<uint32_t>(3ull * T);
   l->q = a.array<uint16_t>(3ull * V);
+  l->ext_off = a.array<uint32_t>(1ull + V);
+  l->ext_list = a.array<uint32_t>(1ull + E);
 }
 
 strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_size, strata_mesh_view* out,
@@ -60,7 +65,7 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
   Arena arena;
   arena.init(ws, ws_size);
   Layout l;
-  layout(arena, h.vertex_count, h.triangle_count, &l);
+  layout(arena, h.vertex_count, h.triangle_count, h.extra_edges, &l);
   if (arena.failed) return STRATA_E_WORKSPACE;
 
   // Packets.
@@ -86,6 +91,9 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
   w.first_a = l.first_a;
   w.last_a = l.first_a + V;
   w.tris = l.tris;
+  w.ext_off = l.ext_off;
+  w.ext_list = l.ext_list;
+  w.ext_cap = h.extra_edges;
   ConnDecCoder cd;
   cd.rc.init(pk[0].payload, pk[0].payload_bytes);
   NullOracle none;
@@ -140,7 +148,8 @@ extern "C" strata_status strata_workspace_size(const strata_header* header, size
   Arena a;
   a.init(nullptr, 0);
   Layout l;
-  layout(a, header->vertex_count, header->triangle_count, &l);
+  if ((uint64_t)header->extra_edges > 3ull * header->triangle_count) return STRATA_E_LIMIT;
+  layout(a, header->vertex_count, header->triangle_count, header->extra_edges, &l);
   if (a.failed || a.used > (uint64_t)(size_t)-1) return STRATA_E_LIMIT;
   *bytes = (size_t)a.used;
   return STRATA_OK;
@@ -148,11 +157,11 @@ extern "C" strata_status strata_workspace_size(const strata_header* header, size
 
 namespace strata {
 // Workspace of a release build for V vertices and T triangles: what a stream header states.
-uint64_t nominal_workspace_bytes(uint32_t V, uint32_t T) {
+uint64_t nominal_workspace_bytes(uint32_t V, uint32_t T, uint32_t E) {
   Arena a;
   a.init_nominal();
   Layout l;
-  layout(a, V, T, &l);
+  layout(a, V, T, E, &l);
   return a.used;
 }
 }  // namespace strata

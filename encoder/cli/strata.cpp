@@ -147,8 +147,8 @@ int cmd_info(const Args& a) {
   if (a.pos.size() != 1) return usage(stderr);
   std::vector<uint8_t> d = read_file(a.pos[0]);
   Decoded r = decode_stream(a.pos[0], d);  // a full decode: info only reports valid streams
-  // Section sizes from the packet headers (FORMAT.md: 72-byte header, 12-byte packet headers).
-  size_t pos = 72, sect[3] = {0, 0, 0};
+  // Section sizes from the packet headers (FORMAT.md: 80-byte header, 12-byte packet headers).
+  size_t pos = STRATA_HEADER_BYTES, sect[3] = {0, 0, 0};
   for (uint32_t i = 0; i < r.h.packet_count && pos + 12 <= d.size(); ++i) {
     uint32_t n = (uint32_t)d[pos + 4] | ((uint32_t)d[pos + 5] << 8) | ((uint32_t)d[pos + 6] << 16) | ((uint32_t)d[pos + 7] << 24);
     uint8_t type = d[pos];

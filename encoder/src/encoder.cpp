@@ -8,6 +8,8 @@
 #include <string>
 #include <cmath>
 #include <cstdlib>
+#include <cstddef>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <unordered_map>
@@ -18,7 +20,7 @@
 #include "strata/decoder.h"
 
 namespace strata {
-uint64_t nominal_workspace_bytes(uint32_t V, uint32_t T);  // decoder/src/decoder.cpp
+uint64_t nominal_workspace_bytes(uint32_t V, uint32_t T, uint32_t extra_edges);  // decoder/src/decoder.cpp
 
 namespace {
 
@@ -56,6 +58,19 @@ struct MeshOracle {
     *apex = it.apex;
     *flip = it.flip;
   }
+  std::vector<std::vector<uint32_t>> extras;  // per vertex x: y > x, sorted
+  std::unordered_map<uint64_t, std::vector<Item>> kkk;
+  uint32_t extra_count(uint32_t x) { return (uint32_t)extras[x].size(); }
+  uint32_t extra_item(uint32_t x, uint32_t i) { return extras[x][i]; }
+  uint32_t kkk_count(uint32_t x, uint32_t y) {
+    auto it = kkk.find(key(x, y));
+    return it == kkk.end() ? 0 : (uint32_t)it->second.size();
+  }
+  void kkk_item(uint32_t x, uint32_t y, uint32_t j, uint32_t* z, int* flip) {
+    const Item& it = kkk[key(x, y)][j];
+    *z = it.apex;
+    *flip = it.flip;
+  }
   uint32_t loose_count(uint32_t layer_first) {
     auto it = loose.find(layer_first);
     return it == loose.end() ? 0 : (uint32_t)it->second.size();
@@ -74,6 +89,13 @@ bool contour_edge(const Layering& L, uint32_t x, uint32_t y, uint32_t* u, uint32
   if (hi == lo + 1 && (L.vflag[lo] & kVfNext)) { *u = lo; *v = hi; return true; }
   if ((L.vflag[hi] & kVfClose) && L.contour_start[hi] == lo) { *u = hi; *v = lo; return true; }
   return false;
+}
+
+// Is {x, y} an edge inside one layer that is not a contour edge?
+bool extra_edge(const Layering& L, const MeshOracle& o, uint32_t x, uint32_t y) {
+  uint32_t lo = std::min(x, y), hi = std::max(x, y);
+  const auto& e = o.extras[lo];
+  return std::binary_search(e.begin(), e.end(), hi);
 }
 
 // Does the cyclic triangle t have the winding (a, b, c)?
@@ -173,6 +195,21 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   for (const auto& comp : L.components)
     for (const auto& lay : comp.layers)
       for (uint32_t x = lay.first; x < lay.first + lay.count; ++x) layer_first_of[x] = lay.first;
+  // Non-contour transversal edges.
+  o.extras.resize(V);
+  size_t n_extra = 0;
+  for (uint32_t t = 0; t < T; ++t)
+    for (int j = 0; j < 3; ++j) {
+      uint32_t x = nt[3 * (size_t)t + j], y = nt[3 * (size_t)t + (j + 1) % 3];
+      uint32_t u, v;
+      if (L.layer_of[x] != L.layer_of[y] || contour_edge(L, x, y, &u, &v)) continue;
+      o.extras[std::min(x, y)].push_back(std::max(x, y));
+    }
+  for (auto& e : o.extras) {
+    std::sort(e.begin(), e.end());
+    e.erase(std::unique(e.begin(), e.end()), e.end());
+    n_extra += e.size();
+  }
   for (uint32_t t = 0; t < T; ++t) {
     const uint32_t* tv = &nt[3 * (size_t)t];
     uint32_t lmin = std::min({L.layer_of[tv[0]], L.layer_of[tv[1]], L.layer_of[tv[2]]});
@@ -185,11 +222,25 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
         if ((L.layer_of[tv[j]] == lmin) != (in_low == 2)) apex_j = j;
       uint32_t x = tv[(apex_j + 1) % 3], y = tv[(apex_j + 2) % 3], apex = tv[apex_j];
       uint32_t u, v;
-      if (contour_edge(L, x, y, &u, &v)) {
+      bool is_contour = contour_edge(L, x, y, &u, &v);
+      if (!is_contour) { u = std::min(x, y); v = std::max(x, y); }
+      {
         int pass = in_low == 2 ? 0 : 1;
         // Canonical windings: A (u, v, apex), B (v, u, apex).
         bool canonical = pass == 0 ? same_winding(tv, u, v) : same_winding(tv, v, u);
         o.edge_items[pass][MeshOracle::key(u, v)].push_back({apex, canonical ? 0 : 1});
+        done = true;
+      }
+    }
+    if (!done && in_low == 3) {
+      // Inside one layer: on its smallest non-contour edge, if it has one.
+      uint32_t bx = kUnset, by = kUnset, bz = 0;
+      for (int j = 0; j < 3; ++j) {
+        uint32_t x = std::min(tv[j], tv[(j + 1) % 3]), y = std::max(tv[j], tv[(j + 1) % 3]);
+        if (extra_edge(L, o, x, y) && (x < bx || (x == bx && y < by))) { bx = x; by = y; bz = tv[(j + 2) % 3]; }
+      }
+      if (bx != kUnset) {
+        o.kkk[MeshOracle::key(bx, by)].push_back({bz, same_winding(tv, bx, by) ? 0 : 1});
         done = true;
       }
     }
@@ -203,6 +254,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   }
   for (auto& m : o.edge_items)
     for (auto& kv : m) std::sort(kv.second.begin(), kv.second.end());
+  for (auto& kv : o.kkk) std::sort(kv.second.begin(), kv.second.end());
   for (auto& kv : o.loose) std::sort(kv.second.begin(), kv.second.end());
 
   // 5. Connectivity.
@@ -215,8 +267,52 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   w.first_a = fa.data();
   w.last_a = fa.data() + V;
   w.tris = ctris.data();
+  std::vector<uint32_t> ext_off(V + 1), ext_list(n_extra + 1);
+  w.ext_off = ext_off.data();
+  w.ext_list = ext_list.data();
+  w.ext_cap = (uint32_t)n_extra;
   strata_status cs = STRATA_OK;
-  std::vector<uint8_t> conn = run_coder(64 + 2 * (size_t)T + V, [&](ConnEncCoder& c) { cs = conn_code(c, o, w); });
+  struct Trace { const ConnWork* w; std::vector<std::pair<std::string, double>> acc; } trace{&w, {}};
+  bool tracing = std::getenv("STRATA_TRACE_CONN") != nullptr;
+  std::vector<uint8_t> conn = run_coder(64 + 2 * (size_t)T + V, [&](ConnEncCoder& c) {
+    if (tracing) {
+      c.rc.cost_acc = &c.cost;
+      c.trace_ctx = &trace;
+      c.trace = [](void* ctx, const void* model, double bits) {
+        Trace* t = (Trace*)ctx;
+        const ConnModels& m = *t->w->models;
+        const char* base = (const char*)&m;
+        size_t off = (const char*)model - base;
+#define STRATA_FIELD(f) {offsetof(ConnModels, f), sizeof(m.f), #f}
+        struct F { size_t o, n; const char* name; } fields[] = {
+            STRATA_FIELD(components), STRATA_FIELD(layers), STRATA_FIELD(contours), STRATA_FIELD(contour_len),
+            STRATA_FIELD(closed), STRATA_FIELD(cnt_one), STRATA_FIELD(cnt_zero), STRATA_FIELD(cnt_more),
+            STRATA_FIELD(apex_a), STRATA_FIELD(apex_b), STRATA_FIELD(apex_same), STRATA_FIELD(flip),
+            STRATA_FIELD(loose_count), STRATA_FIELD(loose_m), STRATA_FIELD(loose_a), STRATA_FIELD(loose_in_b),
+            STRATA_FIELD(loose_b), STRATA_FIELD(ext_zero), STRATA_FIELD(kkk_zero), STRATA_FIELD(ext_more),
+            STRATA_FIELD(ext_delta), STRATA_FIELD(kkk_more), STRATA_FIELD(kkk_same), STRATA_FIELD(kkk_apex),
+            STRATA_FIELD(kkk_flip)};
+#undef STRATA_FIELD
+        std::string name = "?";
+        for (auto& f : fields)
+          if (off >= f.o && off < f.o + f.n) {
+            name = f.name;
+            if (name == "cnt_one" || name == "cnt_zero" || name == "flip") name += (off - f.o) < f.n / 2 ? "[A]" : "[B]";
+          }
+        for (auto& kv : t->acc)
+          if (kv.first == name) { kv.second += bits; return; }
+        t->acc.push_back({name, bits});
+      };
+    }
+    cs = conn_code(c, o, w);
+  });
+  if (tracing) {
+    double total = 0;
+    for (auto& kv : trace.acc) total += kv.second;
+    for (auto& kv : trace.acc)
+      std::fprintf(stderr, "  %-14s %10.0f bits %6.3f bits/triangle %5.1f%%\n", kv.first.c_str(), kv.second,
+                   kv.second / T, 100 * kv.second / total);
+  }
   if (cs != STRATA_OK) throw EncodeError(std::string("internal error: connectivity coder: ") + strata_status_name(cs));
   st.components = w.n_components;
   st.layers = w.n_layers;
@@ -250,7 +346,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   h.position_bits = (uint8_t)opt.position_bits;
   for (int k = 0; k < 3; ++k) h.position_min[k] = mn[k];
   h.position_step = step;
-  h.workspace_bytes = nominal_workspace_bytes(V, T);
+  h.extra_edges = (uint32_t)n_extra;
+  h.workspace_bytes = nominal_workspace_bytes(V, T, h.extra_edges);
   std::vector<uint8_t> out(h.stream_bytes);
   header_write(h, out.data());
   size_t pos = kHeaderBytes;

@@ -9,6 +9,11 @@ namespace strata {
 
 namespace {
 
+// The paper ends contours at branching points (vertices with more than two transversal
+// edges). Strata's contours run on through them: every transversal edge that is not a contour
+// edge is coded as an extra edge, and longer contours cost fewer bits (FORMAT.md).
+constexpr bool kStopAtBranches = false;
+
 // Unique vertex neighbours in CSR form.
 struct Adjacency {
   std::vector<uint32_t> off, nb;
@@ -89,7 +94,7 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
           uint32_t prev = kUnset, cur = chain.back();
           bool first = true;
           while (true) {
-            if (!first && same_layer_degree(cur) != 2) break;
+            if (!first && kStopAtBranches && same_layer_degree(cur) != 2) break;
             if (first && !from_start_allowed) break;
             uint32_t best = kUnset;
             bool hits_start = false;
@@ -114,7 +119,7 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
           }
         };
         walk(true);
-        if (!closed && chain.size() >= 1 && same_layer_degree(s) == 2) {
+        if (!closed && (!kStopAtBranches || same_layer_degree(s) == 2)) {
           // Extend backwards from s: reverse, walk on from s's other side, reverse back.
           std::reverse(chain.begin(), chain.end());
           uint32_t second = chain.size() >= 2 ? chain[chain.size() - 2] : kUnset;
@@ -132,7 +137,7 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
             chain.push_back(best);
             prev = cur;
             cur = best;
-            go = same_layer_degree(cur) == 2;
+            go = !kStopAtBranches || same_layer_degree(cur) == 2;
           }
           std::reverse(chain.begin(), chain.end());
         }

@@ -37,11 +37,12 @@ typedef struct strata_header {
   uint32_t position_bits;      /* quantization bits per coordinate (8..16) */
   float position_min[3];       /* dequantized position = min + q * step */
   float position_step;
-  uint64_t workspace_bytes;    /* exact workspace the stream needs (== strata_workspace_size) */
+  uint64_t workspace_bytes;    /* workspace a release build needs (strata_workspace_size) */
+  uint32_t extra_edges;        /* non-contour transversal edges (sizes the workspace) */
 } strata_header;
 
 /* Size of the fixed header in bytes: the most strata_peek_header ever needs. */
-#define STRATA_HEADER_BYTES 64
+#define STRATA_HEADER_BYTES 80
 
 /* Parses the fixed header. Returns STRATA_OK, STRATA_NEED_INPUT with *need set to the bytes
  * needed, or an error (E_MAGIC, E_VERSION, E_CHECKSUM, E_CORRUPT). Consumes nothing. */

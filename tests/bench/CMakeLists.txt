@@ -1,0 +1,20 @@
+# Strata vs Draco corpus benchmark (built only with -DSTRATA_BUILD_BENCH=ON; not part of the tests).
+find_package(draco REQUIRED)
+
+add_executable(strata_bench_corpus bench_corpus.cpp)
+if(TARGET draco::draco_static)
+  # Static, so that the bench's counting operator new also sees Draco's allocations.
+  target_link_libraries(strata_bench_corpus PRIVATE strata_encoder strata_decoder draco::draco_static)
+else()
+  target_link_libraries(strata_bench_corpus PRIVATE strata_encoder strata_decoder draco::draco)
+endif()
+# Draco's imported targets carry no include directory in some distributions.
+if(DEFINED draco_INCLUDE_DIRS)
+  target_include_directories(strata_bench_corpus SYSTEM PRIVATE ${draco_INCLUDE_DIRS})
+endif()
+
+# Until encoder/src/mesh_io.cpp (strata::load_mesh) is in the tree, read OFF files locally.
+if(NOT EXISTS ${PROJECT_SOURCE_DIR}/encoder/src/mesh_io.cpp)
+  message(STATUS "strata_bench_corpus: encoder/src/mesh_io.cpp not found, using the bench's local OFF reader")
+  target_compile_definitions(strata_bench_corpus PRIVATE STRATA_BENCH_LOCAL_OFF=1)
+endif()

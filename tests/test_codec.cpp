@@ -1,0 +1,274 @@
+// Round trips of generated meshes through encoder and decoder: exact oriented connectivity
+// (as a multiset, up to renumbering), positions within half a quantization step; corrupted
+// and truncated streams refused with a status.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <memory>
+#include <random>
+
+#include <set>
+
+#include "checksum.h"
+#include "format.h"
+#include "meshgen.hpp"
+#include "strata/decoder.h"
+#include "strata/encoder.hpp"
+
+namespace {
+
+struct Decoded {
+  strata_status status = STRATA_E_ARG;
+  strata_header h{};
+  std::vector<float> positions;
+  std::vector<uint32_t> indices;
+};
+
+struct AlignedBuf {
+  void* p = nullptr;
+  explicit AlignedBuf(size_t n) { p = std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (n + 15) & ~(size_t)15); }
+  ~AlignedBuf() { std::free(p); }
+};
+
+Decoded decode(const std::vector<uint8_t>& s) {
+  Decoded d;
+  size_t need = 0, ws = 0;
+  d.status = strata_peek_header(s.data(), s.size(), &d.h, &need);
+  if (d.status != STRATA_OK) return d;
+  d.status = strata_workspace_size(&d.h, &ws);
+  if (d.status != STRATA_OK) return d;
+  AlignedBuf buf(ws ? ws : 1);
+  d.positions.resize(3 * (size_t)d.h.vertex_count);
+  d.indices.resize(3 * (size_t)d.h.triangle_count);
+  strata_mesh_view v{};
+  v.positions = d.positions.data();
+  v.vertex_capacity = d.h.vertex_count;
+  v.indices = d.indices.data();
+  v.index_size = 4;
+  v.triangle_capacity = d.h.triangle_count;
+  d.status = strata_decode(s.data(), s.size(), buf.p, ws, &v);
+  return d;
+}
+
+// Recomputes every packet checksum (for corruption tests that target the payload decoders).
+void reseal(std::vector<uint8_t>& f) {
+  size_t pos = strata::kHeaderBytes;
+  while (pos + strata::kPacketHeaderBytes <= f.size()) {
+    uint32_t n = strata::load_le32(&f[pos + 4]);
+    if (pos + strata::kPacketHeaderBytes + n > f.size()) break;
+    uint32_t c = strata::crc32c(&f[pos], 8);
+    c = strata::crc32c(&f[pos + strata::kPacketHeaderBytes], n, c);
+    strata::store_le32(&f[pos + 8], c);
+    pos += strata::kPacketHeaderBytes + n;
+  }
+}
+
+using Tri = std::array<uint32_t, 3>;
+Tri canonical(uint32_t a, uint32_t b, uint32_t c) {
+  if (b < a && b < c) return {b, c, a};
+  if (c < a && c < b) return {c, a, b};
+  return {a, b, c};
+}
+
+// Full check of one mesh: returns the stream.
+std::vector<uint8_t> check_round_trip(const strata::Mesh& m, int bits = 12) {
+  strata::EncodeOptions opt;
+  opt.position_bits = bits;
+  strata::EncodeStats st;
+  std::vector<uint8_t> s = strata::encode(m, opt, &st);
+  Decoded d = decode(s);
+  REQUIRE(d.status == STRATA_OK);
+  // Expected: the input's oriented triangles without degenerate ones, renumbered.
+  std::vector<Tri> want, got;
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    uint32_t a = m.triangles[3 * t], b = m.triangles[3 * t + 1], c = m.triangles[3 * t + 2];
+    if (a == b || b == c || a == c) continue;
+    want.push_back(canonical(st.new_index[a], st.new_index[b], st.new_index[c]));
+  }
+  for (size_t t = 0; t < d.indices.size() / 3; ++t)
+    got.push_back(canonical(d.indices[3 * t], d.indices[3 * t + 1], d.indices[3 * t + 2]));
+  std::sort(want.begin(), want.end());
+  std::sort(got.begin(), got.end());
+  REQUIRE(got.size() == want.size());
+  REQUIRE(got == want);
+  // Positions within half a step (plus float rounding of min + q * step).
+  const double step = d.h.position_step;
+  double worst = 0;
+  for (size_t i = 0; i < m.vertex_count(); ++i) {
+    uint32_t n = st.new_index[i];
+    if (n == UINT32_MAX) continue;
+    for (int k = 0; k < 3; ++k)
+      worst = std::max(worst, std::abs((double)d.positions[3 * (size_t)n + k] - m.positions[3 * i + k]));
+  }
+  CHECK(worst <= 0.5 * step * (1 + 1e-4) + 1e-6);
+  CHECK(d.h.vertex_count == st.vertices);
+  CHECK(d.h.workspace_bytes == st.workspace_bytes);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("closed sphere round-trips exactly", "[codec]") { check_round_trip(meshgen::sphere(16, 24)); }
+
+TEST_CASE("open grid with holes round-trips exactly", "[codec]") {
+  check_round_trip(meshgen::grid_with_holes(20, {{3, 3}, {10, 12}, {15, 4}, {5, 16}}));
+}
+
+TEST_CASE("several components round-trip exactly", "[codec]") {
+  strata::Mesh m;
+  meshgen::append(m, meshgen::sphere(8, 10), 0, 0, 0);
+  meshgen::append(m, meshgen::grid_with_holes(6, {{2, 2}}), 5, 0, 0);
+  meshgen::append(m, meshgen::sphere(5, 6), 0, 7, 0);
+  meshgen::append(m, meshgen::one_triangle(), 0, 0, 9);
+  check_round_trip(m);
+}
+
+TEST_CASE("torus of genus 3 round-trips exactly", "[codec]") {
+  strata::Mesh m = meshgen::genus3();
+  // Euler characteristic 2 - 2g = -4 confirms the generator.
+  std::set<std::pair<uint32_t, uint32_t>> edges;
+  for (size_t t = 0; t < m.triangle_count(); ++t)
+    for (int j = 0; j < 3; ++j) {
+      uint32_t a = m.triangles[3 * t + j], b = m.triangles[3 * t + (j + 1) % 3];
+      edges.insert({std::min(a, b), std::max(a, b)});
+    }
+  REQUIRE((long)m.vertex_count() - (long)edges.size() + (long)m.triangle_count() == -4);
+  check_round_trip(m);
+}
+
+TEST_CASE("edges shared by 3 and 4 triangles round-trip exactly", "[codec]") { check_round_trip(meshgen::fins()); }
+
+TEST_CASE("spheres joined at single vertices round-trip exactly", "[codec]") {
+  check_round_trip(meshgen::spheres_joined(4));
+}
+
+TEST_CASE("Moebius strip round-trips exactly with its windings", "[codec]") { check_round_trip(meshgen::moebius()); }
+
+TEST_CASE("one triangle round-trips exactly", "[codec]") { check_round_trip(meshgen::one_triangle()); }
+
+TEST_CASE("isolated and duplicated triangles round-trip exactly", "[codec]") {
+  check_round_trip(meshgen::isolated_and_duplicated());
+}
+
+TEST_CASE("triangle soups round-trip exactly", "[codec]") {
+  for (uint32_t seed = 1; seed <= 12; ++seed) {
+    INFO("seed " << seed);
+    check_round_trip(meshgen::soup(8 + (int)seed * 3, 20 + (int)seed * 25, seed));
+  }
+}
+
+TEST_CASE("every quantization from 8 to 16 bits keeps half a step", "[codec]") {
+  strata::Mesh m = meshgen::sphere(10, 12);
+  for (int bits = 8; bits <= 16; ++bits) {
+    INFO("bits " << bits);
+    check_round_trip(m, bits);
+  }
+}
+
+TEST_CASE("degenerate triangles and unreferenced vertices are dropped and reported", "[codec]") {
+  strata::Mesh m = meshgen::sphere(6, 8);
+  meshgen::add_vertex(m, 5, 5, 5);  // unreferenced
+  meshgen::add_tri(m, 0, 0, 1);     // repeated index
+  strata::EncodeStats st;
+  strata::encode(m, strata::EncodeOptions{}, &st);
+  CHECK(st.dropped_degenerate == 1);
+  CHECK(st.dropped_unreferenced == 1);
+  CHECK(st.notes.size() == 2);
+  CHECK(st.new_index.back() == UINT32_MAX);
+  check_round_trip(m);
+}
+
+TEST_CASE("the encoder refuses what it cannot code", "[codec]") {
+  strata::Mesh empty;
+  CHECK_THROWS_AS(strata::encode(empty, strata::EncodeOptions{}), strata::EncodeError);
+  strata::Mesh m = meshgen::one_triangle();
+  strata::EncodeOptions o;
+  o.position_bits = 17;
+  CHECK_THROWS_AS(strata::encode(m, o), strata::EncodeError);
+  m.positions[0] = NAN;
+  CHECK_THROWS_AS(strata::encode(m, strata::EncodeOptions{}), strata::EncodeError);
+  strata::Mesh bad = meshgen::one_triangle();
+  bad.triangles[2] = 7;
+  CHECK_THROWS_AS(strata::encode(bad, strata::EncodeOptions{}), strata::EncodeError);
+}
+
+TEST_CASE("truncated streams are refused with a status", "[codec][robustness]") {
+  std::vector<uint8_t> s = check_round_trip(meshgen::fins());
+  for (size_t n = 0; n < s.size(); ++n) {
+    std::vector<uint8_t> cut(s.begin(), s.begin() + n);  // exact-size buffer
+    Decoded d = decode(cut);
+    INFO("prefix " << n);
+    if (n < STRATA_HEADER_BYTES) CHECK(d.status == STRATA_NEED_INPUT);  // from strata_peek_header
+    else CHECK(d.status == STRATA_E_TRUNCATED);
+  }
+}
+
+TEST_CASE("bit flips are refused with a status, never a crash", "[codec][robustness]") {
+  std::vector<uint8_t> s = check_round_trip(meshgen::sphere(6, 8));
+  for (size_t i = 0; i < s.size(); ++i)
+    for (int b = 0; b < 8; ++b) {
+      std::vector<uint8_t> f = s;
+      f[i] ^= (uint8_t)(1u << b);
+      Decoded d = decode(f);
+      INFO("byte " << i << " bit " << b);
+      // The CRCs cover every byte: no flipped stream is accepted.
+      CHECK(strata_is_error(d.status));
+    }
+}
+
+TEST_CASE("random corruption with valid checksums never crashes the decoder", "[codec][robustness]") {
+  // Re-seal the packet checksums after corrupting payloads, so the entropy decoder and the
+  // traversal see hostile data (the checksum test above covers the seal itself).
+  std::vector<uint8_t> s = check_round_trip(meshgen::genus3());
+  std::mt19937 rng(7);
+  int errors = 0, accepted = 0;
+  for (int iter = 0; iter < 400; ++iter) {
+    std::vector<uint8_t> f = s;
+    int flips = 1 + (int)(rng() % 8);
+    for (int k = 0; k < flips; ++k) {
+      size_t i = STRATA_HEADER_BYTES + 12 + rng() % (f.size() - STRATA_HEADER_BYTES - 12);
+      f[i] ^= (uint8_t)(1u << (rng() % 8));
+    }
+    reseal(f);
+    Decoded d = decode(f);
+    if (strata_is_error(d.status)) ++errors;
+    else ++accepted;
+  }
+  CHECK(errors + accepted == 400);
+  CHECK(errors > 0);
+}
+
+TEST_CASE("output and workspace sizes are checked exactly", "[codec][robustness]") {
+  std::vector<uint8_t> s = check_round_trip(meshgen::sphere(6, 8));
+  strata_header h;
+  size_t need = 0, ws = 0;
+  REQUIRE(strata_peek_header(s.data(), s.size(), &h, &need) == STRATA_OK);
+  REQUIRE(strata_workspace_size(&h, &ws) == STRATA_OK);
+  std::vector<float> pos(3 * (size_t)h.vertex_count);
+  std::vector<uint16_t> idx(3 * (size_t)h.triangle_count);
+  strata_mesh_view v{};
+  v.positions = pos.data();
+  v.vertex_capacity = h.vertex_count;
+  v.indices = idx.data();
+  v.index_size = 2;
+  v.triangle_capacity = h.triangle_count;
+  AlignedBuf buf(ws);
+  CHECK(strata_decode(s.data(), s.size(), buf.p, ws - 1, &v) == STRATA_E_WORKSPACE);
+  CHECK(strata_decode(s.data(), s.size(), (uint8_t*)buf.p + 1, ws - 1, &v) == STRATA_E_WORKSPACE);
+  v.triangle_capacity = h.triangle_count - 1;
+  CHECK(strata_decode(s.data(), s.size(), buf.p, ws, &v) == STRATA_E_OUTPUT);
+  CHECK(v.triangle_count == h.triangle_count);
+  v.triangle_capacity = h.triangle_count;
+  CHECK(strata_decode(s.data(), s.size(), buf.p, ws, &v) == STRATA_OK);  // 16-bit indices
+  CHECK(v.vertex_count == h.vertex_count);
+  std::vector<uint8_t> longer = s;
+  longer.push_back(0);
+  CHECK(decode(longer).status == STRATA_E_CORRUPT);
+  std::vector<uint8_t> bad_magic = s;
+  bad_magic[0] = 'X';
+  CHECK(decode(bad_magic).status == STRATA_E_MAGIC);
+  std::vector<uint8_t> future = s;
+  future[4] = 9;
+  CHECK(decode(future).status == STRATA_E_VERSION);
+}
