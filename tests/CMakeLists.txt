@@ -12,11 +12,14 @@ else()
   catch_discover_tests(strata_tests)
 endif()
 
-# The decoder and common libraries reference no heap, exception or RTTI symbol.
+# The decoder and common libraries reference no heap, exception or RTTI symbol. (Sanitizer
+# builds add runtime type-info references of their own, so the check runs on normal builds.)
+if(NOT STRATA_SANITIZE)
 add_test(NAME freestanding_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
           "-DLIBS=$<TARGET_FILE:strata_decoder>;$<TARGET_FILE:strata_common>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_freestanding.cmake)
+endif()
 
 # The command line on a bundled mesh: encode, info, decode, re-encode gives the same stream.
 add_test(NAME cli_round_trip

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <istream>
 #include <limits>
 #include <map>
@@ -1766,22 +1767,17 @@ Mesh parse_mesh(const uint8_t* data, size_t size, MeshFormat format, const std::
 Mesh load_mesh(const std::string& path, LoadReport* report) {
   FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw MeshError(path + ": cannot open: " + std::strerror(errno));
+  std::unique_ptr<FILE, int (*)(FILE*)> guard(f, &std::fclose);
   std::vector<uint8_t> data;
-  {
-    std::unique_ptr<FILE, int (*)(FILE*)> guard(f, &std::fclose);
-    if (std::fseek(f, 0, SEEK_END) == 0) {
-      long n = std::ftell(f);
-      if (n > 0) data.reserve(static_cast<size_t>(n));
-      std::rewind(f);
-    }
-    uint8_t buf[1 << 16];
-    for (;;) {
-      size_t n = std::fread(buf, 1, sizeof buf, f);
-      data.insert(data.end(), buf, buf + n);
-      if (n < sizeof buf) break;
-    }
-    if (std::ferror(f)) throw MeshError(path + ": read failed: " + std::strerror(errno));
+  std::error_code ec;
+  const uintmax_t expect = std::filesystem::file_size(path, ec);  // fails for pipes: read in chunks
+  if (!ec && expect > 0) {
+    data.resize(static_cast<size_t>(expect));
+    data.resize(std::fread(data.data(), 1, data.size(), f));
   }
+  uint8_t buf[1 << 16];  // the rest, if the file grew, or all of a pipe
+  for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) data.insert(data.end(), buf, buf + n);
+  if (std::ferror(f)) throw MeshError(path + ": read failed: " + std::strerror(errno));
   return parse_mesh(data.data(), data.size(), format_from_path(path), path, report);
 }
 
