@@ -27,12 +27,13 @@ enum VertexFlag : uint8_t {
   kVfStart = 1,  // first vertex of a contour
   kVfNext = 2,   // edge (v, v+1) is a contour edge
   kVfClose = 4,  // edge (v, start of contour) is a contour edge (closed contour)
+  kVfNextIn = 8,   // edge (v, v+1) already has a triangle inside the layer
 };
 
 struct ConnModels {
   UintModel components, layers, contours, contour_len[2];
   Prob closed[2];
-  Prob cnt_one[2][3][3], cnt_zero[2][3][3];  // [pass][edge kind][prev count class]
+  Prob cnt_one[2][3][3][2], cnt_zero[2][3][3][2];  // [pass][edge kind][prev count class][in-layer triangle on it]
   UintModel cnt_more[2];
   SintModel apex_a[6];      // A pass: first apex of an edge, by previous-delta class / edge kind
   SintModel apex_b[5];      // B pass: by prediction source / extra edge
@@ -41,15 +42,15 @@ struct ConnModels {
   UintModel loose_count, loose_m, loose_a;
   Prob loose_in_b[2];
   SintModel loose_b;
-  Prob ext_zero[3], kkk_zero[2];
+  Prob ext_zero[4][3], kkk_zero[2];
   UintModel ext_more, ext_delta[2], kkk_more, kkk_same;
   SintModel kkk_apex;
   Prob kkk_flip[2];
   void init() {
     components.init(); layers.init(); contours.init(); contour_len[0].init(); contour_len[1].init();
     prob_init(closed, 2);
-    prob_init(&cnt_one[0][0][0], 18);
-    prob_init(&cnt_zero[0][0][0], 18);
+    prob_init(&cnt_one[0][0][0][0], 36);
+    prob_init(&cnt_zero[0][0][0][0], 36);
     cnt_more[0].init(); cnt_more[1].init();
     for (auto& m : apex_a) m.init();
     for (auto& m : apex_b) m.init();
@@ -58,7 +59,7 @@ struct ConnModels {
     loose_count.init(); loose_m.init(); loose_a.init();
     prob_init(loose_in_b, 2);
     loose_b.init();
-    prob_init(ext_zero, 3);
+    prob_init(&ext_zero[0][0], 12);
     prob_init(kkk_zero, 2);
     ext_more.init(); ext_delta[0].init(); ext_delta[1].init(); kkk_more.init(); kkk_same.init();
     kkk_apex.init();
@@ -130,17 +131,17 @@ static inline int count_class(uint32_t c) { return c > 2 ? 2 : (int)c; }
 template <class Coder, class Oracle>
 strata_status conn_code_edge(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, int pass, uint32_t u,
                              uint32_t v, int kind, uint32_t lo, uint32_t hi, uint32_t* prev_count,
-                             int32_t* prev_delta, uint32_t* pointer, int* prev_flip) {
+                             int32_t* prev_delta, uint32_t* pointer, int* prev_flip, int has_in) {
   using namespace conn_detail;
   uint32_t n = Coder::kEnc ? o.count(pass, u, v) : 0;
   {
     int cc = count_class(*prev_count);
     int one = n == 1;
-    c.b(m.cnt_one[pass][kind][cc], one);
+    c.b(m.cnt_one[pass][kind][cc][has_in], one);
     if (one) n = 1;
     else {
       int zero = n == 0;
-      c.b(m.cnt_zero[pass][kind][cc], zero);
+      c.b(m.cnt_zero[pass][kind][cc][has_in], zero);
       if (zero) n = 0;
       else {
         uint32_t more = n - 2;
@@ -206,7 +207,7 @@ strata_status conn_code_edge(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, in
   return STRATA_OK;
 }
 
-// Runs `fn(u, v, kind)` over the contour edges of the layer [lo, hi), in order; kind is 1 for
+// Runs `fn(u, v, kind, has_in)` over the contour edges of the layer [lo, hi), in order; kind is 1 for
 // the first edge of a contour, 2 for an extra (non-contour) edge, else 0.
 template <class Fn>
 strata_status conn_for_edges(const ConnWork& w, uint32_t lo, uint32_t hi, Fn fn) {
@@ -215,19 +216,27 @@ strata_status conn_for_edges(const ConnWork& w, uint32_t lo, uint32_t hi, Fn fn)
     uint8_t f = w.vflag[x];
     if (f & kVfStart) start = x;
     if (f & kVfNext) {
-      strata_status s = fn(x, x + 1, x == start);
+      strata_status s = fn(x, x + 1, x == start, (f & kVfNextIn) ? 1 : 0);
       if (s != STRATA_OK) return s;
     }
     if (f & kVfClose) {
-      strata_status s = fn(x, start, 0);
+      strata_status s = fn(x, start, 0, 0);
       if (s != STRATA_OK) return s;
     }
     for (uint32_t e = w.ext_off[x]; e < w.ext_off[x + 1]; ++e) {
-      strata_status s = fn(x, w.ext_list[e], 2);
+      strata_status s = fn(x, w.ext_list[e], 2, 0);
       if (s != STRATA_OK) return s;
     }
   }
   return STRATA_OK;
+}
+
+// Marks the contour edge {p, q}, if it is an edge (v, v+1), as carrying a triangle inside the
+// layer: context for the passes, computed identically on both sides in O(1). (Closing edges
+// are not marked: finding their contour's start would cost a walk.)
+static inline void conn_mark_in_layer(ConnWork& w, uint32_t p, uint32_t q) {
+  uint32_t a = p < q ? p : q, b = p < q ? q : p;
+  if (b == a + 1 && (w.vflag[a] & kVfNext)) w.vflag[a] |= kVfNextIn;
 }
 
 // The non-contour transversal edges of the layer [lo, hi) and the triangles inside the layer
@@ -240,7 +249,8 @@ strata_status conn_code_extras(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, 
     w.ext_off[x] = w.ext_count;
     uint32_t n = Coder::kEnc ? o.extra_count(x) : 0;
     int zero = n == 0;
-    c.b(m.ext_zero[prev_n > 2 ? 2 : prev_n], zero);
+    int shape = ((w.vflag[x] & kVfStart) ? 1 : 0) | ((w.vflag[x] & kVfNext) ? 2 : 0);
+    c.b(m.ext_zero[shape][prev_n > 2 ? 2 : prev_n], zero);
     if (zero) n = 0;
     else {
       uint32_t nm1 = n - 1;
@@ -294,6 +304,8 @@ strata_status conn_code_extras(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, 
         t[1] = flip ? x : y;
         t[2] = z;
         w.n_fan_tris++;
+        conn_mark_in_layer(w, x, z);
+        conn_mark_in_layer(w, y, z);
       }
     }
   }
@@ -366,9 +378,9 @@ strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
         uint32_t prev_count = 1, pointer = b_lo;
         int32_t prev_delta = 1;
         int prev_flip = 0;
-        strata_status s = conn_for_edges(w, a_lo, a_hi, [&](uint32_t u, uint32_t v, int first) {
+        strata_status s = conn_for_edges(w, a_lo, a_hi, [&](uint32_t u, uint32_t v, int first, int in) {
           return conn_code_edge(c, o, m, w, 0, u, v, first, b_lo, b_hi, &prev_count, &prev_delta,
-                                &pointer, &prev_flip);
+                                &pointer, &prev_flip, in);
         });
         if (s != STRATA_OK) return s;
         // B pass: triangles on the contour edges of layer k+1 with apex in layer k.
@@ -376,9 +388,9 @@ strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
         pointer = a_lo;
         prev_delta = 1;
         prev_flip = 0;
-        s = conn_for_edges(w, b_lo, b_hi, [&](uint32_t u, uint32_t v, int first) {
+        s = conn_for_edges(w, b_lo, b_hi, [&](uint32_t u, uint32_t v, int first, int in) {
           return conn_code_edge(c, o, m, w, 1, u, v, first, a_lo, a_hi, &prev_count, &prev_delta,
-                                &pointer, &prev_flip);
+                                &pointer, &prev_flip, in);
         });
         if (s != STRATA_OK) return s;
       }

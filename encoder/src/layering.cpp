@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include "conn.h"
+#include "geom.h"
 
 namespace strata {
 
@@ -52,6 +52,9 @@ Adjacency build_adjacency(uint32_t n, const std::vector<uint32_t>& tris) {
 
 Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
   Adjacency adj = build_adjacency(n, tris);
+  const uint32_t tcount = (uint32_t)(tris.size() / 3);
+  std::vector<uint32_t> tri_off(n + 1), tri_list(tris.size());
+  build_incidence(tris.data(), tcount, n, tri_off.data(), tri_list.data());
   Layering L;
   L.new_of_old.assign(n, kUnset);
   L.old_of_new.reserve(n);
@@ -141,13 +144,27 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
           }
           std::reverse(chain.begin(), chain.end());
         }
+        // Direction: the one along which keys mostly grow, so the strips to the previous
+        // layer march forwards on both sides.
+        auto votes = [&]() {
+          long up = 0;
+          size_t n = chain.size();
+          for (size_t j = 0; j + 1 < n + (closed ? 1 : 0); ++j) {
+            uint32_t a = chain[j], b = chain[(j + 1) % n];
+            if (key[a] < key[b]) ++up;
+            else if (key[b] < key[a]) --up;
+          }
+          return up;
+        };
         if (closed) {
-          // Start at the smallest key, run towards the smaller-keyed neighbour.
+          // Start at the smallest key.
           auto mi = std::min_element(chain.begin(), chain.end(), less_key) - chain.begin();
           std::rotate(chain.begin(), chain.begin() + mi, chain.end());
-          if (less_key(chain.back(), chain[1])) std::reverse(chain.begin() + 1, chain.end());
-        } else if (chain.size() >= 2 && less_key(chain.back(), chain.front())) {
-          std::reverse(chain.begin(), chain.end());
+          long v = votes();
+          if (v < 0 || (v == 0 && less_key(chain.back(), chain[1]))) std::reverse(chain.begin() + 1, chain.end());
+        } else if (chain.size() >= 2) {
+          long v = votes();
+          if (v < 0 || (v == 0 && less_key(chain.back(), chain.front()))) std::reverse(chain.begin(), chain.end());
         }
         chains.push_back(chain);
         closed_flags.push_back(closed);
@@ -175,15 +192,34 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
       lay.count = (uint32_t)L.old_of_new.size() - lay.first;
       comp.layers.push_back(std::move(lay));
       // Next layer: unvisited neighbours, keyed by their smallest new-index neighbour here.
+      // The key is in half steps of the march along this layer: 2u+1 for the apex of a
+      // triangle standing on the contour edge that leaves u, else 2x for a neighbour x.
       next_layer.clear();
-      for (uint32_t nv = comp.layers.back().first; nv < (uint32_t)L.old_of_new.size(); ++nv) {
+      const uint32_t lay_first = comp.layers.back().first, lay_end = (uint32_t)L.old_of_new.size();
+      for (uint32_t nv = lay_first; nv < lay_end; ++nv) {
         uint32_t v = L.old_of_new[nv];
         for (uint32_t i = adj.begin(v); i < adj.end(v); ++i) {
           uint32_t w = adj.nb[i];
           if (layer[w] == kUnset) {
             layer[w] = k + 1;
-            key[w] = nv;
+            key[w] = 2 * nv;
             next_layer.push_back(w);
+          }
+        }
+      }
+      for (uint32_t nv = lay_first; nv < lay_end; ++nv) {
+        uint32_t succ[2] = {kUnset, kUnset};
+        if (L.vflag[nv] & kVfNext) succ[0] = nv + 1;
+        if (L.vflag[nv] & kVfClose) succ[1] = L.contour_start[nv];
+        uint32_t a = L.old_of_new[nv];
+        for (uint32_t s2 : succ) {
+          if (s2 == kUnset) continue;
+          uint32_t b = L.old_of_new[s2];
+          for (uint32_t i = tri_off[a]; i < tri_off[a + 1]; ++i) {
+            const uint32_t* t = &tris[3 * (size_t)tri_list[i]];
+            if (t[0] != b && t[1] != b && t[2] != b) continue;
+            uint32_t w = t[0] != a && t[0] != b ? t[0] : t[1] != a && t[1] != b ? t[1] : t[2];
+            if (layer[w] == k + 1 && L.new_of_old[w] == kUnset) key[w] = std::min(key[w], 2 * nv + 1);
           }
         }
       }

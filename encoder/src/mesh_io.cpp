@@ -916,18 +916,18 @@ Mesh parse_ply(const uint8_t* data, size_t size, Ctx& c) {
       }
     } else if (el.name == "face" && L.face < 0) {
       L.face = int(i);
+      bool found = false;
       for (PlyProp& pr : el.props) {
-        if (L.face >= 0 && (pr.name == "vertex_indices" || pr.name == "vertex_index") &&
-            std::none_of(el.props.begin(), el.props.end(), [](const PlyProp& q) { return q.role == kIndices; })) {
+        if (!found && (pr.name == "vertex_indices" || pr.name == "vertex_index")) {
           if (!pr.list) c.fail_line(el.line, "face property " + pr.name + " is not a list");
           if (!pt_int(pr.type)) c.fail_line(el.line, "face property " + pr.name + " has a non-integer type");
           pr.role = kIndices;
+          found = true;
         } else {
           ignored.push_back("face property '" + pr.name + "'");
         }
       }
-      if (el.count && std::none_of(el.props.begin(), el.props.end(), [](const PlyProp& q) { return q.role == kIndices; }))
-        c.fail_line(el.line, "face element has no vertex_indices list");
+      if (el.count && !found) c.fail_line(el.line, "face element has no vertex_indices list");
     } else {
       ignored.push_back("element '" + el.name + "' (" + num(el.count) + " items)");
     }
@@ -1298,11 +1298,6 @@ Mesh parse_obj(const uint8_t* data, size_t size, Ctx& c) {
     if (msgs.empty()) m += "parse failed";
     c.fail(m);
   }
-  {
-    std::vector<std::string> msgs;
-    lines_of(warn, "tinyobjloader warning: ", msgs);
-    for (auto& w : msgs) c.note(w);
-  }
 
   const size_t nv = attrib.vertices.size() / 3, nvt = attrib.texcoords.size() / 2, nvn = attrib.normals.size() / 3;
   size_t nfaces = 0, ncorners = 0;
@@ -1395,6 +1390,9 @@ Mesh parse_obj(const uint8_t* data, size_t size, Ctx& c) {
   if (s.vt_w) c.note("ignored the third texture coordinate on " + num(s.vt_w) + " vt lines");
   if (s.vn_extra) c.note("ignored extra values on " + num(s.vn_extra) + " vn lines");
   for (auto& kv : s.ignored) c.note("ignored " + num(kv.second) + " '" + kv.first + "' statements");
+  std::vector<std::string> msgs;
+  lines_of(warn, "tinyobjloader warning: ", msgs);
+  for (auto& w : msgs) c.note(w);
   return m;
 }
 
