@@ -83,6 +83,10 @@ struct ConnWork {
   // statistics (encoder reports)
   uint32_t n_components, n_layers, n_contours, n_strip_tris, n_fan_tris;
   const ConnModels* models;  // set by conn_code (for the encoder's cost trace)
+  // Optional (may be null): per vertex, its layer id, unique across components (component c's
+  // layer k is base_c + k, and base_{c+1} = base_c + layers_c + 1, so no two components'
+  // layers are adjacent ids).
+  uint32_t* layer_out;
 };
 
 // Encoder / decoder adapters: the same call either writes `v` or reads it into `v`.
@@ -327,13 +331,14 @@ strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
   if (ncomp >= V / 3 + 1) return STRATA_E_CORRUPT;  // every component has >= 3 vertices
   ncomp += 1;
   w.n_components = ncomp;
-  uint32_t next_vertex = 0;
+  uint32_t next_vertex = 0, layer_base = 0;
   for (uint32_t comp = 0; comp < ncomp; ++comp) {
     if (next_vertex >= V) return STRATA_E_CORRUPT;
     uint32_t a_lo = next_vertex, a_hi = next_vertex + 1;  // layer 0: the seed
     w.vflag[a_lo] = kVfStart;
     w.first_a[a_lo] = w.last_a[a_lo] = kUnset;
     w.ext_off[a_lo] = w.ext_off[a_hi] = w.ext_count;
+    if (w.layer_out) w.layer_out[a_lo] = layer_base;
     next_vertex = a_hi;
     w.n_contours++;
     uint32_t nl = Coder::kEnc ? o.n_layers(comp) - 1 : 0;
@@ -365,6 +370,7 @@ strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
             w.vflag[x] = (uint8_t)((j == 0 ? kVfStart : 0) | (j + 1 < len ? kVfNext : 0) |
                                    (closed && j + 1 == len ? kVfClose : 0));
             w.first_a[x] = w.last_a[x] = kUnset;
+            if (w.layer_out) w.layer_out[x] = layer_base + k + 1;
           }
           b_hi += len;
         }
@@ -435,6 +441,7 @@ strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
       a_lo = b_lo;
       a_hi = b_hi;
     }
+    layer_base += nl + 1;
   }
   if (next_vertex != V || w.tri_written != w.triangle_count || w.ext_count != w.ext_cap) return STRATA_E_CORRUPT;
   return STRATA_OK;

@@ -20,8 +20,10 @@ void header_write(const Header& h, uint8_t o[kHeaderBytes]) {
   for (int i = 0; i < 3; ++i) store_lef32(o + 44 + 4 * i, h.position_min[i]);
   store_lef32(o + 56, h.position_step);
   store_le64(o + 60, h.workspace_bytes);
-  store_le32(o + 68, h.extra_edges);
-  store_le32(o + 76, crc32c(o, 76));
+  store_le32(o + 68, h.base_vertex_count);
+  store_le32(o + 72, h.base_triangle_count);
+  store_le32(o + 76, h.extra_edges);
+  store_le32(o + 92, crc32c(o, 92));
 }
 
 static bool finite_float(float f) {
@@ -40,7 +42,7 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if (h->version_major != kVersionMajor) return STRATA_E_VERSION;
   if (size < kHeaderBytes) return STRATA_NEED_INPUT;
 #ifndef STRATA_FUZZING_SKIP_CRC
-  if (crc32c(d, 76) != load_le32(d + 76)) return STRATA_E_CHECKSUM;
+  if (crc32c(d, 92) != load_le32(d + 92)) return STRATA_E_CHECKSUM;
 #endif
   h->flags = load_le32(d + 8);
   h->vertex_count = load_le32(d + 12);
@@ -53,8 +55,10 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   for (int i = 0; i < 3; ++i) h->position_min[i] = load_lef32(d + 44 + 4 * i);
   h->position_step = load_lef32(d + 56);
   h->workspace_bytes = load_le64(d + 60);
-  h->extra_edges = load_le32(d + 68);
-  if (load_le32(d + 72) != 0) return STRATA_E_CORRUPT;
+  h->base_vertex_count = load_le32(d + 68);
+  h->base_triangle_count = load_le32(d + 72);
+  h->extra_edges = load_le32(d + 76);
+  if (load_le32(d + 80) | load_le32(d + 84) | load_le32(d + 88)) return STRATA_E_CORRUPT;
   // Field ranges and cross-checks, before anyone sizes anything from these numbers.
   if (d[41] | d[42] | d[43]) return STRATA_E_CORRUPT;
   if (h->flags != 0) return STRATA_E_UNSUPPORTED;  // no optional features in version 1.0
@@ -63,9 +67,18 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if (h->triangle_count < 1 || h->triangle_count > kMaxTriangles) return STRATA_E_CORRUPT;
   // Every vertex is used by a triangle: V <= 3T.
   if ((uint64_t)h->vertex_count > 3ull * h->triangle_count) return STRATA_E_CORRUPT;
+  // The base mesh is a valid mesh no larger than the finest level; every intra-layer
+  // refinement adds one vertex and at most two triangles.
+  if (h->base_vertex_count < 3 || h->base_vertex_count > h->vertex_count) return STRATA_E_CORRUPT;
+  if (h->base_triangle_count < 1 || h->base_triangle_count > h->triangle_count) return STRATA_E_CORRUPT;
+  if ((uint64_t)h->base_vertex_count > 3ull * h->base_triangle_count) return STRATA_E_CORRUPT;
+  if ((uint64_t)h->triangle_count - h->base_triangle_count > 2ull * ((uint64_t)h->vertex_count - h->base_vertex_count))
+    return STRATA_E_CORRUPT;
   // Transversal edges lie in triangles: at most 3 per triangle.
-  if ((uint64_t)h->extra_edges > 3ull * h->triangle_count) return STRATA_E_CORRUPT;
-  if (h->level_count != 1 || h->packet_count != 2) return STRATA_E_CORRUPT;
+  if ((uint64_t)h->extra_edges > 3ull * h->base_triangle_count) return STRATA_E_CORRUPT;
+  if (h->level_count < 1 || h->level_count > kMaxLevels + 1 || h->packet_count != h->level_count + 1) return STRATA_E_CORRUPT;
+  if (h->level_count == 1 && (h->base_vertex_count != h->vertex_count || h->base_triangle_count != h->triangle_count))
+    return STRATA_E_CORRUPT;
   if (h->max_packet_bytes == 0) return STRATA_E_CORRUPT;
   if (h->stream_bytes < kHeaderBytes + (uint64_t)h->packet_count * kPacketHeaderBytes) return STRATA_E_CORRUPT;
   if (h->stream_bytes > kHeaderBytes + (uint64_t)h->packet_count * (kPacketHeaderBytes + h->max_packet_bytes))

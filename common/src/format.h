@@ -8,7 +8,7 @@ namespace strata {
 constexpr uint8_t kMagic[4] = {'S', 'T', 'R', 'A'};
 constexpr uint16_t kVersionMajor = 1;
 constexpr uint16_t kVersionMinor = 0;
-constexpr size_t kHeaderBytes = 80;
+constexpr size_t kHeaderBytes = 96;
 constexpr size_t kPacketHeaderBytes = 12;
 
 constexpr int kMinPositionBits = 8;
@@ -21,7 +21,9 @@ constexpr uint32_t kMaxTriangles = 0x3FFFFFFFu;
 enum PacketType : uint8_t {
   kPacketBaseConnectivity = 1,  // layering + strips + fans of the base mesh (range coded)
   kPacketBaseGeometry = 2,      // quantized positions of the base mesh (range coded)
+  kPacketLevel = 3,             // one level: intra-layer refinements (FORMAT.md)
 };
+constexpr uint32_t kMaxLevels = 255;
 
 struct Header {
   uint16_t version_major, version_minor;
@@ -32,10 +34,11 @@ struct Header {
   float position_min[3];
   float position_step;
   uint64_t workspace_bytes;
+  uint32_t base_vertex_count, base_triangle_count;  // the coarsest level
   uint32_t extra_edges;  // non-contour transversal edges of the base mesh (sizes the workspace)
 };
 
-// Serializes h into 80 bytes, CRC included.
+// Serializes h into 96 bytes, CRC included.
 void header_write(const Header& h, uint8_t out[kHeaderBytes]);
 // Parses and validates (magic, version, CRC, field ranges and cross-checks).
 strata_status header_read(const uint8_t* data, size_t size, Header* h);

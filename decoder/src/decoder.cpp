@@ -1,13 +1,17 @@
-// One-shot decoder: header, packets, base connectivity and geometry, export.
+// One-shot decoder: header, packets, base connectivity and geometry, the levels, export.
 #include "strata/decoder.h"
 
 #include "arena.h"
 #include "format.h"
-#include "geom.h"
+#include "levels.h"
 
 using namespace strata;
 
 namespace {
+
+// Walking budget of the refinements, per vertex and triangle of the finest level: far above
+// what any real mesh needs, so only a hostile stream reaches it (STRATA_E_LIMIT).
+constexpr uint64_t kWorkPerElement = 4096;
 
 void to_public(const Header& h, strata_header* o) {
   o->version_major = h.version_major;
@@ -23,110 +27,205 @@ void to_public(const Header& h, strata_header* o) {
   for (int i = 0; i < 3; ++i) o->position_min[i] = h.position_min[i];
   o->position_step = h.position_step;
   o->workspace_bytes = h.workspace_bytes;
+  o->base_vertex_count = h.base_vertex_count;
+  o->base_triangle_count = h.base_triangle_count;
   o->extra_edges = h.extra_edges;
 }
 
+bool from_public(const strata_header* p, Header* h) {
+  h->vertex_count = p->vertex_count;
+  h->triangle_count = p->triangle_count;
+  h->base_vertex_count = p->base_vertex_count;
+  h->base_triangle_count = p->base_triangle_count;
+  h->extra_edges = p->extra_edges;
+  return h->vertex_count <= kMaxVertices && h->triangle_count <= kMaxTriangles &&
+         h->base_vertex_count <= h->vertex_count && h->base_triangle_count <= h->triangle_count &&
+         (uint64_t)h->extra_edges <= 3ull * h->base_triangle_count;
+}
+
 struct Layout {
-  uint8_t* vflag;
-  uint32_t* first_a;  // 2 * V entries: first_a then last_a; reused for the incidence offsets
-  uint32_t* tris;
-  uint32_t* list;
-  uint16_t* q;
-  uint32_t* ext_off;
-  uint32_t* ext_list;
+  // The level mesh, at the finest level's capacity.
+  uint32_t* tri;          // 3T
+  uint32_t* corner_next;  // 3T; before the base geometry is decoded: its incidence list
+  uint32_t* vfirst;       // V
+  uint16_t* q;            // 3V
+  uint32_t* layer;        // V
+  uint32_t* cnext;        // V
+  uint32_t* starts;       // Vb contour starts
+  // The base traversal's scratch.
+  uint8_t* vflag;         // Vb
+  uint32_t* first_a;      // 2Vb + 1: first_a, last_a; then the incidence offsets
+  uint32_t* ext_off;      // Vb + 1
+  uint32_t* ext_list;     // E + 1
 };
 
 // The single layout routine (measure mode when arena.base is null).
-void layout(Arena& a, uint32_t V, uint32_t T, uint32_t E, Layout* l) {
-  l->vflag = a.array<uint8_t>(V);
-  l->first_a = a.array<uint32_t>(2ull * V + 1);
-  l->tris = a.array<uint32_t>(3ull * T);
-  l->list = a.array<uint32_t>(3ull * T);
-  l->q = a.array<uint16_t>(3ull * V);
-  l->ext_off = a.array<uint32_t>(1ull + V);
-  l->ext_list = a.array<uint32_t>(1ull + E);
+void layout(Arena& a, const Header& h, Layout* l) {
+  const uint64_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count;
+  l->tri = a.array<uint32_t>(3 * T);
+  l->corner_next = a.array<uint32_t>(3 * T);
+  l->vfirst = a.array<uint32_t>(V);
+  l->q = a.array<uint16_t>(3 * V);
+  l->layer = a.array<uint32_t>(V);
+  l->cnext = a.array<uint32_t>(V);
+  l->starts = a.array<uint32_t>(Vb);
+  l->vflag = a.array<uint8_t>(Vb);
+  l->first_a = a.array<uint32_t>(2 * Vb + 1);
+  l->ext_off = a.array<uint32_t>(Vb + 1);
+  l->ext_list = a.array<uint32_t>(1ull + h.extra_edges);
 }
 
-strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_size, strata_mesh_view* out,
-                          uint16_t* qout) {
+strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_size, const strata_decode_options* opt,
+                          strata_mesh_view* out, uint16_t* qout, strata_decode_result* res) {
   if (!d || !out || (!ws && ws_size)) return STRATA_E_ARG;
+  const uint32_t max_level = opt ? opt->max_level : STRATA_ALL_LEVELS;
+  const bool partial = opt && opt->allow_partial;
   Header h;
   strata_status s = header_read(d, size, &h);
   if (s == STRATA_NEED_INPUT) return STRATA_E_TRUNCATED;
   if (s != STRATA_OK) return s;
   if (out->index_size != 2 && out->index_size != 4) return STRATA_E_ARG;
-  if (out->vertex_capacity < h.vertex_count || out->triangle_capacity < h.triangle_count ||
-      (out->index_size == 2 && h.vertex_count > 65536u) || !out->positions || !out->indices) {
-    out->vertex_count = h.vertex_count;
-    out->triangle_count = h.triangle_count;
-    return STRATA_E_OUTPUT;
-  }
   if (((uintptr_t)ws & (STRATA_WORKSPACE_ALIGN - 1)) != 0) return STRATA_E_WORKSPACE;
   Arena arena;
   arena.init(ws, ws_size);
   Layout l;
-  layout(arena, h.vertex_count, h.triangle_count, h.extra_edges, &l);
+  layout(arena, h, &l);
   if (arena.failed) return STRATA_E_WORKSPACE;
 
-  // Packets.
+  const uint32_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count, Tb = h.base_triangle_count;
   size_t pos = kHeaderBytes;
-  PacketView pk[2];
-  for (uint32_t i = 0; i < 2; ++i) {
-    size_t used;
-    s = packet_read(d + pos, size - pos, h.max_packet_bytes, &pk[i], &used);
-    if (s != STRATA_OK) { arena.release(); return s; }
-    if (pk[i].type != (i == 0 ? kPacketBaseConnectivity : kPacketBaseGeometry) || pk[i].flags != 0) {
-      arena.release();
-      return STRATA_E_CORRUPT;
-    }
-    pos += used;
-  }
-  if (pos != size || pos != h.stream_bytes) { arena.release(); return STRATA_E_CORRUPT; }
-
-  const uint32_t V = h.vertex_count, T = h.triangle_count;
-  ConnWork w;
-  w.vertex_count = V;
-  w.triangle_count = T;
+  PacketView pk;
+  size_t used = 0;
+  // Base connectivity.
+  s = packet_read(d + pos, size - pos, h.max_packet_bytes, &pk, &used);
+  if (s == STRATA_OK && (pk.type != kPacketBaseConnectivity || pk.flags)) s = STRATA_E_CORRUPT;
+  if (s != STRATA_OK) { arena.release(); return s; }
+  pos += used;
+  ConnWork w{};
+  w.vertex_count = Vb;
+  w.triangle_count = Tb;
   w.vflag = l.vflag;
   w.first_a = l.first_a;
-  w.last_a = l.first_a + V;
-  w.tris = l.tris;
+  w.last_a = l.first_a + Vb;
+  w.tris = l.tri;
   w.ext_off = l.ext_off;
   w.ext_list = l.ext_list;
   w.ext_cap = h.extra_edges;
-  ConnDecCoder cd;
-  cd.rc.init(pk[0].payload, pk[0].payload_bytes);
-  NullOracle none;
-  s = conn_code(cd, none, w);
-  if (s == STRATA_OK && cd.rc.overran()) s = STRATA_E_CORRUPT;
+  w.layer_out = l.layer;
+  {
+    ConnDecCoder cd;
+    cd.rc.init(pk.payload, pk.payload_bytes);
+    NullOracle none;
+    s = conn_code(cd, none, w);
+    if (s == STRATA_OK && cd.rc.overran()) s = STRATA_E_CORRUPT;
+    if (s != STRATA_OK) { arena.release(); return s; }
+  }
+  // Base geometry.
+  s = packet_read(d + pos, size - pos, h.max_packet_bytes, &pk, &used);
+  if (s == STRATA_OK && (pk.type != kPacketBaseGeometry || pk.flags)) s = STRATA_E_CORRUPT;
   if (s != STRATA_OK) { arena.release(); return s; }
-
-  uint32_t* off = l.first_a;  // V + 1 entries, the traversal's arrays are no longer needed
-  build_incidence(l.tris, T, V, off, l.list);
-  ConnDecCoder gd;
-  gd.rc.init(pk[1].payload, pk[1].payload_bytes);
-  s = geom_code(gd, V, l.tris, off, l.list, h.position_bits, l.q);
-  if (s == STRATA_OK && gd.rc.overran()) s = STRATA_E_CORRUPT;
-  if (s != STRATA_OK) { arena.release(); return s; }
-
+  pos += used;
+  {
+    uint32_t* off = l.first_a;  // Vb + 1 entries: the traversal's arrays are no longer needed
+    build_incidence(l.tri, Tb, Vb, off, l.corner_next);
+    ConnDecCoder gd;
+    gd.rc.init(pk.payload, pk.payload_bytes);
+    s = geom_code(gd, Vb, l.tri, off, l.corner_next, h.position_bits, l.q);
+    if (s == STRATA_OK && gd.rc.overran()) s = STRATA_E_CORRUPT;
+    if (s != STRATA_OK) { arena.release(); return s; }
+  }
+  // The level mesh.
+  DynMesh m;
+  m.vcap = V;
+  m.tcap = T;
+  m.vcount = Vb;
+  m.tcount = Tb;
+  m.tri = l.tri;
+  m.corner_next = l.corner_next;
+  m.vfirst = l.vfirst;
+  m.q = l.q;
+  m.layer = l.layer;
+  m.cnext = l.cnext;
+  m.work = 0;
+  m.work_limit = kWorkPerElement * ((uint64_t)V + T) + (1u << 20);
+  uint32_t n_starts = 0;
+  level_setup(m, l.vflag, Vb, l.starts, &n_starts);
+  dm_relink_all(m);
+  uint32_t level = 0;
+  size_t bytes_used = pos;
+  for (uint32_t i = 1; i < h.level_count && i <= max_level; ++i) {
+    s = packet_read(d + pos, size - pos, h.max_packet_bytes, &pk, &used);
+    if (s == STRATA_E_TRUNCATED && partial) break;
+    if (s == STRATA_OK && (pk.type != kPacketLevel || pk.flags || pk.payload_bytes < 12)) s = STRATA_E_CORRUPT;
+    if (s != STRATA_OK) { arena.release(); return s; }
+    pos += used;
+    const uint32_t v_after = load_le32(pk.payload), t_after = load_le32(pk.payload + 4);
+    const uint32_t cbytes = load_le32(pk.payload + 8);
+    if (cbytes > pk.payload_bytes - 12 || v_after <= m.vcount || v_after > V || t_after > T) {
+      arena.release();
+      return STRATA_E_CORRUPT;
+    }
+    ConnDecCoder cd, gd;
+    cd.rc.init(pk.payload + 12, cbytes);
+    gd.rc.init(pk.payload + 12 + cbytes, pk.payload_bytes - 12 - cbytes);
+    NullLevelOracle none;
+    uint32_t inserted = 0;
+    s = level_code(cd, gd, none, m, l.starts, n_starts, h.position_bits, &inserted);
+    if (s == STRATA_OK && (cd.rc.overran() || gd.rc.overran() || m.vcount != v_after || m.tcount != t_after))
+      s = STRATA_E_CORRUPT;
+    if (s != STRATA_OK) { arena.release(); return s; }
+    level = i;
+    bytes_used = pos;
+  }
+  if (level + 1 == h.level_count && !partial && (pos != size || pos != h.stream_bytes)) {
+    arena.release();
+    return STRATA_E_CORRUPT;
+  }
+  if (level + 1 == h.level_count && (m.vcount != V || m.tcount != T)) {
+    arena.release();
+    return STRATA_E_CORRUPT;
+  }
   // Export into the caller's buffers.
-  for (uint32_t v = 0; v < V; ++v)
+  if (out->vertex_capacity < m.vcount || out->triangle_capacity < m.tcount ||
+      (out->index_size == 2 && m.vcount > 65536u) || !out->positions || !out->indices) {
+    out->vertex_count = m.vcount;
+    out->triangle_count = m.tcount;
+    arena.release();
+    return STRATA_E_OUTPUT;
+  }
+  for (uint32_t v = 0; v < m.vcount; ++v)
     for (int k = 0; k < 3; ++k)
       out->positions[3 * (size_t)v + k] = h.position_min[k] + (float)l.q[3 * (size_t)v + k] * h.position_step;
-  if (qout) STRATA_MEMCPY(qout, l.q, 6 * (size_t)V);
+  if (qout) STRATA_MEMCPY(qout, l.q, 6 * (size_t)m.vcount);
   if (out->index_size == 4) {
-    STRATA_MEMCPY(out->indices, l.tris, 12 * (size_t)T);
+    STRATA_MEMCPY(out->indices, l.tri, 12 * (size_t)m.tcount);
   } else {
     uint16_t* o16 = (uint16_t*)out->indices;
-    for (size_t i = 0; i < 3 * (size_t)T; ++i) o16[i] = (uint16_t)l.tris[i];
+    for (size_t i = 0; i < 3 * (size_t)m.tcount; ++i) o16[i] = (uint16_t)l.tri[i];
   }
-  out->vertex_count = V;
-  out->triangle_count = T;
+  out->vertex_count = m.vcount;
+  out->triangle_count = m.tcount;
+  if (res) {
+    res->level = level;
+    res->level_count = h.level_count;
+    res->bytes_used = bytes_used;
+  }
   arena.release();
   return STRATA_OK;
 }
 
 }  // namespace
+
+namespace strata {
+// Workspace of a release build for this stream: what a stream header states.
+uint64_t nominal_workspace_bytes(const Header& h) {
+  Arena a;
+  a.init_nominal();
+  Layout l;
+  layout(a, h, &l);
+  return a.used;
+}
+}  // namespace strata
 
 extern "C" strata_status strata_peek_header(const void* data, size_t size, strata_header* header, size_t* need) {
   if (!header || (!data && size)) return STRATA_E_ARG;
@@ -144,35 +243,32 @@ extern "C" strata_status strata_peek_header(const void* data, size_t size, strat
 
 extern "C" strata_status strata_workspace_size(const strata_header* header, size_t* bytes) {
   if (!header || !bytes) return STRATA_E_ARG;
-  if (header->vertex_count > kMaxVertices || header->triangle_count > kMaxTriangles) return STRATA_E_LIMIT;
+  Header h;
+  if (!from_public(header, &h)) return STRATA_E_LIMIT;
   Arena a;
   a.init(nullptr, 0);
   Layout l;
-  if ((uint64_t)header->extra_edges > 3ull * header->triangle_count) return STRATA_E_LIMIT;
-  layout(a, header->vertex_count, header->triangle_count, header->extra_edges, &l);
+  layout(a, h, &l);
   if (a.failed || a.used > (uint64_t)(size_t)-1) return STRATA_E_LIMIT;
   *bytes = (size_t)a.used;
   return STRATA_OK;
 }
 
-namespace strata {
-// Workspace of a release build for V vertices and T triangles: what a stream header states.
-uint64_t nominal_workspace_bytes(uint32_t V, uint32_t T, uint32_t E) {
-  Arena a;
-  a.init_nominal();
-  Layout l;
-  layout(a, V, T, E, &l);
-  return a.used;
-}
-}  // namespace strata
-
 extern "C" strata_status strata_decode(const void* data, size_t size, void* workspace, size_t workspace_size,
                                        strata_mesh_view* out) {
-  return decode_impl((const uint8_t*)data, size, workspace, workspace_size, out, nullptr);
+  return decode_impl((const uint8_t*)data, size, workspace, workspace_size, nullptr, out, nullptr, nullptr);
 }
 
 extern "C" strata_status strata_decode_quantized(const void* data, size_t size, void* workspace,
                                                  size_t workspace_size, strata_mesh_view* out,
                                                  uint16_t* quantized_positions) {
-  return decode_impl((const uint8_t*)data, size, workspace, workspace_size, out, quantized_positions);
+  return decode_impl((const uint8_t*)data, size, workspace, workspace_size, nullptr, out, quantized_positions,
+                     nullptr);
+}
+
+extern "C" strata_status strata_decode_ex(const void* data, size_t size, void* workspace, size_t workspace_size,
+                                          const strata_decode_options* options, strata_mesh_view* out,
+                                          uint16_t* quantized_positions, strata_decode_result* result) {
+  return decode_impl((const uint8_t*)data, size, workspace, workspace_size, options, out, quantized_positions,
+                     result);
 }

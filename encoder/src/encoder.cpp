@@ -17,10 +17,12 @@
 #include "format.h"
 #include "geom.h"
 #include "layering.hpp"
+#include "levels.h"
+#include "simplify.hpp"
 #include "strata/decoder.h"
 
 namespace strata {
-uint64_t nominal_workspace_bytes(uint32_t V, uint32_t T, uint32_t extra_edges);  // decoder/src/decoder.cpp
+uint64_t nominal_workspace_bytes(const Header& h);  // decoder/src/decoder.cpp
 
 namespace {
 
@@ -122,73 +124,20 @@ std::vector<uint8_t> run_coder(size_t initial_cap, Fn fn) {
   }
 }
 
-}  // namespace
+// Codes a base mesh whose vertices are numbered by its layering L (0..V-1): connectivity and
+// geometry sections, the triangles in the order the decoder produces them, and the extra-edge count.
+struct BaseCoded {
+  std::vector<uint8_t> conn, geom;
+  std::vector<uint32_t> ctris;
+  std::vector<uint8_t> vflag;      // as the decoder's traversal leaves them
+  std::vector<uint32_t> layer_id;  // per base vertex, as the decoder's traversal numbers layers
+  uint32_t n_extra = 0;
+};
 
-std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeStats* stats_out) {
-  EncodeStats st;
-  if (opt.position_bits < kMinPositionBits || opt.position_bits > kMaxPositionBits)
-    throw EncodeError("--bits must be between 8 and 16 (got " + std::to_string(opt.position_bits) + ")");
-  const size_t in_v = mesh.vertex_count(), in_t = mesh.triangle_count();
-  st.input_vertices = in_v;
-  st.input_triangles = in_t;
-  if (mesh.positions.size() % 3 || mesh.triangles.size() % 3) throw EncodeError("mesh arrays are not multiples of 3");
-  if (in_v > kMaxVertices || in_t > kMaxTriangles) throw EncodeError("mesh too large for the format");
-
-  // 1. Drop triangles with a repeated vertex index and vertices no triangle uses.
-  std::vector<uint32_t> tris;
-  tris.reserve(mesh.triangles.size());
-  for (size_t t = 0; t < in_t; ++t) {
-    uint32_t a = mesh.triangles[3 * t], b = mesh.triangles[3 * t + 1], c = mesh.triangles[3 * t + 2];
-    if (a >= in_v || b >= in_v || c >= in_v)
-      throw EncodeError("triangle " + std::to_string(t) + ": vertex index out of range");
-    if (a == b || b == c || a == c) { st.dropped_degenerate++; continue; }
-    tris.push_back(a); tris.push_back(b); tris.push_back(c);
-  }
-  std::vector<uint32_t> compact(in_v, kUnset);
-  std::vector<uint32_t> kept;
-  for (uint32_t i : tris)
-    if (compact[i] == kUnset) compact[i] = 0;
-  for (size_t i = 0; i < in_v; ++i)
-    if (compact[i] != kUnset) { compact[i] = (uint32_t)kept.size(); kept.push_back((uint32_t)i); }
-  st.dropped_unreferenced = in_v - kept.size();
-  for (auto& i : tris) i = compact[i];
-  if (st.dropped_degenerate)
-    st.notes.push_back("dropped " + std::to_string(st.dropped_degenerate) + " degenerate triangle(s) (repeated vertex index)");
-  if (st.dropped_unreferenced)
-    st.notes.push_back("dropped " + std::to_string(st.dropped_unreferenced) + " unreferenced vertex(es)");
-  const uint32_t V = (uint32_t)kept.size(), T = (uint32_t)(tris.size() / 3);
-  if (T == 0) throw EncodeError("the mesh has no triangle to encode");
-
-  // 2. Quantization over a cubic grid spanning the bounding box (as Draco does).
-  float mn[3] = {INFINITY, INFINITY, INFINITY}, mx[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (uint32_t i = 0; i < V; ++i)
-    for (int k = 0; k < 3; ++k) {
-      float p = mesh.positions[3 * (size_t)kept[i] + k];
-      if (!std::isfinite(p)) throw EncodeError("vertex " + std::to_string(kept[i]) + ": coordinate is not finite");
-      mn[k] = std::min(mn[k], p);
-      mx[k] = std::max(mx[k], p);
-    }
-  const uint32_t maxq = (1u << opt.position_bits) - 1;
-  double extent = std::max({(double)mx[0] - mn[0], (double)mx[1] - mn[1], (double)mx[2] - mn[2]});
-  float step = extent > 0 ? (float)(extent / maxq) : 0.0f;
-  if (step > 0) {
-    // The float step must still reach the far corner of the box.
-    while ((double)step * maxq < extent) step = std::nextafter(step, INFINITY);
-  }
-  std::vector<uint16_t> qold(3 * (size_t)V);
-  for (uint32_t i = 0; i < V; ++i)
-    for (int k = 0; k < 3; ++k) {
-      double p = mesh.positions[3 * (size_t)kept[i] + k];
-      long q = step > 0 ? std::lround((p - mn[k]) / step) : 0;
-      qold[3 * (size_t)i + k] = (uint16_t)std::min<long>(std::max<long>(q, 0), maxq);
-    }
-
-  // 3. Layering and renumbering.
-  Layering L = build_layering(V, tris);
-  std::vector<uint32_t> nt(tris.size());
-  for (size_t i = 0; i < tris.size(); ++i) nt[i] = L.new_of_old[tris[i]];
-
-  // 4. Classify every triangle: A-edge strip, B-edge strip or fan.
+BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const std::vector<uint16_t>& q, int bits,
+                    EncodeStats& st) {
+  const uint32_t V = (uint32_t)L.old_of_new.size(), T = (uint32_t)(nt.size() / 3);
+  // Classify every triangle: A-edge strip, B-edge strip or fan.
   MeshOracle o;
   o.L = &L;
   std::vector<uint32_t> layer_first_of(V);
@@ -257,7 +206,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   for (auto& kv : o.kkk) std::sort(kv.second.begin(), kv.second.end());
   for (auto& kv : o.loose) std::sort(kv.second.begin(), kv.second.end());
 
-  // 5. Connectivity.
+  // Connectivity.
   std::vector<uint8_t> vflag(V);
   std::vector<uint32_t> fa(2 * (size_t)V + 1), ctris(3 * (size_t)T);
   ConnWork w{};
@@ -267,6 +216,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   w.first_a = fa.data();
   w.last_a = fa.data() + V;
   w.tris = ctris.data();
+  std::vector<uint32_t> layer_id(V);
+  w.layer_out = layer_id.data();
   std::vector<uint32_t> ext_off(V + 1), ext_list(n_extra + 1);
   w.ext_off = ext_off.data();
   w.ext_list = ext_list.data();
@@ -320,56 +271,307 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   st.strip_triangles = w.n_strip_tris;
   st.fan_triangles = w.n_fan_tris;
 
-  // 6. Geometry, in the new vertex order, over the triangles exactly as the decoder has them.
-  std::vector<uint16_t> q(3 * (size_t)V);
-  for (uint32_t nv = 0; nv < V; ++nv)
-    for (int k = 0; k < 3; ++k) q[3 * (size_t)nv + k] = qold[3 * (size_t)L.old_of_new[nv] + k];
+  // Geometry, in the new vertex order, over the triangles exactly as the decoder has them.
   std::vector<uint32_t> off(V + 1), list(3 * (size_t)T);
   build_incidence(ctris.data(), T, V, off.data(), list.data());
   strata_status gs = STRATA_OK;
+  std::vector<uint16_t> qm = q;  // the coder's interface is the decoder's: it takes a mutable array
   std::vector<uint8_t> geom = run_coder(64 + 6 * (size_t)V, [&](ConnEncCoder& c) {
-    gs = geom_code(c, V, ctris.data(), off.data(), list.data(), opt.position_bits, q.data());
+    gs = geom_code(c, V, ctris.data(), off.data(), list.data(), bits, qm.data());
   });
   if (gs != STRATA_OK) throw EncodeError(std::string("internal error: geometry coder: ") + strata_status_name(gs));
 
-  // 7. Stream: header, then one packet per section.
+  BaseCoded b;
+  b.conn = std::move(conn);
+  b.geom = std::move(geom);
+  b.ctris = std::move(ctris);
+  b.vflag = std::move(vflag);
+  b.layer_id = std::move(layer_id);
+  b.n_extra = (uint32_t)n_extra;
+  return b;
+}
+
+// The decoder's mesh, held by the encoder to code the levels with the decoder's own code.
+struct LevelMesh {
+  DynMesh m{};
+  std::vector<uint32_t> tri, corner_next, vfirst, layer, cnext, starts;
+  std::vector<uint16_t> q;
+
+  void bind() {
+    m.tri = tri.data();
+    m.corner_next = corner_next.data();
+    m.vfirst = vfirst.data();
+    m.q = q.data();
+    m.layer = layer.data();
+    m.cnext = cnext.data();
+  }
+  LevelMesh() = default;
+  LevelMesh(const LevelMesh& o)
+      : m(o.m), tri(o.tri), corner_next(o.corner_next), vfirst(o.vfirst), layer(o.layer), cnext(o.cnext),
+        starts(o.starts), q(o.q) {
+    bind();
+  }
+  LevelMesh& operator=(LevelMesh&& o) noexcept {
+    m = o.m;
+    tri = std::move(o.tri);
+    corner_next = std::move(o.corner_next);
+    vfirst = std::move(o.vfirst);
+    layer = std::move(o.layer);
+    cnext = std::move(o.cnext);
+    starts = std::move(o.starts);
+    q = std::move(o.q);
+    bind();
+    return *this;
+  }
+  void init(uint32_t V, uint32_t T, uint32_t Vb, uint32_t Tb, const BaseCoded& base, const std::vector<uint16_t>& qb) {
+    tri.assign(3 * (size_t)T, 0);
+    std::copy(base.ctris.begin(), base.ctris.end(), tri.begin());
+    corner_next.assign(3 * (size_t)T, kNone);
+    vfirst.assign(V, kNone);
+    q.assign(3 * (size_t)V, 0);
+    std::copy(qb.begin(), qb.end(), q.begin());
+    layer.assign(V, 0);
+    std::copy(base.layer_id.begin(), base.layer_id.end(), layer.begin());
+    cnext.assign(V, kNone);
+    starts.assign(Vb, 0);
+    m.vcap = V;
+    m.tcap = T;
+    m.vcount = Vb;
+    m.tcount = Tb;
+    m.work = 0;
+    m.work_limit = UINT64_MAX;
+    bind();
+    uint32_t ns = 0;
+    level_setup(m, base.vflag.data(), Vb, starts.data(), &ns);
+    starts.resize(ns);
+    dm_relink_all(m);
+  }
+};
+
+// Answers the level traversal from the simplification's records of one round.
+struct LevelOracle {
+  const DynMesh* m = nullptr;
+  std::vector<uint32_t>* dec_to_fine = nullptr;
+  const std::vector<uint16_t>* qf = nullptr;
+  std::unordered_map<uint32_t, const IntraOp*> by_vl;  // layering id of vL -> record
+  const IntraOp* pending = nullptr;
+
+  int removed_after(uint32_t u, uint32_t* np, uint32_t* nn) {
+    auto it = by_vl.find((*dec_to_fine)[u]);
+    if (it == by_vl.end()) return 0;
+    const IntraOp* op = it->second;
+    if ((*dec_to_fine)[m->cnext[u]] != op->vR) throw EncodeError("internal error: level order differs from the simplification's");
+    *np = op->n_prev;
+    *nn = op->n_next;
+    pending = op;
+    return 1;
+  }
+  void inserted(uint32_t, uint32_t v) { (*dec_to_fine)[v] = pending->v; }
+  void position(uint32_t v, uint16_t* q3) {
+    for (int k = 0; k < 3; ++k) q3[k] = (*qf)[3 * (size_t)(*dec_to_fine)[v] + k];
+  }
+};
+
+}  // namespace
+
+std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeStats* stats_out) {
+  EncodeStats st;
+  if (opt.position_bits < kMinPositionBits || opt.position_bits > kMaxPositionBits)
+    throw EncodeError("--bits must be between 8 and 16 (got " + std::to_string(opt.position_bits) + ")");
+  const size_t in_v = mesh.vertex_count(), in_t = mesh.triangle_count();
+  st.input_vertices = in_v;
+  st.input_triangles = in_t;
+  if (mesh.positions.size() % 3 || mesh.triangles.size() % 3) throw EncodeError("mesh arrays are not multiples of 3");
+  if (in_v > kMaxVertices || in_t > kMaxTriangles) throw EncodeError("mesh too large for the format");
+
+  // 1. Drop triangles with a repeated vertex index and vertices no triangle uses.
+  std::vector<uint32_t> tris;
+  tris.reserve(mesh.triangles.size());
+  for (size_t t = 0; t < in_t; ++t) {
+    uint32_t a = mesh.triangles[3 * t], b = mesh.triangles[3 * t + 1], c = mesh.triangles[3 * t + 2];
+    if (a >= in_v || b >= in_v || c >= in_v)
+      throw EncodeError("triangle " + std::to_string(t) + ": vertex index out of range");
+    if (a == b || b == c || a == c) { st.dropped_degenerate++; continue; }
+    tris.push_back(a); tris.push_back(b); tris.push_back(c);
+  }
+  std::vector<uint32_t> compact(in_v, kUnset);
+  std::vector<uint32_t> kept;
+  for (uint32_t i : tris)
+    if (compact[i] == kUnset) compact[i] = 0;
+  for (size_t i = 0; i < in_v; ++i)
+    if (compact[i] != kUnset) { compact[i] = (uint32_t)kept.size(); kept.push_back((uint32_t)i); }
+  st.dropped_unreferenced = in_v - kept.size();
+  for (auto& i : tris) i = compact[i];
+  if (st.dropped_degenerate)
+    st.notes.push_back("dropped " + std::to_string(st.dropped_degenerate) + " degenerate triangle(s) (repeated vertex index)");
+  if (st.dropped_unreferenced)
+    st.notes.push_back("dropped " + std::to_string(st.dropped_unreferenced) + " unreferenced vertex(es)");
+  const uint32_t V = (uint32_t)kept.size(), T = (uint32_t)(tris.size() / 3);
+  if (T == 0) throw EncodeError("the mesh has no triangle to encode");
+
+  // 2. Quantization over a cubic grid spanning the bounding box (as Draco does).
+  float mn[3] = {INFINITY, INFINITY, INFINITY}, mx[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (uint32_t i = 0; i < V; ++i)
+    for (int k = 0; k < 3; ++k) {
+      float p = mesh.positions[3 * (size_t)kept[i] + k];
+      if (!std::isfinite(p)) throw EncodeError("vertex " + std::to_string(kept[i]) + ": coordinate is not finite");
+      mn[k] = std::min(mn[k], p);
+      mx[k] = std::max(mx[k], p);
+    }
+  const uint32_t maxq = (1u << opt.position_bits) - 1;
+  double extent = std::max({(double)mx[0] - mn[0], (double)mx[1] - mn[1], (double)mx[2] - mn[2]});
+  float step = extent > 0 ? (float)(extent / maxq) : 0.0f;
+  if (step > 0) {
+    // The float step must still reach the far corner of the box.
+    while ((double)step * maxq < extent) step = std::nextafter(step, INFINITY);
+  }
+  std::vector<uint16_t> qold(3 * (size_t)V);
+  for (uint32_t i = 0; i < V; ++i)
+    for (int k = 0; k < 3; ++k) {
+      double p = mesh.positions[3 * (size_t)kept[i] + k];
+      long q = step > 0 ? std::lround((p - mn[k]) / step) : 0;
+      qold[3 * (size_t)i + k] = (uint16_t)std::min<long>(std::max<long>(q, 0), maxq);
+    }
+
+  // 3. Layering of the input, in its own numbering (layering ids).
+  Layering L = build_layering(V, tris);
+  std::vector<uint32_t> ft(tris.size());
+  for (size_t i = 0; i < tris.size(); ++i) ft[i] = L.new_of_old[tris[i]];
+  std::vector<uint16_t> qf(3 * (size_t)V);
+  for (uint32_t nv = 0; nv < V; ++nv)
+    for (int k = 0; k < 3; ++k) qf[3 * (size_t)nv + k] = qold[3 * (size_t)L.old_of_new[nv] + k];
+
+  // 4. Intra-layer simplification rounds (none for a single-resolution stream).
+  SimplifyOptions so;
+  so.max_rounds = opt.progressive ? opt.max_rounds : 0;
+  SimplifyResult sr = simplify_intra(L, ft, so);
+  const uint32_t R = (uint32_t)sr.rounds.size();
+
+  // 5. The base mesh: the coarsest level, numbered by its inherited layering.
+  Layering Lb = derive_layering(L, sr.cnext, sr.removed);
+  const uint32_t Vb = (uint32_t)Lb.old_of_new.size(), Tb = (uint32_t)(sr.tris.size() / 3);
+  std::vector<uint32_t> bt(sr.tris.size());
+  for (size_t i = 0; i < bt.size(); ++i) bt[i] = Lb.new_of_old[sr.tris[i]];
+  std::vector<uint16_t> qb(3 * (size_t)Vb);
+  for (uint32_t b = 0; b < Vb; ++b)
+    for (int k = 0; k < 3; ++k) qb[3 * (size_t)b + k] = qf[3 * (size_t)Lb.old_of_new[b] + k];
+  BaseCoded base = code_base(Lb, bt, qb, opt.position_bits, st);
+
+  // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
+  LevelMesh lm;
+  lm.init(V, T, Vb, Tb, base, qb);
+  std::vector<uint32_t> dec_to_fine(V, kUnset);
+  for (uint32_t b = 0; b < Vb; ++b) dec_to_fine[b] = Lb.old_of_new[b];
+  std::vector<std::vector<uint8_t>> level_packets;
+  st.levels.push_back({Vb, Tb, 0, base.conn.size(), base.geom.size(), false});
+  for (uint32_t r = R; r-- > 0;) {
+    LevelOracle lo;
+    lo.m = &lm.m;
+    lo.dec_to_fine = &dec_to_fine;
+    lo.qf = &qf;
+    for (const IntraOp& op : sr.rounds[r]) lo.by_vl[op.vL] = &op;
+    std::vector<uint8_t> cbuf, gbuf;
+    uint32_t inserted = 0;
+    strata_status ls = STRATA_OK;
+    // Both sections are coded in one pass; the buffers grow until they fit.
+    size_t cap_c = 64 + 4 * sr.rounds[r].size(), cap_g = 64 + 8 * sr.rounds[r].size();
+    while (true) {
+      LevelMesh trial = lm;  // the pass refines the mesh: retry from the same state
+      lo.m = &trial.m;
+      std::vector<uint32_t> d2f = dec_to_fine;
+      lo.dec_to_fine = &d2f;
+      cbuf.assign(cap_c, 0);
+      gbuf.assign(cap_g, 0);
+      ConnEncCoder cc, gc;
+      cc.rc.init(cbuf.data(), cbuf.size());
+      gc.rc.init(gbuf.data(), gbuf.size());
+      ls = level_code(cc, gc, lo, trial.m, trial.starts.data(), (uint32_t)trial.starts.size(), opt.position_bits, &inserted);
+      size_t nc = cc.rc.finish(), ng = gc.rc.finish();
+      if (ls != STRATA_OK) throw EncodeError(std::string("internal error: level coder: ") + strata_status_name(ls));
+      if (cc.rc.overflow || gc.rc.overflow) {
+        cap_c = std::max(cap_c, nc + 1024);
+        cap_g = std::max(cap_g, ng + 1024);
+        continue;
+      }
+      cbuf.resize(nc);
+      gbuf.resize(ng);
+      lm = std::move(trial);
+      dec_to_fine = std::move(d2f);
+      break;
+    }
+    if (inserted != sr.rounds[r].size()) throw EncodeError("internal error: a level lost records");
+    std::vector<uint8_t> payload(12);
+    store_le32(&payload[0], lm.m.vcount);
+    store_le32(&payload[4], lm.m.tcount);
+    store_le32(&payload[8], (uint32_t)cbuf.size());
+    payload.insert(payload.end(), cbuf.begin(), cbuf.end());
+    payload.insert(payload.end(), gbuf.begin(), gbuf.end());
+    st.levels.push_back({lm.m.vcount, lm.m.tcount, 0, cbuf.size(), gbuf.size(), false});
+    level_packets.push_back(std::move(payload));
+  }
+  if (lm.m.vcount != V || lm.m.tcount != T) throw EncodeError("internal error: the levels do not reach the input");
+  std::vector<uint32_t> fine_to_dec(V, kUnset);
+  for (uint32_t d = 0; d < V; ++d) fine_to_dec[dec_to_fine[d]] = d;
+
+  // 7. Stream: header, the base packets, one packet per level.
   Header h{};
   h.version_major = kVersionMajor;
   h.version_minor = kVersionMinor;
   h.flags = 0;
   h.vertex_count = V;
   h.triangle_count = T;
-  h.level_count = 1;
-  h.packet_count = 2;
-  h.max_packet_bytes = (uint32_t)std::max<size_t>(std::max(conn.size(), geom.size()), 1);
-  h.stream_bytes = kHeaderBytes + 2 * kPacketHeaderBytes + conn.size() + geom.size();
+  h.level_count = 1 + R;
+  h.packet_count = 2 + R;
+  size_t maxp = std::max(base.conn.size(), base.geom.size());
+  size_t total = kHeaderBytes + 2 * kPacketHeaderBytes + base.conn.size() + base.geom.size();
+  for (const auto& p : level_packets) {
+    maxp = std::max(maxp, p.size());
+    total += kPacketHeaderBytes + p.size();
+  }
+  h.max_packet_bytes = (uint32_t)std::max<size_t>(maxp, 1);
+  h.stream_bytes = total;
   h.position_bits = (uint8_t)opt.position_bits;
   for (int k = 0; k < 3; ++k) h.position_min[k] = mn[k];
   h.position_step = step;
-  h.extra_edges = (uint32_t)n_extra;
-  h.workspace_bytes = nominal_workspace_bytes(V, T, h.extra_edges);
+  h.base_vertex_count = Vb;
+  h.base_triangle_count = Tb;
+  h.extra_edges = base.n_extra;
+  h.workspace_bytes = nominal_workspace_bytes(h);
   std::vector<uint8_t> out(h.stream_bytes);
   header_write(h, out.data());
   size_t pos = kHeaderBytes;
-  packet_header_write(kPacketBaseConnectivity, 0, conn.data(), (uint32_t)conn.size(), &out[pos]);
-  pos += kPacketHeaderBytes;
-  std::memcpy(&out[pos], conn.data(), conn.size());
-  pos += conn.size();
-  packet_header_write(kPacketBaseGeometry, 0, geom.data(), (uint32_t)geom.size(), &out[pos]);
-  pos += kPacketHeaderBytes;
-  std::memcpy(&out[pos], geom.data(), geom.size());
+  auto put_packet = [&](uint8_t type, const std::vector<uint8_t>& p) {
+    packet_header_write(type, 0, p.data(), (uint32_t)p.size(), &out[pos]);
+    pos += kPacketHeaderBytes;
+    if (!p.empty()) std::memcpy(&out[pos], p.data(), p.size());
+    pos += p.size();
+  };
+  put_packet(kPacketBaseConnectivity, base.conn);
+  put_packet(kPacketBaseGeometry, base.geom);
+  st.levels[0].bytes = pos;
+  for (size_t i = 0; i < level_packets.size(); ++i) {
+    put_packet(kPacketLevel, level_packets[i]);
+    st.levels[i + 1].bytes = pos;
+  }
 
   st.vertices = V;
   st.triangles = T;
-  st.header_bytes = kHeaderBytes + 2 * kPacketHeaderBytes;
-  st.connectivity_bytes = conn.size();
-  st.geometry_bytes = geom.size();
+  st.base_vertices = Vb;
+  st.base_triangles = Tb;
+  st.header_bytes = kHeaderBytes + (2 + R) * kPacketHeaderBytes + 12 * R;
+  st.connectivity_bytes = base.conn.size();
+  st.geometry_bytes = base.geom.size();
+  for (size_t i = 1; i < st.levels.size(); ++i) {
+    st.connectivity_bytes += st.levels[i].connectivity_bytes;
+    st.geometry_bytes += st.levels[i].geometry_bytes;
+  }
   st.total_bytes = out.size();
   st.workspace_bytes = h.workspace_bytes;
+  st.rejected_decimations = sr.rejected;
   st.new_index.assign(in_v, kUnset);
-  for (uint32_t i = 0; i < V; ++i) st.new_index[kept[i]] = L.new_of_old[i];
+  for (uint32_t i = 0; i < V; ++i) st.new_index[kept[i]] = fine_to_dec[L.new_of_old[i]];
 
-  // 8. Verification with the real decoder: the stream must give back what was coded.
+  // 8. Verification with the real decoder: the whole stream must give back the input.
   if (opt.verify) {
     strata_header ph;
     size_t need = 0, ws = 0;
@@ -387,19 +589,24 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     view.triangle_capacity = T;
     strata_status ds = strata_decode_quantized(out.data(), out.size(), wsmem.get(), ws, &view, q_out.data());
     if (ds != STRATA_OK) throw EncodeError(std::string("internal error: verification decode failed: ") + strata_status_name(ds));
-    if (idx_out != ctris || q_out != q) throw EncodeError("internal error: verification decode differs from the input");
+    for (uint32_t d = 0; d < V; ++d)
+      for (int k = 0; k < 3; ++k)
+        if (q_out[3 * (size_t)d + k] != qf[3 * (size_t)dec_to_fine[d] + k])
+          throw EncodeError("internal error: verification decode gives other positions");
     // The multiset of oriented triangles must be the input's.
-    auto canon = [](std::vector<uint32_t> t) {
+    auto canon = [](const std::vector<uint32_t>& t) {
       std::vector<std::array<uint32_t, 3>> r(t.size() / 3);
       for (size_t i = 0; i < r.size(); ++i) {
-        uint32_t* p = &t[3 * i];
+        const uint32_t* p = &t[3 * i];
         int mj = (p[1] < p[0] && p[1] < p[2]) ? 1 : (p[2] < p[0] && p[2] < p[1]) ? 2 : 0;
         r[i] = {p[mj], p[(mj + 1) % 3], p[(mj + 2) % 3]};
       }
       std::sort(r.begin(), r.end());
       return r;
     };
-    if (canon(idx_out) != canon(nt)) throw EncodeError("internal error: decoded triangles differ from the input");
+    std::vector<uint32_t> want(ft.size());
+    for (size_t i = 0; i < ft.size(); ++i) want[i] = fine_to_dec[ft[i]];
+    if (canon(idx_out) != canon(want)) throw EncodeError("internal error: decoded triangles differ from the input");
   }
   if (stats_out) *stats_out = std::move(st);
   return out;

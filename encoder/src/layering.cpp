@@ -232,3 +232,51 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
 }
 
 }  // namespace strata
+
+namespace strata {
+
+Layering derive_layering(const Layering& fine, const std::vector<uint32_t>& cnext, const std::vector<uint8_t>& removed) {
+  const uint32_t n = (uint32_t)fine.old_of_new.size();
+  Layering L;
+  L.new_of_old.assign(n, kUnset);
+  for (const auto& fc : fine.components) {
+    Component comp;
+    for (size_t k = 0; k < fc.layers.size(); ++k) {
+      Layer lay;
+      lay.first = (uint32_t)L.old_of_new.size();
+      for (const Contour& c : fc.layers[k].contours) {
+        Contour ct{(uint32_t)L.old_of_new.size(), 0, c.closed};
+        uint32_t u = c.first;
+        do {
+          if (!removed[u]) {
+            L.new_of_old[u] = (uint32_t)L.old_of_new.size();
+            L.old_of_new.push_back(u);
+            ct.length++;
+          }
+          u = cnext[u];
+        } while (u != kUnset && u != c.first);
+        lay.contours.push_back(ct);
+      }
+      lay.count = (uint32_t)L.old_of_new.size() - lay.first;
+      comp.layers.push_back(std::move(lay));
+    }
+    L.components.push_back(std::move(comp));
+  }
+  const uint32_t nb = (uint32_t)L.old_of_new.size();
+  L.layer_of.assign(nb, 0);
+  L.contour_start.assign(nb, 0);
+  L.vflag.assign(nb, 0);
+  for (const auto& comp : L.components)
+    for (size_t k = 0; k < comp.layers.size(); ++k)
+      for (const Contour& ct : comp.layers[k].contours)
+        for (uint32_t j = 0; j < ct.length; ++j) {
+          uint32_t x = ct.first + j;
+          L.layer_of[x] = (uint32_t)k;
+          L.contour_start[x] = ct.first;
+          L.vflag[x] = (uint8_t)((j == 0 ? kVfStart : 0) | (j + 1 < ct.length ? kVfNext : 0) |
+                                 (ct.closed && j + 1 == ct.length ? kVfClose : 0));
+        }
+  return L;
+}
+
+}  // namespace strata

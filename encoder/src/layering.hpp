@@ -38,3 +38,13 @@ struct Layering {
 Layering build_layering(uint32_t vertex_count, const std::vector<uint32_t>& tris);
 
 }  // namespace strata
+
+namespace strata {
+
+// The layering of a coarser mesh that keeps the fine layering's layers and contours: the
+// vertices left (removed[v] == 0, in the fine layering's ids), in the same order, with the
+// contours given by `cnext` (next vertex along the contour, kNone at an open end). new_of_old
+// maps fine layering ids to the coarse numbering.
+Layering derive_layering(const Layering& fine, const std::vector<uint32_t>& cnext, const std::vector<uint8_t>& removed);
+
+}  // namespace strata

@@ -38,11 +38,13 @@ typedef struct strata_header {
   float position_min[3];       /* dequantized position = min + q * step */
   float position_step;
   uint64_t workspace_bytes;    /* workspace a release build needs (strata_workspace_size) */
-  uint32_t extra_edges;        /* non-contour transversal edges (sizes the workspace) */
+  uint32_t base_vertex_count;  /* the coarsest level (level 0) */
+  uint32_t base_triangle_count;
+  uint32_t extra_edges;        /* non-contour transversal edges of the base (sizes the workspace) */
 } strata_header;
 
 /* Size of the fixed header in bytes: the most strata_peek_header ever needs. */
-#define STRATA_HEADER_BYTES 80
+#define STRATA_HEADER_BYTES 96
 
 /* Parses the fixed header. Returns STRATA_OK, STRATA_NEED_INPUT with *need set to the bytes
  * needed, or an error (E_MAGIC, E_VERSION, E_CHECKSUM, E_CORRUPT). Consumes nothing. */
@@ -76,6 +78,26 @@ strata_status strata_decode(const void* data, size_t size, void* workspace, size
 strata_status strata_decode_quantized(const void* data, size_t size, void* workspace,
                                       size_t workspace_size, strata_mesh_view* out,
                                       uint16_t* quantized_positions);
+
+#define STRATA_ALL_LEVELS 0xFFFFFFFFu
+
+typedef struct strata_decode_options {
+  uint32_t max_level;      /* decode levels 0..max_level (0 = the base mesh); STRATA_ALL_LEVELS */
+  uint32_t allow_partial;  /* nonzero: a stream cut short gives the last level it completes */
+} strata_decode_options;
+
+typedef struct strata_decode_result {
+  uint32_t level;          /* the level written to the output */
+  uint32_t level_count;    /* levels in the stream */
+  uint64_t bytes_used;     /* stream bytes that level needed */
+} strata_decode_result;
+
+/* Decodes up to a level, or the finest level a prefix of the stream reaches. The output view
+ * needs room for that level's counts only (E_OUTPUT reports them). options and result may be
+ * NULL (all levels, strict). quantized_positions may be NULL. */
+strata_status strata_decode_ex(const void* data, size_t size, void* workspace, size_t workspace_size,
+                               const strata_decode_options* options, strata_mesh_view* out,
+                               uint16_t* quantized_positions, strata_decode_result* result);
 
 #ifdef __cplusplus
 }

@@ -13,6 +13,15 @@ namespace strata {
 struct EncodeOptions {
   int position_bits = 12;   // quantization bits per coordinate, 8..16
   bool verify = true;       // decode the stream with the real decoder and compare
+  bool progressive = true;  // levels of detail (false: one level, the single-resolution codec)
+  int max_rounds = 16;      // intra-layer simplification rounds at most (one level each)
+};
+
+struct LevelStats {
+  size_t vertices = 0, triangles = 0;
+  size_t bytes = 0;  // stream bytes needed to reach this level (header included)
+  size_t connectivity_bytes = 0, geometry_bytes = 0;  // this level's own sections
+  bool changes_topology = false;
 };
 
 struct EncodeStats {
@@ -24,6 +33,9 @@ struct EncodeStats {
   size_t strip_triangles = 0, fan_triangles = 0;
   size_t header_bytes = 0, connectivity_bytes = 0, geometry_bytes = 0, total_bytes = 0;
   uint64_t workspace_bytes = 0;
+  size_t base_vertices = 0, base_triangles = 0;
+  size_t rejected_decimations = 0;           // candidates the checks refused
+  std::vector<LevelStats> levels;            // in stream order, level 0 = the base mesh
   std::vector<std::string> notes;            // one line per thing the encoder had to change
   // new_index[i] = index in the stream of input vertex i, or UINT32_MAX if dropped.
   std::vector<uint32_t> new_index;

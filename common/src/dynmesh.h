@@ -1,0 +1,100 @@
+// The mesh that refinements operate on, in caller memory: triangle slots with per-vertex
+// corner lists (vertex -> incident triangles), quantized positions, and the layering state
+// each level needs (layer of every vertex, next vertex along its contour). The decoder keeps
+// one in its workspace; the encoder keeps one to verify every decimation with the very same
+// refinement code (refine.h).
+#pragma once
+#include "deps.h"
+
+namespace strata {
+
+constexpr uint32_t kNone = 0xFFFFFFFFu;
+
+struct DynMesh {
+  uint32_t vcap, tcap;      // capacities (the finest level's counts)
+  uint32_t vcount, tcount;  // current level
+  uint32_t* tri;            // 3 * tcap vertex indices
+  uint32_t* corner_next;    // 3 * tcap: next corner around the same vertex
+  uint32_t* vfirst;         // vcap: first corner of each vertex
+  uint16_t* q;              // 3 * vcap quantized coordinates
+  uint32_t* layer;          // vcap: layer id (unique across components)
+  uint32_t* cnext;          // vcap: next vertex along the contour, kNone at an open end
+  uint64_t work, work_limit;  // steps spent walking corner lists, and the cap (hostile input)
+};
+
+static inline void dm_link(DynMesh& m, uint32_t t) {
+  for (uint32_t j = 0; j < 3; ++j) {
+    uint32_t c = 3 * t + j, v = m.tri[c];
+    m.corner_next[c] = m.vfirst[v];
+    m.vfirst[v] = c;
+  }
+}
+
+static inline void dm_unlink_corner(DynMesh& m, uint32_t c) {
+  uint32_t v = m.tri[c];
+  uint32_t* p = &m.vfirst[v];
+  while (*p != kNone) {
+    ++m.work;
+    if (*p == c) { *p = m.corner_next[c]; return; }
+    p = &m.corner_next[*p];
+  }
+}
+
+static inline void dm_unlink(DynMesh& m, uint32_t t) {
+  for (uint32_t j = 0; j < 3; ++j) dm_unlink_corner(m, 3 * t + j);
+}
+
+// Rebuilds every corner list from the triangle slots [0, tcount).
+static inline void dm_relink_all(DynMesh& m) {
+  for (uint32_t v = 0; v < m.vcap; ++v) m.vfirst[v] = kNone;
+  for (uint32_t t = 0; t < m.tcount; ++t) dm_link(m, t);
+}
+
+// Overwrites slot t with (a, b, c).
+static inline void dm_set(DynMesh& m, uint32_t t, uint32_t a, uint32_t b, uint32_t c) {
+  dm_unlink(m, t);
+  m.tri[3 * t] = a;
+  m.tri[3 * t + 1] = b;
+  m.tri[3 * t + 2] = c;
+  dm_link(m, t);
+}
+
+// Appends (a, b, c); the caller has checked tcount < tcap.
+static inline uint32_t dm_append(DynMesh& m, uint32_t a, uint32_t b, uint32_t c) {
+  uint32_t t = m.tcount++;
+  m.tri[3 * t] = a;
+  m.tri[3 * t + 1] = b;
+  m.tri[3 * t + 2] = c;
+  dm_link(m, t);
+  return t;
+}
+
+// Removes slot t, moving the last slot into it (its index changes to t).
+static inline void dm_remove(DynMesh& m, uint32_t t) {
+  uint32_t last = m.tcount - 1;
+  dm_unlink(m, t);
+  if (t != last) {
+    dm_unlink(m, last);
+    for (int j = 0; j < 3; ++j) m.tri[3 * t + j] = m.tri[3 * last + j];
+    dm_link(m, t);
+  }
+  m.tcount--;
+}
+
+static inline int tri_has(const uint32_t* t, uint32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
+
+// The vertex of t that is neither a nor b.
+static inline uint32_t tri_third(const uint32_t* t, uint32_t a, uint32_t b) {
+  for (int j = 0; j < 3; ++j)
+    if (t[j] != a && t[j] != b) return t[j];
+  return kNone;
+}
+
+// Is the cyclic triangle t wound (a, b, ...)?
+static inline int tri_wound(const uint32_t* t, uint32_t a, uint32_t b) {
+  for (int j = 0; j < 3; ++j)
+    if (t[j] == a) return t[(j + 1) % 3] == b;
+  return 0;
+}
+
+}  // namespace strata

@@ -1,0 +1,182 @@
+// One level of detail: the records of one intra-layer simplification round, coded and applied
+// in the paper's order (layer by layer, contour by contour, along each contour from its
+// start). Written once as a template over the coder: the decoder reads and refines; the
+// encoder runs the very same code on its own copy of the decoder's mesh, answering from an
+// oracle, so the stream is verified as it is written.
+#pragma once
+#include "geom.h"
+#include "refine.h"
+
+namespace strata {
+
+struct LevelModels {
+  Prob removed[2][2];      // [previous bit][first edge of the contour]
+  UintModel n_prev[3], n_next[3];  // by the class of the other side's count / previous
+  SintModel res[3][2][4];  // [axis][4-point or midpoint][previous magnitude class]
+  void init() {
+    prob_init(&removed[0][0], 4);
+    for (auto& u : n_prev) u.init();
+    for (auto& u : n_next) u.init();
+    for (auto& a : res)
+      for (auto& b : a)
+        for (auto& m : b) m.init();
+  }
+};
+
+struct NullLevelOracle {
+  int removed_after(uint32_t, uint32_t*, uint32_t*) { return 0; }
+  void inserted(uint32_t, uint32_t) {}
+  void position(uint32_t, uint16_t*) {}
+};
+
+static inline int lv_class(uint32_t n) { return n < 2 ? 0 : n < 4 ? 1 : 2; }
+static inline int lv_mag(int32_t r) {
+  uint32_t a = r < 0 ? (uint32_t)-r : (uint32_t)r;
+  return a == 0 ? 0 : a < 4 ? 1 : a < 32 ? 2 : 3;
+}
+
+// Prediction of a vertex inserted between a and b on a contour: the 4-point rule
+// (-p + 9a + 9b - n) / 16 when both outer neighbours exist, else the midpoint.
+static inline int level_predict(const DynMesh& m, uint32_t p, uint32_t a, uint32_t b, uint32_t n, int32_t maxq,
+                                int32_t out[3]) {
+  const int four = p != kNone && n != kNone;
+  for (int k = 0; k < 3; ++k) {
+    int64_t x;
+    if (four)
+      x = floor_div(-(int64_t)m.q[3 * (size_t)p + k] + 9 * (int64_t)m.q[3 * (size_t)a + k] +
+                        9 * (int64_t)m.q[3 * (size_t)b + k] - m.q[3 * (size_t)n + k] + 8,
+                    16);
+    else
+      x = floor_div((int64_t)m.q[3 * (size_t)a + k] + m.q[3 * (size_t)b + k] + 1, 2);
+    out[k] = (int32_t)(x < 0 ? 0 : x > maxq ? maxq : x);
+  }
+  return four;
+}
+
+// Sets the contour links of the base mesh's vertices [0, vb) from the flags the connectivity
+// traversal left (conn.h) and lists the contour starts in traversal order.
+static inline void level_setup(DynMesh& m, const uint8_t* vflag, uint32_t vb, uint32_t* starts, uint32_t* n_starts) {
+  uint32_t n = 0, cur = 0;
+  for (uint32_t x = 0; x < vb; ++x) {
+    const uint8_t f = vflag[x];
+    if (f & kVfStart) { cur = x; starts[n++] = x; }
+    m.cnext[x] = (f & kVfNext) ? x + 1 : (f & kVfClose) ? cur : kNone;
+  }
+  *n_starts = n;
+}
+
+// c codes the connectivity records, g the positions (two sections, so their sizes are known).
+#ifndef STRATA_LEVEL_PREDICTOR
+#define STRATA_LEVEL_PREDICTOR 6
+#endif
+
+// Multi-parallelogram prediction of a vertex v whose star is complete (every other vertex of
+// the star is decoded): the mean of a + b - c over the triangles (v, a, b) of the star and the
+// triangles (a, b, c) across their outer edges. Returns how many parallelograms were found.
+static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3]) {
+  uint32_t n = 0;
+  sum[0] = sum[1] = sum[2] = 0;
+  for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) {
+    ++m.work;
+    const uint32_t t = c / 3, j = c % 3;
+    const uint32_t a = m.tri[3 * t + (j + 1) % 3], b = m.tri[3 * t + (j + 2) % 3];
+    uint32_t t2, z;
+    if (dm_edge_others(m, a, b, t, &t2, &z) == 0 || z == kNone || z == v) continue;
+    for (int k = 0; k < 3; ++k)
+      sum[k] += (int64_t)m.q[3 * (size_t)a + k] + m.q[3 * (size_t)b + k] - m.q[3 * (size_t)z + k];
+    ++n;
+  }
+  return n;
+}
+
+template <class Coder, class Oracle>
+strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, const uint32_t* contour_starts,
+                         uint32_t n_contours, int bits, uint32_t* inserted_out) {
+  LevelModels md;
+  md.init();
+  const int32_t maxq = (int32_t)((1u << bits) - 1);
+  int prev_mag[3] = {0, 0, 0};
+  uint32_t inserted = 0;
+  uint64_t steps = 0;
+  const uint64_t max_steps = 2ull * m.vcap + n_contours;
+  uint32_t last_np = 1, last_nn = 1;
+  for (uint32_t ci = 0; ci < n_contours; ++ci) {
+    const uint32_t start = contour_starts[ci];
+    if (start >= m.vcount) return STRATA_E_CORRUPT;
+    uint32_t u = start, before = kNone;
+    int prev_bit = 0, first = 1;
+    while (true) {
+      if (++steps > max_steps) return STRATA_E_CORRUPT;
+      const uint32_t w = m.cnext[u];
+      if (w == kNone) break;
+      if (w >= m.vcount) return STRATA_E_CORRUPT;
+      uint32_t np = 0, nn = 0;
+      int bit = Coder::kEnc ? o.removed_after(u, &np, &nn) : 0;
+      c.b(md.removed[prev_bit][first], bit);
+      prev_bit = bit;
+      first = 0;
+      if (bit) {
+        if (!c.u(md.n_prev[lv_class(last_np)], np)) return STRATA_E_CORRUPT;
+        if (!c.u(md.n_next[lv_class(np)], nn)) return STRATA_E_CORRUPT;
+        last_np = np;
+        last_nn = nn;
+        uint32_t v;
+        strata_status s = intra_refine(m, u, np, nn, &v);
+        if (s != STRATA_OK) return s;
+        if (Coder::kEnc) o.inserted(u, v);
+        ++inserted;
+        // Geometry: predicted along the contour (w's successor is still the coarse one).
+        int32_t pred[3];
+        const uint32_t after = w == start ? kNone : m.cnext[w];
+        int four = level_predict(m, before, u, w, after, maxq, pred);
+        if (STRATA_LEVEL_PREDICTOR >= 2) {
+          int64_t ps[3], us[3] = {0, 0, 0};
+          uint32_t np2 = level_parallelogram(m, v, ps), nu = 0;
+          for (uint32_t cc = m.vfirst[v]; cc != kNone; cc = m.corner_next[cc]) {
+            const uint32_t t = cc / 3, j = cc % 3, a = m.tri[3 * t + (j + 1) % 3];
+            for (int k = 0; k < 3; ++k) us[k] += m.q[3 * (size_t)a + k];
+            ++nu;
+          }
+          if (np2) {
+            for (int k = 0; k < 3; ++k) {
+              int64_t para = floor_div(2 * ps[k] + np2, 2 * (int64_t)np2);
+              int64_t umb = floor_div(2 * us[k] + nu, 2 * (int64_t)nu);
+              int64_t x;
+              switch (STRATA_LEVEL_PREDICTOR) {
+                case 2: x = para; break;
+                case 3: x = floor_div(para + pred[k] + 1, 2); break;
+                case 4: x = floor_div(umb + pred[k] + 1, 2); break;
+                case 5: x = floor_div(para + umb + 1, 2); break;
+                default: x = floor_div(para + umb + pred[k] + 1, 3); break;
+              }
+              pred[k] = (int32_t)(x < 0 ? 0 : x > maxq ? maxq : x);
+            }
+            four = 1;
+          } else {
+            four = 0;
+          }
+        }
+        uint16_t qv[3] = {0, 0, 0};
+        if (Coder::kEnc) o.position(v, qv);
+        for (int k = 0; k < 3; ++k) {
+          int32_t r = Coder::kEnc ? (int32_t)qv[k] - pred[k] : 0;
+          if (!g.s(md.res[k][four][prev_mag[k]], r)) return STRATA_E_CORRUPT;
+          int64_t x = (int64_t)pred[k] + r;
+          if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
+          m.q[3 * (size_t)v + k] = (uint16_t)x;
+          prev_mag[k] = lv_mag(r);
+        }
+        before = v;
+      } else {
+        before = u;
+      }
+      (void)last_nn;
+      u = w;
+      if (u == start) break;
+    }
+  }
+  *inserted_out = inserted;
+  return STRATA_OK;
+}
+
+}  // namespace strata

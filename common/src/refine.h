@@ -1,0 +1,145 @@
+// The inverse operations (refinements), written once: the decoder applies them to climb the
+// levels, the encoder runs them on every decimation it makes and keeps the decimation only
+// if they rebuild the fine mesh exactly.
+//
+// Intra-layer refinement (paper, Section 3.2.1). A vertex v was removed from a contour between
+// vL and vR, with n_prev neighbours p_1..p_n in the previous layer and n_next in the next one.
+// The coarse mesh joins vL and vR with a contour edge, and triangulates each side's polygon
+// (vL, p_1, ..., p_n, vR) with the fixed rule of Figure 7: vL takes p_1..p_m, vR takes
+// p_m..p_n, where m = ceil(n / 2) (the first half, rounded up, goes to vL); p_m is joined to
+// both. Refinement finds those fans around vL and vR, starting from the side's triangle on the
+// edge (vL, vR), and replaces the n coarse triangles of each side by the n + 1 triangles of
+// v's star, with the side's winding. Both passes (validate, then apply) walk the same fans, so
+// a stream that does not describe the mesh is refused before anything changes.
+#pragma once
+#include "dynmesh.h"
+#include "strata/common.h"
+
+namespace strata {
+
+constexpr uint32_t kMaxIntraFan = 64;  // n_prev, n_next <= 64 (the encoder never exceeds it)
+
+// Triangles that contain both x and y, other than slot `excl`: how many, the first one in *t
+// and its third vertex in *z.
+static inline uint32_t dm_edge_others(DynMesh& m, uint32_t x, uint32_t y, uint32_t excl, uint32_t* t, uint32_t* z) {
+  uint32_t n = 0;
+  for (uint32_t c = m.vfirst[x]; c != kNone; c = m.corner_next[c]) {
+    ++m.work;
+    uint32_t s = c / 3;
+    if (s == excl) continue;
+    const uint32_t* tv = m.tri + 3 * (size_t)s;
+    if (!tri_has(tv, y)) continue;
+    if (n++ == 0) {
+      *t = s;
+      *z = tri_third(tv, x, y);
+    }
+  }
+  return n;
+}
+
+// One side of an intra-layer refinement. dir = -1: previous layer, +1: next layer.
+static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uint32_t v, uint32_t n, int dir,
+                                       int apply) {
+  const uint32_t L = m.layer[vL];
+  const uint32_t want = L + (uint32_t)dir;  // L - 1 wraps to kNone below layer 0: matches nothing
+  // The side's triangle on the edge (vL, vR).
+  uint32_t t0 = kNone, pm = kNone, found = 0;
+  for (uint32_t c = m.vfirst[vL]; c != kNone; c = m.corner_next[c]) {
+    ++m.work;
+    const uint32_t* tv = m.tri + 3 * (size_t)(c / 3);
+    if (!tri_has(tv, vR)) continue;
+    uint32_t z = tri_third(tv, vL, vR);
+    if (z != kNone && m.layer[z] == want) {
+      if (found++ == 0) { t0 = c / 3; pm = z; }
+    }
+  }
+  if (n == 0) return found == 0 ? STRATA_OK : STRATA_E_CORRUPT;
+  if (found != 1) return STRATA_E_CORRUPT;
+  const uint32_t* t0v = m.tri + 3 * (size_t)t0;
+  int sigma;  // 1: the side is wound as the polygon (vL, p_1, ..., p_n, vR)
+  if (tri_wound(t0v, vL, pm)) sigma = 1;
+  else if (tri_wound(t0v, pm, vL)) sigma = 0;
+  else return STRATA_E_CORRUPT;
+  if (!sigma ? !tri_wound(t0v, vR, pm) : !tri_wound(t0v, pm, vR)) return STRATA_E_CORRUPT;
+  const uint32_t msplit = (n + 1) / 2;
+  // Fan around vL: p_m, p_{m-1}, ..., p_1.
+  uint32_t p = pm, excl = t0;
+  for (uint32_t s = 1; s < msplit; ++s) {
+    uint32_t t, z;
+    if (dm_edge_others(m, vL, p, excl, &t, &z) != 1 || z == kNone || m.layer[z] != want) return STRATA_E_CORRUPT;
+    // Coarse (vL, z, p) wound as the polygon when sigma.
+    if (tri_wound(m.tri + 3 * (size_t)t, vL, z) != sigma) return STRATA_E_CORRUPT;
+    if (apply) {
+      if (sigma) dm_set(m, t, v, z, p);
+      else dm_set(m, t, v, p, z);
+    }
+    excl = t;
+    p = z;
+  }
+  const uint32_t p1 = p;
+  // Fan around vR: p_m, p_{m+1}, ..., p_n.
+  p = pm;
+  excl = t0;
+  for (uint32_t s = msplit; s < n; ++s) {
+    uint32_t t, z;
+    if (dm_edge_others(m, vR, p, excl, &t, &z) != 1 || z == kNone || m.layer[z] != want) return STRATA_E_CORRUPT;
+    // Coarse (vR, p, z) wound as the polygon when sigma.
+    if (tri_wound(m.tri + 3 * (size_t)t, vR, p) != sigma) return STRATA_E_CORRUPT;
+    if (apply) {
+      if (sigma) dm_set(m, t, v, p, z);
+      else dm_set(m, t, v, z, p);
+    }
+    excl = t;
+    p = z;
+  }
+  const uint32_t pn = p;
+  if (apply) {
+    if (sigma) {
+      dm_set(m, t0, v, vL, p1);
+      dm_append(m, v, pn, vR);
+    } else {
+      dm_set(m, t0, v, p1, vL);
+      dm_append(m, v, vR, pn);
+    }
+  }
+  return STRATA_OK;
+}
+
+// Inserts vertex v between the contour neighbours vL and vR = cnext[vL]. Shared core: the
+// encoder calls it with the vertex it removed (to verify the decimation), the decoder through
+// intra_refine with the next free index. v must have no triangles yet.
+static inline strata_status intra_apply(DynMesh& m, uint32_t vL, uint32_t v, uint32_t n_prev, uint32_t n_next) {
+  if (vL >= m.vcap || v >= m.vcap || v == vL) return STRATA_E_CORRUPT;
+  const uint32_t vR = m.cnext[vL];
+  if (vR == kNone || vR >= m.vcap || vR == vL || vR == v || m.layer[vR] != m.layer[vL]) return STRATA_E_CORRUPT;
+  if (n_prev > kMaxIntraFan || n_next > kMaxIntraFan || (n_prev == 0 && n_next == 0)) return STRATA_E_CORRUPT;
+  const uint32_t grow = (n_prev ? 1u : 0u) + (n_next ? 1u : 0u);
+  if (m.tcap - m.tcount < grow) return STRATA_E_CORRUPT;
+  // The edge (vL, vR) carries exactly the sides' triangles.
+  uint32_t t, z;
+  if (dm_edge_others(m, vL, vR, kNone, &t, &z) != grow) return STRATA_E_CORRUPT;
+  strata_status s = intra_side(m, vL, vR, v, n_prev, -1, 0);
+  if (s == STRATA_OK) s = intra_side(m, vL, vR, v, n_next, +1, 0);
+  if (s != STRATA_OK) return s;
+  m.layer[v] = m.layer[vL];
+  s = intra_side(m, vL, vR, v, n_prev, -1, 1);
+  if (s == STRATA_OK) s = intra_side(m, vL, vR, v, n_next, +1, 1);
+  if (s != STRATA_OK) return s;  // only a stream that lies about the mesh gets here
+  m.cnext[vL] = v;
+  m.cnext[v] = vR;
+  return m.work > m.work_limit ? STRATA_E_LIMIT : STRATA_OK;
+}
+
+// Decoder form: v is the next free vertex index.
+static inline strata_status intra_refine(DynMesh& m, uint32_t vL, uint32_t n_prev, uint32_t n_next, uint32_t* v_out) {
+  const uint32_t v = m.vcount;
+  if (v >= m.vcap || vL >= m.vcount || (m.cnext[vL] != kNone && m.cnext[vL] >= m.vcount)) return STRATA_E_CORRUPT;
+  m.vfirst[v] = kNone;
+  strata_status s = intra_apply(m, vL, v, n_prev, n_next);
+  if (s != STRATA_OK) return s;
+  m.vcount++;
+  *v_out = v;
+  return STRATA_OK;
+}
+
+}  // namespace strata
