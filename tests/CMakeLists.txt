@@ -25,3 +25,32 @@ endif()
 add_test(NAME cli_round_trip
   COMMAND ${CMAKE_COMMAND} -DSTRATA=$<TARGET_FILE:strata> -DIN=${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_round_trip.cmake)
+
+# Install test: `cmake --install` to a scratch prefix, then a C project outside the tree finds
+# it with find_package(Strata COMPONENTS decoder), links Strata::decoder and decodes a stream
+# the strata tool made; the same consumer through add_subdirectory of the source tree.
+if(STRATA_INSTALL)
+  foreach(_mode install subdirectory)
+    add_test(NAME ${_mode}_consumer
+      COMMAND ${CMAKE_COMMAND} -DMODE=${_mode} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+              -DSTRATA=$<TARGET_FILE:strata> -DMESH=${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off
+              -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${_mode}_consumer "-DGENERATOR=${CMAKE_GENERATOR}"
+              -DC_COMPILER=${CMAKE_C_COMPILER} -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DCONFIG=$<CONFIG>
+              "-DSANITIZE=${STRATA_SANITIZE}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
+  endforeach()
+endif()
+
+# The decoder examples on the bundled mesh: the C and the C++ wrapper version print the same
+# counts, and a file that is not a stream gives a non-zero exit with the status name.
+if(TARGET strata_example_decode_file_c AND TARGET strata_example_decode_file_cpp)
+  add_test(NAME examples_stream
+    COMMAND strata encode ${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off -o ${CMAKE_CURRENT_BINARY_DIR}/examples.strata)
+  set_tests_properties(examples_stream PROPERTIES FIXTURES_SETUP examples_stream)
+  foreach(_lang c cpp)
+    add_test(NAME example_decode_file_${_lang} COMMAND strata_example_decode_file_${_lang} ${CMAKE_CURRENT_BINARY_DIR}/examples.strata)
+    set_tests_properties(example_decode_file_${_lang} PROPERTIES FIXTURES_REQUIRED examples_stream
+      PASS_REGULAR_EXPRESSION "vertices, 9216 triangles, [0-9]+ workspace bytes\nbounding box: min ")
+    add_test(NAME example_decode_file_${_lang}_bad COMMAND strata_example_decode_file_${_lang} ${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off)
+    set_tests_properties(example_decode_file_${_lang}_bad PROPERTIES WILL_FAIL TRUE)
+  endforeach()
+endif()

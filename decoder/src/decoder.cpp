@@ -272,3 +272,48 @@ extern "C" strata_status strata_decode_ex(const void* data, size_t size, void* w
   return decode_impl((const uint8_t*)data, size, workspace, workspace_size, options, out, quantized_positions,
                      result);
 }
+
+extern "C" strata_status strata_stream_levels(const void* data, size_t size, strata_level_info* levels,
+                                              uint32_t capacity, uint32_t* count) {
+  if (!data || !count || (!levels && capacity)) return STRATA_E_ARG;
+  *count = 0;
+  const uint8_t* d = (const uint8_t*)data;
+  Header h;
+  strata_status s = header_read(d, size, &h);
+  if (s == STRATA_NEED_INPUT) return STRATA_E_TRUNCATED;
+  if (s != STRATA_OK) return s;
+  size_t pos = kHeaderBytes;
+  uint32_t cbytes = 0;
+  for (uint32_t i = 0; i < h.packet_count; ++i) {
+    PacketView pk;
+    size_t used;
+    s = packet_read(d + pos, size - pos, h.max_packet_bytes, &pk, &used);
+    if (s == STRATA_E_TRUNCATED) return STRATA_OK;
+    if (s != STRATA_OK) return s;
+    pos += used;
+    strata_level_info li;
+    if (i == 0) {
+      if (pk.type != kPacketBaseConnectivity) return STRATA_E_CORRUPT;
+      cbytes = pk.payload_bytes;
+      continue;
+    }
+    if (i == 1) {
+      if (pk.type != kPacketBaseGeometry) return STRATA_E_CORRUPT;
+      li.vertex_count = h.base_vertex_count;
+      li.triangle_count = h.base_triangle_count;
+      li.connectivity_bytes = cbytes;
+      li.geometry_bytes = pk.payload_bytes;
+    } else {
+      if (pk.type != kPacketLevel || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
+      li.vertex_count = load_le32(pk.payload);
+      li.triangle_count = load_le32(pk.payload + 4);
+      li.connectivity_bytes = load_le32(pk.payload + 8);
+      if (li.connectivity_bytes > pk.payload_bytes - 12) return STRATA_E_CORRUPT;
+      li.geometry_bytes = pk.payload_bytes - 12 - li.connectivity_bytes;
+    }
+    li.end_offset = pos;
+    if (*count < capacity) levels[*count] = li;
+    ++*count;
+  }
+  return STRATA_OK;
+}

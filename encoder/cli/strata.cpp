@@ -1,7 +1,8 @@
 // strata: the command-line tool.
-//   strata encode IN -o OUT.strata [--bits N]
-//   strata decode IN.strata -o OUT.{ply,obj,off}
+//   strata encode IN -o OUT.strata [--bits N] [--single]
+//   strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N]
 //   strata info IN.strata [--json]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -20,8 +21,8 @@ namespace {
 int usage(FILE* f) {
   std::fprintf(f,
                "usage:\n"
-               "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--no-verify]\n"
-               "  strata decode IN.strata -o OUT.{ply,obj,off} [--ascii]\n"
+               "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--single] [--no-verify]\n"
+               "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--ascii]\n"
                "  strata info IN.strata [--json]\n");
   return f == stderr ? 2 : 0;
 }
@@ -44,8 +45,19 @@ struct Args {
   std::vector<std::string> pos;
   std::string out;
   int bits = 12;
-  bool json = false, ascii = false, verify = true;
+  long level = -1;           // decode: -1 = finest
+  long long bytes = -1;      // decode: -1 = whole stream
+  bool json = false, ascii = false, verify = true, single = false;
 };
+
+long long parse_number(const std::string& opt, const std::string& v, long long lo, long long hi) {
+  char* end = nullptr;
+  long long x = std::strtoll(v.c_str(), &end, 10);
+  if (v.empty() || !end || *end || x < lo || x > hi)
+    throw std::runtime_error(opt + " takes a number from " + std::to_string(lo) + " to " + std::to_string(hi) +
+                             ", got '" + v + "'");
+  return x;
+}
 
 Args parse(int argc, char** argv) {
   Args a;
@@ -56,15 +68,14 @@ Args parse(int argc, char** argv) {
       return argv[++i];
     };
     if (s == "-o" || s == "--output") a.out = value();
-    else if (s == "--bits") {
-      std::string v = value();
-      char* end = nullptr;
-      long b = std::strtol(v.c_str(), &end, 10);
-      if (!end || *end || b < 8 || b > 16) throw std::runtime_error("--bits takes a number from 8 to 16, got '" + v + "'");
-      a.bits = (int)b;
-    } else if (s == "--json") a.json = true;
+    else if (s == "--bits") a.bits = (int)parse_number(s, value(), 8, 16);
+    else if (s == "--level") a.level = (long)parse_number(s, value(), 0, 1000000);
+    else if (s == "--bytes") a.bytes = parse_number(s, value(), 0, (long long)1 << 50);
+    else if (s == "--json") a.json = true;
     else if (s == "--ascii") a.ascii = true;
     else if (s == "--no-verify") a.verify = false;
+    else if (s == "--single") a.single = true;
+    else if (s == "--preserve-topology") {}  // the default until topology-changing levels exist
     else if (!s.empty() && s[0] == '-') throw std::runtime_error("unknown option " + s);
     else a.pos.push_back(s);
   }
@@ -74,15 +85,21 @@ Args parse(int argc, char** argv) {
 struct Decoded {
   strata_header h;
   size_t workspace = 0;
+  strata_decode_result res{};
   std::vector<float> positions;
   std::vector<uint32_t> indices;
 };
 
-Decoded decode_stream(const std::string& path, const std::vector<uint8_t>& d) {
+// Decodes up to `level` (-1: all) from the first `bytes` bytes (-1: all of them).
+Decoded decode_stream(const std::string& path, const std::vector<uint8_t>& d, long level = -1, long long bytes = -1) {
   Decoded r;
   size_t need = 0;
-  strata_status s = strata_peek_header(d.data(), d.size(), &r.h, &need);
-  if (s != STRATA_OK) throw std::runtime_error(path + ": " + strata_status_name(s == STRATA_NEED_INPUT ? STRATA_E_TRUNCATED : s));
+  size_t n = bytes < 0 ? d.size() : (size_t)std::min<long long>(bytes, (long long)d.size());
+  strata_status s = strata_peek_header(d.data(), n, &r.h, &need);
+  if (s == STRATA_NEED_INPUT)
+    throw std::runtime_error(path + ": the first " + std::to_string(n) + " bytes hold no complete header (" +
+                             std::to_string(need) + " needed)");
+  if (s != STRATA_OK) throw std::runtime_error(path + ": " + strata_status_name(s));
   s = strata_workspace_size(&r.h, &r.workspace);
   if (s != STRATA_OK) throw std::runtime_error(path + ": " + strata_status_name(s));
   std::unique_ptr<uint8_t, decltype(&std::free)> ws(
@@ -95,8 +112,13 @@ Decoded decode_stream(const std::string& path, const std::vector<uint8_t>& d) {
   v.indices = r.indices.data();
   v.index_size = 4;
   v.triangle_capacity = r.h.triangle_count;
-  s = strata_decode(d.data(), d.size(), ws.get(), r.workspace, &v);
+  strata_decode_options o{};
+  o.max_level = level < 0 ? STRATA_ALL_LEVELS : (uint32_t)level;
+  o.allow_partial = bytes >= 0;
+  s = strata_decode_ex(d.data(), n, ws.get(), r.workspace, &o, &v, nullptr, &r.res);
   if (s != STRATA_OK) throw std::runtime_error(path + ": " + strata_status_name(s));
+  r.positions.resize(3 * (size_t)v.vertex_count);
+  r.indices.resize(3 * (size_t)v.triangle_count);
   return r;
 }
 
@@ -113,6 +135,7 @@ int cmd_encode(const Args& a) {
   strata::EncodeOptions opt;
   opt.position_bits = a.bits;
   opt.verify = a.verify;
+  opt.progressive = !a.single;
   strata::EncodeStats st;
   std::vector<uint8_t> out = strata::encode(m, opt, &st);
   auto t1 = std::chrono::steady_clock::now();
@@ -120,10 +143,10 @@ int cmd_encode(const Args& a) {
   write_file(a.out, out);
   double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   std::printf("%s: %zu triangles, %zu vertices -> %s: %zu bytes, %.2f bits/triangle "
-              "(connectivity %.2f, geometry %.2f) in %.0f ms\n",
+              "(connectivity %.2f, geometry %.2f), %zu levels from %zu triangles, in %.0f ms\n",
               a.pos[0].c_str(), st.triangles, st.vertices, a.out.c_str(), st.total_bytes,
               8.0 * st.total_bytes / st.triangles, 8.0 * st.connectivity_bytes / st.triangles,
-              8.0 * st.geometry_bytes / st.triangles, ms);
+              8.0 * st.geometry_bytes / st.triangles, st.levels.size(), st.base_triangles, ms);
   return 0;
 }
 
@@ -131,14 +154,18 @@ int cmd_decode(const Args& a) {
   if (a.pos.size() != 1 || a.out.empty()) return usage(stderr);
   std::vector<uint8_t> d = read_file(a.pos[0]);
   auto t0 = std::chrono::steady_clock::now();
-  Decoded r = decode_stream(a.pos[0], d);
+  Decoded r = decode_stream(a.pos[0], d, a.level, a.bytes);
   auto t1 = std::chrono::steady_clock::now();
+  if (a.level >= 0 && (uint32_t)a.level >= r.h.level_count)
+    std::fprintf(stderr, "%s: note: the stream has %u levels; decoded the finest (%u)\n", a.pos[0].c_str(),
+                 r.h.level_count, r.res.level);
   strata::Mesh m;
   m.positions = std::move(r.positions);
   m.triangles = std::move(r.indices);
   strata::save_mesh(a.out, m, a.ascii);
-  std::printf("%s: %u triangles, %u vertices -> %s (decode %.2f ms, workspace %zu bytes)\n", a.pos[0].c_str(),
-              r.h.triangle_count, r.h.vertex_count, a.out.c_str(),
+  std::printf("%s: level %u of %u (%zu triangles, %zu vertices, %llu bytes used) -> %s (decode %.2f ms, workspace %zu bytes)\n",
+              a.pos[0].c_str(), r.res.level, r.h.level_count - 1, m.triangle_count(), m.vertex_count(),
+              (unsigned long long)r.res.bytes_used, a.out.c_str(),
               std::chrono::duration<double, std::milli>(t1 - t0).count(), r.workspace);
   return 0;
 }
@@ -147,39 +174,61 @@ int cmd_info(const Args& a) {
   if (a.pos.size() != 1) return usage(stderr);
   std::vector<uint8_t> d = read_file(a.pos[0]);
   Decoded r = decode_stream(a.pos[0], d);  // a full decode: info only reports valid streams
-  // Section sizes from the packet headers (FORMAT.md: 80-byte header, 12-byte packet headers).
-  size_t pos = STRATA_HEADER_BYTES, sect[3] = {0, 0, 0};
-  for (uint32_t i = 0; i < r.h.packet_count && pos + 12 <= d.size(); ++i) {
-    uint32_t n = (uint32_t)d[pos + 4] | ((uint32_t)d[pos + 5] << 8) | ((uint32_t)d[pos + 6] << 16) | ((uint32_t)d[pos + 7] << 24);
-    uint8_t type = d[pos];
-    if (type >= 1 && type <= 2) sect[type] += n;
-    pos += 12 + n;
-  }
+  std::vector<strata_level_info> lv(r.h.level_count);
+  uint32_t nlev = 0;
+  strata_status s = strata_stream_levels(d.data(), d.size(), lv.data(), (uint32_t)lv.size(), &nlev);
+  if (s != STRATA_OK) throw std::runtime_error(a.pos[0] + ": " + strata_status_name(s));
+  lv.resize(nlev);
+  size_t csum = 0, gsum = 0;
+  for (auto& l : lv) { csum += l.connectivity_bytes; gsum += l.geometry_bytes; }
   const double T = r.h.triangle_count;
-  size_t header = d.size() - sect[1] - sect[2];
-  double cbits = 8.0 * sect[1] / T, gbits = 8.0 * sect[2] / T;
+  const size_t header = d.size() - csum - gsum;
+  // Table 1 of the paper: C/T and (G+C)/T cumulative, and the same per added triangle.
+  struct Row { double ct, gct, dct, dgct; };
+  std::vector<Row> rows;
+  size_t cc = 0, gg = 0, prev_t = 0, prev_c = 0, prev_g = 0;
+  for (auto& l : lv) {
+    cc += l.connectivity_bytes;
+    gg += l.geometry_bytes;
+    double dt = (double)l.triangle_count - prev_t;
+    rows.push_back({8.0 * cc / l.triangle_count, 8.0 * (cc + gg) / l.triangle_count,
+                    dt > 0 ? 8.0 * (cc - prev_c) / dt : 0, dt > 0 ? 8.0 * (cc + gg - prev_c - prev_g) / dt : 0});
+    prev_t = l.triangle_count;
+    prev_c = cc;
+    prev_g = gg;
+  }
   if (a.json) {
     std::printf("{\n  \"file\": \"%s\",\n  \"version\": \"%u.%u\",\n  \"vertices\": %u,\n  \"triangles\": %u,\n"
                 "  \"bytes\": %zu,\n  \"header_bytes\": %zu,\n  \"connectivity_bytes\": %zu,\n  \"geometry_bytes\": %zu,\n"
                 "  \"bits_per_triangle\": %.4f,\n  \"connectivity_bits\": %.4f,\n  \"geometry_bits\": %.4f,\n"
                 "  \"position_bits\": %u,\n  \"packets\": %u,\n  \"max_packet_bytes\": %u,\n"
-                "  \"workspace_bytes\": %zu,\n  \"workspace_bytes_per_triangle\": %.2f,\n"
-                "  \"levels\": [\n    {\"level\": 0, \"vertices\": %u, \"triangles\": %u, \"bytes\": %zu}\n  ]\n}\n",
-                a.pos[0].c_str(), r.h.version_major, r.h.version_minor, r.h.vertex_count, r.h.triangle_count,
-                d.size(), header, sect[1], sect[2], 8.0 * d.size() / T, cbits, gbits, r.h.position_bits,
-                r.h.packet_count, r.h.max_packet_bytes, r.workspace, r.workspace / T, r.h.vertex_count,
-                r.h.triangle_count, d.size());
+                "  \"workspace_bytes\": %zu,\n  \"workspace_bytes_per_triangle\": %.2f,\n  \"levels\": [\n",
+                a.pos[0].c_str(), r.h.version_major, r.h.version_minor, r.h.vertex_count, r.h.triangle_count, d.size(),
+                header, csum, gsum, 8.0 * d.size() / T, 8.0 * csum / T, 8.0 * gsum / T, r.h.position_bits,
+                r.h.packet_count, r.h.max_packet_bytes, r.workspace, r.workspace / T);
+    for (size_t i = 0; i < lv.size(); ++i)
+      std::printf("    {\"level\": %zu, \"vertices\": %u, \"triangles\": %u, \"bytes\": %llu, "
+                  "\"connectivity_bytes\": %u, \"geometry_bytes\": %u, \"c_per_t\": %.3f, \"gc_per_t\": %.3f, "
+                  "\"dc_per_dt\": %.3f, \"dgc_per_dt\": %.3f, \"changes_topology\": false}%s\n",
+                  i, lv[i].vertex_count, lv[i].triangle_count, (unsigned long long)lv[i].end_offset,
+                  lv[i].connectivity_bytes, lv[i].geometry_bytes, rows[i].ct, rows[i].gct, rows[i].dct, rows[i].dgct,
+                  i + 1 < lv.size() ? "," : "");
+    std::printf("  ]\n}\n");
   } else {
     std::printf("%s: Strata stream version %u.%u\n", a.pos[0].c_str(), r.h.version_major, r.h.version_minor);
     std::printf("  vertices       %u\n  triangles      %u\n  position bits  %u (step %g)\n", r.h.vertex_count,
                 r.h.triangle_count, r.h.position_bits, (double)r.h.position_step);
     std::printf("  bytes          %zu (%.2f bits/triangle)\n", d.size(), 8.0 * d.size() / T);
     std::printf("    header+framing %6zu\n    connectivity   %6zu (%.2f bits/triangle)\n    geometry       %6zu (%.2f bits/triangle)\n",
-                header, sect[1], cbits, sect[2], gbits);
+                header, csum, 8.0 * csum / T, gsum, 8.0 * gsum / T);
     std::printf("  packets        %u (largest payload %u bytes)\n", r.h.packet_count, r.h.max_packet_bytes);
     std::printf("  workspace      %zu bytes (%.1f bytes/triangle)\n", r.workspace, r.workspace / T);
-    std::printf("  levels         1\n    level 0: %u vertices, %u triangles, %zu bytes\n", r.h.vertex_count,
-                r.h.triangle_count, d.size());
+    std::printf("  levels         %zu (level 0 = base mesh; bits per triangle as in the paper's Table 1)\n", lv.size());
+    std::printf("    %5s %9s %9s %10s %7s %8s %7s %9s\n", "level", "vertices", "triangles", "bytes", "C/T", "(G+C)/T",
+                "dC/dT", "d(G+C)/dT");
+    for (size_t i = 0; i < lv.size(); ++i)
+      std::printf("    %5zu %9u %9u %10llu %7.2f %8.2f %7.2f %9.2f\n", i, lv[i].vertex_count, lv[i].triangle_count,
+                  (unsigned long long)lv[i].end_offset, rows[i].ct, rows[i].gct, rows[i].dct, rows[i].dgct);
   }
   return 0;
 }

@@ -9,6 +9,8 @@ namespace strata {
 
 namespace {
 
+#define REJECT(k) do { ++w.reasons[k]; return false; } while (0)
+
 using Tri = std::array<uint32_t, 3>;
 
 Tri canonical(const uint32_t* t) {
@@ -18,6 +20,7 @@ Tri canonical(const uint32_t* t) {
 
 struct Work {
   DynMesh m{};
+  size_t* reasons = nullptr;  // SimplifyResult::reject_reasons
   std::vector<uint32_t> tri, corner_next, vfirst, layer, cnext;
   std::vector<uint16_t> q;
 
@@ -139,24 +142,24 @@ void coarse_side(uint32_t vL, uint32_t vR, const std::vector<uint32_t>& p, int s
 bool try_decimate(Work& w, uint32_t vL, uint32_t v, uint32_t vR, IntraOp* op) {
   DynMesh& m = w.m;
   const uint32_t L = m.layer[v];
-  if (m.layer[vL] != L || m.layer[vR] != L) return false;
-  if (w.edge_exists(vL, vR)) return false;
+  if (m.layer[vL] != L || m.layer[vR] != L) REJECT(0);
+  if (w.edge_exists(vL, vR)) REJECT(1);
   std::vector<uint32_t> pp, pn;
   int sp = 1, sn = 1;
   size_t up = 0, un = 0;
-  if (!walk_side(w, v, vL, vR, L - 1, pp, sp, up)) return false;
-  if (!walk_side(w, v, vL, vR, L + 1, pn, sn, un)) return false;
-  if (pp.empty() && pn.empty()) return false;
+  if (!walk_side(w, v, vL, vR, L - 1, pp, sp, up)) REJECT(2);
+  if (!walk_side(w, v, vL, vR, L + 1, pn, sn, un)) REJECT(3);
+  if (pp.empty() && pn.empty()) REJECT(4);
   std::vector<uint32_t> st = w.star(v);
-  if (st.size() != up + un) return false;  // nothing else may touch v
+  if (st.size() != up + un) REJECT(5);  // nothing else may touch v
   // The coarse edges must be new.
   for (auto* side : {&pp, &pn}) {
     const auto& p = *side;
     size_t n = p.size(), msplit = (n + 1) / 2;
     for (size_t i = 2; i <= msplit; ++i)
-      if (w.edge_exists(vL, p[i - 1])) return false;
-    for (size_t i = msplit; i + 1 <= n - 1 + 1 && i < n; ++i)
-      if (w.edge_exists(vR, p[i - 1])) return false;
+      if (w.edge_exists(vL, p[i - 1])) REJECT(6);
+    for (size_t i = msplit; i < n; ++i)
+      if (w.edge_exists(vR, p[i - 1])) REJECT(7);
   }
   std::vector<Tri> coarse;
   coarse_side(vL, vR, pp, sp, coarse);
@@ -192,6 +195,7 @@ bool try_decimate(Work& w, uint32_t vL, uint32_t v, uint32_t vR, IntraOp* op) {
     w.remove_slots(cs);
   }
   if (!ok) {
+    ++w.reasons[8];
     w.add(fine_raw);
     m.cnext[vL] = v;
     m.cnext[v] = vR;
@@ -211,6 +215,7 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
   const uint32_t V = (uint32_t)L.old_of_new.size();
   SimplifyResult r;
   Work w;
+  w.reasons = r.reject_reasons;
   w.layer.assign(V, 0);
   w.cnext.assign(V, kNone);
   uint32_t layer_base = 0;

@@ -28,6 +28,9 @@ struct SimplifyResult {
   std::vector<uint32_t> contour_starts;      // every contour's first vertex, in traversal order
   std::vector<uint32_t> layer_id;            // per layering id: layer, unique across components
   size_t rejected = 0;                       // candidates the checks refused
+  // Why: 0 contour neighbour in another layer, 1 edge (vL, vR) exists, 2/3 previous/next side
+  // not a fan, 4 no side, 5 other triangles at v, 6/7 a coarse edge exists, 8 refinement differs.
+  size_t reject_reasons[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
 };
 
 // tris: the input triangles in layering ids (L.new_of_old applied).

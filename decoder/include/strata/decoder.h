@@ -99,6 +99,20 @@ strata_status strata_decode_ex(const void* data, size_t size, void* workspace, s
                                const strata_decode_options* options, strata_mesh_view* out,
                                uint16_t* quantized_positions, strata_decode_result* result);
 
+/* What each level of a stream costs, read from the packet headers (payload checksums are
+ * verified; nothing is decoded). Level 0 is the base mesh. */
+typedef struct strata_level_info {
+  uint32_t vertex_count, triangle_count;  /* the mesh once this level is applied */
+  uint64_t end_offset;                    /* stream bytes needed to reach this level */
+  uint32_t connectivity_bytes;            /* this level's own connectivity section */
+  uint32_t geometry_bytes;                /* this level's own geometry section */
+} strata_level_info;
+
+/* Fills levels[0 .. min(capacity, level_count)) and sets *count to the number of levels whose
+ * packets lie complete in data[0, size). */
+strata_status strata_stream_levels(const void* data, size_t size, strata_level_info* levels, uint32_t capacity,
+                                   uint32_t* count);
+
 #ifdef __cplusplus
 }
 #endif

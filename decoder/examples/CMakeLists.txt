@@ -1,0 +1,11 @@
+# Examples: decode a .strata file with the C API and with the C++17 wrapper.
+add_executable(strata_example_decode_file_c decode_file.c)
+target_link_libraries(strata_example_decode_file_c PRIVATE strata_decoder)
+set_target_properties(strata_example_decode_file_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+
+add_executable(strata_example_decode_file_cpp decode_file.cpp)
+target_link_libraries(strata_example_decode_file_cpp PRIVATE strata_decoder)
+# The wrapper needs no C++ runtime: build the example the way the decoder is built.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(strata_example_decode_file_cpp PRIVATE -fno-exceptions -fno-rtti -nostdinc++)
+endif()

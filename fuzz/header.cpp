@@ -1,0 +1,221 @@
+// fuzz_header: strata_peek_header and strata_workspace_size on arbitrary bytes.
+//
+// 1. The raw input through strata_peek_header. Checks: the status is one the API documents;
+//    NEED_INPUT only below STRATA_HEADER_BYTES, with *need = STRATA_HEADER_BYTES; bytes past
+//    the header change nothing; every prefix of an accepted header gives NEED_INPUT; an
+//    accepted header obeys the field rules and its workspace query succeeds.
+// 2. The first STRATA_HEADER_BYTES bytes (zero-padded) with the magic, major version 1 and a
+//    correct CRC-32C written in, so mutations reach the field checks. A reference copy of the
+//    header rules (reference_accepts, below: keep it in step with common/src/format.cpp and
+//    FORMAT.md) must agree with strata_peek_header on accept / refuse.
+// 3. A hand-built strata_header (the five count fields from the input's last 21 bytes,
+//    biased towards the format limits and 32-bit edge values; every other field garbage):
+//    strata_workspace_size refuses counts beyond the format limits with STRATA_E_LIMIT,
+//    sizes every valid combination, never wraps (the size lies between what the arrays
+//    must hold and a generous per-element bound), grows with V and T, and ignores every
+//    field but the counts.
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "fuzz_check.h"
+#include "strata/decoder.h"
+
+namespace {
+
+constexpr uint32_t kMaxCount = 0x3FFFFFFFu;  // FORMAT.md: V, T <= 2^30 - 1
+constexpr size_t kH = STRATA_HEADER_BYTES;
+constexpr size_t kCrcAt = kH - 4;
+
+uint32_t crc32c(const uint8_t* p, size_t n) {  // bitwise, independent of common/
+  uint32_t c = 0xFFFFFFFFu;
+  for (size_t i = 0; i < n; ++i) {
+    c ^= p[i];
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0x82F63B78u & (0u - (c & 1)));
+  }
+  return ~c;
+}
+uint16_t le16(const uint8_t* p) { return (uint16_t)(p[0] | p[1] << 8); }
+uint32_t le32(const uint8_t* p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24; }
+uint64_t le64(const uint8_t* p) { return le32(p) | (uint64_t)le32(p + 4) << 32; }
+float lef32(const uint8_t* p) {
+  uint32_t u = le32(p);
+  float f;
+  std::memcpy(&f, &u, 4);
+  return f;
+}
+void put32(uint8_t* p, uint32_t v) {
+  for (int i = 0; i < 4; ++i) p[i] = (uint8_t)(v >> (8 * i));
+}
+
+// The header rules, written out independently of common/src/format.cpp.
+bool reference_accepts(const uint8_t* d) {
+  if (std::memcmp(d, "STRA", 4) != 0 || le16(d + 4) != 1) return false;
+  if (crc32c(d, kCrcAt) != le32(d + kCrcAt)) return false;
+  const uint64_t flags = le32(d + 8), V = le32(d + 12), T = le32(d + 16), levels = le32(d + 20);
+  const uint64_t packets = le32(d + 24), maxp = le32(d + 28), stream = le64(d + 32);
+  const uint64_t Vb = le32(d + 68), Tb = le32(d + 72), E = le32(d + 76);
+  const unsigned bits = d[40];
+  if (flags != 0 || d[41] || d[42] || d[43]) return false;
+  for (size_t i = 80; i < kCrcAt; ++i)
+    if (d[i]) return false;
+  if (bits < 8 || bits > 16) return false;
+  if (V < 3 || V > kMaxCount || T < 1 || T > kMaxCount || V > 3 * T) return false;
+  if (Vb < 3 || Vb > V || Tb < 1 || Tb > T || Vb > 3 * Tb) return false;
+  if (T - Tb > 2 * (V - Vb)) return false;  // a refinement adds one vertex, at most two triangles
+  if (E > 3 * Tb) return false;
+  if (levels < 1 || levels > 256 || packets != levels + 1) return false;
+  if (levels == 1 && (Vb != V || Tb != T)) return false;
+  if (maxp == 0 || stream < kH + packets * 12 || stream > kH + packets * (12 + maxp)) return false;
+  for (int i = 0; i < 4; ++i)
+    if (!std::isfinite(lef32(d + 44 + 4 * i))) return false;
+  return lef32(d + 56) >= 0.0f;
+}
+
+bool counts_valid(const strata_header& h) {
+  return h.vertex_count <= kMaxCount && h.triangle_count <= kMaxCount && h.base_vertex_count <= h.vertex_count &&
+         h.base_triangle_count <= h.triangle_count && (uint64_t)h.extra_edges <= 3ull * h.base_triangle_count;
+}
+
+void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
+  if (h.vertex_count > kMaxCount || h.triangle_count > kMaxCount) {
+    FUZZ_CHECK(s == STRATA_E_LIMIT);
+    return;
+  }
+  const uint64_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count, E = h.extra_edges;
+  const uint64_t floor = 12 * T + 6 * V;                      // triangles and quantized positions
+  const uint64_t ceiling = 64 * (V + T + Vb + E) + 64 * 128;  // any sane layout, red zones included
+  if (counts_valid(h) && ceiling <= (uint64_t)SIZE_MAX) FUZZ_CHECK(s == STRATA_OK);
+  if (s != STRATA_OK) {
+    FUZZ_CHECK(s == STRATA_E_LIMIT);
+    return;
+  }
+  FUZZ_CHECK(bytes >= floor && bytes <= ceiling);
+}
+
+void check_accepted(const strata_header& h) {
+  FUZZ_CHECK(h.version_major == 1 && h.flags == 0 && h.level_count >= 1 && h.packet_count == h.level_count + 1);
+  FUZZ_CHECK(h.vertex_count >= 3 && h.vertex_count <= kMaxCount);
+  FUZZ_CHECK(h.triangle_count >= 1 && h.triangle_count <= kMaxCount);
+  FUZZ_CHECK((uint64_t)h.vertex_count <= 3ull * h.triangle_count);
+  FUZZ_CHECK(h.base_vertex_count >= 3 && h.base_vertex_count <= h.vertex_count);
+  FUZZ_CHECK(h.base_triangle_count >= 1 && h.base_triangle_count <= h.triangle_count);
+  FUZZ_CHECK((uint64_t)h.extra_edges <= 3ull * h.base_triangle_count);
+  FUZZ_CHECK(h.position_bits >= 8 && h.position_bits <= 16);
+  FUZZ_CHECK(h.max_packet_bytes > 0);
+  FUZZ_CHECK(h.stream_bytes >= kH + 12ull * h.packet_count);
+  FUZZ_CHECK(h.stream_bytes <= kH + (uint64_t)h.packet_count * (12 + (uint64_t)h.max_packet_bytes));
+  for (int k = 0; k < 3; ++k) FUZZ_CHECK(std::isfinite(h.position_min[k]));
+  FUZZ_CHECK(std::isfinite(h.position_step) && h.position_step >= 0.0f);
+  size_t bytes = 0;
+  const strata_status s = strata_workspace_size(&h, &bytes);
+  FUZZ_CHECK(s == STRATA_OK);
+  check_workspace(h, s, bytes);
+}
+
+bool documented_peek_status(strata_status s) {
+  return s == STRATA_OK || s == STRATA_NEED_INPUT || s == STRATA_E_MAGIC || s == STRATA_E_VERSION ||
+         s == STRATA_E_CHECKSUM || s == STRATA_E_CORRUPT || s == STRATA_E_UNSUPPORTED;
+}
+
+uint32_t pick_count(uint32_t raw, unsigned sel) {
+  static const uint32_t edges[] = {0,           1,           2,           3,           4,
+                                   0x3FFFFFFEu, 0x3FFFFFFFu, 0x40000000u, 0x55555555u, 0x7FFFFFFFu,
+                                   0x80000000u, 0xAAAAAAABu, 0xFFFFFFFEu, 0xFFFFFFFFu};
+  switch (sel & 3) {
+    case 0: return raw;
+    case 1: return raw & kMaxCount;
+    case 2: return kMaxCount - (raw & 0xFFFF);
+    default: return edges[raw % (sizeof edges / sizeof edges[0])];
+  }
+}
+
+strata_status workspace(const strata_header& h, size_t* bytes) {
+  *bytes = 0;
+  return strata_workspace_size(&h, bytes);
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  // 1. Raw bytes.
+  strata_header h;
+  std::memset(&h, 0, sizeof h);
+  size_t need = 777;
+  const strata_status s = strata_peek_header(data, size, &h, &need);
+  FUZZ_CHECK(documented_peek_status(s));
+  if (s == STRATA_NEED_INPUT) FUZZ_CHECK(size < kH && need == kH);
+  if (size >= kH) {
+    strata_header hh;
+    std::memset(&hh, 0, sizeof hh);
+    FUZZ_CHECK(strata_peek_header(data, kH, &hh, nullptr) == s);
+    if (s == STRATA_OK) FUZZ_CHECK(std::memcmp(&h, &hh, sizeof h) == 0);
+  }
+  if (s == STRATA_OK) {
+    check_accepted(h);
+    for (size_t n = 0; n < kH; ++n) {
+      strata_header hp;
+      FUZZ_CHECK(strata_peek_header(data, n, &hp, &need) == STRATA_NEED_INPUT && need == kH);
+    }
+  }
+  FUZZ_CHECK(strata_peek_header(data, size, nullptr, &need) == STRATA_E_ARG);
+
+  // 2. The same bytes with the magic, the major version and the CRC made right.
+  uint8_t hd[kH] = {0};
+  std::memcpy(hd, data, size < kH ? size : kH);
+  std::memcpy(hd, "STRA", 4);
+  hd[4] = 1;
+  hd[5] = 0;
+  put32(hd + kCrcAt, crc32c(hd, kCrcAt));
+  std::memset(&h, 0, sizeof h);
+  const strata_status s2 = strata_peek_header(hd, kH, &h, nullptr);
+  FUZZ_CHECK(documented_peek_status(s2) && s2 != STRATA_NEED_INPUT && s2 != STRATA_E_MAGIC && s2 != STRATA_E_VERSION &&
+             s2 != STRATA_E_CHECKSUM);
+  FUZZ_CHECK((s2 == STRATA_OK) == reference_accepts(hd));
+  if (s2 == STRATA_OK) check_accepted(h);
+
+  // 3. Hand-built headers: the size arithmetic at and beyond the limits.
+  uint8_t tail[21] = {0};
+  const size_t n = size < sizeof tail ? size : sizeof tail;
+  if (n) std::memcpy(tail + sizeof tail - n, data + size - n, n);
+  strata_header hb;
+  std::memset(&hb, 0xA5, sizeof hb);  // garbage in the fields the size must not depend on
+  const uint32_t sel = tail[18] | (uint32_t)tail[19] << 8 | (uint32_t)tail[20] << 16;
+  hb.vertex_count = pick_count(le32(tail), sel);
+  hb.triangle_count = pick_count(le32(tail + 4), sel >> 2);
+  hb.base_vertex_count = pick_count(le32(tail + 8), sel >> 4);
+  hb.base_triangle_count = pick_count(le32(tail + 12), sel >> 6);
+  hb.extra_edges = pick_count((uint32_t)tail[16] << 8 | tail[17], sel >> 8);
+  if (sel & (1u << 10)) hb.base_vertex_count = hb.vertex_count;  // make valid combinations likely
+  if (sel & (1u << 11)) hb.base_triangle_count = hb.triangle_count;
+  size_t bytes = 0;
+  const strata_status s3 = workspace(hb, &bytes);
+  check_workspace(hb, s3, bytes);
+  strata_header hz;
+  std::memset(&hz, 0, sizeof hz);
+  hz.vertex_count = hb.vertex_count;
+  hz.triangle_count = hb.triangle_count;
+  hz.base_vertex_count = hb.base_vertex_count;
+  hz.base_triangle_count = hb.base_triangle_count;
+  hz.extra_edges = hb.extra_edges;
+  size_t bytes_z = 0;
+  FUZZ_CHECK(workspace(hz, &bytes_z) == s3);
+  if (s3 == STRATA_OK) {
+    FUZZ_CHECK(bytes_z == bytes);
+    // One more vertex or triangle of the finest level never needs less.
+    strata_header hm = hz;
+    size_t more = 0;
+    if (hm.vertex_count < kMaxCount) {
+      ++hm.vertex_count;
+      if (workspace(hm, &more) == STRATA_OK) FUZZ_CHECK(more >= bytes);
+    }
+    hm = hz;
+    if (hm.triangle_count < kMaxCount) {
+      ++hm.triangle_count;
+      if (workspace(hm, &more) == STRATA_OK) FUZZ_CHECK(more >= bytes);
+    }
+  }
+  FUZZ_CHECK(strata_workspace_size(nullptr, &bytes) == STRATA_E_ARG);
+  FUZZ_CHECK(strata_workspace_size(&hb, nullptr) == STRATA_E_ARG);
+  return 0;
+}

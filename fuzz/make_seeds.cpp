@@ -1,0 +1,254 @@
+// Writes the seed corpora of the fuzz targets: a few small meshes (a tetrahedron, a grid with
+// a hole, a Moebius strip, two triangles sharing an edge, a triangle soup), as
+//   OUT/fuzz_decode_oneshot/, OUT/fuzz_decode_oneshot_nocrc/, OUT/fuzz_header/
+//       .strata streams from strata::encode at 8, 12 and 16 bits, progressive and single-level
+//   OUT/fuzz_roundtrip/     the byte format of roundtrip_input.h (int8 and raw-float modes)
+//   OUT/fuzz_mesh_parsers/  a format byte + OFF, ASCII and binary PLY, OBJ, ASCII and binary STL
+// Usage: make_seeds OUT
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "roundtrip_input.h"
+#include "strata/encoder.hpp"
+#include "strata/mesh.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+uint32_t vtx(strata::Mesh& m, double x, double y, double z) {
+  m.positions.insert(m.positions.end(), {(float)x, (float)y, (float)z});
+  return (uint32_t)(m.vertex_count() - 1);
+}
+void tri(strata::Mesh& m, uint32_t a, uint32_t b, uint32_t c) { m.triangles.insert(m.triangles.end(), {a, b, c}); }
+
+strata::Mesh tetrahedron() {
+  strata::Mesh m;
+  vtx(m, 1, 1, 1); vtx(m, -1, -1, 1); vtx(m, -1, 1, -1); vtx(m, 1, -1, -1);
+  tri(m, 0, 1, 2); tri(m, 0, 3, 1); tri(m, 0, 2, 3); tri(m, 1, 3, 2);
+  return m;
+}
+
+strata::Mesh grid_with_hole(int n = 5) {  // n x n cells, the middle one missing
+  strata::Mesh m;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) vtx(m, i, j, 0.1 * std::sin(i) * std::cos(j));
+  auto id = [&](int i, int j) { return (uint32_t)(i * (n + 1) + j); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      if (i == n / 2 && j == n / 2) continue;
+      tri(m, id(i, j), id(i + 1, j), id(i + 1, j + 1));
+      tri(m, id(i, j), id(i + 1, j + 1), id(i, j + 1));
+    }
+  return m;
+}
+
+strata::Mesh moebius(int n = 10, int w = 2) {
+  strata::Mesh m;
+  const double pi = 3.14159265358979323846;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j <= w; ++j) {
+      double u = 2 * pi * i / n, s = -0.5 + (double)j / w;
+      vtx(m, (1 + s * std::cos(u / 2)) * std::cos(u), (1 + s * std::cos(u / 2)) * std::sin(u), s * std::sin(u / 2));
+    }
+  auto id = [&](int i, int j) { return (uint32_t)(i * (w + 1) + j); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < w; ++j) {
+      int i2 = (i + 1) % n;
+      int j2 = i + 1 == n ? w - j : j, j3 = i + 1 == n ? w - j - 1 : j + 1;  // the half twist
+      tri(m, id(i, j), id(i2, j2), id(i2, j3));
+      tri(m, id(i, j), id(i2, j3), id(i, j + 1));
+    }
+  return m;
+}
+
+strata::Mesh two_triangles() {
+  strata::Mesh m;
+  vtx(m, 0, 0, 0); vtx(m, 1, 0, 0); vtx(m, 1, 1, 0); vtx(m, 0, 1, 0.25);
+  tri(m, 0, 1, 2); tri(m, 0, 2, 3);
+  return m;
+}
+
+strata::Mesh soup(int nv = 16, int nt = 24) {  // non-manifold, duplicated, mixed windings
+  strata::Mesh m;
+  uint32_t s = 12345;
+  auto rnd = [&]() { s = s * 1664525u + 1013904223u; return s >> 8; };
+  for (int i = 0; i < nv; ++i) vtx(m, (rnd() % 2001) / 1000.0 - 1, (rnd() % 2001) / 1000.0 - 1, (rnd() % 2001) / 1000.0 - 1);
+  vtx(m, m.positions[0], m.positions[1], m.positions[2]);  // a duplicated position
+  while ((int)m.triangle_count() < nt) {
+    uint32_t a = rnd() % (nv + 1), b = rnd() % (nv + 1), c = rnd() % (nv + 1);
+    if (a != b && b != c && a != c) tri(m, a, b, c);
+  }
+  tri(m, 0, 1, 2); tri(m, 2, 1, 0); tri(m, 0, 1, 2);  // duplicate and opposite windings
+  tri(m, 3, 3, 4);                                      // a degenerate one (dropped)
+  return m;
+}
+
+void write(const fs::path& p, const std::vector<uint8_t>& bytes) {
+  std::ofstream f(p, std::ios::binary | std::ios::trunc);
+  f.write((const char*)bytes.data(), (std::streamsize)bytes.size());
+  if (!f) throw std::runtime_error("cannot write " + p.string());
+}
+std::vector<uint8_t> with_format_byte(uint8_t b, const std::string& s) {
+  std::vector<uint8_t> v{b};
+  v.insert(v.end(), s.begin(), s.end());
+  return v;
+}
+void put_f32(std::string& s, float f) { char b[4]; std::memcpy(b, &f, 4); s.append(b, 4); }
+void put_u32(std::string& s, uint32_t u) { char b[4]; std::memcpy(b, &u, 4); s.append(b, 4); }
+
+std::string to_off(const strata::Mesh& m) {
+  std::ostringstream o;
+  o << "OFF\n" << m.vertex_count() << ' ' << m.triangle_count() << " 0\n";
+  for (size_t i = 0; i < m.vertex_count(); ++i) o << m.positions[3 * i] << ' ' << m.positions[3 * i + 1] << ' ' << m.positions[3 * i + 2] << '\n';
+  for (size_t t = 0; t < m.triangle_count(); ++t) o << "3 " << m.triangles[3 * t] << ' ' << m.triangles[3 * t + 1] << ' ' << m.triangles[3 * t + 2] << '\n';
+  return o.str();
+}
+std::string to_obj(const strata::Mesh& m) {
+  std::ostringstream o;
+  o << "# seed\no mesh\n";
+  for (size_t i = 0; i < m.vertex_count(); ++i) o << "v " << m.positions[3 * i] << ' ' << m.positions[3 * i + 1] << ' ' << m.positions[3 * i + 2] << '\n';
+  o << "vt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\n";
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    o << 'f';
+    for (int k = 0; k < 3; ++k) o << ' ' << m.triangles[3 * t + k] + 1 << '/' << k + 1 << "/1";
+    o << '\n';
+  }
+  return o.str();
+}
+std::string ply_header(const strata::Mesh& m, const char* format) {
+  std::ostringstream o;
+  o << "ply\nformat " << format << " 1.0\nelement vertex " << m.vertex_count()
+    << "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+    << "element face " << m.triangle_count() << "\nproperty list uchar int vertex_indices\nend_header\n";
+  return o.str();
+}
+std::string to_ply_ascii(const strata::Mesh& m) {
+  std::ostringstream o;
+  o << ply_header(m, "ascii");
+  for (size_t i = 0; i < m.vertex_count(); ++i)
+    o << m.positions[3 * i] << ' ' << m.positions[3 * i + 1] << ' ' << m.positions[3 * i + 2] << ' ' << (i * 37) % 256 << " 128 " << (i * 11) % 256 << '\n';
+  for (size_t t = 0; t < m.triangle_count(); ++t) o << "3 " << m.triangles[3 * t] << ' ' << m.triangles[3 * t + 1] << ' ' << m.triangles[3 * t + 2] << '\n';
+  return o.str();
+}
+std::string to_ply_binary(const strata::Mesh& m) {
+  std::string s = ply_header(m, "binary_little_endian");
+  for (size_t i = 0; i < m.vertex_count(); ++i) {
+    for (int k = 0; k < 3; ++k) put_f32(s, m.positions[3 * i + k]);
+    s += (char)(i * 37); s += (char)128; s += (char)(i * 11);
+  }
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    s += (char)3;
+    for (int k = 0; k < 3; ++k) put_u32(s, m.triangles[3 * t + k]);
+  }
+  return s;
+}
+std::string to_stl_ascii(const strata::Mesh& m) {
+  std::ostringstream o;
+  o << "solid seed\n";
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    o << " facet normal 0 0 1\n  outer loop\n";
+    for (int k = 0; k < 3; ++k) {
+      const float* p = &m.positions[3 * m.triangles[3 * t + k]];
+      o << "   vertex " << p[0] << ' ' << p[1] << ' ' << p[2] << '\n';
+    }
+    o << "  endloop\n endfacet\n";
+  }
+  o << "endsolid seed\n";
+  return o.str();
+}
+std::string to_stl_binary(const strata::Mesh& m) {
+  std::string s(80, ' ');
+  s.replace(0, 11, "binary seed");
+  put_u32(s, (uint32_t)m.triangle_count());
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    for (int k = 0; k < 3; ++k) put_f32(s, 0.0f);
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 3; ++a) put_f32(s, m.positions[3 * m.triangles[3 * t + k] + a]);
+    s += std::string(2, '\0');
+  }
+  return s;
+}
+
+// fuzz_roundtrip input: int8 coordinates (the mesh scaled into [-100, 100], scale 1/64), or
+// the raw floats.
+std::vector<uint8_t> to_roundtrip(const strata::Mesh& m, int bits, bool raw) {
+  if (m.vertex_count() > (size_t)fuzz_roundtrip::kMaxVertices) throw std::runtime_error("seed mesh too large for fuzz_roundtrip");
+  float lim = 0;
+  for (float p : m.positions) lim = std::max(lim, std::fabs(p));
+  std::vector<uint8_t> v;
+  v.push_back((uint8_t)(bits - 8 + 9 * 4));  // 4 simplification rounds
+  v.push_back((uint8_t)(1 | (raw ? 2 : 0) | (1 << 2)));  // verify, scale index 1 (1/64), offset 0
+  v.push_back((uint8_t)(m.vertex_count() - 1));
+  for (float p : m.positions) {
+    if (raw) {
+      uint32_t u;
+      std::memcpy(&u, &p, 4);
+      for (int k = 0; k < 4; ++k) v.push_back((uint8_t)(u >> (8 * k)));
+    } else {
+      v.push_back((uint8_t)(int8_t)std::lround(lim > 0 ? p / lim * 100 : 0));
+    }
+  }
+  for (uint32_t i : m.triangles) v.push_back((uint8_t)i);
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: %s OUT_DIR\n", argv[0]);
+    return 2;
+  }
+  try {
+    const fs::path out = argv[1];
+    const char* stream_targets[] = {"fuzz_decode_oneshot", "fuzz_decode_oneshot_nocrc", "fuzz_header"};
+    for (const char* t : {"fuzz_decode_oneshot", "fuzz_decode_oneshot_nocrc", "fuzz_header", "fuzz_roundtrip",
+                          "fuzz_mesh_parsers"}) {
+      fs::remove_all(out / t);  // no stale seeds from an older generator
+      fs::create_directories(out / t);
+    }
+    const std::pair<const char*, strata::Mesh> meshes[] = {
+        {"tetrahedron", tetrahedron()}, {"grid_hole", grid_with_hole()}, {"moebius", moebius()},
+        {"two_triangles", two_triangles()}, {"soup", soup()}};
+    size_t files = 0;
+    for (const auto& nm : meshes) {
+      const std::string name = nm.first;
+      const strata::Mesh& m = nm.second;
+      for (int bits : {8, 12, 16})
+        for (bool progressive : {true, false}) {
+          strata::EncodeOptions opt;
+          opt.position_bits = bits;
+          opt.progressive = progressive;
+          const std::vector<uint8_t> s = strata::encode(m, opt);
+          const std::string file = name + "_" + std::to_string(bits) + (progressive ? "" : "_single") + ".strata";
+          for (const char* t : stream_targets) write(out / t / file, s), ++files;
+        }
+      write(out / "fuzz_roundtrip" / (name + "_int8"), to_roundtrip(m, 12, false));
+      write(out / "fuzz_roundtrip" / (name + "_raw"), to_roundtrip(m, 16, true));
+      const fs::path p = out / "fuzz_mesh_parsers";
+      write(p / (name + ".off"), with_format_byte(0, to_off(m)));
+      write(p / (name + "_ascii.ply"), with_format_byte(1, to_ply_ascii(m)));
+      write(p / (name + "_binary.ply"), with_format_byte(1, to_ply_binary(m)));
+      write(p / (name + ".obj"), with_format_byte(2, to_obj(m)));
+      write(p / (name + "_ascii.stl"), with_format_byte(3, to_stl_ascii(m)));
+      write(p / (name + "_binary.stl"), with_format_byte(3, to_stl_binary(m)));
+      write(p / (name + "_sniffed.off"), with_format_byte(4, to_off(m)));
+      files += 9;
+    }
+    std::printf("make_seeds: wrote %zu files under %s\n", files, out.string().c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "make_seeds: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
