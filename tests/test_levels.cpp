@@ -1,0 +1,201 @@
+// Progressive levels: every level is a valid mesh with the input's topology, levels grow,
+// vertex numbering is stable, the finest level is the input, and a stream cut after a level
+// decodes to exactly that level.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <map>
+#include <numeric>
+#include <set>
+
+#include "meshgen.hpp"
+#include "strata/decoder.h"
+#include "strata/encoder.hpp"
+
+namespace {
+
+struct Level {
+  strata_status status = STRATA_E_ARG;
+  strata_decode_result res{};
+  std::vector<float> pos;
+  std::vector<uint32_t> idx;
+  std::vector<uint16_t> q;
+};
+
+Level decode_level(const std::vector<uint8_t>& s, size_t size, uint32_t max_level, bool partial) {
+  Level L;
+  strata_header h;
+  size_t need = 0, ws = 0;
+  L.status = strata_peek_header(s.data(), size, &h, &need);
+  if (L.status != STRATA_OK) return L;
+  REQUIRE(strata_workspace_size(&h, &ws) == STRATA_OK);
+  void* mem = std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (ws + 15) & ~(size_t)15);
+  L.pos.resize(3 * (size_t)h.vertex_count);
+  L.idx.resize(3 * (size_t)h.triangle_count);
+  L.q.resize(3 * (size_t)h.vertex_count);
+  strata_mesh_view v{};
+  v.positions = L.pos.data();
+  v.vertex_capacity = h.vertex_count;
+  v.indices = L.idx.data();
+  v.index_size = 4;
+  v.triangle_capacity = h.triangle_count;
+  strata_decode_options o{max_level, partial ? 1u : 0u};
+  L.status = strata_decode_ex(s.data(), size, mem, ws, &o, &v, L.q.data(), &L.res);
+  std::free(mem);
+  L.pos.resize(3 * (size_t)v.vertex_count);
+  L.idx.resize(3 * (size_t)v.triangle_count);
+  L.q.resize(3 * (size_t)v.vertex_count);
+  return L;
+}
+
+struct Topology {
+  long components = 0, euler = 0, boundary_loops = 0;
+  bool oriented = true;  // every edge with two triangles is used in opposite directions
+  bool operator==(const Topology& o) const {
+    return components == o.components && euler == o.euler && boundary_loops == o.boundary_loops && oriented == o.oriented;
+  }
+};
+
+long find(std::vector<long>& p, long x) {
+  while (p[x] != x) x = p[x] = p[p[x]];
+  return x;
+}
+
+Topology topology(const std::vector<uint32_t>& idx) {
+  Topology t;
+  std::map<std::pair<uint32_t, uint32_t>, std::vector<int>> edges;  // undirected -> directions
+  std::set<uint32_t> verts;
+  for (size_t i = 0; i < idx.size(); i += 3)
+    for (int j = 0; j < 3; ++j) {
+      uint32_t a = idx[i + j], b = idx[i + (j + 1) % 3];
+      verts.insert(a);
+      edges[{std::min(a, b), std::max(a, b)}].push_back(a < b ? 1 : -1);
+    }
+  t.euler = (long)verts.size() - (long)edges.size() + (long)(idx.size() / 3);
+  uint32_t n = verts.empty() ? 0 : *verts.rbegin() + 1;
+  std::vector<long> p(n), pb(n);
+  std::iota(p.begin(), p.end(), 0);
+  std::iota(pb.begin(), pb.end(), 0);
+  std::set<uint32_t> bverts;
+  for (auto& e : edges) {
+    p[find(p, e.first.first)] = find(p, e.first.second);
+    if (e.second.size() == 1) {
+      pb[find(pb, e.first.first)] = find(pb, e.first.second);
+      bverts.insert(e.first.first);
+      bverts.insert(e.first.second);
+    }
+    if (e.second.size() == 2 && e.second[0] == e.second[1]) t.oriented = false;
+  }
+  std::set<long> roots, broots;
+  for (uint32_t v : verts) roots.insert(find(p, v));
+  for (uint32_t v : bverts) broots.insert(find(pb, v));
+  t.components = (long)roots.size();
+  t.boundary_loops = (long)broots.size();
+  return t;
+}
+
+void check_levels(const strata::Mesh& m) {
+  strata::EncodeStats st;
+  std::vector<uint8_t> s = strata::encode(m, strata::EncodeOptions{}, &st);
+  std::vector<uint32_t> input;
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    uint32_t a = m.triangles[3 * t], b = m.triangles[3 * t + 1], c = m.triangles[3 * t + 2];
+    if (a != b && b != c && a != c) { input.push_back(a); input.push_back(b); input.push_back(c); }
+  }
+  const Topology want = topology(input);
+  std::vector<strata_level_info> lv(st.levels.size() + 1);
+  uint32_t nlev = 0;
+  REQUIRE(strata_stream_levels(s.data(), s.size(), lv.data(), (uint32_t)lv.size(), &nlev) == STRATA_OK);
+  REQUIRE(nlev == st.levels.size());
+  Level prev;
+  for (uint32_t k = 0; k < nlev; ++k) {
+    INFO("level " << k << " of " << nlev);
+    Level L = decode_level(s, s.size(), k, false);
+    REQUIRE(L.status == STRATA_OK);
+    REQUIRE(L.res.level == k);
+    CHECK(L.idx.size() / 3 == lv[k].triangle_count);
+    CHECK(L.pos.size() / 3 == lv[k].vertex_count);
+    CHECK(lv[k].triangle_count == st.levels[k].triangles);
+    CHECK(lv[k].end_offset == st.levels[k].bytes);
+    // A valid mesh: indices in range, no repeated index, every vertex used.
+    std::vector<uint8_t> used(L.pos.size() / 3, 0);
+    for (size_t i = 0; i < L.idx.size(); i += 3) {
+      REQUIRE(L.idx[i] < used.size());
+      REQUIRE(L.idx[i + 1] < used.size());
+      REQUIRE(L.idx[i + 2] < used.size());
+      REQUIRE(L.idx[i] != L.idx[i + 1]);
+      REQUIRE(L.idx[i + 1] != L.idx[i + 2]);
+      REQUIRE(L.idx[i] != L.idx[i + 2]);
+      used[L.idx[i]] = used[L.idx[i + 1]] = used[L.idx[i + 2]] = 1;
+    }
+    CHECK(std::count(used.begin(), used.end(), 0) == 0);
+    // The input's topology on every level (intra-layer levels never change it).
+    CHECK(topology(L.idx) == want);
+    if (k > 0) {
+      // Levels grow, and the earlier vertices keep their index and position.
+      CHECK(L.idx.size() > prev.idx.size());
+      CHECK(L.pos.size() > prev.pos.size());
+      CHECK(std::equal(prev.q.begin(), prev.q.end(), L.q.begin()));
+    }
+    // A stream cut right after this level's packet decodes to this level.
+    Level cut = decode_level(s, lv[k].end_offset, STRATA_ALL_LEVELS, true);
+    REQUIRE(cut.status == STRATA_OK);
+    CHECK(cut.res.level == k);
+    CHECK(cut.idx == L.idx);
+    CHECK(cut.q == L.q);
+    // One byte less stops at the level before (or fails: no base mesh yet).
+    Level shorter = decode_level(s, lv[k].end_offset - 1, STRATA_ALL_LEVELS, true);
+    if (k == 0) CHECK(shorter.status == STRATA_E_TRUNCATED);
+    else {
+      REQUIRE(shorter.status == STRATA_OK);
+      CHECK(shorter.res.level == k - 1);
+    }
+    prev = std::move(L);
+  }
+  CHECK(prev.idx.size() / 3 == st.triangles);
+}
+
+}  // namespace
+
+TEST_CASE("levels of a closed sphere", "[levels]") {
+  strata::EncodeStats st;
+  strata::Mesh m = meshgen::sphere(24, 32);
+  strata::encode(m, strata::EncodeOptions{}, &st);
+  CHECK(st.levels.size() >= 3);                     // the simplification does reduce it
+  CHECK(st.base_triangles < m.triangle_count() / 2);
+  check_levels(m);
+}
+
+TEST_CASE("levels of an open grid with holes", "[levels]") {
+  check_levels(meshgen::grid_with_holes(24, {{3, 3}, {10, 12}, {15, 4}, {5, 16}, {20, 20}}));
+}
+
+TEST_CASE("levels of a genus-3 surface", "[levels]") { check_levels(meshgen::genus3()); }
+
+TEST_CASE("levels of a Moebius strip", "[levels]") { check_levels(meshgen::moebius(80, 6)); }
+
+TEST_CASE("levels of several components, fins and joined spheres", "[levels]") {
+  strata::Mesh m;
+  meshgen::append(m, meshgen::sphere(12, 16), 0, 0, 0);
+  meshgen::append(m, meshgen::fins(), 4, 0, 0);
+  meshgen::append(m, meshgen::spheres_joined(3), 0, 6, 0);
+  meshgen::append(m, meshgen::isolated_and_duplicated(6), 0, 0, 8);
+  check_levels(m);
+}
+
+TEST_CASE("levels of triangle soups", "[levels]") {
+  for (uint32_t seed = 1; seed <= 6; ++seed) {
+    INFO("seed " << seed);
+    check_levels(meshgen::soup(30, 120, seed));
+  }
+}
+
+TEST_CASE("a single-rate stream has one level", "[levels]") {
+  strata::EncodeOptions o;
+  o.progressive = false;
+  strata::EncodeStats st;
+  strata::encode(meshgen::sphere(16, 24), o, &st);
+  CHECK(st.levels.size() == 1);
+  CHECK(st.base_triangles == st.triangles);
+}
