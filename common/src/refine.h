@@ -7,8 +7,8 @@
 // The coarse mesh joins vL and vR with a contour edge, and triangulates each side's polygon
 // (vL, p_1, ..., p_n, vR) with the fixed rule of Figure 7: vL takes p_1..p_m, vR takes
 // p_m..p_n, where m = ceil(n / 2) (the first half, rounded up, goes to vL); p_m is joined to
-// both. Refinement finds those fans around vL and vR, starting from the side's triangle on the
-// edge (vL, vR), and replaces the n coarse triangles of each side by the n + 1 triangles of
+// both; p_m lies off v's layer (the p_i in between may lie in it). Refinement finds those fans
+// around vL and vR, starting from the side's triangle on the edge (vL, vR), and replaces the n coarse triangles of each side by the n + 1 triangles of
 // v's star, with the side's winding. Both passes (validate, then apply) walk the same fans, so
 // a stream that does not describe the mesh is refused before anything changes.
 #pragma once
@@ -41,15 +41,15 @@ static inline uint32_t dm_edge_others(DynMesh& m, uint32_t x, uint32_t y, uint32
 static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uint32_t v, uint32_t n, int dir,
                                        int apply) {
   const uint32_t L = m.layer[vL];
-  const uint32_t want = L + (uint32_t)dir;  // L - 1 wraps to kNone below layer 0: matches nothing
-  // The side's triangle on the edge (vL, vR).
+  // The side's triangle on the edge (vL, vR): its apex lies below (dir < 0) or above layer L.
+  // (Layers are compared, not counted, so the ids of a coarse level may have gaps.)
   uint32_t t0 = kNone, pm = kNone, found = 0;
   for (uint32_t c = m.vfirst[vL]; c != kNone; c = m.corner_next[c]) {
     ++m.work;
     const uint32_t* tv = m.tri + 3 * (size_t)(c / 3);
     if (!tri_has(tv, vR)) continue;
     uint32_t z = tri_third(tv, vL, vR);
-    if (z != kNone && m.layer[z] == want) {
+    if (z != kNone && (dir < 0 ? m.layer[z] < L : m.layer[z] > L)) {
       if (found++ == 0) { t0 = c / 3; pm = z; }
     }
   }
@@ -66,7 +66,7 @@ static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uin
   uint32_t p = pm, excl = t0;
   for (uint32_t s = 1; s < msplit; ++s) {
     uint32_t t, z;
-    if (dm_edge_others(m, vL, p, excl, &t, &z) != 1 || z == kNone || m.layer[z] != want) return STRATA_E_CORRUPT;
+    if (dm_edge_others(m, vL, p, excl, &t, &z) != 1 || z == kNone || z == vR) return STRATA_E_CORRUPT;
     // Coarse (vL, z, p) wound as the polygon when sigma.
     if (tri_wound(m.tri + 3 * (size_t)t, vL, z) != sigma) return STRATA_E_CORRUPT;
     if (apply) {
@@ -82,7 +82,7 @@ static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uin
   excl = t0;
   for (uint32_t s = msplit; s < n; ++s) {
     uint32_t t, z;
-    if (dm_edge_others(m, vR, p, excl, &t, &z) != 1 || z == kNone || m.layer[z] != want) return STRATA_E_CORRUPT;
+    if (dm_edge_others(m, vR, p, excl, &t, &z) != 1 || z == kNone || z == vL) return STRATA_E_CORRUPT;
     // Coarse (vR, p, z) wound as the polygon when sigma.
     if (tri_wound(m.tri + 3 * (size_t)t, vR, p) != sigma) return STRATA_E_CORRUPT;
     if (apply) {

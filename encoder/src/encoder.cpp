@@ -446,6 +446,11 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   so.max_rounds = opt.progressive ? opt.max_rounds : 0;
   SimplifyResult sr = simplify_intra(L, ft, so);
   const uint32_t R = (uint32_t)sr.rounds.size();
+  if (std::getenv("STRATA_TRACE_SIMPLIFY")) {
+    std::fprintf(stderr, "simplify: %u rounds, rejected by reason:", R);
+    for (size_t k = 0; k < 9; ++k) std::fprintf(stderr, " %zu", sr.reject_reasons[k]);
+    std::fprintf(stderr, "\n");
+  }
 
   // 5. The base mesh: the coarsest level, numbered by its inherited layering.
   Layering Lb = derive_layering(L, sr.cnext, sr.removed);

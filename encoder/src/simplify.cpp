@@ -70,39 +70,17 @@ struct Work {
   }
 };
 
-// One side of v's star: p_1..p_n from vL to vR through layer `want`, and its winding.
-// Returns false if the side is not a simple fan.
-bool walk_side(Work& w, uint32_t v, uint32_t vL, uint32_t vR, uint32_t want, std::vector<uint32_t>& p, int& sigma,
-               size_t& tris_used) {
+// One arc of v's link, from vL to vR, starting with triangle t0 = (v, vL, z0): p_1..p_n and the
+// winding (sigma: the triangles are wound v -> vL -> p_1, v -> p_i -> p_{i+1}, v -> p_n -> vR).
+// Returns false unless it is a simple fan of at most kMaxIntraFan vertices.
+bool walk_arc(Work& w, uint32_t v, uint32_t vL, uint32_t vR, uint32_t t0, uint32_t z0, std::vector<uint32_t>& p,
+              int& sigma) {
   DynMesh& m = w.m;
   p.clear();
-  tris_used = 0;
-  // Triangles on the edge (v, vL) whose third vertex lies in layer `want`.
-  uint32_t first_t = kNone, first_z = kNone, found = 0;
-  for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) {
-    const uint32_t* t = m.tri + 3 * (size_t)(c / 3);
-    if (!tri_has(t, vL)) continue;
-    uint32_t z = tri_third(t, v, vL);
-    if (m.layer[z] == want) {
-      ++found;
-      first_t = c / 3;
-      first_z = z;
-    }
-  }
-  if (found > 1) return false;
-  if (found == 0) {
-    // An empty side: nothing of v may reach layer `want`.
-    for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) {
-      const uint32_t* t = m.tri + 3 * (size_t)(c / 3);
-      for (int j = 0; j < 3; ++j)
-        if (m.layer[t[j]] == want) return false;
-    }
-    return true;
-  }
-  sigma = tri_wound(m.tri + 3 * (size_t)first_t, v, vL) ? 1 : 0;
-  uint32_t prev_t = first_t, cur = first_z;
+  if (z0 == vR) return false;  // the triangle (v, vL, vR): vL and vR are already joined
+  sigma = tri_wound(m.tri + 3 * (size_t)t0, v, vL) ? 1 : 0;
+  uint32_t prev_t = t0, cur = z0;
   p.push_back(cur);
-  tris_used = 1;
   while (true) {
     uint32_t nt = kNone, nz = kNone, cnt = 0;
     for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) {
@@ -114,18 +92,60 @@ bool walk_side(Work& w, uint32_t v, uint32_t vL, uint32_t vR, uint32_t want, std
       nt = s;
       nz = tri_third(t, v, cur);
     }
-    if (cnt != 1) return false;
-    // Winding: (v, p_i, p_{i+1}) and (v, p_n, vR) are wound v -> p_i when sigma.
+    if (cnt != 1) return false;  // a boundary or a non-manifold edge inside the arc
     if (tri_wound(m.tri + 3 * (size_t)nt, v, cur) != sigma) return false;
-    ++tris_used;
-    if (nz == vR) break;
-    if (m.layer[nz] != want || p.size() >= kMaxIntraFan) return false;
+    if (nz == vR) return true;
+    if (nz == vL || p.size() >= kMaxIntraFan) return false;
     if (std::find(p.begin(), p.end(), nz) != p.end()) return false;
     p.push_back(nz);
     prev_t = nt;
     cur = nz;
   }
-  return true;
+}
+
+// The two sides of v's star: pp (towards the previous layer) and pn (the next one), each a fan
+// from vL to vR, or empty where v lies on the mesh boundary. A side may pass through vertices of
+// v's own layer, but its middle vertex p_m (which the refinement finds on the edge (vL, vR))
+// must lie off the layer, and a side never reaches both neighbouring layers.
+bool star_sides(Work& w, uint32_t v, uint32_t vL, uint32_t vR, std::vector<uint32_t>& pp, int& sp,
+                std::vector<uint32_t>& pn, int& sn) {
+  DynMesh& m = w.m;
+  const uint32_t L = m.layer[v];
+  uint32_t ts[3], zs[3], n = 0;
+  for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) {
+    const uint32_t* t = m.tri + 3 * (size_t)(c / 3);
+    if (!tri_has(t, vL)) continue;
+    if (n == 2) return false;  // non-manifold edge (v, vL)
+    ts[n] = c / 3;
+    zs[n] = tri_third(t, v, vL);
+    ++n;
+  }
+  if (n == 0) return false;
+  pp.clear();
+  pn.clear();
+  size_t used = 0;
+  for (uint32_t i = 0; i < n; ++i) {
+    std::vector<uint32_t> arc;
+    int sigma = 1;
+    if (!walk_arc(w, v, vL, vR, ts[i], zs[i], arc, sigma)) return false;
+    bool lower = false, upper = false;
+    for (uint32_t x : arc) {
+      lower |= m.layer[x] < L;
+      upper |= m.layer[x] > L;
+    }
+    if (lower == upper) return false;  // both layers, or neither
+    const uint32_t pm = arc[(arc.size() + 1) / 2 - 1];
+    if (m.layer[pm] == L) return false;
+    auto& dst = lower ? pp : pn;
+    if (!dst.empty()) return false;  // two arcs on the same side
+    dst = arc;
+    (lower ? sp : sn) = sigma;
+    used += arc.size() + 1;
+  }
+  // Nothing else may touch v; with one arc, v must lie on the boundary.
+  size_t deg = 0;
+  for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) ++deg;
+  return deg == used;
 }
 
 // The coarse triangulation of one side (Figure 7).
@@ -146,12 +166,9 @@ bool try_decimate(Work& w, uint32_t vL, uint32_t v, uint32_t vR, IntraOp* op) {
   if (w.edge_exists(vL, vR)) REJECT(1);
   std::vector<uint32_t> pp, pn;
   int sp = 1, sn = 1;
-  size_t up = 0, un = 0;
-  if (!walk_side(w, v, vL, vR, L - 1, pp, sp, up)) REJECT(2);
-  if (!walk_side(w, v, vL, vR, L + 1, pn, sn, un)) REJECT(3);
+  if (!star_sides(w, v, vL, vR, pp, sp, pn, sn)) REJECT(2);
   if (pp.empty() && pn.empty()) REJECT(4);
   std::vector<uint32_t> st = w.star(v);
-  if (st.size() != up + un) REJECT(5);  // nothing else may touch v
   // The coarse edges must be new.
   for (auto* side : {&pp, &pn}) {
     const auto& p = *side;
