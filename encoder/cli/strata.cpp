@@ -127,7 +127,12 @@ int cmd_encode(const Args& a) {
   strata::LoadReport rep;
   auto t0 = std::chrono::steady_clock::now();
   strata::Mesh m = strata::load_mesh(a.pos[0], &rep);
-  for (auto& n : rep.notes) std::fprintf(stderr, "%s: note: %s\n", a.pos[0].c_str(), n.c_str());
+  for (const std::string& n : rep.notes) {
+    // The reader's notes already start with the file name.
+    const std::string prefix = a.pos[0] + ": ";
+    std::string text = n.compare(0, prefix.size(), prefix) == 0 ? n.substr(prefix.size()) : n;
+    std::fprintf(stderr, "%s: note: %s\n", a.pos[0].c_str(), text.c_str());
+  }
   if (rep.polygons_triangulated)
     std::fprintf(stderr, "%s: note: fan-triangulated %zu polygon(s)\n", a.pos[0].c_str(), rep.polygons_triangulated);
   if (rep.welded_vertices)

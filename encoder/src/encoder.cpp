@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <unordered_map>
 
@@ -408,6 +409,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     st.notes.push_back("dropped " + std::to_string(st.dropped_unreferenced) + " unreferenced vertex(es)");
   const uint32_t V = (uint32_t)kept.size(), T = (uint32_t)(tris.size() / 3);
   if (T == 0) throw EncodeError("the mesh has no triangle to encode");
+  // Attributes are not in format 1.0 yet: say so rather than lose them quietly.
+  if (mesh.colors.present()) st.notes.push_back("vertex colors are not coded by this version: dropped");
+  if (mesh.normals.present()) st.notes.push_back("normals are not coded by this version: dropped");
+  if (mesh.uvs.present()) st.notes.push_back("texture coordinates are not coded by this version: dropped");
 
   // 2. Quantization over a cubic grid spanning the bounding box (as Draco does).
   float mn[3] = {INFINITY, INFINITY, INFINITY}, mx[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -447,6 +452,14 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   SimplifyResult sr = simplify_intra(L, ft, so);
   const uint32_t R = (uint32_t)sr.rounds.size();
   if (std::getenv("STRATA_TRACE_SIMPLIFY")) {
+    std::map<uint32_t, size_t> hist;
+    size_t nc = 0;
+    for (const auto& comp : L.components)
+      for (const auto& lay : comp.layers)
+        for (const auto& ct : lay.contours) { hist[std::min<uint32_t>(ct.length, 10)]++; ++nc; }
+    std::fprintf(stderr, "layering: %zu contours; by length:", nc);
+    for (auto& kv : hist) std::fprintf(stderr, " %u:%zu", kv.first, kv.second);
+    std::fprintf(stderr, "\n");
     std::fprintf(stderr, "simplify: %u rounds, rejected by reason:", R);
     for (size_t k = 0; k < 9; ++k) std::fprintf(stderr, " %zu", sr.reject_reasons[k]);
     std::fprintf(stderr, "\n");

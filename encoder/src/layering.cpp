@@ -13,6 +13,10 @@ namespace {
 // edges). Strata's contours run on through them: every transversal edge that is not a contour
 // edge is coded as an extra edge, and longer contours cost fewer bits (FORMAT.md).
 constexpr bool kStopAtBranches = false;
+#ifndef STRATA_WARNSDORFF
+#define STRATA_WARNSDORFF 1
+#endif
+constexpr bool kWarnsdorff = STRATA_WARNSDORFF;
 
 // Unique vertex neighbours in CSR form.
 struct Adjacency {
@@ -73,6 +77,25 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
     return d;
   };
   auto less_key = [&](uint32_t a, uint32_t b) { return key[a] != key[b] ? key[a] < key[b] : a < b; };
+  // Unassigned same-layer neighbours of w other than `from`: a walk that goes first to the
+  // vertex with the fewest onward moves (Warnsdorff's rule) strands fewer vertices in
+  // one-vertex contours.
+  auto onward = [&](uint32_t w, uint32_t from) {
+    uint32_t d = 0;
+    for (uint32_t i = adj.begin(w); i < adj.end(w); ++i) {
+      uint32_t x = adj.nb[i];
+      d += x != from && layer[x] == layer[w] && !assigned[x];
+    }
+    return d;
+  };
+  auto better_next = [&](uint32_t w, uint32_t best, uint32_t from) {
+    if (best == kUnset) return true;
+    if (kWarnsdorff) {
+      uint32_t dw = onward(w, from), db = onward(best, from);
+      if (dw != db) return dw < db;
+    }
+    return less_key(w, best);
+  };
 
   for (uint32_t seed = 0; seed < n; ++seed) {
     if (layer[seed] != kUnset) continue;
@@ -108,7 +131,7 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
                 if (w == chain.front() && !first && chain.size() >= 3) hits_start = true;
                 continue;
               }
-              if (best == kUnset || less_key(w, best)) best = w;
+              if (better_next(w, best, cur)) best = w;
             }
             if (best == kUnset) {
               if (hits_start) closed = true;
@@ -133,7 +156,7 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
             for (uint32_t i = adj.begin(cur); i < adj.end(cur); ++i) {
               uint32_t w = adj.nb[i];
               if (layer[w] != layer[cur] || w == prev || assigned[w]) continue;
-              if (best == kUnset || less_key(w, best)) best = w;
+              if (better_next(w, best, cur)) best = w;
             }
             if (best == kUnset) break;
             assigned[best] = 1;
