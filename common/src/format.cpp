@@ -86,6 +86,11 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   for (int i = 0; i < 3; ++i)
     if (!finite_float(h->position_min[i])) return STRATA_E_CORRUPT;
   if (!finite_float(h->position_step) || !(h->position_step >= 0.0f)) return STRATA_E_CORRUPT;
+  // Every grid point must dequantize to a finite float: min + q * step for q up to 2^bits - 1.
+  const float top = (float)((1u << h->position_bits) - 1);
+  for (int i = 0; i < 3; ++i)
+    if (!finite_float(h->position_min[i] + top * h->position_step) || !finite_float(top * h->position_step))
+      return STRATA_E_CORRUPT;
   return STRATA_OK;
 }
 

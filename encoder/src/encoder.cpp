@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <memory>
 #include <unordered_map>
@@ -426,9 +427,16 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   const uint32_t maxq = (1u << opt.position_bits) - 1;
   double extent = std::max({(double)mx[0] - mn[0], (double)mx[1] - mn[1], (double)mx[2] - mn[2]});
   float step = extent > 0 ? (float)(extent / maxq) : 0.0f;
-  if (step > 0) {
-    // The float step must still reach the far corner of the box.
+  if (extent > 0) {
+    // A box too small for normal floats still gets a usable step; the float step must reach
+    // the far corner of the box, and every grid point must stay a finite float.
+    step = std::max(step, std::numeric_limits<float>::min());
     while ((double)step * maxq < extent) step = std::nextafter(step, INFINITY);
+    // Every grid point min + q * step must be a finite float (the decoder refuses others).
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(mn[k] + (float)maxq * step) || !std::isfinite((float)maxq * step))
+        throw EncodeError("the bounding box spans more than the float range (largest extent " +
+                          std::to_string(extent) + "): it cannot be quantized");
   }
   std::vector<uint16_t> qold(3 * (size_t)V);
   for (uint32_t i = 0; i < V; ++i)
