@@ -42,6 +42,7 @@ struct ConnModels {
   UintModel loose_count, loose_m, loose_a;
   Prob loose_in_b[2];
   SintModel loose_b;
+  SintModel rank_delta, lid_delta;
   Prob ext_zero[4][3], kkk_zero[2];
   UintModel ext_more, ext_delta[2], kkk_more, kkk_same;
   SintModel kkk_apex;
@@ -59,6 +60,8 @@ struct ConnModels {
     loose_count.init(); loose_m.init(); loose_a.init();
     prob_init(loose_in_b, 2);
     loose_b.init();
+    rank_delta.init();
+    lid_delta.init();
     prob_init(&ext_zero[0][0], 12);
     prob_init(kkk_zero, 2);
     ext_more.init(); ext_delta[0].init(); ext_delta[1].init(); kkk_more.init(); kkk_same.init();
@@ -83,10 +86,12 @@ struct ConnWork {
   // statistics (encoder reports)
   uint32_t n_components, n_layers, n_contours, n_strip_tris, n_fan_tris;
   const ConnModels* models;  // set by conn_code (for the encoder's cost trace)
-  // Optional (may be null): per vertex, its layer id, unique across components (component c's
-  // layer k is base_c + k, and base_{c+1} = base_c + layers_c + 1, so no two components'
-  // layers are adjacent ids).
+  // Per vertex: the layer id of its contour in the input's layering (refinements compare them).
   uint32_t* layer_out;
+  // Per contour rank (the input's traversal order): its first vertex, kUnset if absent. The
+  // caller fills [0, n_ranks) with kUnset.
+  uint32_t* starts;
+  uint32_t n_ranks;
 };
 
 // Encoder / decoder adapters: the same call either writes `v` or reads it into `v`.
@@ -115,6 +120,7 @@ struct NullOracle {
   uint32_t n_layers(uint32_t) { return 0; }
   uint32_t n_contours(uint32_t, uint32_t) { return 0; }
   void contour(uint32_t, uint32_t, uint32_t, uint32_t*, int*) {}
+  void contour_ids(uint32_t, uint32_t, uint32_t, uint32_t*, uint32_t*) {}
   uint32_t count(int, uint32_t, uint32_t) { return 0; }
   void item(int, uint32_t, uint32_t, uint32_t, uint32_t*, int*) {}
   uint32_t extra_count(uint32_t) { return 0; }
@@ -317,6 +323,27 @@ strata_status conn_code_extras(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, 
   return STRATA_OK;
 }
 
+// A contour's rank and layer id, predicted: the next rank, and the layer id of the previous
+// contour of the same layer (or of the first contour of the layer below, plus one).
+template <class Coder, class Oracle>
+strata_status conn_code_ids(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, uint32_t comp, uint32_t k, uint32_t i,
+                            uint32_t first, uint32_t len, uint32_t* prev_rank, uint32_t expect_lid, uint32_t* lid) {
+  uint32_t rank = 0;
+  if (Coder::kEnc) o.contour_ids(comp, k, i, &rank, lid);
+  int32_t dr = (int32_t)(rank - (*prev_rank + 1));
+  if (!c.s(m.rank_delta, dr)) return STRATA_E_CORRUPT;
+  rank = *prev_rank + 1 + (uint32_t)dr;
+  int32_t dl = (int32_t)(*lid - expect_lid);
+  if (!c.s(m.lid_delta, dl)) return STRATA_E_CORRUPT;
+  *lid = expect_lid + (uint32_t)dl;
+  if (rank >= w.n_ranks || w.starts[rank] != kUnset) return STRATA_E_CORRUPT;
+  w.starts[rank] = first;
+  *prev_rank = rank;
+  if (w.layer_out)
+    for (uint32_t j = 0; j < len; ++j) w.layer_out[first + j] = *lid;
+  return STRATA_OK;
+}
+
 template <class Coder, class Oracle>
 strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
   ConnModels m;
@@ -331,14 +358,19 @@ strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
   if (ncomp >= V / 3 + 1) return STRATA_E_CORRUPT;  // every component has >= 3 vertices
   ncomp += 1;
   w.n_components = ncomp;
-  uint32_t next_vertex = 0, layer_base = 0;
+  uint32_t next_vertex = 0, prev_rank = kUnset, max_lid = 0;
   for (uint32_t comp = 0; comp < ncomp; ++comp) {
     if (next_vertex >= V) return STRATA_E_CORRUPT;
     uint32_t a_lo = next_vertex, a_hi = next_vertex + 1;  // layer 0: the seed
     w.vflag[a_lo] = kVfStart;
     w.first_a[a_lo] = w.last_a[a_lo] = kUnset;
     w.ext_off[a_lo] = w.ext_off[a_hi] = w.ext_count;
-    if (w.layer_out) w.layer_out[a_lo] = layer_base;
+    uint32_t lid_a = 0;  // layer id of the first contour of the current layer
+    {
+      strata_status s = conn_code_ids(c, o, m, w, comp, 0, 0, a_lo, 1, &prev_rank, comp ? max_lid + 2 : 0, &lid_a);
+      if (s != STRATA_OK) return s;
+      if (lid_a > max_lid) max_lid = lid_a;
+    }
     next_vertex = a_hi;
     w.n_contours++;
     uint32_t nl = Coder::kEnc ? o.n_layers(comp) - 1 : 0;
@@ -348,13 +380,14 @@ strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
     w.n_layers += nl;
     for (uint32_t k = 0; k < nl; ++k) {
       // Contours of layer k+1.
-      uint32_t b_lo = next_vertex, b_hi = next_vertex;
+      uint32_t b_lo = next_vertex, b_hi = next_vertex, lid_b = 0;
       if (k + 1 < nl) {
         uint32_t nc = Coder::kEnc ? o.n_contours(comp, k + 1) - 1 : 0;
         if (!c.u(m.contours, nc)) return STRATA_E_CORRUPT;
         if (nc >= V - next_vertex) return STRATA_E_CORRUPT;
         nc += 1;
         w.n_contours += nc;
+        uint32_t lid_prev = 0;
         for (uint32_t i = 0; i < nc; ++i) {
           uint32_t len = 0;
           int closed = 0;
@@ -370,8 +403,14 @@ strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
             w.vflag[x] = (uint8_t)((j == 0 ? kVfStart : 0) | (j + 1 < len ? kVfNext : 0) |
                                    (closed && j + 1 == len ? kVfClose : 0));
             w.first_a[x] = w.last_a[x] = kUnset;
-            if (w.layer_out) w.layer_out[x] = layer_base + k + 1;
           }
+          uint32_t lid = 0;
+          strata_status s = conn_code_ids(c, o, m, w, comp, k + 1, i, b_hi, len, &prev_rank,
+                                          i == 0 ? lid_a + 1 : lid_prev, &lid);
+          if (s != STRATA_OK) return s;
+          if (i == 0) lid_b = lid;
+          lid_prev = lid;
+          if (lid > max_lid) max_lid = lid;
           b_hi += len;
         }
         next_vertex = b_hi;
@@ -440,8 +479,8 @@ strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
       w.n_fan_tris += nloose;
       a_lo = b_lo;
       a_hi = b_hi;
+      lid_a = lid_b;
     }
-    layer_base += nl + 1;
   }
   if (next_vertex != V || w.tri_written != w.triangle_count || w.ext_count != w.ext_cap) return STRATA_E_CORRUPT;
   return STRATA_OK;

@@ -23,6 +23,7 @@ void header_write(const Header& h, uint8_t o[kHeaderBytes]) {
   store_le32(o + 68, h.base_vertex_count);
   store_le32(o + 72, h.base_triangle_count);
   store_le32(o + 76, h.extra_edges);
+  store_le32(o + 80, h.contour_count);
   store_le32(o + 92, crc32c(o, 92));
 }
 
@@ -58,7 +59,9 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   h->base_vertex_count = load_le32(d + 68);
   h->base_triangle_count = load_le32(d + 72);
   h->extra_edges = load_le32(d + 76);
-  if (load_le32(d + 80) | load_le32(d + 84) | load_le32(d + 88)) return STRATA_E_CORRUPT;
+  h->contour_count = load_le32(d + 80);
+  if (load_le32(d + 84) | load_le32(d + 88)) return STRATA_E_CORRUPT;
+  if (h->contour_count < 1 || h->contour_count > h->vertex_count) return STRATA_E_CORRUPT;
   // Field ranges and cross-checks, before anyone sizes anything from these numbers.
   if (d[41] | d[42] | d[43]) return STRATA_E_CORRUPT;
   if (h->flags != 0) return STRATA_E_UNSUPPORTED;  // no optional features in version 1.0

@@ -36,6 +36,7 @@ struct Header {
   uint64_t workspace_bytes;
   uint32_t base_vertex_count, base_triangle_count;  // the coarsest level
   uint32_t extra_edges;  // non-contour transversal edges of the base mesh (sizes the workspace)
+  uint32_t contour_count;  // contours of the finest level's layering (sizes the workspace)
 };
 
 // Serializes h into 96 bytes, CRC included.

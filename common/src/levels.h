@@ -54,18 +54,18 @@ static inline int level_predict(const DynMesh& m, uint32_t p, uint32_t a, uint32
 }
 
 // Sets the contour links of the base mesh's vertices [0, vb) from the flags the connectivity
-// traversal left (conn.h) and lists the contour starts in traversal order.
-static inline void level_setup(DynMesh& m, const uint8_t* vflag, uint32_t vb, uint32_t* starts, uint32_t* n_starts) {
-  uint32_t n = 0, cur = 0;
+// traversal left (conn.h).
+static inline void level_setup(DynMesh& m, const uint8_t* vflag, uint32_t vb) {
+  uint32_t cur = 0;
   for (uint32_t x = 0; x < vb; ++x) {
     const uint8_t f = vflag[x];
-    if (f & kVfStart) { cur = x; starts[n++] = x; }
+    if (f & kVfStart) cur = x;
     m.cnext[x] = (f & kVfNext) ? x + 1 : (f & kVfClose) ? cur : kNone;
   }
-  *n_starts = n;
 }
 
 // c codes the connectivity records, g the positions (two sections, so their sizes are known).
+// contour_starts: per contour rank, its first vertex, kNone for contours not in the mesh yet.
 #ifndef STRATA_LEVEL_PREDICTOR
 #define STRATA_LEVEL_PREDICTOR 6
 #endif
@@ -102,6 +102,7 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, const uint32
   uint32_t last_np = 1, last_nn = 1;
   for (uint32_t ci = 0; ci < n_contours; ++ci) {
     const uint32_t start = contour_starts[ci];
+    if (start == kNone) continue;
     if (start >= m.vcount) return STRATA_E_CORRUPT;
     uint32_t u = start, before = kNone;
     int prev_bit = 0, first = 1;

@@ -30,6 +30,7 @@ void to_public(const Header& h, strata_header* o) {
   o->base_vertex_count = h.base_vertex_count;
   o->base_triangle_count = h.base_triangle_count;
   o->extra_edges = h.extra_edges;
+  o->contour_count = h.contour_count;
 }
 
 bool from_public(const strata_header* p, Header* h) {
@@ -38,7 +39,8 @@ bool from_public(const strata_header* p, Header* h) {
   h->base_vertex_count = p->base_vertex_count;
   h->base_triangle_count = p->base_triangle_count;
   h->extra_edges = p->extra_edges;
-  return h->vertex_count <= kMaxVertices && h->triangle_count <= kMaxTriangles &&
+  h->contour_count = p->contour_count;
+  return h->contour_count <= h->vertex_count && h->vertex_count <= kMaxVertices && h->triangle_count <= kMaxTriangles &&
          h->base_vertex_count <= h->vertex_count && h->base_triangle_count <= h->triangle_count &&
          (uint64_t)h->extra_edges <= 3ull * h->base_triangle_count;
 }
@@ -51,7 +53,7 @@ struct Layout {
   uint16_t* q;            // 3V
   uint32_t* layer;        // V
   uint32_t* cnext;        // V
-  uint32_t* starts;       // Vb contour starts
+  uint32_t* starts;       // contour_count: first vertex per contour rank
   // The base traversal's scratch.
   uint8_t* vflag;         // Vb
   uint32_t* first_a;      // 2Vb + 1: first_a, last_a; then the incidence offsets
@@ -68,7 +70,7 @@ void layout(Arena& a, const Header& h, Layout* l) {
   l->q = a.array<uint16_t>(3 * V);
   l->layer = a.array<uint32_t>(V);
   l->cnext = a.array<uint32_t>(V);
-  l->starts = a.array<uint32_t>(Vb);
+  l->starts = a.array<uint32_t>(h.contour_count);
   l->vflag = a.array<uint8_t>(Vb);
   l->first_a = a.array<uint32_t>(2 * Vb + 1);
   l->ext_off = a.array<uint32_t>(Vb + 1);
@@ -112,6 +114,9 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
   w.ext_list = l.ext_list;
   w.ext_cap = h.extra_edges;
   w.layer_out = l.layer;
+  w.starts = l.starts;
+  w.n_ranks = h.contour_count;
+  for (uint32_t i = 0; i < h.contour_count; ++i) l.starts[i] = kNone;
   {
     ConnDecCoder cd;
     cd.rc.init(pk.payload, pk.payload_bytes);
@@ -148,8 +153,8 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
   m.cnext = l.cnext;
   m.work = 0;
   m.work_limit = kWorkPerElement * ((uint64_t)V + T) + (1u << 20);
-  uint32_t n_starts = 0;
-  level_setup(m, l.vflag, Vb, l.starts, &n_starts);
+  const uint32_t n_starts = h.contour_count;
+  level_setup(m, l.vflag, Vb);
   dm_relink_all(m);
   uint32_t level = 0;
   size_t bytes_used = pos;

@@ -44,6 +44,11 @@ struct MeshOracle {
   uint32_t n_components() { return (uint32_t)L->components.size(); }
   uint32_t n_layers(uint32_t c) { return (uint32_t)L->components[c].layers.size(); }
   uint32_t n_contours(uint32_t c, uint32_t k) { return (uint32_t)L->components[c].layers[k].contours.size(); }
+  void contour_ids(uint32_t c, uint32_t k, uint32_t i, uint32_t* rank, uint32_t* lid) {
+    const Contour& ct = L->components[c].layers[k].contours[i];
+    *rank = ct.rank;
+    *lid = ct.layer_id;
+  }
   void contour(uint32_t c, uint32_t k, uint32_t i, uint32_t* len, int* closed) {
     const Contour& ct = L->components[c].layers[k].contours[i];
     *len = ct.length;
@@ -133,6 +138,7 @@ struct BaseCoded {
   std::vector<uint32_t> ctris;
   std::vector<uint8_t> vflag;      // as the decoder's traversal leaves them
   std::vector<uint32_t> layer_id;  // per base vertex, as the decoder's traversal numbers layers
+  std::vector<uint32_t> starts;    // per contour rank: its first vertex (kNone: not in the base)
   uint32_t n_extra = 0;
 };
 
@@ -218,8 +224,10 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
   w.first_a = fa.data();
   w.last_a = fa.data() + V;
   w.tris = ctris.data();
-  std::vector<uint32_t> layer_id(V);
+  std::vector<uint32_t> layer_id(V), starts(L.contour_count, kUnset);
   w.layer_out = layer_id.data();
+  w.starts = starts.data();
+  w.n_ranks = L.contour_count;
   std::vector<uint32_t> ext_off(V + 1), ext_list(n_extra + 1);
   w.ext_off = ext_off.data();
   w.ext_list = ext_list.data();
@@ -289,6 +297,7 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
   b.ctris = std::move(ctris);
   b.vflag = std::move(vflag);
   b.layer_id = std::move(layer_id);
+  b.starts = std::move(starts);
   b.n_extra = (uint32_t)n_extra;
   return b;
 }
@@ -335,7 +344,7 @@ struct LevelMesh {
     layer.assign(V, 0);
     std::copy(base.layer_id.begin(), base.layer_id.end(), layer.begin());
     cnext.assign(V, kNone);
-    starts.assign(Vb, 0);
+    starts = base.starts;
     m.vcap = V;
     m.tcap = T;
     m.vcount = Vb;
@@ -343,9 +352,7 @@ struct LevelMesh {
     m.work = 0;
     m.work_limit = UINT64_MAX;
     bind();
-    uint32_t ns = 0;
-    level_setup(m, base.vflag.data(), Vb, starts.data(), &ns);
-    starts.resize(ns);
+    level_setup(m, base.vflag.data(), Vb);
     dm_relink_all(m);
   }
 };
@@ -562,6 +569,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   h.base_vertex_count = Vb;
   h.base_triangle_count = Tb;
   h.extra_edges = base.n_extra;
+  h.contour_count = L.contour_count;
   h.workspace_bytes = nominal_workspace_bytes(h);
   std::vector<uint8_t> out(h.stream_bytes);
   header_write(h, out.data());

@@ -97,6 +97,7 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
     return less_key(w, best);
   };
 
+  uint32_t layer_base = 0;
   for (uint32_t seed = 0; seed < n; ++seed) {
     if (layer[seed] != kUnset) continue;
     Component comp;
@@ -201,6 +202,8 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
       for (size_t ci : co) {
         const auto& c = chains[ci];
         Contour ct{(uint32_t)L.old_of_new.size(), (uint32_t)c.size(), (bool)closed_flags[ci]};
+        ct.rank = L.contour_count++;
+        ct.layer_id = layer_base + k;
         for (size_t j = 0; j < c.size(); ++j) {
           uint32_t nv = (uint32_t)L.old_of_new.size();
           L.new_of_old[c[j]] = nv;
@@ -249,6 +252,7 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
       cur_layer.swap(next_layer);
       ++k;
     }
+    layer_base += (uint32_t)comp.layers.size() + 1;  // a gap: two components' layers never touch
     L.components.push_back(std::move(comp));
   }
   return L;
@@ -268,7 +272,7 @@ Layering derive_layering(const Layering& fine, const std::vector<uint32_t>& cnex
       Layer lay;
       lay.first = (uint32_t)L.old_of_new.size();
       for (const Contour& c : fc.layers[k].contours) {
-        Contour ct{(uint32_t)L.old_of_new.size(), 0, c.closed};
+        Contour ct{(uint32_t)L.old_of_new.size(), 0, c.closed, c.rank, c.layer_id};
         uint32_t u = c.first;
         do {
           if (!removed[u]) {
@@ -285,6 +289,7 @@ Layering derive_layering(const Layering& fine, const std::vector<uint32_t>& cnex
     }
     L.components.push_back(std::move(comp));
   }
+  L.contour_count = fine.contour_count;
   const uint32_t nb = (uint32_t)L.old_of_new.size();
   L.layer_of.assign(nb, 0);
   L.contour_start.assign(nb, 0);

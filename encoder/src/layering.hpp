@@ -13,6 +13,8 @@ struct Contour {
   uint32_t first;   // new index of its first vertex
   uint32_t length;
   bool closed;
+  uint32_t rank = 0;      // its place in the input's traversal order (stable across levels)
+  uint32_t layer_id = 0;  // its layer in the input's layering (stable across levels)
 };
 
 struct Layer {
@@ -31,6 +33,7 @@ struct Layering {
   std::vector<uint32_t> layer_of;    // per new index: layer number within its component
   std::vector<uint32_t> contour_start;  // per new index: first vertex of its contour
   std::vector<uint8_t> vflag;        // per new index: kVfStart / kVfNext / kVfClose
+  uint32_t contour_count = 0;        // contours of the input's layering (ranks are below it)
 };
 
 // tris: 3 indices per triangle over vertex_count vertices, no repeated index in a triangle,

@@ -41,6 +41,7 @@ typedef struct strata_header {
   uint32_t base_vertex_count;  /* the coarsest level (level 0) */
   uint32_t base_triangle_count;
   uint32_t extra_edges;        /* non-contour transversal edges of the base (sizes the workspace) */
+  uint32_t contour_count;      /* contours of the finest level (sizes the workspace) */
 } strata_header;
 
 /* Size of the fixed header in bytes: the most strata_peek_header ever needs. */
