@@ -181,3 +181,111 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, const uint32
 }
 
 }  // namespace strata
+
+#include "refine_inter.h"
+
+namespace strata {
+
+// One inter-layer level: contours that come back between two closed contours (refine_inter.h).
+struct InterModels {
+  UintModel count, c_rank, a_rank, n, first, run, start_gap, layer;
+  Prob reversed;
+  SintModel res[3][4];  // [axis][previous magnitude class]
+  void init() {
+    count.init(); c_rank.init(); a_rank.init(); n.init(); first.init(); run.init(); start_gap.init(); layer.init();
+    prob_init(&reversed, 1);
+    for (auto& a : res)
+      for (auto& m : a) m.init();
+  }
+};
+
+struct InterRecord {
+  uint32_t c_rank, a_rank, n, first, start_gap, layer_delta;
+  int reversed;
+  const uint32_t* run;  // n - 1 entries
+};
+
+struct NullInterOracle {
+  uint32_t count() { return 0; }
+  void record(uint32_t, InterRecord*) {}
+  void inserted(uint32_t, uint32_t) {}
+  void position(uint32_t, uint16_t*) {}
+};
+
+// run_buf: scratch of run_cap entries (the decoder's workspace); a contour of n vertices needs n - 1.
+template <class Coder, class Oracle>
+strata_status inter_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, uint32_t* starts, uint32_t n_ranks, int bits,
+                               uint32_t* run_buf, uint32_t run_cap, uint32_t* inserted_out) {
+  InterModels md;
+  md.init();
+  const int32_t maxq = (int32_t)((1u << bits) - 1);
+  uint32_t nops = Coder::kEnc ? o.count() : 0;
+  if (!c.u(md.count, nops) || nops > n_ranks) return STRATA_E_CORRUPT;
+  uint32_t prev_rank = 0, inserted = 0;
+  int prev_mag[3] = {0, 0, 0};
+  for (uint32_t i = 0; i < nops; ++i) {
+    InterRecord r{};
+    if (Coder::kEnc) o.record(i, &r);
+    uint32_t dc = r.c_rank - prev_rank, da = r.c_rank - r.a_rank - 1, n3 = r.n - 3;
+    if (!c.u(md.c_rank, dc) || !c.u(md.a_rank, da) || !c.u(md.n, n3) || !c.u(md.first, r.first) ||
+        !c.u(md.start_gap, r.start_gap) || !c.u(md.layer, r.layer_delta))
+      return STRATA_E_CORRUPT;
+    c.b(md.reversed, r.reversed);
+    const uint64_t crank = (uint64_t)prev_rank + dc, n = (uint64_t)n3 + 3;
+    if (crank >= n_ranks || (uint64_t)da + 1 > crank || starts[crank] != kNone || n - 1 > run_cap ||
+        n > (uint64_t)m.vcap - m.vcount || r.start_gap >= n)
+      return STRATA_E_CORRUPT;
+    const uint32_t arank = (uint32_t)(crank - da - 1);
+    const uint32_t a_start = starts[arank];
+    if (a_start == kNone || a_start >= m.vcount) return STRATA_E_CORRUPT;
+    for (uint32_t j = 0; j + 1 < n; ++j) {
+      uint32_t run = Coder::kEnc ? r.run[j] - 1 : 0;
+      if (!c.u(md.run, run) || run >= m.tcap) return STRATA_E_CORRUPT;
+      run_buf[j] = run + 1;
+    }
+    const uint32_t base = m.vcount;
+    for (uint32_t j = 0; j < n; ++j) m.vfirst[base + j] = kNone;
+    InterDetail d{a_start, (uint32_t)n, r.first, run_buf, m.layer[a_start] + 1 + r.layer_delta, r.reversed};
+    if (d.layer <= m.layer[a_start]) return STRATA_E_CORRUPT;
+    strata_status s = inter_apply(m, d, nullptr, base);
+    if (s != STRATA_OK) return s;
+    m.vcount += (uint32_t)n;
+    starts[crank] = base + r.start_gap;
+    if (Coder::kEnc) o.inserted(i, base);
+    // Positions, in band order: the mean of the neighbours already known.
+    for (uint32_t j = 0; j < n; ++j) {
+      const uint32_t v = base + j;
+      int64_t sum[3] = {0, 0, 0};
+      uint32_t cnt = 0;
+      for (uint32_t cc = m.vfirst[v]; cc != kNone; cc = m.corner_next[cc]) {
+        ++m.work;
+        const uint32_t t = cc / 3;
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t x = m.tri[3 * t + k];
+          if (x == v || x >= v) continue;
+          for (int a = 0; a < 3; ++a) sum[a] += m.q[3 * (size_t)x + a];
+          ++cnt;
+        }
+      }
+      uint16_t qv[3] = {0, 0, 0};
+      if (Coder::kEnc) o.position(v, qv);
+      for (int k = 0; k < 3; ++k) {
+        int64_t p = cnt ? floor_div(2 * sum[k] + cnt, 2 * (int64_t)cnt) : (maxq + 1) / 2;
+        p = p < 0 ? 0 : p > maxq ? maxq : p;
+        int32_t res = Coder::kEnc ? (int32_t)qv[k] - (int32_t)p : 0;
+        if (!g.s(md.res[k][prev_mag[k]], res)) return STRATA_E_CORRUPT;
+        int64_t x = p + res;
+        if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
+        m.q[3 * (size_t)v + k] = (uint16_t)x;
+        prev_mag[k] = lv_mag(res);
+      }
+    }
+    inserted += (uint32_t)n;
+    prev_rank = (uint32_t)crank;
+    if (m.work > m.work_limit) return STRATA_E_LIMIT;
+  }
+  *inserted_out = inserted;
+  return STRATA_OK;
+}
+
+}  // namespace strata

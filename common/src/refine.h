@@ -37,30 +37,19 @@ static inline uint32_t dm_edge_others(DynMesh& m, uint32_t x, uint32_t y, uint32
   return n;
 }
 
-// One side of an intra-layer refinement. dir = -1: previous layer, +1: next layer.
-static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uint32_t v, uint32_t n, int dir,
+// One side of an intra-layer refinement, whose triangle on (vL, vR) is t0 (kNone: the side
+// is empty).
+static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uint32_t v, uint32_t n, uint32_t t0,
                                        int apply) {
-  const uint32_t L = m.layer[vL];
-  // The side's triangle on the edge (vL, vR): its apex lies below (dir < 0) or above layer L.
-  // (Layers are compared, not counted, so the ids of a coarse level may have gaps.)
-  uint32_t t0 = kNone, pm = kNone, found = 0;
-  for (uint32_t c = m.vfirst[vL]; c != kNone; c = m.corner_next[c]) {
-    ++m.work;
-    const uint32_t* tv = m.tri + 3 * (size_t)(c / 3);
-    if (!tri_has(tv, vR)) continue;
-    uint32_t z = tri_third(tv, vL, vR);
-    if (z != kNone && (dir < 0 ? m.layer[z] < L : m.layer[z] > L)) {
-      if (found++ == 0) { t0 = c / 3; pm = z; }
-    }
-  }
-  if (n == 0) return found == 0 ? STRATA_OK : STRATA_E_CORRUPT;
-  if (found != 1) return STRATA_E_CORRUPT;
+  if (n == 0) return t0 == kNone ? STRATA_OK : STRATA_E_CORRUPT;
+  if (t0 == kNone) return STRATA_E_CORRUPT;
   const uint32_t* t0v = m.tri + 3 * (size_t)t0;
+  const uint32_t pm = tri_third(t0v, vL, vR);
+  if (pm == kNone) return STRATA_E_CORRUPT;
   int sigma;  // 1: the side is wound as the polygon (vL, p_1, ..., p_n, vR)
   if (tri_wound(t0v, vL, pm)) sigma = 1;
   else if (tri_wound(t0v, pm, vL)) sigma = 0;
   else return STRATA_E_CORRUPT;
-  if (!sigma ? !tri_wound(t0v, vR, pm) : !tri_wound(t0v, pm, vR)) return STRATA_E_CORRUPT;
   const uint32_t msplit = (n + 1) / 2;
   // Fan around vL: p_m, p_{m-1}, ..., p_1.
   uint32_t p = pm, excl = t0;
@@ -115,15 +104,40 @@ static inline strata_status intra_apply(DynMesh& m, uint32_t vL, uint32_t v, uin
   if (n_prev > kMaxIntraFan || n_next > kMaxIntraFan || (n_prev == 0 && n_next == 0)) return STRATA_E_CORRUPT;
   const uint32_t grow = (n_prev ? 1u : 0u) + (n_next ? 1u : 0u);
   if (m.tcap - m.tcount < grow) return STRATA_E_CORRUPT;
-  // The edge (vL, vR) carries exactly the sides' triangles.
-  uint32_t t, z;
-  if (dm_edge_others(m, vL, vR, kNone, &t, &z) != grow) return STRATA_E_CORRUPT;
-  strata_status s = intra_side(m, vL, vR, v, n_prev, -1, 0);
-  if (s == STRATA_OK) s = intra_side(m, vL, vR, v, n_next, +1, 0);
+  // The triangles on the edge (vL, vR): one per side. The previous side's apex lies below vL's
+  // layer, the next side's above; a side whose apex lies in the layer is the one left over.
+  const uint32_t L = m.layer[vL];
+  uint32_t ts[2] = {kNone, kNone}, zs[2] = {kNone, kNone}, cnt = 0;
+  for (uint32_t c = m.vfirst[vL]; c != kNone; c = m.corner_next[c]) {
+    ++m.work;
+    const uint32_t* tv = m.tri + 3 * (size_t)(c / 3);
+    if (!tri_has(tv, vR)) continue;
+    if (cnt == 2) return STRATA_E_CORRUPT;
+    ts[cnt] = c / 3;
+    zs[cnt] = tri_third(tv, vL, vR);
+    if (zs[cnt] == kNone) return STRATA_E_CORRUPT;
+    ++cnt;
+  }
+  if (cnt != grow) return STRATA_E_CORRUPT;
+  int cls[2];
+  for (uint32_t i = 0; i < cnt; ++i) cls[i] = m.layer[zs[i]] < L ? -1 : m.layer[zs[i]] > L ? 1 : 0;
+  uint32_t t_prev = kNone, t_next = kNone;
+  if (cnt == 1) {
+    if (cls[0] == 0) return STRATA_E_CORRUPT;
+    if ((cls[0] < 0) != (n_prev > 0)) return STRATA_E_CORRUPT;
+    (n_prev ? t_prev : t_next) = ts[0];
+  } else if (cnt == 2) {
+    if (cls[0] == cls[1]) return STRATA_E_CORRUPT;
+    const int first_prev = cls[0] < cls[1];
+    t_prev = ts[first_prev ? 0 : 1];
+    t_next = ts[first_prev ? 1 : 0];
+  }
+  strata_status s = intra_side(m, vL, vR, v, n_prev, t_prev, 0);
+  if (s == STRATA_OK) s = intra_side(m, vL, vR, v, n_next, t_next, 0);
   if (s != STRATA_OK) return s;
-  m.layer[v] = m.layer[vL];
-  s = intra_side(m, vL, vR, v, n_prev, -1, 1);
-  if (s == STRATA_OK) s = intra_side(m, vL, vR, v, n_next, +1, 1);
+  m.layer[v] = L;
+  s = intra_side(m, vL, vR, v, n_prev, t_prev, 1);
+  if (s == STRATA_OK) s = intra_side(m, vL, vR, v, n_next, t_next, 1);
   if (s != STRATA_OK) return s;  // only a stream that lies about the mesh gets here
   m.cnext[vL] = v;
   m.cnext[v] = vR;

@@ -381,6 +381,32 @@ struct LevelOracle {
   }
 };
 
+// Answers the inter-layer level traversal from one round's records.
+struct InterOracle {
+  const Round* round = nullptr;
+  std::vector<uint32_t>* dec_to_fine = nullptr;
+  const std::vector<uint16_t>* qf = nullptr;
+  uint32_t count() { return (uint32_t)round->ops.size(); }
+  void record(uint32_t i, InterRecord* r) {
+    const InterOp& op = round->ops[i];
+    r->c_rank = op.c_rank;
+    r->a_rank = op.a_rank;
+    r->n = (uint32_t)op.ids.size();
+    r->first = op.first;
+    r->start_gap = op.start_gap;
+    r->layer_delta = op.layer - op.a_layer - 1;
+    r->reversed = op.reversed;
+    r->run = op.run.data();
+  }
+  void inserted(uint32_t i, uint32_t base) {
+    const InterOp& op = round->ops[i];
+    for (size_t j = 0; j < op.ids.size(); ++j) (*dec_to_fine)[base + j] = op.ids[j];
+  }
+  void position(uint32_t v, uint16_t* q3) {
+    for (int k = 0; k < 3; ++k) q3[k] = (*qf)[3 * (size_t)(*dec_to_fine)[v] + k];
+  }
+};
+
 }  // namespace
 
 std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeStats* stats_out) {
@@ -464,7 +490,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   // 4. Intra-layer simplification rounds (none for a single-resolution stream).
   SimplifyOptions so;
   so.max_rounds = opt.progressive ? opt.max_rounds : 0;
-  SimplifyResult sr = simplify_intra(L, ft, so);
+  SimplifyResult sr = simplify_intra(L, ft, so, qf);
   const uint32_t R = (uint32_t)sr.rounds.size();
   if (std::getenv("STRATA_TRACE_SIMPLIFY")) {
     std::map<uint32_t, size_t> hist;
@@ -481,8 +507,20 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   }
 
   // 5. The base mesh: the coarsest level, numbered by its inherited layering.
-  Layering Lb = derive_layering(L, sr.cnext, sr.removed);
+  Layering Lb = derive_layering(L, sr.cnext, sr.removed, sr.contour_removed, sr.tris);
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size(), Tb = (uint32_t)(sr.tris.size() / 3);
+  if (std::getenv("STRATA_TRACE_SIMPLIFY")) {
+    std::map<uint32_t, size_t> hist;
+    size_t nc = 0, nl = 0;
+    for (const auto& comp : Lb.components) {
+      nl += comp.layers.size();
+      for (const auto& lay : comp.layers)
+        for (const auto& ct : lay.contours) { hist[std::min<uint32_t>(ct.length, 10) + (ct.closed ? 100 : 0)]++; ++nc; }
+    }
+    std::fprintf(stderr, "base: %u vertices, %zu layers, %zu contours; by length (+100 closed):", Vb, nl, nc);
+    for (auto& kv : hist) std::fprintf(stderr, " %u:%zu", kv.first, kv.second);
+    std::fprintf(stderr, "\n");
+  }
   std::vector<uint32_t> bt(sr.tris.size());
   for (size_t i = 0; i < bt.size(); ++i) bt[i] = Lb.new_of_old[sr.tris[i]];
   std::vector<uint16_t> qb(3 * (size_t)Vb);
@@ -496,29 +534,41 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   std::vector<uint32_t> dec_to_fine(V, kUnset);
   for (uint32_t b = 0; b < Vb; ++b) dec_to_fine[b] = Lb.old_of_new[b];
   std::vector<std::vector<uint8_t>> level_packets;
+  std::vector<uint8_t> level_flags;
+  std::vector<uint32_t> run_buf(V + 1);
   st.levels.push_back({Vb, Tb, 0, base.conn.size(), base.geom.size(), false});
   for (uint32_t r = R; r-- > 0;) {
+    const Round& rd = sr.rounds[r];
     LevelOracle lo;
     lo.m = &lm.m;
     lo.dec_to_fine = &dec_to_fine;
     lo.qf = &qf;
-    for (const IntraOp& op : sr.rounds[r]) lo.by_vl[op.vL] = &op;
+    for (const IntraOp& op : rd.intra) lo.by_vl[op.vL] = &op;
+    InterOracle io;
+    io.round = &rd;
+    io.qf = &qf;
     std::vector<uint8_t> cbuf, gbuf;
     uint32_t inserted = 0;
     strata_status ls = STRATA_OK;
     // Both sections are coded in one pass; the buffers grow until they fit.
-    size_t cap_c = 64 + 4 * sr.rounds[r].size(), cap_g = 64 + 8 * sr.rounds[r].size();
+    size_t cap_c = 64 + 4 * rd.removed(), cap_g = 64 + 8 * rd.removed();
     while (true) {
       LevelMesh trial = lm;  // the pass refines the mesh: retry from the same state
       lo.m = &trial.m;
       std::vector<uint32_t> d2f = dec_to_fine;
       lo.dec_to_fine = &d2f;
+      io.dec_to_fine = &d2f;
       cbuf.assign(cap_c, 0);
       gbuf.assign(cap_g, 0);
       ConnEncCoder cc, gc;
       cc.rc.init(cbuf.data(), cbuf.size());
       gc.rc.init(gbuf.data(), gbuf.size());
-      ls = level_code(cc, gc, lo, trial.m, trial.starts.data(), (uint32_t)trial.starts.size(), opt.position_bits, &inserted);
+      if (rd.inter)
+        ls = inter_level_code(cc, gc, io, trial.m, trial.starts.data(), (uint32_t)trial.starts.size(),
+                              opt.position_bits, run_buf.data(), (uint32_t)run_buf.size(), &inserted);
+      else
+        ls = level_code(cc, gc, lo, trial.m, trial.starts.data(), (uint32_t)trial.starts.size(), opt.position_bits,
+                        &inserted);
       size_t nc = cc.rc.finish(), ng = gc.rc.finish();
       if (ls != STRATA_OK) throw EncodeError(std::string("internal error: level coder: ") + strata_status_name(ls));
       if (cc.rc.overflow || gc.rc.overflow) {
@@ -532,7 +582,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       dec_to_fine = std::move(d2f);
       break;
     }
-    if (inserted != sr.rounds[r].size()) throw EncodeError("internal error: a level lost records");
+    if (inserted != rd.removed()) throw EncodeError("internal error: a level lost records");
+    level_flags.push_back(rd.inter ? kLevelInter : 0);
     std::vector<uint8_t> payload(12);
     store_le32(&payload[0], lm.m.vcount);
     store_le32(&payload[4], lm.m.tcount);
@@ -574,8 +625,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   std::vector<uint8_t> out(h.stream_bytes);
   header_write(h, out.data());
   size_t pos = kHeaderBytes;
-  auto put_packet = [&](uint8_t type, const std::vector<uint8_t>& p) {
-    packet_header_write(type, 0, p.data(), (uint32_t)p.size(), &out[pos]);
+  auto put_packet = [&](uint8_t type, const std::vector<uint8_t>& p, uint8_t flags = 0) {
+    packet_header_write(type, flags, p.data(), (uint32_t)p.size(), &out[pos]);
     pos += kPacketHeaderBytes;
     if (!p.empty()) std::memcpy(&out[pos], p.data(), p.size());
     pos += p.size();
@@ -584,7 +635,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   put_packet(kPacketBaseGeometry, base.geom);
   st.levels[0].bytes = pos;
   for (size_t i = 0; i < level_packets.size(); ++i) {
-    put_packet(kPacketLevel, level_packets[i]);
+    put_packet(kPacketLevel, level_packets[i], level_flags[i]);
     st.levels[i + 1].bytes = pos;
   }
 

@@ -262,16 +262,59 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
 
 namespace strata {
 
-Layering derive_layering(const Layering& fine, const std::vector<uint32_t>& cnext, const std::vector<uint8_t>& removed) {
+Layering derive_layering(const Layering& fine, const std::vector<uint32_t>& cnext, const std::vector<uint8_t>& removed,
+                         const std::vector<uint8_t>& contour_removed, const std::vector<uint32_t>& tris) {
   const uint32_t n = (uint32_t)fine.old_of_new.size();
+  const uint32_t nc = fine.contour_count;
+  // Contours by rank, and each vertex's contour.
+  std::vector<const Contour*> by_rank(nc, nullptr);
+  std::vector<uint32_t> comp_of(nc, 0);
+  for (size_t ci = 0; ci < fine.components.size(); ++ci)
+    for (const Layer& lay : fine.components[ci].layers)
+      for (const Contour& c : lay.contours) {
+        by_rank[c.rank] = &c;
+        comp_of[c.rank] = (uint32_t)ci;
+      }
+  std::vector<uint32_t> crank(n, kUnset);
+  for (uint32_t r = 0; r < nc; ++r) {
+    if (contour_removed[r]) continue;
+    uint32_t u = by_rank[r]->first;
+    do { crank[u] = r; u = cnext[u]; } while (u != kUnset && u != by_rank[r]->first);
+  }
+  // Contour adjacency in the coarse mesh, then breadth-first distances from each seed.
+  std::vector<std::vector<uint32_t>> adj(nc);
+  for (size_t t = 0; t < tris.size(); t += 3)
+    for (int j = 0; j < 3; ++j) {
+      uint32_t a2 = crank[tris[t + j]], b2 = crank[tris[t + (j + 1) % 3]];
+      if (a2 != b2 && a2 != kUnset && b2 != kUnset) { adj[a2].push_back(b2); adj[b2].push_back(a2); }
+    }
+  for (auto& v : adj) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  }
+  std::vector<uint32_t> dist(nc, kUnset);
   Layering L;
   L.new_of_old.assign(n, kUnset);
-  for (const auto& fc : fine.components) {
+  for (size_t ci = 0; ci < fine.components.size(); ++ci) {
+    const uint32_t seed = fine.components[ci].layers[0].contours[0].rank;
+    std::vector<std::vector<uint32_t>> layers;
+    std::vector<uint32_t> frontier{seed};
+    dist[seed] = 0;
+    while (!frontier.empty()) {
+      std::sort(frontier.begin(), frontier.end());
+      layers.push_back(frontier);
+      std::vector<uint32_t> next;
+      for (uint32_t r : frontier)
+        for (uint32_t x : adj[r])
+          if (dist[x] == kUnset) { dist[x] = dist[r] + 1; next.push_back(x); }
+      frontier.swap(next);
+    }
     Component comp;
-    for (size_t k = 0; k < fc.layers.size(); ++k) {
+    for (const auto& ranks : layers) {
       Layer lay;
       lay.first = (uint32_t)L.old_of_new.size();
-      for (const Contour& c : fc.layers[k].contours) {
+      for (uint32_t r : ranks) {
+        const Contour& c = *by_rank[r];
         Contour ct{(uint32_t)L.old_of_new.size(), 0, c.closed, c.rank, c.layer_id};
         uint32_t u = c.first;
         do {

@@ -44,10 +44,12 @@ Layering build_layering(uint32_t vertex_count, const std::vector<uint32_t>& tris
 
 namespace strata {
 
-// The layering of a coarser mesh that keeps the fine layering's layers and contours: the
-// vertices left (removed[v] == 0, in the fine layering's ids), in the same order, with the
-// contours given by `cnext` (next vertex along the contour, kNone at an open end). new_of_old
-// maps fine layering ids to the coarse numbering.
-Layering derive_layering(const Layering& fine, const std::vector<uint32_t>& cnext, const std::vector<uint8_t>& removed);
+// The layering of a coarser mesh that keeps the fine layering's contours (those not removed,
+// given by `cnext`, next vertex along the contour, kNone at an open end), each with its rank
+// and layer id. Its layers are the breadth-first distances between contours in the coarse
+// mesh `tris` (fine layering ids), so every triangle still spans two adjacent layers when
+// contours have been removed. new_of_old maps fine layering ids to the coarse numbering.
+Layering derive_layering(const Layering& fine, const std::vector<uint32_t>& cnext, const std::vector<uint8_t>& removed,
+                         const std::vector<uint8_t>& contour_removed, const std::vector<uint32_t>& tris);
 
 }  // namespace strata

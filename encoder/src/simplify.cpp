@@ -4,6 +4,7 @@
 #include <array>
 
 #include "refine.h"
+#include "refine_inter.h"
 
 namespace strata {
 
@@ -107,6 +108,11 @@ bool walk_arc(Work& w, uint32_t v, uint32_t vL, uint32_t vR, uint32_t t0, uint32
 // from vL to vR, or empty where v lies on the mesh boundary. A side may pass through vertices of
 // v's own layer, but its middle vertex p_m (which the refinement finds on the edge (vL, vR))
 // must lie off the layer, and a side never reaches both neighbouring layers.
+// The two sides of v's star: pp and pn, each a fan of v's link from vL to vR, or empty where
+// v lies on the mesh boundary. The refinement finds a side from the apex p_m of its coarse
+// triangle on (vL, vR): below v's layer means the previous side, above the next; a side whose
+// p_m lies in v's own layer is known as the other one. The encoder assigns the arcs so that
+// rule finds them again; the vertices inside an arc may lie in any layer.
 bool star_sides(Work& w, uint32_t v, uint32_t vL, uint32_t vR, std::vector<uint32_t>& pp, int& sp,
                 std::vector<uint32_t>& pn, int& sn) {
   DynMesh& m = w.m;
@@ -121,26 +127,28 @@ bool star_sides(Work& w, uint32_t v, uint32_t vL, uint32_t vR, std::vector<uint3
     ++n;
   }
   if (n == 0) return false;
-  pp.clear();
-  pn.clear();
+  std::vector<uint32_t> arc[2];
+  int sig[2] = {1, 1}, cls[2] = {0, 0};  // class of p_m: -1 below, +1 above, 0 own layer
   size_t used = 0;
   for (uint32_t i = 0; i < n; ++i) {
-    std::vector<uint32_t> arc;
-    int sigma = 1;
-    if (!walk_arc(w, v, vL, vR, ts[i], zs[i], arc, sigma)) return false;
-    bool lower = false, upper = false;
-    for (uint32_t x : arc) {
-      lower |= m.layer[x] < L;
-      upper |= m.layer[x] > L;
-    }
-    if (lower == upper) return false;  // both layers, or neither
-    const uint32_t pm = arc[(arc.size() + 1) / 2 - 1];
-    if (m.layer[pm] == L) return false;
-    auto& dst = lower ? pp : pn;
-    if (!dst.empty()) return false;  // two arcs on the same side
-    dst = arc;
-    (lower ? sp : sn) = sigma;
-    used += arc.size() + 1;
+    if (!walk_arc(w, v, vL, vR, ts[i], zs[i], arc[i], sig[i])) return false;
+    const uint32_t pm = arc[i][(arc[i].size() + 1) / 2 - 1];
+    cls[i] = m.layer[pm] < L ? -1 : m.layer[pm] > L ? 1 : 0;
+    used += arc[i].size() + 1;
+  }
+  int prev_arc;
+  if (n == 1) {
+    if (cls[0] == 0) return false;
+    prev_arc = cls[0] < 0 ? 0 : -1;
+  } else {
+    if (cls[0] == cls[1]) return false;  // the refinement could not tell the sides apart
+    prev_arc = (cls[0] < cls[1]) ? 0 : 1;
+  }
+  pp.clear();
+  pn.clear();
+  for (uint32_t i = 0; i < n; ++i) {
+    if ((int)i == prev_arc) { pp = arc[i]; sp = sig[i]; }
+    else { pn = arc[i]; sn = sig[i]; }
   }
   // Nothing else may touch v; with one arc, v must lie on the boundary.
   size_t deg = 0;
@@ -226,57 +234,288 @@ bool try_decimate(Work& w, uint32_t vL, uint32_t v, uint32_t vR, IntraOp* op) {
   return true;
 }
 
+// Encoder-side walk of the band between A and B, the same walk inter_apply makes: the chords
+// chi_0, chi_1, ... in order. Returns false if the band is not a closed strip.
+bool band_chords(DynMesh& m, uint32_t s, uint32_t lc, std::vector<std::pair<uint32_t, uint32_t>>& chords) {
+  chords.clear();
+  const uint32_t s2 = m.cnext[s];
+  uint32_t t1 = kNone, b0 = kNone, found = 0;
+  for (uint32_t c = m.vfirst[s]; c != kNone; c = m.corner_next[c]) {
+    const uint32_t* tv = m.tri + 3 * (size_t)(c / 3);
+    if (!tri_has(tv, s2)) continue;
+    uint32_t z = tri_third(tv, s, s2);
+    if (m.layer[z] > lc) { ++found; t1 = c / 3; b0 = z; }
+  }
+  if (found != 1) return false;
+  const uint32_t la = m.layer[s], lb = m.layer[b0];
+  uint32_t cx = s, cy = b0, slot = t1, nx = s2, ny = b0;
+  chords.push_back({cx, cy});
+  for (size_t i = 1; i < 2 * (size_t)m.vcap + 2; ++i) {
+    if (nx == s && ny == b0) return true;
+    chords.push_back({nx, ny});
+    uint32_t t, z;
+    if (dm_edge_others(m, nx, ny, slot, &t, &z) != 1) return false;
+    cx = nx;
+    cy = ny;
+    slot = t;
+    if (m.layer[z] == la) nx = z;
+    else if (m.layer[z] == lb) ny = z;
+    else return false;
+  }
+  return false;
+}
+
+struct ContourState {
+  std::vector<uint32_t> start;  // by rank
+  std::vector<uint8_t> closed, removed, touched;
+  std::vector<uint32_t> crank;  // per vertex
+};
+
+std::vector<uint32_t> contour_vertices(const Work& w, uint32_t s) {
+  std::vector<uint32_t> seq;
+  uint32_t u = s;
+  do { seq.push_back(u); u = w.m.cnext[u]; } while (u != kNone && u != s && seq.size() <= w.m.vcap);
+  return seq;
+}
+
+// Removes the closed contour of rank cr if it sits in a tube between two closed contours.
+bool try_remove_contour(Work& w, ContourState& cs, uint32_t cr, InterOp* op) {
+  DynMesh& m = w.m;
+  const uint32_t s = cs.start[cr];
+  if (!cs.closed[cr]) return false;
+  std::vector<uint32_t> c = contour_vertices(w, s);
+  const size_t n = c.size();
+  if (n < 3 || m.cnext[c.back()] != s) return false;
+  const uint32_t lc = m.layer[s];
+  std::vector<std::vector<uint32_t>> pp(n), pn(n);
+  uint32_t ar = kNone, br = kNone;
+  for (size_t j = 0; j < n; ++j) {
+    int sp = 1, sn = 1;
+    if (!star_sides(w, c[j], c[(j + n - 1) % n], c[(j + 1) % n], pp[j], sp, pn[j], sn)) return false;
+    if (pp[j].empty() || pn[j].empty()) return false;
+    for (uint32_t x : pp[j]) {
+      if (ar == kNone) ar = cs.crank[x];
+      if (cs.crank[x] != ar || m.layer[x] >= lc) return false;
+    }
+    for (uint32_t x : pn[j]) {
+      if (br == kNone) br = cs.crank[x];
+      if (cs.crank[x] != br || m.layer[x] <= lc) return false;
+    }
+  }
+  if (ar == br || !cs.closed[ar] || !cs.closed[br] || cs.touched[ar] || cs.touched[br]) return false;
+  const uint32_t la = m.layer[cs.start[ar]], lb = m.layer[cs.start[br]];
+  // A's upper side and B's lower side are c alone.
+  std::vector<uint32_t> av = contour_vertices(w, cs.start[ar]), bv = contour_vertices(w, cs.start[br]);
+  for (uint32_t a : av)
+    for (uint32_t cc = m.vfirst[a]; cc != kNone; cc = m.corner_next[cc])
+      for (int j = 0; j < 3; ++j) {
+        uint32_t x = m.tri[3 * (cc / 3) + j];
+        if (m.layer[x] > la && cs.crank[x] != cr) return false;
+      }
+  for (uint32_t b : bv)
+    for (uint32_t cc = m.vfirst[b]; cc != kNone; cc = m.corner_next[cc])
+      for (int j = 0; j < 3; ++j) {
+        uint32_t x = m.tri[3 * (cc / 3) + j];
+        if (m.layer[x] < lb && cs.crank[x] != cr) return false;
+      }
+  // Band direction: A's. Does c run with it?
+  int aligned = -1;
+  for (size_t j = 0; j < n && aligned < 0; ++j)
+    if (pp[j].size() >= 2) {
+      if (m.cnext[pp[j][0]] == pp[j][1]) aligned = 1;
+      else if (m.cnext[pp[j][1]] == pp[j][0]) aligned = 0;
+      else return false;
+    }
+  if (aligned < 0) return false;
+  std::vector<size_t> order(n);
+  for (size_t j = 0; j < n; ++j) order[j] = aligned ? j : n - 1 - j;
+  if (!aligned)
+    for (size_t j = 0; j < n; ++j) {
+      std::reverse(pp[j].begin(), pp[j].end());
+      std::reverse(pn[j].begin(), pn[j].end());
+    }
+  // Winding of the band, from a fine triangle (c_j, a, a').
+  int sigma = -1;
+  for (size_t j = 0; j < n && sigma < 0; ++j)
+    if (pp[j].size() >= 2)
+      for (uint32_t cc = m.vfirst[c[j]]; cc != kNone; cc = m.corner_next[cc]) {
+        const uint32_t* t = m.tri + 3 * (size_t)(cc / 3);
+        if (tri_has(t, pp[j][0]) && tri_has(t, pp[j][1])) { sigma = tri_wound(t, pp[j][0], pp[j][1]); break; }
+      }
+  if (sigma < 0) return false;
+  // Coarse band: each gap (in band order) triangulated as a strip, shorter diagonal first.
+  auto dist2 = [&](uint32_t x, uint32_t y) {
+    int64_t d = 0;
+    for (int k = 0; k < 3; ++k) {
+      int64_t e = (int64_t)m.q[3 * (size_t)x + k] - m.q[3 * (size_t)y + k];
+      d += e * e;
+    }
+    return d;
+  };
+  std::vector<Tri> coarse;
+  for (size_t oj = 0; oj < n; ++oj) {
+    const auto& P = pp[order[oj]];
+    const auto& Q = pn[order[oj]];
+    size_t i = 0, k = 0;
+    while (i + 1 < P.size() || k + 1 < Q.size()) {
+      bool adv_a;
+      if (i + 1 >= P.size()) adv_a = false;
+      else if (k + 1 >= Q.size()) adv_a = true;
+      else adv_a = dist2(P[i + 1], Q[k]) <= dist2(P[i], Q[k + 1]);
+      if (adv_a) {
+        coarse.push_back(sigma ? Tri{P[i], P[i + 1], Q[k]} : Tri{P[i + 1], P[i], Q[k]});
+        ++i;
+      } else {
+        coarse.push_back(sigma ? Tri{P[i], Q[k + 1], Q[k]} : Tri{P[i], Q[k], Q[k + 1]});
+        ++k;
+      }
+    }
+  }
+  if (coarse.size() != av.size() + bv.size()) return false;
+  // Chords between gaps must be new edges.
+  for (size_t oj = 0; oj < n; ++oj)
+    if (w.edge_exists(pp[order[oj]][0], pn[order[oj]][0])) return false;
+  // The fine star of c, to compare.
+  std::vector<uint32_t> fine_slots;
+  for (uint32_t v : c)
+    for (uint32_t s2 : w.star(v)) fine_slots.push_back(s2);
+  std::sort(fine_slots.begin(), fine_slots.end());
+  fine_slots.erase(std::unique(fine_slots.begin(), fine_slots.end()), fine_slots.end());
+  std::vector<Tri> fine_raw, fine;
+  for (uint32_t t : fine_slots) {
+    fine_raw.push_back({m.tri[3 * t], m.tri[3 * t + 1], m.tri[3 * t + 2]});
+    fine.push_back(canonical(m.tri + 3 * (size_t)t));
+  }
+  std::sort(fine.begin(), fine.end());
+  std::vector<uint32_t> fine_cnext(n);
+  for (size_t j = 0; j < n; ++j) fine_cnext[j] = m.cnext[c[j]];
+  // Decimate.
+  w.remove_slots(fine_slots);
+  w.add(coarse);
+  auto restore = [&]() {
+    std::vector<uint32_t> drop;
+    for (uint32_t v : c)
+      for (uint32_t s2 : w.star(v)) drop.push_back(s2);
+    // Remove whatever now stands where the coarse band was, then the fine triangles return.
+    std::vector<Tri> cs2 = coarse;
+    for (const Tri& t : cs2)
+      for (uint32_t cc = m.vfirst[t[0]]; cc != kNone; cc = m.corner_next[cc])
+        if (canonical(m.tri + 3 * (size_t)(cc / 3)) == canonical(t.data())) { drop.push_back(cc / 3); break; }
+    w.remove_slots(drop);
+    w.add(fine_raw);
+    for (size_t j = 0; j < n; ++j) m.cnext[c[j]] = fine_cnext[j];
+    for (uint32_t v : c) m.layer[v] = lc;
+  };
+  // The detail, as the decoder will read the band.
+  std::vector<std::pair<uint32_t, uint32_t>> chords;
+  if (!band_chords(m, cs.start[ar], lc, chords)) { restore(); return false; }
+  std::vector<std::pair<uint32_t, uint32_t>> cons;  // (chord index, vertex of the gap after it)
+  for (size_t oj = 0; oj < n; ++oj) {
+    const size_t j = order[oj];
+    std::pair<uint32_t, uint32_t> ch{pp[j][0], pn[j][0]};
+    auto it = std::find(chords.begin(), chords.end(), ch);
+    if (it == chords.end()) { restore(); return false; }
+    cons.push_back({(uint32_t)(it - chords.begin()), c[j]});
+  }
+  std::sort(cons.begin(), cons.end());
+  op->ids.clear();
+  op->run.clear();
+  for (size_t j = 0; j < n; ++j) {
+    op->ids.push_back(cons[j].second);
+    if (j + 1 < n) op->run.push_back(cons[j + 1].first - cons[j].first);
+  }
+  op->first = cons[0].first;
+  op->start_gap = (uint32_t)(std::find(op->ids.begin(), op->ids.end(), s) - op->ids.begin());
+  op->reversed = m.cnext[op->ids[0]] == op->ids[1] ? 0 : 1;
+  op->layer = lc;
+  op->a_layer = la;
+  op->c_rank = cr;
+  op->a_rank = ar;
+  // Verify with the decoder's own refinement.
+  for (uint32_t v : c) m.vfirst[v] = kNone;
+  InterDetail d{cs.start[ar], (uint32_t)n, op->first, op->run.data(), lc, op->reversed};
+  strata_status st = inter_apply(m, d, op->ids.data());
+  bool ok = st == STRATA_OK;
+  if (ok) {
+    std::vector<uint32_t> now;
+    for (uint32_t v : c)
+      for (uint32_t s2 : w.star(v)) now.push_back(s2);
+    std::sort(now.begin(), now.end());
+    now.erase(std::unique(now.begin(), now.end()), now.end());
+    std::vector<Tri> got;
+    for (uint32_t t : now) got.push_back(canonical(m.tri + 3 * (size_t)t));
+    std::sort(got.begin(), got.end());
+    ok = got == fine;
+    for (size_t j = 0; j < n && ok; ++j) ok = m.cnext[c[j]] == fine_cnext[j];
+    // Back to the coarse state (or, below, to the fine one).
+    w.remove_slots(now);
+    w.add(coarse);
+  }
+  if (!ok) {
+    ++w.reasons[8];
+    restore();
+    return false;
+  }
+  cs.removed[cr] = 1;
+  cs.touched[ar] = cs.touched[br] = 1;
+  return true;
+}
+
 }  // namespace
 
-SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tris, const SimplifyOptions& opt) {
+SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tris, const SimplifyOptions& opt,
+                              const std::vector<uint16_t>& q) {
   const uint32_t V = (uint32_t)L.old_of_new.size();
   SimplifyResult r;
   Work w;
   w.reasons = r.reject_reasons;
   w.layer.assign(V, 0);
   w.cnext.assign(V, kNone);
-  uint32_t layer_base = 0;
-  for (const auto& comp : L.components) {
-    for (size_t k = 0; k < comp.layers.size(); ++k) {
-      const Layer& lay = comp.layers[k];
-      for (uint32_t x = lay.first; x < lay.first + lay.count; ++x) w.layer[x] = layer_base + (uint32_t)k;
+  ContourState cs;
+  cs.crank.assign(V, kNone);
+  r.contour_starts.assign(L.contour_count, kNone);
+  cs.closed.assign(L.contour_count, 0);
+  for (const auto& comp : L.components)
+    for (const Layer& lay : comp.layers)
       for (const Contour& c : lay.contours) {
-        r.contour_starts.push_back(c.first);
+        r.contour_starts[c.rank] = c.first;
+        cs.closed[c.rank] = c.closed;
+        for (uint32_t j = 0; j < c.length; ++j) {
+          w.layer[c.first + j] = c.layer_id;
+          cs.crank[c.first + j] = c.rank;
+        }
         for (uint32_t j = 0; j + 1 < c.length; ++j) w.cnext[c.first + j] = c.first + j + 1;
         if (c.closed) w.cnext[c.first + c.length - 1] = c.first;
       }
-    }
-    layer_base += (uint32_t)comp.layers.size() + 1;  // a gap: layers of two components never touch
-  }
   w.init(V, tris);
+  w.q = q;
+  w.m.q = w.q.data();
+  cs.start = r.contour_starts;
+  cs.removed.assign(L.contour_count, 0);
   r.removed.assign(V, 0);
   std::vector<uint32_t> len(r.contour_starts.size());
-  for (size_t i = 0; i < len.size(); ++i) {
-    uint32_t n = 0, u = r.contour_starts[i];
-    do { ++n; u = w.cnext[u]; } while (u != kNone && u != r.contour_starts[i]);
-    len[i] = n;
-  }
+  for (size_t i = 0; i < len.size(); ++i) len[i] = (uint32_t)contour_vertices(w, r.contour_starts[i]).size();
   uint32_t alive = V;
   std::vector<uint32_t> seq;
   std::vector<uint8_t> gone_now(V, 0);
+  bool last_inter_empty = false;
   for (int round = 0; round < opt.max_rounds; ++round) {
-    std::vector<IntraOp> ops;
+    Round rd;
     // Reverse traversal order, so the decoder refines in traversal order.
     for (size_t ci = r.contour_starts.size(); ci-- > 0;) {
+      if (cs.removed[ci]) continue;
       const uint32_t s = r.contour_starts[ci];
-      seq.clear();
-      uint32_t u = s;
-      do { seq.push_back(u); u = w.cnext[u]; } while (u != kNone && u != s);
-      const bool closed = u == s && seq.size() >= 3;
-      if (seq.size() < 4) continue;
+      seq = contour_vertices(w, s);
+      const bool closed = w.m.cnext[seq.back()] == s && seq.size() >= 3;
+      if (seq.size() < (closed ? 4u : 3u)) continue;
       // Candidates: not the start, not the end of an open contour, no removed successor.
       for (size_t i = seq.size() - (closed ? 1 : 2); i >= 1; --i) {
-        if (len[ci] <= 3) break;
+        if (len[ci] <= (closed ? 3u : 2u)) break;  // a closed contour keeps 3 vertices, an open one its ends
         const uint32_t v = seq[i], vL = seq[i - 1], vR = (i + 1 < seq.size()) ? seq[i + 1] : s;
         if (gone_now[vR]) continue;
         IntraOp op;
         if (try_decimate(w, vL, v, vR, &op)) {
-          ops.push_back(op);
+          rd.intra.push_back(op);
           gone_now[v] = 1;
           r.removed[v] = 1;
           len[ci]--;
@@ -286,16 +525,43 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
         }
       }
     }
-    for (const IntraOp& op : ops) gone_now[op.v] = 0;
-    if (ops.empty()) break;
-    // Stored in the decoder's order.
-    std::reverse(ops.begin(), ops.end());
-    r.rounds.push_back(std::move(ops));
-    if (r.rounds.back().size() < opt.min_gain * alive) break;
+    for (const IntraOp& op : rd.intra) gone_now[op.v] = 0;
+    if (rd.intra.size() < opt.min_gain * alive && opt.inter) {
+      // The intra-layer rounds stall: remove whole contours (one inter-layer round), then go on.
+      for (auto& r2 : rd.intra) (void)r2;
+      std::fill(cs.touched.begin(), cs.touched.end(), 0);
+      cs.touched.assign(L.contour_count, 0);
+      Round ir;
+      ir.inter = true;
+      for (size_t ci = r.contour_starts.size(); ci-- > 0;) {
+        if (cs.removed[ci] || cs.touched[ci] || len[ci] < 3) continue;
+        InterOp op;
+        if (try_remove_contour(w, cs, (uint32_t)ci, &op)) {
+          for (uint32_t v : op.ids) r.removed[v] = 1;
+          alive -= (uint32_t)op.ids.size();
+          ir.ops.push_back(std::move(op));
+        }
+      }
+      if (!rd.intra.empty()) {
+        std::reverse(rd.intra.begin(), rd.intra.end());
+        r.rounds.push_back(std::move(rd));
+      }
+      if (ir.ops.empty()) break;
+      std::reverse(ir.ops.begin(), ir.ops.end());
+      r.rounds.push_back(std::move(ir));
+      last_inter_empty = false;
+      continue;
+    }
+    (void)last_inter_empty;
+    if (rd.intra.empty()) break;
+    std::reverse(rd.intra.begin(), rd.intra.end());
+    r.rounds.push_back(std::move(rd));
+    if (!opt.inter && r.rounds.back().intra.size() < opt.min_gain * alive) break;
   }
   r.tris.assign(w.tri.begin(), w.tri.begin() + 3 * (size_t)w.m.tcount);
   r.cnext = w.cnext;
   r.layer_id = w.layer;
+  r.contour_removed = cs.removed;
   return r;
 }
 

@@ -15,17 +15,41 @@ struct IntraOp {
   uint32_t n_prev, n_next;  // neighbours of v in the previous and the next layer
 };
 
+// One contour removed from between two closed contours (paper, Section 3.2.2).
+struct InterOp {
+  uint32_t c_rank, a_rank;     // contour ranks (the input's traversal order)
+  std::vector<uint32_t> ids;   // c's vertices in band order (layering ids)
+  uint32_t first = 0;          // the first constraining chord's index along the band
+  std::vector<uint32_t> run;   // band triangles between consecutive constraining chords (n - 1)
+  uint32_t start_gap = 0;      // which of ids is c's first vertex
+  int reversed = 0;            // c runs against A's direction
+  uint32_t layer = 0, a_layer = 0;
+};
+
+struct Round {
+  bool inter = false;
+  std::vector<IntraOp> intra;  // decoder order
+  std::vector<InterOp> ops;    // decoder order (ascending c_rank)
+  size_t removed() const {
+    size_t n = intra.size();
+    for (const auto& o : ops) n += o.ids.size();
+    return n;
+  }
+};
+
 struct SimplifyOptions {
-  int max_rounds = 16;
-  double min_gain = 0.01;  // stop when a round removes less than this share of the vertices
+  int max_rounds = 24;
+  double min_gain = 0.01;  // an intra-layer round removing less than this share of the vertices stalls
+  bool inter = true;       // inter-layer rounds (whole contours) when the intra-layer ones stall
 };
 
 struct SimplifyResult {
-  std::vector<std::vector<IntraOp>> rounds;  // rounds[0] is applied to the input first
+  std::vector<Round> rounds;                 // rounds[0] is applied to the input first
   std::vector<uint32_t> tris;                // the coarsest mesh, in layering ids
   std::vector<uint32_t> cnext;               // its contours: next vertex, kNone at an open end
   std::vector<uint8_t> removed;              // per layering id
-  std::vector<uint32_t> contour_starts;      // every contour's first vertex, in traversal order
+  std::vector<uint32_t> contour_starts;      // every contour's first vertex, by rank
+  std::vector<uint8_t> contour_removed;      // by rank
   std::vector<uint32_t> layer_id;            // per layering id: layer, unique across components
   size_t rejected = 0;                       // candidates the checks refused
   // Why: 0 contour neighbour in another layer, 1 edge (vL, vR) exists, 2/3 previous/next side
@@ -34,6 +58,8 @@ struct SimplifyResult {
 };
 
 // tris: the input triangles in layering ids (L.new_of_old applied).
-SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tris, const SimplifyOptions& opt);
+// q: quantized positions in layering ids (the coarse strips take the shorter diagonals).
+SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tris, const SimplifyOptions& opt,
+                              const std::vector<uint16_t>& q);
 
 }  // namespace strata
