@@ -12,9 +12,11 @@ namespace strata {
 struct LevelModels {
   Prob removed[2][2];      // [previous bit][first edge of the contour]
   UintModel n_prev[3], n_next[3];  // by the class of the other side's count / previous
+  Prob dent[2];                    // an empty side is a dent triangle [previous side empty]
   SintModel res[3][2][4];  // [axis][4-point or midpoint][previous magnitude class]
   void init() {
     prob_init(&removed[0][0], 4);
+    prob_init(dent, 2);
     for (auto& u : n_prev) u.init();
     for (auto& u : n_next) u.init();
     for (auto& a : res)
@@ -24,7 +26,7 @@ struct LevelModels {
 };
 
 struct NullLevelOracle {
-  int removed_after(uint32_t, uint32_t*, uint32_t*) { return 0; }
+  int removed_after(uint32_t, uint32_t*, uint32_t*, int*) { return 0; }
   void inserted(uint32_t, uint32_t) {}
   void position(uint32_t, uint16_t*) {}
 };
@@ -112,7 +114,8 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, const uint32
       if (w == kNone) break;
       if (w >= m.vcount) return STRATA_E_CORRUPT;
       uint32_t np = 0, nn = 0;
-      int bit = Coder::kEnc ? o.removed_after(u, &np, &nn) : 0;
+      int dent = 0;
+      int bit = Coder::kEnc ? o.removed_after(u, &np, &nn, &dent) : 0;
       c.b(md.removed[prev_bit][first], bit);
       prev_bit = bit;
       first = 0;
@@ -121,8 +124,10 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, const uint32
         if (!c.u(md.n_next[lv_class(np)], nn)) return STRATA_E_CORRUPT;
         last_np = np;
         last_nn = nn;
+        if (np == 0 || nn == 0) c.b(md.dent[np == 0], dent);
+        else dent = 0;
         uint32_t v;
-        strata_status s = intra_refine(m, u, np, nn, &v);
+        strata_status s = intra_refine(m, u, np, nn, dent, &v);
         if (s != STRATA_OK) return s;
         if (Coder::kEnc) o.inserted(u, v);
         ++inserted;

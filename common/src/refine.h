@@ -97,12 +97,18 @@ static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uin
 // Inserts vertex v between the contour neighbours vL and vR = cnext[vL]. Shared core: the
 // encoder calls it with the vertex it removed (to verify the decimation), the decoder through
 // intra_refine with the next free index. v must have no triangles yet.
-static inline strata_status intra_apply(DynMesh& m, uint32_t vL, uint32_t v, uint32_t n_prev, uint32_t n_next) {
+//
+// A dent: v also formed the triangle (v, vL, vR) (its empty side holds that one triangle, and
+// the edge (vL, vR) already existed). Then the coarse edge (vL, vR) carries the other side's
+// triangle and the triangle beyond the dent, which stays; refinement adds the dent back.
+static inline strata_status intra_apply(DynMesh& m, uint32_t vL, uint32_t v, uint32_t n_prev, uint32_t n_next,
+                                        int dent = 0) {
   if (vL >= m.vcap || v >= m.vcap || v == vL) return STRATA_E_CORRUPT;
   const uint32_t vR = m.cnext[vL];
   if (vR == kNone || vR >= m.vcap || vR == vL || vR == v || m.layer[vR] != m.layer[vL]) return STRATA_E_CORRUPT;
   if (n_prev > kMaxIntraFan || n_next > kMaxIntraFan || (n_prev == 0 && n_next == 0)) return STRATA_E_CORRUPT;
-  const uint32_t grow = (n_prev ? 1u : 0u) + (n_next ? 1u : 0u);
+  if (dent && n_prev && n_next) return STRATA_E_CORRUPT;
+  const uint32_t grow = (n_prev ? 1u : 0u) + (n_next ? 1u : 0u) + (dent ? 1u : 0u);
   if (m.tcap - m.tcount < grow) return STRATA_E_CORRUPT;
   // The triangles on the edge (vL, vR): one per side. The previous side's apex lies below vL's
   // layer, the next side's above; a side whose apex lies in the layer is the one left over.
@@ -122,7 +128,13 @@ static inline strata_status intra_apply(DynMesh& m, uint32_t vL, uint32_t v, uin
   int cls[2];
   for (uint32_t i = 0; i < cnt; ++i) cls[i] = m.layer[zs[i]] < L ? -1 : m.layer[zs[i]] > L ? 1 : 0;
   uint32_t t_prev = kNone, t_next = kNone;
-  if (cnt == 1) {
+  if (dent) {
+    // Two triangles: the side's and the one beyond the dent, told apart as the two sides are.
+    if (cnt != 2 || cls[0] == cls[1]) return STRATA_E_CORRUPT;
+    const int first_prev = cls[0] < cls[1];
+    if (n_prev) t_prev = ts[first_prev ? 0 : 1];
+    else t_next = ts[first_prev ? 1 : 0];
+  } else if (cnt == 1) {
     if (cls[0] == 0) return STRATA_E_CORRUPT;
     if ((cls[0] < 0) != (n_prev > 0)) return STRATA_E_CORRUPT;
     (n_prev ? t_prev : t_next) = ts[0];
@@ -136,20 +148,30 @@ static inline strata_status intra_apply(DynMesh& m, uint32_t vL, uint32_t v, uin
   if (s == STRATA_OK) s = intra_side(m, vL, vR, v, n_next, t_next, 0);
   if (s != STRATA_OK) return s;
   m.layer[v] = L;
+  int sigma = 1;  // the winding the dent triangle continues
+  if (dent) {
+    const uint32_t t0 = n_prev ? t_prev : t_next;
+    sigma = tri_wound(m.tri + 3 * (size_t)t0, vL, tri_third(m.tri + 3 * (size_t)t0, vL, vR));
+  }
   s = intra_side(m, vL, vR, v, n_prev, t_prev, 1);
   if (s == STRATA_OK) s = intra_side(m, vL, vR, v, n_next, t_next, 1);
   if (s != STRATA_OK) return s;  // only a stream that lies about the mesh gets here
+  if (dent) {
+    if (sigma) dm_append(m, v, vR, vL);
+    else dm_append(m, v, vL, vR);
+  }
   m.cnext[vL] = v;
   m.cnext[v] = vR;
   return m.work > m.work_limit ? STRATA_E_LIMIT : STRATA_OK;
 }
 
 // Decoder form: v is the next free vertex index.
-static inline strata_status intra_refine(DynMesh& m, uint32_t vL, uint32_t n_prev, uint32_t n_next, uint32_t* v_out) {
+static inline strata_status intra_refine(DynMesh& m, uint32_t vL, uint32_t n_prev, uint32_t n_next, int dent,
+                                         uint32_t* v_out) {
   const uint32_t v = m.vcount;
   if (v >= m.vcap || vL >= m.vcount || (m.cnext[vL] != kNone && m.cnext[vL] >= m.vcount)) return STRATA_E_CORRUPT;
   m.vfirst[v] = kNone;
-  strata_status s = intra_apply(m, vL, v, n_prev, n_next);
+  strata_status s = intra_apply(m, vL, v, n_prev, n_next, dent);
   if (s != STRATA_OK) return s;
   m.vcount++;
   *v_out = v;

@@ -365,13 +365,14 @@ struct LevelOracle {
   std::unordered_map<uint32_t, const IntraOp*> by_vl;  // layering id of vL -> record
   const IntraOp* pending = nullptr;
 
-  int removed_after(uint32_t u, uint32_t* np, uint32_t* nn) {
+  int removed_after(uint32_t u, uint32_t* np, uint32_t* nn, int* dent) {
     auto it = by_vl.find((*dec_to_fine)[u]);
     if (it == by_vl.end()) return 0;
     const IntraOp* op = it->second;
     if ((*dec_to_fine)[m->cnext[u]] != op->vR) throw EncodeError("internal error: level order differs from the simplification's");
     *np = op->n_prev;
     *nn = op->n_next;
+    *dent = op->dent;
     pending = op;
     return 1;
   }

@@ -17,6 +17,10 @@ constexpr bool kStopAtBranches = false;
 #define STRATA_WARNSDORFF 1
 #endif
 constexpr bool kWarnsdorff = STRATA_WARNSDORFF;
+#ifndef STRATA_PERIPHERAL_SEED
+#define STRATA_PERIPHERAL_SEED 1
+#endif
+constexpr bool kPeripheralSeed = STRATA_PERIPHERAL_SEED;
 
 // Unique vertex neighbours in CSR form.
 struct Adjacency {
@@ -98,8 +102,24 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
   };
 
   uint32_t layer_base = 0;
-  for (uint32_t seed = 0; seed < n; ++seed) {
-    if (layer[seed] != kUnset) continue;
+  std::vector<uint32_t> bfs_dist(n, kUnset), bfs_queue;
+  for (uint32_t first = 0; first < n; ++first) {
+    if (layer[first] != kUnset) continue;
+    uint32_t seed = first;
+    if (kPeripheralSeed) {
+      // A vertex far from the component's first one: layers then run along the shape.
+      bfs_queue.assign(1, first);
+      bfs_dist[first] = 0;
+      for (size_t qi = 0; qi < bfs_queue.size(); ++qi) {
+        uint32_t x = bfs_queue[qi];
+        for (uint32_t i = adj.begin(x); i < adj.end(x); ++i)
+          if (bfs_dist[adj.nb[i]] == kUnset) {
+            bfs_dist[adj.nb[i]] = bfs_dist[x] + 1;
+            bfs_queue.push_back(adj.nb[i]);
+          }
+      }
+      seed = bfs_queue.back();
+    }
     Component comp;
     layer[seed] = 0;
     key[seed] = 0;

@@ -114,7 +114,7 @@ bool walk_arc(Work& w, uint32_t v, uint32_t vL, uint32_t vR, uint32_t t0, uint32
 // p_m lies in v's own layer is known as the other one. The encoder assigns the arcs so that
 // rule finds them again; the vertices inside an arc may lie in any layer.
 bool star_sides(Work& w, uint32_t v, uint32_t vL, uint32_t vR, std::vector<uint32_t>& pp, int& sp,
-                std::vector<uint32_t>& pn, int& sn) {
+                std::vector<uint32_t>& pn, int& sn, int* dent_out = nullptr) {
   DynMesh& m = w.m;
   const uint32_t L = m.layer[v];
   uint32_t ts[3], zs[3], n = 0;
@@ -130,12 +130,24 @@ bool star_sides(Work& w, uint32_t v, uint32_t vL, uint32_t vR, std::vector<uint3
   std::vector<uint32_t> arc[2];
   int sig[2] = {1, 1}, cls[2] = {0, 0};  // class of p_m: -1 below, +1 above, 0 own layer
   size_t used = 0;
+  int dent = -1;  // which arc is the dent triangle (v, vL, vR)
   for (uint32_t i = 0; i < n; ++i) {
+    if (zs[i] == vR) {
+      // A dent: the class that tells the other side apart is the apex beyond (vL, vR).
+      if (!dent_out || dent >= 0 || n != 2) return false;
+      uint32_t t, x;
+      if (dm_edge_others(m, vL, vR, ts[i], &t, &x) != 1 || x == kNone) return false;
+      cls[i] = m.layer[x] < L ? -1 : m.layer[x] > L ? 1 : 0;
+      dent = (int)i;
+      used += 1;
+      continue;
+    }
     if (!walk_arc(w, v, vL, vR, ts[i], zs[i], arc[i], sig[i])) return false;
     const uint32_t pm = arc[i][(arc[i].size() + 1) / 2 - 1];
     cls[i] = m.layer[pm] < L ? -1 : m.layer[pm] > L ? 1 : 0;
     used += arc[i].size() + 1;
   }
+  if (dent_out) *dent_out = dent >= 0;
   int prev_arc;
   if (n == 1) {
     if (cls[0] == 0) return false;
@@ -147,8 +159,15 @@ bool star_sides(Work& w, uint32_t v, uint32_t vL, uint32_t vR, std::vector<uint3
   pp.clear();
   pn.clear();
   for (uint32_t i = 0; i < n; ++i) {
+    if ((int)i == dent) continue;  // the dent's side stays empty
     if ((int)i == prev_arc) { pp = arc[i]; sp = sig[i]; }
     else { pn = arc[i]; sn = sig[i]; }
+  }
+  if (dent >= 0) {
+    // The dent triangle must continue the other side's winding: (v, vR, vL) when it is wound
+    // v -> vL -> p_1.
+    const int s2 = pp.empty() ? sn : sp;
+    if (tri_wound(m.tri + 3 * (size_t)ts[dent], v, vR) != s2) return false;
   }
   // Nothing else may touch v; with one arc, v must lie on the boundary.
   size_t deg = 0;
@@ -171,10 +190,10 @@ bool try_decimate(Work& w, uint32_t vL, uint32_t v, uint32_t vR, IntraOp* op) {
   DynMesh& m = w.m;
   const uint32_t L = m.layer[v];
   if (m.layer[vL] != L || m.layer[vR] != L) REJECT(0);
-  if (w.edge_exists(vL, vR)) REJECT(1);
   std::vector<uint32_t> pp, pn;
-  int sp = 1, sn = 1;
-  if (!star_sides(w, v, vL, vR, pp, sp, pn, sn)) REJECT(2);
+  int sp = 1, sn = 1, dent = 0;
+  if (!star_sides(w, v, vL, vR, pp, sp, pn, sn, &dent)) REJECT(2);
+  if (!dent && w.edge_exists(vL, vR)) REJECT(1);
   if (pp.empty() && pn.empty()) REJECT(4);
   std::vector<uint32_t> st = w.star(v);
   // The coarse edges must be new.
@@ -197,7 +216,7 @@ bool try_decimate(Work& w, uint32_t vL, uint32_t v, uint32_t vR, IntraOp* op) {
   w.remove_slots(st);
   w.add(coarse);
   m.cnext[vL] = vR;
-  strata_status s = intra_apply(m, vL, v, (uint32_t)pp.size(), (uint32_t)pn.size());
+  strata_status s = intra_apply(m, vL, v, (uint32_t)pp.size(), (uint32_t)pn.size(), dent);
   bool ok = s == STRATA_OK && w.star_tris(v) == fine;
   if (s == STRATA_OK) {
     // Back to the coarse state either way: drop the rebuilt star.
@@ -231,6 +250,7 @@ bool try_decimate(Work& w, uint32_t vL, uint32_t v, uint32_t vR, IntraOp* op) {
   op->vR = vR;
   op->n_prev = (uint32_t)pp.size();
   op->n_next = (uint32_t)pn.size();
+  op->dent = dent;
   return true;
 }
 

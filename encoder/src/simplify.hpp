@@ -13,6 +13,7 @@ namespace strata {
 struct IntraOp {
   uint32_t vL, v, vR;       // layering ids (build_layering's numbering)
   uint32_t n_prev, n_next;  // neighbours of v in the previous and the next layer
+  int dent = 0;             // the empty side is the triangle (v, vL, vR)
 };
 
 // One contour removed from between two closed contours (paper, Section 3.2.2).
