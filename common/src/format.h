@@ -24,7 +24,6 @@ enum PacketType : uint8_t {
   kPacketLevel = 3,             // one level: intra-layer refinements (FORMAT.md)
 };
 constexpr uint32_t kMaxLevels = 255;
-constexpr uint8_t kLevelInter = 1;  // level packet flag: inter-layer refinements
 
 struct Header {
   uint16_t version_major, version_minor;

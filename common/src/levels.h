@@ -1,4 +1,5 @@
 // One level of detail: the records of one intra-layer simplification round, coded and applied
+// (the models of every level live in the decoder's workspace from the first level to the last)
 // in the paper's order (layer by layer, contour by contour, along each contour from its
 // start). Written once as a template over the coder: the decoder reads and refines; the
 // encoder runs the very same code on its own copy of the decoder's mesh, answering from an
@@ -13,7 +14,7 @@ struct LevelModels {
   Prob removed[2][2];      // [previous bit][first edge of the contour]
   UintModel n_prev[3], n_next[3];  // by the class of the other side's count / previous
   Prob dent[2];                    // an empty side is a dent triangle [previous side empty]
-  SintModel res[3][2][4];  // [axis][4-point or midpoint][previous magnitude class]
+  SintModel res[3][8][4];  // [axis][scale of the split edge][previous magnitude class]
   void init() {
     prob_init(&removed[0][0], 4);
     prob_init(dent, 2);
@@ -92,10 +93,8 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
 }
 
 template <class Coder, class Oracle>
-strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, const uint32_t* contour_starts,
+strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels& md, const uint32_t* contour_starts,
                          uint32_t n_contours, int bits, uint32_t* inserted_out) {
-  LevelModels md;
-  md.init();
   const int32_t maxq = (int32_t)((1u << bits) - 1);
   int prev_mag[3] = {0, 0, 0};
   uint32_t inserted = 0;
@@ -162,11 +161,21 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, const uint32
             four = 0;
           }
         }
+        // Residuals grow with the length of the edge the vertex splits: its scale is a context
+        // (the models live on from level to level).
+        uint32_t span = 0;
+        for (int k = 0; k < 3; ++k) {
+          int32_t dd = (int32_t)m.q[3 * (size_t)u + k] - (int32_t)m.q[3 * (size_t)w + k];
+          span |= (uint32_t)(dd < 0 ? -dd : dd);
+        }
+        int scale = span < 2 ? 0 : 31 - __builtin_clz(span);
+        scale = scale > 7 ? 7 : scale;
+        (void)four;
         uint16_t qv[3] = {0, 0, 0};
         if (Coder::kEnc) o.position(v, qv);
         for (int k = 0; k < 3; ++k) {
           int32_t r = Coder::kEnc ? (int32_t)qv[k] - pred[k] : 0;
-          if (!g.s(md.res[k][four][prev_mag[k]], r)) return STRATA_E_CORRUPT;
+          if (!g.s(md.res[k][scale][prev_mag[k]], r)) return STRATA_E_CORRUPT;
           int64_t x = (int64_t)pred[k] + r;
           if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
           m.q[3 * (size_t)v + k] = (uint16_t)x;
@@ -219,10 +228,8 @@ struct NullInterOracle {
 
 // run_buf: scratch of run_cap entries (the decoder's workspace); a contour of n vertices needs n - 1.
 template <class Coder, class Oracle>
-strata_status inter_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, uint32_t* starts, uint32_t n_ranks, int bits,
-                               uint32_t* run_buf, uint32_t run_cap, uint32_t* inserted_out) {
-  InterModels md;
-  md.init();
+strata_status inter_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, InterModels& md, uint32_t* starts,
+                               uint32_t n_ranks, int bits, uint32_t* run_buf, uint32_t run_cap, uint32_t* inserted_out) {
   const int32_t maxq = (int32_t)((1u << bits) - 1);
   uint32_t nops = Coder::kEnc ? o.count() : 0;
   if (!c.u(md.count, nops) || nops > n_ranks) return STRATA_E_CORRUPT;
@@ -290,6 +297,55 @@ strata_status inter_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, uint32
     if (m.work > m.work_limit) return STRATA_E_LIMIT;
   }
   *inserted_out = inserted;
+  return STRATA_OK;
+}
+
+}  // namespace strata
+
+namespace strata {
+
+// A level packet holds one or more simplification rounds, coarsest first: a round count, then
+// for each round a bit (inter-layer or intra-layer) and its records. Grouping rounds keeps the
+// levels about twice as large as each other while each round still has its own traversal.
+constexpr uint32_t kMaxRoundsPerLevel = 255;
+
+struct LevelState {
+  LevelModels intra;
+  InterModels inter;
+  UintModel rounds;
+  Prob kind;
+  void init() {
+    intra.init();
+    inter.init();
+    rounds.init();
+    prob_init(&kind, 1);
+  }
+};
+
+struct NullPacketOracle {
+  NullLevelOracle intra_o;
+  NullInterOracle inter_o;
+  uint32_t rounds() { return 0; }
+  int select(uint32_t) { return 0; }  // returns 1 for an inter-layer round
+  NullLevelOracle& intra() { return intra_o; }
+  NullInterOracle& inter() { return inter_o; }
+};
+
+template <class Coder, class Oracle>
+strata_status level_packet_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelState& st, uint32_t* starts,
+                                uint32_t n_ranks, int bits, uint32_t* run_buf, uint32_t run_cap, uint32_t* inserted) {
+  uint32_t nr = Coder::kEnc ? o.rounds() - 1 : 0;
+  if (!c.u(st.rounds, nr) || nr >= kMaxRoundsPerLevel) return STRATA_E_CORRUPT;
+  *inserted = 0;
+  for (uint32_t i = 0; i <= nr; ++i) {
+    int inter = Coder::kEnc ? o.select(i) : 0;
+    c.b(st.kind, inter);
+    uint32_t n = 0;
+    strata_status s = inter ? inter_level_code(c, g, o.inter(), m, st.inter, starts, n_ranks, bits, run_buf, run_cap, &n)
+                            : level_code(c, g, o.intra(), m, st.intra, starts, n_ranks, bits, &n);
+    if (s != STRATA_OK) return s;
+    *inserted += n;
+  }
   return STRATA_OK;
 }
 

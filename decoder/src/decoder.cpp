@@ -54,6 +54,8 @@ struct Layout {
   uint32_t* layer;        // V
   uint32_t* cnext;        // V
   uint32_t* starts;       // contour_count: first vertex per contour rank
+  uint32_t* runs;         // V: an inter-layer record's run lengths
+  LevelState* lstate;     // the levels' adaptive models, kept from level to level
   // The base traversal's scratch.
   uint8_t* vflag;         // Vb
   uint32_t* first_a;      // 2Vb + 1: first_a, last_a; then the incidence offsets
@@ -71,6 +73,8 @@ void layout(Arena& a, const Header& h, Layout* l) {
   l->layer = a.array<uint32_t>(V);
   l->cnext = a.array<uint32_t>(V);
   l->starts = a.array<uint32_t>(h.contour_count);
+  l->runs = a.array<uint32_t>(V);
+  l->lstate = (LevelState*)a.take(1, sizeof(LevelState));
   l->vflag = a.array<uint8_t>(Vb);
   l->first_a = a.array<uint32_t>(2 * Vb + 1);
   l->ext_off = a.array<uint32_t>(Vb + 1);
@@ -156,6 +160,7 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
   const uint32_t n_starts = h.contour_count;
   level_setup(m, l.vflag, Vb);
   dm_relink_all(m);
+  l.lstate->init();
   uint32_t level = 0;
   size_t bytes_used = pos;
   for (uint32_t i = 1; i < h.level_count && i <= max_level; ++i) {
@@ -173,9 +178,9 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
     ConnDecCoder cd, gd;
     cd.rc.init(pk.payload + 12, cbytes);
     gd.rc.init(pk.payload + 12 + cbytes, pk.payload_bytes - 12 - cbytes);
-    NullLevelOracle none;
     uint32_t inserted = 0;
-    s = level_code(cd, gd, none, m, l.starts, n_starts, h.position_bits, &inserted);
+    NullPacketOracle none;
+    s = level_packet_code(cd, gd, none, m, *l.lstate, l.starts, n_starts, h.position_bits, l.runs, V, &inserted);
     if (s == STRATA_OK && (cd.rc.overran() || gd.rc.overran() || m.vcount != v_after || m.tcount != t_after))
       s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) { arena.release(); return s; }
@@ -308,6 +313,7 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       li.triangle_count = h.base_triangle_count;
       li.connectivity_bytes = cbytes;
       li.geometry_bytes = pk.payload_bytes;
+      li.kind = STRATA_LEVEL_BASE;
     } else {
       if (pk.type != kPacketLevel || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
       li.vertex_count = load_le32(pk.payload);
@@ -315,6 +321,7 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       li.connectivity_bytes = load_le32(pk.payload + 8);
       if (li.connectivity_bytes > pk.payload_bytes - 12) return STRATA_E_CORRUPT;
       li.geometry_bytes = pk.payload_bytes - 12 - li.connectivity_bytes;
+      li.kind = STRATA_LEVEL_REFINE;
     }
     li.end_offset = pos;
     if (*count < capacity) levels[*count] = li;

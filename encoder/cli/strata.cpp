@@ -175,6 +175,8 @@ int cmd_decode(const Args& a) {
   return 0;
 }
 
+const char* kind_name(uint32_t k) { return k == STRATA_LEVEL_BASE ? "base" : "refine"; }
+
 int cmd_info(const Args& a) {
   if (a.pos.size() != 1) return usage(stderr);
   std::vector<uint8_t> d = read_file(a.pos[0]);
@@ -214,10 +216,10 @@ int cmd_info(const Args& a) {
     for (size_t i = 0; i < lv.size(); ++i)
       std::printf("    {\"level\": %zu, \"vertices\": %u, \"triangles\": %u, \"bytes\": %llu, "
                   "\"connectivity_bytes\": %u, \"geometry_bytes\": %u, \"c_per_t\": %.3f, \"gc_per_t\": %.3f, "
-                  "\"dc_per_dt\": %.3f, \"dgc_per_dt\": %.3f, \"changes_topology\": false}%s\n",
+                  "\"dc_per_dt\": %.3f, \"dgc_per_dt\": %.3f, \"kind\": \"%s\", \"changes_topology\": false}%s\n",
                   i, lv[i].vertex_count, lv[i].triangle_count, (unsigned long long)lv[i].end_offset,
                   lv[i].connectivity_bytes, lv[i].geometry_bytes, rows[i].ct, rows[i].gct, rows[i].dct, rows[i].dgct,
-                  i + 1 < lv.size() ? "," : "");
+                  kind_name(lv[i].kind), i + 1 < lv.size() ? "," : "");
     std::printf("  ]\n}\n");
   } else {
     std::printf("%s: Strata stream version %u.%u\n", a.pos[0].c_str(), r.h.version_major, r.h.version_minor);
@@ -229,11 +231,12 @@ int cmd_info(const Args& a) {
     std::printf("  packets        %u (largest payload %u bytes)\n", r.h.packet_count, r.h.max_packet_bytes);
     std::printf("  workspace      %zu bytes (%.1f bytes/triangle)\n", r.workspace, r.workspace / T);
     std::printf("  levels         %zu (level 0 = base mesh; bits per triangle as in the paper's Table 1)\n", lv.size());
-    std::printf("    %5s %9s %9s %10s %7s %8s %7s %9s\n", "level", "vertices", "triangles", "bytes", "C/T", "(G+C)/T",
-                "dC/dT", "d(G+C)/dT");
+    std::printf("    %5s %6s %9s %9s %10s %7s %8s %7s %9s\n", "level", "kind", "vertices", "triangles", "bytes", "C/T",
+                "(G+C)/T", "dC/dT", "d(G+C)/dT");
     for (size_t i = 0; i < lv.size(); ++i)
-      std::printf("    %5zu %9u %9u %10llu %7.2f %8.2f %7.2f %9.2f\n", i, lv[i].vertex_count, lv[i].triangle_count,
-                  (unsigned long long)lv[i].end_offset, rows[i].ct, rows[i].gct, rows[i].dct, rows[i].dgct);
+      std::printf("    %5zu %6s %9u %9u %10llu %7.2f %8.2f %7.2f %9.2f\n", i, kind_name(lv[i].kind), lv[i].vertex_count,
+                  lv[i].triangle_count, (unsigned long long)lv[i].end_offset, rows[i].ct, rows[i].gct, rows[i].dct,
+                  rows[i].dgct);
   }
   return 0;
 }

@@ -305,6 +305,7 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
 // The decoder's mesh, held by the encoder to code the levels with the decoder's own code.
 struct LevelMesh {
   DynMesh m{};
+  LevelState state;  // the decoder keeps the models from level to level: so does its mirror
   std::vector<uint32_t> tri, corner_next, vfirst, layer, cnext, starts;
   std::vector<uint16_t> q;
 
@@ -318,12 +319,13 @@ struct LevelMesh {
   }
   LevelMesh() = default;
   LevelMesh(const LevelMesh& o)
-      : m(o.m), tri(o.tri), corner_next(o.corner_next), vfirst(o.vfirst), layer(o.layer), cnext(o.cnext),
+      : m(o.m), state(o.state), tri(o.tri), corner_next(o.corner_next), vfirst(o.vfirst), layer(o.layer), cnext(o.cnext),
         starts(o.starts), q(o.q) {
     bind();
   }
   LevelMesh& operator=(LevelMesh&& o) noexcept {
     m = o.m;
+    state = o.state;
     tri = std::move(o.tri);
     corner_next = std::move(o.corner_next);
     vfirst = std::move(o.vfirst);
@@ -354,6 +356,7 @@ struct LevelMesh {
     bind();
     level_setup(m, base.vflag.data(), Vb);
     dm_relink_all(m);
+    state.init();
   }
 };
 
@@ -406,6 +409,31 @@ struct InterOracle {
   void position(uint32_t v, uint16_t* q3) {
     for (int k = 0; k < 3; ++k) q3[k] = (*qf)[3 * (size_t)(*dec_to_fine)[v] + k];
   }
+};
+
+// The rounds of one level packet, answered in turn.
+struct PacketOracle {
+  std::vector<const Round*> rounds_;
+  const std::vector<uint16_t>* qf = nullptr;
+  LevelOracle intra_o;
+  InterOracle inter_o;
+  void bind(const DynMesh* m, std::vector<uint32_t>* d2f) {
+    intra_o.m = m;
+    intra_o.dec_to_fine = d2f;
+    intra_o.qf = qf;
+    inter_o.dec_to_fine = d2f;
+    inter_o.qf = qf;
+  }
+  uint32_t rounds() { return (uint32_t)rounds_.size(); }
+  int select(uint32_t i) {
+    const Round* rd = rounds_[i];
+    intra_o.by_vl.clear();
+    for (const IntraOp& op : rd->intra) intra_o.by_vl[op.vL] = &op;
+    inter_o.round = rd;
+    return rd->inter ? 1 : 0;
+  }
+  LevelOracle& intra() { return intra_o; }
+  InterOracle& inter() { return inter_o; }
 };
 
 }  // namespace
@@ -535,41 +563,44 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   std::vector<uint32_t> dec_to_fine(V, kUnset);
   for (uint32_t b = 0; b < Vb; ++b) dec_to_fine[b] = Lb.old_of_new[b];
   std::vector<std::vector<uint8_t>> level_packets;
-  std::vector<uint8_t> level_flags;
   std::vector<uint32_t> run_buf(V + 1);
   st.levels.push_back({Vb, Tb, 0, base.conn.size(), base.geom.size(), false});
-  for (uint32_t r = R; r-- > 0;) {
-    const Round& rd = sr.rounds[r];
-    LevelOracle lo;
-    lo.m = &lm.m;
-    lo.dec_to_fine = &dec_to_fine;
-    lo.qf = &qf;
-    for (const IntraOp& op : rd.intra) lo.by_vl[op.vL] = &op;
-    InterOracle io;
-    io.round = &rd;
-    io.qf = &qf;
+  // Levels: consecutive rounds, coarsest first, grouped until the triangles grow by half
+  // (every refinement adds about two triangles per vertex).
+  std::vector<std::vector<uint32_t>> groups;
+  {
+    size_t start = Tb, now = Tb;
+    for (uint32_t r = R; r-- > 0;) {
+      if (groups.empty() || 2 * now >= 3 * start || groups.back().size() >= kMaxRoundsPerLevel) {
+        groups.emplace_back();
+        start = now;
+      }
+      groups.back().push_back(r);
+      now += 2 * sr.rounds[r].removed();
+    }
+  }
+  for (const std::vector<uint32_t>& grp : groups) {
+    PacketOracle po;
+    po.qf = &qf;
+    for (uint32_t r : grp) po.rounds_.push_back(&sr.rounds[r]);
     std::vector<uint8_t> cbuf, gbuf;
     uint32_t inserted = 0;
+    size_t removed = 0;
+    for (const Round* rd : po.rounds_) removed += rd->removed();
     strata_status ls = STRATA_OK;
     // Both sections are coded in one pass; the buffers grow until they fit.
-    size_t cap_c = 64 + 4 * rd.removed(), cap_g = 64 + 8 * rd.removed();
+    size_t cap_c = 64 + 4 * removed, cap_g = 64 + 8 * removed;
     while (true) {
       LevelMesh trial = lm;  // the pass refines the mesh: retry from the same state
-      lo.m = &trial.m;
       std::vector<uint32_t> d2f = dec_to_fine;
-      lo.dec_to_fine = &d2f;
-      io.dec_to_fine = &d2f;
+      po.bind(&trial.m, &d2f);
       cbuf.assign(cap_c, 0);
       gbuf.assign(cap_g, 0);
       ConnEncCoder cc, gc;
       cc.rc.init(cbuf.data(), cbuf.size());
       gc.rc.init(gbuf.data(), gbuf.size());
-      if (rd.inter)
-        ls = inter_level_code(cc, gc, io, trial.m, trial.starts.data(), (uint32_t)trial.starts.size(),
-                              opt.position_bits, run_buf.data(), (uint32_t)run_buf.size(), &inserted);
-      else
-        ls = level_code(cc, gc, lo, trial.m, trial.starts.data(), (uint32_t)trial.starts.size(), opt.position_bits,
-                        &inserted);
+      ls = level_packet_code(cc, gc, po, trial.m, trial.state, trial.starts.data(), (uint32_t)trial.starts.size(),
+                             opt.position_bits, run_buf.data(), (uint32_t)run_buf.size(), &inserted);
       size_t nc = cc.rc.finish(), ng = gc.rc.finish();
       if (ls != STRATA_OK) throw EncodeError(std::string("internal error: level coder: ") + strata_status_name(ls));
       if (cc.rc.overflow || gc.rc.overflow) {
@@ -583,15 +614,24 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       dec_to_fine = std::move(d2f);
       break;
     }
-    if (inserted != rd.removed()) throw EncodeError("internal error: a level lost records");
-    level_flags.push_back(rd.inter ? kLevelInter : 0);
+    if (inserted != removed) throw EncodeError("internal error: a level lost records");
     std::vector<uint8_t> payload(12);
     store_le32(&payload[0], lm.m.vcount);
     store_le32(&payload[4], lm.m.tcount);
     store_le32(&payload[8], (uint32_t)cbuf.size());
     payload.insert(payload.end(), cbuf.begin(), cbuf.end());
     payload.insert(payload.end(), gbuf.begin(), gbuf.end());
-    st.levels.push_back({lm.m.vcount, lm.m.tcount, 0, cbuf.size(), gbuf.size(), false});
+    LevelStats ls2{lm.m.vcount, lm.m.tcount, 0, cbuf.size(), gbuf.size(), false};
+    for (const Round* rd : po.rounds_) {
+      ls2.inter |= rd->inter;
+      ls2.records += rd->inter ? rd->ops.size() : rd->intra.size();
+      ls2.rounds++;
+      for (const InterOp& op : rd->ops) {
+        ls2.inter_records++;
+        ls2.paper_bound_bits += op.a_len + op.ids.size() + op.b_len;
+      }
+    }
+    st.levels.push_back(ls2);
     level_packets.push_back(std::move(payload));
   }
   if (lm.m.vcount != V || lm.m.tcount != T) throw EncodeError("internal error: the levels do not reach the input");
@@ -605,8 +645,9 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   h.flags = 0;
   h.vertex_count = V;
   h.triangle_count = T;
-  h.level_count = 1 + R;
-  h.packet_count = 2 + R;
+  const uint32_t NL = (uint32_t)level_packets.size();
+  h.level_count = 1 + NL;
+  h.packet_count = 2 + NL;
   size_t maxp = std::max(base.conn.size(), base.geom.size());
   size_t total = kHeaderBytes + 2 * kPacketHeaderBytes + base.conn.size() + base.geom.size();
   for (const auto& p : level_packets) {
@@ -636,7 +677,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   put_packet(kPacketBaseGeometry, base.geom);
   st.levels[0].bytes = pos;
   for (size_t i = 0; i < level_packets.size(); ++i) {
-    put_packet(kPacketLevel, level_packets[i], level_flags[i]);
+    put_packet(kPacketLevel, level_packets[i]);
     st.levels[i + 1].bytes = pos;
   }
 
@@ -644,7 +685,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   st.triangles = T;
   st.base_vertices = Vb;
   st.base_triangles = Tb;
-  st.header_bytes = kHeaderBytes + (2 + R) * kPacketHeaderBytes + 12 * R;
+  st.header_bytes = kHeaderBytes + (2 + NL) * kPacketHeaderBytes + 12 * NL;
   st.connectivity_bytes = base.conn.size();
   st.geometry_bytes = base.geom.size();
   for (size_t i = 1; i < st.levels.size(); ++i) {

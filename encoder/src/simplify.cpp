@@ -451,6 +451,8 @@ bool try_remove_contour(Work& w, ContourState& cs, uint32_t cr, InterOp* op) {
   op->a_layer = la;
   op->c_rank = cr;
   op->a_rank = ar;
+  op->a_len = (uint32_t)av.size();
+  op->b_len = (uint32_t)bv.size();
   // Verify with the decoder's own refinement.
   for (uint32_t v : c) m.vfirst[v] = kNone;
   InterDetail d{cs.start[ar], (uint32_t)n, op->first, op->run.data(), lc, op->reversed};

@@ -25,6 +25,7 @@ struct InterOp {
   uint32_t start_gap = 0;      // which of ids is c's first vertex
   int reversed = 0;            // c runs against A's direction
   uint32_t layer = 0, a_layer = 0;
+  uint32_t a_len = 0, b_len = 0;  // n0 and n2 of the paper (n1 = ids.size())
 };
 
 struct Round {

@@ -107,7 +107,11 @@ typedef struct strata_level_info {
   uint64_t end_offset;                    /* stream bytes needed to reach this level */
   uint32_t connectivity_bytes;            /* this level's own connectivity section */
   uint32_t geometry_bytes;                /* this level's own geometry section */
+  uint32_t kind;                          /* STRATA_LEVEL_BASE or STRATA_LEVEL_REFINE */
 } strata_level_info;
+
+#define STRATA_LEVEL_BASE 0    /* the base mesh */
+#define STRATA_LEVEL_REFINE 1  /* topology-preserving refinements (intra- and inter-layer rounds) */
 
 /* Fills levels[0 .. min(capacity, level_count)) and sets *count to the number of levels whose
  * packets lie complete in data[0, size). */

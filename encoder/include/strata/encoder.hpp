@@ -22,6 +22,11 @@ struct LevelStats {
   size_t bytes = 0;  // stream bytes needed to reach this level (header included)
   size_t connectivity_bytes = 0, geometry_bytes = 0;  // this level's own sections
   bool changes_topology = false;
+  bool inter = false;            // holds inter-layer rounds (whole contours come back)
+  size_t rounds = 0;             // simplification rounds the level undoes
+  size_t records = 0;            // refinements in the level
+  size_t inter_records = 0;      // of which inter-layer
+  size_t paper_bound_bits = 0;   // inter-layer: the paper's n0 + n1 + n2, summed over records
 };
 
 struct EncodeStats {
