@@ -40,6 +40,7 @@ bool from_public(const strata_header* p, Header* h) {
   h->base_triangle_count = p->base_triangle_count;
   h->extra_edges = p->extra_edges;
   h->contour_count = p->contour_count;
+  h->level_count = p->level_count;
   return h->contour_count <= h->vertex_count && h->vertex_count <= kMaxVertices && h->triangle_count <= kMaxTriangles &&
          h->base_vertex_count <= h->vertex_count && h->base_triangle_count <= h->triangle_count &&
          (uint64_t)h->extra_edges <= 3ull * h->base_triangle_count;
@@ -66,19 +67,40 @@ struct Layout {
 // The single layout routine (measure mode when arena.base is null).
 void layout(Arena& a, const Header& h, Layout* l) {
   const uint64_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count;
+  (void)Vb;
+  // A single-level stream needs no level mesh: only the triangles, the positions and the base
+  // traversal's scratch.
+  const bool levels = h.level_count > 1;
   l->tri = a.array<uint32_t>(3 * T);
   l->corner_next = a.array<uint32_t>(3 * T);
-  l->vfirst = a.array<uint32_t>(V);
+  l->vfirst = levels ? a.array<uint32_t>(V) : nullptr;
   l->q = a.array<uint16_t>(3 * V);
-  l->layer = a.array<uint32_t>(V);
-  l->cnext = a.array<uint32_t>(V);
+  l->layer = levels ? a.array<uint32_t>(V) : nullptr;
+  l->cnext = levels ? a.array<uint32_t>(V) : nullptr;
   l->starts = a.array<uint32_t>(h.contour_count);
-  l->runs = a.array<uint32_t>(V);
-  l->lstate = (LevelState*)a.take(1, sizeof(LevelState));
+  l->runs = levels ? a.array<uint32_t>(V) : nullptr;
+  l->lstate = levels ? (LevelState*)a.take(1, sizeof(LevelState)) : nullptr;
   l->vflag = a.array<uint8_t>(Vb);
   l->first_a = a.array<uint32_t>(2 * Vb + 1);
   l->ext_off = a.array<uint32_t>(Vb + 1);
   l->ext_list = a.array<uint32_t>(1ull + h.extra_edges);
+}
+
+// Writes the current mesh into the caller's view (capacities checked by the caller).
+void export_mesh(const Header& h, const uint16_t* q, const uint32_t* tri, uint32_t nv, uint32_t nt, strata_mesh_view* out,
+                 uint16_t* qout) {
+  for (uint32_t v = 0; v < nv; ++v)
+    for (int k = 0; k < 3; ++k)
+      out->positions[3 * (size_t)v + k] = h.position_min[k] + (float)q[3 * (size_t)v + k] * h.position_step;
+  if (qout) STRATA_MEMCPY(qout, q, 6 * (size_t)nv);
+  if (out->index_size == 4) {
+    STRATA_MEMCPY(out->indices, tri, 12 * (size_t)nt);
+  } else {
+    uint16_t* o16 = (uint16_t*)out->indices;
+    for (size_t i = 0; i < 3 * (size_t)nt; ++i) o16[i] = (uint16_t)tri[i];
+  }
+  out->vertex_count = nv;
+  out->triangle_count = nt;
 }
 
 strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_size, const strata_decode_options* opt,
@@ -143,6 +165,25 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
     if (s == STRATA_OK && gd.rc.overran()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) { arena.release(); return s; }
   }
+  if (h.level_count == 1) {
+    // Single-level stream: export the base mesh directly.
+    if (pos != size || pos != h.stream_bytes) { arena.release(); return STRATA_E_CORRUPT; }
+    if (out->vertex_capacity < Vb || out->triangle_capacity < Tb || (out->index_size == 2 && Vb > 65536u) ||
+        !out->positions || !out->indices) {
+      out->vertex_count = Vb;
+      out->triangle_count = Tb;
+      arena.release();
+      return STRATA_E_OUTPUT;
+    }
+    export_mesh(h, l.q, l.tri, Vb, Tb, out, qout);
+    if (res) {
+      res->level = 0;
+      res->level_count = 1;
+      res->bytes_used = pos;
+    }
+    arena.release();
+    return STRATA_OK;
+  }
   // The level mesh.
   DynMesh m;
   m.vcap = V;
@@ -203,18 +244,7 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
     arena.release();
     return STRATA_E_OUTPUT;
   }
-  for (uint32_t v = 0; v < m.vcount; ++v)
-    for (int k = 0; k < 3; ++k)
-      out->positions[3 * (size_t)v + k] = h.position_min[k] + (float)l.q[3 * (size_t)v + k] * h.position_step;
-  if (qout) STRATA_MEMCPY(qout, l.q, 6 * (size_t)m.vcount);
-  if (out->index_size == 4) {
-    STRATA_MEMCPY(out->indices, l.tri, 12 * (size_t)m.tcount);
-  } else {
-    uint16_t* o16 = (uint16_t*)out->indices;
-    for (size_t i = 0; i < 3 * (size_t)m.tcount; ++i) o16[i] = (uint16_t)l.tri[i];
-  }
-  out->vertex_count = m.vcount;
-  out->triangle_count = m.tcount;
+  export_mesh(h, l.q, l.tri, m.vcount, m.tcount, out, qout);
   if (res) {
     res->level = level;
     res->level_count = h.level_count;
