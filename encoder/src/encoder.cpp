@@ -414,6 +414,8 @@ struct InterOracle {
 // The rounds of one level packet, answered in turn.
 struct PacketOracle {
   std::vector<const Round*> rounds_;
+  const double* cost = nullptr;     // the connectivity coder's running ideal cost, in bits
+  std::vector<double> round_start;  // cost when each round began
   const std::vector<uint16_t>* qf = nullptr;
   LevelOracle intra_o;
   InterOracle inter_o;
@@ -427,6 +429,7 @@ struct PacketOracle {
   uint32_t rounds() { return (uint32_t)rounds_.size(); }
   int select(uint32_t i) {
     const Round* rd = rounds_[i];
+    if (cost) round_start.push_back(*cost);
     intra_o.by_vl.clear();
     for (const IntraOp& op : rd->intra) intra_o.by_vl[op.vL] = &op;
     inter_o.round = rd;
@@ -599,6 +602,9 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       ConnEncCoder cc, gc;
       cc.rc.init(cbuf.data(), cbuf.size());
       gc.rc.init(gbuf.data(), gbuf.size());
+      cc.rc.cost_acc = &cc.cost;  // per-round connectivity cost, for the statistics
+      po.cost = &cc.cost;
+      po.round_start.clear();
       ls = level_packet_code(cc, gc, po, trial.m, trial.state, trial.starts.data(), (uint32_t)trial.starts.size(),
                              opt.position_bits, run_buf.data(), (uint32_t)run_buf.size(), &inserted);
       size_t nc = cc.rc.finish(), ng = gc.rc.finish();
@@ -610,6 +616,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       }
       cbuf.resize(nc);
       gbuf.resize(ng);
+      po.round_start.push_back(cc.cost);
       lm = std::move(trial);
       dec_to_fine = std::move(d2f);
       break;
@@ -622,8 +629,11 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     payload.insert(payload.end(), cbuf.begin(), cbuf.end());
     payload.insert(payload.end(), gbuf.begin(), gbuf.end());
     LevelStats ls2{lm.m.vcount, lm.m.tcount, 0, cbuf.size(), gbuf.size(), false};
-    for (const Round* rd : po.rounds_) {
-      ls2.inter |= rd->inter;
+    for (size_t ri = 0; ri < po.rounds_.size(); ++ri) {
+      const Round* rd = po.rounds_[ri];
+      const double bits = po.round_start[ri + 1] - po.round_start[ri];
+      (rd->inter ? ls2.inter_bits : ls2.intra_bits) += bits;
+      if (!rd->inter) ls2.intra_removed += rd->intra.size();
       ls2.records += rd->inter ? rd->ops.size() : rd->intra.size();
       ls2.rounds++;
       for (const InterOp& op : rd->ops) {

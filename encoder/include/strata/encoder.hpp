@@ -27,6 +27,8 @@ struct LevelStats {
   size_t records = 0;            // refinements in the level
   size_t inter_records = 0;      // of which inter-layer
   size_t paper_bound_bits = 0;   // inter-layer: the paper's n0 + n1 + n2, summed over records
+  size_t intra_removed = 0;      // vertices the intra-layer rounds bring back
+  double intra_bits = 0, inter_bits = 0;  // connectivity cost of the two kinds of round (ideal bits)
 };
 
 struct EncodeStats {
