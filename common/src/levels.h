@@ -238,16 +238,30 @@ strata_status inter_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, InterM
   for (uint32_t i = 0; i < nops; ++i) {
     InterRecord r{};
     if (Coder::kEnc) o.record(i, &r);
-    uint32_t dc = r.c_rank - prev_rank, da = r.c_rank - r.a_rank - 1, n3 = r.n - 3;
+    // c: how many absent contours it skips after the previous record's; A: how many present
+    // contours lie between it and c. Both are counted on the decoder's own contour table.
+    uint32_t dc = 0, da = 0, n3 = r.n - 3;
+    if (Coder::kEnc) {
+      for (uint32_t x = prev_rank; x < r.c_rank; ++x) dc += starts[x] == kNone;
+      for (uint32_t x = r.a_rank + 1; x < r.c_rank; ++x) da += starts[x] != kNone;
+    }
     if (!c.u(md.c_rank, dc) || !c.u(md.a_rank, da) || !c.u(md.n, n3) || !c.u(md.first, r.first) ||
         !c.u(md.start_gap, r.start_gap) || !c.u(md.layer, r.layer_delta))
       return STRATA_E_CORRUPT;
     c.b(md.reversed, r.reversed);
-    const uint64_t crank = (uint64_t)prev_rank + dc, n = (uint64_t)n3 + 3;
-    if (crank >= n_ranks || (uint64_t)da + 1 > crank || starts[crank] != kNone || n - 1 > run_cap ||
-        n > (uint64_t)m.vcap - m.vcount || r.start_gap >= n)
-      return STRATA_E_CORRUPT;
-    const uint32_t arank = (uint32_t)(crank - da - 1);
+    uint64_t crank = prev_rank;
+    for (uint32_t skipped = 0;; ++crank) {  // the (dc+1)-th absent contour from prev_rank on
+      if (crank >= n_ranks || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
+      if (starts[crank] == kNone && skipped++ == dc) break;
+    }
+    const uint64_t n = (uint64_t)n3 + 3;
+    if (n - 1 > run_cap || n > (uint64_t)m.vcap - m.vcount || r.start_gap >= n) return STRATA_E_CORRUPT;
+    uint64_t arank = crank;
+    for (uint32_t seen = 0;;) {  // the (da+1)-th present contour below c
+      if (arank == 0 || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
+      --arank;
+      if (starts[arank] != kNone && seen++ == da) break;
+    }
     const uint32_t a_start = starts[arank];
     if (a_start == kNone || a_start >= m.vcount) return STRATA_E_CORRUPT;
     for (uint32_t j = 0; j + 1 < n; ++j) {
@@ -293,7 +307,7 @@ strata_status inter_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, InterM
       }
     }
     inserted += (uint32_t)n;
-    prev_rank = (uint32_t)crank;
+    prev_rank = (uint32_t)crank + 1;
     if (m.work > m.work_limit) return STRATA_E_LIMIT;
   }
   *inserted_out = inserted;
