@@ -322,10 +322,13 @@ bool try_remove_contour(Work& w, ContourState& cs, uint32_t cr, InterOp* op) {
       if (cs.crank[x] != br || m.layer[x] <= lc) return false;
     }
   }
-  if (ar == br || !cs.closed[ar] || !cs.closed[br] || cs.touched[ar] || cs.touched[br]) return false;
+  if (ar == br || !cs.closed[ar] || cs.touched[ar] || cs.touched[br]) return false;
   const uint32_t la = m.layer[cs.start[ar]], lb = m.layer[cs.start[br]];
-  // A's upper side and B's lower side are c alone.
+  // A's upper side and B's lower side are c alone. B is closed, or a single vertex (a cap:
+  // the band becomes a fan).
   std::vector<uint32_t> av = contour_vertices(w, cs.start[ar]), bv = contour_vertices(w, cs.start[br]);
+  if (!cs.closed[br] && bv.size() != 1) return false;
+  const size_t b_edges = cs.closed[br] ? bv.size() : 0;
   for (uint32_t a : av)
     for (uint32_t cc = m.vfirst[a]; cc != kNone; cc = m.corner_next[cc])
       for (int j = 0; j < 3; ++j) {
@@ -391,7 +394,7 @@ bool try_remove_contour(Work& w, ContourState& cs, uint32_t cr, InterOp* op) {
       }
     }
   }
-  if (coarse.size() != av.size() + bv.size()) return false;
+  if (coarse.size() != av.size() + b_edges) return false;
   // Chords between gaps must be new edges.
   for (size_t oj = 0; oj < n; ++oj)
     if (w.edge_exists(pp[order[oj]][0], pn[order[oj]][0])) return false;
