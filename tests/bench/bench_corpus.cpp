@@ -1,16 +1,23 @@
 // strata_bench_corpus: compares Strata with Draco on a folder of .off meshes.
 //
 //   strata_bench_corpus DIR [--bits N] [--repeat R] [--encode-repeat E] [--draco-speed LIST]
-//                           [--csv FILE] [--md FILE]
+//                           [--csv FILE] [--md FILE] [--rd-csv FILE] [--rd-samples N] [--no-rd]
+//                           [--threads N]
 //
 // For every mesh, in the same process and run:
-//   * Strata: encode (verify off, median of E), whole-stream decode into preallocated caller
+//   * Strata, twice: single-rate (EncodeOptions::progressive = false) and progressive (the
+//     default). Encode (verify off, median of E), whole-stream decode into preallocated caller
 //     buffers (median of R), workspace, and an exactness check of the round trip.
 //   * Draco: positions only, quantized with the same bits, at each speed in LIST (encoding speed
 //     = decoding speed); encode (median of E), DecodeMeshFromBuffer (median of R), vertex count
 //     after the round trip, and the peak heap during one decode (counting operator new hook).
+//   * Rate-distortion (unless --no-rd): every level K of the progressive stream decoded with
+//     strata_decode_ex(max_level = K), and its symmetric sampled surface distance to the input
+//     (RMS and max, relative to the input's bounding-box diagonal); the same for the full
+//     single-rate and Draco decodes.
 // Default speeds: 10 and 0 (-cl 10 of draco_encoder).
-// Writes a Markdown report to stdout (and --md FILE) and one CSV row per mesh to --csv FILE.
+// Writes a Markdown report to stdout (and --md FILE), one CSV row per mesh to --csv FILE and one
+// row per level to --rd-csv FILE.
 // Not used by the tests; the corpus is only read from DIR.
 #include <algorithm>
 #include <array>
@@ -30,6 +37,7 @@
 #include <new>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "draco/compression/decode.h"
@@ -64,12 +72,17 @@ void* alloc(size_t n) {
   note_alloc(n);
   return static_cast<char*>(raw) + kHeader;
 }
+// GCC's -Warray-bounds sees the header read below inlined into a container's destructor and
+// takes it for an out-of-bounds access of the container's own array.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
 void release(void* p) {
   if (!p) return;
   char* raw = static_cast<char*>(p) - kHeader;
   note_free(*reinterpret_cast<size_t*>(raw));
   std::free(raw);
 }
+#pragma GCC diagnostic pop
 // Over-aligned: a header of `align` bytes in front; the size sits just before the payload.
 void* alloc_aligned(size_t n, size_t align) {
   if (align < kHeader) align = kHeader;
@@ -136,6 +149,8 @@ namespace {
 // Meshes left out of the "manifold" connectivity median: fins and necklace8 have non-manifold
 // edges/vertices, mobius is non-orientable.
 const std::vector<std::string> kNotManifold = {"fins", "necklace8", "mobius"};
+// Closed organic meshes: the progressive base-size target (median base share <= 10 %).
+const std::vector<std::string> kOrganic = {"bunny00", "man", "diplodocus", "camel", "elephant"};
 
 // Each timing sample is a batch of runs lasting at least this long (tiny meshes decode in
 // microseconds); the reported time is the median sample divided by the batch size.
@@ -228,6 +243,249 @@ double time_ms(int samples, const std::function<void()>& fn) {
   return median(s);
 }
 
+// ---------------------------------------------------------------------------------------
+// Geometric error: symmetric sampled surface distance between two triangle sets.
+
+struct Soup {  // positions (3 floats per vertex) and triangles (3 indices each)
+  std::vector<float> pos;
+  std::vector<uint32_t> tri;
+  size_t triangles() const { return tri.size() / 3; }
+};
+
+struct V3 {
+  double x, y, z;
+};
+inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 operator*(V3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+inline double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+inline double norm2(V3 a) { return dot(a, a); }
+inline V3 vertex(const Soup& s, uint32_t i) {
+  return {(double)s.pos[3 * (size_t)i], (double)s.pos[3 * (size_t)i + 1], (double)s.pos[3 * (size_t)i + 2]};
+}
+
+double point_segment_d2(V3 p, V3 a, V3 b) {
+  V3 ab = b - a;
+  double l2 = norm2(ab);
+  double t = l2 > 0 ? std::clamp(dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+  return norm2(p - (a + ab * t));
+}
+
+// Exact squared distance from p to triangle abc (Ericson, Real-Time Collision Detection 5.1.5);
+// degenerate triangles fall back to their edges.
+double point_triangle_d2(V3 p, V3 a, V3 b, V3 c) {
+  V3 ab = b - a, ac = c - a, ap = p - a;
+  double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return norm2(ap);
+  V3 bp = p - b;
+  double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return norm2(bp);
+  V3 cp = p - c;
+  double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return norm2(cp);
+  double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+  double r = NAN;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    if (d1 - d3 > 0) r = norm2(p - (a + ab * (d1 / (d1 - d3))));
+  } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    if (d2 - d6 > 0) r = norm2(p - (a + ac * (d2 / (d2 - d6))));
+  } else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
+    double den = (d4 - d3) + (d5 - d6);
+    if (den > 0) r = norm2(p - (b + (c - b) * ((d4 - d3) / den)));
+  } else {
+    double den = va + vb + vc;
+    if (den > 0) r = norm2(p - (a + ab * (vb / den) + ac * (vc / den)));
+  }
+  if (std::isfinite(r)) return r;
+  return std::min({point_segment_d2(p, a, b), point_segment_d2(p, b, c), point_segment_d2(p, c, a)});
+}
+
+// Bounding volume hierarchy over triangles (median split on the longest centroid axis, leaves
+// of up to 4 triangles) for closest-point queries.
+class Bvh {
+ public:
+  explicit Bvh(const Soup& s) {
+    const size_t T = s.triangles();
+    tris_.resize(T);
+    std::vector<uint32_t> order(T);
+    std::vector<V3> cen(T);
+    for (size_t t = 0; t < T; ++t) {
+      order[t] = (uint32_t)t;
+      V3 a = vertex(s, s.tri[3 * t]), b = vertex(s, s.tri[3 * t + 1]), c = vertex(s, s.tri[3 * t + 2]);
+      tris_[t] = {a, b, c};
+      cen[t] = (a + b + c) * (1.0 / 3.0);
+    }
+    if (T) build(order, cen, 0, T);
+    std::vector<std::array<V3, 3>> sorted(T);
+    for (size_t i = 0; i < T; ++i) sorted[i] = tris_[order[i]];
+    tris_.swap(sorted);
+  }
+
+  // Squared distance from p to the closest triangle (INFINITY when there is none).
+  double closest_d2(V3 p) const {
+    double best = INFINITY;
+    if (nodes_.empty()) return best;
+    std::pair<uint32_t, double> stack[128];
+    int sp = 0;
+    stack[sp++] = {0, box_d2(nodes_[0], p)};
+    while (sp) {
+      auto [ni, bd] = stack[--sp];
+      if (bd >= best) continue;
+      const Node& n = nodes_[ni];
+      if (n.count) {
+        for (uint32_t i = n.start; i < n.start + n.count; ++i)
+          best = std::min(best, point_triangle_d2(p, tris_[i][0], tris_[i][1], tris_[i][2]));
+        continue;
+      }
+      uint32_t l = ni + 1, r = n.right;
+      double dl = box_d2(nodes_[l], p), dr = box_d2(nodes_[r], p);
+      if (dl > dr) std::swap(l, r), std::swap(dl, dr);
+      if (dr < best) stack[sp++] = {r, dr};  // farther child below the nearer one
+      if (dl < best) stack[sp++] = {l, dl};
+    }
+    return best;
+  }
+
+ private:
+  struct Node {
+    V3 lo, hi;
+    uint32_t start = 0, count = 0;  // leaf: triangles [start, start + count)
+    uint32_t right = 0;             // inner node: left child is the next node
+  };
+  static double box_d2(const Node& n, V3 p) {
+    auto axis = [](double q, double lo, double hi) {
+      double d = q < lo ? lo - q : (q > hi ? q - hi : 0.0);
+      return d * d;
+    };
+    return axis(p.x, n.lo.x, n.hi.x) + axis(p.y, n.lo.y, n.hi.y) + axis(p.z, n.lo.z, n.hi.z);
+  }
+  uint32_t build(std::vector<uint32_t>& order, const std::vector<V3>& cen, size_t begin, size_t end) {
+    uint32_t ni = (uint32_t)nodes_.size();
+    nodes_.emplace_back();
+    V3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    V3 clo = lo, chi = hi;
+    for (size_t i = begin; i < end; ++i) {
+      for (const V3& v : tris_[order[i]]) {
+        lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
+        hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
+      }
+      const V3& c = cen[order[i]];
+      clo = {std::min(clo.x, c.x), std::min(clo.y, c.y), std::min(clo.z, c.z)};
+      chi = {std::max(chi.x, c.x), std::max(chi.y, c.y), std::max(chi.z, c.z)};
+    }
+    nodes_[ni].lo = lo;
+    nodes_[ni].hi = hi;
+    V3 ext = chi - clo;
+    int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
+    double extent = axis == 0 ? ext.x : axis == 1 ? ext.y : ext.z;
+    if (end - begin <= 4 || !(extent > 0)) {
+      nodes_[ni].start = (uint32_t)begin;
+      nodes_[ni].count = (uint32_t)(end - begin);
+      return ni;
+    }
+    size_t mid = begin + (end - begin) / 2;
+    auto key = [&](uint32_t t) { return axis == 0 ? cen[t].x : axis == 1 ? cen[t].y : cen[t].z; };
+    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
+                     [&](uint32_t a, uint32_t b) { return key(a) < key(b); });
+    build(order, cen, begin, mid);
+    uint32_t r = build(order, cen, mid, end);
+    nodes_[ni].right = r;
+    return ni;
+  }
+
+  std::vector<std::array<V3, 3>> tris_;
+  std::vector<Node> nodes_;
+};
+
+// Deterministic generator (splitmix64).
+struct Rng {
+  uint64_t s;
+  double uniform() {  // [0, 1)
+    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (double)(z >> 11) * 0x1.0p-53;
+  }
+};
+
+// n points uniformly distributed over the surface (area-weighted): the area CDF is stratified
+// into n equal slices, one jittered sample each, then a uniform point of that triangle.
+std::vector<V3> sample_surface(const Soup& s, size_t n, uint64_t seed) {
+  const size_t T = s.triangles();
+  std::vector<double> cum(T);
+  double total = 0;
+  for (size_t t = 0; t < T; ++t) {
+    V3 a = vertex(s, s.tri[3 * t]), b = vertex(s, s.tri[3 * t + 1]), c = vertex(s, s.tri[3 * t + 2]);
+    total += 0.5 * std::sqrt(norm2(cross(b - a, c - a)));
+    cum[t] = total;
+  }
+  std::vector<V3> out;
+  if (!(total > 0) || n == 0) return out;
+  out.reserve(n);
+  Rng rng{seed};
+  for (size_t i = 0; i < n; ++i) {
+    double u = ((double)i + rng.uniform()) / (double)n * total;
+    size_t t = (size_t)(std::upper_bound(cum.begin(), cum.end(), u) - cum.begin());
+    if (t >= T) t = T - 1;
+    V3 a = vertex(s, s.tri[3 * t]), b = vertex(s, s.tri[3 * t + 1]), c = vertex(s, s.tri[3 * t + 2]);
+    double r1 = std::sqrt(rng.uniform()), r2 = rng.uniform();
+    out.push_back(a * (1 - r1) + b * (r1 * (1 - r2)) + c * (r1 * r2));
+  }
+  return out;
+}
+
+// Distances of `pts` to `bvh`: sum of squares and max, over `threads` threads.
+void distances(const std::vector<V3>& pts, const Bvh& bvh, int threads, double* sum2, double* max_d) {
+  threads = std::max(1, std::min(threads, (int)(pts.size() / 2048) + 1));
+  std::vector<double> s(threads, 0.0), m(threads, 0.0);
+  auto work = [&](int k) {
+    for (size_t i = (size_t)k; i < pts.size(); i += (size_t)threads) {
+      double d2 = bvh.closest_d2(pts[i]);
+      s[k] += d2;
+      m[k] = std::max(m[k], d2);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < threads; ++k) pool.emplace_back(work, k);
+  work(0);
+  for (auto& t : pool) t.join();
+  *sum2 = 0;
+  double mx = 0;
+  for (int k = 0; k < threads; ++k) *sum2 += s[k], mx = std::max(mx, m[k]);
+  *max_d = std::sqrt(mx);
+}
+
+// The input side of the distance, built once per mesh.
+struct Reference {
+  std::unique_ptr<Bvh> bvh;
+  std::vector<V3> samples;
+  double diagonal = NAN;
+};
+
+struct Distortion {
+  double rms = NAN, max = NAN;  // relative to the input's bounding-box diagonal
+};
+
+// Symmetric sampled distance between the input (ref) and a decoded mesh: RMS over the samples
+// of both sides together (the same number on each side), max over both.
+Distortion distortion(const Reference& ref, const Soup& dec, size_t samples, int threads) {
+  Distortion r;
+  if (!ref.bvh || !(ref.diagonal > 0)) return r;
+  Bvh bvh(dec);
+  std::vector<V3> mine = sample_surface(dec, samples, 0x5EED0002);
+  if (mine.empty() || ref.samples.empty()) return r;
+  double s1, m1, s2, m2;
+  distances(ref.samples, bvh, threads, &s1, &m1);
+  distances(mine, *ref.bvh, threads, &s2, &m2);
+  r.rms = std::sqrt((s1 + s2) / (double)(ref.samples.size() + mine.size())) / ref.diagonal;
+  r.max = std::max(m1, m2) / ref.diagonal;
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------
+
 struct DracoResult {
   int speed = 0;
   bool ok = false;
@@ -237,23 +495,52 @@ struct DracoResult {
   double enc_ms = NAN, dec_ms = NAN;
   size_t vertices_out = 0, faces_out = 0;
   int64_t peak_heap = -1;
+  Soup decoded;  // kept for the distortion (only with R-D on)
+  Distortion dist;
 };
 
-struct Row {
-  std::string name;
-  std::string error;  // non-empty: Strata failed on this mesh
-  size_t in_vertices = 0, in_triangles = 0;
+struct LevelRD {
+  uint32_t level = 0;
+  size_t vertices = 0, triangles = 0, bytes = 0;
+  Distortion dist;
+};
+
+// One Strata encoding of a mesh (single-rate or progressive) and its measurements.
+struct StrataRun {
+  bool progressive = false;
+  std::string error;  // non-empty: this encoding failed
   strata::EncodeStats st;
   double enc_ms = NAN, dec_ms = NAN;
   uint64_t workspace = 0;
   size_t output_bytes = 0;       // caller buffers: positions + 32-bit indices
-  int64_t strata_dec_heap = -1;  // heap allocated during a Strata decode (should be 0)
+  int64_t dec_heap = -1;         // heap allocated during a decode (should be 0)
   bool tris_exact = false, pos_exact = false;
-  double max_err_steps = NAN;  // worst |decoded - input| per coordinate, in quantization steps
-  std::vector<DracoResult> draco;
+  double max_err_steps = NAN;    // worst |decoded - input| per coordinate, in quantization steps
+  uint32_t level_count = 0;      // from the stream header
+  double step = NAN;             // quantization step
+  std::vector<uint8_t> stream;   // kept until the R-D pass is done
+  Soup decoded;                  // full decode, kept for the single-rate distortion
+  Distortion dist;               // full decode vs input
+  std::vector<LevelRD> rd;       // progressive: every level
+  std::vector<std::string> warnings;
 
+  bool ok() const { return error.empty(); }
   bool exact() const { return tris_exact && pos_exact; }
-  double bpt(size_t bytes) const { return 8.0 * (double)bytes / (double)st.triangles; }
+};
+
+struct Row {
+  std::string name;
+  std::string error;  // non-empty: the mesh could not be loaded
+  size_t in_vertices = 0, in_triangles = 0;
+  size_t triangles = 0;  // coded triangles (no repeated index): the b/t divisor
+  StrataRun single, prog;
+  std::vector<DracoResult> draco;
+  double diagonal = NAN;
+
+  double bpt(size_t bytes) const { return 8.0 * (double)bytes / (double)triangles; }
+  const DracoResult* draco_at(size_t d) const {
+    return error.empty() && d < draco.size() && draco[d].ok ? &draco[d] : nullptr;
+  }
 };
 
 using Tri = std::array<uint32_t, 3>;
@@ -298,7 +585,7 @@ std::unique_ptr<draco::Mesh> to_draco(const strata::Mesh& m) {
   return dm;
 }
 
-DracoResult run_draco(const draco::Mesh& dm, int bits, int speed, int repeat, int enc_repeat) {
+DracoResult run_draco(const draco::Mesh& dm, int bits, int speed, int repeat, int enc_repeat, bool keep) {
   DracoResult r;
   r.speed = speed;
   draco::Encoder enc;
@@ -347,11 +634,200 @@ DracoResult run_draco(const draco::Mesh& dm, int bits, int speed, int repeat, in
   }
   r.vertices_out = out->num_points();
   r.faces_out = out->num_faces();
+  if (keep) {
+    const draco::PointAttribute* pa = out->GetNamedAttribute(draco::GeometryAttribute::POSITION);
+    if (pa) {
+      r.decoded.pos.resize(3 * (size_t)out->num_points());
+      for (uint32_t p = 0; p < out->num_points(); ++p)
+        pa->GetMappedValue(draco::PointIndex(p), &r.decoded.pos[3 * (size_t)p]);
+      r.decoded.tri.resize(3 * (size_t)out->num_faces());
+      for (uint32_t f = 0; f < out->num_faces(); ++f) {
+        const auto& face = out->face(draco::FaceIndex(f));
+        for (int j = 0; j < 3; ++j) r.decoded.tri[3 * (size_t)f + j] = face[j].value();
+      }
+    }
+  }
   r.ok = true;
   return r;
 }
 
-Row run_mesh(const std::string& path, int bits, int repeat, int enc_repeat, const std::vector<int>& speeds) {
+// Oriented triangles (as a multiset) through new_index, and positions within half a
+// quantization step of the input.
+void check_exact(const strata::Mesh& mesh, StrataRun& run, const float* pos, const uint32_t* idx,
+                 const strata_mesh_view& view) {
+  std::vector<Tri> want, got;
+  const auto& ni = run.st.new_index;
+  const size_t V = mesh.vertex_count(), T = mesh.triangle_count();
+  bool mapped = ni.size() == V;
+  for (size_t t = 0; mapped && t < T; ++t) {
+    uint32_t a = mesh.triangles[3 * t], b = mesh.triangles[3 * t + 1], c = mesh.triangles[3 * t + 2];
+    if (a == b || b == c || a == c) continue;
+    if (ni[a] == UINT32_MAX || ni[b] == UINT32_MAX || ni[c] == UINT32_MAX) mapped = false;
+    else want.push_back(canon(ni[a], ni[b], ni[c]));
+  }
+  for (uint32_t t = 0; t < view.triangle_count; ++t) got.push_back(canon(idx[3 * t], idx[3 * t + 1], idx[3 * t + 2]));
+  std::sort(want.begin(), want.end());
+  std::sort(got.begin(), got.end());
+  run.tris_exact = mapped && want == got;
+
+  double worst = 0;
+  bool ok = mapped;
+  const double step = run.step;
+  for (size_t i = 0; mapped && i < V; ++i) {
+    if (ni[i] == UINT32_MAX) continue;
+    if (ni[i] >= view.vertex_count) {
+      ok = false;
+      break;
+    }
+    for (int k = 0; k < 3; ++k) {
+      double d = std::fabs((double)pos[3 * (size_t)ni[i] + k] - (double)mesh.positions[3 * i + k]);
+      worst = std::max(worst, step > 0 ? d / step : (d > 0 ? INFINITY : 0));
+    }
+  }
+  run.max_err_steps = worst;
+  // Half a step, plus float rounding of min + q * step.
+  run.pos_exact = ok && worst <= 0.5 + 1e-3;
+}
+
+using AlignedBuf = std::unique_ptr<void, decltype(&std::free)>;
+AlignedBuf workspace_alloc(size_t bytes) {
+  return AlignedBuf(std::aligned_alloc(STRATA_WORKSPACE_ALIGN, std::max<size_t>(16, (bytes + 15) & ~(size_t)15)),
+                    &std::free);
+}
+
+// Encode, decode (timed), exactness. Keeps the stream (and with `keep` the decoded mesh).
+void run_strata(const strata::Mesh& mesh, StrataRun& run, int bits, int repeat, int enc_repeat, bool keep) {
+  strata::EncodeOptions opt;
+  opt.position_bits = bits;
+  opt.verify = false;  // timed like Draco's encoder; the round trip is checked below
+  opt.progressive = run.progressive;
+  try {
+    run.enc_ms = time_ms(enc_repeat, [&] { run.stream = strata::encode(mesh, opt, &run.st); });
+  } catch (const std::exception& e) {
+    run.error = std::string("encode: ") + e.what();
+    return;
+  }
+  const std::vector<uint8_t>& stream = run.stream;
+
+  strata_header h;
+  size_t need = 0, ws_size = 0;
+  strata_status s = strata_peek_header(stream.data(), stream.size(), &h, &need);
+  if (s == STRATA_OK) s = strata_workspace_size(&h, &ws_size);
+  if (s != STRATA_OK) {
+    run.error = std::string("header: ") + strata_status_name(s);
+    return;
+  }
+  run.workspace = ws_size;
+  run.level_count = h.level_count;
+  run.step = h.position_step;
+  AlignedBuf ws = workspace_alloc(ws_size);
+  std::vector<float> pos(3 * (size_t)h.vertex_count);
+  std::vector<uint32_t> idx(3 * (size_t)h.triangle_count);
+  run.output_bytes = pos.size() * sizeof(float) + idx.size() * sizeof(uint32_t);
+  strata_mesh_view view{};
+  auto decode_once = [&] {
+    view = strata_mesh_view{};
+    view.positions = pos.data();
+    view.vertex_capacity = h.vertex_count;
+    view.indices = idx.data();
+    view.index_size = 4;
+    view.triangle_capacity = h.triangle_count;
+    s = strata_decode(stream.data(), stream.size(), ws.get(), ws_size, &view);
+  };
+  run.dec_heap = heap::peak_during(decode_once);
+  if (s != STRATA_OK) {
+    run.error = std::string("decode: ") + strata_status_name(s);
+    return;
+  }
+  run.dec_ms = time_ms(repeat, decode_once);
+  check_exact(mesh, run, pos.data(), idx.data(), view);
+  if (keep) {
+    pos.resize(3 * (size_t)view.vertex_count);
+    idx.resize(3 * (size_t)view.triangle_count);
+    run.decoded.pos = std::move(pos);
+    run.decoded.tri = std::move(idx);
+  }
+}
+
+// Every level of the progressive stream, decoded with strata_decode_ex(max_level = K), and its
+// distortion against the input.
+void run_levels(StrataRun& run, const Reference& ref, size_t samples, int threads) {
+  const std::vector<uint8_t>& stream = run.stream;
+  strata_header h;
+  size_t need = 0, ws_size = 0;
+  if (strata_peek_header(stream.data(), stream.size(), &h, &need) != STRATA_OK ||
+      strata_workspace_size(&h, &ws_size) != STRATA_OK)
+    return;
+  std::vector<strata_level_info> info(h.level_count);
+  uint32_t complete = 0;
+  if (strata_stream_levels(stream.data(), stream.size(), info.data(), h.level_count, &complete) != STRATA_OK ||
+      complete != h.level_count)
+    run.warnings.push_back("strata_stream_levels: " + std::to_string(complete) + " of " +
+                           std::to_string(h.level_count) + " levels");
+  AlignedBuf ws = workspace_alloc(ws_size);
+  Soup lvl;
+  for (uint32_t k = 0; k < h.level_count; ++k) {
+    strata_decode_options o{k, 0};
+    strata_decode_result res{};
+    strata_mesh_view view{};
+    strata_status s = STRATA_E_OUTPUT;
+    uint32_t vcap = (uint32_t)(lvl.pos.size() / 3), tcap = (uint32_t)(lvl.tri.size() / 3);
+    for (int attempt = 0; attempt < 3 && s == STRATA_E_OUTPUT; ++attempt) {
+      if (attempt) {  // E_OUTPUT: the view holds the counts the level needs
+        vcap = std::max(vcap, view.vertex_count);
+        tcap = std::max(tcap, view.triangle_count);
+      } else {
+        vcap = std::max(vcap, h.vertex_count);
+        tcap = std::max(tcap, h.triangle_count);
+      }
+      lvl.pos.resize(3 * (size_t)vcap);
+      lvl.tri.resize(3 * (size_t)tcap);
+      view = strata_mesh_view{};
+      view.positions = lvl.pos.data();
+      view.vertex_capacity = vcap;
+      view.indices = lvl.tri.data();
+      view.index_size = 4;
+      view.triangle_capacity = tcap;
+      s = strata_decode_ex(stream.data(), stream.size(), ws.get(), ws_size, &o, &view, nullptr, &res);
+    }
+    if (s != STRATA_OK) {
+      run.warnings.push_back("level " + std::to_string(k) + ": strata_decode_ex: " + strata_status_name(s));
+      continue;
+    }
+    LevelRD r;
+    r.level = res.level;
+    r.vertices = view.vertex_count;
+    r.triangles = view.triangle_count;
+    r.bytes = (size_t)res.bytes_used;
+    if (res.level != k) run.warnings.push_back("level " + std::to_string(k) + ": decoder gave level " + std::to_string(res.level));
+    if (k < run.st.levels.size()) {
+      const auto& ls = run.st.levels[k];
+      if (ls.triangles != r.triangles || ls.vertices != r.vertices || (ls.bytes && ls.bytes != r.bytes))
+        run.warnings.push_back("level " + std::to_string(k) + ": decoded " + std::to_string(r.vertices) + " v / " +
+                               std::to_string(r.triangles) + " t / " + std::to_string(r.bytes) +
+                               " B, EncodeStats says " + std::to_string(ls.vertices) + " / " +
+                               std::to_string(ls.triangles) + " / " + std::to_string(ls.bytes));
+    }
+    if (k < complete && info[k].end_offset != r.bytes)
+      run.warnings.push_back("level " + std::to_string(k) + ": bytes_used " + std::to_string(r.bytes) +
+                             ", strata_stream_levels end_offset " + std::to_string(info[k].end_offset));
+    Soup cut;
+    cut.pos.assign(lvl.pos.begin(), lvl.pos.begin() + 3 * (size_t)view.vertex_count);
+    cut.tri.assign(lvl.tri.begin(), lvl.tri.begin() + 3 * (size_t)view.triangle_count);
+    r.dist = distortion(ref, cut, samples, threads);
+    run.rd.push_back(r);
+  }
+}
+
+struct Config {
+  int bits = 12, repeat = 15, enc_repeat = 3;
+  std::vector<int> speeds;
+  bool rd = true;
+  size_t rd_samples = 20000;
+  int threads = 1;
+};
+
+Row run_mesh(const std::string& path, const Config& cfg) {
   Row row;
   row.name = std::filesystem::path(path).stem().string();
   strata::Mesh mesh;
@@ -363,90 +839,56 @@ Row run_mesh(const std::string& path, int bits, int repeat, int enc_repeat, cons
   }
   row.in_vertices = mesh.vertex_count();
   row.in_triangles = mesh.triangle_count();
-
-  // ---- Strata encode
-  strata::EncodeOptions opt;
-  opt.position_bits = bits;
-  opt.verify = false;  // timed like Draco's encoder; the round trip is checked below
-  std::vector<uint8_t> stream;
-  try {
-    row.enc_ms = time_ms(enc_repeat, [&] { stream = strata::encode(mesh, opt, &row.st); });
-  } catch (const std::exception& e) {
-    row.error = std::string("encode: ") + e.what();
-    return row;
+  Soup input;  // the coded triangles
+  input.pos = mesh.positions;
+  for (size_t t = 0; t < row.in_triangles; ++t) {
+    uint32_t a = mesh.triangles[3 * t], b = mesh.triangles[3 * t + 1], c = mesh.triangles[3 * t + 2];
+    if (a == b || b == c || a == c) continue;
+    input.tri.insert(input.tri.end(), {a, b, c});
   }
+  row.triangles = input.triangles();
 
-  // ---- Strata decode into preallocated caller buffers
-  strata_header h;
-  size_t need = 0, ws_size = 0;
-  strata_status s = strata_peek_header(stream.data(), stream.size(), &h, &need);
-  if (s == STRATA_OK) s = strata_workspace_size(&h, &ws_size);
-  if (s != STRATA_OK) {
-    row.error = std::string("header: ") + strata_status_name(s);
-    return row;
-  }
-  row.workspace = ws_size;
-  std::unique_ptr<void, decltype(&std::free)> ws(
-      std::aligned_alloc(STRATA_WORKSPACE_ALIGN, std::max<size_t>(16, (ws_size + 15) & ~(size_t)15)), &std::free);
-  std::vector<float> pos(3 * (size_t)h.vertex_count);
-  std::vector<uint32_t> idx(3 * (size_t)h.triangle_count);
-  row.output_bytes = pos.size() * sizeof(float) + idx.size() * sizeof(uint32_t);
-  strata_mesh_view view{};
-  auto decode_once = [&] {
-    view = strata_mesh_view{};
-    view.positions = pos.data();
-    view.vertex_capacity = h.vertex_count;
-    view.indices = idx.data();
-    view.index_size = 4;
-    view.triangle_capacity = h.triangle_count;
-    s = strata_decode(stream.data(), stream.size(), ws.get(), ws_size, &view);
-  };
-  row.strata_dec_heap = heap::peak_during(decode_once);
-  if (s != STRATA_OK) {
-    row.error = std::string("decode: ") + strata_status_name(s);
-    return row;
-  }
-  row.dec_ms = time_ms(repeat, decode_once);
+  row.single.progressive = false;
+  row.prog.progressive = true;
+  run_strata(mesh, row.single, cfg.bits, cfg.repeat, cfg.enc_repeat, cfg.rd);
+  run_strata(mesh, row.prog, cfg.bits, cfg.repeat, cfg.enc_repeat, false);
 
-  // ---- Exactness: oriented triangles (as a multiset) through new_index, and positions
-  // within half a quantization step of the input.
-  {
-    std::vector<Tri> want, got;
-    const auto& ni = row.st.new_index;
-    bool mapped = ni.size() == row.in_vertices;
-    for (size_t t = 0; mapped && t < row.in_triangles; ++t) {
-      uint32_t a = mesh.triangles[3 * t], b = mesh.triangles[3 * t + 1], c = mesh.triangles[3 * t + 2];
-      if (a == b || b == c || a == c) continue;
-      if (ni[a] == UINT32_MAX || ni[b] == UINT32_MAX || ni[c] == UINT32_MAX) mapped = false;
-      else want.push_back(canon(ni[a], ni[b], ni[c]));
-    }
-    for (uint32_t t = 0; t < view.triangle_count; ++t)
-      got.push_back(canon(idx[3 * t], idx[3 * t + 1], idx[3 * t + 2]));
-    std::sort(want.begin(), want.end());
-    std::sort(got.begin(), got.end());
-    row.tris_exact = mapped && want == got;
-
-    double worst = 0;
-    bool ok = mapped;
-    const double step = h.position_step;
-    for (size_t i = 0; mapped && i < row.in_vertices; ++i) {
-      if (ni[i] == UINT32_MAX) continue;
-      if (ni[i] >= view.vertex_count) { ok = false; break; }
-      for (int k = 0; k < 3; ++k) {
-        double d = std::fabs((double)pos[3 * (size_t)ni[i] + k] - (double)mesh.positions[3 * i + k]);
-        worst = std::max(worst, step > 0 ? d / step : (d > 0 ? INFINITY : 0));
-      }
-    }
-    row.max_err_steps = worst;
-    // Half a step, plus float rounding of min + q * step.
-    row.pos_exact = ok && worst <= 0.5 + 1e-3;
-  }
-
-  // ---- Draco on the same triangles
   std::unique_ptr<draco::Mesh> dm = to_draco(mesh);
-  for (int sp : speeds) row.draco.push_back(run_draco(*dm, bits, sp, repeat, enc_repeat));
+  for (int sp : cfg.speeds) row.draco.push_back(run_draco(*dm, cfg.bits, sp, cfg.repeat, cfg.enc_repeat, cfg.rd));
+  dm.reset();
+
+  if (cfg.rd && row.triangles) {
+    Reference ref;
+    V3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (uint32_t i : input.tri) {  // referenced vertices only
+      V3 v = vertex(input, i);
+      lo = {std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)};
+      hi = {std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z)};
+    }
+    ref.diagonal = std::sqrt(norm2(hi - lo));
+    row.diagonal = ref.diagonal;
+    ref.bvh = std::make_unique<Bvh>(input);
+    ref.samples = sample_surface(input, cfg.rd_samples, 0x5EED0001);
+    if (row.single.ok()) row.single.dist = distortion(ref, row.single.decoded, cfg.rd_samples, cfg.threads);
+    for (auto& d : row.draco)
+      if (d.ok) d.dist = distortion(ref, d.decoded, cfg.rd_samples, cfg.threads);
+    if (row.prog.ok()) {
+      run_levels(row.prog, ref, cfg.rd_samples, cfg.threads);
+      if (!row.prog.rd.empty() && row.prog.rd.back().level + 1 == row.prog.level_count)
+        row.prog.dist = row.prog.rd.back().dist;
+    }
+  }
+  for (StrataRun* r : {&row.single, &row.prog}) {
+    r->stream = {};
+    r->decoded = {};
+    r->st.new_index = {};
+  }
+  for (auto& d : row.draco) d.decoded = {};
   return row;
 }
+
+// ---------------------------------------------------------------------------------------
+// Reports
 
 std::string fmt(const char* f, double v) {
   if (!std::isfinite(v)) return "-";
@@ -457,105 +899,198 @@ std::string fmt(const char* f, double v) {
 
 std::string method_name(int m) { return m == 0 ? "seq" : m == 1 ? "eb" : "?"; }
 
-bool excluded(const std::string& name) {
-  return std::find(kNotManifold.begin(), kNotManifold.end(), name) != kNotManifold.end();
+bool in_list(const std::vector<std::string>& list, const std::string& name) {
+  return std::find(list.begin(), list.end(), name) != list.end();
+}
+bool excluded(const std::string& name) { return in_list(kNotManifold, name); }
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
 }
 
-std::string markdown(const std::vector<Row>& rows, int bits, int repeat, int enc_repeat,
-                     const std::vector<int>& speeds, const std::string& dir) {
-  std::ostringstream o;
-  o << "# Strata vs Draco\n\n";
-  o << "Corpus `" << dir << "`, " << rows.size() << " meshes, " << bits
-    << "-bit positions (Draco: positions only, same bits). Decode times: median of " << repeat
-    << " samples; encode times: median of " << enc_repeat
-    << " (Strata encoder with verify off). Sizes: bits per triangle of the stream holding the coded "
-       "triangles. Draco method: eb = edgebreaker, seq = sequential (Draco picks sequential "
-       "connectivity at speed 10). Decode time ratio > 1: Strata decodes faster.\n\n";
+double base_share_pct(const Row& r) { return 100.0 * (double)r.prog.st.base_triangles / (double)r.triangles; }
 
-  o << "## Strata\n\n";
-  o << "| mesh | triangles | conn b/t | geom b/t | total b/t | bytes | enc ms | dec ms | dec Mtri/s | "
-       "workspace B | ws B/t | ws+out B/t | round trip |\n";
-  o << "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|---|\n";
-  for (const Row& r : rows) {
-    if (!r.error.empty()) {
-      o << "| " << r.name << " | " << r.in_triangles << " | FAILED: " << r.error << " ||||||||||\n";
+std::string exact_text(const StrataRun& r) {
+  if (r.exact()) return "exact";
+  return std::string("**NOT exact**") + (r.tris_exact ? "" : " (triangles)") +
+         (r.pos_exact ? "" : " (positions, " + fmt("%.3g", r.max_err_steps) + " steps)");
+}
+
+void strata_table(std::ostringstream& o, const std::vector<Row>& rows, const std::vector<int>& speeds, bool progressive) {
+  o << "| mesh | triangles | conn b/t | geom b/t | total b/t | bytes |";
+  for (int sp : speeds) o << " / Draco s" << sp << " |";
+  o << " enc ms | dec ms | dec Mtri/s | workspace B | ws B/t | ws+out B/t |";
+  if (progressive) o << " levels | base tris | base % |";
+  o << " round trip |\n|---|--:|--:|--:|--:|--:|";
+  for (size_t i = 0; i < speeds.size(); ++i) o << "--:|";
+  o << "--:|--:|--:|--:|--:|--:|";
+  if (progressive) o << "--:|--:|--:|";
+  o << "---|\n";
+  for (const Row& row : rows) {
+    const StrataRun& r = progressive ? row.prog : row.single;
+    if (!row.error.empty() || !r.ok()) {
+      o << "| " << row.name << " | " << row.in_triangles << " | FAILED: " << (row.error.empty() ? r.error : row.error)
+        << " |\n";
       continue;
     }
-    const double T = (double)r.st.triangles;
-    o << "| " << r.name << " | " << r.st.triangles << " | " << fmt("%.2f", r.bpt(r.st.connectivity_bytes))
-      << " | " << fmt("%.2f", r.bpt(r.st.geometry_bytes)) << " | " << fmt("%.2f", r.bpt(r.st.total_bytes))
-      << " | " << r.st.total_bytes << " | " << fmt("%.2f", r.enc_ms) << " | " << fmt("%.3f", r.dec_ms)
-      << " | " << fmt("%.1f", T / (r.dec_ms * 1e3)) << " | " << r.workspace << " | "
-      << fmt("%.1f", (double)r.workspace / T) << " | "
-      << fmt("%.1f", (double)(r.workspace + r.output_bytes) / T) << " | "
-      << (r.exact() ? "exact" : std::string("**NOT exact**") + (r.tris_exact ? "" : " (triangles)") +
-                                    (r.pos_exact ? "" : " (positions, " + fmt("%.3g", r.max_err_steps) + " steps)"))
-      << " |\n";
+    const double T = (double)row.triangles;
+    o << "| " << row.name << " | " << row.triangles << " | " << fmt("%.2f", row.bpt(r.st.connectivity_bytes)) << " | "
+      << fmt("%.2f", row.bpt(r.st.geometry_bytes)) << " | " << fmt("%.2f", row.bpt(r.st.total_bytes)) << " | "
+      << r.st.total_bytes << " |";
+    for (size_t d = 0; d < speeds.size(); ++d) {
+      const DracoResult* x = row.draco_at(d);
+      o << " " << (x ? fmt("%.3f", (double)r.st.total_bytes / (double)x->bytes) : "-") << " |";
+    }
+    o << " " << fmt("%.2f", r.enc_ms) << " | " << fmt("%.3f", r.dec_ms) << " | " << fmt("%.1f", T / (r.dec_ms * 1e3))
+      << " | " << r.workspace << " | " << fmt("%.1f", (double)r.workspace / T) << " | "
+      << fmt("%.1f", (double)(r.workspace + r.output_bytes) / T) << " |";
+    if (progressive)
+      o << " " << r.level_count << " | " << r.st.base_triangles << " | " << fmt("%.1f", base_share_pct(row)) << " |";
+    o << " " << exact_text(r) << " |\n";
   }
+}
+
+std::string markdown(const std::vector<Row>& rows, const Config& cfg, const std::string& dir) {
+  const auto& speeds = cfg.speeds;
+  std::ostringstream o;
+  o << "# Strata vs Draco\n\n";
+  o << "Corpus `" << dir << "`, " << rows.size() << " meshes, " << cfg.bits
+    << "-bit positions (Draco: positions only, same bits). Decode times: median of " << cfg.repeat
+    << " samples; encode times: median of " << cfg.enc_repeat
+    << " (Strata encoder with verify off). Sizes: bits per triangle of the full-resolution stream, divided by the "
+       "coded triangles. `/ Draco sS`: Strata bytes / Draco bytes at speed S (< 1: Strata is smaller). Draco "
+       "method: eb = edgebreaker, seq = sequential (Draco picks sequential connectivity at speed 10). Decode "
+       "time ratio > 1: Strata decodes faster.\n\n";
+
+  o << "## Strata, single-rate (`progressive = false`)\n\n";
+  strata_table(o, rows, speeds, false);
+  o << "\n## Strata, progressive (default options)\n\n";
+  o << "Sizes and decode: the whole stream (all levels). base: the coarsest level (level 0), its triangles and "
+       "their share of the coded triangles.\n\n";
+  strata_table(o, rows, speeds, true);
 
   for (size_t d = 0; d < speeds.size(); ++d) {
     o << "\n## Draco, speed " << speeds[d] << " (encode and decode)\n\n";
     o << "| mesh | method | bytes | b/t | enc ms | dec ms | dec Mtri/s | vertices in → out | faces out | "
-         "peak heap B | heap B/t | Strata/Draco size | Draco/Strata dec time |\n";
-    o << "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+         "peak heap B | heap B/t | single/Draco size | prog/Draco size | Draco/single dec time | Draco/prog dec time |\n";
+    o << "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
     for (const Row& r : rows) {
       if (!r.error.empty() || d >= r.draco.size()) {
-        o << "| " << r.name << " | - ||||||||||||\n";
+        o << "| " << r.name << " | - |\n";
         continue;
       }
       const DracoResult& x = r.draco[d];
       if (!x.ok) {
-        o << "| " << r.name << " | FAILED: " << x.error << " |||||||||||\n";
+        o << "| " << r.name << " | FAILED: " << x.error << " |\n";
         continue;
       }
-      const double T = (double)r.st.triangles;
-      o << "| " << r.name << " | " << method_name(x.method) << " | " << x.bytes << " | "
-        << fmt("%.2f", r.bpt(x.bytes)) << " | " << fmt("%.2f", x.enc_ms) << " | " << fmt("%.3f", x.dec_ms)
-        << " | " << fmt("%.1f", T / (x.dec_ms * 1e3)) << " | " << r.st.vertices << " → " << x.vertices_out
-        << (x.vertices_out != r.st.vertices ? " (split)" : "") << " | " << x.faces_out
-        << (x.faces_out != r.st.triangles ? " (!)" : "") << " | " << x.peak_heap << " | "
-        << fmt("%.1f", (double)x.peak_heap / T) << " | " << fmt("%.3f", (double)r.st.total_bytes / x.bytes)
-        << " | " << fmt("%.2f", x.dec_ms / r.dec_ms) << " |\n";
+      const double T = (double)r.triangles;
+      auto size_ratio = [&](const StrataRun& s) {
+        return s.ok() ? fmt("%.3f", (double)s.st.total_bytes / (double)x.bytes) : std::string("-");
+      };
+      auto time_ratio = [&](const StrataRun& s) { return s.ok() ? fmt("%.2f", x.dec_ms / s.dec_ms) : std::string("-"); };
+      const size_t V = r.single.ok() ? r.single.st.vertices : r.prog.st.vertices;
+      o << "| " << r.name << " | " << method_name(x.method) << " | " << x.bytes << " | " << fmt("%.2f", r.bpt(x.bytes))
+        << " | " << fmt("%.2f", x.enc_ms) << " | " << fmt("%.3f", x.dec_ms) << " | "
+        << fmt("%.1f", T / (x.dec_ms * 1e3)) << " | " << V << " → " << x.vertices_out
+        << (x.vertices_out != V ? " (split)" : "") << " | " << x.faces_out << (x.faces_out != r.triangles ? " (!)" : "")
+        << " | " << x.peak_heap << " | " << fmt("%.1f", (double)x.peak_heap / T) << " | " << size_ratio(r.single)
+        << " | " << size_ratio(r.prog) << " | " << time_ratio(r.single) << " | " << time_ratio(r.prog) << " |\n";
+    }
+  }
+
+  if (cfg.rd) {
+    o << "\n## Rate–distortion of the progressive stream\n\n";
+    o << "Level K decoded with `strata_decode_ex(max_level = K)`. Error: symmetric sampled surface distance to "
+         "the input, " << cfg.rd_samples
+      << " area-weighted samples on each surface, exact point–triangle distance to the other; RMS over the "
+         "samples of both sides, max over both; both relative to the input's bounding-box diagonal. bytes: "
+         "stream bytes needed for the level (header included); b/t full = 8·bytes / input triangles, b/t level "
+         "= 8·bytes / level triangles. The last rows: the full single-rate and Draco decodes.\n";
+    for (const Row& r : rows) {
+      if (!r.error.empty() || !r.prog.ok()) continue;
+      o << "\n### " << r.name << "\n\n";
+      o << r.triangles << " triangles; quantization step " << fmt("%.2e", r.prog.step / r.diagonal)
+        << " of the diagonal.\n\n";
+      o << "| level | triangles | bytes | b/t full | b/t level | RMS | max |\n";
+      o << "|--:|--:|--:|--:|--:|--:|--:|\n";
+      for (const LevelRD& l : r.prog.rd)
+        o << "| " << l.level << " | " << l.triangles << " | " << l.bytes << " | " << fmt("%.2f", r.bpt(l.bytes))
+          << " | " << fmt("%.2f", 8.0 * (double)l.bytes / (double)l.triangles) << " | " << fmt("%.2e", l.dist.rms)
+          << " | " << fmt("%.2e", l.dist.max) << " |\n";
+      if (r.single.ok())
+        o << "| single-rate | " << r.triangles << " | " << r.single.st.total_bytes << " | "
+          << fmt("%.2f", r.bpt(r.single.st.total_bytes)) << " | " << fmt("%.2f", r.bpt(r.single.st.total_bytes))
+          << " | " << fmt("%.2e", r.single.dist.rms) << " | " << fmt("%.2e", r.single.dist.max) << " |\n";
+      for (size_t d = 0; d < speeds.size(); ++d)
+        if (const DracoResult* x = r.draco_at(d))
+          o << "| Draco s" << speeds[d] << " | " << x->faces_out << " | " << x->bytes << " | "
+            << fmt("%.2f", r.bpt(x->bytes)) << " | " << fmt("%.2f", 8.0 * (double)x->bytes / (double)x->faces_out)
+            << " | " << fmt("%.2e", x->dist.rms) << " | " << fmt("%.2e", x->dist.max) << " |\n";
+      for (const auto& w : r.prog.warnings) o << "\n**warning**: " << w << "\n";
     }
   }
 
   // ---- Summary
-  std::vector<double> conn_manifold, s_total;
-  for (const Row& r : rows) {
-    if (!r.error.empty()) continue;
-    s_total.push_back(r.bpt(r.st.total_bytes));
-    if (!excluded(r.name)) conn_manifold.push_back(r.bpt(r.st.connectivity_bytes));
-  }
-  std::string excl;
-  for (const auto& n : kNotManifold) excl += (excl.empty() ? "" : ", ") + n;
   o << "\n## Summary\n\n";
   o << "| | value |\n|---|--:|\n";
-  o << "| Strata connectivity b/t, median over manifold meshes (" << conn_manifold.size()
-    << "; excluded: " << excl << ") | " << fmt("%.2f", median(conn_manifold)) << " |\n";
-  o << "| Strata total b/t, geometric mean (" << s_total.size() << " meshes) | " << fmt("%.2f", geomean(s_total))
-    << " |\n";
-  size_t exact = 0, ok = 0;
-  for (const Row& r : rows)
-    if (r.error.empty()) ++ok, exact += r.exact();
-  o << "| Strata exact round trips | " << exact << " / " << ok << " (of " << rows.size() << " meshes) |\n";
-  for (size_t d = 0; d < speeds.size(); ++d) {
-    std::vector<double> dt, ratio, speed_ratio, s_sub;
+  for (int progressive = 0; progressive < 2; ++progressive) {
+    const char* tag = progressive ? "progressive" : "single-rate";
+    auto run = [&](const Row& r) -> const StrataRun& { return progressive ? r.prog : r.single; };
+    std::vector<double> conn_manifold, total;
+    size_t exact = 0, ok = 0;
     for (const Row& r : rows) {
-      if (!r.error.empty() || d >= r.draco.size() || !r.draco[d].ok) continue;
-      const DracoResult& x = r.draco[d];
-      s_sub.push_back(r.bpt(r.st.total_bytes));
-      dt.push_back(r.bpt(x.bytes));
-      ratio.push_back((double)r.st.total_bytes / x.bytes);
-      speed_ratio.push_back(x.dec_ms / r.dec_ms);
+      if (!r.error.empty() || !run(r).ok()) continue;
+      ++ok;
+      exact += run(r).exact();
+      total.push_back(r.bpt(run(r).st.total_bytes));
+      if (!excluded(r.name)) conn_manifold.push_back(r.bpt(run(r).st.connectivity_bytes));
     }
-    std::string tag = "Draco speed " + std::to_string(speeds[d]);
-    o << "| " << tag << ": total b/t, geometric mean (" << dt.size() << " meshes) | " << fmt("%.2f", geomean(dt))
+    o << "| **" << tag << "**: connectivity b/t, median over manifold meshes (" << conn_manifold.size()
+      << "; excluded: " << join(kNotManifold) << ") | " << fmt("%.2f", median(conn_manifold)) << " |\n";
+    o << "| " << tag << ": total b/t, geometric mean (" << total.size() << " meshes) | " << fmt("%.2f", geomean(total))
       << " |\n";
-    if (s_sub.size() != s_total.size())
-      o << "| Strata total b/t, geometric mean over the same " << s_sub.size() << " meshes | "
-        << fmt("%.2f", geomean(s_sub)) << " |\n";
-    o << "| " << tag << ": Strata/Draco size, geometric mean | " << fmt("%.3f", geomean(ratio)) << " |\n";
-    o << "| " << tag << ": Draco/Strata decode time, median | " << fmt("%.2f", median(speed_ratio)) << " |\n";
+    o << "| " << tag << ": exact round trips (full decode) | " << exact << " / " << ok << " (of " << rows.size()
+      << " meshes) |\n";
+    for (size_t d = 0; d < speeds.size(); ++d) {
+      std::vector<double> dt, ratio, speed_ratio, s_sub;
+      for (const Row& r : rows) {
+        const DracoResult* x = r.draco_at(d);
+        if (!x || !run(r).ok()) continue;
+        s_sub.push_back(r.bpt(run(r).st.total_bytes));
+        dt.push_back(r.bpt(x->bytes));
+        ratio.push_back((double)run(r).st.total_bytes / (double)x->bytes);
+        speed_ratio.push_back(x->dec_ms / run(r).dec_ms);
+      }
+      std::string dtag = "Draco speed " + std::to_string(speeds[d]);
+      if (!progressive)
+        o << "| " << dtag << ": total b/t, geometric mean (" << dt.size() << " meshes) | "
+          << fmt("%.2f", geomean(dt)) << " |\n";
+      if (s_sub.size() != total.size())
+        o << "| " << tag << ": total b/t, geometric mean over the same " << s_sub.size() << " meshes | "
+          << fmt("%.2f", geomean(s_sub)) << " |\n";
+      o << "| " << tag << " / " << dtag << " size, geometric mean | " << fmt("%.3f", geomean(ratio)) << " |\n";
+      o << "| " << dtag << " / " << tag << " decode time, median | " << fmt("%.2f", median(speed_ratio)) << " |\n";
+    }
+    if (progressive) {
+      std::vector<double> overhead, share_organic, share_all, levels;
+      for (const Row& r : rows) {
+        if (!r.error.empty() || !r.prog.ok()) continue;
+        if (r.single.ok()) overhead.push_back((double)r.prog.st.total_bytes / (double)r.single.st.total_bytes);
+        share_all.push_back(base_share_pct(r));
+        levels.push_back(r.prog.level_count);
+        if (in_list(kOrganic, r.name)) share_organic.push_back(base_share_pct(r));
+      }
+      o << "| progressive / single-rate size, geometric mean | " << fmt("%.3f", geomean(overhead)) << " |\n";
+      o << "| progressive: base triangles in % of the input, median over closed organic meshes ("
+        << join(kOrganic) << "; " << share_organic.size() << " found; target ≤ 10) | "
+        << fmt("%.1f", median(share_organic)) << " |\n";
+      o << "| progressive: base triangles in %, median over all meshes (" << share_all.size() << ") | "
+        << fmt("%.1f", median(share_all)) << " |\n";
+      o << "| progressive: levels, median | " << fmt("%.0f", median(levels)) << " |\n";
+    }
   }
   return o.str();
 }
@@ -566,49 +1101,94 @@ std::string csv_field(std::string s) {
   return s;
 }
 
+const char* const kStrataCols[] = {"error",          "vertices",         "bytes",           "connectivity_bytes",
+                                   "geometry_bytes", "connectivity_bpt", "geometry_bpt",    "total_bpt",
+                                   "encode_ms",      "decode_ms",        "decode_mtris",    "workspace_bytes",
+                                   "workspace_bpt",  "output_bytes",     "decode_heap_bytes", "triangles_exact",
+                                   "positions_exact", "max_error_steps", "levels",          "base_vertices",
+                                   "base_triangles", "base_share_pct",   "rms",             "max"};
+constexpr size_t kStrataColCount = sizeof(kStrataCols) / sizeof(kStrataCols[0]);
+const char* const kDracoCols[] = {"error",          "method",       "bytes",        "bpt",
+                                  "encode_ms",      "decode_ms",    "decode_mtris", "vertices_out",
+                                  "faces_out",      "peak_heap_bytes", "single_size_ratio", "prog_size_ratio",
+                                  "single_decode_time_ratio", "prog_decode_time_ratio", "rms", "max"};
+constexpr size_t kDracoColCount = sizeof(kDracoCols) / sizeof(kDracoCols[0]);
+
 std::string csv(const std::vector<Row>& rows, const std::vector<int>& speeds) {
   std::ostringstream o;
-  o << "mesh,error,input_vertices,input_triangles,vertices,triangles,strata_bytes,connectivity_bytes,"
-       "geometry_bytes,connectivity_bpt,geometry_bpt,total_bpt,encode_ms,decode_ms,decode_mtris,"
-       "workspace_bytes,workspace_bpt,output_bytes,decode_heap_bytes,triangles_exact,positions_exact,"
-       "max_error_steps,manifold_set";
-  for (int sp : speeds) {
-    std::string p = ",draco_s" + std::to_string(sp) + "_";
-    for (const char* c : {"error", "method", "bytes", "bpt", "encode_ms", "decode_ms", "decode_mtris", "vertices_out",
-                          "faces_out", "peak_heap_bytes", "size_ratio", "decode_time_ratio"})
-      o << p << c;
-  }
+  o << "mesh,error,input_vertices,input_triangles,triangles,manifold_set,organic_set,diagonal";
+  for (const char* p : {"single_", "prog_"})
+    for (const char* c : kStrataCols) o << "," << p << c;
+  for (int sp : speeds)
+    for (const char* c : kDracoCols) o << ",draco_s" << sp << "_" << c;
   o << "\n";
   for (const Row& r : rows) {
-    const double T = (double)r.st.triangles;
-    o << csv_field(r.name) << "," << csv_field(r.error) << "," << r.in_vertices << "," << r.in_triangles;
-    if (r.error.empty()) {
-      o << "," << r.st.vertices << "," << r.st.triangles << "," << r.st.total_bytes << "," << r.st.connectivity_bytes
-        << "," << r.st.geometry_bytes << "," << fmt("%.4f", r.bpt(r.st.connectivity_bytes)) << ","
-        << fmt("%.4f", r.bpt(r.st.geometry_bytes)) << "," << fmt("%.4f", r.bpt(r.st.total_bytes)) << ","
-        << fmt("%.4f", r.enc_ms) << "," << fmt("%.5f", r.dec_ms) << "," << fmt("%.3f", T / (r.dec_ms * 1e3)) << ","
-        << r.workspace << "," << fmt("%.3f", r.workspace / T) << "," << r.output_bytes << "," << r.strata_dec_heap
-        << "," << r.tris_exact << "," << r.pos_exact << "," << fmt("%.4f", r.max_err_steps) << ","
-        << !excluded(r.name);
-    } else {
-      o << std::string(19, ',');
+    const double T = (double)r.triangles;
+    o << csv_field(r.name) << "," << csv_field(r.error) << "," << r.in_vertices << "," << r.in_triangles << ","
+      << r.triangles << "," << !excluded(r.name) << "," << in_list(kOrganic, r.name) << ","
+      << fmt("%.6g", r.diagonal);
+    for (const StrataRun* s : {&r.single, &r.prog}) {
+      if (!r.error.empty()) {
+        o << std::string(kStrataColCount, ',');
+        continue;
+      }
+      o << "," << csv_field(s->error);
+      if (!s->ok()) {
+        o << std::string(kStrataColCount - 1, ',');
+        continue;
+      }
+      o << "," << s->st.vertices << "," << s->st.total_bytes << "," << s->st.connectivity_bytes << ","
+        << s->st.geometry_bytes << "," << fmt("%.4f", r.bpt(s->st.connectivity_bytes)) << ","
+        << fmt("%.4f", r.bpt(s->st.geometry_bytes)) << "," << fmt("%.4f", r.bpt(s->st.total_bytes)) << ","
+        << fmt("%.4f", s->enc_ms) << "," << fmt("%.5f", s->dec_ms) << "," << fmt("%.3f", T / (s->dec_ms * 1e3))
+        << "," << s->workspace << "," << fmt("%.3f", (double)s->workspace / T) << "," << s->output_bytes << ","
+        << s->dec_heap << "," << s->tris_exact << "," << s->pos_exact << "," << fmt("%.4f", s->max_err_steps) << ","
+        << s->level_count << "," << s->st.base_vertices << "," << s->st.base_triangles << ","
+        << fmt("%.3f", 100.0 * (double)s->st.base_triangles / T) << "," << fmt("%.4e", s->dist.rms) << ","
+        << fmt("%.4e", s->dist.max);
     }
     for (size_t d = 0; d < speeds.size(); ++d) {
       if (!r.error.empty() || d >= r.draco.size()) {
-        o << std::string(12, ',');
+        o << std::string(kDracoColCount, ',');
         continue;
       }
       const DracoResult& x = r.draco[d];
       o << "," << csv_field(x.error) << "," << method_name(x.method);
-      if (x.ok)
-        o << "," << x.bytes << "," << fmt("%.4f", r.bpt(x.bytes)) << "," << fmt("%.4f", x.enc_ms) << ","
-          << fmt("%.5f", x.dec_ms) << "," << fmt("%.3f", T / (x.dec_ms * 1e3)) << "," << x.vertices_out << ","
-          << x.faces_out << "," << x.peak_heap << "," << fmt("%.4f", (double)r.st.total_bytes / x.bytes) << ","
-          << fmt("%.4f", x.dec_ms / r.dec_ms);
-      else
-        o << std::string(10, ',');
+      if (!x.ok) {
+        o << std::string(kDracoColCount - 2, ',');
+        continue;
+      }
+      auto size_ratio = [&](const StrataRun& s) {
+        return s.ok() ? fmt("%.4f", (double)s.st.total_bytes / (double)x.bytes) : std::string();
+      };
+      auto time_ratio = [&](const StrataRun& s) { return s.ok() ? fmt("%.4f", x.dec_ms / s.dec_ms) : std::string(); };
+      o << "," << x.bytes << "," << fmt("%.4f", r.bpt(x.bytes)) << "," << fmt("%.4f", x.enc_ms) << ","
+        << fmt("%.5f", x.dec_ms) << "," << fmt("%.3f", T / (x.dec_ms * 1e3)) << "," << x.vertices_out << ","
+        << x.faces_out << "," << x.peak_heap << "," << size_ratio(r.single) << "," << size_ratio(r.prog) << ","
+        << time_ratio(r.single) << "," << time_ratio(r.prog) << "," << fmt("%.4e", x.dist.rms) << ","
+        << fmt("%.4e", x.dist.max);
     }
     o << "\n";
+  }
+  return o.str();
+}
+
+// One row per level of every progressive stream, then the full single-rate and Draco decodes.
+std::string rd_csv(const std::vector<Row>& rows, const std::vector<int>& speeds) {
+  std::ostringstream o;
+  o << "mesh,codec,level,triangles,bytes,rms,max\n";
+  for (const Row& r : rows) {
+    if (!r.error.empty()) continue;
+    for (const LevelRD& l : r.prog.rd)
+      o << csv_field(r.name) << ",strata_progressive," << l.level << "," << l.triangles << "," << l.bytes << ","
+        << fmt("%.4e", l.dist.rms) << "," << fmt("%.4e", l.dist.max) << "\n";
+    if (r.single.ok())
+      o << csv_field(r.name) << ",strata_single,0," << r.triangles << "," << r.single.st.total_bytes << ","
+        << fmt("%.4e", r.single.dist.rms) << "," << fmt("%.4e", r.single.dist.max) << "\n";
+    for (size_t d = 0; d < speeds.size(); ++d)
+      if (const DracoResult* x = r.draco_at(d))
+        o << csv_field(r.name) << ",draco_s" << speeds[d] << ",0," << x->faces_out << "," << x->bytes << ","
+          << fmt("%.4e", x->dist.rms) << "," << fmt("%.4e", x->dist.max) << "\n";
   }
   return o.str();
 }
@@ -616,12 +1196,19 @@ std::string csv(const std::vector<Row>& rows, const std::vector<int>& speeds) {
 int usage() {
   std::cerr << "usage: strata_bench_corpus DIR [--bits N] [--repeat R] [--encode-repeat E]\n"
                "                           [--draco-speed S[,S...]] [--csv FILE] [--md FILE]\n"
+               "                           [--rd-csv FILE] [--rd-samples N] [--no-rd] [--threads N]\n"
                "  --bits N          position quantization bits, 8..16 (default 12), same for Draco\n"
                "  --repeat R        decode timing samples, median reported (default 15)\n"
                "  --encode-repeat E encode timing samples, median reported (default 3)\n"
                "  --draco-speed L   Draco speed settings (encode = decode speed), comma-separated;\n"
                "                    one table per speed (default 10,0: Draco's fastest setting,\n"
-               "                    which uses sequential connectivity, and its smallest, edgebreaker)\n";
+               "                    which uses sequential connectivity, and its smallest, edgebreaker)\n"
+               "  --csv FILE        one row per mesh;  --md FILE: the Markdown report\n"
+               "  --rd-csv FILE     rate-distortion: one row per level (mesh,codec,level,triangles,bytes,rms,max)\n"
+               "  --rd-samples N    surface samples per side for the distance (default 20000)\n"
+               "  --no-rd           skip the rate-distortion pass\n"
+               "  --threads N       threads for the distance queries (default: hardware, at most 8);\n"
+               "                    timings always run on the main thread alone\n";
   return 2;
 }
 
@@ -634,31 +1221,37 @@ bool write_file(const std::string& path, const std::string& text) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string dir, csv_path, md_path;
-  int bits = 12, repeat = 15, enc_repeat = 3;
-  std::vector<int> speeds;
+  std::string dir, csv_path, md_path, rd_path;
+  Config cfg;
+  cfg.threads = (int)std::min(8u, std::max(1u, std::thread::hardware_concurrency()));
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
     const char* v = nullptr;
-    if (a == "--bits" && (v = value())) bits = std::atoi(v);
-    else if (a == "--repeat" && (v = value())) repeat = std::atoi(v);
-    else if (a == "--encode-repeat" && (v = value())) enc_repeat = std::atoi(v);
+    if (a == "--bits" && (v = value())) cfg.bits = std::atoi(v);
+    else if (a == "--repeat" && (v = value())) cfg.repeat = std::atoi(v);
+    else if (a == "--encode-repeat" && (v = value())) cfg.enc_repeat = std::atoi(v);
     else if (a == "--csv" && (v = value())) csv_path = v;
     else if (a == "--md" && (v = value())) md_path = v;
+    else if (a == "--rd-csv" && (v = value())) rd_path = v;
+    else if (a == "--rd-samples" && (v = value())) cfg.rd_samples = (size_t)std::max(0L, std::atol(v));
+    else if (a == "--threads" && (v = value())) cfg.threads = std::atoi(v);
+    else if (a == "--no-rd") cfg.rd = false;
     else if (a == "--draco-speed" && (v = value())) {
       std::stringstream ss(v);
       std::string item;
       while (std::getline(ss, item, ',')) {
         int sp = std::atoi(item.c_str());
         if (item.empty() || sp < 0 || sp > 10) return usage();
-        speeds.push_back(sp);
+        cfg.speeds.push_back(sp);
       }
     } else if (!a.empty() && a[0] != '-' && dir.empty()) dir = a;
     else return usage();
   }
-  if (dir.empty() || bits < 8 || bits > 16 || repeat < 1 || enc_repeat < 1) return usage();
-  if (speeds.empty()) speeds = {10, 0};
+  if (dir.empty() || cfg.bits < 8 || cfg.bits > 16 || cfg.repeat < 1 || cfg.enc_repeat < 1 || cfg.threads < 1 ||
+      (cfg.rd && cfg.rd_samples < 1))
+    return usage();
+  if (cfg.speeds.empty()) cfg.speeds = {10, 0};
 
   std::vector<std::string> files;
   std::error_code ec;
@@ -681,28 +1274,46 @@ int main(int argc, char** argv) {
 #endif
 
   std::vector<Row> rows;
+  auto t_all = Clock::now();
   for (const auto& f : files) {
     std::cerr << "  " << std::filesystem::path(f).filename().string() << " ..." << std::flush;
-    rows.push_back(run_mesh(f, bits, repeat, enc_repeat, speeds));
-    std::cerr << (rows.back().error.empty() ? " done\n" : " FAILED: " + rows.back().error + "\n");
+    auto t0 = Clock::now();
+    rows.push_back(run_mesh(f, cfg));
+    const Row& r = rows.back();
+    std::string err = !r.error.empty() ? r.error : !r.single.ok() ? "single-rate " + r.single.error
+                                                  : !r.prog.ok()   ? "progressive " + r.prog.error
+                                                                   : "";
+    std::cerr << (err.empty() ? " done" : " FAILED: " + err) << " (" << fmt("%.1f", ms_since(t0) / 1e3) << " s)\n";
+    for (const auto& w : r.prog.warnings) std::cerr << "    warning: " << w << "\n";
   }
+  std::cerr << "  total " << fmt("%.1f", ms_since(t_all) / 1e3) << " s\n";
 
-  std::string md = markdown(rows, bits, repeat, enc_repeat, speeds, dir);
+  std::string md = markdown(rows, cfg, dir);
   std::cout << md;
   int rc = 0;
   if (!md_path.empty() && !write_file(md_path, md)) {
     std::cerr << "strata_bench_corpus: cannot write " << md_path << "\n";
     rc = 1;
   }
-  if (!csv_path.empty() && !write_file(csv_path, csv(rows, speeds))) {
+  if (!csv_path.empty() && !write_file(csv_path, csv(rows, cfg.speeds))) {
     std::cerr << "strata_bench_corpus: cannot write " << csv_path << "\n";
     rc = 1;
   }
+  if (!rd_path.empty()) {
+    if (!cfg.rd) std::cerr << "strata_bench_corpus: --no-rd: " << rd_path << " not written\n";
+    else if (!write_file(rd_path, rd_csv(rows, cfg.speeds))) {
+      std::cerr << "strata_bench_corpus: cannot write " << rd_path << "\n";
+      rc = 1;
+    }
+  }
   for (const Row& r : rows) {
-    if (!r.error.empty() || !r.exact()) rc = rc ? rc : 3;
-    if (r.strata_dec_heap > 0)
-      std::cerr << "strata_bench_corpus: warning: " << r.name << ": Strata decode allocated " << r.strata_dec_heap
-                << " heap bytes\n";
+    if (!r.error.empty()) rc = rc ? rc : 3;
+    for (const StrataRun* s : {&r.single, &r.prog}) {
+      if (r.error.empty() && (!s->ok() || !s->exact())) rc = rc ? rc : 3;
+      if (s->dec_heap > 0)
+        std::cerr << "strata_bench_corpus: warning: " << r.name << (s->progressive ? " (progressive)" : " (single-rate)")
+                  << ": Strata decode allocated " << s->dec_heap << " heap bytes\n";
+    }
     for (const auto& d : r.draco)
       if (!d.ok) rc = rc ? rc : 3;
   }

@@ -2,7 +2,8 @@
 # Builds strata_bench_corpus in Release and runs it on the corpus.
 #   tests/bench/run.sh [CORPUS_DIR] [extra bench options...]
 # CORPUS_DIR defaults to ../shared/corpus (relative to the repo root); BUILD_DIR (environment)
-# defaults to build-bench in the repo root. Writes tests/bench/results.md and results.csv.
+# defaults to build-bench in the repo root. Writes tests/bench/results.md, results.csv and rd.csv
+# (rate-distortion, one row per level; not rewritten with --no-rd).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -20,8 +21,8 @@ cmake -S "$root" -B "$build" "${generator[@]}" -DSTRATA_BUILD_BENCH=ON -DCMAKE_B
 cmake --build "$build" --target strata_bench_corpus
 
 status=0
-"$build/tests/bench/strata_bench_corpus" "$corpus" --md "$here/results.md" --csv "$here/results.csv" "$@" \
-  || status=$?
-echo "wrote $here/results.md and $here/results.csv" >&2
+"$build/tests/bench/strata_bench_corpus" "$corpus" --md "$here/results.md" --csv "$here/results.csv" \
+  --rd-csv "$here/rd.csv" "$@" || status=$?
+echo "wrote $here/results.md, $here/results.csv and $here/rd.csv" >&2
 # 3: a mesh failed or a round trip was not exact (the results are still written).
 exit $status

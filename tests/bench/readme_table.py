@@ -1,0 +1,59 @@
+#!/usr/bin/env python3
+"""Prints the README's benchmark tables from tests/bench/results.csv and rd.csv (written by
+tests/bench/run.sh), so every number in the README comes from one benchmark run."""
+import csv
+import math
+import os
+import statistics
+import sys
+
+here = os.path.dirname(os.path.abspath(__file__))
+rows = list(csv.DictReader(open(os.path.join(here, "results.csv"))))
+rd = list(csv.DictReader(open(os.path.join(here, "rd.csv"))))
+rd_mesh = sys.argv[1] if len(sys.argv) > 1 else "bunny00"
+
+
+def f(x, d=2):
+    return f"{float(x):.{d}f}"
+
+
+def geomean(xs):
+    return math.exp(sum(math.log(x) for x in xs) / len(xs))
+
+
+print("| mesh | triangles | single-rate conn b/t | single-rate total b/t | progressive total b/t | levels | base % | "
+      "Draco (speed 0) b/t | single / Draco | progressive / Draco | Draco vertices in → out |")
+print("|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
+for r in rows:
+    print(f"| {r['mesh']} | {int(r['triangles']):,} | {f(r['single_connectivity_bpt'])} | {f(r['single_total_bpt'])} | "
+          f"{f(r['prog_total_bpt'])} | {r['prog_levels']} | {f(r['prog_base_share_pct'], 1)} | {f(r['draco_s0_bpt'])} | "
+          f"{f(r['draco_s0_single_size_ratio'])} | {f(r['draco_s0_prog_size_ratio'])} | "
+          f"{r['input_vertices']} → {r['draco_s0_vertices_out']} |")
+manifold = [r for r in rows if r["manifold_set"] == "1"]
+organic = [r for r in rows if r["organic_set"] == "1"]
+print()
+print(f"- single-rate connectivity, median over the {len(manifold)} manifold meshes: "
+      f"**{statistics.median(float(r['single_connectivity_bpt']) for r in manifold):.2f}** bits/triangle")
+print(f"- single-rate total / Draco speed 0, geometric mean: "
+      f"**{geomean([float(r['draco_s0_single_size_ratio']) for r in rows]):.3f}**; progressive / Draco: "
+      f"**{geomean([float(r['draco_s0_prog_size_ratio']) for r in rows]):.3f}**")
+print(f"- base (coarsest level) share on the closed organic meshes: " +
+      ", ".join(f"{r['mesh']} {float(r['prog_base_share_pct']):.1f}%" for r in organic))
+print(f"- decode time Draco speed 0 / Strata, median: single-rate "
+      f"{statistics.median(float(r['draco_s0_single_decode_time_ratio']) for r in rows):.2f}, progressive (all levels) "
+      f"{statistics.median(float(r['draco_s0_prog_decode_time_ratio']) for r in rows):.2f}")
+print(f"- workspace, median bytes per triangle: single-rate "
+      f"{statistics.median(float(r['single_workspace_bpt']) for r in rows):.1f}, progressive "
+      f"{statistics.median(float(r['prog_workspace_bpt']) for r in rows):.1f}; Draco speed 0 peak heap "
+      f"{statistics.median(float(r['draco_s0_peak_heap_bytes']) / float(r['triangles']) for r in rows):.1f}")
+print()
+print(f"Rate–distortion of {rd_mesh} (error: symmetric sampled surface distance / bounding-box diagonal):")
+print()
+print("| codec | level | triangles | bytes so far | bits per input triangle | RMS | max |")
+print("|---|--:|--:|--:|--:|--:|--:|")
+T = next(int(r["triangles"]) for r in rows if r["mesh"] == rd_mesh)
+for r in rd:
+    if r["mesh"] != rd_mesh:
+        continue
+    print(f"| {r['codec']} | {r['level']} | {int(r['triangles']):,} | {int(r['bytes']):,} | "
+          f"{8 * int(r['bytes']) / T:.2f} | {float(r['rms']):.2e} | {float(r['max']):.2e} |")
