@@ -20,6 +20,7 @@
 #include "geom.h"
 #include "layering.hpp"
 #include "levels.h"
+#include "mesh_store.hpp"
 #include "simplify.hpp"
 #include "strata/decoder.h"
 
@@ -303,59 +304,19 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
 }
 
 // The decoder's mesh, held by the encoder to code the levels with the decoder's own code.
-struct LevelMesh {
-  DynMesh m{};
+struct LevelMesh : MeshStore {
   LevelState state;  // the decoder keeps the models from level to level: so does its mirror
-  std::vector<uint32_t> tri, corner_next, vfirst, layer, cnext, starts;
-  std::vector<uint16_t> q;
+  std::vector<uint32_t> starts;
 
-  void bind() {
-    m.tri = tri.data();
-    m.corner_next = corner_next.data();
-    m.vfirst = vfirst.data();
-    m.q = q.data();
-    m.layer = layer.data();
-    m.cnext = cnext.data();
-  }
-  LevelMesh() = default;
-  LevelMesh(const LevelMesh& o)
-      : m(o.m), state(o.state), tri(o.tri), corner_next(o.corner_next), vfirst(o.vfirst), layer(o.layer), cnext(o.cnext),
-        starts(o.starts), q(o.q) {
-    bind();
-  }
-  LevelMesh& operator=(LevelMesh&& o) noexcept {
-    m = o.m;
-    state = o.state;
-    tri = std::move(o.tri);
-    corner_next = std::move(o.corner_next);
-    vfirst = std::move(o.vfirst);
-    layer = std::move(o.layer);
-    cnext = std::move(o.cnext);
-    starts = std::move(o.starts);
-    q = std::move(o.q);
-    bind();
-    return *this;
-  }
-  void init(uint32_t V, uint32_t T, uint32_t Vb, uint32_t Tb, const BaseCoded& base, const std::vector<uint16_t>& qb) {
-    tri.assign(3 * (size_t)T, 0);
-    std::copy(base.ctris.begin(), base.ctris.end(), tri.begin());
-    corner_next.assign(3 * (size_t)T, kNone);
-    vfirst.assign(V, kNone);
+  void init(uint32_t V, uint32_t T, uint32_t Vb, const BaseCoded& base, const std::vector<uint16_t>& qb) {
     q.assign(3 * (size_t)V, 0);
     std::copy(qb.begin(), qb.end(), q.begin());
     layer.assign(V, 0);
     std::copy(base.layer_id.begin(), base.layer_id.end(), layer.begin());
     cnext.assign(V, kNone);
     starts = base.starts;
-    m.vcap = V;
-    m.tcap = T;
-    m.vcount = Vb;
-    m.tcount = Tb;
-    m.work = 0;
-    m.work_limit = UINT64_MAX;
-    bind();
+    MeshStore::init(V, T, Vb, base.ctris);
     level_setup(m, base.vflag.data(), Vb);
-    dm_relink_all(m);
     state.init();
   }
 };
@@ -562,7 +523,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
   LevelMesh lm;
-  lm.init(V, T, Vb, Tb, base, qb);
+  lm.init(V, T, Vb, base, qb);
   std::vector<uint32_t> dec_to_fine(V, kUnset);
   for (uint32_t b = 0; b < Vb; ++b) dec_to_fine[b] = Lb.old_of_new[b];
   std::vector<std::vector<uint8_t>> level_packets;

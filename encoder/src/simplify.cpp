@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 
+#include "mesh_store.hpp"
 #include "refine.h"
 #include "refine_inter.h"
 
@@ -19,32 +20,9 @@ Tri canonical(const uint32_t* t) {
   return {t[j], t[(j + 1) % 3], t[(j + 2) % 3]};
 }
 
-struct Work {
-  DynMesh m{};
+struct Work : MeshStore {
   size_t* reasons = nullptr;  // SimplifyResult::reject_reasons
-  std::vector<uint32_t> tri, corner_next, vfirst, layer, cnext;
-  std::vector<uint16_t> q;
 
-  void init(uint32_t V, const std::vector<uint32_t>& tris) {
-    uint32_t T = (uint32_t)(tris.size() / 3);
-    tri = tris;
-    corner_next.assign(3 * (size_t)T, kNone);
-    vfirst.assign(V, kNone);
-    q.assign(3 * (size_t)V, 0);
-    m.vcap = V;
-    m.tcap = T;
-    m.vcount = V;
-    m.tcount = T;
-    m.tri = tri.data();
-    m.corner_next = corner_next.data();
-    m.vfirst = vfirst.data();
-    m.q = q.data();
-    m.layer = layer.data();
-    m.cnext = cnext.data();
-    m.work = 0;
-    m.work_limit = UINT64_MAX;
-    dm_relink_all(m);
-  }
   std::vector<uint32_t> star(uint32_t v) {  // slots around v
     std::vector<uint32_t> s;
     for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) s.push_back(c / 3);
@@ -512,9 +490,8 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
         for (uint32_t j = 0; j + 1 < c.length; ++j) w.cnext[c.first + j] = c.first + j + 1;
         if (c.closed) w.cnext[c.first + c.length - 1] = c.first;
       }
-  w.init(V, tris);
   w.q = q;
-  w.m.q = w.q.data();
+  w.init(V, (uint32_t)(tris.size() / 3), V, tris);
   cs.start = r.contour_starts;
   cs.removed.assign(L.contour_count, 0);
   r.removed.assign(V, 0);

@@ -20,7 +20,7 @@ extern "C" {
 typedef enum strata_status {
   STRATA_OK = 0,
   STRATA_NEED_INPUT = 1,   /* more bytes are needed to make progress */
-  STRATA_LEVEL_READY = 2,  /* a new level can be exported */
+  STRATA_LEVEL_READY = 2,  /* a level is complete and can be exported */
   STRATA_END = 3,          /* the whole stream has been decoded */
 
   STRATA_E_ARG = -1,         /* invalid argument (null pointer, bad size) */
