@@ -69,9 +69,14 @@ static inline void level_setup(DynMesh& m, const uint8_t* vflag, uint32_t vb) {
 
 // c codes the connectivity records, g the positions (two sections, so their sizes are known).
 // contour_starts: per contour rank, its first vertex, kNone for contours not in the mesh yet.
-#ifndef STRATA_LEVEL_PREDICTOR
-#define STRATA_LEVEL_PREDICTOR 6
-#endif
+// The intra-layer position predictors; each level packet names the one its rounds use.
+enum LevelPredictor : uint32_t {
+  kPredMean3 = 0,     // mean of the 4-point rule, the parallelograms and the neighbours
+  kPredPara = 1,      // the parallelograms
+  kPredParaFour = 2,  // mean of the parallelograms and the 4-point rule
+  kPredParaUmb = 3,   // mean of the parallelograms and the neighbours
+  kPredCount = 4
+};
 
 // Multi-parallelogram prediction of a vertex v whose star is complete (every other vertex of
 // the star is decoded): the mean of a + b - c over the triangles (v, a, b) of the star and the
@@ -94,7 +99,7 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
 
 template <class Coder, class Oracle>
 strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels& md, const uint32_t* contour_starts,
-                         uint32_t n_contours, int bits, uint32_t* inserted_out) {
+                         uint32_t n_contours, int bits, uint32_t predictor, uint32_t* inserted_out) {
   const int32_t maxq = (int32_t)((1u << bits) - 1);
   int prev_mag[3] = {0, 0, 0};
   uint32_t inserted = 0;
@@ -134,7 +139,7 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels&
         int32_t pred[3];
         const uint32_t after = w == start ? kNone : m.cnext[w];
         int four = level_predict(m, before, u, w, after, maxq, pred);
-        if (STRATA_LEVEL_PREDICTOR >= 2) {
+        {
           int64_t ps[3], us[3] = {0, 0, 0};
           uint32_t np2 = level_parallelogram(m, v, ps), nu = 0;
           for (uint32_t cc = m.vfirst[v]; cc != kNone; cc = m.corner_next[cc]) {
@@ -147,11 +152,10 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels&
               int64_t para = floor_div(2 * ps[k] + np2, 2 * (int64_t)np2);
               int64_t umb = floor_div(2 * us[k] + nu, 2 * (int64_t)nu);
               int64_t x;
-              switch (STRATA_LEVEL_PREDICTOR) {
-                case 2: x = para; break;
-                case 3: x = floor_div(para + pred[k] + 1, 2); break;
-                case 4: x = floor_div(umb + pred[k] + 1, 2); break;
-                case 5: x = floor_div(para + umb + 1, 2); break;
+              switch (predictor) {
+                case kPredPara: x = para; break;
+                case kPredParaFour: x = floor_div(para + pred[k] + 1, 2); break;
+                case kPredParaUmb: x = floor_div(para + umb + 1, 2); break;
                 default: x = floor_div(para + umb + pred[k] + 1, 3); break;
               }
               pred[k] = (int32_t)(x < 0 ? 0 : x > maxq ? maxq : x);
@@ -326,12 +330,13 @@ constexpr uint32_t kMaxRoundsPerLevel = 255;
 struct LevelState {
   LevelModels intra;
   InterModels inter;
-  UintModel rounds;
+  UintModel rounds, predictor;
   Prob kind;
   void init() {
     intra.init();
     inter.init();
     rounds.init();
+    predictor.init();
     prob_init(&kind, 1);
   }
 };
@@ -340,6 +345,7 @@ struct NullPacketOracle {
   NullLevelOracle intra_o;
   NullInterOracle inter_o;
   uint32_t rounds() { return 0; }
+  uint32_t predictor() { return 0; }
   int select(uint32_t) { return 0; }  // returns 1 for an inter-layer round
   NullLevelOracle& intra() { return intra_o; }
   NullInterOracle& inter() { return inter_o; }
@@ -350,13 +356,16 @@ strata_status level_packet_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Level
                                 uint32_t n_ranks, int bits, uint32_t* run_buf, uint32_t run_cap, uint32_t* inserted) {
   uint32_t nr = Coder::kEnc ? o.rounds() - 1 : 0;
   if (!c.u(st.rounds, nr) || nr >= kMaxRoundsPerLevel) return STRATA_E_CORRUPT;
+  // The intra-layer position predictor of this packet (two equiprobable bits).
+  uint32_t pred = Coder::kEnc ? o.predictor() : 0;
+  if (!c.u(st.predictor, pred) || pred >= kPredCount) return STRATA_E_CORRUPT;
   *inserted = 0;
   for (uint32_t i = 0; i <= nr; ++i) {
     int inter = Coder::kEnc ? o.select(i) : 0;
     c.b(st.kind, inter);
     uint32_t n = 0;
     strata_status s = inter ? inter_level_code(c, g, o.inter(), m, st.inter, starts, n_ranks, bits, run_buf, run_cap, &n)
-                            : level_code(c, g, o.intra(), m, st.intra, starts, n_ranks, bits, &n);
+                            : level_code(c, g, o.intra(), m, st.intra, starts, n_ranks, bits, pred, &n);
     if (s != STRATA_OK) return s;
     *inserted += n;
   }

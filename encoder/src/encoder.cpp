@@ -387,7 +387,9 @@ struct PacketOracle {
     inter_o.dec_to_fine = d2f;
     inter_o.qf = qf;
   }
+  uint32_t pred = 0;
   uint32_t rounds() { return (uint32_t)rounds_.size(); }
+  uint32_t predictor() { return pred; }
   int select(uint32_t i) {
     const Round* rd = rounds_[i];
     if (cost) round_start.push_back(*cost);
@@ -552,36 +554,56 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     size_t removed = 0;
     for (const Round* rd : po.rounds_) removed += rd->removed();
     strata_status ls = STRATA_OK;
-    // Both sections are coded in one pass; the buffers grow until they fit.
+    // Both sections are coded in one pass; the buffers grow until they fit. Every predictor is
+    // tried; the smallest packet wins.
     size_t cap_c = 64 + 4 * removed, cap_g = 64 + 8 * removed;
-    while (true) {
-      LevelMesh trial = lm;  // the pass refines the mesh: retry from the same state
-      std::vector<uint32_t> d2f = dec_to_fine;
-      po.bind(&trial.m, &d2f);
-      cbuf.assign(cap_c, 0);
-      gbuf.assign(cap_g, 0);
-      ConnEncCoder cc, gc;
-      cc.rc.init(cbuf.data(), cbuf.size());
-      gc.rc.init(gbuf.data(), gbuf.size());
-      cc.rc.cost_acc = &cc.cost;  // per-round connectivity cost, for the statistics
-      po.cost = &cc.cost;
-      po.round_start.clear();
-      ls = level_packet_code(cc, gc, po, trial.m, trial.state, trial.starts.data(), (uint32_t)trial.starts.size(),
-                             opt.position_bits, run_buf.data(), (uint32_t)run_buf.size(), &inserted);
-      size_t nc = cc.rc.finish(), ng = gc.rc.finish();
-      if (ls != STRATA_OK) throw EncodeError(std::string("internal error: level coder: ") + strata_status_name(ls));
-      if (cc.rc.overflow || gc.rc.overflow) {
-        cap_c = std::max(cap_c, nc + 1024);
-        cap_g = std::max(cap_g, ng + 1024);
-        continue;
+    size_t best = SIZE_MAX;
+    LevelMesh best_mesh;
+    std::vector<uint32_t> best_d2f;
+    std::vector<double> best_starts;
+    std::vector<uint8_t> best_c, best_g;
+    for (uint32_t pk = 0; pk < kPredCount; ++pk) {
+      po.pred = pk;
+      while (true) {
+        LevelMesh trial = lm;  // the pass refines the mesh: retry from the same state
+        std::vector<uint32_t> d2f = dec_to_fine;
+        po.bind(&trial.m, &d2f);
+        cbuf.assign(cap_c, 0);
+        gbuf.assign(cap_g, 0);
+        ConnEncCoder cc, gc;
+        cc.rc.init(cbuf.data(), cbuf.size());
+        gc.rc.init(gbuf.data(), gbuf.size());
+        cc.rc.cost_acc = &cc.cost;  // per-round connectivity cost, for the statistics
+        po.cost = &cc.cost;
+        po.round_start.clear();
+        ls = level_packet_code(cc, gc, po, trial.m, trial.state, trial.starts.data(), (uint32_t)trial.starts.size(),
+                               opt.position_bits, run_buf.data(), (uint32_t)run_buf.size(), &inserted);
+        size_t nc = cc.rc.finish(), ng = gc.rc.finish();
+        if (ls != STRATA_OK) throw EncodeError(std::string("internal error: level coder: ") + strata_status_name(ls));
+        if (cc.rc.overflow || gc.rc.overflow) {
+          cap_c = std::max(cap_c, nc + 1024);
+          cap_g = std::max(cap_g, ng + 1024);
+          continue;
+        }
+        po.round_start.push_back(cc.cost);
+        if (nc + ng < best) {
+          best = nc + ng;
+          cbuf.resize(nc);
+          gbuf.resize(ng);
+          best_c = cbuf;
+          best_g = gbuf;
+          best_mesh = std::move(trial);
+          best_d2f = std::move(d2f);
+          best_starts = po.round_start;
+        }
+        break;
       }
-      cbuf.resize(nc);
-      gbuf.resize(ng);
-      po.round_start.push_back(cc.cost);
-      lm = std::move(trial);
-      dec_to_fine = std::move(d2f);
-      break;
     }
+    cbuf = std::move(best_c);
+    gbuf = std::move(best_g);
+    lm = std::move(best_mesh);
+    dec_to_fine = std::move(best_d2f);
+    po.round_start = std::move(best_starts);
     if (inserted != removed) throw EncodeError("internal error: a level lost records");
     std::vector<uint8_t> payload(12);
     store_le32(&payload[0], lm.m.vcount);
