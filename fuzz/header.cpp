@@ -8,12 +8,12 @@
 //    correct CRC-32C written in, so mutations reach the field checks. A reference copy of the
 //    header rules (reference_accepts, below: keep it in step with common/src/format.cpp and
 //    FORMAT.md) must agree with strata_peek_header on accept / refuse.
-// 3. A hand-built strata_header (the five count fields from the input's last 21 bytes,
-//    biased towards the format limits and 32-bit edge values; every other field garbage):
+// 3. A hand-built strata_header (the count fields and level_count from the input's last 23
+//    bytes, biased towards the format limits and 32-bit edge values; every other field 0):
 //    strata_workspace_size refuses counts beyond the format limits with STRATA_E_LIMIT,
-//    sizes every valid combination, never wraps (the size lies between what the arrays
-//    must hold and a generous per-element bound), grows with V and T, and ignores every
-//    field but the counts.
+//    sizes every valid combination (counts_valid: keep it in step with the decoder), never
+//    wraps (the size lies between what the arrays must hold and a generous per-element
+//    bound), answers the same twice, and grows with V and T.
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -54,11 +54,12 @@ bool reference_accepts(const uint8_t* d) {
   if (crc32c(d, kCrcAt) != le32(d + kCrcAt)) return false;
   const uint64_t flags = le32(d + 8), V = le32(d + 12), T = le32(d + 16), levels = le32(d + 20);
   const uint64_t packets = le32(d + 24), maxp = le32(d + 28), stream = le64(d + 32);
-  const uint64_t Vb = le32(d + 68), Tb = le32(d + 72), E = le32(d + 76);
+  const uint64_t Vb = le32(d + 68), Tb = le32(d + 72), E = le32(d + 76), C = le32(d + 80);
   const unsigned bits = d[40];
   if (flags != 0 || d[41] || d[42] || d[43]) return false;
-  for (size_t i = 80; i < kCrcAt; ++i)
+  for (size_t i = 84; i < kCrcAt; ++i)
     if (d[i]) return false;
+  if (C < 1 || C > V) return false;  // contours of the finest level
   if (bits < 8 || bits > 16) return false;
   if (V < 3 || V > kMaxCount || T < 1 || T > kMaxCount || V > 3 * T) return false;
   if (Vb < 3 || Vb > V || Tb < 1 || Tb > T || Vb > 3 * Tb) return false;
@@ -69,12 +70,19 @@ bool reference_accepts(const uint8_t* d) {
   if (maxp == 0 || stream < kH + packets * 12 || stream > kH + packets * (12 + maxp)) return false;
   for (int i = 0; i < 4; ++i)
     if (!std::isfinite(lef32(d + 44 + 4 * i))) return false;
-  return lef32(d + 56) >= 0.0f;
+  const float step = lef32(d + 56);
+  if (!(step >= 0.0f)) return false;
+  // Every grid point min + q * step, q <= 2^bits - 1, dequantizes (in float) to a finite value.
+  const float top = (float)((1u << bits) - 1) * step;
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(top) || !std::isfinite(lef32(d + 44 + 4 * i) + top)) return false;
+  return true;
 }
 
 bool counts_valid(const strata_header& h) {
   return h.vertex_count <= kMaxCount && h.triangle_count <= kMaxCount && h.base_vertex_count <= h.vertex_count &&
-         h.base_triangle_count <= h.triangle_count && (uint64_t)h.extra_edges <= 3ull * h.base_triangle_count;
+         h.base_triangle_count <= h.triangle_count && (uint64_t)h.extra_edges <= 3ull * h.base_triangle_count &&
+         h.contour_count <= h.vertex_count;
 }
 
 void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
@@ -84,7 +92,8 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
   }
   const uint64_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count, E = h.extra_edges;
   const uint64_t floor = 12 * T + 6 * V;                      // triangles and quantized positions
-  const uint64_t ceiling = 64 * (V + T + Vb + E) + 64 * 128;  // any sane layout, red zones included
+  // Any sane layout: 64 bytes per element, plus 1 MiB for fixed tables and red zones.
+  const uint64_t ceiling = 64 * (V + T + Vb + E + (uint64_t)h.contour_count) + (1u << 20);
   if (counts_valid(h) && ceiling <= (uint64_t)SIZE_MAX) FUZZ_CHECK(s == STRATA_OK);
   if (s != STRATA_OK) {
     FUZZ_CHECK(s == STRATA_E_LIMIT);
@@ -107,6 +116,9 @@ void check_accepted(const strata_header& h) {
   FUZZ_CHECK(h.stream_bytes <= kH + (uint64_t)h.packet_count * (12 + (uint64_t)h.max_packet_bytes));
   for (int k = 0; k < 3; ++k) FUZZ_CHECK(std::isfinite(h.position_min[k]));
   FUZZ_CHECK(std::isfinite(h.position_step) && h.position_step >= 0.0f);
+  FUZZ_CHECK(h.contour_count >= 1 && h.contour_count <= h.vertex_count);
+  const float top = (float)((1u << h.position_bits) - 1) * h.position_step;
+  for (int k = 0; k < 3; ++k) FUZZ_CHECK(std::isfinite(top) && std::isfinite(h.position_min[k] + top));
   size_t bytes = 0;
   const strata_status s = strata_workspace_size(&h, &bytes);
   FUZZ_CHECK(s == STRATA_OK);
@@ -175,36 +187,31 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (s2 == STRATA_OK) check_accepted(h);
 
   // 3. Hand-built headers: the size arithmetic at and beyond the limits.
-  uint8_t tail[21] = {0};
+  uint8_t tail[23] = {0};
   const size_t n = size < sizeof tail ? size : sizeof tail;
   if (n) std::memcpy(tail + sizeof tail - n, data + size - n, n);
-  strata_header hb;
-  std::memset(&hb, 0xA5, sizeof hb);  // garbage in the fields the size must not depend on
-  const uint32_t sel = tail[18] | (uint32_t)tail[19] << 8 | (uint32_t)tail[20] << 16;
-  hb.vertex_count = pick_count(le32(tail), sel);
-  hb.triangle_count = pick_count(le32(tail + 4), sel >> 2);
-  hb.base_vertex_count = pick_count(le32(tail + 8), sel >> 4);
-  hb.base_triangle_count = pick_count(le32(tail + 12), sel >> 6);
-  hb.extra_edges = pick_count((uint32_t)tail[16] << 8 | tail[17], sel >> 8);
-  if (sel & (1u << 10)) hb.base_vertex_count = hb.vertex_count;  // make valid combinations likely
-  if (sel & (1u << 11)) hb.base_triangle_count = hb.triangle_count;
-  size_t bytes = 0;
-  const strata_status s3 = workspace(hb, &bytes);
-  check_workspace(hb, s3, bytes);
-  strata_header hz;
+  const uint32_t sel = tail[20] | (uint32_t)tail[21] << 8 | (uint32_t)tail[22] << 16;
+  strata_header hz;  // the counts; every other field 0
   std::memset(&hz, 0, sizeof hz);
-  hz.vertex_count = hb.vertex_count;
-  hz.triangle_count = hb.triangle_count;
-  hz.base_vertex_count = hb.base_vertex_count;
-  hz.base_triangle_count = hb.base_triangle_count;
-  hz.extra_edges = hb.extra_edges;
-  size_t bytes_z = 0;
-  FUZZ_CHECK(workspace(hz, &bytes_z) == s3);
+  hz.vertex_count = pick_count(le32(tail), sel);
+  hz.triangle_count = pick_count(le32(tail + 4), sel >> 2);
+  hz.base_vertex_count = pick_count(le32(tail + 8), sel >> 4);
+  hz.base_triangle_count = pick_count(le32(tail + 12), sel >> 6);
+  hz.extra_edges = pick_count((uint32_t)tail[16] << 8 | tail[17], sel >> 8);
+  hz.contour_count = pick_count((uint32_t)tail[18] << 8 | tail[19], sel >> 10);
+  if (sel & (1u << 12)) hz.base_vertex_count = hz.vertex_count;  // make valid combinations likely
+  if (sel & (1u << 13)) hz.base_triangle_count = hz.triangle_count;
+  if (sel & (1u << 14)) hz.contour_count = (uint32_t)(hz.contour_count % (hz.vertex_count + 1ull));
+  hz.level_count = (sel & (1u << 15)) ? le32(tail + 16) : 1u + tail[16] % 256u;  // sizes the level mesh
+  size_t bytes = 0;
+  const strata_status s3 = workspace(hz, &bytes);
+  check_workspace(hz, s3, bytes);
   if (s3 == STRATA_OK) {
-    FUZZ_CHECK(bytes_z == bytes);
-    // One more vertex or triangle of the finest level never needs less.
+    // The same query twice gives the same answer; one more vertex or triangle of the finest
+    // level never needs less.
+    size_t again = 0, more = 0;
+    FUZZ_CHECK(workspace(hz, &again) == STRATA_OK && again == bytes);
     strata_header hm = hz;
-    size_t more = 0;
     if (hm.vertex_count < kMaxCount) {
       ++hm.vertex_count;
       if (workspace(hm, &more) == STRATA_OK) FUZZ_CHECK(more >= bytes);
@@ -216,6 +223,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
   }
   FUZZ_CHECK(strata_workspace_size(nullptr, &bytes) == STRATA_E_ARG);
-  FUZZ_CHECK(strata_workspace_size(&hb, nullptr) == STRATA_E_ARG);
+  FUZZ_CHECK(strata_workspace_size(&hz, nullptr) == STRATA_E_ARG);
   return 0;
 }

@@ -2,7 +2,9 @@
 // strata_decode (C API, exact-size buffers) -> exact comparison.
 //
 // Checks (abort on violation):
-// - encode throws strata::EncodeError exactly when no triangle has three distinct indices;
+// - encode throws strata::EncodeError only when no triangle has three distinct indices or
+//   the bounding box reaches the edge of the float range (then its grid is not finite), and
+//   always when no triangle has three distinct indices;
 // - encoding twice gives the same bytes;
 // - EncodeStats::new_index maps the referenced input vertices one-to-one onto [0, V) and
 //   the unreferenced ones to UINT32_MAX; the header counts are V and the kept triangles;
@@ -14,6 +16,7 @@
 //   EncodeStats::levels states, level 0 the base counts, and valid indices.
 #include <algorithm>
 #include <array>
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -33,6 +36,23 @@ Tri canonical(uint32_t a, uint32_t b, uint32_t c) {
   if (b < a && b < c) return {b, c, a};
   if (c < a && c < b) return {c, a, b};
   return {a, b, c};
+}
+
+// Is the bounding box of the used vertices at (or within 0.1% of) the edge of the float
+// range, so that its grid cannot be represented?
+bool beyond_float_range(const strata::Mesh& m, const std::vector<bool>& used) {
+  double mn[3] = {INFINITY, INFINITY, INFINITY}, mx[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < used.size(); ++i)
+    if (used[i])
+      for (int k = 0; k < 3; ++k) {
+        mn[k] = std::min(mn[k], (double)m.positions[3 * i + k]);
+        mx[k] = std::max(mx[k], (double)m.positions[3 * i + k]);
+      }
+  const double extent = std::max({mx[0] - mn[0], mx[1] - mn[1], mx[2] - mn[2]});
+  const double edge = 0.999 * (double)FLT_MAX;
+  for (int k = 0; k < 3; ++k)
+    if (extent > edge || std::fabs(mn[k] + extent) > edge) return true;
+  return false;
 }
 
 struct Free {
@@ -65,7 +85,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     stream = strata::encode(m, opt, &st);
   } catch (const strata::EncodeError&) {
-    FUZZ_CHECK(kept.empty());  // any other refusal is a bug
+    // The two documented refusals: no triangle left, or a bounding box whose grid points
+    // min + q * step cannot all be finite floats. Any other refusal is a bug.
+    FUZZ_CHECK(kept.empty() || beyond_float_range(m, used));
     return 0;
   }
   FUZZ_CHECK(!kept.empty());
