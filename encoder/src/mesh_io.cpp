@@ -1311,6 +1311,16 @@ Mesh parse_obj(const uint8_t* data, size_t size, Ctx& c) {
     c.fail("internal error: tinyobjloader read " + num(nv) + " vertices, " + num(nfaces) + " faces where " +
            num(s.nv) + " vertices, " + num(s.face_line.size()) + " faces were expected");
 
+  // tinyobjloader's number parser is not ours: a value our scan accepted (say 0e510) can come
+  // back infinite or NaN. Refuse it rather than pass it on.
+  auto finite_or_fail = [&](const std::vector<float>& v, size_t per, const char* what) {
+    for (size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i]))
+        c.fail(std::string(what) + " " + num(i / per) + ": a coordinate does not parse to a finite float");
+  };
+  finite_or_fail(attrib.vertices, 3, "vertex");
+  finite_or_fail(attrib.texcoords, 2, "texture coordinate");
+  finite_or_fail(attrib.normals, 3, "normal");
   Mesh m;
   m.positions.assign(attrib.vertices.begin(), attrib.vertices.end());
   m.triangles.reserve((ncorners - 2 * nfaces) * 3);
