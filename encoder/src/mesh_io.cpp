@@ -1321,6 +1321,7 @@ Mesh parse_obj(const uint8_t* data, size_t size, Ctx& c) {
   finite_or_fail(attrib.vertices, 3, "vertex");
   finite_or_fail(attrib.texcoords, 2, "texture coordinate");
   finite_or_fail(attrib.normals, 3, "normal");
+  finite_or_fail(attrib.colors, 3, "vertex color");
   Mesh m;
   m.positions.assign(attrib.vertices.begin(), attrib.vertices.end());
   m.triangles.reserve((ncorners - 2 * nfaces) * 3);
