@@ -23,6 +23,7 @@ constexpr uint32_t kMaxIntraFan = 64;  // n_prev, n_next <= 64 (the encoder neve
 // and its third vertex in *z.
 static inline uint32_t dm_edge_others(DynMesh& m, uint32_t x, uint32_t y, uint32_t excl, uint32_t* t, uint32_t* z) {
   uint32_t n = 0;
+  *t = *z = kNone;
   for (uint32_t c = m.vfirst[x]; c != kNone; c = m.corner_next[c]) {
     ++m.work;
     uint32_t s = c / 3;

@@ -102,7 +102,7 @@ bool contour_edge(const Layering& L, uint32_t x, uint32_t y, uint32_t* u, uint32
 }
 
 // Is {x, y} an edge inside one layer that is not a contour edge?
-bool extra_edge(const Layering& L, const MeshOracle& o, uint32_t x, uint32_t y) {
+bool extra_edge(const MeshOracle& o, uint32_t x, uint32_t y) {
   uint32_t lo = std::min(x, y), hi = std::max(x, y);
   const auto& e = o.extras[lo];
   return std::binary_search(e.begin(), e.end(), hi);
@@ -195,7 +195,7 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
       uint32_t bx = kUnset, by = kUnset, bz = 0;
       for (int j = 0; j < 3; ++j) {
         uint32_t x = std::min(tv[j], tv[(j + 1) % 3]), y = std::max(tv[j], tv[(j + 1) % 3]);
-        if (extra_edge(L, o, x, y) && (x < bx || (x == bx && y < by))) { bx = x; by = y; bz = tv[(j + 2) % 3]; }
+        if (extra_edge(o, x, y) && (x < bx || (x == bx && y < by))) { bx = x; by = y; bz = tv[(j + 2) % 3]; }
       }
       if (bx != kUnset) {
         o.kkk[MeshOracle::key(bx, by)].push_back({bz, same_winding(tv, bx, by) ? 0 : 1});
