@@ -78,9 +78,21 @@ struct RangeEncoder {
       while (range < (1u << 24)) { range <<= 8; shift_low(); }
     }
   }
-  // Returns the number of bytes written (pos); check `overflow`.
+  // Returns the number of bytes written (pos); check `overflow`. The final value is the one
+  // in [low, low + range) with the most trailing zero bytes; those (up to 4) are not written,
+  // nor is the first byte, which is always 0: the decoder reads zeros in their place.
   size_t finish() {
+    const uint64_t top = low + range;
+    for (int k = 32; k >= 24; k -= 8) {
+      const uint64_t mask = (1ull << k) - 1, x = (low + mask) & ~mask;
+      if (x < top) { low = x; break; }
+    }
     for (int i = 0; i < 5; ++i) shift_low();
+    if (!overflow && pos > 0) {
+      STRATA_MEMMOVE(out, out + 1, pos - 1);
+      --pos;
+      for (int i = 0; i < 4 && pos > 0 && out[pos - 1] == 0; ++i) --pos;
+    }
     return pos;
   }
 };
@@ -98,7 +110,7 @@ struct RangeDecoder {
   }
   void init(const uint8_t* data, size_t n) {
     in = data; size = n; pos = 0; range = 0xFFFFFFFFu; code = 0; overrun = 0;
-    for (int i = 0; i < 5; ++i) code = (code << 8) | next();
+    for (int i = 0; i < 4; ++i) code = (code << 8) | next();  // the encoder's first byte, 0, is not stored
   }
   int bit(Prob& p) {
     uint32_t bound = (range >> kProbBits) * prob_p0(p);
