@@ -220,10 +220,15 @@ TEST_CASE("bit flips are refused with a status, never a crash", "[codec][robustn
 TEST_CASE("random corruption with valid checksums never crashes the decoder", "[codec][robustness]") {
   // Re-seal the packet checksums after corrupting payloads, so the entropy decoder and the
   // traversal see hostile data (the checksum test above covers the seal itself).
-  std::vector<uint8_t> s = check_round_trip(meshgen::genus3());
+  // A progressive stream with intra- and inter-layer levels: every refinement sees hostile data.
+  strata::Mesh m;
+  meshgen::append(m, meshgen::genus3());
+  meshgen::append(m, meshgen::sphere(16, 20), 10, 0, 0);
+  meshgen::append(m, meshgen::fins(), 0, 10, 0);
+  std::vector<uint8_t> s = check_round_trip(m);
   std::mt19937 rng(7);
   int errors = 0, accepted = 0;
-  for (int iter = 0; iter < 400; ++iter) {
+  for (int iter = 0; iter < 3000; ++iter) {
     std::vector<uint8_t> f = s;
     int flips = 1 + (int)(rng() % 8);
     for (int k = 0; k < flips; ++k) {
@@ -235,7 +240,7 @@ TEST_CASE("random corruption with valid checksums never crashes the decoder", "[
     if (strata_is_error(d.status)) ++errors;
     else ++accepted;
   }
-  CHECK(errors + accepted == 400);
+  CHECK(errors + accepted == 3000);
   CHECK(errors > 0);
 }
 
