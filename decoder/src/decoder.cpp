@@ -103,6 +103,119 @@ void export_mesh(const Header& h, const uint16_t* q, const uint32_t* tri, uint32
   out->triangle_count = nt;
 }
 
+// The decoding state both entry points share: the one-shot decode keeps it on the stack and
+// reads the packets in place; the streaming decoder keeps it at the head of its workspace and
+// stages each packet first. Packets are processed by the same function either way.
+struct Session {
+  Header h;
+  Layout l;
+  DynMesh m;
+  uint32_t packets_done;  // packets processed so far
+  uint32_t level;         // the level the mesh is at (valid once packets_done >= 2)
+};
+
+bool session_start(Session& S, const Header& h, void* ws, size_t ws_size, Arena& arena) {
+  S.h = h;
+  arena.init(ws, ws_size);
+  layout(arena, h, &S.l);
+  if (arena.failed) return false;
+  S.packets_done = 0;
+  S.level = 0;
+  return true;
+}
+
+// Processes the next packet of the stream (its type is checked against its place).
+strata_status session_packet(Session& S, const PacketView& pk) {
+  const Header& h = S.h;
+  Layout& l = S.l;
+  const uint32_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count, Tb = h.base_triangle_count;
+  if (S.packets_done >= h.packet_count || pk.flags) return STRATA_E_CORRUPT;
+  if (S.packets_done == 0) {
+    if (pk.type != kPacketBaseConnectivity) return STRATA_E_CORRUPT;
+    ConnWork w{};
+    w.vertex_count = Vb;
+    w.triangle_count = Tb;
+    w.vflag = l.vflag;
+    w.first_a = l.first_a;
+    w.last_a = l.first_a + Vb;
+    w.tris = l.tri;
+    w.ext_off = l.ext_off;
+    w.ext_list = l.ext_list;
+    w.ext_cap = h.extra_edges;
+    w.layer_out = l.layer;
+    w.starts = l.starts;
+    w.n_ranks = h.contour_count;
+    for (uint32_t i = 0; i < h.contour_count; ++i) l.starts[i] = kNone;
+    ConnDecCoder cd;
+    cd.rc.init(pk.payload, pk.payload_bytes);
+    NullOracle none;
+    strata_status s = conn_code(cd, none, w);
+    if (s == STRATA_OK && cd.rc.overran()) s = STRATA_E_CORRUPT;
+    if (s != STRATA_OK) return s;
+  } else if (S.packets_done == 1) {
+    if (pk.type != kPacketBaseGeometry) return STRATA_E_CORRUPT;
+    uint32_t* off = l.first_a;  // Vb + 1 entries: the traversal's arrays are no longer needed
+    build_incidence(l.tri, Tb, Vb, off, l.corner_next);
+    ConnDecCoder gd;
+    gd.rc.init(pk.payload, pk.payload_bytes);
+    strata_status s = geom_code(gd, Vb, l.tri, off, l.corner_next, h.position_bits, l.q);
+    if (s == STRATA_OK && gd.rc.overran()) s = STRATA_E_CORRUPT;
+    if (s != STRATA_OK) return s;
+    DynMesh& m = S.m;
+    m.vcap = V;
+    m.tcap = T;
+    m.vcount = Vb;
+    m.tcount = Tb;
+    m.tri = l.tri;
+    m.corner_next = l.corner_next;
+    m.vfirst = l.vfirst;
+    m.q = l.q;
+    m.layer = l.layer;
+    m.cnext = l.cnext;
+    m.work = 0;
+    m.work_limit = kWorkPerElement * ((uint64_t)V + T) + (1u << 20);
+    if (h.level_count > 1) {  // a single-level stream has no level mesh
+      level_setup(m, l.vflag, Vb);
+      dm_relink_all(m);
+      l.lstate->init();
+    }
+  } else {
+    if (pk.type != kPacketLevel || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
+    DynMesh& m = S.m;
+    const uint32_t v_after = load_le32(pk.payload), t_after = load_le32(pk.payload + 4);
+    const uint32_t cbytes = load_le32(pk.payload + 8);
+    if (cbytes > pk.payload_bytes - 12 || v_after <= m.vcount || v_after > V || t_after > T) return STRATA_E_CORRUPT;
+    ConnDecCoder cd, gd;
+    cd.rc.init(pk.payload + 12, cbytes);
+    gd.rc.init(pk.payload + 12 + cbytes, pk.payload_bytes - 12 - cbytes);
+    uint32_t inserted = 0;
+    NullPacketOracle none;
+    strata_status s =
+        level_packet_code(cd, gd, none, m, *l.lstate, l.starts, h.contour_count, h.position_bits, l.runs, V, &inserted);
+    if (s == STRATA_OK && (cd.rc.overran() || gd.rc.overran() || m.vcount != v_after || m.tcount != t_after))
+      s = STRATA_E_CORRUPT;
+    if (s != STRATA_OK) return s;
+    S.level++;
+  }
+  S.packets_done++;
+  // The last level is the finest one.
+  if (S.packets_done == h.packet_count && (S.m.vcount != V || S.m.tcount != T)) return STRATA_E_CORRUPT;
+  return STRATA_OK;
+}
+
+strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* qout) {
+  const DynMesh& m = S.m;
+  if (out->index_size != 2 && out->index_size != 4) return STRATA_E_ARG;
+  if (out->vertex_capacity < m.vcount || out->triangle_capacity < m.tcount ||
+      (out->index_size == 2 && m.vcount > 65536u) || !out->positions || !out->indices) {
+    out->vertex_count = m.vcount;
+    out->triangle_count = m.tcount;
+    return STRATA_E_OUTPUT;
+  }
+  export_mesh(S.h, S.l.q, S.l.tri, m.vcount, m.tcount, out, qout);
+  return STRATA_OK;
+}
+
 strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_size, const strata_decode_options* opt,
                           strata_mesh_view* out, uint16_t* qout, strata_decode_result* res) {
   if (!d || !out || (!ws && ws_size)) return STRATA_E_ARG;
@@ -114,144 +227,33 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
   if (s != STRATA_OK) return s;
   if (out->index_size != 2 && out->index_size != 4) return STRATA_E_ARG;
   if (((uintptr_t)ws & (STRATA_WORKSPACE_ALIGN - 1)) != 0) return STRATA_E_WORKSPACE;
+  Session S;
   Arena arena;
-  arena.init(ws, ws_size);
-  Layout l;
-  layout(arena, h, &l);
-  if (arena.failed) return STRATA_E_WORKSPACE;
-
-  const uint32_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count, Tb = h.base_triangle_count;
-  size_t pos = kHeaderBytes;
-  PacketView pk;
-  size_t used = 0;
-  // Base connectivity.
-  s = packet_read(d + pos, size - pos, h.max_packet_bytes, &pk, &used);
-  if (s == STRATA_OK && (pk.type != kPacketBaseConnectivity || pk.flags)) s = STRATA_E_CORRUPT;
-  if (s != STRATA_OK) { arena.release(); return s; }
-  pos += used;
-  ConnWork w{};
-  w.vertex_count = Vb;
-  w.triangle_count = Tb;
-  w.vflag = l.vflag;
-  w.first_a = l.first_a;
-  w.last_a = l.first_a + Vb;
-  w.tris = l.tri;
-  w.ext_off = l.ext_off;
-  w.ext_list = l.ext_list;
-  w.ext_cap = h.extra_edges;
-  w.layer_out = l.layer;
-  w.starts = l.starts;
-  w.n_ranks = h.contour_count;
-  for (uint32_t i = 0; i < h.contour_count; ++i) l.starts[i] = kNone;
-  {
-    ConnDecCoder cd;
-    cd.rc.init(pk.payload, pk.payload_bytes);
-    NullOracle none;
-    s = conn_code(cd, none, w);
-    if (s == STRATA_OK && cd.rc.overran()) s = STRATA_E_CORRUPT;
-    if (s != STRATA_OK) { arena.release(); return s; }
-  }
-  // Base geometry.
-  s = packet_read(d + pos, size - pos, h.max_packet_bytes, &pk, &used);
-  if (s == STRATA_OK && (pk.type != kPacketBaseGeometry || pk.flags)) s = STRATA_E_CORRUPT;
-  if (s != STRATA_OK) { arena.release(); return s; }
-  pos += used;
-  {
-    uint32_t* off = l.first_a;  // Vb + 1 entries: the traversal's arrays are no longer needed
-    build_incidence(l.tri, Tb, Vb, off, l.corner_next);
-    ConnDecCoder gd;
-    gd.rc.init(pk.payload, pk.payload_bytes);
-    s = geom_code(gd, Vb, l.tri, off, l.corner_next, h.position_bits, l.q);
-    if (s == STRATA_OK && gd.rc.overran()) s = STRATA_E_CORRUPT;
-    if (s != STRATA_OK) { arena.release(); return s; }
-  }
-  if (h.level_count == 1) {
-    // Single-level stream: export the base mesh directly.
-    if (pos != size || pos != h.stream_bytes) { arena.release(); return STRATA_E_CORRUPT; }
-    if (out->vertex_capacity < Vb || out->triangle_capacity < Tb || (out->index_size == 2 && Vb > 65536u) ||
-        !out->positions || !out->indices) {
-      out->vertex_count = Vb;
-      out->triangle_count = Tb;
-      arena.release();
-      return STRATA_E_OUTPUT;
-    }
-    export_mesh(h, l.q, l.tri, Vb, Tb, out, qout);
-    if (res) {
-      res->level = 0;
-      res->level_count = 1;
-      res->bytes_used = pos;
-    }
-    arena.release();
-    return STRATA_OK;
-  }
-  // The level mesh.
-  DynMesh m;
-  m.vcap = V;
-  m.tcap = T;
-  m.vcount = Vb;
-  m.tcount = Tb;
-  m.tri = l.tri;
-  m.corner_next = l.corner_next;
-  m.vfirst = l.vfirst;
-  m.q = l.q;
-  m.layer = l.layer;
-  m.cnext = l.cnext;
-  m.work = 0;
-  m.work_limit = kWorkPerElement * ((uint64_t)V + T) + (1u << 20);
-  const uint32_t n_starts = h.contour_count;
-  level_setup(m, l.vflag, Vb);
-  dm_relink_all(m);
-  l.lstate->init();
-  uint32_t level = 0;
-  size_t bytes_used = pos;
-  for (uint32_t i = 1; i < h.level_count && i <= max_level; ++i) {
+  if (!session_start(S, h, ws, ws_size, arena)) return STRATA_E_WORKSPACE;
+  size_t pos = kHeaderBytes, bytes_used = 0;
+  // The base mesh (two packets), then levels up to max_level.
+  while (S.packets_done < h.packet_count && (S.packets_done < 2 || S.level < max_level)) {
+    PacketView pk;
+    size_t used = 0;
     s = packet_read(d + pos, size - pos, h.max_packet_bytes, &pk, &used);
-    if (s == STRATA_E_TRUNCATED && partial) break;
-    if (s == STRATA_OK && (pk.type != kPacketLevel || pk.flags || pk.payload_bytes < 12)) s = STRATA_E_CORRUPT;
+    if (s == STRATA_E_TRUNCATED && partial && S.packets_done >= 2) break;
+    if (s == STRATA_OK) s = session_packet(S, pk);
     if (s != STRATA_OK) { arena.release(); return s; }
     pos += used;
-    const uint32_t v_after = load_le32(pk.payload), t_after = load_le32(pk.payload + 4);
-    const uint32_t cbytes = load_le32(pk.payload + 8);
-    if (cbytes > pk.payload_bytes - 12 || v_after <= m.vcount || v_after > V || t_after > T) {
-      arena.release();
-      return STRATA_E_CORRUPT;
-    }
-    ConnDecCoder cd, gd;
-    cd.rc.init(pk.payload + 12, cbytes);
-    gd.rc.init(pk.payload + 12 + cbytes, pk.payload_bytes - 12 - cbytes);
-    uint32_t inserted = 0;
-    NullPacketOracle none;
-    s = level_packet_code(cd, gd, none, m, *l.lstate, l.starts, n_starts, h.position_bits, l.runs, V, &inserted);
-    if (s == STRATA_OK && (cd.rc.overran() || gd.rc.overran() || m.vcount != v_after || m.tcount != t_after))
-      s = STRATA_E_CORRUPT;
-    if (s != STRATA_OK) { arena.release(); return s; }
-    level = i;
-    bytes_used = pos;
+    if (S.packets_done >= 2) bytes_used = pos;
   }
-  if (level + 1 == h.level_count && !partial && (pos != size || pos != h.stream_bytes)) {
+  if (S.packets_done == h.packet_count && !partial && (pos != size || pos != h.stream_bytes)) {
     arena.release();
     return STRATA_E_CORRUPT;
   }
-  if (level + 1 == h.level_count && (m.vcount != V || m.tcount != T)) {
-    arena.release();
-    return STRATA_E_CORRUPT;
-  }
-  // Export into the caller's buffers.
-  if (out->vertex_capacity < m.vcount || out->triangle_capacity < m.tcount ||
-      (out->index_size == 2 && m.vcount > 65536u) || !out->positions || !out->indices) {
-    out->vertex_count = m.vcount;
-    out->triangle_count = m.tcount;
-    arena.release();
-    return STRATA_E_OUTPUT;
-  }
-  export_mesh(h, l.q, l.tri, m.vcount, m.tcount, out, qout);
-  if (res) {
-    res->level = level;
+  s = session_export(S, out, qout);
+  if (s == STRATA_OK && res) {
+    res->level = S.level;
     res->level_count = h.level_count;
     res->bytes_used = bytes_used;
   }
   arena.release();
-  return STRATA_OK;
+  return s;
 }
 
 }  // namespace
