@@ -361,3 +361,183 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
   }
   return STRATA_OK;
 }
+
+// ---- Streaming ------------------------------------------------------------------------------
+
+struct strata_decoder {
+  uint32_t magic;
+  strata_status error;  // sticky
+  Session S;
+  Arena arena;
+  void* ws;
+  size_t ws_size;
+  uint8_t* stage;       // one unit: the header, or a packet
+  uint32_t stage_cap, stage_len, stage_need;
+  uint64_t consumed;
+  int have_header;
+  int level_pending;    // a level was completed and not yet reported
+};
+
+namespace {
+
+constexpr uint32_t kDecoderMagic = 0x53445452u;  // "RTDS"
+
+size_t decoder_head_bytes() { return (sizeof(strata_decoder) + 15) & ~(size_t)15; }
+
+uint32_t stage_bytes(const Header& h) {
+  uint64_t p = (uint64_t)kPacketHeaderBytes + h.max_packet_bytes;
+  return (uint32_t)(p > kHeaderBytes ? p : kHeaderBytes);
+}
+
+strata_status decoder_begin(strata_decoder* d) {
+  const Header h = d->S.h;
+  if (!session_start(d->S, h, d->ws, d->ws_size, d->arena)) return STRATA_E_WORKSPACE;
+  d->error = STRATA_OK;
+  d->stage_len = 0;
+  d->stage_need = kHeaderBytes;
+  d->consumed = 0;
+  d->have_header = 0;
+  d->level_pending = 0;
+  return STRATA_OK;
+}
+
+}  // namespace
+
+extern "C" strata_status strata_decoder_workspace_size(const strata_header* header, size_t* bytes) {
+  if (!header || !bytes) return STRATA_E_ARG;
+  size_t base = 0;
+  strata_status s = strata_workspace_size(header, &base);
+  if (s != STRATA_OK) return s;
+  Header h;
+  h.max_packet_bytes = header->max_packet_bytes;
+  const uint64_t total = (uint64_t)decoder_head_bytes() + ((stage_bytes(h) + 15ull) & ~15ull) + base;
+  if (total > (uint64_t)(size_t)-1) return STRATA_E_LIMIT;
+  *bytes = (size_t)total;
+  return STRATA_OK;
+}
+
+extern "C" strata_status strata_decoder_init(void* workspace, size_t workspace_size, const strata_header* header,
+                                             strata_decoder** decoder) {
+  if (!workspace || !header || !decoder) return STRATA_E_ARG;
+  if (((uintptr_t)workspace & (STRATA_WORKSPACE_ALIGN - 1)) != 0) return STRATA_E_WORKSPACE;
+  size_t need = 0;
+  strata_status s = strata_decoder_workspace_size(header, &need);
+  if (s != STRATA_OK) return s;
+  if (workspace_size < need) return STRATA_E_WORKSPACE;
+  Header h;
+  if (!from_public(header, &h)) return STRATA_E_LIMIT;
+  h.version_major = (uint16_t)header->version_major;
+  h.version_minor = (uint16_t)header->version_minor;
+  h.flags = header->flags;
+  h.packet_count = header->packet_count;
+  h.max_packet_bytes = header->max_packet_bytes;
+  h.stream_bytes = header->stream_bytes;
+  h.position_bits = (uint8_t)header->position_bits;
+  for (int i = 0; i < 3; ++i) h.position_min[i] = header->position_min[i];
+  h.position_step = header->position_step;
+  h.workspace_bytes = header->workspace_bytes;
+  strata_decoder* d = (strata_decoder*)workspace;
+  STRATA_MEMSET(d, 0, sizeof(*d));
+  d->magic = kDecoderMagic;
+  d->S.h = h;
+  d->stage = (uint8_t*)workspace + decoder_head_bytes();
+  d->stage_cap = stage_bytes(h);
+  const size_t head = decoder_head_bytes() + ((d->stage_cap + 15u) & ~(size_t)15u);
+  d->ws = (uint8_t*)workspace + head;
+  d->ws_size = workspace_size - head;
+  s = decoder_begin(d);
+  if (s != STRATA_OK) return s;
+  *decoder = d;
+  return STRATA_OK;
+}
+
+extern "C" strata_status strata_decoder_feed(strata_decoder* d, const void* data, size_t size, size_t* consumed) {
+  if (!d || d->magic != kDecoderMagic || !consumed || (!data && size)) return STRATA_E_ARG;
+  *consumed = 0;
+  if (d->error != STRATA_OK) return d->error;
+  const uint8_t* src = (const uint8_t*)data;
+  size_t used = 0;
+  if (d->S.packets_done >= d->S.h.packet_count) return STRATA_END;  // complete: nothing more to take
+  while (used < size && d->stage_len < d->stage_need) {
+    uint32_t n = d->stage_need - d->stage_len;
+    if (n > size - used) n = (uint32_t)(size - used);
+    STRATA_MEMCPY(d->stage + d->stage_len, src + used, n);
+    d->stage_len += n;
+    used += n;
+    // A packet header tells the packet's length.
+    if (d->have_header && d->stage_need == kPacketHeaderBytes && d->stage_len == kPacketHeaderBytes) {
+      const uint32_t payload = load_le32(d->stage + 4);
+      if (payload > d->S.h.max_packet_bytes) {
+        d->error = STRATA_E_CORRUPT;
+        break;
+      }
+      d->stage_need = kPacketHeaderBytes + payload;
+    }
+  }
+  *consumed = used;
+  d->consumed += used;
+  return d->error;
+}
+
+extern "C" strata_status strata_decoder_step(strata_decoder* d) {
+  if (!d || d->magic != kDecoderMagic) return STRATA_E_ARG;
+  if (d->error != STRATA_OK) return d->error;
+  if (d->level_pending) {
+    d->level_pending = 0;
+    return STRATA_LEVEL_READY;
+  }
+  const Header& h = d->S.h;
+  if (d->S.packets_done >= h.packet_count) return STRATA_END;
+  if (d->stage_len < d->stage_need) return STRATA_NEED_INPUT;
+  strata_status s;
+  if (!d->have_header) {
+    // The stream's own header must be the one the decoder was set up with.
+    Header g;
+    s = header_read(d->stage, d->stage_len, &g);
+    if (s == STRATA_OK && (g.vertex_count != h.vertex_count || g.triangle_count != h.triangle_count ||
+                           g.packet_count != h.packet_count || g.max_packet_bytes != h.max_packet_bytes ||
+                           g.base_vertex_count != h.base_vertex_count || g.extra_edges != h.extra_edges ||
+                           g.contour_count != h.contour_count || g.stream_bytes != h.stream_bytes))
+      s = STRATA_E_ARG;
+    if (s == STRATA_OK) d->have_header = 1;
+  } else {
+    PacketView pk;
+    size_t used = 0;
+    s = packet_read(d->stage, d->stage_len, h.max_packet_bytes, &pk, &used);
+    if (s == STRATA_OK) s = session_packet(d->S, pk);
+    if (s == STRATA_OK && d->S.packets_done >= 2) d->level_pending = 1;
+  }
+  if (s != STRATA_OK) {
+    d->error = s;
+    return s;
+  }
+  d->stage_len = 0;
+  d->stage_need = kPacketHeaderBytes;
+  if (d->level_pending) {
+    d->level_pending = 0;
+    return STRATA_LEVEL_READY;
+  }
+  return d->S.packets_done >= h.packet_count ? STRATA_END : STRATA_NEED_INPUT;
+}
+
+extern "C" strata_status strata_decoder_export(strata_decoder* d, strata_mesh_view* out, uint16_t* q) {
+  if (!d || d->magic != kDecoderMagic || !out) return STRATA_E_ARG;
+  if (d->error != STRATA_OK) return d->error;
+  if (d->S.packets_done < 2) return STRATA_E_STATE;  // no level yet
+  return session_export(d->S, out, q);
+}
+
+extern "C" strata_status strata_decoder_progress(const strata_decoder* d, strata_progress* p) {
+  if (!d || d->magic != kDecoderMagic || !p) return STRATA_E_ARG;
+  p->level = d->S.packets_done >= 2 ? d->S.level : STRATA_ALL_LEVELS;
+  p->level_count = d->S.h.level_count;
+  p->bytes_consumed = d->consumed;
+  p->bytes_needed = d->S.packets_done >= d->S.h.packet_count ? 0 : d->stage_need - d->stage_len;
+  return d->error;
+}
+
+extern "C" strata_status strata_decoder_reset(strata_decoder* d) {
+  if (!d || d->magic != kDecoderMagic) return STRATA_E_ARG;
+  d->arena.release();
+  return decoder_begin(d);
+}

@@ -118,6 +118,55 @@ typedef struct strata_level_info {
 strata_status strata_stream_levels(const void* data, size_t size, strata_level_info* levels, uint32_t capacity,
                                    uint32_t* count);
 
+/* ---- Streaming ---------------------------------------------------------------------------
+ * Feed the stream as it arrives, in chunks of any size, from its first byte (the header
+ * included); step decodes every packet that is complete, and export writes the level reached.
+ *
+ *   strata_decoder_workspace_size(&h, &n);        // from the header strata_peek_header read
+ *   strata_decoder* d; strata_decoder_init(ws, n, &h, &d);
+ *   while (more) {
+ *     size_t used; strata_decoder_feed(d, chunk, len, &used);   // copies; keeps no pointer
+ *     while ((s = strata_decoder_step(d)) == STRATA_LEVEL_READY) strata_decoder_export(d, &view, NULL);
+ *     ...                                        // s: NEED_INPUT, END, or an error (sticky)
+ *   }
+ *
+ * The decoder stages one packet at a time (at most max_packet_bytes from the header), so feed
+ * consumes less than it is given when a packet is complete and waiting for step. */
+typedef struct strata_decoder strata_decoder;
+
+typedef struct strata_progress {
+  uint32_t level;          /* the level the mesh is at; STRATA_ALL_LEVELS before level 0 */
+  uint32_t level_count;
+  uint64_t bytes_consumed; /* stream bytes fed and accepted */
+  uint64_t bytes_needed;   /* bytes still needed to complete the next packet (0 at the end) */
+} strata_progress;
+
+/* Workspace for the streaming decoder: the one-shot workspace plus the decoder and its packet
+ * stage. */
+strata_status strata_decoder_workspace_size(const strata_header* header, size_t* bytes);
+
+/* Sets up a decoder at the head of the workspace (STRATA_WORKSPACE_ALIGN-aligned). The header
+ * is the one strata_peek_header read from this stream. */
+strata_status strata_decoder_init(void* workspace, size_t workspace_size, const strata_header* header,
+                                  strata_decoder** decoder);
+
+/* Accepts up to size bytes; *consumed says how many (0 while a complete packet waits for
+ * step). Returns STRATA_OK, STRATA_END once the whole stream is in, or the sticky error. */
+strata_status strata_decoder_feed(strata_decoder* d, const void* data, size_t size, size_t* consumed);
+
+/* Decodes the staged packet if it is complete. Returns STRATA_LEVEL_READY when a level is
+ * reached (export it, then call step again), STRATA_NEED_INPUT, STRATA_END once the finest
+ * level is decoded, or an error (sticky until strata_decoder_reset). */
+strata_status strata_decoder_step(strata_decoder* d);
+
+/* Writes the level reached into the caller's buffers (as strata_decode does). */
+strata_status strata_decoder_export(strata_decoder* d, strata_mesh_view* out, uint16_t* quantized_positions);
+
+strata_status strata_decoder_progress(const strata_decoder* d, strata_progress* p);
+
+/* Starts over on the same stream and workspace (clears a sticky error). */
+strata_status strata_decoder_reset(strata_decoder* d);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,221 @@
+// The streaming decoder: any chunking gives the one-shot result, every prefix gives the
+// levels its packets complete, sizes are exact, errors are sticky until reset.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <random>
+
+#include "meshgen.hpp"
+#include "strata/decoder.h"
+#include "strata/encoder.hpp"
+
+namespace {
+
+struct Out {
+  std::vector<float> pos;
+  std::vector<uint32_t> idx;
+  strata_status status = STRATA_E_ARG;
+};
+
+struct Stream {
+  std::vector<uint8_t> bytes;
+  strata_header h{};
+  std::vector<strata_level_info> levels;
+};
+
+Stream make_stream() {
+  strata::Mesh m;
+  meshgen::append(m, meshgen::sphere(16, 20));
+  meshgen::append(m, meshgen::genus3(), 4, 0, 0);
+  meshgen::append(m, meshgen::fins(), 0, 4, 0);
+  Stream s;
+  s.bytes = strata::encode(m, strata::EncodeOptions{});
+  size_t need = 0;
+  REQUIRE(strata_peek_header(s.bytes.data(), s.bytes.size(), &s.h, &need) == STRATA_OK);
+  s.levels.resize(s.h.level_count);
+  uint32_t n = 0;
+  REQUIRE(strata_stream_levels(s.bytes.data(), s.bytes.size(), s.levels.data(), (uint32_t)s.levels.size(), &n) == STRATA_OK);
+  REQUIRE(n == s.h.level_count);
+  REQUIRE(n >= 3);
+  return s;
+}
+
+Out export_level(strata_decoder* d, const strata_header& h) {
+  Out o;
+  o.pos.resize(3 * (size_t)h.vertex_count);
+  o.idx.resize(3 * (size_t)h.triangle_count);
+  strata_mesh_view v{};
+  v.positions = o.pos.data();
+  v.vertex_capacity = h.vertex_count;
+  v.indices = o.idx.data();
+  v.index_size = 4;
+  v.triangle_capacity = h.triangle_count;
+  o.status = strata_decoder_export(d, &v, nullptr);
+  o.pos.resize(3 * (size_t)v.vertex_count);
+  o.idx.resize(3 * (size_t)v.triangle_count);
+  return o;
+}
+
+Out one_shot(const Stream& s, uint32_t level) {
+  size_t ws = 0;
+  REQUIRE(strata_workspace_size(&s.h, &ws) == STRATA_OK);
+  void* mem = std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (ws + 15) & ~(size_t)15);
+  Out o;
+  o.pos.resize(3 * (size_t)s.h.vertex_count);
+  o.idx.resize(3 * (size_t)s.h.triangle_count);
+  strata_mesh_view v{};
+  v.positions = o.pos.data();
+  v.vertex_capacity = s.h.vertex_count;
+  v.indices = o.idx.data();
+  v.index_size = 4;
+  v.triangle_capacity = s.h.triangle_count;
+  strata_decode_options opt{level, 0};
+  o.status = strata_decode_ex(s.bytes.data(), s.bytes.size(), mem, ws, &opt, &v, nullptr, nullptr);
+  std::free(mem);
+  o.pos.resize(3 * (size_t)v.vertex_count);
+  o.idx.resize(3 * (size_t)v.triangle_count);
+  return o;
+}
+
+struct Decoder {
+  void* mem = nullptr;
+  size_t size = 0;
+  strata_decoder* d = nullptr;
+  explicit Decoder(const strata_header& h, size_t less = 0) {
+    REQUIRE(strata_decoder_workspace_size(&h, &size) == STRATA_OK);
+    size -= less;
+    mem = std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (size + 15) & ~(size_t)15);
+  }
+  ~Decoder() { std::free(mem); }
+};
+
+// Feeds the stream in the given chunk sizes; returns the levels seen and the last export.
+std::vector<Out> run(const Stream& s, const std::vector<size_t>& chunks, size_t limit, strata_status* last) {
+  Decoder dec(s.h);
+  REQUIRE(strata_decoder_init(dec.mem, dec.size, &s.h, &dec.d) == STRATA_OK);
+  std::vector<Out> seen;
+  size_t pos = 0, ci = 0;
+  strata_status st = STRATA_NEED_INPUT;
+  for (int guard = 0; guard < 100000; ++guard) {
+    st = strata_decoder_step(dec.d);
+    if (st == STRATA_LEVEL_READY) {
+      seen.push_back(export_level(dec.d, s.h));
+      continue;
+    }
+    if (st != STRATA_NEED_INPUT) break;
+    if (pos >= limit) break;
+    size_t n = std::min(chunks[ci++ % chunks.size()], limit - pos), used = 0;
+    strata_status f = strata_decoder_feed(dec.d, s.bytes.data() + pos, n, &used);
+    REQUIRE(!strata_is_error(f));
+    REQUIRE((used > 0 || n == 0));  // with input and room, feed takes some
+    pos += used;
+  }
+  *last = st;
+  return seen;
+}
+
+}  // namespace
+
+TEST_CASE("any chunking gives every level and the one-shot result", "[streaming]") {
+  Stream s = make_stream();
+  std::vector<std::vector<size_t>> plans = {{1}, {2, 3, 5}, {4096}, {s.bytes.size()}, {7, 1, 1, 300}};
+  std::mt19937 rng(3);
+  for (int r = 0; r < 5; ++r) {
+    std::vector<size_t> p;
+    for (int i = 0; i < 20; ++i) p.push_back(1 + rng() % 200);
+    plans.push_back(p);
+  }
+  for (const auto& plan : plans) {
+    INFO("first chunk " << plan[0]);
+    strata_status last;
+    std::vector<Out> seen = run(s, plan, s.bytes.size(), &last);
+    CHECK(last == STRATA_END);
+    REQUIRE(seen.size() == s.h.level_count);
+    for (uint32_t k = 0; k < s.h.level_count; ++k) {
+      REQUIRE(seen[k].status == STRATA_OK);
+      CHECK(seen[k].idx.size() / 3 == s.levels[k].triangle_count);
+      Out ref = one_shot(s, k);
+      REQUIRE(ref.status == STRATA_OK);
+      CHECK(seen[k].idx == ref.idx);
+      CHECK(seen[k].pos == ref.pos);
+    }
+  }
+}
+
+TEST_CASE("every prefix gives the levels its packets complete", "[streaming]") {
+  Stream s = make_stream();
+  for (size_t n = 0; n <= s.bytes.size(); n += 1 + n / 64) {
+    INFO("prefix " << n);
+    strata_status last;
+    std::vector<Out> seen = run(s, {97}, n, &last);
+    uint32_t expect = 0;
+    for (const auto& l : s.levels) expect += l.end_offset <= n;
+    CHECK(seen.size() == expect);
+    CHECK(last == (n == s.bytes.size() ? STRATA_END : STRATA_NEED_INPUT));
+  }
+}
+
+TEST_CASE("the streaming workspace is exact", "[streaming]") {
+  Stream s = make_stream();
+  Decoder tight(s.h, 1);
+  strata_decoder* d = nullptr;
+  CHECK(strata_decoder_init(tight.mem, tight.size, &s.h, &d) == STRATA_E_WORKSPACE);
+  Decoder ok(s.h);
+  CHECK(strata_decoder_init(ok.mem, ok.size, &s.h, &d) == STRATA_OK);
+  CHECK(strata_decoder_init((uint8_t*)ok.mem + 8, ok.size - 8, &s.h, &d) == STRATA_E_WORKSPACE);
+}
+
+TEST_CASE("streaming errors are sticky until reset", "[streaming]") {
+  Stream s = make_stream();
+  std::vector<uint8_t> bad = s.bytes;
+  bad[s.levels[0].end_offset + 20] ^= 0x10;  // inside the first level packet
+  Decoder dec(s.h);
+  REQUIRE(strata_decoder_init(dec.mem, dec.size, &s.h, &dec.d) == STRATA_OK);
+  size_t pos = 0;
+  strata_status st = STRATA_NEED_INPUT;
+  while (pos < bad.size()) {
+    size_t used = 0;
+    st = strata_decoder_feed(dec.d, bad.data() + pos, bad.size() - pos, &used);
+    if (strata_is_error(st)) break;
+    pos += used;
+    st = strata_decoder_step(dec.d);
+    while (st == STRATA_LEVEL_READY) st = strata_decoder_step(dec.d);
+    if (strata_is_error(st)) break;
+  }
+  CHECK(st == STRATA_E_CHECKSUM);
+  size_t used = 0;
+  CHECK(strata_decoder_feed(dec.d, bad.data(), 1, &used) == STRATA_E_CHECKSUM);
+  CHECK(strata_decoder_step(dec.d) == STRATA_E_CHECKSUM);
+  strata_progress p;
+  CHECK(strata_decoder_progress(dec.d, &p) == STRATA_E_CHECKSUM);
+  CHECK(p.level == 0);
+  // Reset, then the good stream decodes to the end.
+  REQUIRE(strata_decoder_reset(dec.d) == STRATA_OK);
+  pos = 0;
+  for (int guard = 0; guard < 10000 && st != STRATA_END; ++guard) {
+    st = strata_decoder_step(dec.d);
+    if (st == STRATA_NEED_INPUT) {
+      REQUIRE(strata_decoder_feed(dec.d, s.bytes.data() + pos, s.bytes.size() - pos, &used) == STRATA_OK);
+      pos += used;
+    }
+  }
+  CHECK(st == STRATA_END);
+  CHECK(strata_decoder_progress(dec.d, &p) == STRATA_OK);
+  CHECK(p.level + 1 == s.h.level_count);
+  CHECK(p.bytes_consumed == s.bytes.size());
+  CHECK(p.bytes_needed == 0);
+  Out o = export_level(dec.d, s.h);
+  CHECK(o.status == STRATA_OK);
+  CHECK(o.idx.size() / 3 == s.h.triangle_count);
+}
+
+TEST_CASE("a stream whose header differs from the decoder's is refused", "[streaming]") {
+  Stream s = make_stream();
+  strata_header other = s.h;
+  other.stream_bytes += 1;
+  Decoder dec(other);
+  REQUIRE(strata_decoder_init(dec.mem, dec.size, &other, &dec.d) == STRATA_OK);
+  size_t used = 0;
+  REQUIRE(strata_decoder_feed(dec.d, s.bytes.data(), s.bytes.size(), &used) == STRATA_OK);
+  CHECK(strata_decoder_step(dec.d) == STRATA_E_ARG);
+}
