@@ -54,3 +54,9 @@ if(TARGET strata_example_decode_file_c AND TARGET strata_example_decode_file_cpp
     set_tests_properties(example_decode_file_${_lang}_bad PROPERTIES WILL_FAIL TRUE)
   endforeach()
 endif()
+
+if(TARGET strata_example_stream_chunks)
+  add_test(NAME example_stream_chunks COMMAND strata_example_stream_chunks ${CMAKE_CURRENT_BINARY_DIR}/examples.strata)
+  set_tests_properties(example_stream_chunks PROPERTIES FIXTURES_REQUIRED examples_stream
+    PASS_REGULAR_EXPRESSION "level 0: [0-9]+ triangles.*level [0-9]+: 9216 triangles")
+endif()

@@ -9,3 +9,7 @@ target_link_libraries(strata_example_decode_file_cpp PRIVATE strata_decoder)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(strata_example_decode_file_cpp PRIVATE -fno-exceptions -fno-rtti -nostdinc++)
 endif()
+
+add_executable(strata_example_stream_chunks stream_chunks.c)
+target_link_libraries(strata_example_stream_chunks PRIVATE strata_decoder)
+set_target_properties(strata_example_stream_chunks PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)
