@@ -22,8 +22,9 @@ int usage(FILE* f) {
   std::fprintf(f,
                "usage:\n"
                "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--single] [--no-verify]\n"
-               "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--ascii]\n"
-               "  strata info IN.strata [--json]\n");
+               "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--chunk N] [--ascii]\n"
+               "  strata info IN.strata [--json]\n"
+               "  strata bench IN.strata [--json] [--repeat R]\n");
   return f == stderr ? 2 : 0;
 }
 
@@ -47,6 +48,8 @@ struct Args {
   int bits = 12;
   long level = -1;           // decode: -1 = finest
   long long bytes = -1;      // decode: -1 = whole stream
+  size_t chunk = 0;          // decode: feed the streaming decoder this many bytes at a time
+  int repeat = 0;            // bench: decodes to time (0: about a second's worth)
   bool json = false, ascii = false, verify = true, single = false;
 };
 
@@ -71,6 +74,8 @@ Args parse(int argc, char** argv) {
     else if (s == "--bits") a.bits = (int)parse_number(s, value(), 8, 16);
     else if (s == "--level") a.level = (long)parse_number(s, value(), 0, 1000000);
     else if (s == "--bytes") a.bytes = parse_number(s, value(), 0, (long long)1 << 50);
+    else if (s == "--chunk") a.chunk = (size_t)parse_number(s, value(), 1, (long long)1 << 40);
+    else if (s == "--repeat") a.repeat = (int)parse_number(s, value(), 1, 100000);
     else if (s == "--json") a.json = true;
     else if (s == "--ascii") a.ascii = true;
     else if (s == "--no-verify") a.verify = false;
@@ -155,11 +160,69 @@ int cmd_encode(const Args& a) {
   return 0;
 }
 
+// The streaming path: the decoder fed `chunk` bytes at a time, up to `level` (or the finest
+// level the first `bytes` bytes complete).
+Decoded decode_chunked(const std::string& path, const std::vector<uint8_t>& d, size_t chunk, long level,
+                       long long bytes) {
+  Decoded r;
+  size_t need = 0;
+  const size_t n = bytes < 0 ? d.size() : (size_t)std::min<long long>(bytes, (long long)d.size());
+  strata_status s = strata_peek_header(d.data(), n, &r.h, &need);
+  if (s != STRATA_OK) throw std::runtime_error(path + ": " + strata_status_name(s == STRATA_NEED_INPUT ? STRATA_E_TRUNCATED : s));
+  s = strata_decoder_workspace_size(&r.h, &r.workspace);
+  if (s != STRATA_OK) throw std::runtime_error(path + ": " + strata_status_name(s));
+  std::unique_ptr<uint8_t, decltype(&std::free)> ws(
+      (uint8_t*)std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (r.workspace + 15) & ~(size_t)15), &std::free);
+  strata_decoder* dec = nullptr;
+  s = strata_decoder_init(ws.get(), r.workspace, &r.h, &dec);
+  if (s != STRATA_OK) throw std::runtime_error(path + ": " + strata_status_name(s));
+  size_t pos = 0;
+  bool have_level = false;
+  while (true) {
+    s = strata_decoder_step(dec);
+    if (s == STRATA_LEVEL_READY) {
+      have_level = true;
+      strata_progress p;
+      strata_decoder_progress(dec, &p);
+      if (level >= 0 && p.level >= (uint32_t)level) break;
+      continue;
+    }
+    if (s == STRATA_END) break;
+    if (s != STRATA_NEED_INPUT) throw std::runtime_error(path + ": " + strata_status_name(s));
+    if (pos >= n) {
+      if (!have_level) throw std::runtime_error(path + ": " + strata_status_name(STRATA_E_TRUNCATED));
+      break;
+    }
+    size_t used = 0;
+    s = strata_decoder_feed(dec, d.data() + pos, std::min(chunk, n - pos), &used);
+    if (strata_is_error(s)) throw std::runtime_error(path + ": " + strata_status_name(s));
+    pos += used;
+  }
+  r.positions.resize(3 * (size_t)r.h.vertex_count);
+  r.indices.resize(3 * (size_t)r.h.triangle_count);
+  strata_mesh_view v{};
+  v.positions = r.positions.data();
+  v.vertex_capacity = r.h.vertex_count;
+  v.indices = r.indices.data();
+  v.index_size = 4;
+  v.triangle_capacity = r.h.triangle_count;
+  s = strata_decoder_export(dec, &v, nullptr);
+  if (s != STRATA_OK) throw std::runtime_error(path + ": " + strata_status_name(s));
+  strata_progress p;
+  strata_decoder_progress(dec, &p);
+  r.res.level = p.level;
+  r.res.level_count = p.level_count;
+  r.res.bytes_used = p.bytes_consumed;
+  r.positions.resize(3 * (size_t)v.vertex_count);
+  r.indices.resize(3 * (size_t)v.triangle_count);
+  return r;
+}
+
 int cmd_decode(const Args& a) {
   if (a.pos.size() != 1 || a.out.empty()) return usage(stderr);
   std::vector<uint8_t> d = read_file(a.pos[0]);
   auto t0 = std::chrono::steady_clock::now();
-  Decoded r = decode_stream(a.pos[0], d, a.level, a.bytes);
+  Decoded r = a.chunk ? decode_chunked(a.pos[0], d, a.chunk, a.level, a.bytes) : decode_stream(a.pos[0], d, a.level, a.bytes);
   auto t1 = std::chrono::steady_clock::now();
   if (a.level >= 0 && (uint32_t)a.level >= r.h.level_count)
     std::fprintf(stderr, "%s: note: the stream has %u levels; decoded the finest (%u)\n", a.pos[0].c_str(),
@@ -172,6 +235,49 @@ int cmd_decode(const Args& a) {
               a.pos[0].c_str(), r.res.level, r.h.level_count - 1, m.triangle_count(), m.vertex_count(),
               (unsigned long long)r.res.bytes_used, a.out.c_str(),
               std::chrono::duration<double, std::milli>(t1 - t0).count(), r.workspace);
+  return 0;
+}
+
+// Decodes the whole stream in process, repeatedly, into buffers allocated once.
+int cmd_bench(const Args& a) {
+  if (a.pos.size() != 1) return usage(stderr);
+  std::vector<uint8_t> d = read_file(a.pos[0]);
+  strata_header h;
+  size_t need = 0, wsz = 0;
+  strata_status s = strata_peek_header(d.data(), d.size(), &h, &need);
+  if (s == STRATA_OK) s = strata_workspace_size(&h, &wsz);
+  if (s != STRATA_OK) throw std::runtime_error(a.pos[0] + ": " + strata_status_name(s));
+  std::unique_ptr<uint8_t, decltype(&std::free)> ws(
+      (uint8_t*)std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (wsz + 15) & ~(size_t)15), &std::free);
+  std::vector<float> pos(3 * (size_t)h.vertex_count);
+  std::vector<uint32_t> idx(3 * (size_t)h.triangle_count);
+  auto once = [&]() {
+    strata_mesh_view v{};
+    v.positions = pos.data();
+    v.vertex_capacity = h.vertex_count;
+    v.indices = idx.data();
+    v.index_size = 4;
+    v.triangle_capacity = h.triangle_count;
+    auto t0 = std::chrono::steady_clock::now();
+    strata_status st = strata_decode(d.data(), d.size(), ws.get(), wsz, &v);
+    auto t1 = std::chrono::steady_clock::now();
+    if (st != STRATA_OK) throw std::runtime_error(a.pos[0] + ": " + strata_status_name(st));
+    return std::chrono::duration<double, std::milli>(t1 - t0).count();
+  };
+  std::vector<double> ms{once()};  // also the warm-up
+  int reps = a.repeat ? a.repeat : std::max(5, std::min(200, (int)(1000.0 / std::max(ms[0], 0.01))));
+  ms.clear();
+  for (int i = 0; i < reps; ++i) ms.push_back(once());
+  std::sort(ms.begin(), ms.end());
+  const double med = ms[ms.size() / 2];
+  const double mtris = h.triangle_count / (med * 1000.0);
+  if (a.json)
+    std::printf("{\n  \"file\": \"%s\",\n  \"triangles\": %u,\n  \"levels\": %u,\n  \"repeats\": %d,\n"
+                "  \"decode_ms\": %.4f,\n  \"mtris_per_s\": %.3f,\n  \"workspace_bytes\": %zu\n}\n",
+                a.pos[0].c_str(), h.triangle_count, h.level_count, reps, med, mtris, wsz);
+  else
+    std::printf("%s: %u triangles, %u levels: decode %.3f ms (median of %d), %.2f Mtriangles/s, workspace %zu bytes\n",
+                a.pos[0].c_str(), h.triangle_count, h.level_count, med, reps, mtris, wsz);
   return 0;
 }
 
@@ -252,6 +358,7 @@ int main(int argc, char** argv) {
     if (cmd == "encode") return cmd_encode(a);
     if (cmd == "decode") return cmd_decode(a);
     if (cmd == "info") return cmd_info(a);
+    if (cmd == "bench") return cmd_bench(a);
     std::fprintf(stderr, "strata: unknown command '%s'\n", cmd.c_str());
     return usage(stderr);
   } catch (const std::exception& e) {
