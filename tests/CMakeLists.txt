@@ -60,3 +60,8 @@ if(TARGET strata_example_stream_chunks)
   set_tests_properties(example_stream_chunks PROPERTIES FIXTURES_REQUIRED examples_stream
     PASS_REGULAR_EXPRESSION "level 0: [0-9]+ triangles.*level [0-9]+: 9216 triangles")
 endif()
+if(TARGET strata_example_static_buffers)
+  add_test(NAME example_static_buffers COMMAND strata_example_static_buffers ${CMAKE_CURRENT_BINARY_DIR}/examples.strata)
+  set_tests_properties(example_static_buffers PROPERTIES FIXTURES_REQUIRED examples_stream
+    PASS_REGULAR_EXPRESSION "level: 9216 triangles, 4608 vertices")
+endif()

@@ -219,3 +219,43 @@ TEST_CASE("a stream whose header differs from the decoder's is refused", "[strea
   REQUIRE(strata_decoder_feed(dec.d, s.bytes.data(), s.bytes.size(), &used) == STRATA_OK);
   CHECK(strata_decoder_step(dec.d) == STRATA_E_ARG);
 }
+
+TEST_CASE("a static workspace sized from limits decodes every stream within them", "[streaming]") {
+  Stream s = make_stream();
+  strata_limits lim{s.h.vertex_count, s.h.triangle_count, s.h.max_packet_bytes};
+  size_t bound = 0, exact = 0;
+  REQUIRE(strata_workspace_bound(&lim, &bound) == STRATA_OK);
+  REQUIRE(strata_decoder_workspace_size(&s.h, &exact) == STRATA_OK);
+  CHECK(exact <= bound);
+  CHECK(bound <= STRATA_WORKSPACE_BOUND(lim.max_vertices, lim.max_triangles, lim.max_packet_bytes));
+  CHECK(strata_check_limits(&s.h, &lim) == STRATA_OK);
+  strata_limits small = lim;
+  small.max_triangles -= 1;
+  CHECK(strata_check_limits(&s.h, &small) == STRATA_E_LIMIT);
+  // The compile-time bound holds over a range of sizes.
+  for (uint32_t v = 3; v < (1u << 22); v = v * 3 + 1)
+    for (uint32_t k = 1; k <= 3; ++k) {
+      strata_limits l{v, 2 * v * k, 1u << 16};
+      size_t b = 0;
+      REQUIRE(strata_workspace_bound(&l, &b) == STRATA_OK);
+      CHECK(b <= STRATA_WORKSPACE_BOUND(l.max_vertices, l.max_triangles, l.max_packet_bytes));
+    }
+  // A decoder in a buffer of exactly the bound decodes the stream to the end.
+  void* mem = std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (bound + 15) & ~(size_t)15);
+  strata_decoder* d = nullptr;
+  REQUIRE(strata_decoder_init(mem, bound, &s.h, &d) == STRATA_OK);
+  size_t used = 0;
+  REQUIRE(strata_decoder_feed(d, s.bytes.data(), s.bytes.size(), &used) == STRATA_OK);
+  size_t pos = used;
+  strata_status st = STRATA_OK;
+  for (int guard = 0; guard < 10000; ++guard) {
+    st = strata_decoder_step(d);
+    if (st == STRATA_END || strata_is_error(st)) break;
+    if (st == STRATA_NEED_INPUT) {
+      REQUIRE(strata_decoder_feed(d, s.bytes.data() + pos, s.bytes.size() - pos, &used) == STRATA_OK);
+      pos += used;
+    }
+  }
+  CHECK(st == STRATA_END);
+  std::free(mem);
+}

@@ -13,3 +13,7 @@ endif()
 add_executable(strata_example_stream_chunks stream_chunks.c)
 target_link_libraries(strata_example_stream_chunks PRIVATE strata_decoder)
 set_target_properties(strata_example_stream_chunks PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)
+
+add_executable(strata_example_static_buffers static_buffers.c)
+target_link_libraries(strata_example_static_buffers PRIVATE strata_decoder)
+set_target_properties(strata_example_static_buffers PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)

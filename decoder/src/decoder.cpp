@@ -541,3 +541,26 @@ extern "C" strata_status strata_decoder_reset(strata_decoder* d) {
   d->arena.release();
   return decoder_begin(d);
 }
+
+extern "C" strata_status strata_workspace_bound(const strata_limits* limits, size_t* bytes) {
+  if (!limits || !bytes) return STRATA_E_ARG;
+  if (limits->max_vertices < 3 || limits->max_triangles < 1 || limits->max_vertices > kMaxVertices ||
+      limits->max_triangles > kMaxTriangles || limits->max_packet_bytes == 0)
+    return STRATA_E_LIMIT;
+  // The largest header the limits allow: every count at its maximum, a progressive stream.
+  strata_header h{};
+  h.vertex_count = h.base_vertex_count = h.contour_count = limits->max_vertices;
+  h.triangle_count = h.base_triangle_count = limits->max_triangles;
+  h.extra_edges = 3 * limits->max_triangles;
+  h.level_count = 2;
+  h.max_packet_bytes = limits->max_packet_bytes;
+  return strata_decoder_workspace_size(&h, bytes);
+}
+
+extern "C" strata_status strata_check_limits(const strata_header* header, const strata_limits* limits) {
+  if (!header || !limits) return STRATA_E_ARG;
+  if (header->vertex_count > limits->max_vertices || header->triangle_count > limits->max_triangles ||
+      header->max_packet_bytes > limits->max_packet_bytes)
+    return STRATA_E_LIMIT;
+  return STRATA_OK;
+}

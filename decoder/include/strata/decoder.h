@@ -167,6 +167,24 @@ strata_status strata_decoder_progress(const strata_decoder* d, strata_progress* 
 /* Starts over on the same stream and workspace (clears a sticky error). */
 strata_status strata_decoder_reset(strata_decoder* d);
 
+/* ---- Static buffers ------------------------------------------------------------------------
+ * A device that sizes its buffers at build time states the largest stream it accepts. */
+typedef struct strata_limits {
+  uint32_t max_vertices;      /* of the finest level */
+  uint32_t max_triangles;
+  uint32_t max_packet_bytes;  /* largest packet payload */
+} strata_limits;
+
+/* The streaming decoder's workspace for any stream within the limits: the worst case. */
+strata_status strata_workspace_bound(const strata_limits* limits, size_t* bytes);
+
+/* STRATA_E_LIMIT if the stream exceeds the limits, else STRATA_OK. Check before any work. */
+strata_status strata_check_limits(const strata_header* header, const strata_limits* limits);
+
+/* A compile-time upper bound of strata_workspace_bound, for static arrays (tested to hold). */
+#define STRATA_WORKSPACE_BOUND(V, T, P) \
+  ((size_t)(T) * 36u + (size_t)(V) * 40u + (size_t)(P) + (size_t)80000u)
+
 #ifdef __cplusplus
 }
 #endif
