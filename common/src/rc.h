@@ -10,7 +10,8 @@ namespace strata {
 constexpr int kProbBits = 15;
 constexpr uint32_t kProbOne = 1u << kProbBits;
 
-// Two-rate adaptive probability of a 0 bit: the mean of a fast and a slow estimator.
+// Two-rate adaptive probability of a 0 bit: the mean of a fast (shift 4) and a slow (shift 6)
+// estimator.
 struct Prob {
   uint16_t fast, slow;
 };
@@ -21,10 +22,10 @@ static inline uint32_t prob_p0(const Prob& p) { return ((uint32_t)p.fast + p.slo
 static inline void prob_update(Prob& p, int bit) {
   if (bit) {
     p.fast = (uint16_t)(p.fast - (p.fast >> 4));
-    p.slow = (uint16_t)(p.slow - (p.slow >> 7));
+    p.slow = (uint16_t)(p.slow - (p.slow >> 6));
   } else {
     p.fast = (uint16_t)(p.fast + ((kProbOne - p.fast) >> 4));
-    p.slow = (uint16_t)(p.slow + ((kProbOne - p.slow) >> 7));
+    p.slow = (uint16_t)(p.slow + ((kProbOne - p.slow) >> 6));
   }
 }
 
