@@ -199,3 +199,68 @@ TEST_CASE("a single-rate stream has one level", "[levels]") {
   CHECK(st.levels.size() == 1);
   CHECK(st.base_triangles == st.triangles);
 }
+
+TEST_CASE("geomorph parents: old vertices keep their place, new ones start on the coarse mesh", "[levels]") {
+  strata::Mesh m = meshgen::sphere(24, 32);
+  std::vector<uint8_t> s = strata::encode(m, strata::EncodeOptions{});
+  strata_header h;
+  size_t need = 0, ws = 0;
+  REQUIRE(strata_peek_header(s.data(), s.size(), &h, &need) == STRATA_OK);
+  REQUIRE(strata_workspace_size(&h, &ws) == STRATA_OK);
+  REQUIRE(h.level_count >= 3);
+  void* mem = std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (ws + 15) & ~(size_t)15);
+  std::vector<float> prev_pos;
+  std::vector<uint32_t> prev_idx;
+  for (uint32_t k = 0; k < h.level_count; ++k) {
+    INFO("level " << k);
+    std::vector<float> pos(3 * (size_t)h.vertex_count), par(3 * (size_t)h.vertex_count);
+    std::vector<uint32_t> idx(3 * (size_t)h.triangle_count);
+    strata_mesh_view v{};
+    v.positions = pos.data();
+    v.vertex_capacity = h.vertex_count;
+    v.indices = idx.data();
+    v.index_size = 4;
+    v.triangle_capacity = h.triangle_count;
+    v.parent_positions = par.data();
+    strata_decode_options o{k, 0};
+    REQUIRE(strata_decode_ex(s.data(), s.size(), mem, ws, &o, &v, nullptr, nullptr) == STRATA_OK);
+    if (k == 0) {
+      CHECK(v.first_new_vertex == v.vertex_count);
+    } else {
+      CHECK(v.first_new_vertex == prev_pos.size() / 3);
+      // Old vertices: parent = position. New ones: on the coarse mesh, so inside the bounding
+      // box of the previous level; one that splits an edge of the previous level (the common
+      // case) starts exactly at its midpoint.
+      for (uint32_t i = 0; i < v.first_new_vertex; ++i)
+        for (int c = 0; c < 3; ++c) REQUIRE(par[3 * (size_t)i + c] == pos[3 * (size_t)i + c]);
+      float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+      for (size_t i = 0; i < prev_pos.size(); ++i) {
+        lo[i % 3] = std::min(lo[i % 3], prev_pos[i]);
+        hi[i % 3] = std::max(hi[i % 3], prev_pos[i]);
+      }
+      std::set<std::pair<uint32_t, uint32_t>> prev_edges;
+      for (size_t t = 0; t < prev_idx.size(); t += 3)
+        for (int j = 0; j < 3; ++j) {
+          uint32_t a = prev_idx[t + j], b = prev_idx[t + (j + 1) % 3];
+          prev_edges.insert({std::min(a, b), std::max(a, b)});
+        }
+      size_t on_edges = 0;
+      for (uint32_t i = v.first_new_vertex; i < v.vertex_count; ++i) {
+        for (int c = 0; c < 3; ++c) {
+          CHECK(par[3 * (size_t)i + c] >= lo[c] - 1e-6f);
+          CHECK(par[3 * (size_t)i + c] <= hi[c] + 1e-6f);
+        }
+        for (const auto& e : prev_edges) {
+          bool mid = true;
+          for (int c = 0; c < 3 && mid; ++c)
+            mid = par[3 * (size_t)i + c] == 0.5f * (prev_pos[3 * (size_t)e.first + c] + prev_pos[3 * (size_t)e.second + c]);
+          if (mid) { ++on_edges; break; }
+        }
+      }
+      CHECK(2 * on_edges >= v.vertex_count - v.first_new_vertex);
+    }
+    prev_pos.assign(pos.begin(), pos.begin() + 3 * (size_t)v.vertex_count);
+    prev_idx.assign(idx.begin(), idx.begin() + 3 * (size_t)v.triangle_count);
+  }
+  std::free(mem);
+}

@@ -163,6 +163,10 @@ static inline strata_status intra_apply(DynMesh& m, uint32_t vL, uint32_t v, uin
   }
   m.cnext[vL] = v;
   m.cnext[v] = vR;
+  if (m.parent) {
+    m.parent[2 * (size_t)v] = vL;
+    m.parent[2 * (size_t)v + 1] = vR;
+  }
   return m.work > m.work_limit ? STRATA_E_LIMIT : STRATA_OK;
 }
 

@@ -67,6 +67,10 @@ static inline strata_status inter_apply(DynMesh& m, const InterDetail& d, const 
           const uint32_t cl = STRATA_CID(gap), cr = STRATA_CID(jr);
           if (sigma) { dm_append(m, cx, cr, cl); dm_append(m, cl, cr, cy); }
           else { dm_append(m, cx, cl, cr); dm_append(m, cl, cy, cr); }
+          if (m.parent) {  // the vertex of the gap this chord opens starts at the chord's midpoint
+            m.parent[2 * (size_t)cr] = cx;
+            m.parent[2 * (size_t)cr + 1] = cy;
+          }
         }
         gap = jr;
         ++used;

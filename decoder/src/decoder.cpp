@@ -56,6 +56,7 @@ struct Layout {
   uint32_t* cnext;        // V
   uint32_t* starts;       // contour_count: first vertex per contour rank
   uint32_t* runs;         // V: an inter-layer record's run lengths
+  uint32_t* parent;       // 2V: geomorph parents
   LevelState* lstate;     // the levels' adaptive models, kept from level to level
   // The base traversal's scratch.
   uint8_t* vflag;         // Vb
@@ -79,6 +80,7 @@ void layout(Arena& a, const Header& h, Layout* l) {
   l->cnext = levels ? a.array<uint32_t>(V) : nullptr;
   l->starts = a.array<uint32_t>(h.contour_count);
   l->runs = levels ? a.array<uint32_t>(V) : nullptr;
+  l->parent = levels ? a.array<uint32_t>(2 * V) : nullptr;
   l->lstate = levels ? (LevelState*)a.take(1, sizeof(LevelState)) : nullptr;
   l->vflag = a.array<uint8_t>(Vb);
   l->first_a = a.array<uint32_t>(2 * Vb + 1);
@@ -112,6 +114,7 @@ struct Session {
   DynMesh m;
   uint32_t packets_done;  // packets processed so far
   uint32_t level;         // the level the mesh is at (valid once packets_done >= 2)
+  uint32_t prev_vcount;   // vertices of the level before (geomorph)
 };
 
 bool session_start(Session& S, const Header& h, void* ws, size_t ws_size, Arena& arena) {
@@ -121,6 +124,7 @@ bool session_start(Session& S, const Header& h, void* ws, size_t ws_size, Arena&
   if (arena.failed) return false;
   S.packets_done = 0;
   S.level = 0;
+  S.prev_vcount = h.base_vertex_count;
   return true;
 }
 
@@ -172,6 +176,7 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     m.q = l.q;
     m.layer = l.layer;
     m.cnext = l.cnext;
+    m.parent = l.parent;
     m.work = 0;
     m.work_limit = kWorkPerElement * ((uint64_t)V + T) + (1u << 20);
     if (h.level_count > 1) {  // a single-level stream has no level mesh
@@ -190,6 +195,7 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     gd.rc.init(pk.payload + 12 + cbytes, pk.payload_bytes - 12 - cbytes);
     uint32_t inserted = 0;
     NullPacketOracle none;
+    S.prev_vcount = m.vcount;
     strata_status s =
         level_packet_code(cd, gd, none, m, *l.lstate, l.starts, h.contour_count, h.position_bits, l.runs, V, &inserted);
     if (s == STRATA_OK && (cd.rc.overran() || gd.rc.overran() || m.vcount != v_after || m.tcount != t_after))
@@ -213,6 +219,21 @@ strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* 
     return STRATA_E_OUTPUT;
   }
   export_mesh(S.h, S.l.q, S.l.tri, m.vcount, m.tcount, out, qout);
+  const uint32_t first_new = S.packets_done > 2 ? S.prev_vcount : m.vcount;
+  out->first_new_vertex = first_new;
+  if (out->parent_positions) {
+    float* pp = out->parent_positions;
+    for (size_t i = 0; i < 3 * (size_t)first_new; ++i) pp[i] = out->positions[i];
+    // A new vertex starts at the midpoint of its two parents' starts (a parent new in this
+    // level too, from a finer round of the same packet, has its own start already: it has the
+    // smaller index).
+    for (uint32_t v = first_new; v < m.vcount; ++v) {
+      const uint32_t a = S.l.parent[2 * (size_t)v], b = S.l.parent[2 * (size_t)v + 1];
+      for (int k = 0; k < 3; ++k)
+        pp[3 * (size_t)v + k] = (a < v && b < v) ? 0.5f * (pp[3 * (size_t)a + k] + pp[3 * (size_t)b + k])
+                                                : out->positions[3 * (size_t)v + k];
+    }
+  }
   return STRATA_OK;
 }
 

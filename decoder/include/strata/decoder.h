@@ -66,6 +66,12 @@ typedef struct strata_mesh_view {
   uint32_t triangle_capacity;
   uint32_t vertex_count;     /* out */
   uint32_t triangle_count;   /* out */
+  /* Optional (may be NULL): vertex_capacity * 3 floats. For a geomorph from the previous
+   * level: each vertex's position in that level (a vertex the last level added starts on the
+   * coarse surface, at the midpoint of the edge or chord it splits; older vertices keep their
+   * position). */
+  float* parent_positions;
+  uint32_t first_new_vertex; /* out: vertices [first_new_vertex, vertex_count) are new in this level */
 } strata_mesh_view;
 
 /* One-shot decode of a whole stream into caller buffers. The workspace must be aligned to
@@ -183,7 +189,7 @@ strata_status strata_check_limits(const strata_header* header, const strata_limi
 
 /* A compile-time upper bound of strata_workspace_bound, for static arrays (tested to hold). */
 #define STRATA_WORKSPACE_BOUND(V, T, P) \
-  ((size_t)(T) * 36u + (size_t)(V) * 40u + (size_t)(P) + (size_t)80000u)
+  ((size_t)(T) * 36u + (size_t)(V) * 48u + (size_t)(P) + (size_t)80000u)
 
 #ifdef __cplusplus
 }
