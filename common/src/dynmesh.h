@@ -19,7 +19,7 @@ struct DynMesh {
   uint16_t* q;              // 3 * vcap quantized coordinates
   uint32_t* layer;          // vcap: layer id (unique across components)
   uint32_t* cnext;          // vcap: next vertex along the contour, kNone at an open end
-  uint32_t* parent;         // optional, 2 * vcap: the two vertices whose midpoint a new vertex
+  uint32_t* parent;         // optional, 2 * vcap: the two vertices whose midpoint an added vertex
                             // starts from in a geomorph (refinements fill it when not null)
   uint64_t work, work_limit;  // steps spent walking corner lists, and the cap (hostile input)
 };

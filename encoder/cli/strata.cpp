@@ -87,6 +87,17 @@ Args parse(int argc, char** argv) {
   return a;
 }
 
+// An output view over buffers sized for the stream's finest level, 32-bit indices.
+strata_mesh_view view_of(std::vector<float>& pos, std::vector<uint32_t>& idx, const strata_header& h) {
+  strata_mesh_view v{};
+  v.positions = pos.data();
+  v.vertex_capacity = h.vertex_count;
+  v.indices = idx.data();
+  v.index_size = 4;
+  v.triangle_capacity = h.triangle_count;
+  return v;
+}
+
 struct Decoded {
   strata_header h;
   size_t workspace = 0;
@@ -111,12 +122,7 @@ Decoded decode_stream(const std::string& path, const std::vector<uint8_t>& d, lo
       (uint8_t*)std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (r.workspace + 15) & ~(size_t)15), &std::free);
   r.positions.resize(3 * (size_t)r.h.vertex_count);
   r.indices.resize(3 * (size_t)r.h.triangle_count);
-  strata_mesh_view v{};
-  v.positions = r.positions.data();
-  v.vertex_capacity = r.h.vertex_count;
-  v.indices = r.indices.data();
-  v.index_size = 4;
-  v.triangle_capacity = r.h.triangle_count;
+  strata_mesh_view v = view_of(r.positions, r.indices, r.h);
   strata_decode_options o{};
   o.max_level = level < 0 ? STRATA_ALL_LEVELS : (uint32_t)level;
   o.allow_partial = bytes >= 0;
@@ -200,12 +206,7 @@ Decoded decode_chunked(const std::string& path, const std::vector<uint8_t>& d, s
   }
   r.positions.resize(3 * (size_t)r.h.vertex_count);
   r.indices.resize(3 * (size_t)r.h.triangle_count);
-  strata_mesh_view v{};
-  v.positions = r.positions.data();
-  v.vertex_capacity = r.h.vertex_count;
-  v.indices = r.indices.data();
-  v.index_size = 4;
-  v.triangle_capacity = r.h.triangle_count;
+  strata_mesh_view v = view_of(r.positions, r.indices, r.h);
   s = strata_decoder_export(dec, &v, nullptr);
   if (s != STRATA_OK) throw std::runtime_error(path + ": " + strata_status_name(s));
   strata_progress p;
@@ -252,12 +253,7 @@ int cmd_bench(const Args& a) {
   std::vector<float> pos(3 * (size_t)h.vertex_count);
   std::vector<uint32_t> idx(3 * (size_t)h.triangle_count);
   auto once = [&]() {
-    strata_mesh_view v{};
-    v.positions = pos.data();
-    v.vertex_capacity = h.vertex_count;
-    v.indices = idx.data();
-    v.index_size = 4;
-    v.triangle_capacity = h.triangle_count;
+    strata_mesh_view v = view_of(pos, idx, h);
     auto t0 = std::chrono::steady_clock::now();
     strata_status st = strata_decode(d.data(), d.size(), ws.get(), wsz, &v);
     auto t1 = std::chrono::steady_clock::now();

@@ -71,7 +71,7 @@ typedef struct strata_mesh_view {
    * coarse surface, at the midpoint of the edge or chord it splits; older vertices keep their
    * position). */
   float* parent_positions;
-  uint32_t first_new_vertex; /* out: vertices [first_new_vertex, vertex_count) are new in this level */
+  uint32_t first_new_vertex; /* out: vertices [first_new_vertex, vertex_count) came with this level */
 } strata_mesh_view;
 
 /* One-shot decode of a whole stream into caller buffers. The workspace must be aligned to
