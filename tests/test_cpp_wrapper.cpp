@@ -204,3 +204,48 @@ TEST_CASE("the wrapper refuses 16-bit indices above 65536 vertices", "[wrapper]"
   CHECK(strata::decode(s.bytes.data(), s.bytes.size(), ws.aligned(), s.ws_size, wide.view) == strata::Status::ok);
   CHECK(wide.view.vertex_count == s.h.vertex_count);
 }
+
+TEST_CASE("the wrapper streams and decodes chosen levels", "[wrapper]") {
+  strata::Mesh m = meshgen::sphere(20, 24);
+  std::vector<uint8_t> s = strata::encode(m, strata::EncodeOptions{});
+  strata::Header h;
+  size_t need = 0, ws = 0;
+  REQUIRE(strata::peek_header(s.data(), s.size(), h, need) == strata::Status::ok);
+  REQUIRE(strata::StreamDecoder::workspace_size(h, ws) == strata::Status::ok);
+  std::vector<uint8_t> mem(ws + STRATA_WORKSPACE_ALIGN);
+  void* aligned = (void*)(((uintptr_t)mem.data() + STRATA_WORKSPACE_ALIGN - 1) & ~(uintptr_t)(STRATA_WORKSPACE_ALIGN - 1));
+  std::vector<float> pos(3 * (size_t)h.vertex_count);
+  std::vector<uint32_t> idx(3 * (size_t)h.triangle_count);
+  strata::MeshView<uint32_t> view;
+  view.positions = pos.data();
+  view.vertex_capacity = h.vertex_count;
+  view.indices = idx.data();
+  view.triangle_capacity = h.triangle_count;
+  strata::StreamDecoder dec;
+  REQUIRE(dec.init(aligned, ws, h) == strata::Status::ok);
+  size_t fed = 0;
+  uint32_t levels = 0;
+  strata::Status st = strata::Status::need_input;
+  for (int guard = 0; guard < 100000 && st != strata::Status::end; ++guard) {
+    st = dec.step();
+    if (st == strata::Status::level_ready) {
+      REQUIRE(dec.export_level(view) == strata::Status::ok);
+      ++levels;
+    } else if (st == strata::Status::need_input) {
+      size_t used = 0;
+      REQUIRE(dec.feed(s.data() + fed, std::min<size_t>(100, s.size() - fed), used) == strata::Status::ok);
+      fed += used;
+    } else {
+      REQUIRE(st == strata::Status::end);
+    }
+  }
+  CHECK(levels == h.level_count);
+  CHECK(view.triangle_count == h.triangle_count);
+  // decode_level: level 1 of the same stream, one-shot.
+  size_t ws1 = 0;
+  REQUIRE(strata::workspace_size(h, ws1) == strata::Status::ok);
+  uint32_t reached = 99;
+  REQUIRE(strata::decode_level(s.data(), s.size(), aligned, ws1, 1, false, view, &reached) == strata::Status::ok);
+  CHECK(reached == 1);
+  CHECK(view.first_new_vertex < view.vertex_count);
+}

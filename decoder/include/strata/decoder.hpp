@@ -86,6 +86,8 @@ struct MeshView {
   uint32_t triangle_capacity = 0;
   uint32_t vertex_count = 0;    // out
   uint32_t triangle_count = 0;  // out
+  float* parent_positions = nullptr;  // optional: geomorph starts (strata_mesh_view)
+  uint32_t first_new_vertex = 0;      // out
 };
 
 namespace detail {
@@ -99,12 +101,14 @@ inline strata_mesh_view to_c(const MeshView<Index>& m) noexcept {
   v.triangle_capacity = m.triangle_capacity;
   v.vertex_count = m.vertex_count;
   v.triangle_count = m.triangle_count;
+  v.parent_positions = m.parent_positions;
   return v;
 }
 template <class Index>
 inline void from_c(const strata_mesh_view& v, MeshView<Index>& m) noexcept {
   m.vertex_count = v.vertex_count;
   m.triangle_count = v.triangle_count;
+  m.first_new_vertex = v.first_new_vertex;
 }
 }  // namespace detail
 
@@ -129,6 +133,50 @@ template <class Index>
   detail::from_c(v, out);
   return to_status(s);
 }
+
+// Decodes up to a level, or the finest level a prefix completes (strata_decode_ex).
+template <class Index>
+[[nodiscard]] inline Status decode_level(const void* data, size_t size, void* workspace, size_t workspace_bytes,
+                                         uint32_t max_level, bool allow_partial, MeshView<Index>& out,
+                                         uint32_t* level_reached = nullptr) noexcept {
+  strata_mesh_view v = detail::to_c(out);
+  strata_decode_options o{max_level, allow_partial ? 1u : 0u};
+  strata_decode_result r{};
+  const strata_status s = strata_decode_ex(data, size, workspace, workspace_bytes, &o, &v, nullptr, &r);
+  detail::from_c(v, out);
+  if (level_reached) *level_reached = r.level;
+  return to_status(s);
+}
+
+// The streaming decoder (strata_decoder_*), over caller memory: no constructor can fail and
+// the destructor does nothing.
+class StreamDecoder {
+ public:
+  [[nodiscard]] static Status workspace_size(const Header& header, size_t& bytes) noexcept {
+    return to_status(strata_decoder_workspace_size(&header, &bytes));
+  }
+  [[nodiscard]] Status init(void* workspace, size_t workspace_bytes, const Header& header) noexcept {
+    return to_status(strata_decoder_init(workspace, workspace_bytes, &header, &d_));
+  }
+  // Accepts up to size bytes; `used` says how many.
+  [[nodiscard]] Status feed(const void* data, size_t size, size_t& used) noexcept {
+    return to_status(strata_decoder_feed(d_, data, size, &used));
+  }
+  // level_ready (export now), need_input, end, or an error.
+  [[nodiscard]] Status step() noexcept { return to_status(strata_decoder_step(d_)); }
+  template <class Index>
+  [[nodiscard]] Status export_level(MeshView<Index>& out, uint16_t* quantized = nullptr) noexcept {
+    strata_mesh_view v = detail::to_c(out);
+    const strata_status s = strata_decoder_export(d_, &v, quantized);
+    detail::from_c(v, out);
+    return to_status(s);
+  }
+  [[nodiscard]] Status progress(strata_progress& p) const noexcept { return to_status(strata_decoder_progress(d_, &p)); }
+  [[nodiscard]] Status reset() noexcept { return to_status(strata_decoder_reset(d_)); }
+
+ private:
+  strata_decoder* d_ = nullptr;
+};
 
 }  // namespace strata
 
