@@ -61,6 +61,19 @@ static inline void dm_set(DynMesh& m, uint32_t t, uint32_t a, uint32_t b, uint32
   dm_link(m, t);
 }
 
+// Puts vertex `to` in place of vertex `from` in slot t (winding kept): one corner relinked.
+static inline void dm_replace(DynMesh& m, uint32_t t, uint32_t from, uint32_t to) {
+  for (uint32_t j = 0; j < 3; ++j) {
+    const uint32_t c = 3 * t + j;
+    if (m.tri[c] != from) continue;
+    dm_unlink_corner(m, c);
+    m.tri[c] = to;
+    m.corner_next[c] = m.vfirst[to];
+    m.vfirst[to] = c;
+    return;
+  }
+}
+
 // Appends (a, b, c); the caller has checked tcount < tcap.
 static inline uint32_t dm_append(DynMesh& m, uint32_t a, uint32_t b, uint32_t c) {
   uint32_t t = m.tcount++;

@@ -59,10 +59,7 @@ static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uin
     if (dm_edge_others(m, vL, p, excl, &t, &z) != 1 || z == kNone || z == vR) return STRATA_E_CORRUPT;
     // Coarse (vL, z, p) wound as the polygon when sigma.
     if (tri_wound(m.tri + 3 * (size_t)t, vL, z) != sigma) return STRATA_E_CORRUPT;
-    if (apply) {
-      if (sigma) dm_set(m, t, v, z, p);
-      else dm_set(m, t, v, p, z);
-    }
+    if (apply) dm_replace(m, t, vL, v);  // (vL, z, p) becomes (v, z, p), wound as it was
     excl = t;
     p = z;
   }
@@ -75,10 +72,7 @@ static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uin
     if (dm_edge_others(m, vR, p, excl, &t, &z) != 1 || z == kNone || z == vL) return STRATA_E_CORRUPT;
     // Coarse (vR, p, z) wound as the polygon when sigma.
     if (tri_wound(m.tri + 3 * (size_t)t, vR, p) != sigma) return STRATA_E_CORRUPT;
-    if (apply) {
-      if (sigma) dm_set(m, t, v, p, z);
-      else dm_set(m, t, v, z, p);
-    }
+    if (apply) dm_replace(m, t, vR, v);  // (vR, p, z) becomes (v, p, z)
     excl = t;
     p = z;
   }

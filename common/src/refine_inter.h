@@ -81,16 +81,10 @@ static inline strata_status inter_apply(DynMesh& m, const InterDetail& d, const 
       const uint32_t cj = STRATA_CID(gap);
       if (a_type) {  // (cx, nx, cy): an A edge
         if (tri_wound(tv, cx, nx) != sigma) return STRATA_E_CORRUPT;
-        if (pass == 1) {
-          if (sigma) dm_set(m, slot, cx, nx, cj);
-          else dm_set(m, slot, nx, cx, cj);
-        }
+        if (pass == 1) dm_replace(m, slot, cy, cj);  // (cx, nx, cy) becomes (cx, nx, c_j)
       } else {  // (cx, ny, cy): a B edge
         if (tri_wound(tv, ny, cy) != sigma) return STRATA_E_CORRUPT;
-        if (pass == 1) {
-          if (sigma) dm_set(m, slot, cj, ny, cy);
-          else dm_set(m, slot, cj, cy, ny);
-        }
+        if (pass == 1) dm_replace(m, slot, cx, cj);  // (cx, ny, cy) becomes (c_j, ny, cy)
       }
       if (nx == s && ny == b0) break;  // chi_i is chi_0: the band is closed, N = i
       uint32_t t, z;
