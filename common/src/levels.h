@@ -105,7 +105,7 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels&
   uint32_t inserted = 0;
   uint64_t steps = 0;
   const uint64_t max_steps = 2ull * m.vcap + n_contours;
-  uint32_t last_np = 1, last_nn = 1;
+  uint32_t last_np = 1;
   for (uint32_t ci = 0; ci < n_contours; ++ci) {
     const uint32_t start = contour_starts[ci];
     if (start == kNone) continue;
@@ -127,7 +127,6 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels&
         if (!c.u(md.n_prev[lv_class(last_np)], np)) return STRATA_E_CORRUPT;
         if (!c.u(md.n_next[lv_class(np)], nn)) return STRATA_E_CORRUPT;
         last_np = np;
-        last_nn = nn;
         if (np == 0 || nn == 0) c.b(md.dent[np == 0], dent);
         else dent = 0;
         uint32_t v;
@@ -138,7 +137,7 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels&
         // Geometry: predicted along the contour (w's successor is still the coarse one).
         int32_t pred[3];
         const uint32_t after = w == start ? kNone : m.cnext[w];
-        int four = level_predict(m, before, u, w, after, maxq, pred);
+        level_predict(m, before, u, w, after, maxq, pred);
         {
           int64_t ps[3], us[3] = {0, 0, 0};
           uint32_t np2 = level_parallelogram(m, v, ps), nu = 0;
@@ -160,9 +159,6 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels&
               }
               pred[k] = (int32_t)(x < 0 ? 0 : x > maxq ? maxq : x);
             }
-            four = 1;
-          } else {
-            four = 0;
           }
         }
         // Residuals grow with the length of the edge the vertex splits: its scale is a context
@@ -174,7 +170,6 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels&
         }
         int scale = span < 2 ? 0 : 31 - __builtin_clz(span);
         scale = scale > 7 ? 7 : scale;
-        (void)four;
         uint16_t qv[3] = {0, 0, 0};
         if (Coder::kEnc) o.position(v, qv);
         for (int k = 0; k < 3; ++k) {
@@ -189,7 +184,6 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels&
       } else {
         before = u;
       }
-      (void)last_nn;
       u = w;
       if (u == start) break;
     }

@@ -68,7 +68,6 @@ struct Layout {
 // The single layout routine (measure mode when arena.base is null).
 void layout(Arena& a, const Header& h, Layout* l) {
   const uint64_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count;
-  (void)Vb;
   // A single-level stream needs no level mesh: only the triangles, the positions and the base
   // traversal's scratch.
   const bool levels = h.level_count > 1;

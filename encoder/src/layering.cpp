@@ -9,18 +9,10 @@ namespace strata {
 
 namespace {
 
-// The paper ends contours at branching points (vertices with more than two transversal
-// edges). Strata's contours run on through them: every transversal edge that is not a contour
-// edge is coded as an extra edge, and longer contours cost fewer bits (FORMAT.md).
-constexpr bool kStopAtBranches = false;
-#ifndef STRATA_WARNSDORFF
-#define STRATA_WARNSDORFF 1
-#endif
-constexpr bool kWarnsdorff = STRATA_WARNSDORFF;
-#ifndef STRATA_PERIPHERAL_SEED
-#define STRATA_PERIPHERAL_SEED 1
-#endif
-constexpr bool kPeripheralSeed = STRATA_PERIPHERAL_SEED;
+// Contour walks prefer the neighbour with the fewest onward moves (on bunny00 this halves the
+// contours); seeds are far from each component's first vertex. Both are measured choices.
+constexpr bool kWarnsdorff = true;
+constexpr bool kPeripheralSeed = true;
 
 // Unique vertex neighbours in CSR form.
 struct Adjacency {
@@ -75,11 +67,6 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
   std::vector<uint8_t> assigned(n, 0);
   std::vector<uint32_t> cur_layer, next_layer, chain, order;
 
-  auto same_layer_degree = [&](uint32_t v) {
-    uint32_t d = 0;
-    for (uint32_t i = adj.begin(v); i < adj.end(v); ++i) d += layer[adj.nb[i]] == layer[v];
-    return d;
-  };
   auto less_key = [&](uint32_t a, uint32_t b) { return key[a] != key[b] ? key[a] < key[b] : a < b; };
   // Unassigned same-layer neighbours of w other than `from`: a walk that goes first to the
   // vertex with the fewest onward moves (Warnsdorff's rule) strands fewer vertices in
@@ -135,57 +122,35 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
         if (assigned[s]) continue;
         chain.assign(1, s);
         assigned[s] = 1;
-        bool closed = false;
-        // Walk from s (any degree), then on through vertices of transversal degree 2.
-        auto walk = [&](bool from_start_allowed) {
-          uint32_t prev = kUnset, cur = chain.back();
-          bool first = true;
+        // Extends the chain from its last vertex through unassigned neighbours in the layer
+        // (better_next picks). Unlike the paper's, these contours run on through branching
+        // points; the transversal edges they leave out are coded as extra edges. True if it ends next to the chain's first vertex.
+        auto extend = [&]() {
+          uint32_t prev = chain.size() >= 2 ? chain[chain.size() - 2] : kUnset, cur = chain.back();
           while (true) {
-            if (!first && kStopAtBranches && same_layer_degree(cur) != 2) break;
-            if (first && !from_start_allowed) break;
             uint32_t best = kUnset;
             bool hits_start = false;
             for (uint32_t i = adj.begin(cur); i < adj.end(cur); ++i) {
               uint32_t w = adj.nb[i];
               if (layer[w] != layer[cur] || w == prev) continue;
               if (assigned[w]) {
-                if (w == chain.front() && !first && chain.size() >= 3) hits_start = true;
+                if (w == chain.front() && chain.size() >= 3) hits_start = true;
                 continue;
               }
               if (better_next(w, best, cur)) best = w;
             }
-            if (best == kUnset) {
-              if (hits_start) closed = true;
-              break;
-            }
+            if (best == kUnset) return hits_start;
             assigned[best] = 1;
             chain.push_back(best);
             prev = cur;
             cur = best;
-            first = false;
           }
         };
-        walk(true);
-        if (!closed && (!kStopAtBranches || same_layer_degree(s) == 2)) {
-          // Extend backwards from s: reverse, walk on from s's other side, reverse back.
+        const bool closed = extend();
+        if (!closed) {
+          // On from s's other side: reverse, extend, reverse back.
           std::reverse(chain.begin(), chain.end());
-          uint32_t second = chain.size() >= 2 ? chain[chain.size() - 2] : kUnset;
-          uint32_t prev = second, cur = s;
-          bool go = true;
-          while (go) {
-            uint32_t best = kUnset;
-            for (uint32_t i = adj.begin(cur); i < adj.end(cur); ++i) {
-              uint32_t w = adj.nb[i];
-              if (layer[w] != layer[cur] || w == prev || assigned[w]) continue;
-              if (better_next(w, best, cur)) best = w;
-            }
-            if (best == kUnset) break;
-            assigned[best] = 1;
-            chain.push_back(best);
-            prev = cur;
-            cur = best;
-            go = !kStopAtBranches || same_layer_degree(cur) == 2;
-          }
+          extend();
           std::reverse(chain.begin(), chain.end());
         }
         // Direction: the one along which keys mostly grow, so the strips to the previous
@@ -288,12 +253,10 @@ Layering derive_layering(const Layering& fine, const std::vector<uint32_t>& cnex
   const uint32_t nc = fine.contour_count;
   // Contours by rank, and each vertex's contour.
   std::vector<const Contour*> by_rank(nc, nullptr);
-  std::vector<uint32_t> comp_of(nc, 0);
   for (size_t ci = 0; ci < fine.components.size(); ++ci)
     for (const Layer& lay : fine.components[ci].layers)
       for (const Contour& c : lay.contours) {
         by_rank[c.rank] = &c;
-        comp_of[c.rank] = (uint32_t)ci;
       }
   std::vector<uint32_t> crank(n, kUnset);
   for (uint32_t r = 0; r < nc; ++r) {

@@ -500,7 +500,6 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
   uint32_t alive = V;
   std::vector<uint32_t> seq;
   std::vector<uint8_t> gone_now(V, 0);
-  bool last_inter_empty = false;
   for (int round = 0; round < opt.max_rounds; ++round) {
     Round rd;
     // Reverse traversal order, so the decoder refines in traversal order.
@@ -530,8 +529,6 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
     for (const IntraOp& op : rd.intra) gone_now[op.v] = 0;
     if (rd.intra.size() < opt.min_gain * alive && opt.inter) {
       // The intra-layer rounds stall: remove whole contours (one inter-layer round), then go on.
-      for (auto& r2 : rd.intra) (void)r2;
-      std::fill(cs.touched.begin(), cs.touched.end(), 0);
       cs.touched.assign(L.contour_count, 0);
       Round ir;
       ir.inter = true;
@@ -551,10 +548,8 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
       if (ir.ops.empty()) break;
       std::reverse(ir.ops.begin(), ir.ops.end());
       r.rounds.push_back(std::move(ir));
-      last_inter_empty = false;
       continue;
     }
-    (void)last_inter_empty;
     if (rd.intra.empty()) break;
     std::reverse(rd.intra.begin(), rd.intra.end());
     r.rounds.push_back(std::move(rd));

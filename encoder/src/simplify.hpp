@@ -54,8 +54,9 @@ struct SimplifyResult {
   std::vector<uint8_t> contour_removed;      // by rank
   std::vector<uint32_t> layer_id;            // per layering id: layer, unique across components
   size_t rejected = 0;                       // candidates the checks refused
-  // Why: 0 contour neighbour in another layer, 1 edge (vL, vR) exists, 2/3 previous/next side
-  // not a fan, 4 no side, 5 other triangles at v, 6/7 a coarse edge exists, 8 refinement differs.
+  // Why: 0 contour neighbour in another layer, 1 edge (vL, vR) exists, 2 the star is not two
+  // fans the refinement can tell apart, 4 no side, 6/7 a coarse edge exists, 8 the refinement
+  // (intra- or inter-layer) gave back something else. 3 and 5 are unused.
   size_t reject_reasons[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
 };
 
