@@ -237,11 +237,20 @@ TEST_CASE("random corruption with valid checksums never crashes the decoder", "[
     }
     reseal(f);
     Decoded d = decode(f);
-    if (strata_is_error(d.status)) ++errors;
-    else ++accepted;
+    if (strata_is_error(d.status)) {
+      ++errors;
+      continue;
+    }
+    // A corruption that decodes still gives indices that are all in range.
+    ++accepted;
+    for (size_t i = 0; i < d.indices.size(); i += 3) {
+      REQUIRE(d.indices[i] < d.h.vertex_count);
+      REQUIRE(d.indices[i + 1] < d.h.vertex_count);
+      REQUIRE(d.indices[i + 2] < d.h.vertex_count);
+    }
   }
-  CHECK(errors + accepted == 3000);
-  CHECK(errors > 0);
+  INFO(accepted << " corruptions decoded to a mesh");
+  CHECK(errors > 2000);  // nearly every corruption is caught by the range-coded structure
 }
 
 TEST_CASE("output and workspace sizes are checked exactly", "[codec][robustness]") {
