@@ -12,44 +12,16 @@
 
 #include "checksum.h"
 #include "format.h"
+#include "decode_util.hpp"
 #include "meshgen.hpp"
 #include "strata/decoder.h"
 #include "strata/encoder.hpp"
 
 namespace {
 
-struct Decoded {
-  strata_status status = STRATA_E_ARG;
-  strata_header h{};
-  std::vector<float> positions;
-  std::vector<uint32_t> indices;
-};
-
-struct AlignedBuf {
-  void* p = nullptr;
-  explicit AlignedBuf(size_t n) { p = std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (n + 15) & ~(size_t)15); }
-  ~AlignedBuf() { std::free(p); }
-};
-
-Decoded decode(const std::vector<uint8_t>& s) {
-  Decoded d;
-  size_t need = 0, ws = 0;
-  d.status = strata_peek_header(s.data(), s.size(), &d.h, &need);
-  if (d.status != STRATA_OK) return d;
-  d.status = strata_workspace_size(&d.h, &ws);
-  if (d.status != STRATA_OK) return d;
-  AlignedBuf buf(ws ? ws : 1);
-  d.positions.resize(3 * (size_t)d.h.vertex_count);
-  d.indices.resize(3 * (size_t)d.h.triangle_count);
-  strata_mesh_view v{};
-  v.positions = d.positions.data();
-  v.vertex_capacity = d.h.vertex_count;
-  v.indices = d.indices.data();
-  v.index_size = 4;
-  v.triangle_capacity = d.h.triangle_count;
-  d.status = strata_decode(s.data(), s.size(), buf.p, ws, &v);
-  return d;
-}
+using testutil::AlignedBuf;
+using testutil::decode;
+using testutil::Decoded;
 
 // Recomputes every packet checksum (for corruption tests that target the payload decoders).
 void reseal(std::vector<uint8_t>& f) {

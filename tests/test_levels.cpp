@@ -9,44 +9,17 @@
 #include <numeric>
 #include <set>
 
+#include "decode_util.hpp"
 #include "meshgen.hpp"
 #include "strata/decoder.h"
 #include "strata/encoder.hpp"
 
 namespace {
 
-struct Level {
-  strata_status status = STRATA_E_ARG;
-  strata_decode_result res{};
-  std::vector<float> pos;
-  std::vector<uint32_t> idx;
-  std::vector<uint16_t> q;
-};
+using Level = testutil::Decoded;
 
 Level decode_level(const std::vector<uint8_t>& s, size_t size, uint32_t max_level, bool partial) {
-  Level L;
-  strata_header h;
-  size_t need = 0, ws = 0;
-  L.status = strata_peek_header(s.data(), size, &h, &need);
-  if (L.status != STRATA_OK) return L;
-  REQUIRE(strata_workspace_size(&h, &ws) == STRATA_OK);
-  void* mem = std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (ws + 15) & ~(size_t)15);
-  L.pos.resize(3 * (size_t)h.vertex_count);
-  L.idx.resize(3 * (size_t)h.triangle_count);
-  L.q.resize(3 * (size_t)h.vertex_count);
-  strata_mesh_view v{};
-  v.positions = L.pos.data();
-  v.vertex_capacity = h.vertex_count;
-  v.indices = L.idx.data();
-  v.index_size = 4;
-  v.triangle_capacity = h.triangle_count;
-  strata_decode_options o{max_level, partial ? 1u : 0u};
-  L.status = strata_decode_ex(s.data(), size, mem, ws, &o, &v, L.q.data(), &L.res);
-  std::free(mem);
-  L.pos.resize(3 * (size_t)v.vertex_count);
-  L.idx.resize(3 * (size_t)v.triangle_count);
-  L.q.resize(3 * (size_t)v.vertex_count);
-  return L;
+  return testutil::decode(s, size, max_level, partial);
 }
 
 struct Topology {
@@ -114,35 +87,35 @@ void check_levels(const strata::Mesh& m) {
     Level L = decode_level(s, s.size(), k, false);
     REQUIRE(L.status == STRATA_OK);
     REQUIRE(L.res.level == k);
-    CHECK(L.idx.size() / 3 == lv[k].triangle_count);
-    CHECK(L.pos.size() / 3 == lv[k].vertex_count);
+    CHECK(L.indices.size() / 3 == lv[k].triangle_count);
+    CHECK(L.positions.size() / 3 == lv[k].vertex_count);
     CHECK(lv[k].triangle_count == st.levels[k].triangles);
     CHECK(lv[k].end_offset == st.levels[k].bytes);
     // A valid mesh: indices in range, no repeated index, every vertex used.
-    std::vector<uint8_t> used(L.pos.size() / 3, 0);
-    for (size_t i = 0; i < L.idx.size(); i += 3) {
-      REQUIRE(L.idx[i] < used.size());
-      REQUIRE(L.idx[i + 1] < used.size());
-      REQUIRE(L.idx[i + 2] < used.size());
-      REQUIRE(L.idx[i] != L.idx[i + 1]);
-      REQUIRE(L.idx[i + 1] != L.idx[i + 2]);
-      REQUIRE(L.idx[i] != L.idx[i + 2]);
-      used[L.idx[i]] = used[L.idx[i + 1]] = used[L.idx[i + 2]] = 1;
+    std::vector<uint8_t> used(L.positions.size() / 3, 0);
+    for (size_t i = 0; i < L.indices.size(); i += 3) {
+      REQUIRE(L.indices[i] < used.size());
+      REQUIRE(L.indices[i + 1] < used.size());
+      REQUIRE(L.indices[i + 2] < used.size());
+      REQUIRE(L.indices[i] != L.indices[i + 1]);
+      REQUIRE(L.indices[i + 1] != L.indices[i + 2]);
+      REQUIRE(L.indices[i] != L.indices[i + 2]);
+      used[L.indices[i]] = used[L.indices[i + 1]] = used[L.indices[i + 2]] = 1;
     }
     CHECK(std::count(used.begin(), used.end(), 0) == 0);
     // The input's topology on every level (intra-layer levels never change it).
-    CHECK(topology(L.idx) == want);
+    CHECK(topology(L.indices) == want);
     if (k > 0) {
       // Levels grow, and the earlier vertices keep their index and position.
-      CHECK(L.idx.size() > prev.idx.size());
-      CHECK(L.pos.size() > prev.pos.size());
+      CHECK(L.indices.size() > prev.indices.size());
+      CHECK(L.positions.size() > prev.positions.size());
       CHECK(std::equal(prev.q.begin(), prev.q.end(), L.q.begin()));
     }
     // A stream cut right after this level's packet decodes to this level.
     Level cut = decode_level(s, lv[k].end_offset, STRATA_ALL_LEVELS, true);
     REQUIRE(cut.status == STRATA_OK);
     CHECK(cut.res.level == k);
-    CHECK(cut.idx == L.idx);
+    CHECK(cut.indices == L.indices);
     CHECK(cut.q == L.q);
     // One byte less stops at the level before (or fails: no base mesh yet).
     Level shorter = decode_level(s, lv[k].end_offset - 1, STRATA_ALL_LEVELS, true);
@@ -153,7 +126,7 @@ void check_levels(const strata::Mesh& m) {
     }
     prev = std::move(L);
   }
-  CHECK(prev.idx.size() / 3 == st.triangles);
+  CHECK(prev.indices.size() / 3 == st.triangles);
 }
 
 }  // namespace

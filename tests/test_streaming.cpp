@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <random>
 
+#include "decode_util.hpp"
 #include "meshgen.hpp"
 #include "strata/decoder.h"
 #include "strata/encoder.hpp"
@@ -51,27 +52,6 @@ Out export_level(strata_decoder* d, const strata_header& h) {
   v.index_size = 4;
   v.triangle_capacity = h.triangle_count;
   o.status = strata_decoder_export(d, &v, nullptr);
-  o.pos.resize(3 * (size_t)v.vertex_count);
-  o.idx.resize(3 * (size_t)v.triangle_count);
-  return o;
-}
-
-Out one_shot(const Stream& s, uint32_t level) {
-  size_t ws = 0;
-  REQUIRE(strata_workspace_size(&s.h, &ws) == STRATA_OK);
-  void* mem = std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (ws + 15) & ~(size_t)15);
-  Out o;
-  o.pos.resize(3 * (size_t)s.h.vertex_count);
-  o.idx.resize(3 * (size_t)s.h.triangle_count);
-  strata_mesh_view v{};
-  v.positions = o.pos.data();
-  v.vertex_capacity = s.h.vertex_count;
-  v.indices = o.idx.data();
-  v.index_size = 4;
-  v.triangle_capacity = s.h.triangle_count;
-  strata_decode_options opt{level, 0};
-  o.status = strata_decode_ex(s.bytes.data(), s.bytes.size(), mem, ws, &opt, &v, nullptr, nullptr);
-  std::free(mem);
   o.pos.resize(3 * (size_t)v.vertex_count);
   o.idx.resize(3 * (size_t)v.triangle_count);
   return o;
@@ -134,10 +114,10 @@ TEST_CASE("any chunking gives every level and the one-shot result", "[streaming]
     for (uint32_t k = 0; k < s.h.level_count; ++k) {
       REQUIRE(seen[k].status == STRATA_OK);
       CHECK(seen[k].idx.size() / 3 == s.levels[k].triangle_count);
-      Out ref = one_shot(s, k);
+      testutil::Decoded ref = testutil::decode(s.bytes, s.bytes.size(), k);
       REQUIRE(ref.status == STRATA_OK);
-      CHECK(seen[k].idx == ref.idx);
-      CHECK(seen[k].pos == ref.pos);
+      CHECK(seen[k].idx == ref.indices);
+      CHECK(seen[k].pos == ref.positions);
     }
   }
 }

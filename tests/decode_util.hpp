@@ -1,0 +1,58 @@
+// Test helper: decode a stream (or a prefix of it) into vectors, through strata_decode_ex.
+#pragma once
+
+#include <cstdlib>
+#include <vector>
+
+#include "strata/decoder.h"
+
+namespace testutil {
+
+struct AlignedBuf {
+  void* p = nullptr;
+  explicit AlignedBuf(size_t n) { p = std::aligned_alloc(STRATA_WORKSPACE_ALIGN, ((n ? n : 1) + 15) & ~(size_t)15); }
+  ~AlignedBuf() { std::free(p); }
+  AlignedBuf(const AlignedBuf&) = delete;
+  AlignedBuf& operator=(const AlignedBuf&) = delete;
+};
+
+struct Decoded {
+  strata_status status = STRATA_E_ARG;  // of peek_header, workspace_size or the decode
+  strata_header h{};
+  strata_decode_result res{};
+  std::vector<float> positions;
+  std::vector<uint32_t> indices;
+  std::vector<uint16_t> q;  // quantized positions
+};
+
+// Decodes data[0, size) up to max_level; with partial, a cut stream gives its last level.
+// The output vectors are cut to the decoded counts.
+inline Decoded decode(const std::vector<uint8_t>& data, size_t size, uint32_t max_level = STRATA_ALL_LEVELS,
+                      bool partial = false) {
+  Decoded d;
+  size_t need = 0, ws = 0;
+  d.status = strata_peek_header(data.data(), size, &d.h, &need);
+  if (d.status != STRATA_OK) return d;
+  d.status = strata_workspace_size(&d.h, &ws);
+  if (d.status != STRATA_OK) return d;
+  AlignedBuf buf(ws);
+  d.positions.resize(3 * (size_t)d.h.vertex_count);
+  d.indices.resize(3 * (size_t)d.h.triangle_count);
+  d.q.resize(3 * (size_t)d.h.vertex_count);
+  strata_mesh_view v{};
+  v.positions = d.positions.data();
+  v.vertex_capacity = d.h.vertex_count;
+  v.indices = d.indices.data();
+  v.index_size = 4;
+  v.triangle_capacity = d.h.triangle_count;
+  strata_decode_options o{max_level, partial ? 1u : 0u};
+  d.status = strata_decode_ex(data.data(), size, buf.p, ws, &o, &v, d.q.data(), &d.res);
+  d.positions.resize(3 * (size_t)v.vertex_count);
+  d.indices.resize(3 * (size_t)v.triangle_count);
+  d.q.resize(3 * (size_t)v.vertex_count);
+  return d;
+}
+
+inline Decoded decode(const std::vector<uint8_t>& data) { return decode(data, data.size()); }
+
+}  // namespace testutil
