@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "meshgen.hpp"
 #include "roundtrip_input.h"
 #include "strata/encoder.hpp"
 #include "strata/mesh.hpp"
@@ -25,56 +26,25 @@ namespace {
 
 namespace fs = std::filesystem;
 
-uint32_t vtx(strata::Mesh& m, double x, double y, double z) {
-  m.positions.insert(m.positions.end(), {(float)x, (float)y, (float)z});
-  return (uint32_t)(m.vertex_count() - 1);
-}
-void tri(strata::Mesh& m, uint32_t a, uint32_t b, uint32_t c) { m.triangles.insert(m.triangles.end(), {a, b, c}); }
+// The shared test generators (tests/meshgen.hpp), plus a few seeds of our own.
+using meshgen::add_tri;
+using meshgen::add_vertex;
 
 strata::Mesh tetrahedron() {
   strata::Mesh m;
-  vtx(m, 1, 1, 1); vtx(m, -1, -1, 1); vtx(m, -1, 1, -1); vtx(m, 1, -1, -1);
-  tri(m, 0, 1, 2); tri(m, 0, 3, 1); tri(m, 0, 2, 3); tri(m, 1, 3, 2);
+  add_vertex(m, 1, 1, 1); add_vertex(m, -1, -1, 1); add_vertex(m, -1, 1, -1); add_vertex(m, 1, -1, -1);
+  add_tri(m, 0, 1, 2); add_tri(m, 0, 3, 1); add_tri(m, 0, 2, 3); add_tri(m, 1, 3, 2);
   return m;
 }
 
-strata::Mesh grid_with_hole(int n = 5) {  // n x n cells, the middle one missing
-  strata::Mesh m;
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j) vtx(m, i, j, 0.1 * std::sin(i) * std::cos(j));
-  auto id = [&](int i, int j) { return (uint32_t)(i * (n + 1) + j); };
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      if (i == n / 2 && j == n / 2) continue;
-      tri(m, id(i, j), id(i + 1, j), id(i + 1, j + 1));
-      tri(m, id(i, j), id(i + 1, j + 1), id(i, j + 1));
-    }
-  return m;
-}
+strata::Mesh grid_with_hole(int n = 5) { return meshgen::grid_with_holes(n, {{n / 2, n / 2}}); }
 
-strata::Mesh moebius(int n = 10, int w = 2) {
-  strata::Mesh m;
-  const double pi = 3.14159265358979323846;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j <= w; ++j) {
-      double u = 2 * pi * i / n, s = -0.5 + (double)j / w;
-      vtx(m, (1 + s * std::cos(u / 2)) * std::cos(u), (1 + s * std::cos(u / 2)) * std::sin(u), s * std::sin(u / 2));
-    }
-  auto id = [&](int i, int j) { return (uint32_t)(i * (w + 1) + j); };
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < w; ++j) {
-      int i2 = (i + 1) % n;
-      int j2 = i + 1 == n ? w - j : j, j3 = i + 1 == n ? w - j - 1 : j + 1;  // the half twist
-      tri(m, id(i, j), id(i2, j2), id(i2, j3));
-      tri(m, id(i, j), id(i2, j3), id(i, j + 1));
-    }
-  return m;
-}
+strata::Mesh moebius() { return meshgen::moebius(10, 2); }
 
 strata::Mesh two_triangles() {
   strata::Mesh m;
-  vtx(m, 0, 0, 0); vtx(m, 1, 0, 0); vtx(m, 1, 1, 0); vtx(m, 0, 1, 0.25);
-  tri(m, 0, 1, 2); tri(m, 0, 2, 3);
+  add_vertex(m, 0, 0, 0); add_vertex(m, 1, 0, 0); add_vertex(m, 1, 1, 0); add_vertex(m, 0, 1, 0.25);
+  add_tri(m, 0, 1, 2); add_tri(m, 0, 2, 3);
   return m;
 }
 
@@ -82,14 +52,15 @@ strata::Mesh soup(int nv = 16, int nt = 24) {  // non-manifold, duplicated, mixe
   strata::Mesh m;
   uint32_t s = 12345;
   auto rnd = [&]() { s = s * 1664525u + 1013904223u; return s >> 8; };
-  for (int i = 0; i < nv; ++i) vtx(m, (rnd() % 2001) / 1000.0 - 1, (rnd() % 2001) / 1000.0 - 1, (rnd() % 2001) / 1000.0 - 1);
-  vtx(m, m.positions[0], m.positions[1], m.positions[2]);  // a duplicated position
+  for (int i = 0; i < nv; ++i)
+    add_vertex(m, (rnd() % 2001) / 1000.0 - 1, (rnd() % 2001) / 1000.0 - 1, (rnd() % 2001) / 1000.0 - 1);
+  add_vertex(m, m.positions[0], m.positions[1], m.positions[2]);  // a duplicated position
   while ((int)m.triangle_count() < nt) {
     uint32_t a = rnd() % (nv + 1), b = rnd() % (nv + 1), c = rnd() % (nv + 1);
-    if (a != b && b != c && a != c) tri(m, a, b, c);
+    if (a != b && b != c && a != c) add_tri(m, a, b, c);
   }
-  tri(m, 0, 1, 2); tri(m, 2, 1, 0); tri(m, 0, 1, 2);  // duplicate and opposite windings
-  tri(m, 3, 3, 4);                                      // a degenerate one (dropped)
+  add_tri(m, 0, 1, 2); add_tri(m, 2, 1, 0); add_tri(m, 0, 1, 2);  // duplicate and opposite windings
+  add_tri(m, 3, 3, 4);                                              // a degenerate one (dropped)
   return m;
 }
 
@@ -99,8 +70,9 @@ void write(const fs::path& p, const std::vector<uint8_t>& bytes) {
   if (!f) throw std::runtime_error("cannot write " + p.string());
 }
 std::vector<uint8_t> with_format_byte(uint8_t b, const std::string& s) {
-  std::vector<uint8_t> v{b};
-  v.insert(v.end(), s.begin(), s.end());
+  std::vector<uint8_t> v(1 + s.size());
+  v[0] = b;
+  std::copy(s.begin(), s.end(), v.begin() + 1);
   return v;
 }
 void put_f32(std::string& s, float f) { char b[4]; std::memcpy(b, &f, 4); s.append(b, 4); }
