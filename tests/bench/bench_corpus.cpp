@@ -910,6 +910,21 @@ std::string join(const std::vector<std::string>& v) {
   return s;
 }
 
+// Connectivity cost of the intra-layer rounds per vertex they bring back (the paper: about
+// 4.5), and of the inter-layer rounds against the paper's n0 + n1 + n2 bits. NAN when absent.
+double intra_bits_per_vertex(const StrataRun& r) {
+  double bits = 0;
+  size_t n = 0;
+  for (const auto& l : r.st.levels) { bits += l.intra_bits; n += l.intra_removed; }
+  return n ? bits / (double)n : NAN;
+}
+double inter_bound_ratio(const StrataRun& r) {
+  double bits = 0;
+  size_t bound = 0;
+  for (const auto& l : r.st.levels) { bits += l.inter_bits; bound += l.paper_bound_bits; }
+  return bound ? bits / (double)bound : NAN;
+}
+
 double base_share_pct(const Row& r) { return 100.0 * (double)r.prog.st.base_triangles / (double)r.triangles; }
 
 std::string exact_text(const StrataRun& r) {
@@ -922,11 +937,11 @@ void strata_table(std::ostringstream& o, const std::vector<Row>& rows, const std
   o << "| mesh | triangles | conn b/t | geom b/t | total b/t | bytes |";
   for (int sp : speeds) o << " / Draco s" << sp << " |";
   o << " enc ms | dec ms | dec Mtri/s | workspace B | ws B/t | ws+out B/t |";
-  if (progressive) o << " levels | base tris | base % |";
+  if (progressive) o << " levels | base tris | base % | intra b/removed v | inter / (n0+n1+n2) |";
   o << " round trip |\n|---|--:|--:|--:|--:|--:|";
   for (size_t i = 0; i < speeds.size(); ++i) o << "--:|";
   o << "--:|--:|--:|--:|--:|--:|";
-  if (progressive) o << "--:|--:|--:|";
+  if (progressive) o << "--:|--:|--:|--:|--:|";
   o << "---|\n";
   for (const Row& row : rows) {
     const StrataRun& r = progressive ? row.prog : row.single;
@@ -947,7 +962,8 @@ void strata_table(std::ostringstream& o, const std::vector<Row>& rows, const std
       << " | " << r.workspace << " | " << fmt("%.1f", (double)r.workspace / T) << " | "
       << fmt("%.1f", (double)(r.workspace + r.output_bytes) / T) << " |";
     if (progressive)
-      o << " " << r.level_count << " | " << r.st.base_triangles << " | " << fmt("%.1f", base_share_pct(row)) << " |";
+      o << " " << r.level_count << " | " << r.st.base_triangles << " | " << fmt("%.1f", base_share_pct(row)) << " | "
+        << fmt("%.2f", intra_bits_per_vertex(r)) << " | " << fmt("%.2f", inter_bound_ratio(r)) << " |";
     o << " " << exact_text(r) << " |\n";
   }
 }
@@ -1106,7 +1122,8 @@ const char* const kStrataCols[] = {"error",          "vertices",         "bytes"
                                    "encode_ms",      "decode_ms",        "decode_mtris",    "workspace_bytes",
                                    "workspace_bpt",  "output_bytes",     "decode_heap_bytes", "triangles_exact",
                                    "positions_exact", "max_error_steps", "levels",          "base_vertices",
-                                   "base_triangles", "base_share_pct",   "rms",             "max"};
+                                   "base_triangles", "base_share_pct",   "rms",             "max",
+                                   "intra_bits_per_removed_vertex",     "inter_bits_per_paper_bound"};
 constexpr size_t kStrataColCount = sizeof(kStrataCols) / sizeof(kStrataCols[0]);
 const char* const kDracoCols[] = {"error",          "method",       "bytes",        "bpt",
                                   "encode_ms",      "decode_ms",    "decode_mtris", "vertices_out",
@@ -1145,7 +1162,8 @@ std::string csv(const std::vector<Row>& rows, const std::vector<int>& speeds) {
         << s->dec_heap << "," << s->tris_exact << "," << s->pos_exact << "," << fmt("%.4f", s->max_err_steps) << ","
         << s->level_count << "," << s->st.base_vertices << "," << s->st.base_triangles << ","
         << fmt("%.3f", 100.0 * (double)s->st.base_triangles / T) << "," << fmt("%.4e", s->dist.rms) << ","
-        << fmt("%.4e", s->dist.max);
+        << fmt("%.4e", s->dist.max) << "," << fmt("%.4f", intra_bits_per_vertex(*s)) << ","
+        << fmt("%.4f", inter_bound_ratio(*s));
     }
     for (size_t d = 0; d < speeds.size(); ++d) {
       if (!r.error.empty() || d >= r.draco.size()) {

@@ -39,6 +39,11 @@ print(f"- single-rate total / Draco speed 0, geometric mean: "
       f"**{geomean([float(r['draco_s0_prog_size_ratio']) for r in rows]):.3f}**")
 print(f"- base (coarsest level) share on the closed organic meshes: " +
       ", ".join(f"{r['mesh']} {float(r['prog_base_share_pct']):.1f}%" for r in organic))
+print(f"- intra-layer details, bits per removed vertex (connectivity): " +
+      ", ".join(f"{r['mesh']} {float(r['prog_intra_bits_per_removed_vertex']):.2f}" for r in organic))
+inter = [float(r["prog_inter_bits_per_paper_bound"]) for r in rows if r["prog_inter_bits_per_paper_bound"] not in ("", "nan", "-")]
+print(f"- inter-layer details / the paper's n0 + n1 + n2, median over the {len(inter)} meshes that have them: "
+      f"{statistics.median(inter):.2f} (range {min(inter):.2f}–{max(inter):.2f})")
 print(f"- decode time Draco speed 0 / Strata, median: single-rate "
       f"{statistics.median(float(r['draco_s0_single_decode_time_ratio']) for r in rows):.2f}, progressive (all levels) "
       f"{statistics.median(float(r['draco_s0_prog_decode_time_ratio']) for r in rows):.2f}")
