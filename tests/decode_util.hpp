@@ -23,6 +23,7 @@ struct Decoded {
   std::vector<float> positions;
   std::vector<uint32_t> indices;
   std::vector<uint16_t> q;  // quantized positions
+  uint32_t first_new = 0;   // the view's first_new_vertex
 };
 
 // Decodes data[0, size) up to max_level; with partial, a cut stream gives its last level.
@@ -47,6 +48,7 @@ inline Decoded decode(const std::vector<uint8_t>& data, size_t size, uint32_t ma
   v.triangle_capacity = d.h.triangle_count;
   strata_decode_options o{max_level, partial ? 1u : 0u};
   d.status = strata_decode_ex(data.data(), size, buf.p, ws, &o, &v, d.q.data(), &d.res);
+  d.first_new = v.first_new_vertex;
   d.positions.resize(3 * (size_t)v.vertex_count);
   d.indices.resize(3 * (size_t)v.triangle_count);
   d.q.resize(3 * (size_t)v.vertex_count);

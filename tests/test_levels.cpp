@@ -68,9 +68,15 @@ Topology topology(const std::vector<uint32_t>& idx) {
   return t;
 }
 
-void check_levels(const strata::Mesh& m) {
+void check_levels_with(const strata::Mesh& m, const strata::EncodeOptions& opt) {
   strata::EncodeStats st;
-  std::vector<uint8_t> s = strata::encode(m, strata::EncodeOptions{}, &st);
+  std::vector<uint8_t> s = strata::encode(m, opt, &st);
+  // Contraction (unless topology is preserved) leaves a base of at most base_triangles, and the
+  // levels after the contraction levels are the topology-preserving ones.
+  const uint32_t CL = (uint32_t)st.contraction_levels;
+  if (opt.preserve_topology) CHECK(CL == 0);
+  else CHECK(st.base_triangles <= std::max<size_t>(opt.base_triangles, 1));
+  if (CL) CHECK(st.levels[CL].triangles == st.preserving_base_triangles);
   std::vector<uint32_t> input;
   for (size_t t = 0; t < m.triangle_count(); ++t) {
     uint32_t a = m.triangles[3 * t], b = m.triangles[3 * t + 1], c = m.triangles[3 * t + 2];
@@ -103,13 +109,18 @@ void check_levels(const strata::Mesh& m) {
       used[L.indices[i]] = used[L.indices[i + 1]] = used[L.indices[i + 2]] = 1;
     }
     CHECK(std::count(used.begin(), used.end(), 0) == 0);
-    // The input's topology on every level (intra-layer levels never change it).
-    CHECK(topology(L.indices) == want);
+    // The input's topology on every level from the coarsest topology-preserving one on
+    // (intra- and inter-layer levels never change it; contraction levels may).
+    if (k >= CL) CHECK(topology(L.indices) == want);
     if (k > 0) {
-      // Levels grow, and the earlier vertices keep their index and position.
+      // Levels grow, and the earlier vertices keep their index and position (a contraction
+      // level also moves survivors back: from first_new_vertex on, which the export reports).
       CHECK(L.indices.size() > prev.indices.size());
       CHECK(L.positions.size() > prev.positions.size());
-      CHECK(std::equal(prev.q.begin(), prev.q.end(), L.q.begin()));
+      const size_t same = k > CL ? prev.q.size() : 3 * (size_t)L.first_new;
+      REQUIRE(same <= prev.q.size());
+      CHECK(std::equal(prev.q.begin(), prev.q.begin() + same, L.q.begin()));
+      if (k > CL) CHECK(L.first_new == prev.positions.size() / 3);
     }
     // A stream cut right after this level's packet decodes to this level.
     Level cut = decode_level(s, lv[k].end_offset, STRATA_ALL_LEVELS, true);
@@ -127,6 +138,20 @@ void check_levels(const strata::Mesh& m) {
     prev = std::move(L);
   }
   CHECK(prev.indices.size() / 3 == st.triangles);
+}
+
+// Every mesh twice: with the contraction phase (the default) and with --preserve-topology.
+void check_levels(const strata::Mesh& m) {
+  {
+    INFO("default options (contraction)");
+    check_levels_with(m, strata::EncodeOptions{});
+  }
+  {
+    INFO("preserve_topology");
+    strata::EncodeOptions o;
+    o.preserve_topology = true;
+    check_levels_with(m, o);
+  }
 }
 
 }  // namespace

@@ -105,6 +105,7 @@ struct ConnEncCoder {
   bool u(UintModel& m, uint32_t& v) { double c0 = cost; put_uint(rc, m, v); if (trace) trace(trace_ctx, &m, cost - c0); return true; }
   bool s(SintModel& m, int32_t& v) { double c0 = cost; put_sint(rc, m, v); if (trace) trace(trace_ctx, &m, cost - c0); return true; }
   void b(Prob& p, int& bit) { double c0 = cost; rc.bit(p, bit); if (trace) trace(trace_ctx, &p, cost - c0); }
+  void direct(uint32_t v, int nbits) { rc.direct(v, nbits); }
 };
 struct ConnDecCoder {
   static constexpr bool kEnc = false;
@@ -112,6 +113,7 @@ struct ConnDecCoder {
   bool u(UintModel& m, uint32_t& v) { return get_uint(rc, m, &v); }
   bool s(SintModel& m, int32_t& v) { return get_sint(rc, m, &v); }
   void b(Prob& p, int& bit) { bit = rc.bit(p); }
+  uint32_t direct(int nbits) { return rc.direct(nbits); }
 };
 
 // The decoder's oracle: knows nothing; the traversal never calls it when decoding.

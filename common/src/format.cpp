@@ -24,6 +24,8 @@ void header_write(const Header& h, uint8_t o[kHeaderBytes]) {
   store_le32(o + 72, h.base_triangle_count);
   store_le32(o + 76, h.extra_edges);
   store_le32(o + 80, h.contour_count);
+  store_le32(o + 84, h.base_contour_count);
+  store_le32(o + 88, h.contraction_levels);
   store_le32(o + 92, crc32c(o, 92));
 }
 
@@ -60,11 +62,14 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   h->base_triangle_count = load_le32(d + 72);
   h->extra_edges = load_le32(d + 76);
   h->contour_count = load_le32(d + 80);
-  if (load_le32(d + 84) | load_le32(d + 88)) return STRATA_E_CORRUPT;
+  h->base_contour_count = load_le32(d + 84);
+  h->contraction_levels = load_le32(d + 88);
   if (h->contour_count < 1 || h->contour_count > h->vertex_count) return STRATA_E_CORRUPT;
   // Field ranges and cross-checks, before anyone sizes anything from these numbers.
   if (d[41] | d[42] | d[43]) return STRATA_E_CORRUPT;
-  if (h->flags != 0) return STRATA_E_UNSUPPORTED;  // no optional features in version 1.0
+  if (h->flags & ~kFlagContraction) return STRATA_E_UNSUPPORTED;  // features this version lacks
+  const bool contracted = (h->flags & kFlagContraction) != 0;
+  if (!contracted && (h->base_contour_count | h->contraction_levels)) return STRATA_E_CORRUPT;
   if (h->position_bits < kMinPositionBits || h->position_bits > kMaxPositionBits) return STRATA_E_CORRUPT;
   if (h->vertex_count < 3 || h->vertex_count > kMaxVertices) return STRATA_E_CORRUPT;
   if (h->triangle_count < 1 || h->triangle_count > kMaxTriangles) return STRATA_E_CORRUPT;
@@ -75,11 +80,17 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if (h->base_vertex_count < 3 || h->base_vertex_count > h->vertex_count) return STRATA_E_CORRUPT;
   if (h->base_triangle_count < 1 || h->base_triangle_count > h->triangle_count) return STRATA_E_CORRUPT;
   if ((uint64_t)h->base_vertex_count > 3ull * h->base_triangle_count) return STRATA_E_CORRUPT;
-  if ((uint64_t)h->triangle_count - h->base_triangle_count > 2ull * ((uint64_t)h->vertex_count - h->base_vertex_count))
+  // (a contraction's expansion can add more triangles than that: type II and III.)
+  if (!contracted &&
+      (uint64_t)h->triangle_count - h->base_triangle_count > 2ull * ((uint64_t)h->vertex_count - h->base_vertex_count))
     return STRATA_E_CORRUPT;
   // Transversal edges lie in triangles: at most 3 per triangle.
   if ((uint64_t)h->extra_edges > 3ull * h->base_triangle_count) return STRATA_E_CORRUPT;
-  if (h->level_count < 1 || h->level_count > kMaxLevels + 1 || h->packet_count != h->level_count + 1) return STRATA_E_CORRUPT;
+  if (h->level_count < 1 || h->level_count > kMaxLevels + 1 || h->packet_count != expected_packets(*h))
+    return STRATA_E_CORRUPT;
+  if (contracted && (h->contraction_levels < 1 || h->contraction_levels >= h->level_count ||
+                     h->base_contour_count < 1 || h->base_contour_count > h->base_vertex_count))
+    return STRATA_E_CORRUPT;
   if (h->level_count == 1 && (h->base_vertex_count != h->vertex_count || h->base_triangle_count != h->triangle_count))
     return STRATA_E_CORRUPT;
   if (h->max_packet_bytes == 0) return STRATA_E_CORRUPT;

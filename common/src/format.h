@@ -22,7 +22,11 @@ enum PacketType : uint8_t {
   kPacketBaseConnectivity = 1,  // layering + strips + fans of the base mesh (range coded)
   kPacketBaseGeometry = 2,      // quantized positions of the base mesh (range coded)
   kPacketLevel = 3,             // one level: intra-layer refinements (FORMAT.md)
+  kPacketContraction = 4,       // one level of triangle expansions (topology non-preserving)
+  kPacketLayering = 5,          // the layering of the mesh the expansions rebuilt (no level)
 };
+// Header flags.
+constexpr uint32_t kFlagContraction = 1;  // the base is contracted: contraction packets, then a layering packet
 constexpr uint32_t kMaxLevels = 255;
 
 struct Header {
@@ -37,7 +41,18 @@ struct Header {
   uint32_t base_vertex_count, base_triangle_count;  // the coarsest level
   uint32_t extra_edges;  // non-contour transversal edges of the base mesh (sizes the workspace)
   uint32_t contour_count;  // contours of the finest level's layering (sizes the workspace)
+  uint32_t base_contour_count;   // kFlagContraction: contours of the base mesh's own layering
+  uint32_t contraction_levels;   // kFlagContraction: levels 1 .. this one are contraction levels
 };
+// Packets after the header: two base packets, one per level after the base, and the layering
+// packet of a contracted stream.
+static inline uint64_t expected_packets(const Header& h) {
+  return 1ull + h.level_count + ((h.flags & kFlagContraction) ? 1 : 0);
+}
+// Entries of the contour-start table: the finest layering's, or the base's when larger.
+static inline uint32_t start_entries(const Header& h) {
+  return h.base_contour_count > h.contour_count ? h.base_contour_count : h.contour_count;
+}
 
 // Serializes h into 96 bytes, CRC included.
 void header_write(const Header& h, uint8_t out[kHeaderBytes]);

@@ -3,7 +3,7 @@
 
 #include "arena.h"
 #include "format.h"
-#include "levels.h"
+#include "contract.h"
 
 using namespace strata;
 
@@ -31,6 +31,8 @@ void to_public(const Header& h, strata_header* o) {
   o->base_triangle_count = h.base_triangle_count;
   o->extra_edges = h.extra_edges;
   o->contour_count = h.contour_count;
+  o->base_contour_count = h.base_contour_count;
+  o->contraction_levels = h.contraction_levels;
 }
 
 bool from_public(const strata_header* p, Header* h) {
@@ -41,7 +43,10 @@ bool from_public(const strata_header* p, Header* h) {
   h->extra_edges = p->extra_edges;
   h->contour_count = p->contour_count;
   h->level_count = p->level_count;
-  return h->contour_count <= h->vertex_count && h->vertex_count <= kMaxVertices && h->triangle_count <= kMaxTriangles &&
+  h->flags = p->flags;
+  h->base_contour_count = p->base_contour_count;
+  h->contraction_levels = p->contraction_levels;
+  return h->contour_count <= h->vertex_count && h->base_contour_count <= h->base_vertex_count && h->vertex_count <= kMaxVertices && h->triangle_count <= kMaxTriangles &&
          h->base_vertex_count <= h->vertex_count && h->base_triangle_count <= h->triangle_count &&
          (uint64_t)h->extra_edges <= 3ull * h->base_triangle_count;
 }
@@ -58,6 +63,8 @@ struct Layout {
   uint32_t* runs;         // V: an inter-layer record's run lengths
   uint32_t* parent;       // 2V: geomorph parents
   LevelState* lstate;     // the levels' adaptive models, kept from level to level
+  ContractModels* cmodels;   // kFlagContraction: the expansions' models
+  LayeringModels* laymodels;
   // The base traversal's scratch.
   uint8_t* vflag;         // Vb
   uint32_t* first_a;      // 2Vb + 1: first_a, last_a; then the incidence offsets
@@ -77,10 +84,13 @@ void layout(Arena& a, const Header& h, Layout* l) {
   l->q = a.array<uint16_t>(3 * V);
   l->layer = levels ? a.array<uint32_t>(V) : nullptr;
   l->cnext = levels ? a.array<uint32_t>(V) : nullptr;
-  l->starts = a.array<uint32_t>(h.contour_count);
+  l->starts = a.array<uint32_t>(start_entries(h));
   l->runs = levels ? a.array<uint32_t>(V) : nullptr;
   l->parent = levels ? a.array<uint32_t>(2 * V) : nullptr;
   l->lstate = levels ? (LevelState*)a.take(1, sizeof(LevelState)) : nullptr;
+  const bool contracted = levels && (h.flags & kFlagContraction);
+  l->cmodels = contracted ? (ContractModels*)a.take(1, sizeof(ContractModels)) : nullptr;
+  l->laymodels = contracted ? (LayeringModels*)a.take(1, sizeof(LayeringModels)) : nullptr;
   l->vflag = a.array<uint8_t>(Vb);
   l->first_a = a.array<uint32_t>(2 * Vb + 1);
   l->ext_off = a.array<uint32_t>(Vb + 1);
@@ -114,6 +124,8 @@ struct Session {
   uint32_t packets_done;  // packets processed so far
   uint32_t level;         // the level the mesh is at (valid once packets_done >= 2)
   uint32_t prev_vcount;   // vertices of the level before (geomorph)
+  uint32_t first_changed; // the smallest index whose data the last level changed
+  int level_reached;      // the last packet completed a level
 };
 
 bool session_start(Session& S, const Header& h, void* ws, size_t ws_size, Arena& arena) {
@@ -124,6 +136,8 @@ bool session_start(Session& S, const Header& h, void* ws, size_t ws_size, Arena&
   S.packets_done = 0;
   S.level = 0;
   S.prev_vcount = h.base_vertex_count;
+  S.first_changed = h.base_vertex_count;
+  S.level_reached = 0;
   return true;
 }
 
@@ -133,6 +147,9 @@ strata_status session_packet(Session& S, const PacketView& pk) {
   Layout& l = S.l;
   const uint32_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count, Tb = h.base_triangle_count;
   if (S.packets_done >= h.packet_count || pk.flags) return STRATA_E_CORRUPT;
+  const bool contracted = (h.flags & kFlagContraction) != 0;
+  const uint32_t layering_packet = 2 + h.contraction_levels;  // contracted streams only
+  S.level_reached = 0;
   if (S.packets_done == 0) {
     if (pk.type != kPacketBaseConnectivity) return STRATA_E_CORRUPT;
     ConnWork w{};
@@ -147,8 +164,8 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     w.ext_cap = h.extra_edges;
     w.layer_out = l.layer;
     w.starts = l.starts;
-    w.n_ranks = h.contour_count;
-    for (uint32_t i = 0; i < h.contour_count; ++i) l.starts[i] = kNone;
+    w.n_ranks = contracted ? h.base_contour_count : h.contour_count;
+    for (uint32_t i = 0; i < w.n_ranks; ++i) l.starts[i] = kNone;
     ConnDecCoder cd;
     cd.rc.init(pk.payload, pk.payload_bytes);
     NullOracle none;
@@ -179,10 +196,42 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     m.work = 0;
     m.work_limit = kWorkPerElement * ((uint64_t)V + T) + (1u << 20);
     if (h.level_count > 1) {  // a single-level stream has no level mesh
-      level_setup(m, l.vflag, Vb);
+      if (!contracted) level_setup(m, l.vflag, Vb);  // else the layering packet sets it
       dm_relink_all(m);
       l.lstate->init();
+      if (contracted) {
+        l.cmodels->init();
+        l.laymodels->init();
+      }
     }
+    S.level_reached = 1;
+  } else if (contracted && S.packets_done == layering_packet) {
+    // The layering of the mesh the expansions rebuilt: no new level.
+    if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
+    ConnDecCoder cd;
+    cd.rc.init(pk.payload, pk.payload_bytes);
+    NullLayeringOracle none;
+    strata_status s = layering_code(cd, none, S.m, *l.laymodels, l.starts, h.contour_count);
+    if (s == STRATA_OK && cd.rc.overran()) s = STRATA_E_CORRUPT;
+    if (s != STRATA_OK) return s;
+  } else if (contracted && S.packets_done < layering_packet) {
+    if (pk.type != kPacketContraction || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
+    DynMesh& m = S.m;
+    const uint32_t v_after = load_le32(pk.payload), t_after = load_le32(pk.payload + 4);
+    const uint32_t cbytes = load_le32(pk.payload + 8);
+    if (cbytes > pk.payload_bytes - 12 || v_after <= m.vcount || v_after > V || t_after > T) return STRATA_E_CORRUPT;
+    ConnDecCoder cd, gd;
+    cd.rc.init(pk.payload + 12, cbytes);
+    gd.rc.init(pk.payload + 12 + cbytes, pk.payload_bytes - 12 - cbytes);
+    NullContractOracle none;
+    S.prev_vcount = m.vcount;
+    S.first_changed = m.vcount;
+    strata_status s = contract_level_code(cd, gd, none, m, *l.cmodels, h.position_bits, &S.first_changed);
+    if (s == STRATA_OK && (cd.rc.overran() || gd.rc.overran() || m.vcount != v_after || m.tcount != t_after))
+      s = STRATA_E_CORRUPT;
+    if (s != STRATA_OK) return s;
+    S.level++;
+    S.level_reached = 1;
   } else {
     if (pk.type != kPacketLevel || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
     DynMesh& m = S.m;
@@ -195,12 +244,14 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     uint32_t inserted = 0;
     NullPacketOracle none;
     S.prev_vcount = m.vcount;
+    S.first_changed = m.vcount;
     strata_status s =
         level_packet_code(cd, gd, none, m, *l.lstate, l.starts, h.contour_count, h.position_bits, l.runs, V, &inserted);
     if (s == STRATA_OK && (cd.rc.overran() || gd.rc.overran() || m.vcount != v_after || m.tcount != t_after))
       s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
     S.level++;
+    S.level_reached = 1;
   }
   S.packets_done++;
   // The last level is the finest one.
@@ -219,7 +270,7 @@ strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* 
   }
   export_mesh(S.h, S.l.q, S.l.tri, m.vcount, m.tcount, out, qout);
   const uint32_t first_new = S.packets_done > 2 ? S.prev_vcount : m.vcount;
-  out->first_new_vertex = first_new;
+  out->first_new_vertex = S.packets_done > 2 ? S.first_changed : m.vcount;
   if (out->parent_positions) {
     float* pp = out->parent_positions;
     for (size_t i = 0; i < 3 * (size_t)first_new; ++i) pp[i] = out->positions[i];
@@ -260,7 +311,7 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
     if (s == STRATA_OK) s = session_packet(S, pk);
     if (s != STRATA_OK) { arena.release(); return s; }
     pos += used;
-    if (S.packets_done >= 2) bytes_used = pos;
+    if (S.level_reached) bytes_used = pos;
   }
   if (S.packets_done == h.packet_count && !partial && (pos != size || pos != h.stream_bytes)) {
     arena.release();
@@ -366,14 +417,18 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       li.connectivity_bytes = cbytes;
       li.geometry_bytes = pk.payload_bytes;
       li.kind = STRATA_LEVEL_BASE;
+    } else if ((h.flags & kFlagContraction) && i == 2 + h.contraction_levels) {
+      if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
+      continue;  // the layering packet: no level of its own
     } else {
-      if (pk.type != kPacketLevel || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
+      const bool contraction = (h.flags & kFlagContraction) && i < 2 + h.contraction_levels;
+      if (pk.type != (contraction ? kPacketContraction : kPacketLevel) || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
       li.vertex_count = load_le32(pk.payload);
       li.triangle_count = load_le32(pk.payload + 4);
       li.connectivity_bytes = load_le32(pk.payload + 8);
       if (li.connectivity_bytes > pk.payload_bytes - 12) return STRATA_E_CORRUPT;
       li.geometry_bytes = pk.payload_bytes - 12 - li.connectivity_bytes;
-      li.kind = STRATA_LEVEL_REFINE;
+      li.kind = contraction ? STRATA_LEVEL_CONTRACTION : STRATA_LEVEL_REFINE;
     }
     li.end_offset = pos;
     if (*count < capacity) levels[*count] = li;
@@ -517,7 +572,9 @@ extern "C" strata_status strata_decoder_step(strata_decoder* d) {
     if (s == STRATA_OK && (g.vertex_count != h.vertex_count || g.triangle_count != h.triangle_count ||
                            g.packet_count != h.packet_count || g.max_packet_bytes != h.max_packet_bytes ||
                            g.base_vertex_count != h.base_vertex_count || g.extra_edges != h.extra_edges ||
-                           g.contour_count != h.contour_count || g.stream_bytes != h.stream_bytes))
+                           g.contour_count != h.contour_count || g.stream_bytes != h.stream_bytes ||
+                           g.flags != h.flags || g.base_contour_count != h.base_contour_count ||
+                           g.contraction_levels != h.contraction_levels))
       s = STRATA_E_ARG;
     if (s == STRATA_OK) d->have_header = 1;
   } else {
@@ -525,7 +582,7 @@ extern "C" strata_status strata_decoder_step(strata_decoder* d) {
     size_t used = 0;
     s = packet_read(d->stage, d->stage_len, h.max_packet_bytes, &pk, &used);
     if (s == STRATA_OK) s = session_packet(d->S, pk);
-    if (s == STRATA_OK && d->S.packets_done >= 2) d->level_pending = 1;
+    if (s == STRATA_OK && d->S.level_reached) d->level_pending = 1;
   }
   if (s != STRATA_OK) {
     d->error = s;
@@ -572,7 +629,10 @@ extern "C" strata_status strata_workspace_bound(const strata_limits* limits, siz
   h.vertex_count = h.base_vertex_count = h.contour_count = limits->max_vertices;
   h.triangle_count = h.base_triangle_count = limits->max_triangles;
   h.extra_edges = 3 * limits->max_triangles;
-  h.level_count = 2;
+  h.level_count = 3;
+  h.flags = STRATA_FLAG_CONTRACTION;
+  h.base_contour_count = limits->max_vertices;
+  h.contraction_levels = 1;
   h.max_packet_bytes = limits->max_packet_bytes;
   return strata_decoder_workspace_size(&h, bytes);
 }

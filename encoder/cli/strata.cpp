@@ -22,6 +22,7 @@ int usage(FILE* f) {
   std::fprintf(f,
                "usage:\n"
                "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--single] [--no-verify]\n"
+               "                [--preserve-topology] [--base-triangles N]\n"
                "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--chunk N] [--ascii]\n"
                "  strata info IN.strata [--json]\n"
                "  strata bench IN.strata [--json] [--repeat R]\n");
@@ -50,7 +51,8 @@ struct Args {
   long long bytes = -1;      // decode: -1 = whole stream
   size_t chunk = 0;          // decode: feed the streaming decoder this many bytes at a time
   int repeat = 0;            // bench: decodes to time (0: about a second's worth)
-  bool json = false, ascii = false, verify = true, single = false;
+  bool json = false, ascii = false, verify = true, single = false, preserve_topology = false;
+  long base_triangles = 32;  // encode: the contracted base's size at most
 };
 
 long long parse_number(const std::string& opt, const std::string& v, long long lo, long long hi) {
@@ -80,7 +82,8 @@ Args parse(int argc, char** argv) {
     else if (s == "--ascii") a.ascii = true;
     else if (s == "--no-verify") a.verify = false;
     else if (s == "--single") a.single = true;
-    else if (s == "--preserve-topology") {}  // the default until topology-changing levels exist
+    else if (s == "--preserve-topology") a.preserve_topology = true;
+    else if (s == "--base-triangles") a.base_triangles = (long)parse_number(s, value(), 1, 0x3FFFFFFF);
     else if (!s.empty() && s[0] == '-') throw std::runtime_error("unknown option " + s);
     else a.pos.push_back(s);
   }
@@ -152,6 +155,8 @@ int cmd_encode(const Args& a) {
   opt.position_bits = a.bits;
   opt.verify = a.verify;
   opt.progressive = !a.single;
+  opt.preserve_topology = a.preserve_topology;
+  opt.base_triangles = (uint32_t)a.base_triangles;
   strata::EncodeStats st;
   std::vector<uint8_t> out = strata::encode(m, opt, &st);
   auto t1 = std::chrono::steady_clock::now();
@@ -163,6 +168,15 @@ int cmd_encode(const Args& a) {
               a.pos[0].c_str(), st.triangles, st.vertices, a.out.c_str(), st.total_bytes,
               8.0 * st.total_bytes / st.triangles, 8.0 * st.connectivity_bytes / st.triangles,
               8.0 * st.geometry_bytes / st.triangles, st.levels.size(), st.base_triangles, ms);
+  if (st.contractions) {
+    // The paper's estimate for a contraction's connectivity: log2 of the vertex count (the
+    // survivor's index) plus a few bits per incident triangle.
+    std::printf("  topology non-preserving phase: %zu triangle contractions in %zu levels (from %zu triangles to %zu): "
+                "connectivity %.1f bits and geometry %.1f bits per contraction, layering packet %zu bytes\n",
+                st.contractions, st.contraction_levels, st.preserving_base_triangles, st.base_triangles,
+                st.contraction_bits / st.contractions, 8.0 * st.contraction_geometry_bytes / st.contractions,
+                st.layering_bytes);
+  }
   return 0;
 }
 
@@ -277,7 +291,9 @@ int cmd_bench(const Args& a) {
   return 0;
 }
 
-const char* kind_name(uint32_t k) { return k == STRATA_LEVEL_BASE ? "base" : "refine"; }
+const char* kind_name(uint32_t k) {
+  return k == STRATA_LEVEL_BASE ? "base" : k == STRATA_LEVEL_CONTRACTION ? "expand" : "refine";
+}
 
 int cmd_info(const Args& a) {
   if (a.pos.size() != 1) return usage(stderr);
@@ -291,7 +307,10 @@ int cmd_info(const Args& a) {
   size_t csum = 0, gsum = 0;
   for (auto& l : lv) { csum += l.connectivity_bytes; gsum += l.geometry_bytes; }
   const double T = r.h.triangle_count;
-  const size_t header = d.size() - csum - gsum;
+  // Framing: the header, every packet's header, the counts at the head of each level packet.
+  const size_t header = STRATA_HEADER_BYTES + 12 * (size_t)r.h.packet_count + 12 * (size_t)(r.h.level_count - 1);
+  const size_t layering = d.size() - csum - gsum - header;  // a contracted stream's layering packet
+  csum += layering;
   // Table 1 of the paper: C/T and (G+C)/T cumulative, and the same per added triangle.
   struct Row { double ct, gct, dct, dgct; };
   std::vector<Row> rows;
@@ -318,10 +337,11 @@ int cmd_info(const Args& a) {
     for (size_t i = 0; i < lv.size(); ++i)
       std::printf("    {\"level\": %zu, \"vertices\": %u, \"triangles\": %u, \"bytes\": %llu, "
                   "\"connectivity_bytes\": %u, \"geometry_bytes\": %u, \"c_per_t\": %.3f, \"gc_per_t\": %.3f, "
-                  "\"dc_per_dt\": %.3f, \"dgc_per_dt\": %.3f, \"kind\": \"%s\", \"changes_topology\": false}%s\n",
+                  "\"dc_per_dt\": %.3f, \"dgc_per_dt\": %.3f, \"kind\": \"%s\", \"changes_topology\": %s}%s\n",
                   i, lv[i].vertex_count, lv[i].triangle_count, (unsigned long long)lv[i].end_offset,
                   lv[i].connectivity_bytes, lv[i].geometry_bytes, rows[i].ct, rows[i].gct, rows[i].dct, rows[i].dgct,
-                  kind_name(lv[i].kind), i + 1 < lv.size() ? "," : "");
+                  kind_name(lv[i].kind), lv[i].kind == STRATA_LEVEL_CONTRACTION ? "true" : "false",
+                  i + 1 < lv.size() ? "," : "");
     std::printf("  ]\n}\n");
   } else {
     std::printf("%s: Strata stream version %u.%u\n", a.pos[0].c_str(), r.h.version_major, r.h.version_minor);
@@ -330,15 +350,20 @@ int cmd_info(const Args& a) {
     std::printf("  bytes          %zu (%.2f bits/triangle)\n", d.size(), 8.0 * d.size() / T);
     std::printf("    header+framing %6zu\n    connectivity   %6zu (%.2f bits/triangle)\n    geometry       %6zu (%.2f bits/triangle)\n",
                 header, csum, 8.0 * csum / T, gsum, 8.0 * gsum / T);
+    if (layering)
+      std::printf("    (connectivity includes the layering packet, %zu bytes: the contours of the topology-preserving base)\n", layering);
     std::printf("  packets        %u (largest payload %u bytes)\n", r.h.packet_count, r.h.max_packet_bytes);
     std::printf("  workspace      %zu bytes (%.1f bytes/triangle)\n", r.workspace, r.workspace / T);
     std::printf("  levels         %zu (level 0 = base mesh; bits per triangle as in the paper's Table 1)\n", lv.size());
+    if (r.h.flags & STRATA_FLAG_CONTRACTION)
+      std::printf("                 levels 1-%u expand contracted triangles: they change the topology (*)\n",
+                  r.h.contraction_levels);
     std::printf("    %5s %6s %9s %9s %10s %7s %8s %7s %9s\n", "level", "kind", "vertices", "triangles", "bytes", "C/T",
                 "(G+C)/T", "dC/dT", "d(G+C)/dT");
     for (size_t i = 0; i < lv.size(); ++i)
-      std::printf("    %5zu %6s %9u %9u %10llu %7.2f %8.2f %7.2f %9.2f\n", i, kind_name(lv[i].kind), lv[i].vertex_count,
-                  lv[i].triangle_count, (unsigned long long)lv[i].end_offset, rows[i].ct, rows[i].gct, rows[i].dct,
-                  rows[i].dgct);
+      std::printf("    %5zu %6s %9u %9u %10llu %7.2f %8.2f %7.2f %9.2f%s\n", i, kind_name(lv[i].kind),
+                  lv[i].vertex_count, lv[i].triangle_count, (unsigned long long)lv[i].end_offset, rows[i].ct,
+                  rows[i].gct, rows[i].dct, rows[i].dgct, lv[i].kind == STRATA_LEVEL_CONTRACTION ? " *" : "");
   }
   return 0;
 }

@@ -20,6 +20,8 @@
 #include "geom.h"
 #include "layering.hpp"
 #include "levels.h"
+#include "contract.h"
+#include "contract.hpp"
 #include "mesh_store.hpp"
 #include "simplify.hpp"
 #include "strata/decoder.h"
@@ -402,6 +404,289 @@ struct PacketOracle {
   InterOracle& inter() { return inter_o; }
 };
 
+// ---- The topology non-preserving phase ------------------------------------------------------
+
+// Answers contract_level_code from the contraction records, in the mirror's numbering (e2m:
+// encoder id -> mirror index, growing as the expansions bring vertices back), and checks every
+// expansion against the star it contracted.
+struct ContractOracle {
+  std::vector<const ContractOp*> ops;  // decode order
+  DynMesh* m = nullptr;
+  std::vector<uint32_t>* e2m = nullptr;
+  std::vector<uint32_t>* m2e = nullptr;
+  std::vector<uint32_t> slots;
+  std::multimap<std::array<uint32_t, 2>, uint8_t> t1;
+  uint32_t cur_s = kNone;
+
+  uint32_t count() { return (uint32_t)ops.size(); }
+  void record(uint32_t i, ContractRecord* r) {
+    const ContractOp& op = *ops[i];
+    r->exists = !op.s_isolated;
+    slots.clear();
+    cur_s = kNone;
+    if (r->exists) {
+      cur_s = (*e2m)[op.s];
+      if (cur_s == kUnset) throw EncodeError("internal error: a contraction's survivor is not in the mesh");
+      r->s = cur_s;
+      for (uint32_t cc = m->vfirst[cur_s]; cc != kNone; cc = m->corner_next[cc]) {
+        const uint32_t t = cc / 3, j = cc % 3;
+        slots.push_back(m->tri[3 * t + (j + 1) % 3]);
+        slots.push_back(m->tri[3 * t + (j + 2) % 3]);
+      }
+    }
+    r->hole = 0;
+    r->n3 = (uint32_t)op.t3_orient.size();
+    r->t3_orient = op.t3_orient.data();
+    r->n_iso = (uint32_t)op.iso.size();
+    r->n2 = (uint32_t)op.t2.size();
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) r->pos[j][k] = op.pos[j][k];
+    r->iso_pos = op.iso_pos.data();
+    t1.clear();
+    for (const auto& e : op.t1) t1.insert(e);
+  }
+  void type2(uint32_t i, uint32_t j, uint32_t* cls, uint32_t* idx, uint32_t* e, int* rev) {
+    const ContractOp& op = *ops[i];
+    const ContractOp::TypeII& t2 = op.t2[j];
+    *e = t2.edge;
+    *rev = t2.rev;
+    auto it = std::find(op.iso.begin(), op.iso.end(), t2.x);
+    if (it != op.iso.end()) {
+      *cls = 1;
+      *idx = (uint32_t)(it - op.iso.begin());
+      return;
+    }
+    const uint32_t mx = (*e2m)[t2.x];
+    if (mx == kUnset) throw EncodeError("internal error: a type II vertex is not in the mesh");
+    auto st = std::find(slots.begin(), slots.end(), mx);
+    if (st != slots.end()) {
+      *cls = 0;
+      *idx = (uint32_t)(st - slots.begin());
+    } else {
+      *cls = 2;
+      *idx = mx;
+    }
+  }
+  uint32_t type1(uint32_t, uint32_t t) {
+    const uint32_t* tv = m->tri + 3 * (size_t)t;
+    int j = 0;
+    while (j < 3 && tv[j] != cur_s) ++j;
+    if (j == 3) throw EncodeError("internal error: type I triangle without its survivor");
+    const std::array<uint32_t, 2> key{(*m2e)[tv[(j + 1) % 3]], (*m2e)[tv[(j + 2) % 3]]};
+    auto it = t1.find(key);
+    if (it == t1.end()) throw EncodeError("internal error: a type I triangle has no record");
+    const uint32_t to = it->second;
+    t1.erase(it);
+    return to;
+  }
+  void assign(uint32_t enc, uint32_t mi) {
+    (*e2m)[enc] = mi;
+    if (m2e->size() <= mi) m2e->resize(mi + 1, kUnset);
+    (*m2e)[mi] = enc;
+  }
+  void expanded(uint32_t i, uint32_t s, uint32_t first_new) {
+    const ContractOp& op = *ops[i];
+    uint32_t k = first_new;
+    if (op.s_isolated) assign(op.s, k++);
+    if ((*e2m)[op.s] != s) throw EncodeError("internal error: the survivor moved");
+    assign(op.b, k++);
+    assign(op.c, k++);
+    for (uint32_t x : op.iso) assign(x, k++);
+    // The star must be the one contracted, the positions the true ones.
+    auto canon = [](std::array<uint32_t, 3> t) {
+      int r = (t[1] < t[0] && t[1] < t[2]) ? 1 : (t[2] < t[0] && t[2] < t[1]) ? 2 : 0;
+      return std::array<uint32_t, 3>{t[r], t[(r + 1) % 3], t[(r + 2) % 3]};
+    };
+    std::vector<uint32_t> slot_ids;
+    for (uint32_t v : {s, (*e2m)[op.b], (*e2m)[op.c]})
+      for (uint32_t cc = m->vfirst[v]; cc != kNone; cc = m->corner_next[cc]) slot_ids.push_back(cc / 3);
+    std::sort(slot_ids.begin(), slot_ids.end());
+    slot_ids.erase(std::unique(slot_ids.begin(), slot_ids.end()), slot_ids.end());
+    std::vector<std::array<uint32_t, 3>> got, want;
+    for (uint32_t t : slot_ids) {
+      const uint32_t* tv = m->tri + 3 * (size_t)t;
+      got.push_back(canon({(*m2e)[tv[0]], (*m2e)[tv[1]], (*m2e)[tv[2]]}));
+    }
+    for (const auto& t : op.star) want.push_back(canon(t));
+    std::sort(got.begin(), got.end());
+    std::sort(want.begin(), want.end());
+    bool ok = got == want && t1.empty();
+    const uint32_t ids[3] = {op.s, op.b, op.c};
+    for (int j = 0; j < 3 && ok; ++j)
+      for (int a = 0; a < 3; ++a) ok = ok && m->q[3 * (size_t)(*e2m)[ids[j]] + a] == op.pos[j][a];
+    if (!ok) throw EncodeError("internal error: an expansion does not rebuild the contracted star");
+  }
+};
+
+// Answers layering_code from the coarsest topology-preserving mesh's layering (as its own
+// base coding numbered it: b_*), through b2m (that numbering -> the mirror's).
+struct LayeringOracle {
+  const std::vector<uint32_t>* b_cnext;   // per base vertex: next along the contour, kNone at an open end
+  const std::vector<uint32_t>* b_layer;
+  const std::vector<uint32_t>* b_starts;
+  const std::vector<uint32_t>* b2m;
+  std::vector<uint32_t> m2b;
+  uint32_t cur_start = kNone;
+  int present(uint32_t r) { return (*b_starts)[r] != kUnset && (*b_starts)[r] != kNone; }
+  uint32_t start(uint32_t r) { cur_start = (*b_starts)[r]; return (*b2m)[cur_start]; }
+  int closed(uint32_t) {
+    uint32_t u = cur_start;
+    for (size_t n = 0; n <= b_cnext->size(); ++n) {
+      u = (*b_cnext)[u];
+      if (u == kNone) return 0;
+      if (u == cur_start) return 1;
+    }
+    return 0;
+  }
+  uint32_t layer(uint32_t) { return (*b_layer)[cur_start]; }
+  uint32_t next(uint32_t mv) {
+    const uint32_t b = m2b[mv], n = (*b_cnext)[b];
+    return (n == kNone || n == cur_start) ? kNone : (*b2m)[n];
+  }
+};
+
+struct ContractionCoded {
+  std::vector<std::vector<uint8_t>> packets;  // contraction levels, coarsest first
+  std::vector<uint8_t> layering;              // the layering packet
+  BaseCoded base;                             // the contracted base
+  std::vector<uint16_t> qc;                   // its positions, in its numbering
+  uint32_t vc = 0, tc = 0, contour_count = 0;
+  MeshStore mirror;                           // the decoder's mesh after the expansions
+  std::vector<uint32_t> starts;               // and its contour table
+  std::vector<uint32_t> m2b;                  // mirror index -> base (Lb) index
+  std::vector<LevelStats> levels;
+  double bits = 0;
+  size_t geometry_bytes = 0;
+};
+
+// The coarsest topology-preserving mesh (Lb numbering: bt, qb, and its base coding) contracted
+// to at most `target` triangles, and the packets that rebuild it. False when nothing contracts.
+bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const std::vector<uint16_t>& qb,
+                      const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out) {
+  const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
+  ContractResult cr = contract_mesh(Vb, bt, qb, target);
+  if (cr.ops.empty()) return false;
+  // The contracted mesh, compacted and numbered by its own layering.
+  std::vector<uint32_t> c_of_b(Vb, kUnset), b_of_c;
+  for (uint32_t v : cr.tris)
+    if (c_of_b[v] == kUnset) { c_of_b[v] = (uint32_t)b_of_c.size(); b_of_c.push_back(v); }
+  const uint32_t Vc = (uint32_t)b_of_c.size(), Tc = (uint32_t)(cr.tris.size() / 3);
+  std::vector<uint32_t> tc(cr.tris.size());
+  for (size_t i = 0; i < tc.size(); ++i) tc[i] = c_of_b[cr.tris[i]];
+  Layering Lc = build_layering(Vc, tc);
+  std::vector<uint32_t> ntc(tc.size());
+  for (size_t i = 0; i < tc.size(); ++i) ntc[i] = Lc.new_of_old[tc[i]];
+  out.qc.assign(3 * (size_t)Vc, 0);
+  for (uint32_t n = 0; n < Vc; ++n)
+    for (int k = 0; k < 3; ++k) out.qc[3 * (size_t)n + k] = cr.q[3 * (size_t)b_of_c[Lc.old_of_new[n]] + k];
+  EncodeStats scratch;
+  out.base = code_base(Lc, ntc, out.qc, bits, scratch);
+  out.vc = Vc;
+  out.tc = Tc;
+  out.contour_count = Lc.contour_count;
+  // The mirror: the decoder's mesh from the base on.
+  MeshStore& ms = out.mirror;
+  ms.q.assign(3 * (size_t)V, 0);
+  std::copy(out.qc.begin(), out.qc.end(), ms.q.begin());
+  ms.init(V, T, Vc, out.base.ctris);
+  std::vector<uint32_t> e2m(Vb, kUnset), m2e(Vc, kUnset);
+  for (uint32_t n = 0; n < Vc; ++n) {
+    e2m[b_of_c[Lc.old_of_new[n]]] = n;
+    m2e[n] = b_of_c[Lc.old_of_new[n]];
+  }
+  // Levels: expansions coarsest first, grouped until the triangles double.
+  std::vector<const ContractOp*> order;
+  for (size_t i = cr.ops.size(); i-- > 0;) order.push_back(&cr.ops[i]);
+  ContractModels models;
+  models.init();
+  size_t i0 = 0;
+  uint32_t tcount = Tc;
+  while (i0 < order.size()) {
+    size_t i1 = i0;
+    uint32_t grow = tcount;
+    while (i1 < order.size() && (i1 == i0 || grow < 2 * tcount)) {
+      grow += 1 + (uint32_t)order[i1]->t3_orient.size() + (uint32_t)order[i1]->t2.size();
+      ++i1;
+    }
+    size_t cap_c = 256 + 64 * (i1 - i0), cap_g = 256 + 32 * (i1 - i0);
+    while (true) {
+      MeshStore trial = ms;
+      std::vector<uint32_t> te2m = e2m, tm2e = m2e;
+      ContractModels tmodels = models;
+      ContractOracle o;
+      o.ops.assign(order.begin() + i0, order.begin() + i1);
+      o.m = &trial.m;
+      o.e2m = &te2m;
+      o.m2e = &tm2e;
+      std::vector<uint8_t> cbuf(cap_c), gbuf(cap_g);
+      ConnEncCoder cc, gc;
+      cc.rc.init(cbuf.data(), cbuf.size());
+      gc.rc.init(gbuf.data(), gbuf.size());
+      cc.rc.cost_acc = &cc.cost;
+      strata_status s = contract_level_code(cc, gc, o, trial.m, tmodels, bits, nullptr);
+      if (s != STRATA_OK) throw EncodeError(std::string("internal error: contraction coder: ") + strata_status_name(s));
+      const size_t nc = cc.rc.finish(), ng = gc.rc.finish();
+      if (cc.rc.overflow || gc.rc.overflow) {
+        cap_c = std::max(cap_c, nc + 1024);
+        cap_g = std::max(cap_g, ng + 1024);
+        continue;
+      }
+      ms = std::move(trial);
+      e2m = std::move(te2m);
+      m2e = std::move(tm2e);
+      models = tmodels;
+      std::vector<uint8_t> payload(12);
+      store_le32(&payload[0], ms.m.vcount);
+      store_le32(&payload[4], ms.m.tcount);
+      store_le32(&payload[8], (uint32_t)nc);
+      payload.insert(payload.end(), cbuf.begin(), cbuf.begin() + nc);
+      payload.insert(payload.end(), gbuf.begin(), gbuf.begin() + ng);
+      out.packets.push_back(std::move(payload));
+      LevelStats ls{ms.m.vcount, ms.m.tcount, 0, nc, ng, true};
+      ls.records = i1 - i0;
+      out.levels.push_back(ls);
+      out.bits += cc.cost;
+      out.geometry_bytes += ng;
+      break;
+    }
+    tcount = ms.m.tcount;
+    i0 = i1;
+  }
+  if (ms.m.vcount != Vb || ms.m.tcount != bt.size() / 3)
+    throw EncodeError("internal error: the expansions do not rebuild the topology-preserving base");
+  // The layering packet: the topology-preserving base's contours, in the mirror's numbering.
+  std::vector<uint32_t> b_cnext(Vb, kNone);
+  {
+    uint32_t cur = 0;
+    for (uint32_t x = 0; x < Vb; ++x) {
+      const uint8_t f = tp.vflag[x];
+      if (f & kVfStart) cur = x;
+      b_cnext[x] = (f & kVfNext) ? x + 1 : (f & kVfClose) ? cur : kNone;
+    }
+  }
+  LayeringOracle lo;
+  lo.b_cnext = &b_cnext;
+  lo.b_layer = &tp.layer_id;
+  lo.b_starts = &tp.starts;
+  lo.b2m = &e2m;
+  lo.m2b = m2e;
+  out.starts.assign(tp.starts.size(), kNone);
+  LayeringModels lmod;
+  strata_status ls = STRATA_OK;
+  out.layering = run_coder(64 + (size_t)Vb, [&](ConnEncCoder& c) {
+    lmod.init();
+    ls = layering_code(c, lo, ms.m, lmod, out.starts.data(), (uint32_t)out.starts.size());
+  });
+  if (ls != STRATA_OK) throw EncodeError(std::string("internal error: layering coder: ") + strata_status_name(ls));
+  for (uint32_t d = 0; d < Vb; ++d) {
+    const uint32_t b = m2e[d];
+    if (ms.m.layer[d] != tp.layer_id[b] || ms.m.cnext[d] != (b_cnext[b] == kNone ? kNone : e2m[b_cnext[b]]))
+      throw EncodeError("internal error: the layering packet does not rebuild the contours");
+  }
+  out.m2b = std::move(m2e);
+  return true;
+}
+
 }  // namespace
 
 std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeStats* stats_out) {
@@ -522,15 +807,32 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   for (uint32_t b = 0; b < Vb; ++b)
     for (int k = 0; k < 3; ++k) qb[3 * (size_t)b + k] = qf[3 * (size_t)Lb.old_of_new[b] + k];
   BaseCoded base = code_base(Lb, bt, qb, opt.position_bits, st);
+  st.preserving_base_vertices = Vb;
+  st.preserving_base_triangles = Tb;
+
+  // 5b. The topology non-preserving phase: that base contracted to a few triangles, the
+  // expansions that rebuild it, and its layering.
+  ContractionCoded ctr;
+  const bool contracted = opt.progressive && !opt.preserve_topology && Tb > opt.base_triangles &&
+                          code_contraction(Lb, bt, qb, base, V, T, opt.base_triangles, opt.position_bits, ctr);
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
   LevelMesh lm;
-  lm.init(V, T, Vb, base, qb);
   std::vector<uint32_t> dec_to_fine(V, kUnset);
-  for (uint32_t b = 0; b < Vb; ++b) dec_to_fine[b] = Lb.old_of_new[b];
+  if (contracted) {
+    static_cast<MeshStore&>(lm) = std::move(ctr.mirror);
+    lm.starts = ctr.starts;
+    lm.state.init();
+    for (uint32_t d = 0; d < Vb; ++d) dec_to_fine[d] = Lb.old_of_new[ctr.m2b[d]];
+    st.levels.push_back({ctr.vc, ctr.tc, 0, ctr.base.conn.size(), ctr.base.geom.size(), false});
+    for (const LevelStats& ls : ctr.levels) st.levels.push_back(ls);
+  } else {
+    lm.init(V, T, Vb, base, qb);
+    for (uint32_t b = 0; b < Vb; ++b) dec_to_fine[b] = Lb.old_of_new[b];
+    st.levels.push_back({Vb, Tb, 0, base.conn.size(), base.geom.size(), false});
+  }
   std::vector<std::vector<uint8_t>> level_packets;
   std::vector<uint32_t> run_buf(V + 1);
-  st.levels.push_back({Vb, Tb, 0, base.conn.size(), base.geom.size(), false});
   // Levels: consecutive rounds, coarsest first, grouped until the triangles grow by half
   // (every refinement adds about two triangles per vertex).
   std::vector<std::vector<uint32_t>> groups;
@@ -635,26 +937,32 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   Header h{};
   h.version_major = kVersionMajor;
   h.version_minor = kVersionMinor;
-  h.flags = 0;
+  h.flags = contracted ? kFlagContraction : 0;
   h.vertex_count = V;
   h.triangle_count = T;
-  const uint32_t NL = (uint32_t)level_packets.size();
-  h.level_count = 1 + NL;
-  h.packet_count = 2 + NL;
-  size_t maxp = std::max(base.conn.size(), base.geom.size());
-  size_t total = kHeaderBytes + 2 * kPacketHeaderBytes + base.conn.size() + base.geom.size();
-  for (const auto& p : level_packets) {
+  const uint32_t NL = (uint32_t)level_packets.size(), CL = contracted ? (uint32_t)ctr.packets.size() : 0;
+  const BaseCoded& b0 = contracted ? ctr.base : base;
+  h.level_count = 1 + CL + NL;
+  h.packet_count = 2 + CL + (contracted ? 1 : 0) + NL;
+  h.contraction_levels = CL;
+  h.base_contour_count = contracted ? ctr.contour_count : 0;
+  size_t maxp = std::max(b0.conn.size(), b0.geom.size());
+  size_t total = kHeaderBytes + 2 * kPacketHeaderBytes + b0.conn.size() + b0.geom.size();
+  auto count_packet = [&](const std::vector<uint8_t>& p) {
     maxp = std::max(maxp, p.size());
     total += kPacketHeaderBytes + p.size();
-  }
+  };
+  for (const auto& p : ctr.packets) count_packet(p);
+  if (contracted) count_packet(ctr.layering);
+  for (const auto& p : level_packets) count_packet(p);
   h.max_packet_bytes = (uint32_t)std::max<size_t>(maxp, 1);
   h.stream_bytes = total;
   h.position_bits = (uint8_t)opt.position_bits;
   for (int k = 0; k < 3; ++k) h.position_min[k] = mn[k];
   h.position_step = step;
-  h.base_vertex_count = Vb;
-  h.base_triangle_count = Tb;
-  h.extra_edges = base.n_extra;
+  h.base_vertex_count = contracted ? ctr.vc : Vb;
+  h.base_triangle_count = contracted ? ctr.tc : Tb;
+  h.extra_edges = b0.n_extra;
   h.contour_count = L.contour_count;
   h.workspace_bytes = nominal_workspace_bytes(h);
   std::vector<uint8_t> out(h.stream_bytes);
@@ -666,21 +974,32 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     if (!p.empty()) std::memcpy(&out[pos], p.data(), p.size());
     pos += p.size();
   };
-  put_packet(kPacketBaseConnectivity, base.conn);
-  put_packet(kPacketBaseGeometry, base.geom);
+  put_packet(kPacketBaseConnectivity, b0.conn);
+  put_packet(kPacketBaseGeometry, b0.geom);
   st.levels[0].bytes = pos;
+  for (uint32_t i = 0; i < CL; ++i) {
+    put_packet(kPacketContraction, ctr.packets[i]);
+    st.levels[i + 1].bytes = pos;
+  }
+  if (contracted) put_packet(kPacketLayering, ctr.layering);
   for (size_t i = 0; i < level_packets.size(); ++i) {
     put_packet(kPacketLevel, level_packets[i]);
-    st.levels[i + 1].bytes = pos;
+    st.levels[CL + i + 1].bytes = pos;
   }
 
   st.vertices = V;
   st.triangles = T;
-  st.base_vertices = Vb;
-  st.base_triangles = Tb;
-  st.header_bytes = kHeaderBytes + (2 + NL) * kPacketHeaderBytes + 12 * NL;
-  st.connectivity_bytes = base.conn.size();
-  st.geometry_bytes = base.geom.size();
+  st.base_vertices = h.base_vertex_count;
+  st.base_triangles = h.base_triangle_count;
+  st.contraction_levels = CL;
+  st.contractions = 0;
+  for (uint32_t i = 0; i < CL; ++i) st.contractions += ctr.levels[i].records;
+  st.contraction_bits = ctr.bits;
+  st.contraction_geometry_bytes = ctr.geometry_bytes;
+  st.layering_bytes = contracted ? ctr.layering.size() : 0;
+  st.header_bytes = kHeaderBytes + h.packet_count * kPacketHeaderBytes + 12 * (NL + CL);
+  st.connectivity_bytes = b0.conn.size() + st.layering_bytes;
+  st.geometry_bytes = b0.geom.size();
   for (size_t i = 1; i < st.levels.size(); ++i) {
     st.connectivity_bytes += st.levels[i].connectivity_bytes;
     st.geometry_bytes += st.levels[i].geometry_bytes;

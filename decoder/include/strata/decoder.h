@@ -42,7 +42,13 @@ typedef struct strata_header {
   uint32_t base_triangle_count;
   uint32_t extra_edges;        /* non-contour transversal edges of the base (sizes the workspace) */
   uint32_t contour_count;      /* contours of the finest level (sizes the workspace) */
+  uint32_t base_contour_count; /* STRATA_FLAG_CONTRACTION: contours of the base's own layering */
+  uint32_t contraction_levels; /* STRATA_FLAG_CONTRACTION: levels 1 .. this one change topology */
 } strata_header;
+
+/* The stream starts from a contracted base: levels 1 .. contraction_levels undo triangle
+ * contractions (they change the topology), the levels after them are topology-preserving. */
+#define STRATA_FLAG_CONTRACTION 1u
 
 /* Size of the fixed header in bytes: the most strata_peek_header ever needs. */
 #define STRATA_HEADER_BYTES 96
@@ -118,6 +124,7 @@ typedef struct strata_level_info {
 
 #define STRATA_LEVEL_BASE 0    /* the base mesh */
 #define STRATA_LEVEL_REFINE 1  /* topology-preserving refinements (intra- and inter-layer rounds) */
+#define STRATA_LEVEL_CONTRACTION 2  /* triangle expansions: the topology may change */
 
 /* Fills levels[0 .. min(capacity, level_count)) and sets *count to the number of levels whose
  * packets lie complete in data[0, size). */
@@ -189,7 +196,7 @@ strata_status strata_check_limits(const strata_header* header, const strata_limi
 
 /* A compile-time upper bound of strata_workspace_bound, for static arrays (tested to hold). */
 #define STRATA_WORKSPACE_BOUND(V, T, P) \
-  ((size_t)(T) * 36u + (size_t)(V) * 48u + (size_t)(P) + (size_t)80000u)
+  ((size_t)(T) * 36u + (size_t)(V) * 48u + (size_t)(P) + (size_t)96000u)
 
 #ifdef __cplusplus
 }

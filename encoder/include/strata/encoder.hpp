@@ -15,6 +15,10 @@ struct EncodeOptions {
   bool verify = true;       // decode the stream with the real decoder and compare
   bool progressive = true;  // levels of detail (false: one level, the single-resolution codec)
   int max_rounds = 16;      // intra-layer simplification rounds at most (one level each)
+  // Topology non-preserving phase (triangle contraction) after the layering rounds: off keeps
+  // every level's topology the input's.
+  bool preserve_topology = false;
+  uint32_t base_triangles = 32;  // contract until the base has at most this many triangles
 };
 
 struct LevelStats {
@@ -41,6 +45,12 @@ struct EncodeStats {
   size_t header_bytes = 0, connectivity_bytes = 0, geometry_bytes = 0, total_bytes = 0;
   uint64_t workspace_bytes = 0;
   size_t base_vertices = 0, base_triangles = 0;
+  size_t contractions = 0;                   // triangle contractions (topology non-preserving phase)
+  size_t contraction_levels = 0;             // levels 1 .. this one undo them
+  double contraction_bits = 0;               // their connectivity cost (ideal bits)
+  size_t contraction_geometry_bytes = 0;
+  size_t layering_bytes = 0;                 // the layering packet of a contracted stream
+  size_t preserving_base_vertices = 0, preserving_base_triangles = 0;  // coarsest topology-preserving level
   size_t rejected_decimations = 0;           // candidates the checks refused
   std::vector<LevelStats> levels;            // in stream order, level 0 = the base mesh
   std::vector<std::string> notes;            // one line per thing the encoder had to change

@@ -1,0 +1,337 @@
+// The topology non-preserving phase (paper, Section 4): generalized triangle contraction and
+// its inverse, written once. The encoder contracts a triangle t (or a triangular hole: three
+// vertices joined pairwise by edges) to one point: its survivor s keeps its index, its two
+// partners disappear, the triangles with two vertices in t (type II) degenerate and go, those
+// with three (type III: t and its duplicates) go, those with one (type I) now meet s. Vertices
+// left with no triangle (isolated) go too, with their positions. The decoder reads one record
+// per contraction, coarsest first, and undoes it here; the encoder runs the same code on its
+// mirror of the decoder's mesh and keeps the stream only if every expansion rebuilds the star
+// it contracted.
+//
+// A record, in this order (connectivity section c, positions section g):
+//   exists      1 bit: s is a vertex of the coarse mesh (else it was isolated and returns too)
+//   s           when it exists: its index, in ceil(log2 vcount) equiprobable bits
+//   hole        1 bit: t was a hole, not a triangle of the mesh
+//   n3          type III triangles other than t, each with 1 orientation bit
+//   n_iso       isolated vertices that come back (they are appended after the partners)
+//   n2          type II triangles, each: where its third vertex x is (a slot of s's coarse
+//               corner list, an isolated vertex of this record, or any vertex), which edge of
+//               t it is on, and its orientation
+//   type I      for every triangle around s in the coarse mesh, which vertex of t it meets:
+//               s itself, the first partner or the second
+// Positions (g): s's coarse position is p = round((v0 + v1 + v2) / 3) per axis; the record
+// holds the remainder (v0 + v1 + v2) - 3p in {-1, 0, 1}, the partners v1, v2 relative to p,
+// and the isolated vertices relative to p; v0 follows. A survivor that was isolated has p
+// coded relative to the grid's centre.
+//
+// The partners take the indices vcount and vcount + 1; t is wound (s, v1, v2).
+#pragma once
+#include "levels.h"
+
+namespace strata {
+
+struct ContractModels {
+  Prob exists, hole, t3_orient, t2_orient, t1_moved[3], t1_second[3], rem[3][2];
+  UintModel n3, n_iso, n2, x_class, x_slot, x_iso, edge;
+  SintModel res[3][4], p_res[3];
+  void init() {
+    prob_init(&exists, 1);
+    prob_init(&hole, 1);
+    prob_init(&t3_orient, 1);
+    prob_init(&t2_orient, 1);
+    prob_init(t1_moved, 3);
+    prob_init(t1_second, 3);
+    prob_init(&rem[0][0], 6);
+    n3.init(); n_iso.init(); n2.init(); x_class.init(); x_slot.init(); x_iso.init(); edge.init();
+    for (auto& a : res)
+      for (auto& m : a) m.init();
+    for (auto& m : p_res) m.init();
+  }
+};
+
+// What the encoder knows about one contraction, in the mirror's indices where they exist.
+struct ContractRecord {
+  int exists;
+  uint32_t s;       // when exists
+  int hole;
+  uint32_t n3;      // extra type III triangles
+  const uint8_t* t3_orient;  // n3 bits: 1 = wound (s, v2, v1)
+  uint32_t n_iso;
+  uint32_t n2;
+  uint16_t pos[3][3];  // v0 (s's true position), v1, v2
+  const uint16_t* iso_pos;  // 3 * n_iso
+};
+
+struct NullContractOracle {
+  uint32_t count() { return 0; }
+  void record(uint32_t, ContractRecord*) {}
+  // Type II triangle j of the current record: x's class (0 slot, 1 isolated, 2 global) and
+  // index, the edge of t (0: v0v1, 1: v1v2, 2: v2v0) and orientation (1: wound (b, a, x)).
+  void type2(uint32_t, uint32_t, uint32_t*, uint32_t*, uint32_t*, int*) {}
+  // Type I: the corner of s in slot t: 0 stays with s, 1 goes to v1, 2 to v2.
+  uint32_t type1(uint32_t, uint32_t) { return 0; }
+  void expanded(uint32_t, uint32_t, uint32_t) {}  // record i: s, first new index
+};
+
+static inline int bit_length(uint32_t n) { return n <= 1 ? 0 : 32 - __builtin_clz(n - 1); }
+
+template <class Coder, class Oracle>
+strata_status contract_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, ContractModels& md, int bits,
+                                  uint32_t* first_changed) {
+  const int32_t maxq = (int32_t)((1u << bits) - 1);
+  uint32_t nops = Coder::kEnc ? o.count() : 0;
+  if (!c.u(md.n2, nops) || nops > m.vcap) return STRATA_E_CORRUPT;  // n2's model: the count is rare
+  int prev_mag[3] = {0, 0, 0};
+  for (uint32_t i = 0; i < nops; ++i) {
+    ContractRecord r{};
+    if (Coder::kEnc) o.record(i, &r);
+    int exists = r.exists;
+    c.b(md.exists, exists);
+    uint32_t s = kNone;
+    if (exists) {
+      const int nb = bit_length(m.vcount);
+      uint32_t sv = Coder::kEnc ? r.s : 0;
+      if constexpr (Coder::kEnc) c.direct(sv, nb);
+      else sv = c.direct(nb);
+      if (sv >= m.vcount) return STRATA_E_CORRUPT;
+      s = sv;
+    }
+    int hole = r.hole;
+    c.b(md.hole, hole);
+    uint32_t n3 = r.n3, n_iso = r.n_iso;
+    if (!c.u(md.n3, n3) || !c.u(md.n_iso, n_iso)) return STRATA_E_CORRUPT;
+    const uint64_t new_v = (uint64_t)(exists ? 0 : 1) + 2 + n_iso;
+    if (new_v > (uint64_t)m.vcap - m.vcount) return STRATA_E_CORRUPT;
+    const uint32_t orig_head = exists ? m.vfirst[s] : kNone;
+    const uint32_t first_new = m.vcount;
+    if (!exists) {
+      s = m.vcount++;
+      m.vfirst[s] = kNone;
+    }
+    const uint32_t v1 = m.vcount++, v2 = m.vcount++;
+    m.vfirst[v1] = m.vfirst[v2] = kNone;
+    const uint32_t iso0 = m.vcount;
+    for (uint32_t k = 0; k < n_iso; ++k) m.vfirst[m.vcount++] = kNone;
+    if (first_changed && s < *first_changed) *first_changed = s;
+    // Positions.
+    {
+      int32_t p[3];
+      for (int k = 0; k < 3; ++k) {
+        if (exists) {
+          p[k] = m.q[3 * (size_t)s + k];
+        } else {
+          int32_t d = Coder::kEnc ? (int32_t)((int64_t)(r.pos[0][k] + r.pos[1][k] + r.pos[2][k] + 1) / 3) - (maxq + 1) / 2 : 0;
+          if (!g.s(md.p_res[k], d)) return STRATA_E_CORRUPT;
+          const int64_t x = (int64_t)(maxq + 1) / 2 + d;
+          if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
+          p[k] = (int32_t)x;
+        }
+      }
+      for (int k = 0; k < 3; ++k) {
+        const int64_t sum = Coder::kEnc ? (int64_t)r.pos[0][k] + r.pos[1][k] + r.pos[2][k] : 0;
+        int rem = Coder::kEnc ? (int)(sum - 3 * (int64_t)p[k]) : 0;  // -1, 0 or 1
+        int nz = rem != 0, neg = rem < 0;
+        g.b(md.rem[k][0], nz);
+        if (nz) g.b(md.rem[k][1], neg);
+        rem = nz ? (neg ? -1 : 1) : 0;
+        int32_t d1 = Coder::kEnc ? (int32_t)r.pos[1][k] - p[k] : 0;
+        int32_t d2 = Coder::kEnc ? (int32_t)r.pos[2][k] - p[k] : 0;
+        if (!g.s(md.res[k][prev_mag[k]], d1)) return STRATA_E_CORRUPT;
+        prev_mag[k] = lv_mag(d1);
+        if (!g.s(md.res[k][prev_mag[k]], d2)) return STRATA_E_CORRUPT;
+        prev_mag[k] = lv_mag(d2);
+        const int64_t x1 = (int64_t)p[k] + d1, x2 = (int64_t)p[k] + d2, x0 = 3 * (int64_t)p[k] + rem - x1 - x2;
+        if (x0 < 0 || x0 > maxq || x1 < 0 || x1 > maxq || x2 < 0 || x2 > maxq) return STRATA_E_CORRUPT;
+        m.q[3 * (size_t)s + k] = (uint16_t)x0;
+        m.q[3 * (size_t)v1 + k] = (uint16_t)x1;
+        m.q[3 * (size_t)v2 + k] = (uint16_t)x2;
+        for (uint32_t j = 0; j < n_iso; ++j) {
+          int32_t d = Coder::kEnc ? (int32_t)r.iso_pos[3 * (size_t)j + k] - p[k] : 0;
+          if (!g.s(md.res[k][3], d)) return STRATA_E_CORRUPT;
+          const int64_t x = (int64_t)p[k] + d;
+          if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
+          m.q[3 * (size_t)(iso0 + j) + k] = (uint16_t)x;
+        }
+      }
+    }
+    if (m.parent) {
+      for (uint32_t v = first_new; v < m.vcount; ++v) m.parent[2 * (size_t)v] = m.parent[2 * (size_t)v + 1] = s;
+      if (!exists) m.parent[2 * (size_t)s] = m.parent[2 * (size_t)s + 1] = kNone;
+    }
+    // Type III: t itself unless it was a hole, and its duplicates.
+    if ((uint64_t)(hole ? 0 : 1) + n3 > (uint64_t)m.tcap - m.tcount) return STRATA_E_CORRUPT;
+    if (!hole) dm_append(m, s, v1, v2);
+    for (uint32_t j = 0; j < n3; ++j) {
+      int rev = Coder::kEnc ? r.t3_orient[j] : 0;
+      c.b(md.t3_orient, rev);
+      if (rev) dm_append(m, s, v2, v1);
+      else dm_append(m, s, v1, v2);
+    }
+    // Type II: the third vertex x, the edge of t, the orientation.
+    uint32_t n2 = r.n2;
+    if (!c.u(md.n2, n2) || n2 > m.tcap - m.tcount) return STRATA_E_CORRUPT;
+    for (uint32_t j = 0; j < n2; ++j) {
+      uint32_t cls = 0, idx = 0, e = 0;
+      int rev = 0;
+      if (Coder::kEnc) o.type2(i, j, &cls, &idx, &e, &rev);
+      if (!c.u(md.x_class, cls) || cls > 2) return STRATA_E_CORRUPT;
+      uint32_t x = kNone;
+      if (cls == 0) {
+        if (!c.u(md.x_slot, idx)) return STRATA_E_CORRUPT;
+        uint32_t k = 0;
+        for (uint32_t cc = orig_head; cc != kNone && x == kNone; cc = m.corner_next[cc]) {
+          if (++m.work > m.work_limit) return STRATA_E_LIMIT;
+          const uint32_t t = cc / 3, jj = cc % 3;
+          if (k++ == idx) x = m.tri[3 * t + (jj + 1) % 3];
+          else if (k++ == idx) x = m.tri[3 * t + (jj + 2) % 3];
+        }
+      } else if (cls == 1) {
+        if (!c.u(md.x_iso, idx) || idx >= n_iso) return STRATA_E_CORRUPT;
+        x = iso0 + idx;
+      } else {
+        const int nb = bit_length(first_new);
+        if constexpr (Coder::kEnc) c.direct(idx, nb);
+        else idx = c.direct(nb);
+        if (idx < first_new) x = idx;
+      }
+      if (x == kNone || x == s) return STRATA_E_CORRUPT;
+      if (!c.u(md.edge, e) || e > 2) return STRATA_E_CORRUPT;
+      c.b(md.t2_orient, rev);
+      const uint32_t tv[3] = {s, v1, v2};
+      const uint32_t a = tv[e], b = tv[(e + 1) % 3];
+      if (rev) dm_append(m, b, a, x);
+      else dm_append(m, a, b, x);
+    }
+    // Type I: every triangle around s in the coarse mesh meets s, v1 or v2.
+    int prev = 0;
+    for (uint32_t cc = orig_head; cc != kNone;) {
+      if (++m.work > m.work_limit) return STRATA_E_LIMIT;
+      const uint32_t nxt = m.corner_next[cc], t = cc / 3;
+      uint32_t to = Coder::kEnc ? o.type1(i, t) : 0;
+      int moved = to != 0, second = to == 2;
+      c.b(md.t1_moved[prev], moved);
+      if (moved) {
+        c.b(md.t1_second[prev], second);
+        dm_replace(m, t, s, second ? v2 : v1);
+      }
+      prev = moved ? 1 + second : 0;
+      cc = nxt;
+    }
+    if (Coder::kEnc) o.expanded(i, s, first_new);
+    if (m.work > m.work_limit) return STRATA_E_LIMIT;
+  }
+  return STRATA_OK;
+}
+
+// The layering state the topology-preserving levels need, for the mesh the contractions
+// rebuilt (whose numbering is the order in which vertices came back): for every contour rank
+// whether it is in the mesh; for each one that is, its first vertex (equiprobable bits), its
+// layer id (relative to the previous contour's), whether it is closed, then its vertices, each
+// the next unassigned neighbour of the one before in corner-list order (0 ends the contour,
+// k names the k-th candidate, one past the candidates escapes to any vertex).
+struct LayeringModels {
+  Prob present[2], closed;
+  UintModel next[3];
+  SintModel layer;
+  void init() {
+    prob_init(present, 2);
+    prob_init(&closed, 1);
+    for (auto& u : next) u.init();
+    layer.init();
+  }
+};
+
+struct NullLayeringOracle {
+  int present(uint32_t) { return 0; }
+  uint32_t start(uint32_t) { return 0; }
+  int closed(uint32_t) { return 0; }
+  uint32_t layer(uint32_t) { return 0; }
+  uint32_t next(uint32_t) { return kNone; }  // the vertex after v on its contour
+};
+
+// Sets m.cnext, m.layer (every vertex must get one) and starts[0 .. n_ranks).
+template <class Coder, class Oracle>
+strata_status layering_code(Coder& c, Oracle& o, DynMesh& m, LayeringModels& md, uint32_t* starts, uint32_t n_ranks) {
+  for (uint32_t v = 0; v < m.vcount; ++v) {
+    m.layer[v] = kNone;
+    m.cnext[v] = kNone;
+  }
+  uint32_t assigned = 0;
+  int64_t prev_layer = 0;
+  int prev_present = 1;
+  const int nb = bit_length(m.vcount);
+  for (uint32_t r = 0; r < n_ranks; ++r) {
+    int pr = Coder::kEnc ? o.present(r) : 0;
+    c.b(md.present[prev_present], pr);
+    prev_present = pr;
+    starts[r] = kNone;
+    if (!pr) continue;
+    uint32_t st = Coder::kEnc ? o.start(r) : 0;
+    if constexpr (Coder::kEnc) c.direct(st, nb);
+    else st = c.direct(nb);
+    if (st >= m.vcount || m.layer[st] != kNone) return STRATA_E_CORRUPT;
+    int32_t dl = Coder::kEnc ? (int32_t)((int64_t)o.layer(r) - prev_layer) : 0;
+    if (!c.s(md.layer, dl)) return STRATA_E_CORRUPT;
+    const int64_t lay = prev_layer + dl;
+    if (lay < 0 || lay >= (int64_t)kNone) return STRATA_E_CORRUPT;
+    prev_layer = lay;
+    int cl = Coder::kEnc ? o.closed(r) : 0;
+    c.b(md.closed, cl);
+    starts[r] = st;
+    m.layer[st] = (uint32_t)lay;
+    ++assigned;
+    uint32_t u = st;
+    while (true) {
+      uint32_t ncand = 0;
+      for (uint32_t cc = m.vfirst[u]; cc != kNone; cc = m.corner_next[cc]) {
+        if (++m.work > m.work_limit) return STRATA_E_LIMIT;
+        const uint32_t t = cc / 3, j = cc % 3;
+        ncand += (m.layer[m.tri[3 * t + (j + 1) % 3]] == kNone) + (m.layer[m.tri[3 * t + (j + 2) % 3]] == kNone);
+      }
+      uint32_t k = 0, x = kNone;
+      if (Coder::kEnc) {
+        const uint32_t want = o.next(u);
+        if (want != kNone) {
+          k = ncand + 1;
+          uint32_t i = 0;
+          for (uint32_t cc = m.vfirst[u]; cc != kNone && k == ncand + 1; cc = m.corner_next[cc]) {
+            const uint32_t t = cc / 3, j = cc % 3;
+            for (uint32_t h = 1; h <= 2 && k == ncand + 1; ++h) {
+              const uint32_t y = m.tri[3 * t + (j + h) % 3];
+              if (m.layer[y] != kNone) continue;
+              ++i;
+              if (y == want) k = i;
+            }
+          }
+          if (k == ncand + 1) x = want;
+        }
+      }
+      if (!c.u(md.next[ncand < 2 ? ncand : 2], k) || k > ncand + 1) return STRATA_E_CORRUPT;
+      if (k == 0) break;
+      if (k <= ncand) {
+        uint32_t i = 0;
+        for (uint32_t cc = m.vfirst[u]; cc != kNone && x == kNone; cc = m.corner_next[cc]) {
+          const uint32_t t = cc / 3, j = cc % 3;
+          for (uint32_t h = 1; h <= 2 && x == kNone; ++h) {
+            const uint32_t y = m.tri[3 * t + (j + h) % 3];
+            if (m.layer[y] == kNone && ++i == k) x = y;
+          }
+        }
+      } else {
+        uint32_t xv = Coder::kEnc ? x : 0;
+        if constexpr (Coder::kEnc) c.direct(xv, nb);
+        else xv = c.direct(nb);
+        x = xv;
+      }
+      if (x >= m.vcount || m.layer[x] != kNone) return STRATA_E_CORRUPT;
+      m.cnext[u] = x;
+      m.layer[x] = (uint32_t)lay;
+      ++assigned;
+      u = x;
+    }
+    if (cl) m.cnext[u] = st;
+  }
+  return assigned == m.vcount ? STRATA_OK : STRATA_E_CORRUPT;
+}
+
+}  // namespace strata

@@ -1,0 +1,43 @@
+// The topology non-preserving phase (paper, Section 4): generalized triangle contraction of
+// the coarsest topology-preserving mesh, smallest area x sliver factor first, until the mesh
+// has at most the target number of triangles. The inverse is common/src/contract.h.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace strata {
+
+struct ContractOp {
+  uint32_t s, b, c;  // survivor and partners; t is wound (s, b, c)
+  bool s_isolated = false;  // s had no triangle left
+  std::array<uint16_t, 3> pos[3];  // true positions of s, b, c when t was contracted
+  std::array<uint16_t, 3> p;       // s's position after
+  std::vector<uint8_t> t3_orient;  // type III triangles other than t: 1 = wound (s, c, b)
+  std::vector<uint32_t> iso;       // vertices left isolated (not s)
+  std::vector<uint16_t> iso_pos;   // 3 per isolated vertex
+  struct TypeII {
+    uint32_t x;
+    uint8_t edge;  // 0: (s, b), 1: (b, c), 2: (c, s)
+    uint8_t rev;   // 1: wound (second, first, x)
+  };
+  std::vector<TypeII> t2;
+  // Type I: each triangle that meets t in one vertex, as (its other two vertices in winding
+  // order, which vertex of t: 0 s, 1 b, 2 c).
+  std::vector<std::pair<std::array<uint32_t, 2>, uint8_t>> t1;
+  std::vector<std::array<uint32_t, 3>> star;  // every triangle around s, b, c before (verification)
+};
+
+struct ContractResult {
+  std::vector<ContractOp> ops;   // in contraction order (the decoder undoes them backwards)
+  std::vector<uint32_t> tris;    // the contracted mesh
+  std::vector<uint16_t> q;       // positions after the contractions (3 per vertex id)
+};
+
+// tris over vertex ids [0, vertex_count), positions q (3 per id). Contracts until at most
+// target_triangles remain (never to an empty mesh).
+ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
+                             uint32_t target_triangles);
+
+}  // namespace strata
