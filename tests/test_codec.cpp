@@ -13,6 +13,7 @@
 #include "checksum.h"
 #include "format.h"
 #include "decode_util.hpp"
+#include "roundtrip_util.hpp"
 #include "meshgen.hpp"
 #include "strata/decoder.h"
 #include "strata/encoder.hpp"
@@ -36,47 +37,11 @@ void reseal(std::vector<uint8_t>& f) {
   }
 }
 
-using Tri = std::array<uint32_t, 3>;
-Tri canonical(uint32_t a, uint32_t b, uint32_t c) {
-  if (b < a && b < c) return {b, c, a};
-  if (c < a && c < b) return {c, a, b};
-  return {a, b, c};
-}
-
 // Full check of one mesh: returns the stream.
 std::vector<uint8_t> check_round_trip(const strata::Mesh& m, int bits = 12) {
   strata::EncodeOptions opt;
   opt.position_bits = bits;
-  strata::EncodeStats st;
-  std::vector<uint8_t> s = strata::encode(m, opt, &st);
-  Decoded d = decode(s);
-  REQUIRE(d.status == STRATA_OK);
-  // Expected: the input's oriented triangles without degenerate ones, renumbered.
-  std::vector<Tri> want, got;
-  for (size_t t = 0; t < m.triangle_count(); ++t) {
-    uint32_t a = m.triangles[3 * t], b = m.triangles[3 * t + 1], c = m.triangles[3 * t + 2];
-    if (a == b || b == c || a == c) continue;
-    want.push_back(canonical(st.new_index[a], st.new_index[b], st.new_index[c]));
-  }
-  for (size_t t = 0; t < d.indices.size() / 3; ++t)
-    got.push_back(canonical(d.indices[3 * t], d.indices[3 * t + 1], d.indices[3 * t + 2]));
-  std::sort(want.begin(), want.end());
-  std::sort(got.begin(), got.end());
-  REQUIRE(got.size() == want.size());
-  REQUIRE(got == want);
-  // Positions within half a step (plus float rounding of min + q * step).
-  const double step = d.h.position_step;
-  double worst = 0;
-  for (size_t i = 0; i < m.vertex_count(); ++i) {
-    uint32_t n = st.new_index[i];
-    if (n == UINT32_MAX) continue;
-    for (int k = 0; k < 3; ++k)
-      worst = std::max(worst, std::abs((double)d.positions[3 * (size_t)n + k] - m.positions[3 * i + k]));
-  }
-  CHECK(worst <= 0.5 * step * (1 + 1e-4) + 1e-6);
-  CHECK(d.h.vertex_count == st.vertices);
-  CHECK(d.h.workspace_bytes == st.workspace_bytes);
-  return s;
+  return testutil::check_round_trip(m, opt);
 }
 
 }  // namespace

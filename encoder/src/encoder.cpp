@@ -557,6 +557,7 @@ struct ContractionCoded {
   std::vector<LevelStats> levels;
   double bits = 0;
   size_t geometry_bytes = 0;
+  size_t type1 = 0, type2 = 0, type3 = 0, isolated = 0, vanished = 0;
 };
 
 // The coarsest topology-preserving mesh (Lb numbering: bt, qb, and its base coding) contracted
@@ -566,6 +567,13 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
   ContractResult cr = contract_mesh(Vb, bt, qb, target);
   if (cr.ops.empty()) return false;
+  for (const ContractOp& op : cr.ops) {
+    out.type1 += op.t1.size();
+    out.type2 += op.t2.size();
+    out.type3 += op.t3_orient.size();
+    out.isolated += op.iso.size();
+    out.vanished += op.s_isolated;
+  }
   // The contracted mesh, compacted and numbered by its own layering.
   std::vector<uint32_t> c_of_b(Vb, kUnset), b_of_c;
   for (uint32_t v : cr.tris)
@@ -995,6 +1003,13 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   st.contractions = 0;
   for (uint32_t i = 0; i < CL; ++i) st.contractions += ctr.levels[i].records;
   st.contraction_bits = ctr.bits;
+  if (contracted) {
+    st.contraction_type1 = ctr.type1;
+    st.contraction_type2 = ctr.type2;
+    st.contraction_type3 = ctr.type3;
+    st.contraction_isolated = ctr.isolated;
+    st.contraction_vanished = ctr.vanished;
+  }
   st.contraction_geometry_bytes = ctr.geometry_bytes;
   st.layering_bytes = contracted ? ctr.layering.size() : 0;
   st.header_bytes = kHeaderBytes + h.packet_count * kPacketHeaderBytes + 12 * (NL + CL);

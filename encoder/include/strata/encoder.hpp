@@ -47,6 +47,10 @@ struct EncodeStats {
   size_t base_vertices = 0, base_triangles = 0;
   size_t contractions = 0;                   // triangle contractions (topology non-preserving phase)
   size_t contraction_levels = 0;             // levels 1 .. this one undo them
+  // What the contractions met: type I, II, III triangles (t itself not counted), isolated
+  // vertices, survivors left isolated (a component gone), holes.
+  size_t contraction_type1 = 0, contraction_type2 = 0, contraction_type3 = 0, contraction_isolated = 0,
+         contraction_vanished = 0, contraction_holes = 0;
   double contraction_bits = 0;               // their connectivity cost (ideal bits)
   size_t contraction_geometry_bytes = 0;
   size_t layering_bytes = 0;                 // the layering packet of a contracted stream

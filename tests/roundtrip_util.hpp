@@ -1,0 +1,61 @@
+// Test helper: the exact round-trip check every codec test uses.
+#pragma once
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "decode_util.hpp"
+#include "strata/encoder.hpp"
+
+namespace testutil {
+
+using Tri = std::array<uint32_t, 3>;
+inline Tri canonical(uint32_t a, uint32_t b, uint32_t c) {
+  if (b < a && b < c) return {b, c, a};
+  if (c < a && c < b) return {c, a, b};
+  return {a, b, c};
+}
+
+// Full check of one mesh with the given options: the stream decodes to the input's oriented
+// triangles (as a multiset, renumbered by EncodeStats::new_index) and to its positions within
+// half a step. Returns the stream (and the stats in *stats_out).
+inline std::vector<uint8_t> check_round_trip(const strata::Mesh& m, const strata::EncodeOptions& opt,
+                                             strata::EncodeStats* stats_out = nullptr) {
+  strata::EncodeStats st;
+  std::vector<uint8_t> s = strata::encode(m, opt, &st);
+  Decoded d = decode(s);
+  REQUIRE(d.status == STRATA_OK);
+  // Expected: the input's oriented triangles without degenerate ones, renumbered.
+  std::vector<Tri> want, got;
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    uint32_t a = m.triangles[3 * t], b = m.triangles[3 * t + 1], c = m.triangles[3 * t + 2];
+    if (a == b || b == c || a == c) continue;
+    want.push_back(canonical(st.new_index[a], st.new_index[b], st.new_index[c]));
+  }
+  for (size_t t = 0; t < d.indices.size() / 3; ++t)
+    got.push_back(canonical(d.indices[3 * t], d.indices[3 * t + 1], d.indices[3 * t + 2]));
+  std::sort(want.begin(), want.end());
+  std::sort(got.begin(), got.end());
+  REQUIRE(got.size() == want.size());
+  REQUIRE(got == want);
+  // Positions within half a step (plus float rounding of min + q * step).
+  const double step = d.h.position_step;
+  double worst = 0;
+  for (size_t i = 0; i < m.vertex_count(); ++i) {
+    uint32_t n = st.new_index[i];
+    if (n == UINT32_MAX) continue;
+    for (int k = 0; k < 3; ++k)
+      worst = std::max(worst, std::abs((double)d.positions[3 * (size_t)n + k] - m.positions[3 * i + k]));
+  }
+  CHECK(worst <= 0.5 * step * (1 + 1e-4) + 1e-6);
+  CHECK(d.h.vertex_count == st.vertices);
+  CHECK(d.h.workspace_bytes == st.workspace_bytes);
+  if (stats_out) *stats_out = std::move(st);
+  return s;
+}
+
+}  // namespace testutil

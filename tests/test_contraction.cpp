@@ -1,0 +1,260 @@
+// The topology non-preserving phase: triangle contraction down to --base-triangles on meshes
+// whose topology stops the layering rounds (many components, many handles, soups), every case
+// of the inverse (type I, II, III triangles, isolated vertices, vanished components, holes),
+// and the finest level still exact.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <vector>
+
+#include "contract.h"
+#include "meshgen.hpp"
+#include "roundtrip_util.hpp"
+#include "strata/decoder.h"
+#include "strata/encoder.hpp"
+
+namespace {
+
+strata::EncodeStats contract_and_check(const strata::Mesh& m, uint32_t base_triangles = 32) {
+  strata::EncodeOptions opt;
+  opt.base_triangles = base_triangles;
+  strata::EncodeStats st;
+  std::vector<uint8_t> s = testutil::check_round_trip(m, opt, &st);
+  // At most base_triangles, except that the mesh is never emptied: when every contraction left
+  // would remove all that remains (a pair of opposite triangles, a tetrahedron), it stops.
+  CHECK(st.base_triangles <= std::max<uint32_t>(base_triangles, 4));
+  REQUIRE(st.preserving_base_triangles > base_triangles);  // the phase has work to do
+  CHECK(st.contractions > 0);
+  // The header says which levels change topology, and the level list agrees.
+  testutil::Decoded d = testutil::decode(s, s.size(), 0);
+  REQUIRE(d.status == STRATA_OK);
+  CHECK((d.h.flags & STRATA_FLAG_CONTRACTION) != 0);
+  CHECK(d.h.contraction_levels == st.contraction_levels);
+  CHECK(d.indices.size() / 3 == st.base_triangles);
+  std::vector<strata_level_info> lv(d.h.level_count);
+  uint32_t n = 0;
+  REQUIRE(strata_stream_levels(s.data(), s.size(), lv.data(), (uint32_t)lv.size(), &n) == STRATA_OK);
+  REQUIRE(n == d.h.level_count);
+  for (uint32_t k = 1; k < n; ++k)
+    CHECK(lv[k].kind == (k <= d.h.contraction_levels ? STRATA_LEVEL_CONTRACTION : STRATA_LEVEL_REFINE));
+  CHECK(lv[st.contraction_levels].triangle_count == st.preserving_base_triangles);
+  return st;
+}
+
+strata::Mesh necklace(int n) {
+  strata::Mesh m;
+  for (int i = 0; i < n; ++i) meshgen::append(m, meshgen::sphere(6, 8, 0.5), 1.1 * i, 0, 0);
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("contraction: a necklace of 16 spheres reaches the base size", "[contraction]") {
+  contract_and_check(necklace(16));
+  // A closed component ends as two triangles at least: sixteen of them cannot all stay in 8,
+  // so whole spheres vanish, their last vertices isolated.
+  strata::EncodeStats st = contract_and_check(necklace(16), 8);
+  CHECK(st.contraction_vanished > 0);
+  CHECK(st.contraction_type1 > 0);
+  CHECK(st.contraction_type2 > 0);
+}
+
+TEST_CASE("contraction: tetrahedra vanish through isolated vertices", "[contraction]") {
+  // Contracting a face of a tetrahedron degenerates the other three (type II): its fourth
+  // vertex and the survivor are left isolated, and the component is gone.
+  strata::Mesh m;
+  for (int i = 0; i < 10; ++i) {
+    const uint32_t a = meshgen::add_vertex(m, 2.0 * i, 0, 0), b = meshgen::add_vertex(m, 2.0 * i + 1, 0, 0),
+                   c = meshgen::add_vertex(m, 2.0 * i, 1, 0), d = meshgen::add_vertex(m, 2.0 * i, 0, 1);
+    meshgen::add_tri(m, a, c, b);
+    meshgen::add_tri(m, a, b, d);
+    meshgen::add_tri(m, b, c, d);
+    meshgen::add_tri(m, c, a, d);
+  }
+  strata::EncodeStats st = contract_and_check(m, 4);
+  CHECK(st.contraction_isolated > 0);
+  CHECK(st.contraction_vanished > 0);
+}
+
+TEST_CASE("contraction: a genus-20 surface reaches the base size", "[contraction]") {
+  std::vector<std::array<int, 3>> holes;
+  for (int i = 0; i < 20; ++i) holes.push_back({1 + 2 * i, 1, 0});
+  contract_and_check(meshgen::voxel_surface(41, 3, 1, holes));
+}
+
+TEST_CASE("contraction: a 500-triangle soup reaches the base size", "[contraction]") {
+  contract_and_check(meshgen::soup(200, 500, 7));
+}
+
+TEST_CASE("contraction: duplicated and reversed triangles are type III", "[contraction]") {
+  // Every triangle of a sphere twice, every third one also reversed: each contraction meets t's
+  // copies.
+  strata::Mesh s = meshgen::sphere(8, 10), m = s;
+  for (size_t t = 0; t < s.triangle_count(); ++t) {
+    meshgen::add_tri(m, s.triangles[3 * t], s.triangles[3 * t + 1], s.triangles[3 * t + 2]);
+    if (t % 3 == 0) meshgen::add_tri(m, s.triangles[3 * t + 2], s.triangles[3 * t + 1], s.triangles[3 * t]);
+  }
+  strata::EncodeStats st = contract_and_check(m);
+  CHECK(st.contraction_type3 > 0);
+}
+
+TEST_CASE("contraction: --base-triangles is the bound, --preserve-topology skips the phase", "[contraction]") {
+  const strata::Mesh m = necklace(16);
+  for (uint32_t n : {1u, 8u, 64u}) {
+    INFO("base triangles " << n);
+    contract_and_check(m, n);
+  }
+  strata::EncodeOptions opt;
+  opt.preserve_topology = true;
+  strata::EncodeStats st;
+  testutil::check_round_trip(m, opt, &st);
+  CHECK(st.contractions == 0);
+  CHECK(st.contraction_levels == 0);
+  CHECK(st.base_triangles == st.preserving_base_triangles);
+  CHECK(st.base_triangles > 32);  // four spheres keep their layering base
+}
+
+// The shared inverse on a hand-made record: a triangular hole (t is not a triangle of the mesh)
+// with a type III copy, type II triangles of each class of third vertex, type I corners going
+// to each vertex of t, and an isolated vertex; coded by the encoder's coder, read back by the
+// decoder's, both giving the expected mesh.
+namespace {
+
+struct HandOracle {
+  strata::ContractRecord rec{};
+  uint8_t t3[1] = {1};
+  uint16_t iso_pos[3] = {50, 60, 70};
+  std::vector<std::array<uint32_t, 4>> t2;  // cls, idx, edge, rev
+  std::vector<uint32_t> t1_by_slot;         // slot -> 0, 1, 2
+  uint32_t count() { return 1; }
+  void record(uint32_t, strata::ContractRecord* r) { *r = rec; }
+  void type2(uint32_t, uint32_t j, uint32_t* cls, uint32_t* idx, uint32_t* e, int* rev) {
+    *cls = t2[j][0];
+    *idx = t2[j][1];
+    *e = t2[j][2];
+    *rev = (int)t2[j][3];
+  }
+  uint32_t type1(uint32_t, uint32_t t) { return t1_by_slot[t]; }
+  void expanded(uint32_t, uint32_t, uint32_t) {}
+};
+
+struct SmallMesh {
+  std::vector<uint32_t> tri, cn, vf, layer, cnext;
+  std::vector<uint16_t> q;
+  strata::DynMesh m{};
+  SmallMesh(uint32_t vcap, uint32_t tcap, const std::vector<uint32_t>& tris, uint32_t vcount) {
+    tri.assign(3 * tcap, 0);
+    std::copy(tris.begin(), tris.end(), tri.begin());
+    cn.assign(3 * tcap, strata::kNone);
+    vf.assign(vcap, strata::kNone);
+    layer.assign(vcap, 0);
+    cnext.assign(vcap, strata::kNone);
+    q.assign(3 * vcap, 100);
+    m.vcap = vcap;
+    m.tcap = tcap;
+    m.vcount = vcount;
+    m.tcount = (uint32_t)(tris.size() / 3);
+    m.tri = tri.data();
+    m.corner_next = cn.data();
+    m.vfirst = vf.data();
+    m.q = q.data();
+    m.layer = layer.data();
+    m.cnext = cnext.data();
+    m.work_limit = 1u << 20;
+    strata::dm_relink_all(m);
+  }
+  std::vector<std::array<uint32_t, 3>> sorted() const {
+    std::vector<std::array<uint32_t, 3>> r;
+    for (uint32_t t = 0; t < m.tcount; ++t) r.push_back(testutil::canonical(tri[3 * t], tri[3 * t + 1], tri[3 * t + 2]));
+    std::sort(r.begin(), r.end());
+    return r;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("contraction: the inverse rebuilds a hole, type II/III triangles and isolated vertices", "[contraction]") {
+  // Coarse mesh: survivor 0 with a fan of three triangles over 1, 2, 3; vertex 4 elsewhere.
+  const std::vector<uint32_t> coarse = {0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 4};
+  HandOracle o;
+  o.rec.exists = 1;
+  o.rec.s = 0;
+  o.rec.hole = 1;
+  o.rec.n3 = 1;
+  o.rec.t3_orient = o.t3;
+  o.rec.n_iso = 1;
+  o.rec.n2 = 3;
+  const uint16_t pos[3][3] = {{90, 100, 110}, {120, 80, 95}, {85, 125, 100}};
+  for (int j = 0; j < 3; ++j)
+    for (int k = 0; k < 3; ++k) o.rec.pos[j][k] = pos[j][k];
+  o.rec.iso_pos = o.iso_pos;
+  // New vertices: v1 = 5, v2 = 6, isolated = 7. Type II: (0, 5, x = slot 1 of 0's list),
+  // (6, 5, 7) reversed on edge (v1, v2) with the isolated vertex, (6, 0, 4) on edge (v2, s)
+  // with any vertex.
+  o.t2 = {{0, 1, 0, 0}, {1, 0, 1, 1}, {2, 4, 2, 0}};
+  o.t1_by_slot = {0, 1, 2, 0};  // slot 0 stays at 0, slot 1 goes to v1, slot 2 to v2
+  SmallMesh enc(8, 12, coarse, 5), dec(8, 12, coarse, 5);
+  for (int k = 0; k < 3; ++k) enc.q[k] = dec.q[k] = (uint16_t)((pos[0][k] + pos[1][k] + pos[2][k] + 1) / 3);
+  // The slot the type II record names: the second "other vertex" in 0's corner list.
+  uint32_t slot_x;
+  {
+    const uint32_t c = enc.m.vfirst[0], t = c / 3, j = c % 3;
+    slot_x = enc.tri[3 * t + (j + 2) % 3];
+  }
+  std::vector<uint8_t> cb(256), gb(256);
+  strata::ConnEncCoder cc, gc;
+  cc.rc.init(cb.data(), cb.size());
+  gc.rc.init(gb.data(), gb.size());
+  strata::ContractModels me;
+  me.init();
+  REQUIRE(strata::contract_level_code(cc, gc, o, enc.m, me, 12, nullptr) == STRATA_OK);
+  cb.resize(cc.rc.finish());
+  gb.resize(gc.rc.finish());
+  strata::ConnDecCoder cd, gd;
+  cd.rc.init(cb.data(), cb.size());
+  gd.rc.init(gb.data(), gb.size());
+  strata::ContractModels md;
+  md.init();
+  strata::NullContractOracle none;
+  uint32_t first_changed = 8;
+  REQUIRE(strata::contract_level_code(cd, gd, none, dec.m, md, 12, &first_changed) == STRATA_OK);
+  CHECK(first_changed == 0);
+  CHECK(dec.m.vcount == 8);
+  CHECK(dec.sorted() == enc.sorted());
+  CHECK(dec.q == enc.q);
+  // Expected: the hole stays open (no (0, 5, 6)), its type III copy reversed (0, 6, 5).
+  std::vector<std::array<uint32_t, 3>> want;
+  auto add = [&](uint32_t a, uint32_t b, uint32_t c) { want.push_back(testutil::canonical(a, b, c)); };
+  add(0, 6, 5);
+  add(0, 5, slot_x);
+  add(6, 5, 7);
+  add(6, 0, 4);
+  add(1, 3, 4);
+  // Type I: slot 0 keeps 0, slot 1 meets v1 = 5, slot 2 meets v2 = 6 (slots in the coarse order).
+  {
+    const uint32_t tris[3][3] = {{0, 1, 2}, {0, 2, 3}, {0, 3, 1}};
+    for (uint32_t t = 0; t < 3; ++t) {
+      const uint32_t to = o.t1_by_slot[t] == 0 ? 0 : o.t1_by_slot[t] == 1 ? 5 : 6;
+      add(to, tris[t][1], tris[t][2]);
+    }
+  }
+  std::sort(want.begin(), want.end());
+  CHECK(dec.sorted() == want);
+  // Positions: the partners and the isolated vertex as recorded, the survivor recovered from the
+  // barycentre.
+  for (int k = 0; k < 3; ++k) {
+    CHECK(dec.q[k] == pos[0][k]);
+    CHECK(dec.q[3 * 5 + k] == pos[1][k]);
+    CHECK(dec.q[3 * 6 + k] == pos[2][k]);
+    CHECK(dec.q[3 * 7 + k] == o.iso_pos[k]);
+  }
+  // A truncated record is refused, never read past.
+  strata::ConnDecCoder cd2, gd2;
+  cd2.rc.init(cb.data(), cb.size() / 2);
+  gd2.rc.init(gb.data(), gb.size());
+  SmallMesh dec2(8, 12, coarse, 5);
+  strata::ContractModels md2;
+  md2.init();
+  strata_status s2 = strata::contract_level_code(cd2, gd2, none, dec2.m, md2, 12, nullptr);
+  CHECK((s2 != STRATA_OK || cd2.rc.overran() || dec2.sorted() != want));
+}
