@@ -8,5 +8,12 @@ target_include_directories(strata_encoder PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/common/src)
 target_link_libraries(strata_encoder PUBLIC strata_decoder strata_common PRIVATE tinyobjloader::tinyobjloader)
 
+# Pictures of a stream's levels (`strata render`) and the small image toolkit the benchmark's
+# plots share: libpng, on the encoder side only (the decoder never links it). Not installed.
+find_package(PNG REQUIRED)
+add_library(strata_render STATIC render/render.cpp render/image.cpp render/font.cpp)
+target_include_directories(strata_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/render)
+target_link_libraries(strata_render PUBLIC strata_decoder PRIVATE PNG::PNG)
+
 add_executable(strata cli/strata.cpp)
-target_link_libraries(strata PRIVATE strata_encoder)
+target_link_libraries(strata PRIVATE strata_encoder strata_render)

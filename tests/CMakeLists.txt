@@ -1,9 +1,10 @@
 find_package(Catch2 2 REQUIRED)
+find_package(PNG REQUIRED)  # test_render.cpp reads the PNGs back
 include(Catch)
 
 file(GLOB STRATA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(strata_tests main.cpp ${STRATA_TEST_SOURCES})
-target_link_libraries(strata_tests PRIVATE strata_encoder strata_decoder strata_common Catch2::Catch2)
+target_link_libraries(strata_tests PRIVATE strata_encoder strata_render strata_decoder strata_common Catch2::Catch2 PNG::PNG)
 target_include_directories(strata_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/common/src)
 target_compile_definitions(strata_tests PRIVATE STRATA_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 if(CMAKE_CROSSCOMPILING AND NOT CMAKE_CROSSCOMPILING_EMULATOR)

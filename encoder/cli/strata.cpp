@@ -2,6 +2,7 @@
 //   strata encode IN -o OUT.strata [--bits N] [--single]
 //   strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N]
 //   strata info IN.strata [--json]
+//   strata render IN.strata -o OUT.png [--levels 0,2,last|all] [--size WxH] [--edges] [--smooth] [--view az,el]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include "strata/decoder.h"
 #include "strata/encoder.hpp"
 #include "strata/mesh.hpp"
+#include "render.hpp"
 
 namespace {
 
@@ -24,7 +26,9 @@ int usage(FILE* f) {
                "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--single] [--no-verify]\n"
                "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--chunk N] [--ascii]\n"
                "  strata info IN.strata [--json]\n"
-               "  strata bench IN.strata [--json] [--repeat R]\n");
+               "  strata bench IN.strata [--json] [--repeat R]\n"
+               "  strata render IN.strata -o OUT.png [--levels 0,2,last|all] [--size WxH] [--edges] [--smooth]\n"
+               "                [--view AZ,EL]\n");
   return f == stderr ? 2 : 0;
 }
 
@@ -51,6 +55,7 @@ struct Args {
   size_t chunk = 0;          // decode: feed the streaming decoder this many bytes at a time
   int repeat = 0;            // bench: decodes to time (0: about a second's worth)
   bool json = false, ascii = false, verify = true, single = false;
+  strata::render::RenderOptions render;  // render
 };
 
 long long parse_number(const std::string& opt, const std::string& v, long long lo, long long hi) {
@@ -60,6 +65,29 @@ long long parse_number(const std::string& opt, const std::string& v, long long l
     throw std::runtime_error(opt + " takes a number from " + std::to_string(lo) + " to " + std::to_string(hi) +
                              ", got '" + v + "'");
   return x;
+}
+
+// "WxH" for --size: two whole numbers.
+void parse_size(const std::string& v, int* w, int* h) {
+  const size_t x = v.find('x');
+  if (x == std::string::npos) throw std::runtime_error("--size takes WxH (e.g. 1280x400), got '" + v + "'");
+  *w = (int)parse_number("--size width", v.substr(0, x), 1, 16384);
+  *h = (int)parse_number("--size height", v.substr(x + 1), 1, 16384);
+}
+
+// "AZ,EL" for --view: degrees, elevation within -89..89.
+void parse_view(const std::string& v, double* az, double* el) {
+  const size_t c = v.find(',');
+  auto num = [&](const std::string& t, double lo, double hi, const char* what) {
+    char* end = nullptr;
+    double x = std::strtod(t.c_str(), &end);
+    if (t.empty() || !end || *end || !(x >= lo && x <= hi))
+      throw std::runtime_error(std::string("--view takes AZ,EL in degrees (") + what + "), got '" + v + "'");
+    return x;
+  };
+  if (c == std::string::npos) throw std::runtime_error("--view takes AZ,EL in degrees (e.g. 30,20), got '" + v + "'");
+  *az = num(v.substr(0, c), -360, 360, "azimuth -360 to 360");
+  *el = num(v.substr(c + 1), -89, 89, "elevation -89 to 89");
 }
 
 Args parse(int argc, char** argv) {
@@ -80,6 +108,11 @@ Args parse(int argc, char** argv) {
     else if (s == "--ascii") a.ascii = true;
     else if (s == "--no-verify") a.verify = false;
     else if (s == "--single") a.single = true;
+    else if (s == "--levels") a.render.levels = value();
+    else if (s == "--size") parse_size(value(), &a.render.width, &a.render.height);
+    else if (s == "--view") parse_view(value(), &a.render.azimuth, &a.render.elevation);
+    else if (s == "--edges") a.render.edges = true;
+    else if (s == "--smooth") a.render.smooth = true;
     else if (s == "--preserve-topology") {}  // the default until topology-changing levels exist
     else if (!s.empty() && s[0] == '-') throw std::runtime_error("unknown option " + s);
     else a.pos.push_back(s);
@@ -277,6 +310,26 @@ int cmd_bench(const Args& a) {
   return 0;
 }
 
+// Draws the chosen levels side by side into one PNG.
+int cmd_render(const Args& a) {
+  if (a.pos.size() != 1 || a.out.empty()) return usage(stderr);
+  std::vector<uint8_t> d = read_file(a.pos[0]);
+  std::vector<strata::render::LevelMesh> lv;
+  strata::render::Image img;
+  try {
+    img = strata::render::render_stream(d.data(), d.size(), a.render, &lv);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(a.pos[0] + ": " + e.what());
+  }
+  strata::render::write_png(a.out, img);
+  std::printf("%s: %zu level(s) (", a.pos[0].c_str(), lv.size());
+  for (size_t i = 0; i < lv.size(); ++i)
+    std::printf("%s%u: %u triangles, %llu bytes", i ? "; " : "", lv[i].level, lv[i].triangles,
+                (unsigned long long)lv[i].bytes);
+  std::printf(") -> %s (%dx%d)\n", a.out.c_str(), img.width, img.height);
+  return 0;
+}
+
 const char* kind_name(uint32_t k) { return k == STRATA_LEVEL_BASE ? "base" : "refine"; }
 
 int cmd_info(const Args& a) {
@@ -355,6 +408,7 @@ int main(int argc, char** argv) {
     if (cmd == "decode") return cmd_decode(a);
     if (cmd == "info") return cmd_info(a);
     if (cmd == "bench") return cmd_bench(a);
+    if (cmd == "render") return cmd_render(a);
     std::fprintf(stderr, "strata: unknown command '%s'\n", cmd.c_str());
     return usage(stderr);
   } catch (const std::exception& e) {
