@@ -27,6 +27,11 @@ add_test(NAME cli_round_trip
   COMMAND ${CMAKE_COMMAND} -DSTRATA=$<TARGET_FILE:strata> -DIN=${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_round_trip.cmake)
 
+# strata render: a deterministic PNG of the right size; bad options refused.
+add_test(NAME cli_render
+  COMMAND ${CMAKE_COMMAND} -DSTRATA=$<TARGET_FILE:strata> -DIN=${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_render -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_render.cmake)
+
 # Install test: `cmake --install` to a scratch prefix, then a C project outside the tree finds
 # it with find_package(Strata COMPONENTS decoder), links Strata::decoder and decodes a stream
 # the strata tool made; the same consumer through add_subdirectory of the source tree.
