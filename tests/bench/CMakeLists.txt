@@ -1,4 +1,4 @@
-# Strata vs Draco corpus benchmark (built only with -DSTRATA_BUILD_BENCH=ON; not part of the tests).
+# Corpus benchmarks: Strata vs Draco, and rate-distortion vs meshoptimizer (built only with -DSTRATA_BUILD_BENCH=ON; not part of the tests).
 find_package(draco REQUIRED)
 
 add_executable(strata_bench_corpus bench_corpus.cpp)
@@ -18,3 +18,11 @@ if(NOT EXISTS ${PROJECT_SOURCE_DIR}/encoder/src/mesh_io.cpp)
   message(STATUS "strata_bench_corpus: encoder/src/mesh_io.cpp not found, using the bench's local OFF reader")
   target_compile_definitions(strata_bench_corpus PRIVATE STRATA_BENCH_LOCAL_OFF=1)
 endif()
+
+# Rate-distortion of Strata's levels against meshoptimizer (its codecs + zstd, and an LOD chain
+# from meshopt_simplify), with a log-log plot drawn by the render tool's image code.
+find_package(meshoptimizer REQUIRED)
+find_package(zstd REQUIRED)
+add_executable(strata_bench_rd bench_rd.cpp)
+target_link_libraries(strata_bench_rd PRIVATE strata_encoder strata_render strata_decoder
+  meshoptimizer::meshoptimizer zstd::libzstd_shared)

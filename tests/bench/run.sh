@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
-# Builds strata_bench_corpus in Release and runs it on the corpus.
-#   tests/bench/run.sh [CORPUS_DIR] [extra bench options...]
+# Builds the corpus benchmarks in Release and runs them on the corpus.
+#   tests/bench/run.sh [CORPUS_DIR] [extra strata_bench_corpus options...]
 # CORPUS_DIR defaults to ../shared/corpus (relative to the repo root); BUILD_DIR (environment)
-# defaults to build-bench in the repo root. Writes tests/bench/results.md, results.csv and rd.csv
-# (rate-distortion, one row per level; not rewritten with --no-rd).
+# defaults to build-bench in the repo root. BENCH (environment): "corpus", "rd" or "all" (the
+# default) picks the programs:
+#   strata_bench_corpus (Strata vs Draco) writes tests/bench/results.md, results.csv and rd.csv
+#     (rate-distortion, one row per level; not rewritten with --no-rd);
+#   strata_bench_rd (Strata's levels vs meshoptimizer) writes tests/bench/rd.md and rd.png and
+#     merges its rows (strata_progressive, meshopt_full, meshopt_lod) into rd.csv.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -13,16 +17,28 @@ cd "$root"
 corpus="${1:-../shared/corpus}"
 [ $# -gt 0 ] && shift
 build="${BUILD_DIR:-build-bench}"
+which="${BENCH:-all}"
+case "$which" in corpus|rd|all) ;; *) echo "run.sh: BENCH must be corpus, rd or all, not '$which'" >&2; exit 2;; esac
 
 generator=()
 if [ ! -f "$build/CMakeCache.txt" ] && command -v ninja >/dev/null 2>&1; then generator=(-G Ninja); fi
 cmake -S "$root" -B "$build" "${generator[@]}" -DSTRATA_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release \
   -DSTRATA_BUILD_TESTS=OFF >/dev/null
-cmake --build "$build" --target strata_bench_corpus
+targets=()
+[ "$which" != rd ] && targets+=(strata_bench_corpus)
+[ "$which" != corpus ] && targets+=(strata_bench_rd)
+cmake --build "$build" --target "${targets[@]}"
 
 status=0
-"$build/tests/bench/strata_bench_corpus" "$corpus" --md "$here/results.md" --csv "$here/results.csv" \
-  --rd-csv "$here/rd.csv" "$@" || status=$?
-echo "wrote $here/results.md, $here/results.csv and $here/rd.csv" >&2
+if [ "$which" != rd ]; then
+  "$build/tests/bench/strata_bench_corpus" "$corpus" --md "$here/results.md" --csv "$here/results.csv" \
+    --rd-csv "$here/rd.csv" "$@" || status=$?
+  echo "wrote $here/results.md, $here/results.csv and $here/rd.csv" >&2
+fi
+if [ "$which" != corpus ]; then
+  "$build/tests/bench/strata_bench_rd" "$corpus" --md "$here/rd.md" --rd-csv "$here/rd.csv" \
+    --plot "$here/rd.png" >/dev/null || { s=$?; [ $status -eq 0 ] && status=$s; }
+  echo "wrote $here/rd.md and $here/rd.png, merged meshoptimizer rows into $here/rd.csv" >&2
+fi
 # 3: a mesh failed or a round trip was not exact (the results are still written).
 exit $status
