@@ -94,7 +94,7 @@ constexpr int kSuper = 2;  // supersampling factor of the mesh area (box-filtere
 constexpr Rgb kInk{40, 40, 48}, kRule{200, 200, 205}, kEdge{30, 34, 44};
 constexpr double kBase[3] = {0.80, 0.74, 0.62};  // surface color (linear weights of 255)
 
-int scale_for(int panel_w) { return std::clamp(panel_w / 160, 1, 4); }
+int scale_for(int panel_w) { return std::clamp(panel_w / 140, 1, 4); }
 constexpr int kLinePitch = kCellH + 2;  // label line spacing, at scale 1
 int label_height(int scale) { return kLabelLines * kLinePitch * scale + 4 * scale; }
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Prints the README's benchmark tables from tests/bench/results.csv and rd.csv (written by
+"""Prints the README's benchmark tables from tests/bench/results.csv, rd.csv and rd.md (written by
 tests/bench/run.sh), so every number in the README comes from one benchmark run."""
 import csv
 import math
@@ -62,3 +62,14 @@ for r in rd:
         continue
     print(f"| {r['codec']} | {r['level']} | {int(r['triangles']):,} | {int(r['bytes']):,} | "
           f"{8 * int(r['bytes']) / T:.2f} | {float(r['rms']):.2e} | {float(r['max']):.2e} |")
+
+# The medians of strata_bench_rd (Strata's levels vs meshoptimizer), as rd.md has them.
+rd_md = os.path.join(here, "rd.md")
+if os.path.exists(rd_md):
+    text = open(rd_md).read()
+    start, end = text.find("## Medians over the folder"), text.find("## Per mesh")
+    if start >= 0 and end > start:
+        print()
+        print("From tests/bench/rd.md (strata_bench_rd):")
+        print()
+        print(text[start + len("## Medians over the folder"):end].strip())
