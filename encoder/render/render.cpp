@@ -277,10 +277,10 @@ Layout layout_for(int panels, int width, int height) {
   l.width = width;
   l.height = height;
   l.panel_h = height - l.label_h;
-  if (width <= 0 || height <= 0 || width > 16384 || height > 16384 || panel_w < 48 || l.panel_h < 48)
+  if (width <= 0 || height <= 0 || width > 8192 || height > 8192 || panel_w < 48 || l.panel_h < 48)
     throw std::runtime_error("--size " + std::to_string(width) + "x" + std::to_string(height) + " is too small or too large for " +
                              std::to_string(panels) + " panel(s): each needs at least 48 pixels across and 48 + " +
-                             std::to_string(l.label_h) + " down, and the image at most 16384 either way");
+                             std::to_string(l.label_h) + " down, and the image at most 8192 either way");
   return l;
 }
 
