@@ -35,9 +35,11 @@ include(GNUInstallDirs)
 
 # Flags that make common/ and decoder/ freestanding: no exceptions, no RTTI, no C++ standard
 # library headers at all (-nostdinc++ makes <vector>, <new> or <cstdint> fail to compile).
+# -ffp-contract=off: no fused multiply-add in the dequantization, so every target (aarch64 and
+# Cortex-M4 have FMA, x86-64 and wasm32 do not) writes bit-identical positions.
 set(STRATA_FREESTANDING_FLAGS
   $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti -fno-threadsafe-statics -nostdinc++>
-  -ffreestanding -fno-builtin-malloc -fno-builtin-free)
+  -ffreestanding -fno-builtin-malloc -fno-builtin-free -ffp-contract=off)
 
 add_subdirectory(common)
 add_subdirectory(decoder)
