@@ -1,4 +1,13 @@
-# Examples: decode a .strata file with the C API and with the C++17 wrapper.
+# Examples: decode a .strata file with the C API and with the C++17 wrapper. Cross targets
+# get their own: a bare-metal Cortex-M image (bare_metal/) and a wasm32 module (wasm/).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "wasm")
+  add_subdirectory(wasm)
+  return()
+elseif(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  add_subdirectory(bare_metal)
+  return()
+endif()
+
 add_executable(strata_example_decode_file_c decode_file.c)
 target_link_libraries(strata_example_decode_file_c PRIVATE strata_decoder)
 set_target_properties(strata_example_decode_file_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)

@@ -1,0 +1,47 @@
+/* Minimal Cortex-M start-up for the bare-metal example: a vector table, a reset handler that
+ * copies .data and zeroes .bss, and ARM semihosting for output and the exit code. No C
+ * library start-up (the image links with -nostartfiles) and no heap. */
+#include <stddef.h>
+#include <stdint.h>
+
+int main(void);
+
+extern uint32_t __data_load[], __data_start[], __data_end[], __bss_start[], __bss_end[], __stack_top[];
+
+/* Semihosting call: BKPT 0xAB with the operation in r0 and its argument in r1. */
+static uint32_t semihost(uint32_t op, const void* arg) {
+  register uint32_t r0 __asm__("r0") = op;
+  register const void* r1 __asm__("r1") = arg;
+  __asm__ volatile("bkpt 0xab" : "+r"(r0) : "r"(r1) : "memory");
+  return r0;
+}
+
+void semihost_puts(const char* s) { semihost(0x04u /* SYS_WRITE0 */, s); }
+
+static void __attribute__((noreturn)) semihost_exit(int status) {
+  /* SYS_EXIT: ADP_Stopped_ApplicationExit is a clean exit (status 0), anything else is a
+   * failure (ADP_Stopped_RunTimeErrorUnknown). */
+  semihost(0x18u, (const void*)(uintptr_t)(status == 0 ? 0x20026u : 0x20023u));
+  for (;;) {}
+}
+
+void Reset_Handler(void) {
+#if defined(__ARM_FP)
+  /* Hard-float build: enable the FPU (CP10 and CP11 full access) before any float code. */
+  *(volatile uint32_t*)0xE000ED88u |= 0xFu << 20;
+  __asm__ volatile("dsb\n\tisb" ::: "memory");
+#endif
+  for (uint32_t *s = __data_load, *d = __data_start; d < __data_end;) *d++ = *s++;
+  for (uint32_t* d = __bss_start; d < __bss_end;) *d++ = 0;
+  semihost_exit(main());
+}
+
+static void Fault_Handler(void) {
+  semihost_puts("strata: fault\n");
+  semihost_exit(1);
+}
+
+__attribute__((section(".vectors"), used)) static void (*const vectors[16])(void) = {
+    (void (*)(void))__stack_top, Reset_Handler, Fault_Handler, Fault_Handler, Fault_Handler,
+    Fault_Handler, Fault_Handler, 0, 0, 0, 0, Fault_Handler, Fault_Handler, 0, Fault_Handler,
+    Fault_Handler};
