@@ -30,6 +30,7 @@ extern const size_t strata_embedded_stream_size;
 
 /* startup.c */
 void semihost_puts(const char* s);
+uint32_t stack_used(void);
 
 static char* put_str(char* p, const char* s) {
   while (*s) *p++ = *s++;
@@ -117,6 +118,8 @@ int main(void) {
   p = put_dec(p, out.triangle_count);
   p = put_str(p, " triangles, workspace ");
   p = put_dec(p, (uint32_t)ws_size);
+  p = put_str(p, " bytes, stack ");
+  p = put_dec(p, stack_used());
   p = put_str(p, " bytes, digest ");
   p = put_hex(p, digest);
 #ifdef STRATA_EXPECT_DIGEST

@@ -18,6 +18,16 @@ static uint32_t semihost(uint32_t op, const void* arg) {
 
 void semihost_puts(const char* s) { semihost(0x04u /* SYS_WRITE0 */, s); }
 
+/* The stack runs down from __stack_top towards .bss. Reset_Handler paints the free RAM in
+ * between, so stack_used() can tell the deepest the stack went. */
+#define STACK_PAINT 0x5AA5C33Cu
+
+uint32_t stack_used(void) {
+  const uint32_t* p = __bss_end;
+  while (p < __stack_top && *p == STACK_PAINT) ++p;
+  return (uint32_t)((uintptr_t)__stack_top - (uintptr_t)p);
+}
+
 static void __attribute__((noreturn)) semihost_exit(int status) {
   /* SYS_EXIT: ADP_Stopped_ApplicationExit is a clean exit (status 0), anything else is a
    * failure (ADP_Stopped_RunTimeErrorUnknown). */
@@ -33,6 +43,8 @@ void Reset_Handler(void) {
 #endif
   for (uint32_t *s = __data_load, *d = __data_start; d < __data_end;) *d++ = *s++;
   for (uint32_t* d = __bss_start; d < __bss_end;) *d++ = 0;
+  uint32_t here;
+  for (uint32_t* d = __bss_end; d < &here - 64;) *d++ = STACK_PAINT;
   semihost_exit(main());
 }
 
