@@ -35,9 +35,11 @@ include(GNUInstallDirs)
 
 # Flags that make common/ and decoder/ freestanding: no exceptions, no RTTI, no C++ standard
 # library headers at all (-nostdinc++ makes <vector>, <new> or <cstdint> fail to compile).
+# -ffp-contract=off: no fused multiply-add in the dequantization, so every target (aarch64 and
+# Cortex-M4 have FMA, x86-64 and wasm32 do not) writes bit-identical positions.
 set(STRATA_FREESTANDING_FLAGS
   $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti -fno-threadsafe-statics -nostdinc++>
-  -ffreestanding -fno-builtin-malloc -fno-builtin-free)
+  -ffreestanding -fno-builtin-malloc -fno-builtin-free -ffp-contract=off)
 
 add_subdirectory(common)
 add_subdirectory(decoder)
@@ -50,6 +52,9 @@ endif()
 if(STRATA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+    add_subdirectory(tests/cross)   # tests under qemu (toolchains/aarch64-linux-gnu.cmake)
+  endif()
 endif()
 if(STRATA_BUILD_BENCH)
   add_subdirectory(tests/bench)
