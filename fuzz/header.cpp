@@ -56,16 +56,19 @@ bool reference_accepts(const uint8_t* d) {
   const uint64_t packets = le32(d + 24), maxp = le32(d + 28), stream = le64(d + 32);
   const uint64_t Vb = le32(d + 68), Tb = le32(d + 72), E = le32(d + 76), C = le32(d + 80);
   const unsigned bits = d[40];
-  if (flags != 0 || d[41] || d[42] || d[43]) return false;
-  for (size_t i = 84; i < kCrcAt; ++i)
-    if (d[i]) return false;
+  // Flag bit 0: a contracted base, with base_contour_count and contraction_levels at 84 and 88.
+  const bool contracted = flags == 1;
+  const uint64_t BC = le32(d + 84), CL = le32(d + 88);
+  if (flags > 1 || d[41] || d[42] || d[43]) return false;
+  if (!contracted && (BC || CL)) return false;
   if (C < 1 || C > V) return false;  // contours of the finest level
   if (bits < 8 || bits > 16) return false;
   if (V < 3 || V > kMaxCount || T < 1 || T > kMaxCount || V > 3 * T) return false;
   if (Vb < 3 || Vb > V || Tb < 1 || Tb > T || Vb > 3 * Tb) return false;
-  if (T - Tb > 2 * (V - Vb)) return false;  // a refinement adds one vertex, at most two triangles
+  if (!contracted && T - Tb > 2 * (V - Vb)) return false;  // a refinement adds one vertex, at most two triangles
   if (E > 3 * Tb) return false;
-  if (levels < 1 || levels > 256 || packets != levels + 1) return false;
+  if (levels < 1 || levels > 256 || packets != levels + 1 + (contracted ? 1 : 0)) return false;
+  if (contracted && (CL < 1 || CL >= levels || BC < 1 || BC > Vb)) return false;
   if (levels == 1 && (Vb != V || Tb != T)) return false;
   if (maxp == 0 || stream < kH + packets * 12 || stream > kH + packets * (12 + maxp)) return false;
   for (int i = 0; i < 4; ++i)
@@ -82,7 +85,7 @@ bool reference_accepts(const uint8_t* d) {
 bool counts_valid(const strata_header& h) {
   return h.vertex_count <= kMaxCount && h.triangle_count <= kMaxCount && h.base_vertex_count <= h.vertex_count &&
          h.base_triangle_count <= h.triangle_count && (uint64_t)h.extra_edges <= 3ull * h.base_triangle_count &&
-         h.contour_count <= h.vertex_count;
+         h.contour_count <= h.vertex_count && h.base_contour_count <= h.base_vertex_count;
 }
 
 void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
@@ -93,7 +96,7 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
   const uint64_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count, E = h.extra_edges;
   const uint64_t floor = 12 * T + 6 * V;                      // triangles and quantized positions
   // Any sane layout: 64 bytes per element, plus 1 MiB for fixed tables and red zones.
-  const uint64_t ceiling = 64 * (V + T + Vb + E + (uint64_t)h.contour_count) + (1u << 20);
+  const uint64_t ceiling = 64 * (V + T + Vb + E + (uint64_t)h.contour_count + h.base_contour_count) + (1u << 20);
   if (counts_valid(h) && ceiling <= (uint64_t)SIZE_MAX) FUZZ_CHECK(s == STRATA_OK);
   if (s != STRATA_OK) {
     FUZZ_CHECK(s == STRATA_E_LIMIT);
@@ -103,7 +106,8 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
 }
 
 void check_accepted(const strata_header& h) {
-  FUZZ_CHECK(h.version_major == 1 && h.flags == 0 && h.level_count >= 1 && h.packet_count == h.level_count + 1);
+  FUZZ_CHECK(h.version_major == 1 && h.flags <= STRATA_FLAG_CONTRACTION && h.level_count >= 1 &&
+             h.packet_count == h.level_count + 1 + (h.flags & STRATA_FLAG_CONTRACTION));
   FUZZ_CHECK(h.vertex_count >= 3 && h.vertex_count <= kMaxCount);
   FUZZ_CHECK(h.triangle_count >= 1 && h.triangle_count <= kMaxCount);
   FUZZ_CHECK((uint64_t)h.vertex_count <= 3ull * h.triangle_count);
