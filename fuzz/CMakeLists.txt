@@ -71,6 +71,22 @@ endfunction()
 strata_fuzz_target(decode_oneshot LIBS strata_decoder)
 strata_fuzz_target(decode_oneshot_nocrc SOURCE decode_oneshot.cpp LIBS strata_decoder_nocrc)
 strata_fuzz_target(header LIBS strata_decoder)
+# Streaming against one-shot, buffer sizes around the exact ones, and the shared record code
+# below the packet framing: all three on the CRC-less copy, so mutations reach the decoding.
+strata_fuzz_target(decode_stream LIBS strata_decoder_nocrc)
+strata_fuzz_target(sizing LIBS strata_decoder_nocrc)
+strata_fuzz_target(records LIBS strata_decoder_nocrc)
+target_include_directories(fuzz_records PRIVATE ${PROJECT_SOURCE_DIR}/common/src)  # levels.h, rc.h (read-only)
+if(NOT STRATA_FUZZ)
+  # An open bug in common/src/refine.h (fuzz/README.md, "Open bugs"): this passes while the
+  # strict harness still aborts on the input. Once it is fixed, it fails: delete this test and
+  # the harness's non-strict escape.
+  add_test(NAME fuzz_records_open_bug
+    COMMAND ${CMAKE_COMMAND} -E env STRATA_FUZZ_STRICT=1 $<TARGET_FILE:fuzz_records>
+            ${STRATA_FUZZ_REGRESSIONS}/fuzz_records/intra_fans_overlap_degenerate)
+  set_tests_properties(fuzz_records_open_bug PROPERTIES
+    PASS_REGULAR_EXPRESSION "invariant violated: v\\[0\\] != v\\[1\\]")
+endif()
 if(TARGET strata_encoder)
   strata_fuzz_target(roundtrip LIBS strata_encoder)
   strata_fuzz_target(mesh_parsers LIBS strata_encoder)

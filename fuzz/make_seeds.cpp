@@ -2,6 +2,9 @@
 // a hole, a Moebius strip, two triangles sharing an edge, a triangle soup), as
 //   OUT/fuzz_decode_oneshot/, OUT/fuzz_decode_oneshot_nocrc/, OUT/fuzz_header/
 //       .strata streams from strata::encode at 8, 12 and 16 bits, progressive and single-level
+//   OUT/fuzz_sizing/        the same streams
+//   OUT/fuzz_decode_stream/ the same streams behind 4 PRNG seed bytes (chunking and step budget)
+//   OUT/fuzz_records/       ring-mesh parameters + the level packets' sections as records
 //   OUT/fuzz_roundtrip/     the byte format of roundtrip_input.h (int8 and raw-float modes)
 //   OUT/fuzz_mesh_parsers/  a format byte + OFF, ASCII and binary PLY, OBJ, ASCII and binary STL
 // Usage: make_seeds OUT
@@ -174,6 +177,33 @@ std::vector<uint8_t> to_roundtrip(const strata::Mesh& m, int bits, bool raw) {
   return v;
 }
 
+// fuzz_records input (records.cpp): mode, ring parameters, then one segment per level packet
+// of the stream: its connectivity and geometry sections as the c and g bytes (at most 255
+// each), so the record decoders start from real coder output.
+std::vector<uint8_t> records_seed(const std::vector<uint8_t>& s, int bits, uint32_t salt) {
+  std::vector<uint8_t> v = {(uint8_t)(((bits - 8) << 4) | (salt & 7)), (uint8_t)(salt * 7), 5, 6, 7, 9, 11, 13};
+  size_t pos = 96;
+  for (int packet = 0; pos + 12 <= s.size(); ++packet) {
+    uint32_t len;
+    std::memcpy(&len, &s[pos + 4], 4);
+    if (pos + 12 + len > s.size()) break;
+    if (packet >= 2 && len >= 12) {
+      const uint8_t* p = &s[pos + 12];
+      uint32_t cb;
+      std::memcpy(&cb, p + 8, 4);
+      if (cb > len - 12) cb = len - 12;
+      const uint32_t gb = len - 12 - cb, c = cb < 255 ? cb : 255, g = gb < 255 ? gb : 255;
+      v.push_back((uint8_t)(packet * 5));
+      v.push_back((uint8_t)c);
+      v.insert(v.end(), p + 12, p + 12 + c);
+      v.push_back((uint8_t)g);
+      v.insert(v.end(), p + 12 + cb, p + 12 + cb + g);
+    }
+    pos += 12 + len;
+  }
+  return v;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -183,9 +213,9 @@ int main(int argc, char** argv) {
   }
   try {
     const fs::path out = argv[1];
-    const char* stream_targets[] = {"fuzz_decode_oneshot", "fuzz_decode_oneshot_nocrc", "fuzz_header"};
-    for (const char* t : {"fuzz_decode_oneshot", "fuzz_decode_oneshot_nocrc", "fuzz_header", "fuzz_roundtrip",
-                          "fuzz_mesh_parsers"}) {
+    const char* stream_targets[] = {"fuzz_decode_oneshot", "fuzz_decode_oneshot_nocrc", "fuzz_header", "fuzz_sizing"};
+    for (const char* t : {"fuzz_decode_oneshot", "fuzz_decode_oneshot_nocrc", "fuzz_header", "fuzz_sizing",
+                          "fuzz_decode_stream", "fuzz_records", "fuzz_roundtrip", "fuzz_mesh_parsers"}) {
       fs::remove_all(out / t);  // no stale seeds from an older generator
       fs::create_directories(out / t);
     }
@@ -204,6 +234,13 @@ int main(int argc, char** argv) {
           const std::vector<uint8_t> s = strata::encode(m, opt);
           const std::string file = name + "_" + std::to_string(bits) + (progressive ? "" : "_single") + ".strata";
           for (const char* t : stream_targets) write(out / t / file, s), ++files;
+          // fuzz_decode_stream: 4 bytes of PRNG seed first (two chunkings per stream).
+          for (uint32_t seed : {0x12345678u, 0x9abcdef1u + (uint32_t)bits}) {
+            std::vector<uint8_t> v = {(uint8_t)seed, (uint8_t)(seed >> 8), (uint8_t)(seed >> 16), (uint8_t)(seed >> 24)};
+            v.insert(v.end(), s.begin(), s.end());
+            write(out / "fuzz_decode_stream" / (std::to_string(seed) + "_" + file), v), ++files;
+          }
+          if (progressive) write(out / "fuzz_records" / file, records_seed(s, bits, (uint32_t)files)), ++files;
         }
       write(out / "fuzz_roundtrip" / (name + "_int8"), to_roundtrip(m, 12, false));
       write(out / "fuzz_roundtrip" / (name + "_raw"), to_roundtrip(m, 16, true));

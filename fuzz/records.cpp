@@ -1,0 +1,308 @@
+// fuzz_records: the entropy decoder (common/src/rc.h) and the shared refinement code
+// (common/src/levels.h: level_code, inter_level_code, level_packet_code with the null
+// oracles) on arbitrary bytes, below the packet framing. The headers are included read-only.
+//
+// Input:
+//   byte 0      mode: bits 0-1 pick the record kind of every segment when < 3 (0 intra-layer
+//               level_code, 1 inter_level_code, 2 level_packet_code), 3 = per segment; bit 2
+//               keeps geomorph parents; bit 3 closes the mesh with an apex; bits 4-7 the
+//               position bits (8 + x % 9)
+//   byte 1      rings 1..6 (x % 6 + 1), spare vertices (x >> 3) * 4
+//   bytes 2-7   ring sizes, 3 + x % 14
+//   then segments until the input ends: [kind/predictor byte][c length byte][c bytes][g length
+//   byte][g bytes]; each section is copied into an exact-size buffer (a read past it trips ASan).
+//
+// The mesh: a disk of concentric closed rings around a centre vertex (optionally capped), the
+// layering the decoder's base traversal would give it (layer ids 0, 2, 4, ... so inter-layer
+// contours fit between; contour ranks 2i present, 2i+1 absent), consistently wound. The same
+// DynMesh and models persist over the segments, as they do over a stream's levels.
+//
+// Invariants checked (abort on violation):
+// - rc.h: values the encoder writes (bits, Exp-Golomb unsigned and signed values, direct bits,
+//   drawn from the input) decode back exactly, with no overrun; arbitrary bytes decode to values
+//   in range (get_uint fails only on a 32-bit prefix, get_sint magnitudes <= 2^31-1);
+// - every segment returns OK, E_CORRUPT or E_LIMIT, with the work counter bounded;
+// - after OK: counts within capacity, grown by the reported insertions; every triangle has three
+//   distinct vertices < vcount; the corner lists hold exactly the corners of the live triangles;
+//   contour links stay < vcount; quantized positions on the grid; new parents are older
+//   vertices.
+//
+// Open bug (fuzz/README.md, "Open bugs"): intra_apply (common/src/refine.h) validates both
+// sides before it applies either, and the fans of the two sides can share triangles, so an
+// accepted record leaves degenerate triangles (v, v, x). Until it is fixed this harness stops
+// quietly on such an input; STRATA_FUZZ_STRICT=1 in the environment makes it abort instead
+// (CTest fuzz_records_open_bug replays regressions/fuzz_records/intra_fans_overlap_degenerate
+// that way and expects the abort).
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "fuzz_check.h"
+#include "levels.h"
+
+using namespace strata;
+
+namespace {
+
+struct Bytes {  // exact-size heap copy
+  uint8_t* p;
+  size_t n;
+  Bytes(const uint8_t* d, size_t len) : p((uint8_t*)std::malloc(len ? len : 1)), n(len) {
+    if (p && len) std::memcpy(p, d, len);
+  }
+  ~Bytes() { std::free(p); }
+  Bytes(const Bytes&) = delete;
+  Bytes& operator=(const Bytes&) = delete;
+};
+
+// rc.h on its own: a sequence of symbols drawn from the input, encoded then decoded.
+void fuzz_rc(const uint8_t* d, size_t n) {
+  struct Sym {
+    int kind;  // 0 bit, 1 uint, 2 sint, 3 direct
+    uint32_t v;
+    int nbits, model;
+  };
+  std::vector<Sym> syms;
+  for (size_t i = 0; i + 4 < n && syms.size() < 256; i += 5) {
+    Sym s{d[i] & 3, (uint32_t)d[i + 1] | (uint32_t)d[i + 2] << 8 | (uint32_t)d[i + 3] << 16 | (uint32_t)d[i + 4] << 24,
+          0, (d[i] >> 2) & 3};
+    if (s.kind == 0) s.v &= 1;
+    if (s.kind == 1) s.v = (d[i] & 0x80) ? s.v : s.v >> (s.v & 31);  // both huge and small values
+    if (s.kind == 1 && s.v == 0xFFFFFFFFu) s.v--;                     // the binarization's maximum is 2^32-2
+    if (s.kind == 2) { int32_t x = (int32_t)s.v; if (x == INT32_MIN) x = INT32_MAX; s.v = (uint32_t)((d[i] & 0x80) ? x : x >> (s.v & 31)); }
+    if (s.kind == 3) { s.nbits = 1 + (int)(s.v % 24); s.v &= (1u << s.nbits) - 1; }
+    syms.push_back(s);
+  }
+  Prob bits_e[4], bits_d[4];
+  UintModel um_e[4], um_d[4];
+  SintModel sm_e[4], sm_d[4];
+  prob_init(bits_e, 4);
+  prob_init(bits_d, 4);
+  for (int k = 0; k < 4; ++k) { um_e[k].init(); um_d[k].init(); sm_e[k].init(); sm_d[k].init(); }
+  std::vector<uint8_t> out(64 + 12 * syms.size());
+  RangeEncoder enc;
+  enc.init(out.data(), out.size());
+  for (const Sym& s : syms) {
+    if (s.kind == 0) enc.bit(bits_e[s.model], (int)s.v);
+    else if (s.kind == 1) put_uint(enc, um_e[s.model], s.v);
+    else if (s.kind == 2) put_sint(enc, sm_e[s.model], (int32_t)s.v);
+    else enc.direct(s.v, s.nbits);
+  }
+  const size_t len = enc.finish();
+  FUZZ_CHECK(!enc.overflow && len <= out.size());
+  Bytes coded(out.data(), len);
+  RangeDecoder dec;
+  dec.init(coded.p, coded.n);
+  for (const Sym& s : syms) {
+    if (s.kind == 0) FUZZ_CHECK((uint32_t)dec.bit(bits_d[s.model]) == s.v);
+    else if (s.kind == 1) { uint32_t v; FUZZ_CHECK(get_uint(dec, um_d[s.model], &v) && v == s.v); }
+    else if (s.kind == 2) { int32_t v; FUZZ_CHECK(get_sint(dec, sm_d[s.model], &v) && v == (int32_t)s.v); }
+    else FUZZ_CHECK(dec.direct(s.nbits) == s.v);
+  }
+  FUZZ_CHECK(!dec.overran());
+
+  // The same models on the raw bytes.
+  Bytes raw(d, n);
+  RangeDecoder r;
+  r.init(raw.p, raw.n);
+  UintModel um;
+  SintModel sm;
+  um.init();
+  sm.init();
+  for (size_t i = 0; i < 2 * n + 8 && r.overrun < 64; ++i) {
+    uint32_t v;
+    int32_t x;
+    switch (i % 3) {
+      case 0: if (!get_uint(r, um, &v)) FUZZ_CHECK(v == 0); break;
+      case 1: if (get_sint(r, sm, &x)) FUZZ_CHECK(x != INT32_MIN); else FUZZ_CHECK(x == 0); break;
+      default: FUZZ_CHECK(r.direct(13) < (1u << 13)); break;
+    }
+    FUZZ_CHECK(r.pos <= r.size);
+  }
+}
+
+struct Mesh {
+  std::vector<uint32_t> tri, corner_next, vfirst, layer, cnext, parent, starts, runs;
+  std::vector<uint16_t> q;
+  DynMesh m;
+  uint32_t n_ranks = 0;
+};
+
+// A disk of rings (sizes[0..rings)) around vertex 0, optionally capped by an apex.
+void build(Mesh& M, const uint32_t* sizes, uint32_t rings, bool cap, uint32_t spare, int bits) {
+  std::vector<uint32_t> first(rings + 1);
+  uint32_t nv = 1;
+  for (uint32_t r = 0; r < rings; ++r) first[r] = nv, nv += sizes[r];
+  const uint32_t apex = cap ? nv++ : kNone;
+  std::vector<uint32_t> t;
+  auto tri = [&](uint32_t a, uint32_t b, uint32_t c) { t.push_back(a); t.push_back(b); t.push_back(c); };
+  auto ring = [&](uint32_t r, uint32_t i) { return first[r] + i % sizes[r]; };
+  for (uint32_t i = 0; i < sizes[0]; ++i) tri(0, ring(0, i), ring(0, i + 1));  // counter-clockwise fan
+  for (uint32_t r = 0; r + 1 < rings; ++r) {  // band between ring r (inner) and r + 1
+    const uint32_t a = sizes[r], b = sizes[r + 1];
+    uint32_t i = 0, j = 0;
+    while (i < a || j < b) {
+      if (j >= b || (i < a && (uint64_t)(i + 1) * b < (uint64_t)(j + 1) * a)) {
+        tri(ring(r, i + 1), ring(r, i), ring(r + 1, j));
+        ++i;
+      } else {
+        tri(ring(r + 1, j), ring(r + 1, j + 1), ring(r, i));
+        ++j;
+      }
+    }
+  }
+  if (cap)
+    for (uint32_t i = 0; i < sizes[rings - 1]; ++i) tri(apex, ring(rings - 1, i + 1), ring(rings - 1, i));
+  const uint32_t nt = (uint32_t)(t.size() / 3);
+  const uint32_t vcap = nv + spare, tcap = nt + 2 * spare + 2;
+  M.tri.assign(3 * (size_t)tcap, kNone);
+  std::copy(t.begin(), t.end(), M.tri.begin());
+  M.corner_next.assign(3 * (size_t)tcap, kNone);
+  M.vfirst.assign(vcap, kNone);
+  M.layer.assign(vcap, 0);
+  M.cnext.assign(vcap, kNone);
+  M.parent.assign(2 * (size_t)vcap, kNone);
+  M.runs.assign(vcap, 0);
+  M.q.assign(3 * (size_t)vcap, 0);
+  const uint32_t maxq = (1u << bits) - 1, mid = maxq / 2;
+  // Layers 0, 2, 4, ...; contour ranks 2i (present) and 2i + 1 (absent: room for an
+  // inter-layer contour).
+  M.n_ranks = 2 * (rings + 1) + 1;
+  M.starts.assign(M.n_ranks, kNone);
+  M.starts[0] = 0;
+  for (int k = 0; k < 3; ++k) M.q[k] = (uint16_t)mid;
+  for (uint32_t r = 0; r < rings; ++r) {
+    for (uint32_t i = 0; i < sizes[r]; ++i) {
+      const uint32_t v = first[r] + i;
+      M.layer[v] = 2 * (r + 1);
+      M.cnext[v] = ring(r, i + 1);
+      // A rough circle of radius r + 1 on the grid (q = mid + radius * cos / sin), z = layer.
+      const int32_t rad = (int32_t)((r + 1) * (maxq / 16));
+      const uint32_t phase = (uint32_t)(((uint64_t)i << 16) / sizes[r]);  // of a turn, in 2^-16
+      const int32_t cx = (int32_t)(phase < 32768 ? 32768 - 2 * (int32_t)phase % 65536 : 2 * (int32_t)phase - 98304);
+      const int32_t sy = (int32_t)((phase + 16384) % 65536 < 32768 ? 32768 - 2 * (int32_t)((phase + 16384) % 65536) : 2 * (int32_t)((phase + 16384) % 65536) - 98304);
+      M.q[3 * (size_t)v] = (uint16_t)(mid + (int64_t)rad * cx / 32768);
+      M.q[3 * (size_t)v + 1] = (uint16_t)(mid + (int64_t)rad * sy / 32768);
+      M.q[3 * (size_t)v + 2] = (uint16_t)(r * 3 % (maxq + 1));
+    }
+    M.starts[2 * (r + 1)] = first[r];
+  }
+  if (cap) {
+    M.layer[apex] = 2 * (rings + 1);
+    M.starts[2 * (rings + 1)] = apex;
+    for (int k = 0; k < 3; ++k) M.q[3 * (size_t)apex + k] = (uint16_t)mid;
+  }
+  DynMesh& m = M.m;
+  m.vcap = vcap;
+  m.tcap = tcap;
+  m.vcount = nv;
+  m.tcount = nt;
+  m.tri = M.tri.data();
+  m.corner_next = M.corner_next.data();
+  m.vfirst = M.vfirst.data();
+  m.q = M.q.data();
+  m.layer = M.layer.data();
+  m.cnext = M.cnext.data();
+  m.parent = nullptr;
+  m.work = 0;
+  m.work_limit = 4096ull * ((uint64_t)vcap + tcap) + (1u << 20);  // the decoder's budget
+  dm_relink_all(m);
+}
+
+bool has_degenerate(const DynMesh& m) {
+  for (uint32_t t = 0; t < m.tcount; ++t) {
+    const uint32_t* v = m.tri + 3 * (size_t)t;
+    if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) return true;
+  }
+  return false;
+}
+
+void check_mesh(const Mesh& M, uint32_t vcount_before, int bits) {
+  const DynMesh& m = M.m;
+  FUZZ_CHECK(m.vcount <= m.vcap && m.tcount <= m.tcap && m.vcount >= vcount_before);
+  std::vector<uint32_t> corners(3 * (size_t)m.tcount, 0);
+  for (uint32_t t = 0; t < m.tcount; ++t) {
+    const uint32_t* v = m.tri + 3 * (size_t)t;
+    FUZZ_CHECK(v[0] < m.vcount && v[1] < m.vcount && v[2] < m.vcount);
+    FUZZ_CHECK(v[0] != v[1] && v[1] != v[2] && v[0] != v[2]);
+  }
+  size_t seen = 0;
+  for (uint32_t v = 0; v < m.vcount; ++v) {
+    for (uint32_t c = m.vfirst[v], guard = 0; c != kNone; c = m.corner_next[c]) {
+      FUZZ_CHECK(++guard <= 3 * m.tcount && c < 3 * m.tcount && m.tri[c] == v && corners[c]++ == 0);
+      ++seen;
+    }
+    FUZZ_CHECK(m.cnext[v] == kNone || m.cnext[v] < m.vcount);
+    for (int k = 0; k < 3; ++k) FUZZ_CHECK(m.q[3 * (size_t)v + k] <= (1u << bits) - 1);
+  }
+  FUZZ_CHECK(seen == 3 * (size_t)m.tcount);  // every live corner is listed once
+  if (m.parent)
+    for (uint32_t v = vcount_before; v < m.vcount; ++v)
+      FUZZ_CHECK(m.parent[2 * (size_t)v] < m.vcount && m.parent[2 * (size_t)v + 1] < m.vcount);
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  fuzz_rc(data, size);
+  if (size < 8) return 0;
+  const uint8_t mode = data[0];
+  const int bits = 8 + (mode >> 4) % 9;
+  const uint32_t rings = data[1] % 6 + 1, spare = (uint32_t)(data[1] >> 3) * 4;
+  uint32_t sizes[6];
+  for (uint32_t r = 0; r < 6; ++r) sizes[r] = 3 + data[2 + r] % 14;
+  Mesh M;
+  build(M, sizes, rings, (mode & 8) != 0, spare, bits);
+  if (mode & 4) M.m.parent = M.parent.data();
+  check_mesh(M, M.m.vcount, bits);  // the generator itself
+
+  LevelState st;
+  st.init();
+  size_t pos = 8;
+  for (int seg = 0; seg < 32 && pos + 2 <= size; ++seg) {
+    const uint8_t kb = data[pos++];
+    const uint32_t clen = data[pos++];
+    const size_t cl = clen < size - pos ? clen : size - pos;
+    Bytes c(data + pos, cl);
+    pos += cl;
+    size_t gl = 0;
+    if (pos < size) {
+      const uint32_t glen = data[pos++];
+      gl = glen < size - pos ? glen : size - pos;
+    }
+    Bytes g(data + pos, gl);
+    pos += gl;
+    ConnDecCoder cd, gd;
+    cd.rc.init(c.p, c.n);
+    gd.rc.init(g.p, g.n);
+    const int kind = (mode & 3) == 3 ? kb % 3 : (mode & 3);
+    const uint32_t before = M.m.vcount, tbefore = M.m.tcount;
+    const uint64_t work_before = M.m.work;
+    uint32_t inserted = 0;
+    strata_status s;
+    if (kind == 0) {
+      NullLevelOracle o;
+      s = level_code(cd, gd, o, M.m, st.intra, M.starts.data(), M.n_ranks, bits, (uint32_t)(kb >> 2) % kPredCount, &inserted);
+    } else if (kind == 1) {
+      NullInterOracle o;
+      s = inter_level_code(cd, gd, o, M.m, st.inter, M.starts.data(), M.n_ranks, bits, M.runs.data(),
+                           (uint32_t)M.runs.size(), &inserted);
+    } else {
+      NullPacketOracle o;
+      s = level_packet_code(cd, gd, o, M.m, st, M.starts.data(), M.n_ranks, bits, M.runs.data(),
+                            (uint32_t)M.runs.size(), &inserted);
+    }
+    FUZZ_CHECK(s == STRATA_OK || s == STRATA_E_CORRUPT || s == STRATA_E_LIMIT);
+    // The walks are bounded: the budget, plus what one refinement may spend past the last check.
+    FUZZ_CHECK(M.m.work - work_before <= M.m.work_limit + 64ull * (M.m.vcap + M.m.tcap) + 4096);
+    if (s != STRATA_OK) break;  // the decoder stops at the first error
+    FUZZ_CHECK(M.m.vcount == before + inserted);
+    FUZZ_CHECK(M.m.tcount >= tbefore);
+    for (uint32_t r = 0; r < M.n_ranks; ++r) FUZZ_CHECK(M.starts[r] == kNone || M.starts[r] < M.m.vcount);
+    static const bool strict = std::getenv("STRATA_FUZZ_STRICT") != nullptr;
+    if (!strict && has_degenerate(M.m)) return 0;  // the open bug above
+    check_mesh(M, before, bits);
+  }
+  return 0;
+}
