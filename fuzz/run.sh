@@ -3,8 +3,9 @@
 # generates the seed corpora, and runs each chosen target for a fixed time.
 #
 # Usage: fuzz/run.sh [-s SECONDS] [-b BUILD_DIR] [-k] [TARGET...] [-- LIBFUZZER_FLAGS...]
-#   TARGET   fuzz_decode_oneshot, fuzz_decode_oneshot_nocrc, fuzz_header, fuzz_roundtrip,
-#            fuzz_mesh_parsers, or "all". Default: the decoder targets (the first three).
+#   TARGET   fuzz_decode_oneshot, fuzz_decode_oneshot_nocrc, fuzz_decode_stream, fuzz_sizing,
+#            fuzz_header, fuzz_records, fuzz_roundtrip,
+#            fuzz_mesh_parsers, or "all". Default: the six decoder targets (all but the last two).
 #   -s       seconds per target (default 60)
 #   -b       build directory (default build-fuzz at the repository root)
 #   -k       keep going after a crash (-fork=1 -ignore_crashes=1): every crash is saved, and
@@ -24,13 +25,13 @@ while [ $# -gt 0 ]; do
     -s) seconds="$2"; shift 2 ;;
     -b) build="$(realpath -m "$2")"; shift 2 ;;
     -k) keep=(-fork=1 -ignore_crashes=1); shift ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     --) shift; extra=("$@"); break ;;
-    all) targets+=(fuzz_decode_oneshot fuzz_decode_oneshot_nocrc fuzz_header fuzz_roundtrip fuzz_mesh_parsers); shift ;;
+    all) targets+=(fuzz_decode_oneshot fuzz_decode_oneshot_nocrc fuzz_decode_stream fuzz_sizing fuzz_header fuzz_records fuzz_roundtrip fuzz_mesh_parsers); shift ;;
     *) targets+=("$1"); shift ;;
   esac
 done
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_decode_oneshot fuzz_decode_oneshot_nocrc fuzz_header)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_decode_oneshot fuzz_decode_oneshot_nocrc fuzz_decode_stream fuzz_sizing fuzz_header fuzz_records)
 
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DSTRATA_FUZZ=ON -DSTRATA_SANITIZE=address,undefined -DSTRATA_BUILD_TESTS=OFF >/dev/null || exit 1
