@@ -65,3 +65,9 @@ if(TARGET strata_example_static_buffers)
   set_tests_properties(example_static_buffers PROPERTIES FIXTURES_REQUIRED examples_stream
     PASS_REGULAR_EXPRESSION "level: 9216 triangles, 4608 vertices")
 endif()
+
+# The malformed-mesh corpus through the command line: each file is refused with a non-zero
+# exit and a one-line message naming it.
+add_test(NAME cli_bad_input
+  COMMAND ${CMAKE_COMMAND} -DSTRATA=$<TARGET_FILE:strata> -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/data/bad
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bad -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.cmake)
