@@ -71,6 +71,12 @@ endfunction()
 strata_fuzz_target(decode_oneshot LIBS strata_decoder)
 strata_fuzz_target(decode_oneshot_nocrc SOURCE decode_oneshot.cpp LIBS strata_decoder_nocrc)
 strata_fuzz_target(header LIBS strata_decoder)
+# Streaming against one-shot, buffer sizes around the exact ones, and the shared record code
+# below the packet framing: all three on the CRC-less copy, so mutations reach the decoding.
+strata_fuzz_target(decode_stream LIBS strata_decoder_nocrc)
+strata_fuzz_target(sizing LIBS strata_decoder_nocrc)
+strata_fuzz_target(records LIBS strata_decoder_nocrc)
+target_include_directories(fuzz_records PRIVATE ${PROJECT_SOURCE_DIR}/common/src)  # levels.h, rc.h (read-only)
 if(TARGET strata_encoder)
   strata_fuzz_target(roundtrip LIBS strata_encoder)
   strata_fuzz_target(mesh_parsers LIBS strata_encoder)

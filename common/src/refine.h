@@ -45,6 +45,10 @@ static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uin
   if (n == 0) return t0 == kNone ? STRATA_OK : STRATA_E_CORRUPT;
   if (t0 == kNone) return STRATA_E_CORRUPT;
   const uint32_t* t0v = m.tri + 3 * (size_t)t0;
+  // Both sides are validated before either is applied; a hostile record whose fans share
+  // triangles would meet v in a triangle the other side changed: refused (the mesh is left
+  // half refined, and the decoder stops at the error).
+  if (apply && tri_has(t0v, v)) return STRATA_E_CORRUPT;
   const uint32_t pm = tri_third(t0v, vL, vR);
   if (pm == kNone) return STRATA_E_CORRUPT;
   int sigma;  // 1: the side is wound as the polygon (vL, p_1, ..., p_n, vR)
@@ -59,6 +63,7 @@ static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uin
     if (dm_edge_others(m, vL, p, excl, &t, &z) != 1 || z == kNone || z == vR) return STRATA_E_CORRUPT;
     // Coarse (vL, z, p) wound as the polygon when sigma.
     if (tri_wound(m.tri + 3 * (size_t)t, vL, z) != sigma) return STRATA_E_CORRUPT;
+    if (apply && tri_has(m.tri + 3 * (size_t)t, v)) return STRATA_E_CORRUPT;
     if (apply) dm_replace(m, t, vL, v);  // (vL, z, p) becomes (v, z, p), wound as it was
     excl = t;
     p = z;
@@ -72,6 +77,7 @@ static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uin
     if (dm_edge_others(m, vR, p, excl, &t, &z) != 1 || z == kNone || z == vL) return STRATA_E_CORRUPT;
     // Coarse (vR, p, z) wound as the polygon when sigma.
     if (tri_wound(m.tri + 3 * (size_t)t, vR, p) != sigma) return STRATA_E_CORRUPT;
+    if (apply && tri_has(m.tri + 3 * (size_t)t, v)) return STRATA_E_CORRUPT;
     if (apply) dm_replace(m, t, vR, v);  // (vR, p, z) becomes (v, p, z)
     excl = t;
     p = z;
