@@ -258,3 +258,18 @@ TEST_CASE("contraction: the inverse rebuilds a hole, type II/III triangles and i
   strata_status s2 = strata::contract_level_code(cd2, gd2, none, dec2.m, md2, 12, nullptr);
   CHECK((s2 != STRATA_OK || cd2.rc.overran() || dec2.sorted() != want));
 }
+
+TEST_CASE("contraction: topology-keeping contractions come first", "[contraction]") {
+  // A closed genus-0 surface contracts to the base without changing its topology: every level
+  // is a sphere (a contraction removes two vertices, so 8 triangles are always within reach).
+  strata::EncodeStats st = contract_and_check(meshgen::voxel_surface(6, 5, 4, {}), 8);
+  CHECK(st.preserving_contractions == st.contractions);
+  CHECK(st.topology_level == 0);
+  for (const auto& l : st.levels) CHECK(!l.changes_topology);
+  // Sixteen spheres in eight triangles must lose components: only the coarsest levels change
+  // the topology, and the level where they stop has the input's.
+  strata::EncodeStats st2 = contract_and_check(necklace(16), 8);
+  CHECK(st2.preserving_contractions < st2.contractions);
+  CHECK(st2.topology_level >= 1);
+  for (size_t k = 1; k < st2.levels.size(); ++k) CHECK(st2.levels[k].changes_topology == (k <= st2.topology_level));
+}

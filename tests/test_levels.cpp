@@ -77,6 +77,7 @@ void check_levels_with(const strata::Mesh& m, const strata::EncodeOptions& opt) 
   if (opt.preserve_topology) CHECK(CL == 0);
   else CHECK(st.base_triangles <= std::max<size_t>(opt.base_triangles, 1));
   if (CL) CHECK(st.levels[CL].triangles == st.preserving_base_triangles);
+  CHECK(st.topology_level <= CL);
   std::vector<uint32_t> input;
   for (size_t t = 0; t < m.triangle_count(); ++t) {
     uint32_t a = m.triangles[3 * t], b = m.triangles[3 * t + 1], c = m.triangles[3 * t + 2];
@@ -111,7 +112,9 @@ void check_levels_with(const strata::Mesh& m, const strata::EncodeOptions& opt) 
     CHECK(std::count(used.begin(), used.end(), 0) == 0);
     // The input's topology on every level from the coarsest topology-preserving one on
     // (intra- and inter-layer levels never change it; contraction levels may).
-    if (k >= CL) CHECK(topology(L.indices) == want);
+    if (k >= st.topology_level) CHECK(topology(L.indices) == want);
+    CHECK(lv[k].changes_topology == (st.levels[k].changes_topology ? 1u : 0u));
+    if (k > st.topology_level) CHECK(lv[k].changes_topology == 0);
     if (k > 0) {
       // Levels grow, and the earlier vertices keep their index and position (a contraction
       // level also moves survivors back: from first_new_vertex on, which the export reports).

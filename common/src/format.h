@@ -25,6 +25,8 @@ enum PacketType : uint8_t {
   kPacketContraction = 4,       // one level of triangle expansions (topology non-preserving)
   kPacketLayering = 5,          // the layering of the mesh the expansions rebuilt (no level)
 };
+// Packet flags (contraction packets only): the level changes the topology.
+constexpr uint8_t kPacketFlagTopology = 1;
 // Header flags.
 constexpr uint32_t kFlagContraction = 1;  // the base is contracted: contraction packets, then a layering packet
 constexpr uint32_t kMaxLevels = 255;

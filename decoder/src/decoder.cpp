@@ -146,7 +146,8 @@ strata_status session_packet(Session& S, const PacketView& pk) {
   const Header& h = S.h;
   Layout& l = S.l;
   const uint32_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count, Tb = h.base_triangle_count;
-  if (S.packets_done >= h.packet_count || pk.flags) return STRATA_E_CORRUPT;
+  if (S.packets_done >= h.packet_count || (pk.flags & ~(pk.type == kPacketContraction ? kPacketFlagTopology : 0)))
+    return STRATA_E_CORRUPT;
   const bool contracted = (h.flags & kFlagContraction) != 0;
   const uint32_t layering_packet = 2 + h.contraction_levels;  // contracted streams only
   S.level_reached = 0;
@@ -417,6 +418,7 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       li.connectivity_bytes = cbytes;
       li.geometry_bytes = pk.payload_bytes;
       li.kind = STRATA_LEVEL_BASE;
+      li.changes_topology = 0;
     } else if ((h.flags & kFlagContraction) && i == 2 + h.contraction_levels) {
       if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
       continue;  // the layering packet: no level of its own
@@ -429,6 +431,7 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       if (li.connectivity_bytes > pk.payload_bytes - 12) return STRATA_E_CORRUPT;
       li.geometry_bytes = pk.payload_bytes - 12 - li.connectivity_bytes;
       li.kind = contraction ? STRATA_LEVEL_CONTRACTION : STRATA_LEVEL_REFINE;
+      li.changes_topology = contraction && (pk.flags & kPacketFlagTopology) ? 1 : 0;
     }
     li.end_offset = pos;
     if (*count < capacity) levels[*count] = li;

@@ -204,9 +204,11 @@ int cmd_encode(const Args& a) {
   if (st.contractions) {
     // The paper's estimate for a contraction's connectivity: log2 of the vertex count (the
     // survivor's index) plus a few bits per incident triangle.
-    std::printf("  topology non-preserving phase: %zu triangle contractions in %zu levels (from %zu triangles to %zu): "
-                "connectivity %.1f bits and geometry %.1f bits per contraction, layering packet %zu bytes\n",
-                st.contractions, st.contraction_levels, st.preserving_base_triangles, st.base_triangles,
+    std::printf("  contraction phase: %zu triangle contractions (%zu keep the topology) in %zu levels (from %zu "
+                "triangles to %zu; the input's topology from level %zu, %zu triangles): connectivity %.1f bits and "
+                "geometry %.1f bits per contraction, layering packet %zu bytes\n",
+                st.contractions, st.preserving_contractions, st.contraction_levels, st.preserving_base_triangles,
+                st.base_triangles, st.topology_level, st.levels[st.topology_level].triangles,
                 st.contraction_bits / st.contractions, 8.0 * st.contraction_geometry_bytes / st.contractions,
                 st.layering_bytes);
   }
@@ -393,7 +395,7 @@ int cmd_info(const Args& a) {
                   "\"dc_per_dt\": %.3f, \"dgc_per_dt\": %.3f, \"kind\": \"%s\", \"changes_topology\": %s}%s\n",
                   i, lv[i].vertex_count, lv[i].triangle_count, (unsigned long long)lv[i].end_offset,
                   lv[i].connectivity_bytes, lv[i].geometry_bytes, rows[i].ct, rows[i].gct, rows[i].dct, rows[i].dgct,
-                  kind_name(lv[i].kind), lv[i].kind == STRATA_LEVEL_CONTRACTION ? "true" : "false",
+                  kind_name(lv[i].kind), lv[i].changes_topology ? "true" : "false",
                   i + 1 < lv.size() ? "," : "");
     std::printf("  ]\n}\n");
   } else {
@@ -409,14 +411,14 @@ int cmd_info(const Args& a) {
     std::printf("  workspace      %zu bytes (%.1f bytes/triangle)\n", r.workspace, r.workspace / T);
     std::printf("  levels         %zu (level 0 = base mesh; bits per triangle as in the paper's Table 1)\n", lv.size());
     if (r.h.flags & STRATA_FLAG_CONTRACTION)
-      std::printf("                 levels 1-%u expand contracted triangles: they change the topology (*)\n",
+      std::printf("                 levels 1-%u expand contracted triangles; those marked * change the topology\n",
                   r.h.contraction_levels);
     std::printf("    %5s %6s %9s %9s %10s %7s %8s %7s %9s\n", "level", "kind", "vertices", "triangles", "bytes", "C/T",
                 "(G+C)/T", "dC/dT", "d(G+C)/dT");
     for (size_t i = 0; i < lv.size(); ++i)
       std::printf("    %5zu %6s %9u %9u %10llu %7.2f %8.2f %7.2f %9.2f%s\n", i, kind_name(lv[i].kind),
                   lv[i].vertex_count, lv[i].triangle_count, (unsigned long long)lv[i].end_offset, rows[i].ct,
-                  rows[i].gct, rows[i].dct, rows[i].dgct, lv[i].kind == STRATA_LEVEL_CONTRACTION ? " *" : "");
+                  rows[i].gct, rows[i].dct, rows[i].dgct, lv[i].changes_topology ? " *" : "");
   }
   return 0;
 }

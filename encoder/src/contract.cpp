@@ -11,7 +11,7 @@ namespace strata {
 
 namespace {
 
-constexpr uint32_t kDead = 0xFFFFFFFFu;
+bool link_ok(uint32_t v, const std::vector<std::array<uint32_t, 3>>& tris);
 
 struct Work {
   std::vector<std::array<uint32_t, 3>> t;
@@ -54,6 +54,89 @@ struct Work {
     const double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2], z = u[0] * v[1] - u[1] * v[0];
     return 0.5 * std::sqrt(x * x + y * y + z * z);
   }
+  // Would contracting tr into s (partners b, c) keep the topology? Checked on the star: the
+  // links of every vertex around it stay one cycle or path, before and after, no vertex is left
+  // without triangles, and the Euler characteristic stays (V - E + F over the star's edges).
+  bool keeps_topology(uint32_t s, uint32_t b, uint32_t c, const std::vector<uint32_t>& star) const {
+    auto in_t = [&](uint32_t v) { return v == s || v == b || v == c; };
+    std::vector<uint32_t> around;  // every vertex of the star
+    for (uint32_t x : star)
+      for (uint32_t v : t[x]) around.push_back(v);
+    std::sort(around.begin(), around.end());
+    around.erase(std::unique(around.begin(), around.end()), around.end());
+    std::vector<uint8_t> gone(0);
+    auto after = [&](uint32_t x, std::array<uint32_t, 3>* out) {  // false: x degenerates
+      int n = 0;
+      for (uint32_t v : t[x]) n += in_t(v);
+      if (n >= 2) return false;
+      *out = t[x];
+      for (auto& v : *out)
+        if (v == b || v == c) v = s;
+      return true;
+    };
+    std::vector<std::array<uint32_t, 3>> lt;
+    int64_t e_before = 0, e_after = 0, f_removed = 0;
+    {
+      std::vector<std::pair<uint32_t, uint32_t>> eb, ea;
+      for (uint32_t x : star) {
+        std::array<uint32_t, 3> a{};
+        const bool keep = after(x, &a);
+        f_removed += !keep;
+        for (int j = 0; j < 3; ++j) {
+          uint32_t u = t[x][j], v = t[x][(j + 1) % 3];
+          if (in_t(u) || in_t(v)) eb.push_back({std::min(u, v), std::max(u, v)});
+          if (keep) {
+            u = a[j];
+            v = a[(j + 1) % 3];
+            if (u == s || v == s) ea.push_back({std::min(u, v), std::max(u, v)});
+          }
+        }
+      }
+      std::sort(eb.begin(), eb.end());
+      std::sort(ea.begin(), ea.end());
+      // Every edge in at most two triangles, before and after.
+      for (const auto* ev : {&eb, &ea})
+        for (size_t i = 0; i < ev->size();) {
+          size_t j = i;
+          while (j < ev->size() && (*ev)[j] == (*ev)[i]) ++j;
+          if (j - i > 2) return false;
+          i = j;
+        }
+      e_before = std::unique(eb.begin(), eb.end()) - eb.begin();
+      e_after = std::unique(ea.begin(), ea.end()) - ea.begin();
+    }
+    if (-2 - (e_after - e_before) - f_removed != 0) return false;  // delta V - delta E + delta F
+    for (uint32_t v : around) {
+      lt.clear();
+      for (uint32_t x : inc[v]) lt.push_back(t[x]);
+      if (!link_ok(v, lt)) return false;
+      if (v == b || v == c) continue;
+      lt.clear();
+      for (uint32_t x : inc[v]) {
+        std::array<uint32_t, 3> a;
+        if (std::binary_search(star.begin(), star.end(), x)) {
+          if (after(x, &a)) lt.push_back(a);
+        } else {
+          lt.push_back(t[x]);
+        }
+      }
+      if (v == s)
+        for (uint32_t x : inc[b]) {
+          std::array<uint32_t, 3> a;
+          if (std::find(inc[s].begin(), inc[s].end(), x) == inc[s].end() && after(x, &a)) lt.push_back(a);
+        }
+      if (v == s)
+        for (uint32_t x : inc[c]) {
+          std::array<uint32_t, 3> a;
+          if (std::find(inc[s].begin(), inc[s].end(), x) == inc[s].end() &&
+              std::find(inc[b].begin(), inc[b].end(), x) == inc[b].end() && after(x, &a))
+            lt.push_back(a);
+        }
+      if (!link_ok(v, lt)) return false;  // also refuses a vertex left with no triangle
+    }
+    return true;
+  }
+
   // A(t) * S(t), S(t) = max over the triangles sharing an edge with t of P(s) / P(t).
   double key(uint32_t tr) const {
     const double pt = perimeter(tr);
@@ -72,6 +155,47 @@ int count_in(const std::array<uint32_t, 3>& tr, uint32_t s, uint32_t b, uint32_t
   int n = 0;
   for (uint32_t v : tr) n += v == s || v == b || v == c;
   return n;
+}
+
+// Is the link of v in `tris` (the triangles around v) one cycle or one path, each link vertex
+// met by at most two link edges, the link edges distinct?
+bool link_ok(uint32_t v, const std::vector<std::array<uint32_t, 3>>& tris) {
+  if (tris.empty()) return false;
+  std::vector<std::pair<uint32_t, uint32_t>> e;
+  for (const auto& t : tris) {
+    int j = 0;
+    while (j < 3 && t[j] != v) ++j;
+    if (j == 3) return false;
+    uint32_t a = t[(j + 1) % 3], b = t[(j + 2) % 3];
+    if (a == v || b == v || a == b) return false;
+    e.push_back({std::min(a, b), std::max(a, b)});
+  }
+  std::sort(e.begin(), e.end());
+  if (std::adjacent_find(e.begin(), e.end()) != e.end()) return false;
+  std::vector<uint32_t> ends;
+  for (auto& x : e) { ends.push_back(x.first); ends.push_back(x.second); }
+  std::sort(ends.begin(), ends.end());
+  size_t deg1 = 0, nv = 0;
+  for (size_t i = 0; i < ends.size();) {
+    size_t j = i;
+    while (j < ends.size() && ends[j] == ends[i]) ++j;
+    if (j - i > 2) return false;
+    deg1 += j - i == 1;
+    ++nv;
+    i = j;
+  }
+  if (deg1 != 0 && deg1 != 2) return false;
+  // Connected: walk from one vertex along the edges.
+  std::vector<uint32_t> seen{e[0].first};
+  for (size_t grow = 1; grow;) {
+    grow = 0;
+    for (auto& x : e) {
+      bool a = std::find(seen.begin(), seen.end(), x.first) != seen.end();
+      bool b = std::find(seen.begin(), seen.end(), x.second) != seen.end();
+      if (a != b) { seen.push_back(a ? x.second : x.first); grow = 1; }
+    }
+  }
+  return seen.size() == nv;
 }
 
 }  // namespace
@@ -96,7 +220,17 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
   ContractResult res;
   const uint32_t target = std::max<uint32_t>(target_triangles, 1);
   std::vector<uint32_t> star;
-  while (w.n_alive > target && !pq.empty()) {
+  bool preserving = true;
+  while (w.n_alive > target) {
+    if (pq.empty()) {
+      if (!preserving) break;
+      // The topology-preserving phase is over: every triangle is a candidate again.
+      preserving = false;
+      res.preserving = res.ops.size();
+      for (uint32_t i = 0; i < T; ++i)
+        if (w.alive[i]) pq.push({w.key(i), i, ++w.version[i]});
+      continue;
+    }
     auto [k, tr, ver] = pq.top();
     pq.pop();
     if (!w.alive[tr] || ver != w.version[tr]) continue;
@@ -114,6 +248,7 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
     uint32_t removed = 0;
     for (uint32_t x : star) removed += count_in(w.t[x], s, b, c) >= 2;
     if (removed >= w.n_alive) continue;  // it would empty the mesh
+    if (preserving && !w.keeps_topology(s, b, c, star)) continue;
     ContractOp op;
     op.s = s;
     op.b = b;
@@ -184,6 +319,7 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
     for (uint32_t x : upd) pq.push({w.key(x), x, ++w.version[x]});
     res.ops.push_back(std::move(op));
   }
+  if (preserving) res.preserving = res.ops.size();
   for (uint32_t i = 0; i < T; ++i)
     if (w.alive[i])
       for (uint32_t v : w.t[i]) res.tris.push_back(v);

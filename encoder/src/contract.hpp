@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -31,12 +32,16 @@ struct ContractOp {
 
 struct ContractResult {
   std::vector<ContractOp> ops;   // in contraction order (the decoder undoes them backwards)
+  size_t preserving = 0;         // ops[0, preserving) keep the topology (the first phase)
   std::vector<uint32_t> tris;    // the contracted mesh
   std::vector<uint16_t> q;       // positions after the contractions (3 per vertex id)
 };
 
 // tris over vertex ids [0, vertex_count), positions q (3 per id). Contracts until at most
-// target_triangles remain (never to an empty mesh).
+// target_triangles remain (never to an empty mesh). First only contractions that keep the
+// topology (every vertex link around the contraction stays one cycle or one path, the Euler
+// characteristic and the components stay, nothing becomes non-manifold), in priority order
+// until none is left; then any contraction.
 ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
                              uint32_t target_triangles);
 

@@ -558,6 +558,7 @@ struct ContractionCoded {
   double bits = 0;
   size_t geometry_bytes = 0;
   size_t type1 = 0, type2 = 0, type3 = 0, isolated = 0, vanished = 0;
+  size_t preserving = 0;  // contractions of the topology-preserving first phase
 };
 
 // The coarsest topology-preserving mesh (Lb numbering: bt, qb, and its base coding) contracted
@@ -609,10 +610,15 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
   models.init();
   size_t i0 = 0;
   uint32_t tcount = Tc;
+  // Decode order: the topology-changing expansions first, then the preserving ones; a level
+  // never mixes them, so the level where the topology-changing ones end has the input's topology.
+  const size_t changing = cr.ops.size() - cr.preserving;
+  out.preserving = cr.preserving;
   while (i0 < order.size()) {
     size_t i1 = i0;
     uint32_t grow = tcount;
-    while (i1 < order.size() && (i1 == i0 || grow < 2 * tcount)) {
+    const size_t stop = i0 < changing ? changing : order.size();
+    while (i1 < stop && (i1 == i0 || grow < 2 * tcount)) {
       grow += 1 + (uint32_t)order[i1]->t3_orient.size() + (uint32_t)order[i1]->t2.size();
       ++i1;
     }
@@ -650,7 +656,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
       payload.insert(payload.end(), cbuf.begin(), cbuf.begin() + nc);
       payload.insert(payload.end(), gbuf.begin(), gbuf.begin() + ng);
       out.packets.push_back(std::move(payload));
-      LevelStats ls{ms.m.vcount, ms.m.tcount, 0, nc, ng, true};
+      LevelStats ls{ms.m.vcount, ms.m.tcount, 0, nc, ng, i0 < changing};
       ls.records = i1 - i0;
       out.levels.push_back(ls);
       out.bits += cc.cost;
@@ -986,7 +992,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   put_packet(kPacketBaseGeometry, b0.geom);
   st.levels[0].bytes = pos;
   for (uint32_t i = 0; i < CL; ++i) {
-    put_packet(kPacketContraction, ctr.packets[i]);
+    put_packet(kPacketContraction, ctr.packets[i], ctr.levels[i].changes_topology ? kPacketFlagTopology : 0);
     st.levels[i + 1].bytes = pos;
   }
   if (contracted) put_packet(kPacketLayering, ctr.layering);
@@ -1003,6 +1009,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   st.contractions = 0;
   for (uint32_t i = 0; i < CL; ++i) st.contractions += ctr.levels[i].records;
   st.contraction_bits = ctr.bits;
+  st.preserving_contractions = contracted ? ctr.preserving : 0;
+  st.topology_level = 0;
+  for (size_t i = 1; i < st.levels.size(); ++i)
+    if (st.levels[i].changes_topology) st.topology_level = i;
   if (contracted) {
     st.contraction_type1 = ctr.type1;
     st.contraction_type2 = ctr.type2;

@@ -119,7 +119,8 @@ typedef struct strata_level_info {
   uint64_t end_offset;                    /* stream bytes needed to reach this level */
   uint32_t connectivity_bytes;            /* this level's own connectivity section */
   uint32_t geometry_bytes;                /* this level's own geometry section */
-  uint32_t kind;                          /* STRATA_LEVEL_BASE or STRATA_LEVEL_REFINE */
+  uint32_t kind;                          /* STRATA_LEVEL_BASE, _REFINE or _CONTRACTION */
+  uint32_t changes_topology;              /* 1: this level's topology differs from the level before */
 } strata_level_info;
 
 #define STRATA_LEVEL_BASE 0    /* the base mesh */

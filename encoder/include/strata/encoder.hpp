@@ -47,6 +47,10 @@ struct EncodeStats {
   size_t base_vertices = 0, base_triangles = 0;
   size_t contractions = 0;                   // triangle contractions (topology non-preserving phase)
   size_t contraction_levels = 0;             // levels 1 .. this one undo them
+  size_t topology_level = 0;                 // the coarsest level with the input's topology (the
+                                             // levels from it on all keep it)
+  size_t preserving_contractions = 0;        // of the contractions, those that keep the topology
+                                             // (the first phase: the last levels to undo)
   // What the contractions met: type I, II, III triangles (t itself not counted), isolated
   // vertices, survivors left isolated (a component gone), holes.
   size_t contraction_type1 = 0, contraction_type2 = 0, contraction_type3 = 0, contraction_isolated = 0,
