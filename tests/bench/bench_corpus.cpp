@@ -271,6 +271,7 @@ struct LevelRD {
 // One Strata encoding of a mesh (single-rate or progressive) and its measurements.
 struct StrataRun {
   bool progressive = false;
+  bool preserve = false;  // progressive with --preserve-topology (no contraction phase)
   std::string error;  // non-empty: this encoding failed
   strata::EncodeStats st;
   double enc_ms = NAN, dec_ms = NAN;
@@ -296,7 +297,7 @@ struct Row {
   std::string error;  // non-empty: the mesh could not be loaded
   size_t in_vertices = 0, in_triangles = 0;
   size_t triangles = 0;  // coded triangles (no repeated index): the b/t divisor
-  StrataRun single, prog;
+  StrataRun single, prog, tp;  // single-rate, progressive (default: contraction), --preserve-topology
   std::vector<DracoResult> draco;
   double diagonal = NAN;
 
@@ -464,6 +465,7 @@ void run_strata(const strata::Mesh& mesh, StrataRun& run, int bits, int repeat, 
   opt.position_bits = bits;
   opt.verify = false;  // timed like Draco's encoder; the round trip is checked below
   opt.progressive = run.progressive;
+  opt.preserve_topology = run.preserve;
   try {
     run.enc_ms = time_ms(enc_repeat, [&] { run.stream = strata::encode(mesh, opt, &run.st); });
   } catch (const std::exception& e) {
@@ -613,8 +615,11 @@ Row run_mesh(const std::string& path, const Config& cfg) {
 
   row.single.progressive = false;
   row.prog.progressive = true;
+  row.tp.progressive = true;
+  row.tp.preserve = true;
   run_strata(mesh, row.single, cfg.bits, cfg.repeat, cfg.enc_repeat, cfg.rd);
   run_strata(mesh, row.prog, cfg.bits, cfg.repeat, cfg.enc_repeat, false);
+  run_strata(mesh, row.tp, cfg.bits, cfg.repeat, cfg.enc_repeat, false);
 
   std::unique_ptr<draco::Mesh> dm = to_draco(mesh);
   for (int sp : cfg.speeds) row.draco.push_back(run_draco(*dm, cfg.bits, sp, cfg.repeat, cfg.enc_repeat, cfg.rd));
@@ -632,7 +637,7 @@ Row run_mesh(const std::string& path, const Config& cfg) {
         row.prog.dist = row.prog.rd.back().dist;
     }
   }
-  for (StrataRun* r : {&row.single, &row.prog}) {
+  for (StrataRun* r : {&row.single, &row.prog, &row.tp}) {
     r->stream = {};
     r->decoded = {};
     r->st.new_index = {};
@@ -679,7 +684,16 @@ double inter_bound_ratio(const StrataRun& r) {
   return bound ? bits / (double)bound : NAN;
 }
 
-double base_share_pct(const Row& r) { return 100.0 * (double)r.prog.st.base_triangles / (double)r.triangles; }
+double share_pct(const Row& r, size_t tris) { return 100.0 * (double)tris / (double)r.triangles; }
+// The coarsest level with the input's topology (the contraction levels after it keep it).
+size_t topology_tris(const StrataRun& s) { return s.st.levels.empty() ? 0 : s.st.levels[s.st.topology_level].triangles; }
+size_t first_level_bytes(const StrataRun& s) { return s.st.levels.empty() ? 0 : s.st.levels[0].bytes; }
+double contraction_conn_bits(const StrataRun& s) {
+  return s.st.contractions ? s.st.contraction_bits / (double)s.st.contractions : NAN;
+}
+double contraction_geom_bits(const StrataRun& s) {
+  return s.st.contractions ? 8.0 * (double)s.st.contraction_geometry_bytes / (double)s.st.contractions : NAN;
+}
 
 std::string exact_text(const StrataRun& r) {
   if (r.exact()) return "exact";
@@ -687,18 +701,24 @@ std::string exact_text(const StrataRun& r) {
          (r.pos_exact ? "" : " (positions, " + fmt("%.3g", r.max_err_steps) + " steps)");
 }
 
-void strata_table(std::ostringstream& o, const std::vector<Row>& rows, const std::vector<int>& speeds, bool progressive) {
+// which: 0 single-rate, 1 progressive (default options), 2 progressive --preserve-topology.
+void strata_table(std::ostringstream& o, const std::vector<Row>& rows, const std::vector<int>& speeds, int which) {
+  const bool progressive = which != 0, contraction = which == 1;
   o << "| mesh | triangles | conn b/t | geom b/t | total b/t | bytes |";
   for (int sp : speeds) o << " / Draco s" << sp << " |";
   o << " enc ms | dec ms | dec Mtri/s | workspace B | ws B/t | ws+out B/t |";
   if (progressive) o << " levels | base tris | base % | intra b/removed v | inter / (n0+n1+n2) |";
+  if (contraction)
+    o << " first level bytes | input topology from (tris) | (%) | contractions | keep topology | conn b/contraction | "
+         "geom b/contraction |";
   o << " round trip |\n|---|--:|--:|--:|--:|--:|";
   for (size_t i = 0; i < speeds.size(); ++i) o << "--:|";
   o << "--:|--:|--:|--:|--:|--:|";
   if (progressive) o << "--:|--:|--:|--:|--:|";
+  if (contraction) o << "--:|--:|--:|--:|--:|--:|--:|";
   o << "---|\n";
   for (const Row& row : rows) {
-    const StrataRun& r = progressive ? row.prog : row.single;
+    const StrataRun& r = which == 0 ? row.single : which == 1 ? row.prog : row.tp;
     if (!row.error.empty() || !r.ok()) {
       o << "| " << row.name << " | " << row.in_triangles << " | FAILED: " << (row.error.empty() ? r.error : row.error)
         << " |\n";
@@ -716,8 +736,12 @@ void strata_table(std::ostringstream& o, const std::vector<Row>& rows, const std
       << " | " << r.workspace << " | " << fmt("%.1f", (double)r.workspace / T) << " | "
       << fmt("%.1f", (double)(r.workspace + r.output_bytes) / T) << " |";
     if (progressive)
-      o << " " << r.level_count << " | " << r.st.base_triangles << " | " << fmt("%.1f", base_share_pct(row)) << " | "
-        << fmt("%.2f", intra_bits_per_vertex(r)) << " | " << fmt("%.2f", inter_bound_ratio(r)) << " |";
+      o << " " << r.level_count << " | " << r.st.base_triangles << " | " << fmt("%.1f", share_pct(row, r.st.base_triangles))
+        << " | " << fmt("%.2f", intra_bits_per_vertex(r)) << " | " << fmt("%.2f", inter_bound_ratio(r)) << " |";
+    if (contraction)
+      o << " " << first_level_bytes(r) << " | " << topology_tris(r) << " | " << fmt("%.1f", share_pct(row, topology_tris(r)))
+        << " | " << r.st.contractions << " | " << r.st.preserving_contractions << " | "
+        << fmt("%.1f", contraction_conn_bits(r)) << " | " << fmt("%.1f", contraction_geom_bits(r)) << " |";
     o << " " << exact_text(r) << " |\n";
   }
 }
@@ -735,11 +759,17 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg, const std:
        "time ratio > 1: Strata decodes faster.\n\n";
 
   o << "## Strata, single-rate (`progressive = false`)\n\n";
-  strata_table(o, rows, speeds, false);
+  strata_table(o, rows, speeds, 0);
   o << "\n## Strata, progressive (default options)\n\n";
-  o << "Sizes and decode: the whole stream (all levels). base: the coarsest level (level 0), its triangles and "
-       "their share of the coded triangles.\n\n";
-  strata_table(o, rows, speeds, true);
+  o << "Sizes and decode: the whole stream (all levels). base: the coarsest level (level 0, after the contraction "
+       "phase), its triangles and their share of the coded triangles. first level bytes: the stream bytes before "
+       "level 0 can be shown. input topology from: the coarsest level with the input's topology (every level after "
+       "it keeps it). conn / geom b/contraction: the contraction levels' connectivity (ideal bits, the layering "
+       "packet not included) and geometry per contraction.\n\n";
+  strata_table(o, rows, speeds, 1);
+  o << "\n## Strata, progressive, `--preserve-topology` (no contraction phase)\n\n";
+  o << "base: the coarsest level of the layering rounds.\n\n";
+  strata_table(o, rows, speeds, 2);
 
   for (size_t d = 0; d < speeds.size(); ++d) {
     o << "\n## Draco, speed " << speeds[d] << " (encode and decode)\n\n";
@@ -806,9 +836,10 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg, const std:
   // ---- Summary
   o << "\n## Summary\n\n";
   o << "| | value |\n|---|--:|\n";
-  for (int progressive = 0; progressive < 2; ++progressive) {
-    const char* tag = progressive ? "progressive" : "single-rate";
-    auto run = [&](const Row& r) -> const StrataRun& { return progressive ? r.prog : r.single; };
+  for (int which = 0; which < 3; ++which) {
+    const bool progressive = which != 0;
+    const char* tag = which == 0 ? "single-rate" : which == 1 ? "progressive" : "progressive --preserve-topology";
+    auto run = [&](const Row& r) -> const StrataRun& { return which == 0 ? r.single : which == 1 ? r.prog : r.tp; };
     std::vector<double> conn_manifold, total;
     size_t exact = 0, ok = 0;
     for (const Row& r : rows) {
@@ -845,21 +876,45 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg, const std:
       o << "| " << dtag << " / " << tag << " decode time, median | " << fmt("%.2f", median(speed_ratio)) << " |\n";
     }
     if (progressive) {
-      std::vector<double> overhead, share_organic, share_all, levels;
+      std::vector<double> overhead, share_organic, share_all, levels, topo_organic, topo_max, first_bytes, first_tris,
+          cbits, gbits;
       for (const Row& r : rows) {
-        if (!r.error.empty() || !r.prog.ok()) continue;
-        if (r.single.ok()) overhead.push_back((double)r.prog.st.total_bytes / (double)r.single.st.total_bytes);
-        share_all.push_back(base_share_pct(r));
-        levels.push_back(r.prog.level_count);
-        if (in_list(kOrganic, r.name)) share_organic.push_back(base_share_pct(r));
+        const StrataRun& s = run(r);
+        if (!r.error.empty() || !s.ok()) continue;
+        if (r.single.ok()) overhead.push_back((double)s.st.total_bytes / (double)r.single.st.total_bytes);
+        share_all.push_back(share_pct(r, s.st.base_triangles));
+        levels.push_back(s.level_count);
+        if (in_list(kOrganic, r.name)) {
+          share_organic.push_back(share_pct(r, s.st.base_triangles));
+          topo_organic.push_back(share_pct(r, topology_tris(s)));
+        }
+        topo_max.push_back(share_pct(r, topology_tris(s)));
+        first_bytes.push_back((double)first_level_bytes(s));
+        first_tris.push_back((double)s.st.base_triangles);
+        if (s.st.contractions) {
+          cbits.push_back(contraction_conn_bits(s));
+          gbits.push_back(contraction_geom_bits(s));
+        }
       }
-      o << "| progressive / single-rate size, geometric mean | " << fmt("%.3f", geomean(overhead)) << " |\n";
-      o << "| progressive: base triangles in % of the input, median over closed organic meshes ("
-        << join(kOrganic) << "; " << share_organic.size() << " found; target ≤ 10) | "
-        << fmt("%.1f", median(share_organic)) << " |\n";
-      o << "| progressive: base triangles in %, median over all meshes (" << share_all.size() << ") | "
+      o << "| " << tag << " / single-rate size, geometric mean | " << fmt("%.3f", geomean(overhead)) << " |\n";
+      o << "| " << tag << ": base triangles in % of the input, median over closed organic meshes ("
+        << join(kOrganic) << "; " << share_organic.size() << " found) | " << fmt("%.1f", median(share_organic))
+        << " |\n";
+      o << "| " << tag << ": base triangles in %, median over all meshes (" << share_all.size() << ") | "
         << fmt("%.1f", median(share_all)) << " |\n";
-      o << "| progressive: levels, median | " << fmt("%.0f", median(levels)) << " |\n";
+      o << "| " << tag << ": coarsest level with the input's topology in % of the input, largest over the closed "
+           "organic meshes (target ≤ 10) | "
+        << fmt("%.1f", topo_organic.empty() ? NAN : *std::max_element(topo_organic.begin(), topo_organic.end()))
+        << " |\n";
+      o << "| " << tag << ": levels, median | " << fmt("%.0f", median(levels)) << " |\n";
+      if (which == 1) {
+        o << "| progressive: bytes before the first level, largest over the corpus (target ≤ 1024) | "
+          << fmt("%.0f", *std::max_element(first_bytes.begin(), first_bytes.end())) << " |\n";
+        o << "| progressive: first level triangles, largest over the corpus (target ≤ 32, `--base-triangles`) | "
+          << fmt("%.0f", *std::max_element(first_tris.begin(), first_tris.end())) << " |\n";
+        o << "| progressive: connectivity bits per contraction, median | " << fmt("%.1f", median(cbits)) << " |\n";
+        o << "| progressive: geometry bits per contraction, median | " << fmt("%.1f", median(gbits)) << " |\n";
+      }
     }
   }
   return o.str();
@@ -877,18 +932,21 @@ const char* const kStrataCols[] = {"error",          "vertices",         "bytes"
                                    "workspace_bpt",  "output_bytes",     "decode_heap_bytes", "triangles_exact",
                                    "positions_exact", "max_error_steps", "levels",          "base_vertices",
                                    "base_triangles", "base_share_pct",   "rms",             "max",
-                                   "intra_bits_per_removed_vertex",     "inter_bits_per_paper_bound"};
+                                   "intra_bits_per_removed_vertex",     "inter_bits_per_paper_bound",
+                                   "first_level_bytes", "topology_level_triangles", "contractions",
+                                   "preserving_contractions", "contraction_conn_bits", "contraction_geom_bits"};
 constexpr size_t kStrataColCount = sizeof(kStrataCols) / sizeof(kStrataCols[0]);
 const char* const kDracoCols[] = {"error",          "method",       "bytes",        "bpt",
                                   "encode_ms",      "decode_ms",    "decode_mtris", "vertices_out",
                                   "faces_out",      "peak_heap_bytes", "single_size_ratio", "prog_size_ratio",
-                                  "single_decode_time_ratio", "prog_decode_time_ratio", "rms", "max"};
+                                  "single_decode_time_ratio", "prog_decode_time_ratio", "rms", "max",
+                                  "tp_size_ratio", "tp_decode_time_ratio"};
 constexpr size_t kDracoColCount = sizeof(kDracoCols) / sizeof(kDracoCols[0]);
 
 std::string csv(const std::vector<Row>& rows, const std::vector<int>& speeds) {
   std::ostringstream o;
   o << "mesh,error,input_vertices,input_triangles,triangles,manifold_set,organic_set,diagonal";
-  for (const char* p : {"single_", "prog_"})
+  for (const char* p : {"single_", "prog_", "tp_"})
     for (const char* c : kStrataCols) o << "," << p << c;
   for (int sp : speeds)
     for (const char* c : kDracoCols) o << ",draco_s" << sp << "_" << c;
@@ -898,7 +956,7 @@ std::string csv(const std::vector<Row>& rows, const std::vector<int>& speeds) {
     o << csv_field(r.name) << "," << csv_field(r.error) << "," << r.in_vertices << "," << r.in_triangles << ","
       << r.triangles << "," << !excluded(r.name) << "," << in_list(kOrganic, r.name) << ","
       << fmt("%.6g", r.diagonal);
-    for (const StrataRun* s : {&r.single, &r.prog}) {
+    for (const StrataRun* s : {&r.single, &r.prog, &r.tp}) {
       if (!r.error.empty()) {
         o << std::string(kStrataColCount, ',');
         continue;
@@ -917,7 +975,9 @@ std::string csv(const std::vector<Row>& rows, const std::vector<int>& speeds) {
         << s->level_count << "," << s->st.base_vertices << "," << s->st.base_triangles << ","
         << fmt("%.3f", 100.0 * (double)s->st.base_triangles / T) << "," << fmt("%.4e", s->dist.rms) << ","
         << fmt("%.4e", s->dist.max) << "," << fmt("%.4f", intra_bits_per_vertex(*s)) << ","
-        << fmt("%.4f", inter_bound_ratio(*s));
+        << fmt("%.4f", inter_bound_ratio(*s)) << "," << first_level_bytes(*s) << "," << topology_tris(*s) << ","
+        << s->st.contractions << "," << s->st.preserving_contractions << "," << fmt("%.3f", contraction_conn_bits(*s))
+        << "," << fmt("%.3f", contraction_geom_bits(*s));
     }
     for (size_t d = 0; d < speeds.size(); ++d) {
       if (!r.error.empty() || d >= r.draco.size()) {
@@ -938,7 +998,7 @@ std::string csv(const std::vector<Row>& rows, const std::vector<int>& speeds) {
         << fmt("%.5f", x.dec_ms) << "," << fmt("%.3f", T / (x.dec_ms * 1e3)) << "," << x.vertices_out << ","
         << x.faces_out << "," << x.peak_heap << "," << size_ratio(r.single) << "," << size_ratio(r.prog) << ","
         << time_ratio(r.single) << "," << time_ratio(r.prog) << "," << fmt("%.4e", x.dist.rms) << ","
-        << fmt("%.4e", x.dist.max);
+        << fmt("%.4e", x.dist.max) << "," << size_ratio(r.tp) << "," << time_ratio(r.tp);
     }
     o << "\n";
   }
