@@ -206,10 +206,11 @@ int cmd_encode(const Args& a) {
     // survivor's index) plus a few bits per incident triangle.
     std::printf("  contraction phase: %zu triangle contractions (%zu keep the topology) in %zu levels (from %zu "
                 "triangles to %zu; the input's topology from level %zu, %zu triangles): connectivity %.1f bits and "
-                "geometry %.1f bits per contraction, layering packet %zu bytes\n",
+                "geometry %.1f bits per contraction (the paper's estimate: %.1f), layering packet %zu bytes\n",
                 st.contractions, st.preserving_contractions, st.contraction_levels, st.preserving_base_triangles,
                 st.base_triangles, st.topology_level, st.levels[st.topology_level].triangles,
                 st.contraction_bits / st.contractions, 8.0 * st.contraction_geometry_bytes / st.contractions,
+                st.contraction_paper_bits / st.contractions,
                 st.layering_bytes);
   }
   return 0;

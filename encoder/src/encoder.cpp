@@ -417,6 +417,11 @@ struct ContractOracle {
   std::vector<uint32_t> slots;
   std::multimap<std::array<uint32_t, 2>, uint8_t> t1;
   uint32_t cur_s = kNone;
+  // The paper's estimate of each record's connectivity (Section 4): a hole bit; per type I
+  // triangle 1 bit (the common vertex is v0) or 2; per type II triangle the index of its
+  // other vertex (log2 n) and 3 bits for the edge; per type III triangle an orientation bit;
+  // the indices of the survivor and of the isolated vertices (log2 n each), n the vertex count.
+  double paper_bits = 0;
 
   uint32_t count() { return (uint32_t)ops.size(); }
   void record(uint32_t i, ContractRecord* r) {
@@ -444,6 +449,10 @@ struct ContractOracle {
     r->iso_pos = op.iso_pos.data();
     t1.clear();
     for (const auto& e : op.t1) t1.insert(e);
+    const double lg = std::log2(std::max<double>(2.0, (double)m->vcount));
+    paper_bits += 1 + (double)op.t3_orient.size() + lg * (1.0 + (double)op.iso.size()) +
+                  (double)op.t2.size() * (lg + 3);
+    for (const auto& e : op.t1) paper_bits += e.second == 0 ? 1 : 2;
   }
   void type2(uint32_t i, uint32_t j, uint32_t* cls, uint32_t* idx, uint32_t* e, int* rev) {
     const ContractOp& op = *ops[i];
@@ -559,6 +568,7 @@ struct ContractionCoded {
   size_t geometry_bytes = 0;
   size_t type1 = 0, type2 = 0, type3 = 0, isolated = 0, vanished = 0;
   size_t preserving = 0;  // contractions of the topology-preserving first phase
+  double paper_bits = 0;  // the paper's estimate of the same records
 };
 
 // The coarsest topology-preserving mesh (Lb numbering: bt, qb, and its base coding) contracted
@@ -660,6 +670,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
       ls.records = i1 - i0;
       out.levels.push_back(ls);
       out.bits += cc.cost;
+      out.paper_bits += o.paper_bits;
       out.geometry_bytes += ng;
       break;
     }
@@ -1009,6 +1020,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   st.contractions = 0;
   for (uint32_t i = 0; i < CL; ++i) st.contractions += ctr.levels[i].records;
   st.contraction_bits = ctr.bits;
+  st.contraction_paper_bits = ctr.paper_bits;
   st.preserving_contractions = contracted ? ctr.preserving : 0;
   st.topology_level = 0;
   for (size_t i = 1; i < st.levels.size(); ++i)

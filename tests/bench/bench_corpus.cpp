@@ -691,6 +691,9 @@ size_t first_level_bytes(const StrataRun& s) { return s.st.levels.empty() ? 0 : 
 double contraction_conn_bits(const StrataRun& s) {
   return s.st.contractions ? s.st.contraction_bits / (double)s.st.contractions : NAN;
 }
+double contraction_paper_ratio(const StrataRun& s) {
+  return s.st.contraction_paper_bits > 0 ? s.st.contraction_bits / s.st.contraction_paper_bits : NAN;
+}
 double contraction_geom_bits(const StrataRun& s) {
   return s.st.contractions ? 8.0 * (double)s.st.contraction_geometry_bytes / (double)s.st.contractions : NAN;
 }
@@ -710,12 +713,12 @@ void strata_table(std::ostringstream& o, const std::vector<Row>& rows, const std
   if (progressive) o << " levels | base tris | base % | intra b/removed v | inter / (n0+n1+n2) |";
   if (contraction)
     o << " first level bytes | input topology from (tris) | (%) | contractions | keep topology | conn b/contraction | "
-         "geom b/contraction |";
+         "geom b/contraction | conn / paper estimate |";
   o << " round trip |\n|---|--:|--:|--:|--:|--:|";
   for (size_t i = 0; i < speeds.size(); ++i) o << "--:|";
   o << "--:|--:|--:|--:|--:|--:|";
   if (progressive) o << "--:|--:|--:|--:|--:|";
-  if (contraction) o << "--:|--:|--:|--:|--:|--:|--:|";
+  if (contraction) o << "--:|--:|--:|--:|--:|--:|--:|--:|";
   o << "---|\n";
   for (const Row& row : rows) {
     const StrataRun& r = which == 0 ? row.single : which == 1 ? row.prog : row.tp;
@@ -741,7 +744,8 @@ void strata_table(std::ostringstream& o, const std::vector<Row>& rows, const std
     if (contraction)
       o << " " << first_level_bytes(r) << " | " << topology_tris(r) << " | " << fmt("%.1f", share_pct(row, topology_tris(r)))
         << " | " << r.st.contractions << " | " << r.st.preserving_contractions << " | "
-        << fmt("%.1f", contraction_conn_bits(r)) << " | " << fmt("%.1f", contraction_geom_bits(r)) << " |";
+        << fmt("%.1f", contraction_conn_bits(r)) << " | " << fmt("%.1f", contraction_geom_bits(r)) << " | "
+        << fmt("%.2f", contraction_paper_ratio(r)) << " |";
     o << " " << exact_text(r) << " |\n";
   }
 }
@@ -877,7 +881,7 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg, const std:
     }
     if (progressive) {
       std::vector<double> overhead, share_organic, share_all, levels, topo_organic, topo_max, first_bytes, first_tris,
-          cbits, gbits;
+          cbits, gbits, pratio;
       for (const Row& r : rows) {
         const StrataRun& s = run(r);
         if (!r.error.empty() || !s.ok()) continue;
@@ -894,6 +898,7 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg, const std:
         if (s.st.contractions) {
           cbits.push_back(contraction_conn_bits(s));
           gbits.push_back(contraction_geom_bits(s));
+          pratio.push_back(contraction_paper_ratio(s));
         }
       }
       o << "| " << tag << " / single-rate size, geometric mean | " << fmt("%.3f", geomean(overhead)) << " |\n";
@@ -914,6 +919,8 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg, const std:
           << fmt("%.0f", *std::max_element(first_tris.begin(), first_tris.end())) << " |\n";
         o << "| progressive: connectivity bits per contraction, median | " << fmt("%.1f", median(cbits)) << " |\n";
         o << "| progressive: geometry bits per contraction, median | " << fmt("%.1f", median(gbits)) << " |\n";
+        o << "| progressive: contraction connectivity / the paper's log-factor estimate, largest (target ≤ 2) | "
+          << fmt("%.2f", pratio.empty() ? NAN : *std::max_element(pratio.begin(), pratio.end())) << " |\n";
       }
     }
   }
@@ -934,7 +941,8 @@ const char* const kStrataCols[] = {"error",          "vertices",         "bytes"
                                    "base_triangles", "base_share_pct",   "rms",             "max",
                                    "intra_bits_per_removed_vertex",     "inter_bits_per_paper_bound",
                                    "first_level_bytes", "topology_level_triangles", "contractions",
-                                   "preserving_contractions", "contraction_conn_bits", "contraction_geom_bits"};
+                                   "preserving_contractions", "contraction_conn_bits", "contraction_geom_bits",
+                                   "contraction_paper_ratio"};
 constexpr size_t kStrataColCount = sizeof(kStrataCols) / sizeof(kStrataCols[0]);
 const char* const kDracoCols[] = {"error",          "method",       "bytes",        "bpt",
                                   "encode_ms",      "decode_ms",    "decode_mtris", "vertices_out",
@@ -977,7 +985,7 @@ std::string csv(const std::vector<Row>& rows, const std::vector<int>& speeds) {
         << fmt("%.4e", s->dist.max) << "," << fmt("%.4f", intra_bits_per_vertex(*s)) << ","
         << fmt("%.4f", inter_bound_ratio(*s)) << "," << first_level_bytes(*s) << "," << topology_tris(*s) << ","
         << s->st.contractions << "," << s->st.preserving_contractions << "," << fmt("%.3f", contraction_conn_bits(*s))
-        << "," << fmt("%.3f", contraction_geom_bits(*s));
+        << "," << fmt("%.3f", contraction_geom_bits(*s)) << "," << fmt("%.4f", contraction_paper_ratio(*s));
     }
     for (size_t d = 0; d < speeds.size(); ++d) {
       if (!r.error.empty() || d >= r.draco.size()) {
