@@ -1,0 +1,145 @@
+// The browser demo: fetch the .strata stream, push each chunk the ReadableStream reader
+// gives into the wasm32 streaming decoder, and draw every level with three.js as it arrives.
+// Query: ?throttle=N (bytes per second, passed on to the server), ?stream=URL, ?edges=0.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { StrataStreamDecoder } from './strata.js';
+
+const params = new URLSearchParams(location.search);
+const $ = (id) => document.getElementById(id);
+const fmt = (n) => n.toLocaleString('en-US');
+const status = (text, cls = '') => { $('status').textContent = text; $('status').className = cls; };
+
+// What the page showed, for tests and for the console.
+const demo = { levels: [], bytes: 0, done: false, error: null };
+window.strataDemo = demo;
+
+// ---- three.js scene --------------------------------------------------------------------
+const view = $('view');
+const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(window.devicePixelRatio);
+renderer.setSize(view.clientWidth, view.clientHeight);
+view.appendChild(renderer.domElement);
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0x20242b);
+const camera = new THREE.PerspectiveCamera(35, view.clientWidth / view.clientHeight, 0.01, 1000);
+scene.add(new THREE.HemisphereLight(0xffffff, 0x404050, 1.2));
+const sun = new THREE.DirectionalLight(0xffffff, 2.0);
+scene.add(sun);
+scene.add(camera);
+camera.add(sun);  // the light follows the camera
+sun.position.set(1, 2, 3);
+
+const controls = new OrbitControls(camera, renderer.domElement);
+controls.addEventListener('change', () => render());
+const render = () => renderer.render(scene, camera);
+window.addEventListener('resize', () => {
+  camera.aspect = view.clientWidth / view.clientHeight;
+  camera.updateProjectionMatrix();
+  renderer.setSize(view.clientWidth, view.clientHeight);
+  render();
+});
+
+// One BufferGeometry sized for the finest level, updated in place for every level: new
+// vertices are appended, so the drawn prefix only grows.
+let geometry = null;
+function makeGeometry(header) {
+  geometry = new THREE.BufferGeometry();
+  const pos = new THREE.BufferAttribute(new Float32Array(3 * header.vertices), 3);
+  pos.setUsage(THREE.DynamicDrawUsage);
+  geometry.setAttribute('position', pos);
+  const idx = new THREE.BufferAttribute(new Uint32Array(3 * header.triangles), 1);
+  idx.setUsage(THREE.DynamicDrawUsage);
+  geometry.setIndex(idx);
+  geometry.setDrawRange(0, 0);
+  const surface = new THREE.Mesh(geometry, new THREE.MeshStandardMaterial({
+    color: 0xd9a86c, roughness: 0.6, metalness: 0.05, flatShading: true, side: THREE.DoubleSide,
+    polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1 }));
+  surface.frustumCulled = false;
+  scene.add(surface);
+  if (params.get('edges') !== '0') {
+    const edges = new THREE.Mesh(geometry, new THREE.MeshBasicMaterial({
+      color: 0x202020, wireframe: true, transparent: true, opacity: 0.35 }));
+    edges.frustumCulled = false;
+    scene.add(edges);
+  }
+}
+
+function updateGeometry(lv) {
+  const pos = geometry.getAttribute('position');
+  pos.array.set(lv.positions);
+  pos.clearUpdateRanges();
+  pos.addUpdateRange(0, lv.positions.length);
+  pos.needsUpdate = true;
+  geometry.index.array.set(lv.indices);
+  geometry.index.clearUpdateRanges();
+  geometry.index.addUpdateRange(0, lv.indices.length);
+  geometry.index.needsUpdate = true;
+  geometry.setDrawRange(0, lv.indices.length);
+}
+
+// Frames the first level: every level has about the same extent.
+function fitCamera(lv) {
+  const box = new THREE.Box3();
+  const p = new THREE.Vector3();
+  for (let i = 0; i < lv.vertices; i++) box.expandByPoint(p.fromArray(lv.positions, 3 * i));
+  const center = box.getCenter(new THREE.Vector3());
+  const radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, 1e-6);
+  const dist = radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 1.05;
+  camera.position.copy(center).add(new THREE.Vector3(0.45, 0.75, 1).normalize().multiplyScalar(dist));
+  camera.near = dist / 100;
+  camera.far = dist * 100;
+  camera.updateProjectionMatrix();
+  controls.target.copy(center);
+  controls.update();
+}
+
+const frame = () => new Promise((r) => requestAnimationFrame(() => r()));
+
+function show(lv, header) {
+  if (!geometry) makeGeometry(header);
+  updateGeometry(lv);
+  if (lv.level === 0 || demo.levels.length === 0) fitCamera(lv);
+  render();
+  $('level').textContent = String(lv.level);
+  $('level-count').textContent = String(lv.levelCount);
+  $('triangles').textContent = String(lv.triangles);
+  $('vertices').textContent = String(lv.vertices);
+  const li = document.createElement('li');
+  li.textContent = `level ${lv.level}: ${fmt(lv.triangles)} triangles after ${fmt(lv.bytesConsumed)} bytes`;
+  $('log').appendChild(li);
+  demo.levels.push({ level: lv.level, triangles: lv.triangles, vertices: lv.vertices,
+    bytesConsumed: lv.bytesConsumed, bytesReceived: lv.bytesReceived });
+  if (lv.finest) status('finest', 'finest');
+}
+
+async function main() {
+  const dec = await StrataStreamDecoder.load(fetch('strata_wasm.wasm'));
+  const throttle = params.get('throttle');
+  const streamUrl = new URL(params.get('stream') || 'mesh.strata', location.href);
+  if (throttle !== null && !streamUrl.searchParams.has('throttle')) streamUrl.searchParams.set('throttle', throttle);
+  const res = await fetch(streamUrl, { cache: 'no-store' });
+  if (!res.ok) throw new Error(`${streamUrl.pathname}: HTTP ${res.status}`);
+  const total = res.headers.get('Content-Length');
+  if (total) $('total-bytes').textContent = total;
+  status('streaming');
+  const reader = res.body.getReader();
+  for (;;) {
+    const { done, value } = await reader.read();
+    if (done) break;
+    demo.bytes += value.length;
+    $('bytes').textContent = String(demo.bytes);
+    for (const lv of dec.push(value)) {
+      show(lv, dec.header);
+      await frame();  // let the browser paint this level before decoding the next
+    }
+  }
+  dec.finish();
+  demo.done = true;
+}
+
+main().catch((e) => {
+  console.error(e);
+  demo.error = String(e && e.message || e);
+  status(`error: ${demo.error}`, 'error');
+});
