@@ -118,7 +118,7 @@ async function main() {
   const throttle = params.get('throttle');
   const streamUrl = new URL(params.get('stream') || 'mesh.strata', location.href);
   if (throttle !== null && !streamUrl.searchParams.has('throttle')) streamUrl.searchParams.set('throttle', throttle);
-  const res = await fetch(streamUrl, { cache: 'no-store' });
+  const res = await fetch(streamUrl, { cache: 'no-cache' });
   if (!res.ok) throw new Error(`${streamUrl.pathname}: HTTP ${res.status}`);
   const total = res.headers.get('Content-Length');
   if (total) $('total-bytes').textContent = total;

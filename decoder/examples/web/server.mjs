@@ -38,6 +38,8 @@ const threeDir = path.join(here, 'node_modules/three');
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
+// no-cache, not no-store: with no-store, Chromium reports a streamed fetch that reached its end
+// as failed (net::ERR_ABORTED; microsoft/playwright#42742), and the test counts failed requests.
 async function sendFile(res, file, head = false) {
   let body;
   try {
@@ -48,7 +50,7 @@ async function sendFile(res, file, head = false) {
   res.writeHead(200, {
     'Content-Type': types[path.extname(file)] || 'application/octet-stream',
     'Content-Length': body.length,
-    'Cache-Control': 'no-store',
+    'Cache-Control': 'no-cache',
   });
   res.end(head ? undefined : body);
 }
@@ -70,7 +72,7 @@ async function sendStream(res, file, rate) {
   res.writeHead(200, {
     'Content-Type': types['.strata'],
     'Content-Length': body.length,
-    'Cache-Control': 'no-store',
+    'Cache-Control': 'no-cache',
   });
   const chunk = rate > 0 ? Math.max(64, Math.round(rate / 20)) : 4096;
   let closed = false;
