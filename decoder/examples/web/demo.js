@@ -33,12 +33,16 @@ sun.position.set(1, 2, 3);
 const controls = new OrbitControls(camera, renderer.domElement);
 controls.addEventListener('change', () => render());
 const render = () => renderer.render(scene, camera);
-window.addEventListener('resize', () => {
-  camera.aspect = view.clientWidth / view.clientHeight;
+// The mesh sits right of the overlay: the view window is shifted left.
+function frameView() {
+  const w = view.clientWidth, h = view.clientHeight;
+  camera.aspect = w / h;
+  camera.setViewOffset(w, h, -Math.min(140, 0.15 * w), 0, w, h);
   camera.updateProjectionMatrix();
-  renderer.setSize(view.clientWidth, view.clientHeight);
-  render();
-});
+  renderer.setSize(w, h);
+}
+frameView();
+window.addEventListener('resize', () => { frameView(); render(); });
 
 // One BufferGeometry sized for the finest level, updated in place for every level: new
 // vertices are appended, so the drawn prefix only grows.
@@ -85,7 +89,7 @@ function fitCamera(lv) {
   for (let i = 0; i < lv.vertices; i++) box.expandByPoint(p.fromArray(lv.positions, 3 * i));
   const center = box.getCenter(new THREE.Vector3());
   const radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, 1e-6);
-  const dist = radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 1.05;
+  const dist = radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 0.85;
   camera.position.copy(center).add(new THREE.Vector3(0.45, 0.75, 1).normalize().multiplyScalar(dist));
   camera.near = dist / 100;
   camera.far = dist * 100;
