@@ -89,7 +89,7 @@ try {
   const mid = Math.floor(last / 2);
   await page.waitForFunction((m) => Number(document.getElementById('level')?.textContent) >= m, mid, { timeout: 60000 });
   await page.screenshot({ path: midShot });
-  console.log(`mid-stream screenshot (level ${await page.textContent('#level')} or so): ${path.relative(process.cwd(), midShot)}`);
+  console.log(`mid-stream screenshot, taken once #level reached ${mid}: ${path.relative(process.cwd(), midShot)}`);
   await page.waitForFunction(() => {
     const s = document.getElementById('status')?.textContent || '';
     return s === 'finest' || s.startsWith('error');
