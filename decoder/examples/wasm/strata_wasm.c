@@ -53,7 +53,12 @@ void* EXPORT(strata_wasm_alloc)(uint32_t size) {
   return (void*)p;
 }
 
-void EXPORT(strata_wasm_reset)(void) { heap_next = 0; }
+static strata_decoder* stream_decoder; /* the streaming decoder (below), in that memory */
+
+void EXPORT(strata_wasm_reset)(void) {
+  heap_next = 0;
+  stream_decoder = NULL;
+}
 
 /* ---- decode ---------------------------------------------------------------------------- */
 /* The words of the result block (strata_wasm_result). */
@@ -140,7 +145,6 @@ enum {
   STRATA_WASM_STREAM_RESULT_WORDS
 };
 static uint32_t stream_result[STRATA_WASM_STREAM_RESULT_WORDS];
-static strata_decoder* stream_decoder;
 static strata_header stream_header;
 static float* stream_pos;
 static uint32_t* stream_idx;
@@ -160,11 +164,10 @@ static int32_t stream_done(strata_status s) {
   return (int32_t)s;
 }
 
-/* Frees everything (strata_wasm_reset), forgets the decoder, and allocates a staging buffer
+/* Frees everything and forgets the decoder (strata_wasm_reset), and allocates a staging buffer
  * of size bytes for JavaScript to copy chunks into. Returns its address (0: out of memory). */
 void* EXPORT(strata_wasm_stream_buffer)(uint32_t size) {
   strata_wasm_reset();
-  stream_decoder = NULL;
   return strata_wasm_alloc(size);
 }
 
