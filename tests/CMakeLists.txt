@@ -22,14 +22,25 @@ add_test(NAME freestanding_symbols
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_freestanding.cmake)
 endif()
 
+# The tests below run the strata tool from CMake scripts, where CTest does not put the cross
+# build's emulator in front of it: there they run it through a wrapper that does.
+set(STRATA_CLI $<TARGET_FILE:strata>)
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  set(STRATA_CLI ${CMAKE_CURRENT_BINARY_DIR}/strata-emulated.sh)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR "\" \"" _emu)
+  file(GENERATE OUTPUT ${STRATA_CLI}
+    CONTENT "#!/bin/sh\nexec \"${_emu}\" \"$<TARGET_FILE:strata>\" \"$@\"\n"
+    FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+endif()
+
 # The command line on a bundled mesh: encode, info, decode, re-encode gives the same stream.
 add_test(NAME cli_round_trip
-  COMMAND ${CMAKE_COMMAND} -DSTRATA=$<TARGET_FILE:strata> -DIN=${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off
+  COMMAND ${CMAKE_COMMAND} -DSTRATA=${STRATA_CLI} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_round_trip.cmake)
 
 # strata render: a deterministic PNG of the right size; bad options refused.
 add_test(NAME cli_render
-  COMMAND ${CMAKE_COMMAND} -DSTRATA=$<TARGET_FILE:strata> -DIN=${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off
+  COMMAND ${CMAKE_COMMAND} -DSTRATA=${STRATA_CLI} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_render -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_render.cmake)
 
 # Install test: `cmake --install` to a scratch prefix, then a C project outside the tree finds
@@ -75,5 +86,5 @@ endif()
 # The malformed-mesh corpus through the command line: each file is refused with a non-zero
 # exit and a one-line message naming it.
 add_test(NAME cli_bad_input
-  COMMAND ${CMAKE_COMMAND} -DSTRATA=$<TARGET_FILE:strata> -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/data/bad
+  COMMAND ${CMAKE_COMMAND} -DSTRATA=${STRATA_CLI} -DDIR=${CMAKE_CURRENT_SOURCE_DIR}/data/bad
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_bad -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.cmake)
