@@ -21,14 +21,21 @@ def geomean(xs):
     return math.exp(sum(math.log(x) for x in xs) / len(xs))
 
 
-print("| mesh | triangles | single-rate conn b/t | single-rate total b/t | progressive total b/t | levels | base % | "
-      "Draco (speed 0) b/t | single / Draco | progressive / Draco | Draco vertices in → out |")
-print("|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
+def pct(r, col):
+    return 100.0 * float(r[col]) / float(r["triangles"])
+
+
+print("| mesh | triangles | single-rate conn b/t | single-rate total b/t | progressive total b/t | levels | "
+      "first level: triangles, bytes | input topology from (% of triangles) | `--preserve-topology` total b/t | its base % | "
+      "Draco (speed 0) b/t | single / Draco | progressive / Draco | `--preserve-topology` / Draco | "
+      "Draco vertices in → out |")
+print("|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
 for r in rows:
     print(f"| {r['mesh']} | {int(r['triangles']):,} | {f(r['single_connectivity_bpt'])} | {f(r['single_total_bpt'])} | "
-          f"{f(r['prog_total_bpt'])} | {r['prog_levels']} | {f(r['prog_base_share_pct'], 1)} | {f(r['draco_s0_bpt'])} | "
-          f"{f(r['draco_s0_single_size_ratio'])} | {f(r['draco_s0_prog_size_ratio'])} | "
-          f"{r['input_vertices']} → {r['draco_s0_vertices_out']} |")
+          f"{f(r['prog_total_bpt'])} | {r['prog_levels']} | {r['prog_base_triangles']}, {r['prog_first_level_bytes']} | "
+          f"{pct(r, 'prog_topology_level_triangles'):.1f} | {f(r['tp_total_bpt'])} | {f(r['tp_base_share_pct'], 1)} | "
+          f"{f(r['draco_s0_bpt'])} | {f(r['draco_s0_single_size_ratio'])} | {f(r['draco_s0_prog_size_ratio'])} | "
+          f"{f(r['draco_s0_tp_size_ratio'])} | {r['input_vertices']} → {r['draco_s0_vertices_out']} |")
 manifold = [r for r in rows if r["manifold_set"] == "1"]
 organic = [r for r in rows if r["organic_set"] == "1"]
 print()
@@ -36,9 +43,19 @@ print(f"- single-rate connectivity, median over the {len(manifold)} manifold mes
       f"**{statistics.median(float(r['single_connectivity_bpt']) for r in manifold):.2f}** bits/triangle")
 print(f"- single-rate total / Draco speed 0, geometric mean: "
       f"**{geomean([float(r['draco_s0_single_size_ratio']) for r in rows]):.3f}**; progressive / Draco: "
-      f"**{geomean([float(r['draco_s0_prog_size_ratio']) for r in rows]):.3f}**")
-print(f"- base (coarsest level) share on the closed organic meshes: " +
-      ", ".join(f"{r['mesh']} {float(r['prog_base_share_pct']):.1f}%" for r in organic))
+      f"**{geomean([float(r['draco_s0_prog_size_ratio']) for r in rows]):.3f}**; `--preserve-topology` / Draco: "
+      f"**{geomean([float(r['draco_s0_tp_size_ratio']) for r in rows]):.3f}**")
+print(f"- the coarsest level with the input's topology, on the closed organic meshes: " +
+      ", ".join(f"{r['mesh']} {pct(r, 'prog_topology_level_triangles'):.1f}%" for r in organic) +
+      "; with `--preserve-topology` (the layering rounds alone): " +
+      ", ".join(f"{r['mesh']} {float(r['tp_base_share_pct']):.1f}%" for r in organic))
+print(f"- bytes before the first level, largest: {max(int(r['prog_first_level_bytes']) for r in rows)}; "
+      f"contraction connectivity / the paper's estimate, largest: "
+      f"{max(float(r['prog_contraction_paper_ratio']) for r in rows if r['prog_contraction_paper_ratio'] not in ('', 'nan')):.2f}; "
+      f"bits per contraction, median: connectivity "
+      f"{statistics.median(float(r['prog_contraction_conn_bits']) for r in rows if r['prog_contraction_conn_bits'] not in ('', 'nan')):.1f}, "
+      f"geometry "
+      f"{statistics.median(float(r['prog_contraction_geom_bits']) for r in rows if r['prog_contraction_geom_bits'] not in ('', 'nan')):.1f}")
 print(f"- intra-layer details, bits per removed vertex (connectivity): " +
       ", ".join(f"{r['mesh']} {float(r['prog_intra_bits_per_removed_vertex']):.2f}" for r in organic))
 inter = [float(r["prog_inter_bits_per_paper_bound"]) for r in rows if r["prog_inter_bits_per_paper_bound"] not in ("", "nan", "-")]
