@@ -79,7 +79,11 @@ TEST_CASE("contraction: tetrahedra vanish through isolated vertices", "[contract
 TEST_CASE("contraction: a genus-20 surface reaches the base size", "[contraction]") {
   std::vector<std::array<int, 3>> holes;
   for (int i = 0; i < 20; ++i) holes.push_back({1 + 2 * i, 1, 0});
-  contract_and_check(meshgen::voxel_surface(41, 3, 1, holes));
+  strata::EncodeStats st = contract_and_check(meshgen::voxel_surface(41, 3, 1, holes));
+  // Twenty handles in 32 triangles: tunnels close, some through contracted holes (three edges,
+  // no triangle), the case the record's hole bit is for.
+  CHECK(st.contraction_holes > 0);
+  CHECK(st.topology_level >= 1);
 }
 
 TEST_CASE("contraction: a 500-triangle soup reaches the base size", "[contraction]") {

@@ -12,6 +12,7 @@ namespace strata {
 namespace {
 
 bool link_ok(uint32_t v, const std::vector<std::array<uint32_t, 3>>& tris);
+int count_in(const std::array<uint32_t, 3>& tr, uint32_t s, uint32_t b, uint32_t c);
 
 struct Work {
   std::vector<std::array<uint32_t, 3>> t;
@@ -137,6 +138,25 @@ struct Work {
     return true;
   }
 
+  bool has_edge(uint32_t a, uint32_t b) const {
+    for (uint32_t x : inc[a])
+      if (t[x][0] == b || t[x][1] == b || t[x][2] == b) return true;
+    return false;
+  }
+  bool has_triangle(uint32_t a, uint32_t b, uint32_t c) const {
+    for (uint32_t x : inc[a])
+      if (count_in(t[x], a, b, c) == 3) return true;
+    return false;
+  }
+  double hole_key(const std::array<uint32_t, 3>& h) const {
+    double u[3], v[3];
+    for (int k = 0; k < 3; ++k) {
+      u[k] = (double)q[3 * (size_t)h[1] + k] - q[3 * (size_t)h[0] + k];
+      v[k] = (double)q[3 * (size_t)h[2] + k] - q[3 * (size_t)h[0] + k];
+    }
+    const double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2], z = u[0] * v[1] - u[1] * v[0];
+    return 0.5 * std::sqrt(x * x + y * y + z * z);
+  }
   // A(t) * S(t), S(t) = max over the triangles sharing an edge with t of P(s) / P(t).
   double key(uint32_t tr) const {
     const double pt = perimeter(tr);
@@ -221,21 +241,52 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
   const uint32_t target = std::max<uint32_t>(target_triangles, 1);
   std::vector<uint32_t> star;
   bool preserving = true;
+  std::vector<std::array<uint32_t, 3>> holes;
   while (w.n_alive > target) {
     if (pq.empty()) {
       if (!preserving) break;
-      // The topology-preserving phase is over: every triangle is a candidate again.
+      // The topology-preserving phase is over: every triangle is a candidate again, and every
+      // hole (ids from T on).
       preserving = false;
       res.preserving = res.ops.size();
       for (uint32_t i = 0; i < T; ++i)
         if (w.alive[i]) pq.push({w.key(i), i, ++w.version[i]});
+      for (uint32_t a = 0; a < vertex_count; ++a) {
+        std::vector<uint32_t> nb;
+        for (uint32_t x : w.inc[a])
+          for (uint32_t v : w.t[x])
+            if (v > a) nb.push_back(v);
+        std::sort(nb.begin(), nb.end());
+        nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+        for (size_t i = 0; i < nb.size(); ++i)
+          for (size_t j = i + 1; j < nb.size(); ++j)
+            if (w.has_edge(nb[i], nb[j]) && !w.has_triangle(a, nb[i], nb[j])) {
+              holes.push_back({a, nb[i], nb[j]});
+              pq.push({w.hole_key(holes.back()), T + (uint32_t)(holes.size() - 1), 0});
+            }
+      }
       continue;
     }
     auto [k, tr, ver] = pq.top();
     pq.pop();
-    if (!w.alive[tr] || ver != w.version[tr]) continue;
+    std::array<uint32_t, 3> tv;
+    const bool hole = tr >= T;
+    if (hole) {
+      // Still a hole: its vertices in the mesh, its edges there, no triangle on them.
+      tv = holes[tr - T];
+      if (w.inc[tv[0]].empty() || w.inc[tv[1]].empty() || w.inc[tv[2]].empty() || !w.has_edge(tv[0], tv[1]) ||
+          !w.has_edge(tv[1], tv[2]) || !w.has_edge(tv[2], tv[0]) || w.has_triangle(tv[0], tv[1], tv[2]))
+        continue;
+      const double now = w.hole_key(tv);
+      if (now > k * (1 + 1e-9) + 1e-12) {  // its vertices moved: back in line with its new key
+        pq.push({now, tr, 0});
+        continue;
+      }
+    } else {
+      if (!w.alive[tr] || ver != w.version[tr]) continue;
+      tv = w.t[tr];
+    }
     // Survivor: the smallest id, the winding kept.
-    std::array<uint32_t, 3> tv = w.t[tr];
     int r = 0;
     for (int j = 1; j < 3; ++j)
       if (tv[j] < tv[r]) r = j;
@@ -253,6 +304,7 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
     op.s = s;
     op.b = b;
     op.c = c;
+    op.hole = hole;
     const uint32_t ids[3] = {s, b, c};
     for (int j = 0; j < 3; ++j)
       for (int a = 0; a < 3; ++a) op.pos[j][a] = w.q[3 * (size_t)ids[j] + a];
@@ -297,7 +349,7 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
         }
       }
     }
-    if (!t_seen) throw EncodeError("internal error: contraction lost its triangle");
+    if (!t_seen && !hole) throw EncodeError("internal error: contraction lost its triangle");
     std::sort(xs.begin(), xs.end());
     xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
     for (uint32_t x : xs)

@@ -12,6 +12,7 @@ namespace strata {
 
 struct ContractOp {
   uint32_t s, b, c;  // survivor and partners; t is wound (s, b, c)
+  bool hole = false;        // t is a hole: three edges, no triangle
   bool s_isolated = false;  // s had no triangle left
   std::array<uint16_t, 3> pos[3];  // true positions of s, b, c when t was contracted
   std::array<uint16_t, 3> p;       // s's position after
@@ -41,7 +42,8 @@ struct ContractResult {
 // target_triangles remain (never to an empty mesh). First only contractions that keep the
 // topology (every vertex link around the contraction stays one cycle or one path, the Euler
 // characteristic and the components stay, nothing becomes non-manifold), in priority order
-// until none is left; then any contraction.
+// until none is left; then any contraction, of a triangle or of a hole (three vertices joined
+// pairwise by edges that are not a triangle of the mesh: a tunnel or a three-edge boundary).
 ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
                              uint32_t target_triangles);
 

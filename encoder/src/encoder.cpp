@@ -439,7 +439,7 @@ struct ContractOracle {
         slots.push_back(m->tri[3 * t + (j + 2) % 3]);
       }
     }
-    r->hole = 0;
+    r->hole = op.hole ? 1 : 0;
     r->n3 = (uint32_t)op.t3_orient.size();
     r->t3_orient = op.t3_orient.data();
     r->n_iso = (uint32_t)op.iso.size();
@@ -566,7 +566,7 @@ struct ContractionCoded {
   std::vector<LevelStats> levels;
   double bits = 0;
   size_t geometry_bytes = 0;
-  size_t type1 = 0, type2 = 0, type3 = 0, isolated = 0, vanished = 0;
+  size_t type1 = 0, type2 = 0, type3 = 0, isolated = 0, vanished = 0, holes = 0;
   size_t preserving = 0;  // contractions of the topology-preserving first phase
   double paper_bits = 0;  // the paper's estimate of the same records
 };
@@ -584,6 +584,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
     out.type3 += op.t3_orient.size();
     out.isolated += op.iso.size();
     out.vanished += op.s_isolated;
+    out.holes += op.hole;
   }
   // The contracted mesh, compacted and numbered by its own layering.
   std::vector<uint32_t> c_of_b(Vb, kUnset), b_of_c;
@@ -1031,6 +1032,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     st.contraction_type3 = ctr.type3;
     st.contraction_isolated = ctr.isolated;
     st.contraction_vanished = ctr.vanished;
+    st.contraction_holes = ctr.holes;
   }
   st.contraction_geometry_bytes = ctr.geometry_bytes;
   st.layering_bytes = contracted ? ctr.layering.size() : 0;
