@@ -912,6 +912,13 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg, const std:
         << fmt("%.1f", topo_organic.empty() ? NAN : *std::max_element(topo_organic.begin(), topo_organic.end()))
         << " |\n";
       o << "| " << tag << ": levels, median | " << fmt("%.0f", median(levels)) << " |\n";
+      {
+        std::vector<double> tps;
+        for (const Row& r : rows)
+          if (r.error.empty() && run(r).ok() && run(r).enc_ms > 0) tps.push_back((double)r.in_triangles / (run(r).enc_ms * 1e-3));
+        o << "| " << tag << ": encoder input triangles per second, median (verify off; target ≥ 100,000) | "
+          << fmt("%.0f", median(tps)) << " |\n";
+      }
       if (which == 1) {
         o << "| progressive: bytes before the first level, largest over the corpus (target ≤ 1024) | "
           << fmt("%.0f", *std::max_element(first_bytes.begin(), first_bytes.end())) << " |\n";
