@@ -13,6 +13,18 @@ else()
   catch_discover_tests(strata_tests)
 endif()
 
+# The run-time half of "no heap": a binary whose allocation functions count (operator new and
+# delete replaced, the C allocator wrapped at link time) sees none while the decoder runs.
+# Sanitizer runtimes bring their own operator new and allocator: the check runs on normal builds.
+if(NOT STRATA_SANITIZE)
+  add_executable(strata_no_heap_test main.cpp no_heap.cpp)
+  target_link_libraries(strata_no_heap_test PRIVATE strata_encoder strata_decoder strata_common Catch2::Catch2)
+  target_include_directories(strata_no_heap_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/common/src)
+  target_link_options(strata_no_heap_test PRIVATE
+    "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign,--wrap=free")
+  add_test(NAME decoder_no_heap COMMAND strata_no_heap_test)
+endif()
+
 # The decoder and common libraries reference no heap, exception or RTTI symbol. (Sanitizer
 # builds add runtime type-info references of their own, so the check runs on normal builds.)
 if(NOT STRATA_SANITIZE)
