@@ -918,6 +918,13 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg, const std:
           if (r.error.empty() && run(r).ok() && run(r).enc_ms > 0) tps.push_back((double)r.in_triangles / (run(r).enc_ms * 1e-3));
         o << "| " << tag << ": encoder input triangles per second, median (verify off; target ≥ 100,000) | "
           << fmt("%.0f", median(tps)) << " |\n";
+        std::vector<double> framing;
+        for (const Row& r : rows)
+          if (r.error.empty() && run(r).ok())
+            framing.push_back(100.0 * (double)run(r).st.header_bytes / (double)run(r).st.total_bytes);
+        o << "| " << tag << ": framing (header, packet headers, level counts) in % of the stream, median "
+          << "(largest: " << fmt("%.1f", *std::max_element(framing.begin(), framing.end())) << "; target ≤ 2) | "
+          << fmt("%.2f", median(framing)) << " |\n";
       }
       if (which == 1) {
         o << "| progressive: bytes before the first level, largest over the corpus (target ≤ 1024) | "
