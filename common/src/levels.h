@@ -88,8 +88,21 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
     ++m.work;
     const uint32_t t = c / 3, j = c % 3;
     const uint32_t a = m.tri[3 * t + (j + 1) % 3], b = m.tri[3 * t + (j + 2) % 3];
-    uint32_t t2, z;
-    if (dm_edge_others(m, a, b, t, &t2, &z) == 0 || z == kNone || z == v) continue;
+    // The first triangle other than t on (a, b) in a's corner list (dm_edge_others' first
+    // one; the count is not needed).
+    uint32_t z = kNone;
+    int found = 0;
+    for (uint32_t cc = m.vfirst[a]; cc != kNone; cc = m.corner_next[cc]) {
+      ++m.work;
+      const uint32_t s = cc / 3;
+      if (s == t) continue;
+      const uint32_t* tv = m.tri + 3 * (size_t)s;
+      if (!tri_has(tv, b)) continue;
+      z = tri_third(tv, a, b);
+      found = 1;
+      break;
+    }
+    if (!found || z == kNone || z == v) continue;
     for (int k = 0; k < 3; ++k)
       sum[k] += (int64_t)m.q[3 * (size_t)a + k] + m.q[3 * (size_t)b + k] - m.q[3 * (size_t)z + k];
     ++n;

@@ -38,10 +38,19 @@ static inline uint32_t dm_edge_others(DynMesh& m, uint32_t x, uint32_t y, uint32
   return n;
 }
 
+// What the validate pass found on one side: the fan triangles in walk order (around vL, then
+// around vR) and the third vertex of each, so the apply pass need not walk the corner lists
+// again (intra_apply says when that gives the very same result).
+struct IntraFan {
+  uint32_t pm, steps;
+  uint32_t t[kMaxIntraFan], z[kMaxIntraFan];
+};
+
 // One side of an intra-layer refinement, whose triangle on (vL, vR) is t0 (kNone: the side
-// is empty).
+// is empty). apply == 0 validates and records the fans in *f; apply == 1 applies, walking the
+// corner lists again, apply == 2 applies along the fans *f recorded.
 static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uint32_t v, uint32_t n, uint32_t t0,
-                                       int apply) {
+                                       int apply, IntraFan* f) {
   if (n == 0) return t0 == kNone ? STRATA_OK : STRATA_E_CORRUPT;
   if (t0 == kNone) return STRATA_E_CORRUPT;
   const uint32_t* t0v = m.tri + 3 * (size_t)t0;
@@ -56,14 +65,28 @@ static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uin
   else if (tri_wound(t0v, pm, vL)) sigma = 0;
   else return STRATA_E_CORRUPT;
   const uint32_t msplit = (n + 1) / 2;
+  if (!apply) f->pm = pm;
+  uint32_t k = 0;  // step index into *f
   // Fan around vL: p_m, p_{m-1}, ..., p_1.
   uint32_t p = pm, excl = t0;
-  for (uint32_t s = 1; s < msplit; ++s) {
+  for (uint32_t s = 1; s < msplit; ++s, ++k) {
     uint32_t t, z;
-    if (dm_edge_others(m, vL, p, excl, &t, &z) != 1 || z == kNone || z == vR) return STRATA_E_CORRUPT;
-    // Coarse (vL, z, p) wound as the polygon when sigma.
-    if (tri_wound(m.tri + 3 * (size_t)t, vL, z) != sigma) return STRATA_E_CORRUPT;
-    if (apply && tri_has(m.tri + 3 * (size_t)t, v)) return STRATA_E_CORRUPT;
+    if (apply == 2) {
+      // The recorded triangle, unchanged since the validate pass unless it holds v (it was
+      // changed by this walk, or held v already): then the walk refuses it too.
+      t = f->t[k];
+      z = f->z[k];
+      if (tri_has(m.tri + 3 * (size_t)t, v)) return STRATA_E_CORRUPT;
+    } else {
+      if (dm_edge_others(m, vL, p, excl, &t, &z) != 1 || z == kNone || z == vR) return STRATA_E_CORRUPT;
+      // Coarse (vL, z, p) wound as the polygon when sigma.
+      if (tri_wound(m.tri + 3 * (size_t)t, vL, z) != sigma) return STRATA_E_CORRUPT;
+      if (apply && tri_has(m.tri + 3 * (size_t)t, v)) return STRATA_E_CORRUPT;
+      if (!apply) {
+        f->t[k] = t;
+        f->z[k] = z;
+      }
+    }
     if (apply) dm_replace(m, t, vL, v);  // (vL, z, p) becomes (v, z, p), wound as it was
     excl = t;
     p = z;
@@ -72,16 +95,27 @@ static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uin
   // Fan around vR: p_m, p_{m+1}, ..., p_n.
   p = pm;
   excl = t0;
-  for (uint32_t s = msplit; s < n; ++s) {
+  for (uint32_t s = msplit; s < n; ++s, ++k) {
     uint32_t t, z;
-    if (dm_edge_others(m, vR, p, excl, &t, &z) != 1 || z == kNone || z == vL) return STRATA_E_CORRUPT;
-    // Coarse (vR, p, z) wound as the polygon when sigma.
-    if (tri_wound(m.tri + 3 * (size_t)t, vR, p) != sigma) return STRATA_E_CORRUPT;
-    if (apply && tri_has(m.tri + 3 * (size_t)t, v)) return STRATA_E_CORRUPT;
+    if (apply == 2) {
+      t = f->t[k];
+      z = f->z[k];
+      if (tri_has(m.tri + 3 * (size_t)t, v)) return STRATA_E_CORRUPT;
+    } else {
+      if (dm_edge_others(m, vR, p, excl, &t, &z) != 1 || z == kNone || z == vL) return STRATA_E_CORRUPT;
+      // Coarse (vR, p, z) wound as the polygon when sigma.
+      if (tri_wound(m.tri + 3 * (size_t)t, vR, p) != sigma) return STRATA_E_CORRUPT;
+      if (apply && tri_has(m.tri + 3 * (size_t)t, v)) return STRATA_E_CORRUPT;
+      if (!apply) {
+        f->t[k] = t;
+        f->z[k] = z;
+      }
+    }
     if (apply) dm_replace(m, t, vR, v);  // (vR, p, z) becomes (v, p, z)
     excl = t;
     p = z;
   }
+  if (!apply) f->steps = k;
   const uint32_t pn = p;
   if (apply) {
     if (sigma) {
@@ -93,6 +127,21 @@ static inline strata_status intra_side(DynMesh& m, uint32_t vL, uint32_t vR, uin
     }
   }
   return STRATA_OK;
+}
+
+// May the next side's apply pass follow its recorded fans once the previous side is applied?
+// Applying a side changes only triangles whose vertices are vL, vR, v and that side's polygon
+// vertices (its p_m and the z of its fans); a query of the next side's walk, (vL or vR, p),
+// sees the same triangles before and after unless p is one of those (p is never vL nor vR
+// once validated). Bounded: at most 65 x 65 comparisons.
+static inline int intra_fans_apart(const IntraFan& prev, const IntraFan& next, uint32_t v) {
+  for (uint32_t i = 0; i <= next.steps; ++i) {
+    const uint32_t p = i == 0 ? next.pm : next.z[i - 1];
+    if (p == v || p == prev.pm) return 0;
+    for (uint32_t j = 0; j < prev.steps; ++j)
+      if (p == prev.z[j]) return 0;
+  }
+  return 1;
 }
 
 // Inserts vertex v between the contour neighbours vL and vR = cnext[vL]. Shared core: the
@@ -145,8 +194,15 @@ static inline strata_status intra_apply(DynMesh& m, uint32_t vL, uint32_t v, uin
     t_prev = ts[first_prev ? 0 : 1];
     t_next = ts[first_prev ? 1 : 0];
   }
-  strata_status s = intra_side(m, vL, vR, v, n_prev, t_prev, 0);
-  if (s == STRATA_OK) s = intra_side(m, vL, vR, v, n_next, t_next, 0);
+  // Validate both sides, recording their fans. The apply pass of the previous side runs on
+  // the mesh the validate pass saw, so its fans are the recorded ones (a walk only loses the
+  // triangles it changed: intra_side); the next side's too unless the two sides' polygons
+  // meet (intra_fans_apart), when it walks again.
+  IntraFan fp, fn;
+  fp.steps = fn.steps = 0;
+  fp.pm = fn.pm = kNone;
+  strata_status s = intra_side(m, vL, vR, v, n_prev, t_prev, 0, &fp);
+  if (s == STRATA_OK) s = intra_side(m, vL, vR, v, n_next, t_next, 0, &fn);
   if (s != STRATA_OK) return s;
   m.layer[v] = L;
   int sigma = 1;  // the winding the dent triangle continues
@@ -154,8 +210,8 @@ static inline strata_status intra_apply(DynMesh& m, uint32_t vL, uint32_t v, uin
     const uint32_t t0 = n_prev ? t_prev : t_next;
     sigma = tri_wound(m.tri + 3 * (size_t)t0, vL, tri_third(m.tri + 3 * (size_t)t0, vL, vR));
   }
-  s = intra_side(m, vL, vR, v, n_prev, t_prev, 1);
-  if (s == STRATA_OK) s = intra_side(m, vL, vR, v, n_next, t_next, 1);
+  s = intra_side(m, vL, vR, v, n_prev, t_prev, 2, &fp);
+  if (s == STRATA_OK) s = intra_side(m, vL, vR, v, n_next, t_next, n_prev && !intra_fans_apart(fp, fn, v) ? 1 : 2, &fn);
   if (s != STRATA_OK) return s;  // only a stream that lies about the mesh gets here
   if (dent) {
     if (sigma) dm_append(m, v, vR, vL);
