@@ -113,21 +113,28 @@ struct RangeDecoder {
     in = data; size = n; pos = 0; range = 0xFFFFFFFFu; code = 0; overrun = 0;
     for (int i = 0; i < 4; ++i) code = (code << 8) | next();  // the encoder's first byte, 0, is not stored
   }
+  // Branch-free in the decoded bit (it is data the caller usually only stores): the same
+  // arithmetic as the encoder's, selected rather than branched.
   int bit(Prob& p) {
-    uint32_t bound = (range >> kProbBits) * prob_p0(p);
-    int b;
-    if (code < bound) { range = bound; b = 0; }
-    else { code -= bound; range -= bound; b = 1; }
-    prob_update(p, b);
+    const uint32_t bound = (range >> kProbBits) * prob_p0(p);
+    const uint32_t b = code >= bound ? 1u : 0u;
+    const uint32_t mask = 0u - b;
+    code -= bound & mask;
+    range = b ? range - bound : bound;
+    const uint32_t f = p.fast, sl = p.slow;
+    const uint32_t f1 = f - (f >> 4), f0 = f + ((kProbOne - f) >> 4);
+    const uint32_t s1 = sl - (sl >> 6), s0 = sl + ((kProbOne - sl) >> 6);
+    p.fast = (uint16_t)(b ? f1 : f0);
+    p.slow = (uint16_t)(b ? s1 : s0);
     while (range < (1u << 24)) { range <<= 8; code = (code << 8) | next(); }
-    return b;
+    return (int)b;
   }
   uint32_t direct(int nbits) {
     uint32_t v = 0;
     while (nbits-- > 0) {
       range >>= 1;
       uint32_t b = code >= range ? 1u : 0u;
-      if (b) code -= range;
+      code -= range & (0u - b);
       v = (v << 1) | b;
       while (range < (1u << 24)) { range <<= 8; code = (code << 8) | next(); }
     }
@@ -165,10 +172,12 @@ static inline void put_uint(RangeEncoder& rc, UintModel& m, uint32_t v) {
 }
 
 // Returns false on a malformed prefix (longer than 32).
-static inline bool get_uint(RangeDecoder& rc, UintModel& m, uint32_t* out) {
+static inline bool get_uint(RangeDecoder& rc_ref, UintModel& m, uint32_t* out) {
+  RangeDecoder rc = rc_ref;  // a local copy: its state stays in registers
   int n = 0;
   while (n < kUintMaxLen && rc.bit(m.len[n])) ++n;
   if (n == kUintMaxLen) {  // 2^32 <= x: only x == 2^32 ... 2^33-1, v >= 2^32-1: out of range
+    rc_ref = rc;
     *out = 0;
     return false;
   }
@@ -182,6 +191,7 @@ static inline bool get_uint(RangeDecoder& rc, UintModel& m, uint32_t* out) {
       if (n > 2) x = (x << (n - 2)) | rc.direct(n - 2);
     }
   }
+  rc_ref = rc;
   *out = (uint32_t)(x - 1);
   return true;
 }
@@ -200,7 +210,9 @@ static inline void put_sint(RangeEncoder& rc, SintModel& m, int32_t v) {
 static inline bool get_sint(RangeDecoder& rc, SintModel& m, int32_t* out) {
   uint32_t a;
   if (!get_uint(rc, m.mag, &a) || a > 0x7FFFFFFFu) { *out = 0; return false; }
-  *out = (a && rc.bit(m.sign)) ? -(int32_t)a : (int32_t)a;
+  if (a == 0) { *out = 0; return true; }
+  const uint32_t neg = (uint32_t)rc.bit(m.sign);
+  *out = (int32_t)((a ^ (0u - neg)) + neg);  // -a when neg, branch free
   return true;
 }
 

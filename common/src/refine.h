@@ -22,19 +22,19 @@ constexpr uint32_t kMaxIntraFan = 64;  // n_prev, n_next <= 64 (the encoder neve
 // Triangles that contain both x and y, other than slot `excl`: how many, the first one in *t
 // and its third vertex in *z.
 static inline uint32_t dm_edge_others(DynMesh& m, uint32_t x, uint32_t y, uint32_t excl, uint32_t* t, uint32_t* z) {
-  uint32_t n = 0;
-  *t = *z = kNone;
+  // Branch-free body (the hits are data dependent): only the list's end is a branch.
+  uint32_t n = 0, first = kNone, steps = 0;
   for (uint32_t c = m.vfirst[x]; c != kNone; c = m.corner_next[c]) {
-    ++m.work;
-    uint32_t s = c / 3;
-    if (s == excl) continue;
+    ++steps;
+    const uint32_t s = c / 3;
     const uint32_t* tv = m.tri + 3 * (size_t)s;
-    if (!tri_has(tv, y)) continue;
-    if (n++ == 0) {
-      *t = s;
-      *z = tri_third(tv, x, y);
-    }
+    const uint32_t hit = (uint32_t)(s != excl) & ((uint32_t)(tv[0] == y) | (uint32_t)(tv[1] == y) | (uint32_t)(tv[2] == y));
+    first = (n == 0) & hit ? s : first;
+    n += hit;
   }
+  m.work += steps;
+  *t = first;
+  *z = n ? tri_third(m.tri + 3 * (size_t)first, x, y) : kNone;
   return n;
 }
 
