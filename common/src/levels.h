@@ -81,32 +81,51 @@ enum LevelPredictor : uint32_t {
 // Multi-parallelogram prediction of a vertex v whose star is complete (every other vertex of
 // the star is decoded): the mean of a + b - c over the triangles (v, a, b) of the star and the
 // triangles (a, b, c) across their outer edges. Returns how many parallelograms were found.
-static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3]) {
-  uint32_t n = 0;
-  sum[0] = sum[1] = sum[2] = 0;
+// Also sums the star's corners' next vertices into usum (*nu of them: the neighbour mean), in
+// the same walk.
+static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3], int64_t usum[3], uint32_t* nu) {
+  uint32_t n = 0, cnt = 0;
+  int64_t s0 = 0, s1 = 0, s2 = 0, u0 = 0, u1 = 0, u2 = 0;
+  uint64_t steps = 0;
   for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) {
-    ++m.work;
-    const uint32_t t = c / 3, j = c % 3;
-    const uint32_t a = m.tri[3 * t + (j + 1) % 3], b = m.tri[3 * t + (j + 2) % 3];
+    ++steps;
+    const uint32_t t = c / 3, j = c - 3 * t;
+    const uint32_t* tt = m.tri + 3 * (size_t)t;
+    const uint32_t a = tt[j == 2 ? 0 : j + 1], b = tt[j == 0 ? 2 : j - 1];
+    const uint16_t* qa = m.q + 3 * (size_t)a;
+    u0 += qa[0];
+    u1 += qa[1];
+    u2 += qa[2];
+    ++cnt;
     // The first triangle other than t on (a, b) in a's corner list (dm_edge_others' first
     // one; the count is not needed).
-    uint32_t z = kNone;
-    int found = 0;
+    uint32_t s = kNone;
     for (uint32_t cc = m.vfirst[a]; cc != kNone; cc = m.corner_next[cc]) {
-      ++m.work;
-      const uint32_t s = cc / 3;
-      if (s == t) continue;
-      const uint32_t* tv = m.tri + 3 * (size_t)s;
-      if (!tri_has(tv, b)) continue;
-      z = tri_third(tv, a, b);
-      found = 1;
-      break;
+      ++steps;
+      const uint32_t st = cc / 3;
+      const uint32_t* tv = m.tri + 3 * (size_t)st;
+      if ((st != t) & ((tv[0] == b) | (tv[1] == b) | (tv[2] == b))) {
+        s = st;
+        break;
+      }
     }
-    if (!found || z == kNone || z == v) continue;
-    for (int k = 0; k < 3; ++k)
-      sum[k] += (int64_t)m.q[3 * (size_t)a + k] + m.q[3 * (size_t)b + k] - m.q[3 * (size_t)z + k];
+    if (s == kNone) continue;
+    const uint32_t z = tri_third(m.tri + 3 * (size_t)s, a, b);
+    if (z == kNone || z == v) continue;
+    const uint16_t *qb = m.q + 3 * (size_t)b, *qz = m.q + 3 * (size_t)z;
+    s0 += (int64_t)qa[0] + qb[0] - qz[0];
+    s1 += (int64_t)qa[1] + qb[1] - qz[1];
+    s2 += (int64_t)qa[2] + qb[2] - qz[2];
     ++n;
   }
+  m.work += steps;
+  sum[0] = s0;
+  sum[1] = s1;
+  sum[2] = s2;
+  usum[0] = u0;
+  usum[1] = u1;
+  usum[2] = u2;
+  *nu = cnt;
   return n;
 }
 
@@ -152,13 +171,9 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels&
         const uint32_t after = w == start ? kNone : m.cnext[w];
         level_predict(m, before, u, w, after, maxq, pred);
         {
-          int64_t ps[3], us[3] = {0, 0, 0};
-          uint32_t np2 = level_parallelogram(m, v, ps), nu = 0;
-          for (uint32_t cc = m.vfirst[v]; cc != kNone; cc = m.corner_next[cc]) {
-            const uint32_t t = cc / 3, j = cc % 3, a = m.tri[3 * t + (j + 1) % 3];
-            for (int k = 0; k < 3; ++k) us[k] += m.q[3 * (size_t)a + k];
-            ++nu;
-          }
+          int64_t ps[3], us[3];
+          uint32_t nu = 0;
+          const uint32_t np2 = level_parallelogram(m, v, ps, us, &nu);
           if (np2) {
             for (int k = 0; k < 3; ++k) {
               int64_t para = floor_div(2 * ps[k] + np2, 2 * (int64_t)np2);
