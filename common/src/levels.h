@@ -91,7 +91,7 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
     ++steps;
     const uint32_t t = c / 3, j = c - 3 * t;
     const uint32_t* tt = m.tri + 3 * (size_t)t;
-    const uint32_t a = tt[j == 2 ? 0 : j + 1], b = tt[j == 0 ? 2 : j - 1];
+    const uint32_t a = tt[(0x09u >> (2 * j)) & 3], b = tt[(0x12u >> (2 * j)) & 3];  // (j + 1) % 3, (j + 2) % 3
     const uint16_t* qa = m.q + 3 * (size_t)a;
     u0 += qa[0];
     u1 += qa[1];
