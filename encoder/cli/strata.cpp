@@ -191,7 +191,12 @@ int cmd_encode(const Args& a) {
   opt.preserve_topology = a.preserve_topology;
   opt.base_triangles = (uint32_t)a.base_triangles;
   strata::EncodeStats st;
-  std::vector<uint8_t> out = strata::encode(m, opt, &st);
+  std::vector<uint8_t> out;
+  try {
+    out = strata::encode(m, opt, &st);
+  } catch (const strata::EncodeError& e) {
+    throw std::runtime_error(a.pos[0] + ": " + e.what());  // every refusal names the file
+  }
   auto t1 = std::chrono::steady_clock::now();
   for (auto& n : st.notes) std::fprintf(stderr, "%s: note: %s\n", a.pos[0].c_str(), n.c_str());
   write_file(a.out, out);
