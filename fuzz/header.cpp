@@ -67,7 +67,7 @@ bool reference_accepts(const uint8_t* d) {
   if (Vb < 3 || Vb > V || Tb < 1 || Tb > T || Vb > 3 * Tb) return false;
   if (!contracted && T - Tb > 2 * (V - Vb)) return false;  // a refinement adds one vertex, at most two triangles
   if (E > 3 * Tb) return false;
-  if (levels < 1 || levels > 256 || packets != levels + 1 + (contracted ? 1 : 0)) return false;
+  if (levels < 1 || levels > 256 || packets != levels + 1 + (contracted && CL + 1 < levels ? 1 : 0)) return false;
   if (contracted && (CL < 1 || CL >= levels || BC < 1 || BC > Vb)) return false;
   if (levels == 1 && (Vb != V || Tb != T)) return false;
   if (maxp == 0 || stream < kH + packets * 12 || stream > kH + packets * (12 + maxp)) return false;
@@ -107,7 +107,8 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
 
 void check_accepted(const strata_header& h) {
   FUZZ_CHECK(h.version_major == 1 && h.flags <= STRATA_FLAG_CONTRACTION && h.level_count >= 1 &&
-             h.packet_count == h.level_count + 1 + (h.flags & STRATA_FLAG_CONTRACTION));
+             h.packet_count == h.level_count + 1 +
+                                   ((h.flags & STRATA_FLAG_CONTRACTION) && h.contraction_levels + 1 < h.level_count));
   FUZZ_CHECK(h.vertex_count >= 3 && h.vertex_count <= kMaxCount);
   FUZZ_CHECK(h.triangle_count >= 1 && h.triangle_count <= kMaxCount);
   FUZZ_CHECK((uint64_t)h.vertex_count <= 3ull * h.triangle_count);

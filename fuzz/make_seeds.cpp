@@ -1,5 +1,6 @@
 // Writes the seed corpora of the fuzz targets: a few small meshes (a tetrahedron, a grid with
-// a hole, a Moebius strip, two triangles sharing an edge, a triangle soup), as
+// a hole, a Moebius strip, two triangles sharing an edge, a triangle soup, three small spheres),
+// each also contracted to 2 triangles (--base-triangles 2), as
 //   OUT/fuzz_decode_oneshot/, OUT/fuzz_decode_oneshot_nocrc/, OUT/fuzz_header/
 //       .strata streams from strata::encode at 8, 12 and 16 bits, progressive and single-level
 //   OUT/fuzz_sizing/        the same streams
@@ -37,6 +38,12 @@ strata::Mesh tetrahedron() {
   strata::Mesh m;
   add_vertex(m, 1, 1, 1); add_vertex(m, -1, -1, 1); add_vertex(m, -1, 1, -1); add_vertex(m, 1, -1, -1);
   add_tri(m, 0, 1, 2); add_tri(m, 0, 3, 1); add_tri(m, 0, 2, 3); add_tri(m, 1, 3, 2);
+  return m;
+}
+
+strata::Mesh spheres() {  // three small components with a few layers each: contraction meets them all
+  strata::Mesh m;
+  for (int i = 0; i < 3; ++i) meshgen::append(m, meshgen::sphere(4, 5, 0.4), 1.0 * i, 0, 0);
   return m;
 }
 
@@ -221,18 +228,21 @@ int main(int argc, char** argv) {
     }
     const std::pair<const char*, strata::Mesh> meshes[] = {
         {"tetrahedron", tetrahedron()}, {"grid_hole", grid_with_hole()}, {"moebius", moebius()},
-        {"two_triangles", two_triangles()}, {"soup", soup()}};
+        {"two_triangles", two_triangles()}, {"soup", soup()}, {"spheres", spheres()}};
     size_t files = 0;
     for (const auto& nm : meshes) {
       const std::string name = nm.first;
       const strata::Mesh& m = nm.second;
       for (int bits : {8, 12, 16})
-        for (bool progressive : {true, false}) {
+        for (int mode = 0; mode < 3; ++mode) {  // progressive, single-level, contracted to 2 triangles
+          const bool progressive = mode != 1;
           strata::EncodeOptions opt;
           opt.position_bits = bits;
           opt.progressive = progressive;
+          if (mode == 2) opt.base_triangles = 2;  // the small seeds reach the contraction phase too
           const std::vector<uint8_t> s = strata::encode(m, opt);
-          const std::string file = name + "_" + std::to_string(bits) + (progressive ? "" : "_single") + ".strata";
+          const std::string file =
+              name + "_" + std::to_string(bits) + (mode == 1 ? "_single" : mode == 2 ? "_contracted" : "") + ".strata";
           for (const char* t : stream_targets) write(out / t / file, s), ++files;
           // fuzz_decode_stream: 4 bytes of PRNG seed first (two chunkings per stream).
           for (uint32_t seed : {0x12345678u, 0x9abcdef1u + (uint32_t)bits}) {
@@ -240,7 +250,7 @@ int main(int argc, char** argv) {
             v.insert(v.end(), s.begin(), s.end());
             write(out / "fuzz_decode_stream" / (std::to_string(seed) + "_" + file), v), ++files;
           }
-          if (progressive) write(out / "fuzz_records" / file, records_seed(s, bits, (uint32_t)files)), ++files;
+          if (mode == 0) write(out / "fuzz_records" / file, records_seed(s, bits, (uint32_t)files)), ++files;
         }
       write(out / "fuzz_roundtrip" / (name + "_int8"), to_roundtrip(m, 12, false));
       write(out / "fuzz_roundtrip" / (name + "_raw"), to_roundtrip(m, 16, true));

@@ -80,6 +80,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   opt.verify = in.verify;
   opt.progressive = in.progressive;
   opt.max_rounds = in.max_rounds;
+  opt.preserve_topology = in.preserve_topology;
+  opt.base_triangles = in.base_triangles;
   strata::EncodeStats st;
   std::vector<uint8_t> stream;
   try {

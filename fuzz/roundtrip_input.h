@@ -5,7 +5,8 @@
 //   byte 1   bit 0: verify (EncodeOptions::verify); bit 1: raw floats;
 //            bits 2-4: scale index, bits 5-6: offset index (tables below);
 //            bit 7: single resolution (EncodeOptions::progressive = false)
-//   byte 2   vertex count = 1 + b % 64
+//   byte 2   vertex count = 1 + b % 64; b / 64 picks the contraction phase: 0 the default
+//            (--base-triangles 32), 1 base 1, 2 base 4, 3 --preserve-topology
 //   coords   3 per vertex. Int8 mode: one signed byte c, coordinate = c * scale + offset.
 //            Raw mode: 4 bytes, a little-endian binary32, non-finite values read as 0.
 //            Missing bytes read as 0 (so short inputs give duplicated positions).
@@ -33,6 +34,8 @@ struct Input {
   int max_rounds = 0;
   bool verify = false;
   bool progressive = true;
+  bool preserve_topology = false;
+  uint32_t base_triangles = 32;
 };
 
 inline Input parse(const uint8_t* data, size_t size) {
@@ -47,7 +50,11 @@ inline Input parse(const uint8_t* data, size_t size) {
   in.progressive = !(flags & 0x80);
   const bool raw = flags & 2;
   const float scale = kScales[(flags >> 2) & 7], offset = kOffsets[(flags >> 5) & 3];
-  const int nv = 1 + byte() % kMaxVertices;
+  const uint8_t b2 = byte();
+  const int nv = 1 + b2 % kMaxVertices;
+  const uint32_t bases[3] = {32, 1, 4};
+  in.preserve_topology = b2 / 64 == 3;
+  in.base_triangles = bases[b2 / 64 < 3 ? b2 / 64 : 0];
   for (int i = 0; i < 3 * nv; ++i) {
     float f;
     if (raw) {

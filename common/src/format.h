@@ -46,11 +46,13 @@ struct Header {
   uint32_t base_contour_count;   // kFlagContraction: contours of the base mesh's own layering
   uint32_t contraction_levels;   // kFlagContraction: levels 1 .. this one are contraction levels
 };
-// Packets after the header: two base packets, one per level after the base, and the layering
-// packet of a contracted stream.
-static inline uint64_t expected_packets(const Header& h) {
-  return 1ull + h.level_count + ((h.flags & kFlagContraction) ? 1 : 0);
+// A contracted stream has a layering packet when layering levels follow its contraction levels.
+static inline bool has_layering_packet(const Header& h) {
+  return (h.flags & kFlagContraction) && (uint64_t)h.contraction_levels + 1 < h.level_count;
 }
+// Packets after the header: two base packets, one per level after the base, and the layering
+// packet.
+static inline uint64_t expected_packets(const Header& h) { return 1ull + h.level_count + (has_layering_packet(h) ? 1 : 0); }
 // Entries of the contour-start table: the finest layering's, or the base's when larger.
 static inline uint32_t start_entries(const Header& h) {
   return h.base_contour_count > h.contour_count ? h.base_contour_count : h.contour_count;

@@ -206,7 +206,7 @@ strata_status session_packet(Session& S, const PacketView& pk) {
       }
     }
     S.level_reached = 1;
-  } else if (contracted && S.packets_done == layering_packet) {
+  } else if (has_layering_packet(h) && S.packets_done == layering_packet) {
     // The layering of the mesh the expansions rebuilt: no new level.
     if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
     ConnDecCoder cd;
@@ -419,7 +419,7 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       li.geometry_bytes = pk.payload_bytes;
       li.kind = STRATA_LEVEL_BASE;
       li.changes_topology = 0;
-    } else if ((h.flags & kFlagContraction) && i == 2 + h.contraction_levels) {
+    } else if (has_layering_packet(h) && i == 2 + h.contraction_levels) {
       if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
       continue;  // the layering packet: no level of its own
     } else {

@@ -969,7 +969,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   const uint32_t NL = (uint32_t)level_packets.size(), CL = contracted ? (uint32_t)ctr.packets.size() : 0;
   const BaseCoded& b0 = contracted ? ctr.base : base;
   h.level_count = 1 + CL + NL;
-  h.packet_count = 2 + CL + (contracted ? 1 : 0) + NL;
+  const bool layering_packet = contracted && NL > 0;  // the layering levels need it, nothing else
+  h.packet_count = 2 + CL + (layering_packet ? 1 : 0) + NL;
   h.contraction_levels = CL;
   h.base_contour_count = contracted ? ctr.contour_count : 0;
   size_t maxp = std::max(b0.conn.size(), b0.geom.size());
@@ -979,7 +980,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     total += kPacketHeaderBytes + p.size();
   };
   for (const auto& p : ctr.packets) count_packet(p);
-  if (contracted) count_packet(ctr.layering);
+  if (layering_packet) count_packet(ctr.layering);
   for (const auto& p : level_packets) count_packet(p);
   h.max_packet_bytes = (uint32_t)std::max<size_t>(maxp, 1);
   h.stream_bytes = total;
@@ -1007,7 +1008,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     put_packet(kPacketContraction, ctr.packets[i], ctr.levels[i].changes_topology ? kPacketFlagTopology : 0);
     st.levels[i + 1].bytes = pos;
   }
-  if (contracted) put_packet(kPacketLayering, ctr.layering);
+  if (layering_packet) put_packet(kPacketLayering, ctr.layering);
   for (size_t i = 0; i < level_packets.size(); ++i) {
     put_packet(kPacketLevel, level_packets[i]);
     st.levels[CL + i + 1].bytes = pos;
@@ -1035,7 +1036,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     st.contraction_holes = ctr.holes;
   }
   st.contraction_geometry_bytes = ctr.geometry_bytes;
-  st.layering_bytes = contracted ? ctr.layering.size() : 0;
+  st.layering_bytes = layering_packet ? ctr.layering.size() : 0;
   st.header_bytes = kHeaderBytes + h.packet_count * kPacketHeaderBytes + 12 * (NL + CL);
   st.connectivity_bytes = b0.conn.size() + st.layering_bytes;
   st.geometry_bytes = b0.geom.size();
