@@ -39,7 +39,8 @@
 
 namespace {
 
-constexpr uint32_t kMaxCount = 1u << 20;         // caller limits, as fuzz_decode_oneshot
+constexpr uint32_t kMaxCount = 1u << 16;  // caller limits: lower than fuzz_decode_oneshot's 2^20, since
+                                          // this harness zeroes full-size buffers for every level it compares
 constexpr uint32_t kMaxPacket = 1u << 24;
 
 struct Rng {  // xorshift32

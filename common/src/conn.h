@@ -106,6 +106,7 @@ struct ConnEncCoder {
   bool s(SintModel& m, int32_t& v) { double c0 = cost; put_sint(rc, m, v); if (trace) trace(trace_ctx, &m, cost - c0); return true; }
   void b(Prob& p, int& bit) { double c0 = cost; rc.bit(p, bit); if (trace) trace(trace_ctx, &p, cost - c0); }
   void direct(uint32_t v, int nbits) { rc.direct(v, nbits); }
+  bool exhausted() const { return false; }
 };
 struct ConnDecCoder {
   static constexpr bool kEnc = false;
@@ -114,6 +115,7 @@ struct ConnDecCoder {
   bool s(SintModel& m, int32_t& v) { return get_sint(rc, m, &v); }
   void b(Prob& p, int& bit) { bit = rc.bit(p); }
   uint32_t direct(int nbits) { return rc.direct(nbits); }
+  bool exhausted() const { return rc.overran(); }  // read well past the end of its section
 };
 
 // The decoder's oracle: knows nothing; the traversal never calls it when decoding.

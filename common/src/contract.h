@@ -17,9 +17,9 @@
 //   n2          type II triangles, each: where its third vertex x is (a slot of s's coarse
 //               corner list, an isolated vertex of this record, or any vertex), which edge of
 //               t it is on, and its orientation
-//   type I      for every triangle around s in the coarse mesh, sorted by its two other
-//               vertices (as the paper sorts them), which vertex of t it meets: s itself, the
-//               first partner or the second
+//   type I      for every triangle around s in the coarse mesh, in corner-list order (the
+//               paper sorts them by their other vertices; the list order costs no search),
+//               which vertex of t it meets: s itself, the first partner or the second
 // Positions (g): s's coarse position is p = round((v0 + v1 + v2) / 3) per axis; the record
 // holds the remainder (v0 + v1 + v2) - 3p in {-1, 0, 1}, the partners v1, v2 relative to p,
 // and the isolated vertices relative to p; v0 follows. A survivor that was isolated has p
@@ -74,6 +74,9 @@ struct NullContractOracle {
   void expanded(uint32_t, uint32_t, uint32_t) {}  // record i: s, first new index
 };
 
+// The most triangles around a contraction's survivor (and its partners) a stream may hold.
+constexpr uint32_t kMaxContractStar = 1024;
+
 static inline int bit_length(uint32_t n) { return n <= 1 ? 0 : 32 - __builtin_clz(n - 1); }
 
 template <class Coder, class Oracle>
@@ -84,6 +87,7 @@ strata_status contract_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Con
   if (!c.u(md.n2, nops) || nops > m.vcap) return STRATA_E_CORRUPT;  // n2's model: the count is rare
   int prev_mag[3] = {0, 0, 0};
   for (uint32_t i = 0; i < nops; ++i) {
+    if (c.exhausted() || g.exhausted()) return STRATA_E_CORRUPT;  // records past the end of the data
     ContractRecord r{};
     if (Coder::kEnc) o.record(i, &r);
     int exists = r.exists;
@@ -96,6 +100,12 @@ strata_status contract_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Con
       else sv = c.direct(nb);
       if (sv >= m.vcount) return STRATA_E_CORRUPT;
       s = sv;
+      // A survivor meets at most kMaxContractStar triangles (the encoder never contracts a larger
+      // star), so no record walks more than that many corners.
+      uint32_t deg = 0;
+      for (uint32_t cc = m.vfirst[s]; cc != kNone; cc = m.corner_next[cc])
+        if (++deg > kMaxContractStar) return STRATA_E_CORRUPT;
+      m.work += deg;
     }
     int hole = r.hole;
     c.b(md.hole, hole);
@@ -161,7 +171,6 @@ strata_status contract_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Con
     }
     // Type III: t itself unless it was a hole, and its duplicates.
     if ((uint64_t)(hole ? 0 : 1) + n3 > (uint64_t)m.tcap - m.tcount) return STRATA_E_CORRUPT;
-    const uint32_t t_old = m.tcount;  // the coarse mesh's triangles are the slots below
     if (!hole) dm_append(m, s, v1, v2);
     for (uint32_t j = 0; j < n3; ++j) {
       int rev = Coder::kEnc ? r.t3_orient[j] : 0;
@@ -204,38 +213,21 @@ strata_status contract_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Con
       if (rev) dm_append(m, b, a, x);
       else dm_append(m, a, b, x);
     }
-    // Type I: every triangle around s in the coarse mesh meets s, v1 or v2. In the paper's order:
-    // sorted by their other two vertices (the smaller, then the larger; ties by slot), found by
-    // a walk of s's corners per triangle (no scratch memory; the work is counted).
+    // Type I: every triangle around s in the coarse mesh (its corners in corner-list order, those
+    // the record added skipped) meets s, v1 or v2.
     int prev = 0;
-    uint64_t last_key = 0;
-    uint32_t last_slot = 0;
-    for (int started = 0;; started = 1) {
-      uint64_t best_key = ~0ull;
-      uint32_t best = kNone;
-      for (uint32_t cc = m.vfirst[s]; cc != kNone; cc = m.corner_next[cc]) {
-        if (++m.work > m.work_limit) return STRATA_E_LIMIT;
-        const uint32_t t = cc / 3, j = cc % 3;
-        if (t >= t_old) continue;  // added by this record
-        const uint32_t y = m.tri[3 * t + (j + 1) % 3], z = m.tri[3 * t + (j + 2) % 3];
-        const uint64_t key = ((uint64_t)(y < z ? y : z) << 32) | (y < z ? z : y);
-        if (started && (key < last_key || (key == last_key && t <= last_slot))) continue;
-        if (key < best_key || (key == best_key && t < best)) {
-          best_key = key;
-          best = t;
-        }
-      }
-      if (best == kNone) break;
-      uint32_t to = Coder::kEnc ? o.type1(i, best) : 0;
+    for (uint32_t cc = orig_head; cc != kNone;) {
+      if (++m.work > m.work_limit) return STRATA_E_LIMIT;
+      const uint32_t nxt = m.corner_next[cc], t = cc / 3;
+      uint32_t to = Coder::kEnc ? o.type1(i, t) : 0;
       int moved = to != 0, second = to == 2;
       c.b(md.t1_moved[prev], moved);
       if (moved) {
         c.b(md.t1_second[prev], second);
-        dm_replace(m, best, s, second ? v2 : v1);
+        dm_replace(m, t, s, second ? v2 : v1);
       }
       prev = moved ? 1 + second : 0;
-      last_key = best_key;
-      last_slot = best;
+      cc = nxt;
     }
     if (Coder::kEnc) o.expanded(i, s, first_new);
     if (m.work > m.work_limit) return STRATA_E_LIMIT;

@@ -5,6 +5,7 @@
 #include <queue>
 #include <tuple>
 
+#include "contract.h"  // kMaxContractStar
 #include "strata/encoder.hpp"
 
 namespace strata {
@@ -296,6 +297,7 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
       for (uint32_t x : w.inc[v]) star.push_back(x);
     std::sort(star.begin(), star.end());
     star.erase(std::unique(star.begin(), star.end()), star.end());
+    if (star.size() > kMaxContractStar) continue;  // the decoder refuses larger stars
     uint32_t removed = 0;
     for (uint32_t x : star) removed += count_in(w.t[x], s, b, c) >= 2;
     if (removed >= w.n_alive) continue;  // it would empty the mesh
