@@ -51,11 +51,11 @@ print(f"- the coarsest level with the input's topology, on the closed organic me
       ", ".join(f"{r['mesh']} {float(r['tp_base_share_pct']):.1f}%" for r in organic))
 print(f"- bytes before the first level, largest: {max(int(r['prog_first_level_bytes']) for r in rows)}; "
       f"contraction connectivity / the paper's estimate, largest: "
-      f"{max(float(r['prog_contraction_paper_ratio']) for r in rows if r['prog_contraction_paper_ratio'] not in ('', 'nan')):.2f}; "
+      f"{max(float(r['prog_contraction_paper_ratio']) for r in rows if r['prog_contraction_paper_ratio'] not in ('', 'nan', '-')):.2f}; "
       f"bits per contraction, median: connectivity "
-      f"{statistics.median(float(r['prog_contraction_conn_bits']) for r in rows if r['prog_contraction_conn_bits'] not in ('', 'nan')):.1f}, "
+      f"{statistics.median(float(r['prog_contraction_conn_bits']) for r in rows if r['prog_contraction_conn_bits'] not in ('', 'nan', '-')):.1f}, "
       f"geometry "
-      f"{statistics.median(float(r['prog_contraction_geom_bits']) for r in rows if r['prog_contraction_geom_bits'] not in ('', 'nan')):.1f}")
+      f"{statistics.median(float(r['prog_contraction_geom_bits']) for r in rows if r['prog_contraction_geom_bits'] not in ('', 'nan', '-')):.1f}")
 print(f"- intra-layer details, bits per removed vertex (connectivity): " +
       ", ".join(f"{r['mesh']} {float(r['prog_intra_bits_per_removed_vertex']):.2f}" for r in organic))
 inter = [float(r["prog_inter_bits_per_paper_bound"]) for r in rows if r["prog_inter_bits_per_paper_bound"] not in ("", "nan", "-")]
