@@ -215,26 +215,11 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     strata_status s = layering_code(cd, none, S.m, *l.laymodels, l.starts, h.contour_count);
     if (s == STRATA_OK && cd.rc.overran()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
-  } else if (contracted && S.packets_done < layering_packet) {
-    if (pk.type != kPacketContraction || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
-    DynMesh& m = S.m;
-    const uint32_t v_after = load_le32(pk.payload), t_after = load_le32(pk.payload + 4);
-    const uint32_t cbytes = load_le32(pk.payload + 8);
-    if (cbytes > pk.payload_bytes - 12 || v_after <= m.vcount || v_after > V || t_after > T) return STRATA_E_CORRUPT;
-    ConnDecCoder cd, gd;
-    cd.rc.init(pk.payload + 12, cbytes);
-    gd.rc.init(pk.payload + 12 + cbytes, pk.payload_bytes - 12 - cbytes);
-    NullContractOracle none;
-    S.prev_vcount = m.vcount;
-    S.first_changed = m.vcount;
-    strata_status s = contract_level_code(cd, gd, none, m, *l.cmodels, h.position_bits, &S.first_changed);
-    if (s == STRATA_OK && (cd.rc.overran() || gd.rc.overran() || m.vcount != v_after || m.tcount != t_after))
-      s = STRATA_E_CORRUPT;
-    if (s != STRATA_OK) return s;
-    S.level++;
-    S.level_reached = 1;
   } else {
-    if (pk.type != kPacketLevel || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
+    // A level: contraction levels first in a contracted stream, then the layering levels. Both
+    // payloads are the counts after the level, the connectivity section's size, the sections.
+    const bool expansion = contracted && S.packets_done < layering_packet;
+    if (pk.type != (expansion ? kPacketContraction : kPacketLevel) || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
     DynMesh& m = S.m;
     const uint32_t v_after = load_le32(pk.payload), t_after = load_le32(pk.payload + 4);
     const uint32_t cbytes = load_le32(pk.payload + 8);
@@ -242,12 +227,17 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     ConnDecCoder cd, gd;
     cd.rc.init(pk.payload + 12, cbytes);
     gd.rc.init(pk.payload + 12 + cbytes, pk.payload_bytes - 12 - cbytes);
-    uint32_t inserted = 0;
-    NullPacketOracle none;
     S.prev_vcount = m.vcount;
     S.first_changed = m.vcount;
-    strata_status s =
-        level_packet_code(cd, gd, none, m, *l.lstate, l.starts, h.contour_count, h.position_bits, l.runs, V, &inserted);
+    strata_status s;
+    if (expansion) {
+      NullContractOracle none;
+      s = contract_level_code(cd, gd, none, m, *l.cmodels, h.position_bits, &S.first_changed);
+    } else {
+      uint32_t inserted = 0;
+      NullPacketOracle none;
+      s = level_packet_code(cd, gd, none, m, *l.lstate, l.starts, h.contour_count, h.position_bits, l.runs, V, &inserted);
+    }
     if (s == STRATA_OK && (cd.rc.overran() || gd.rc.overran() || m.vcount != v_after || m.tcount != t_after))
       s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
