@@ -66,7 +66,6 @@ struct Work {
       for (uint32_t v : t[x]) around.push_back(v);
     std::sort(around.begin(), around.end());
     around.erase(std::unique(around.begin(), around.end()), around.end());
-    std::vector<uint8_t> gone(0);
     auto after = [&](uint32_t x, std::array<uint32_t, 3>* out) {  // false: x degenerates
       int n = 0;
       for (uint32_t v : t[x]) n += in_t(v);
