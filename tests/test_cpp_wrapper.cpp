@@ -28,7 +28,6 @@ static_assert(static_cast<int32_t>(strata::Status::e_limit) == STRATA_E_LIMIT, "
 static_assert(static_cast<int32_t>(strata::Status::e_workspace) == STRATA_E_WORKSPACE, "");
 static_assert(static_cast<int32_t>(strata::Status::e_output) == STRATA_E_OUTPUT, "");
 static_assert(static_cast<int32_t>(strata::Status::e_truncated) == STRATA_E_TRUNCATED, "");
-static_assert(static_cast<int32_t>(strata::Status::e_no_progress) == STRATA_E_NO_PROGRESS, "");
 static_assert(static_cast<int32_t>(strata::Status::e_unsupported) == STRATA_E_UNSUPPORTED, "");
 static_assert(!strata::is_error(strata::Status::ok) && !strata::is_error(strata::Status::end), "");
 static_assert(strata::is_error(strata::Status::e_output) && strata::is_error(strata::Status::e_unsupported), "");

@@ -123,7 +123,7 @@ strata_status stream_levels(const Stream& s, const std::vector<uint8_t>& data, s
     at += used;
   }
   FAIL("the streaming decoder made no progress");
-  return STRATA_E_NO_PROGRESS;
+  return STRATA_E_STATE;
 }
 
 }  // namespace
@@ -305,17 +305,22 @@ TEST_CASE("every status code is reached by some input", "[robustness]") {
     }
   }
 
-  // Every code common.h names, with the input that reached it.
-  const std::set<int> never = {STRATA_E_NO_PROGRESS};  // documented, returned by no function (yet)
+  // Every code common.h names, with the input that reached it. -11 is retired (it was
+  // E_NO_PROGRESS, returned by no function): no function may return it.
+  const int retired = -11;
   std::string table;
   for (int c = STRATA_E_UNSUPPORTED; c <= STRATA_END; ++c)
     table += std::string(strata_status_name((strata_status)c)) + ": " + (reached.count(c) ? reached[c] : "(not reached)") + "\n";
   INFO(table);
   for (int c = STRATA_E_UNSUPPORTED; c <= STRATA_END; ++c) {
     INFO("status " << c);
-    REQUIRE(std::string(strata_status_name((strata_status)c)) != "STRATA_E_UNKNOWN");  // every number in the range is a code
-    if (never.count(c)) CHECK(reached.count(c) == 0);  // if this fails, move the code out of `never`
-    else CHECK(reached.count(c) == 1);
+    if (c == retired) {
+      CHECK(std::string(strata_status_name((strata_status)c)) == "STRATA_E_UNKNOWN");
+      CHECK(reached.count(c) == 0);
+      continue;
+    }
+    REQUIRE(std::string(strata_status_name((strata_status)c)) != "STRATA_E_UNKNOWN");  // every other number in the range is a code
+    CHECK(reached.count(c) == 1);
   }
-  CHECK(reached.size() + never.size() == (size_t)(STRATA_END - STRATA_E_UNSUPPORTED + 1));
+  CHECK(reached.size() + 1 == (size_t)(STRATA_END - STRATA_E_UNSUPPORTED + 1));
 }

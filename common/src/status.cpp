@@ -19,7 +19,6 @@ extern "C" const char* strata_status_name(strata_status s) {
     case STRATA_E_WORKSPACE: return "STRATA_E_WORKSPACE";
     case STRATA_E_OUTPUT: return "STRATA_E_OUTPUT";
     case STRATA_E_TRUNCATED: return "STRATA_E_TRUNCATED";
-    case STRATA_E_NO_PROGRESS: return "STRATA_E_NO_PROGRESS";
     case STRATA_E_UNSUPPORTED: return "STRATA_E_UNSUPPORTED";
   }
   return "STRATA_E_UNKNOWN";

@@ -33,7 +33,9 @@ typedef enum strata_status {
   STRATA_E_WORKSPACE = -8,   /* workspace too small or misaligned */
   STRATA_E_OUTPUT = -9,      /* output buffer too small */
   STRATA_E_TRUNCATED = -10,  /* the stream ended before it was complete */
-  STRATA_E_NO_PROGRESS = -11,/* reserved, never returned: a feed without room consumes 0 bytes and returns OK */
+  /* -11 is retired and never reused (it was E_NO_PROGRESS, which no function returned: a call
+   * with input and room always makes progress, and a feed without room consumes 0 bytes and
+   * returns OK). */
   STRATA_E_UNSUPPORTED = -12 /* a feature of the stream is not built in */
 } strata_status;
 

@@ -112,7 +112,7 @@ export class StrataStreamDecoder {
       const used = this.words()[ST.CONSUMED];
       // 0: a complete packet waits for step. Twice in a row without a level: stuck.
       stalls = used === 0 ? stalls + 1 : 0;
-      if (stalls > 2) throw new StrataError(-11, 'STRATA_E_NO_PROGRESS', 'feeding');
+      if (stalls > 2) throw new StrataError(0, 'stalled: feed took no byte twice with no level ready', 'feeding');
       off += used;
     }
   }

@@ -37,7 +37,6 @@ enum class Status : int32_t {
   e_workspace = STRATA_E_WORKSPACE,
   e_output = STRATA_E_OUTPUT,
   e_truncated = STRATA_E_TRUNCATED,
-  e_no_progress = STRATA_E_NO_PROGRESS,
   e_unsupported = STRATA_E_UNSUPPORTED,
 };
 
