@@ -57,9 +57,10 @@ bool reference_accepts(const uint8_t* d) {
   const uint64_t Vb = le32(d + 68), Tb = le32(d + 72), E = le32(d + 76), C = le32(d + 80);
   const unsigned bits = d[40];
   // Flag bit 0: a contracted base, with base_contour_count and contraction_levels at 84 and 88.
-  const bool contracted = flags == 1;
+  // Bits 1..4: colors, their alpha (only with colors), normals, uvs.
+  const bool contracted = (flags & 1) != 0;
   const uint64_t BC = le32(d + 84), CL = le32(d + 88);
-  if (flags > 1 || d[41] || d[42] || d[43]) return false;
+  if (flags > 31 || ((flags & 4) && !(flags & 2)) || d[41] || d[42] || d[43]) return false;
   if (!contracted && (BC || CL)) return false;
   if (C < 1 || C > V) return false;  // contours of the finest level
   if (bits < 8 || bits > 16) return false;
@@ -106,7 +107,7 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
 }
 
 void check_accepted(const strata_header& h) {
-  FUZZ_CHECK(h.version_major == 1 && h.flags <= STRATA_FLAG_CONTRACTION && h.level_count >= 1 &&
+  FUZZ_CHECK(h.version_major == 1 && h.flags <= 31 && h.level_count >= 1 &&
              h.packet_count == h.level_count + 1 +
                                    ((h.flags & STRATA_FLAG_CONTRACTION) && h.contraction_levels + 1 < h.level_count));
   FUZZ_CHECK(h.vertex_count >= 3 && h.vertex_count <= kMaxCount);

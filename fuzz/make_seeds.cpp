@@ -234,15 +234,19 @@ int main(int argc, char** argv) {
       const std::string name = nm.first;
       const strata::Mesh& m = nm.second;
       for (int bits : {8, 12, 16})
-        for (int mode = 0; mode < 3; ++mode) {  // progressive, single-level, contracted to 2 triangles
-          const bool progressive = mode != 1;
+        for (int mode = 0; mode < 5; ++mode) {
+          // progressive, single-level, contracted to 2 triangles; with colors, normals and
+          // uvs: progressive, single-level
+          const bool progressive = mode != 1 && mode != 4;
           strata::EncodeOptions opt;
           opt.position_bits = bits;
           opt.progressive = progressive;
           if (mode == 2) opt.base_triangles = 2;  // the small seeds reach the contraction phase too
-          const std::vector<uint8_t> s = strata::encode(m, opt);
-          const std::string file =
-              name + "_" + std::to_string(bits) + (mode == 1 ? "_single" : mode == 2 ? "_contracted" : "") + ".strata";
+          strata::Mesh ma = m;
+          if (mode >= 3) meshgen::with_attributes(ma, true, true, true, bits == 16);
+          const std::vector<uint8_t> s = strata::encode(ma, opt);
+          static const char* const suffix[] = {"", "_single", "_contracted", "_attributes", "_single_attributes"};
+          const std::string file = name + "_" + std::to_string(bits) + suffix[mode] + ".strata";
           for (const char* t : stream_targets) write(out / t / file, s), ++files;
           // fuzz_decode_stream: 4 bytes of PRNG seed first (two chunkings per stream).
           for (uint32_t seed : {0x12345678u, 0x9abcdef1u + (uint32_t)bits}) {

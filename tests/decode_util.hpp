@@ -24,6 +24,8 @@ struct Decoded {
   std::vector<uint32_t> indices;
   std::vector<uint16_t> q;  // quantized positions
   uint32_t first_new = 0;   // the view's first_new_vertex
+  std::vector<float> colors, normals, uvs;  // when the stream has them
+  std::vector<float> parent_colors, parent_normals, parent_uvs;
 };
 
 // Decodes data[0, size) up to max_level; with partial, a cut stream gives its last level.
@@ -46,12 +48,26 @@ inline Decoded decode(const std::vector<uint8_t>& data, size_t size, uint32_t ma
   v.indices = d.indices.data();
   v.index_size = 4;
   v.triangle_capacity = d.h.triangle_count;
+  const size_t cc = (d.h.flags & STRATA_FLAG_COLOR_ALPHA) ? 4 : 3, V = d.h.vertex_count;
+  auto want = [&](uint32_t flag, size_t per, std::vector<float>& a, std::vector<float>& pa, float** pv, float** ppv) {
+    if (!(d.h.flags & flag)) return;
+    a.assign(per * V, -9.0f);
+    pa.assign(per * V, -9.0f);
+    *pv = a.data();
+    *ppv = pa.data();
+  };
+  want(STRATA_FLAG_COLORS, cc, d.colors, d.parent_colors, &v.colors, &v.parent_colors);
+  want(STRATA_FLAG_NORMALS, 3, d.normals, d.parent_normals, &v.normals, &v.parent_normals);
+  want(STRATA_FLAG_UVS, 2, d.uvs, d.parent_uvs, &v.uvs, &v.parent_uvs);
   strata_decode_options o{max_level, partial ? 1u : 0u};
   d.status = strata_decode_ex(data.data(), size, buf.p, ws, &o, &v, d.q.data(), &d.res);
   d.first_new = v.first_new_vertex;
   d.positions.resize(3 * (size_t)v.vertex_count);
   d.indices.resize(3 * (size_t)v.triangle_count);
   d.q.resize(3 * (size_t)v.vertex_count);
+  for (auto* a : {&d.colors, &d.parent_colors}) if (!a->empty()) a->resize(cc * v.vertex_count);
+  for (auto* a : {&d.normals, &d.parent_normals}) if (!a->empty()) a->resize(3 * (size_t)v.vertex_count);
+  for (auto* a : {&d.uvs, &d.parent_uvs}) if (!a->empty()) a->resize(2 * (size_t)v.vertex_count);
   return d;
 }
 

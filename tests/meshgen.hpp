@@ -1,6 +1,7 @@
 // Test meshes generated in code (the tests depend on nothing outside the repository).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -52,6 +53,40 @@ inline strata::Mesh sphere(int rings = 12, int segs = 16, double r = 1.0) {
       add_tri(m, at(i, j), at(i + 1, j + 1), at(i, j + 1));
     }
   for (int j = 0; j < segs; ++j) add_tri(m, at(rings - 1, j), bot, at(rings - 1, j + 1));
+  return m;
+}
+
+// Gives m smooth per-vertex attributes from its positions: colors (RGB, or RGBA), normals
+// (the direction from the centroid) and texture coordinates (spherical angles).
+inline strata::Mesh& with_attributes(strata::Mesh& m, bool colors = true, bool normals = true, bool uvs = true,
+                                     bool alpha = false) {
+  const size_t V = m.vertex_count();
+  double c[3] = {0, 0, 0};
+  for (size_t i = 0; i < V; ++i)
+    for (int k = 0; k < 3; ++k) c[k] += m.positions[3 * i + k] / (double)V;
+  m.colors = {}, m.normals = {}, m.uvs = {};
+  if (colors) m.colors.components = alpha ? 4 : 3;
+  if (normals) m.normals.components = 3;
+  if (uvs) m.uvs.components = 2;
+  for (size_t i = 0; i < V; ++i) {
+    const double x = m.positions[3 * i] - c[0], y = m.positions[3 * i + 1] - c[1], z = m.positions[3 * i + 2] - c[2];
+    const double r = std::sqrt(x * x + y * y + z * z) + 1e-12;
+    if (colors) {
+      m.colors.values.push_back((float)(0.5 + 0.5 * x / r));
+      m.colors.values.push_back((float)(0.5 + 0.5 * y / r));
+      m.colors.values.push_back((float)(0.5 + 0.25 * z / r + 0.25 * std::sin(3 * x)));
+      if (alpha) m.colors.values.push_back((float)(0.75 + 0.25 * std::cos(2 * y)));
+    }
+    if (normals) {
+      m.normals.values.push_back((float)(x / r));
+      m.normals.values.push_back((float)(y / r));
+      m.normals.values.push_back((float)(z / r));
+    }
+    if (uvs) {
+      m.uvs.values.push_back((float)(std::atan2(y, x) * 0.5 / 3.14159265358979 + 0.5));
+      m.uvs.values.push_back((float)(std::acos(std::max(-1.0, std::min(1.0, z / r))) / 3.14159265358979));
+    }
+  }
   return m;
 }
 

@@ -60,6 +60,10 @@ std::vector<Stream> small_streams() {
   v.push_back(make("fins", meshgen::fins()));
   v.push_back(make("moebius", meshgen::moebius(), 16));
   v.push_back(make("grid with a hole", meshgen::grid_with_holes(8, {{4, 4}}), 8));
+  {
+    strata::Mesh m = meshgen::sphere(5, 7);
+    v.push_back(make("sphere 5x7 with colors, normals, uvs", meshgen::with_attributes(m, true, true, true, true), 10));
+  }
   return v;
 }
 
@@ -80,6 +84,9 @@ void check_partial(const Stream& s, const Decoded& d, uint32_t bad) {
   CHECK(d.res.bytes_used == ref.res.bytes_used);
   CHECK(d.indices == ref.indices);
   CHECK(d.positions == ref.positions);
+  CHECK(d.colors == ref.colors);
+  CHECK(d.normals == ref.normals);
+  CHECK(d.uvs == ref.uvs);
 }
 
 // Streams data through the streaming decoder in chunks of `chunk` bytes. Returns the levels
@@ -244,7 +251,7 @@ TEST_CASE("every status code is reached by some input", "[robustness]") {
     got(decode(f).status, "magic 'XTRA'");
   }
   got(decode(resealed(4, 9)).status, "major version 9");
-  got(decode(resealed(8, 2)).status, "header flag bit 1, a feature this version lacks (CRC recomputed)");
+  got(decode(resealed(8, 32)).status, "header flag bit 5, a feature this version lacks (CRC recomputed)");
   {
     std::vector<uint8_t> f = b;
     f.push_back(0);

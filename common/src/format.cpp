@@ -67,7 +67,8 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if (h->contour_count < 1 || h->contour_count > h->vertex_count) return STRATA_E_CORRUPT;
   // Field ranges and cross-checks, before anyone sizes anything from these numbers.
   if (d[41] | d[42] | d[43]) return STRATA_E_CORRUPT;
-  if (h->flags & ~kFlagContraction) return STRATA_E_UNSUPPORTED;  // features this version lacks
+  if (h->flags & ~(kFlagContraction | kFlagAttributes)) return STRATA_E_UNSUPPORTED;  // features this version lacks
+  if ((h->flags & kFlagColorAlpha) && !(h->flags & kFlagColors)) return STRATA_E_CORRUPT;
   const bool contracted = (h->flags & kFlagContraction) != 0;
   if (!contracted && (h->base_contour_count | h->contraction_levels)) return STRATA_E_CORRUPT;
   if (h->position_bits < kMinPositionBits || h->position_bits > kMaxPositionBits) return STRATA_E_CORRUPT;

@@ -29,6 +29,9 @@ enum PacketType : uint8_t {
 constexpr uint8_t kPacketFlagTopology = 1;
 // Header flags.
 constexpr uint32_t kFlagContraction = 1;  // the base is contracted: contraction packets, then a layering packet
+// Vertex attributes (attr.h): each level's packet carries an attribute section.
+constexpr uint32_t kFlagColors = 2, kFlagColorAlpha = 4, kFlagNormals = 8, kFlagUVs = 16;
+constexpr uint32_t kFlagAttributes = kFlagColors | kFlagColorAlpha | kFlagNormals | kFlagUVs;
 constexpr uint32_t kMaxLevels = 255;
 
 struct Header {

@@ -4,6 +4,7 @@
 #include "arena.h"
 #include "format.h"
 #include "contract.h"
+#include "attr.h"
 
 using namespace strata;
 
@@ -65,6 +66,8 @@ struct Layout {
   LevelState* lstate;     // the levels' adaptive models, kept from level to level
   ContractModels* cmodels;   // kFlagContraction: the expansions' models
   LayeringModels* laymodels;
+  uint16_t* attr;         // attribute components * V (attr.h), when the stream has attributes
+  AttrModels* amodels;
   // The base traversal's scratch.
   uint8_t* vflag;         // Vb
   uint32_t* first_a;      // 2Vb + 1: first_a, last_a; then the incidence offsets
@@ -91,6 +94,9 @@ void layout(Arena& a, const Header& h, Layout* l) {
   const bool contracted = levels && (h.flags & kFlagContraction);
   l->cmodels = contracted ? (ContractModels*)a.take(1, sizeof(ContractModels)) : nullptr;
   l->laymodels = contracted ? (LayeringModels*)a.take(1, sizeof(LayeringModels)) : nullptr;
+  const uint32_t ac = attr_components(h.flags);
+  l->attr = ac ? a.array<uint16_t>((uint64_t)ac * V) : nullptr;
+  l->amodels = ac ? (AttrModels*)a.take(1, sizeof(AttrModels)) : nullptr;
   l->vflag = a.array<uint8_t>(Vb);
   l->first_a = a.array<uint32_t>(2 * Vb + 1);
   l->ext_off = a.array<uint32_t>(Vb + 1);
@@ -114,6 +120,34 @@ void export_mesh(const Header& h, const uint16_t* q, const uint32_t* tri, uint32
   out->triangle_count = nt;
 }
 
+// The sections of a packet that makes a level. Level and contraction packets: the counts
+// after the level, the connectivity section's size, with attributes the geometry section's
+// size, then the sections (the attribute section last). The base geometry packet: with
+// attributes the geometry section's size, the geometry, then the attribute part (its
+// descriptor first). False when the sizes do not fit the payload.
+struct Sections {
+  uint32_t v_after, t_after;
+  const uint8_t *conn, *geom, *attr;
+  uint32_t conn_bytes, geom_bytes, attr_bytes;
+};
+
+bool split_sections(const PacketView& pk, bool level, bool attrs, Sections* o) {
+  const uint32_t pre = (level ? 12u : 0u) + (attrs ? 4u : 0u);
+  if (pk.payload_bytes < pre) return false;
+  const uint32_t rest = pk.payload_bytes - pre;
+  o->v_after = level ? load_le32(pk.payload) : 0;
+  o->t_after = level ? load_le32(pk.payload + 4) : 0;
+  o->conn_bytes = level ? load_le32(pk.payload + 8) : 0;
+  if (o->conn_bytes > rest) return false;
+  o->geom_bytes = attrs ? load_le32(pk.payload + pre - 4) : rest - o->conn_bytes;
+  if (o->geom_bytes > rest - o->conn_bytes) return false;
+  o->attr_bytes = rest - o->conn_bytes - o->geom_bytes;
+  o->conn = pk.payload + pre;
+  o->geom = o->conn + o->conn_bytes;
+  o->attr = o->geom + o->geom_bytes;
+  return true;
+}
+
 // The decoding state both entry points share: the one-shot decode keeps it on the stack and
 // reads the packets in place; the streaming decoder keeps it at the head of its workspace and
 // stages each packet first. Packets are processed by the same function either way.
@@ -126,6 +160,7 @@ struct Session {
   uint32_t prev_vcount;   // vertices of the level before (geomorph)
   uint32_t first_changed; // the smallest index whose data the last level changed
   int level_reached;      // the last packet completed a level
+  AttrLayout al;          // the attribute channels (from the flags, then the descriptor)
 };
 
 bool session_start(Session& S, const Header& h, void* ws, size_t ws_size, Arena& arena) {
@@ -138,6 +173,7 @@ bool session_start(Session& S, const Header& h, void* ws, size_t ws_size, Arena&
   S.prev_vcount = h.base_vertex_count;
   S.first_changed = h.base_vertex_count;
   S.level_reached = 0;
+  attr_layout_from_flags(h.flags, &S.al);
   return true;
 }
 
@@ -175,13 +211,29 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     if (s != STRATA_OK) return s;
   } else if (S.packets_done == 1) {
     if (pk.type != kPacketBaseGeometry) return STRATA_E_CORRUPT;
+    Sections sec;
+    if (!split_sections(pk, false, S.al.count != 0, &sec)) return STRATA_E_CORRUPT;
     uint32_t* off = l.first_a;  // Vb + 1 entries: the traversal's arrays are no longer needed
     build_incidence(l.tri, Tb, Vb, off, l.corner_next);
     ConnDecCoder gd;
-    gd.rc.init(pk.payload, pk.payload_bytes);
+    gd.rc.init(sec.geom, sec.geom_bytes);
     strata_status s = geom_code(gd, Vb, l.tri, off, l.corner_next, h.position_bits, l.q);
     if (s == STRATA_OK && gd.rc.overran()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
+    if (S.al.count) {
+      // The attribute descriptor, then the base's attributes over its incidence lists.
+      if (!attr_descriptor_read(sec.attr, sec.attr_bytes, &S.al)) return STRATA_E_CORRUPT;
+      const uint32_t db = attr_descriptor_bytes(S.al);
+      l.amodels->init();
+      ConnDecCoder ad;
+      ad.rc.init(sec.attr + db, sec.attr_bytes - db);
+      const CsrStar star{l.tri, off, l.corner_next};
+      uint32_t preds[kAttrKinds];
+      uint64_t work = 0;
+      s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, 0, Vb, preds, &work, attr_work_limit(V, T));
+      if (s == STRATA_OK && ad.rc.overran()) s = STRATA_E_CORRUPT;
+      if (s != STRATA_OK) return s;
+    }
     DynMesh& m = S.m;
     m.vcap = V;
     m.tcap = T;
@@ -219,14 +271,15 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     // A level: contraction levels first in a contracted stream, then the layering levels. Both
     // payloads are the counts after the level, the connectivity section's size, the sections.
     const bool expansion = contracted && S.packets_done < layering_packet;
-    if (pk.type != (expansion ? kPacketContraction : kPacketLevel) || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
+    if (pk.type != (expansion ? kPacketContraction : kPacketLevel)) return STRATA_E_CORRUPT;
     DynMesh& m = S.m;
-    const uint32_t v_after = load_le32(pk.payload), t_after = load_le32(pk.payload + 4);
-    const uint32_t cbytes = load_le32(pk.payload + 8);
-    if (cbytes > pk.payload_bytes - 12 || v_after <= m.vcount || v_after > V || t_after > T) return STRATA_E_CORRUPT;
+    Sections sec;
+    if (!split_sections(pk, true, S.al.count != 0, &sec)) return STRATA_E_CORRUPT;
+    const uint32_t v_after = sec.v_after, t_after = sec.t_after;
+    if (v_after <= m.vcount || v_after > V || t_after > T) return STRATA_E_CORRUPT;
     ConnDecCoder cd, gd;
-    cd.rc.init(pk.payload + 12, cbytes);
-    gd.rc.init(pk.payload + 12 + cbytes, pk.payload_bytes - 12 - cbytes);
+    cd.rc.init(sec.conn, sec.conn_bytes);
+    gd.rc.init(sec.geom, sec.geom_bytes);
     S.prev_vcount = m.vcount;
     S.first_changed = m.vcount;
     strata_status s;
@@ -241,6 +294,16 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     if (s == STRATA_OK && (cd.rc.overran() || gd.rc.overran() || m.vcount != v_after || m.tcount != t_after))
       s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
+    if (S.al.count) {  // the attributes of the vertices the level added, over its corner lists
+      ConnDecCoder ad;
+      ad.rc.init(sec.attr, sec.attr_bytes);
+      const DynStar star{l.tri, &m};
+      uint32_t preds[kAttrKinds];
+      uint64_t work = 0;
+      s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, S.prev_vcount, m.vcount, preds, &work, attr_work_limit(V, T));
+      if (s == STRATA_OK && ad.rc.overran()) s = STRATA_E_CORRUPT;
+      if (s != STRATA_OK) return s;
+    }
     S.level++;
     S.level_reached = 1;
   }
@@ -273,6 +336,27 @@ strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* 
       for (int k = 0; k < 3; ++k)
         pp[3 * (size_t)v + k] = (a < v && b < v) ? 0.5f * (pp[3 * (size_t)a + k] + pp[3 * (size_t)b + k])
                                                 : out->positions[3 * (size_t)v + k];
+    }
+  }
+  for (uint32_t ci = 0; ci < S.al.count; ++ci) {
+    const AttrChannel& ch = S.al.ch[ci];
+    float* dst = ch.kind == kAttrColor ? out->colors : ch.kind == kAttrNormal ? out->normals : out->uvs;
+    float* par = ch.kind == kAttrColor ? out->parent_colors : ch.kind == kAttrNormal ? out->parent_normals : out->parent_uvs;
+    if (!dst && !par) continue;
+    if (!dst) return STRATA_E_OUTPUT;  // parents need the values themselves
+    attr_export(S.al, ch, S.l.attr, m.vcount, dst);
+    if (!par) continue;
+    const uint32_t n = ch.kind == kAttrColor ? ch.comps : ch.kind == kAttrNormal ? 3 : 2;
+    for (size_t i = 0; i < (size_t)n * first_new; ++i) par[i] = dst[i];
+    for (uint32_t v = first_new; v < m.vcount; ++v) {
+      const uint32_t a = S.l.parent[2 * (size_t)v], b = S.l.parent[2 * (size_t)v + 1];
+      float* o = par + (size_t)n * v;
+      if (!(a < v && b < v)) {
+        for (uint32_t k = 0; k < n; ++k) o[k] = dst[(size_t)n * v + k];
+        continue;
+      }
+      for (uint32_t k = 0; k < n; ++k) o[k] = 0.5f * (par[(size_t)n * a + k] + par[(size_t)n * b + k]);
+      if (ch.kind == kAttrNormal) attr_normalize3(o, dst + (size_t)n * v);
     }
   }
   return STRATA_OK;
@@ -395,7 +479,7 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
     if (s == STRATA_E_TRUNCATED) return STRATA_OK;
     if (s != STRATA_OK) return s;
     pos += used;
-    strata_level_info li;
+    strata_level_info li{};
     if (i == 0) {
       if (pk.type != kPacketBaseConnectivity) return STRATA_E_CORRUPT;
       cbytes = pk.payload_bytes;
@@ -405,8 +489,11 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       if (pk.type != kPacketBaseGeometry) return STRATA_E_CORRUPT;
       li.vertex_count = h.base_vertex_count;
       li.triangle_count = h.base_triangle_count;
+      Sections sec;
+      if (!split_sections(pk, false, attr_components(h.flags) != 0, &sec)) return STRATA_E_CORRUPT;
       li.connectivity_bytes = cbytes;
-      li.geometry_bytes = pk.payload_bytes;
+      li.geometry_bytes = sec.geom_bytes;
+      li.attribute_bytes = sec.attr_bytes;
       li.kind = STRATA_LEVEL_BASE;
       li.changes_topology = 0;
     } else if (has_layering_packet(h) && i == 2 + h.contraction_levels) {
@@ -414,12 +501,15 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       continue;  // the layering packet: no level of its own
     } else {
       const bool contraction = (h.flags & kFlagContraction) && i < 2 + h.contraction_levels;
-      if (pk.type != (contraction ? kPacketContraction : kPacketLevel) || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
-      li.vertex_count = load_le32(pk.payload);
-      li.triangle_count = load_le32(pk.payload + 4);
-      li.connectivity_bytes = load_le32(pk.payload + 8);
-      if (li.connectivity_bytes > pk.payload_bytes - 12) return STRATA_E_CORRUPT;
-      li.geometry_bytes = pk.payload_bytes - 12 - li.connectivity_bytes;
+      Sections sec;
+      if (pk.type != (contraction ? kPacketContraction : kPacketLevel) ||
+          !split_sections(pk, true, attr_components(h.flags) != 0, &sec))
+        return STRATA_E_CORRUPT;
+      li.vertex_count = sec.v_after;
+      li.triangle_count = sec.t_after;
+      li.connectivity_bytes = sec.conn_bytes;
+      li.geometry_bytes = sec.geom_bytes;
+      li.attribute_bytes = sec.attr_bytes;
       li.kind = contraction ? STRATA_LEVEL_CONTRACTION : STRATA_LEVEL_REFINE;
       li.changes_topology = contraction && (pk.flags & kPacketFlagTopology) ? 1 : 0;
     }
@@ -623,7 +713,7 @@ extern "C" strata_status strata_workspace_bound(const strata_limits* limits, siz
   h.triangle_count = h.base_triangle_count = limits->max_triangles;
   h.extra_edges = 3 * limits->max_triangles;
   h.level_count = 3;
-  h.flags = STRATA_FLAG_CONTRACTION;
+  h.flags = STRATA_FLAG_CONTRACTION | STRATA_FLAG_COLORS | STRATA_FLAG_COLOR_ALPHA | STRATA_FLAG_NORMALS | STRATA_FLAG_UVS;
   h.base_contour_count = limits->max_vertices;
   h.contraction_levels = 1;
   h.max_packet_bytes = limits->max_packet_bytes;

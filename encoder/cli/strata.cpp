@@ -25,6 +25,7 @@ int usage(FILE* f) {
                "usage:\n"
                "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--single] [--no-verify]\n"
                "                [--preserve-topology] [--base-triangles N]\n"
+               "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
                "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--chunk N] [--ascii]\n"
                "  strata info IN.strata [--json]\n"
                "  strata bench IN.strata [--json] [--repeat R]\n"
@@ -57,6 +58,9 @@ struct Args {
   int repeat = 0;            // bench: decodes to time (0: about a second's worth)
   bool json = false, ascii = false, verify = true, single = false, preserve_topology = false;
   long base_triangles = 32;  // encode: the contracted base's size at most
+  bool attributes = true;    // encode: code colors, normals and uvs when the mesh has them
+  int color_bits = strata::EncodeOptions{}.color_bits, normal_bits = strata::EncodeOptions{}.normal_bits,
+      uv_bits = strata::EncodeOptions{}.uv_bits;
   strata::render::RenderOptions render;  // render
 };
 
@@ -112,6 +116,10 @@ Args parse(int argc, char** argv) {
     else if (s == "--single") a.single = true;
     else if (s == "--preserve-topology") a.preserve_topology = true;
     else if (s == "--base-triangles") a.base_triangles = (long)parse_number(s, value(), 1, 0x3FFFFFFF);
+    else if (s == "--color-bits") a.color_bits = (int)parse_number(s, value(), 1, 16);
+    else if (s == "--normal-bits") a.normal_bits = (int)parse_number(s, value(), 2, 16);
+    else if (s == "--uv-bits") a.uv_bits = (int)parse_number(s, value(), 1, 16);
+    else if (s == "--no-attributes") a.attributes = false;
     else if (s == "--levels") a.render.levels = value();
     else if (s == "--size") parse_size(value(), &a.render.width, &a.render.height);
     else if (s == "--view") parse_view(value(), &a.render.azimuth, &a.render.elevation);
@@ -123,24 +131,51 @@ Args parse(int argc, char** argv) {
   return a;
 }
 
-// An output view over buffers sized for the stream's finest level, 32-bit indices.
-strata_mesh_view view_of(std::vector<float>& pos, std::vector<uint32_t>& idx, const strata_header& h) {
-  strata_mesh_view v{};
-  v.positions = pos.data();
-  v.vertex_capacity = h.vertex_count;
-  v.indices = idx.data();
-  v.index_size = 4;
-  v.triangle_capacity = h.triangle_count;
-  return v;
-}
-
 struct Decoded {
   strata_header h;
   size_t workspace = 0;
   strata_decode_result res{};
   std::vector<float> positions;
   std::vector<uint32_t> indices;
+  std::vector<float> colors, normals, uvs;  // when the stream has them
+  int color_components() const { return (h.flags & STRATA_FLAG_COLOR_ALPHA) ? 4 : 3; }
 };
+
+// An output view over buffers sized for the stream's finest level, 32-bit indices, and the
+// stream's attributes.
+strata_mesh_view view_of(Decoded& r) {
+  const strata_header& h = r.h;
+  r.positions.resize(3 * (size_t)h.vertex_count);
+  r.indices.resize(3 * (size_t)h.triangle_count);
+  strata_mesh_view v{};
+  v.positions = r.positions.data();
+  v.vertex_capacity = h.vertex_count;
+  v.indices = r.indices.data();
+  v.index_size = 4;
+  v.triangle_capacity = h.triangle_count;
+  if (h.flags & STRATA_FLAG_COLORS) {
+    r.colors.resize((size_t)r.color_components() * h.vertex_count);
+    v.colors = r.colors.data();
+  }
+  if (h.flags & STRATA_FLAG_NORMALS) {
+    r.normals.resize(3 * (size_t)h.vertex_count);
+    v.normals = r.normals.data();
+  }
+  if (h.flags & STRATA_FLAG_UVS) {
+    r.uvs.resize(2 * (size_t)h.vertex_count);
+    v.uvs = r.uvs.data();
+  }
+  return v;
+}
+
+// Trims the buffers to the counts a decode reported.
+void trim(Decoded& r, const strata_mesh_view& v) {
+  r.positions.resize(3 * (size_t)v.vertex_count);
+  r.indices.resize(3 * (size_t)v.triangle_count);
+  if (!r.colors.empty()) r.colors.resize((size_t)r.color_components() * v.vertex_count);
+  if (!r.normals.empty()) r.normals.resize(3 * (size_t)v.vertex_count);
+  if (!r.uvs.empty()) r.uvs.resize(2 * (size_t)v.vertex_count);
+}
 
 // Decodes up to `level` (-1: all) from the first `bytes` bytes (-1: all of them).
 Decoded decode_stream(const std::string& path, const std::vector<uint8_t>& d, long level = -1, long long bytes = -1) {
@@ -156,16 +191,13 @@ Decoded decode_stream(const std::string& path, const std::vector<uint8_t>& d, lo
   if (s != STRATA_OK) throw std::runtime_error(path + ": " + strata_status_name(s));
   std::unique_ptr<uint8_t, decltype(&std::free)> ws(
       (uint8_t*)std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (r.workspace + 15) & ~(size_t)15), &std::free);
-  r.positions.resize(3 * (size_t)r.h.vertex_count);
-  r.indices.resize(3 * (size_t)r.h.triangle_count);
-  strata_mesh_view v = view_of(r.positions, r.indices, r.h);
+  strata_mesh_view v = view_of(r);
   strata_decode_options o{};
   o.max_level = level < 0 ? STRATA_ALL_LEVELS : (uint32_t)level;
   o.allow_partial = bytes >= 0;
   s = strata_decode_ex(d.data(), n, ws.get(), r.workspace, &o, &v, nullptr, &r.res);
   if (s != STRATA_OK) throw std::runtime_error(path + ": " + strata_status_name(s));
-  r.positions.resize(3 * (size_t)v.vertex_count);
-  r.indices.resize(3 * (size_t)v.triangle_count);
+  trim(r, v);
   return r;
 }
 
@@ -190,6 +222,10 @@ int cmd_encode(const Args& a) {
   opt.progressive = !a.single;
   opt.preserve_topology = a.preserve_topology;
   opt.base_triangles = (uint32_t)a.base_triangles;
+  opt.attributes = a.attributes;
+  opt.color_bits = a.color_bits;
+  opt.normal_bits = a.normal_bits;
+  opt.uv_bits = a.uv_bits;
   strata::EncodeStats st;
   std::vector<uint8_t> out;
   try {
@@ -206,6 +242,10 @@ int cmd_encode(const Args& a) {
               a.pos[0].c_str(), st.triangles, st.vertices, a.out.c_str(), st.total_bytes,
               8.0 * st.total_bytes / st.triangles, 8.0 * st.connectivity_bytes / st.triangles,
               8.0 * st.geometry_bytes / st.triangles, st.levels.size(), st.base_triangles, ms);
+  if (st.attribute_flags)
+    std::printf("  attributes:%s%s%s %zu bytes, %.2f bits/vertex\n", (st.attribute_flags & STRATA_FLAG_COLORS) ? " colors" : "",
+                (st.attribute_flags & STRATA_FLAG_NORMALS) ? " normals" : "", (st.attribute_flags & STRATA_FLAG_UVS) ? " uvs" : "",
+                st.attribute_bytes, 8.0 * st.attribute_bytes / st.vertices);
   if (st.contractions) {
     // The paper's estimate for a contraction's connectivity: log2 of the vertex count (the
     // survivor's index) plus a few bits per incident triangle.
@@ -260,9 +300,7 @@ Decoded decode_chunked(const std::string& path, const std::vector<uint8_t>& d, s
     if (strata_is_error(s)) throw std::runtime_error(path + ": " + strata_status_name(s));
     pos += used;
   }
-  r.positions.resize(3 * (size_t)r.h.vertex_count);
-  r.indices.resize(3 * (size_t)r.h.triangle_count);
-  strata_mesh_view v = view_of(r.positions, r.indices, r.h);
+  strata_mesh_view v = view_of(r);
   s = strata_decoder_export(dec, &v, nullptr);
   if (s != STRATA_OK) throw std::runtime_error(path + ": " + strata_status_name(s));
   strata_progress p;
@@ -270,8 +308,7 @@ Decoded decode_chunked(const std::string& path, const std::vector<uint8_t>& d, s
   r.res.level = p.level;
   r.res.level_count = p.level_count;
   r.res.bytes_used = p.bytes_consumed;
-  r.positions.resize(3 * (size_t)v.vertex_count);
-  r.indices.resize(3 * (size_t)v.triangle_count);
+  trim(r, v);
   return r;
 }
 
@@ -287,6 +324,9 @@ int cmd_decode(const Args& a) {
   strata::Mesh m;
   m.positions = std::move(r.positions);
   m.triangles = std::move(r.indices);
+  if (!r.colors.empty()) m.colors.components = r.color_components(), m.colors.values = std::move(r.colors);
+  if (!r.normals.empty()) m.normals.components = 3, m.normals.values = std::move(r.normals);
+  if (!r.uvs.empty()) m.uvs.components = 2, m.uvs.values = std::move(r.uvs);
   strata::save_mesh(a.out, m, a.ascii);
   std::printf("%s: level %u of %u (%zu triangles, %zu vertices, %llu bytes used) -> %s (decode %.2f ms, workspace %zu bytes)\n",
               a.pos[0].c_str(), r.res.level, r.h.level_count - 1, m.triangle_count(), m.vertex_count(),
@@ -306,10 +346,10 @@ int cmd_bench(const Args& a) {
   if (s != STRATA_OK) throw std::runtime_error(a.pos[0] + ": " + strata_status_name(s));
   std::unique_ptr<uint8_t, decltype(&std::free)> ws(
       (uint8_t*)std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (wsz + 15) & ~(size_t)15), &std::free);
-  std::vector<float> pos(3 * (size_t)h.vertex_count);
-  std::vector<uint32_t> idx(3 * (size_t)h.triangle_count);
+  Decoded r;
+  r.h = h;
   auto once = [&]() {
-    strata_mesh_view v = view_of(pos, idx, h);
+    strata_mesh_view v = view_of(r);
     auto t0 = std::chrono::steady_clock::now();
     strata_status st = strata_decode(d.data(), d.size(), ws.get(), wsz, &v);
     auto t1 = std::chrono::steady_clock::now();

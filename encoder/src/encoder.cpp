@@ -21,6 +21,7 @@
 #include "layering.hpp"
 #include "levels.h"
 #include "contract.h"
+#include "attributes.hpp"
 #include "contract.hpp"
 #include "mesh_store.hpp"
 #include "simplify.hpp"
@@ -749,10 +750,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     st.notes.push_back("dropped " + std::to_string(st.dropped_unreferenced) + " unreferenced vertex(es)");
   const uint32_t V = (uint32_t)kept.size(), T = (uint32_t)(tris.size() / 3);
   if (T == 0) throw EncodeError("the mesh has no triangle to encode");
-  // Attributes are not in format 1.0 yet: say so rather than lose them quietly.
-  if (mesh.colors.present()) st.notes.push_back("vertex colors are not coded by this version: dropped");
-  if (mesh.normals.present()) st.notes.push_back("normals are not coded by this version: dropped");
-  if (mesh.uvs.present()) st.notes.push_back("texture coordinates are not coded by this version: dropped");
+  // Vertex attributes, quantized per kept vertex (coded once the levels are known, step 7b).
+  AttrSet attrs = quantize_attributes(mesh, kept, compact, opt, st.notes);
 
   // 2. Quantization over a cubic grid spanning the bounding box (as Draco does).
   float mn[3] = {INFINITY, INFINITY, INFINITY}, mx[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -959,59 +958,103 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   std::vector<uint32_t> fine_to_dec(V, kUnset);
   for (uint32_t d = 0; d < V; ++d) fine_to_dec[dec_to_fine[d]] = d;
 
-  // 7. Stream: header, the base packets, one packet per level.
+  // 7. Stream: header, the base packets, one packet per level. With attributes, each level's
+  // attribute section follows its geometry in the same packet (the geometry section's size
+  // comes first), so a level is whole or not there: the stream is first assembled without
+  // them, decoded level by level to code them (7b), then assembled again with them.
   Header h{};
-  h.version_major = kVersionMajor;
-  h.version_minor = kVersionMinor;
-  h.flags = contracted ? kFlagContraction : 0;
-  h.vertex_count = V;
-  h.triangle_count = T;
   const uint32_t NL = (uint32_t)level_packets.size(), CL = contracted ? (uint32_t)ctr.packets.size() : 0;
   const BaseCoded& b0 = contracted ? ctr.base : base;
-  h.level_count = 1 + CL + NL;
   const bool layering_packet = contracted && NL > 0;  // the layering levels need it, nothing else
-  h.packet_count = 2 + CL + (layering_packet ? 1 : 0) + NL;
-  h.contraction_levels = CL;
-  h.base_contour_count = contracted ? ctr.contour_count : 0;
-  size_t maxp = std::max(b0.conn.size(), b0.geom.size());
-  size_t total = kHeaderBytes + 2 * kPacketHeaderBytes + b0.conn.size() + b0.geom.size();
-  auto count_packet = [&](const std::vector<uint8_t>& p) {
-    maxp = std::max(maxp, p.size());
-    total += kPacketHeaderBytes + p.size();
+  auto level_payload = [](const std::vector<uint8_t>& p, const std::vector<uint8_t>* a) {
+    if (!a) return p;
+    std::vector<uint8_t> r(p.begin(), p.begin() + 12);
+    const uint32_t cbytes = load_le32(&p[8]);
+    r.resize(16);
+    store_le32(&r[12], (uint32_t)(p.size() - 12 - cbytes));
+    r.insert(r.end(), p.begin() + 12, p.end());
+    r.insert(r.end(), a->begin(), a->end());
+    return r;
   };
-  for (const auto& p : ctr.packets) count_packet(p);
-  if (layering_packet) count_packet(ctr.layering);
-  for (const auto& p : level_packets) count_packet(p);
-  h.max_packet_bytes = (uint32_t)std::max<size_t>(maxp, 1);
-  h.stream_bytes = total;
-  h.position_bits = (uint8_t)opt.position_bits;
-  for (int k = 0; k < 3; ++k) h.position_min[k] = mn[k];
-  h.position_step = step;
-  h.base_vertex_count = contracted ? ctr.vc : Vb;
-  h.base_triangle_count = contracted ? ctr.tc : Tb;
-  h.extra_edges = b0.n_extra;
-  h.contour_count = L.contour_count;
-  h.workspace_bytes = nominal_workspace_bytes(h);
-  std::vector<uint8_t> out(h.stream_bytes);
-  header_write(h, out.data());
-  size_t pos = kHeaderBytes;
-  auto put_packet = [&](uint8_t type, const std::vector<uint8_t>& p, uint8_t flags = 0) {
-    packet_header_write(type, flags, p.data(), (uint32_t)p.size(), &out[pos]);
-    pos += kPacketHeaderBytes;
-    if (!p.empty()) std::memcpy(&out[pos], p.data(), p.size());
-    pos += p.size();
+  auto assemble = [&](const std::vector<std::vector<uint8_t>>* attr) {
+    std::vector<std::vector<uint8_t>> pk;  // every packet after the header, in order
+    std::vector<uint8_t> types, flags;
+    std::vector<uint8_t> g0 = b0.geom;
+    if (attr) {
+      g0.assign(4, 0);
+      store_le32(&g0[0], (uint32_t)b0.geom.size());
+      g0.insert(g0.end(), b0.geom.begin(), b0.geom.end());
+      g0.insert(g0.end(), attrs.descriptor.begin(), attrs.descriptor.end());
+      g0.insert(g0.end(), (*attr)[0].begin(), (*attr)[0].end());
+    }
+    pk.push_back(b0.conn), types.push_back(kPacketBaseConnectivity), flags.push_back(0);
+    pk.push_back(std::move(g0)), types.push_back(kPacketBaseGeometry), flags.push_back(0);
+    for (uint32_t i = 0; i < CL; ++i) {
+      pk.push_back(level_payload(ctr.packets[i], attr ? &(*attr)[1 + i] : nullptr));
+      types.push_back(kPacketContraction);
+      flags.push_back(ctr.levels[i].changes_topology ? kPacketFlagTopology : 0);
+    }
+    if (layering_packet) pk.push_back(ctr.layering), types.push_back(kPacketLayering), flags.push_back(0);
+    for (uint32_t i = 0; i < NL; ++i) {
+      pk.push_back(level_payload(level_packets[i], attr ? &(*attr)[1 + CL + i] : nullptr));
+      types.push_back(kPacketLevel);
+      flags.push_back(0);
+    }
+    h = Header{};
+    h.version_major = kVersionMajor;
+    h.version_minor = kVersionMinor;
+    h.flags = (contracted ? kFlagContraction : 0) | (attr ? attrs.flags : 0);
+    h.vertex_count = V;
+    h.triangle_count = T;
+    h.level_count = 1 + CL + NL;
+    h.packet_count = (uint32_t)pk.size();
+    h.contraction_levels = CL;
+    h.base_contour_count = contracted ? ctr.contour_count : 0;
+    size_t maxp = 1, total = kHeaderBytes;
+    for (const auto& p : pk) {
+      maxp = std::max(maxp, p.size());
+      total += kPacketHeaderBytes + p.size();
+    }
+    h.max_packet_bytes = (uint32_t)maxp;
+    h.stream_bytes = total;
+    h.position_bits = (uint8_t)opt.position_bits;
+    for (int k = 0; k < 3; ++k) h.position_min[k] = mn[k];
+    h.position_step = step;
+    h.base_vertex_count = contracted ? ctr.vc : Vb;
+    h.base_triangle_count = contracted ? ctr.tc : Tb;
+    h.extra_edges = b0.n_extra;
+    h.contour_count = L.contour_count;
+    h.workspace_bytes = nominal_workspace_bytes(h);
+    std::vector<uint8_t> o(h.stream_bytes);
+    header_write(h, o.data());
+    size_t pos = kHeaderBytes;
+    size_t level = 0;
+    for (size_t i = 0; i < pk.size(); ++i) {
+      packet_header_write(types[i], flags[i], pk[i].data(), (uint32_t)pk[i].size(), &o[pos]);
+      pos += kPacketHeaderBytes;
+      if (!pk[i].empty()) std::memcpy(&o[pos], pk[i].data(), pk[i].size());
+      pos += pk[i].size();
+      if (types[i] != kPacketBaseConnectivity && types[i] != kPacketLayering) st.levels[level++].bytes = pos;
+    }
+    return o;
   };
-  put_packet(kPacketBaseConnectivity, b0.conn);
-  put_packet(kPacketBaseGeometry, b0.geom);
-  st.levels[0].bytes = pos;
-  for (uint32_t i = 0; i < CL; ++i) {
-    put_packet(kPacketContraction, ctr.packets[i], ctr.levels[i].changes_topology ? kPacketFlagTopology : 0);
-    st.levels[i + 1].bytes = pos;
-  }
-  if (layering_packet) put_packet(kPacketLayering, ctr.layering);
-  for (size_t i = 0; i < level_packets.size(); ++i) {
-    put_packet(kPacketLevel, level_packets[i]);
-    st.levels[CL + i + 1].bytes = pos;
+  std::vector<uint8_t> out = assemble(nullptr);
+  // 7b. The attributes of every level, then the stream that carries them.
+  std::vector<uint32_t> attr_level_bytes;
+  if (attrs.present()) {
+    AttrSet in_order = attrs;  // records in the stream's vertex order
+    const uint32_t S = attrs.L.comps;
+    for (uint32_t d = 0; d < V; ++d)
+      std::memcpy(&in_order.val[(size_t)d * S], &attrs.val[(size_t)L.old_of_new[dec_to_fine[d]] * S], S * sizeof(uint16_t));
+    const std::vector<std::vector<uint8_t>> sections = code_attribute_levels(out, in_order);
+    out = assemble(&sections);
+    st.attribute_flags = attrs.flags;
+    st.attribute_bytes = attrs.descriptor.size();
+    for (size_t i = 0; i < sections.size(); ++i) {
+      st.levels[i].attribute_bytes = sections[i].size();
+      st.attribute_bytes += sections[i].size();
+    }
+    attrs.val = std::move(in_order.val);
   }
 
   st.vertices = V;
@@ -1037,7 +1080,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   }
   st.contraction_geometry_bytes = ctr.geometry_bytes;
   st.layering_bytes = layering_packet ? ctr.layering.size() : 0;
-  st.header_bytes = kHeaderBytes + h.packet_count * kPacketHeaderBytes + 12 * (NL + CL);
+  st.header_bytes = kHeaderBytes + h.packet_count * kPacketHeaderBytes + (attrs.present() ? 16 : 12) * (NL + CL) +
+                    (attrs.present() ? 4 : 0);
   st.connectivity_bytes = b0.conn.size() + st.layering_bytes;
   st.geometry_bytes = b0.geom.size();
   for (size_t i = 1; i < st.levels.size(); ++i) {
@@ -1066,8 +1110,22 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     view.indices = idx_out.data();
     view.index_size = 4;
     view.triangle_capacity = T;
+    // Attributes: each channel exported as the decoder's own dequantization of the records.
+    std::vector<float> attr_out[kAttrKinds];
+    for (uint32_t ci = 0; ci < attrs.L.count; ++ci) {
+      const AttrChannel& ch = attrs.L.ch[ci];
+      const size_t per = ch.kind == kAttrColor ? ch.comps : ch.kind == kAttrNormal ? 3 : 2;
+      attr_out[ci].assign(per * V, -7.0f);
+      (ch.kind == kAttrColor ? view.colors : ch.kind == kAttrNormal ? view.normals : view.uvs) = attr_out[ci].data();
+    }
     strata_status ds = strata_decode_quantized(out.data(), out.size(), wsmem.get(), ws, &view, q_out.data());
     if (ds != STRATA_OK) throw EncodeError(std::string("internal error: verification decode failed: ") + strata_status_name(ds));
+    for (uint32_t ci = 0; ci < attrs.L.count; ++ci) {
+      std::vector<float> want(attr_out[ci].size());
+      attr_export(attrs.L, attrs.L.ch[ci], attrs.val.data(), V, want.data());
+      if (std::memcmp(want.data(), attr_out[ci].data(), want.size() * sizeof(float)) != 0)
+        throw EncodeError("internal error: verification decode gives other attributes");
+    }
     for (uint32_t d = 0; d < V; ++d)
       for (int k = 0; k < 3; ++k)
         if (q_out[3 * (size_t)d + k] != qf[3 * (size_t)dec_to_fine[d] + k])

@@ -49,6 +49,13 @@ typedef struct strata_header {
 /* The stream starts from a contracted base: levels 1 .. contraction_levels undo triangle
  * contractions (they change the topology), the levels after them are topology-preserving. */
 #define STRATA_FLAG_CONTRACTION 1u
+/* Vertex attributes: every level also brings the attributes of the vertices it adds.
+ * Colors have 3 components (4 with STRATA_FLAG_COLOR_ALPHA), normals 3, uvs 2 per vertex
+ * (strata_mesh_view). */
+#define STRATA_FLAG_COLORS 2u
+#define STRATA_FLAG_COLOR_ALPHA 4u
+#define STRATA_FLAG_NORMALS 8u
+#define STRATA_FLAG_UVS 16u
 
 /* Size of the fixed header in bytes: the most strata_peek_header ever needs. */
 #define STRATA_HEADER_BYTES 96
@@ -78,6 +85,17 @@ typedef struct strata_mesh_view {
    * position). */
   float* parent_positions;
   uint32_t first_new_vertex; /* out: vertices [first_new_vertex, vertex_count) came with this level */
+  /* Optional attributes (may be NULL; ignored when the stream has none): vertex_capacity
+   * values each. colors: 3 floats in [0, 1] (4 with STRATA_FLAG_COLOR_ALPHA), normals: 3
+   * floats of unit length, uvs: 2 floats. The parent_* buffers, for a geomorph: each vertex's
+   * value in the previous level (a new vertex starts at the mean of its two parents' starts,
+   * normals renormalized, as parent_positions). */
+  float* colors;
+  float* normals;
+  float* uvs;
+  float* parent_colors;
+  float* parent_normals;
+  float* parent_uvs;
 } strata_mesh_view;
 
 /* One-shot decode of a whole stream into caller buffers. The workspace must be aligned to
@@ -119,6 +137,7 @@ typedef struct strata_level_info {
   uint64_t end_offset;                    /* stream bytes needed to reach this level */
   uint32_t connectivity_bytes;            /* this level's own connectivity section */
   uint32_t geometry_bytes;                /* this level's own geometry section */
+  uint32_t attribute_bytes;               /* this level's attribute section (base: with the descriptor) */
   uint32_t kind;                          /* STRATA_LEVEL_BASE, _REFINE or _CONTRACTION */
   uint32_t changes_topology;              /* 1: this level's topology differs from the level before */
 } strata_level_info;
@@ -197,7 +216,7 @@ strata_status strata_check_limits(const strata_header* header, const strata_limi
 
 /* A compile-time upper bound of strata_workspace_bound, for static arrays (tested to hold). */
 #define STRATA_WORKSPACE_BOUND(V, T, P) \
-  ((size_t)(T) * 36u + (size_t)(V) * 48u + (size_t)(P) + (size_t)96000u)
+  ((size_t)(T) * 36u + (size_t)(V) * 64u + (size_t)(P) + (size_t)128000u)
 
 #ifdef __cplusplus
 }

@@ -19,6 +19,11 @@ struct EncodeOptions {
   // every level's topology the input's.
   bool preserve_topology = false;
   uint32_t base_triangles = 32;  // contract until the base has at most this many triangles
+  // Vertex attributes (colors, normals, texture coordinates), coded when the mesh has them.
+  bool attributes = true;
+  int color_bits = 8;    // per color component, 1..16
+  int normal_bits = 10;  // per octahedral component, 2..16
+  int uv_bits = 12;      // per texture coordinate, 1..16
 };
 
 struct LevelStats {
@@ -26,6 +31,7 @@ struct LevelStats {
   size_t bytes = 0;  // stream bytes needed to reach this level (header included)
   size_t connectivity_bytes = 0, geometry_bytes = 0;  // this level's own sections
   bool changes_topology = false;
+  size_t attribute_bytes = 0;    // this level's attribute section
   bool inter = false;            // holds inter-layer rounds (whole contours come back)
   size_t rounds = 0;             // simplification rounds the level undoes
   size_t records = 0;            // refinements in the level
@@ -43,6 +49,8 @@ struct EncodeStats {
   size_t components = 0, layers = 0, contours = 0;
   size_t strip_triangles = 0, fan_triangles = 0;
   size_t header_bytes = 0, connectivity_bytes = 0, geometry_bytes = 0, total_bytes = 0;
+  size_t attribute_bytes = 0;                // attribute sections (and their descriptor), all levels
+  uint32_t attribute_flags = 0;              // STRATA_FLAG_COLORS ... of the stream
   uint64_t workspace_bytes = 0;
   size_t base_vertices = 0, base_triangles = 0;
   size_t contractions = 0;                   // triangle contractions (topology non-preserving phase)

@@ -1,0 +1,325 @@
+// Vertex attributes: colors, normals (octahedral) and texture coordinates, quantized to
+// integer grids and coded per level for the vertices that level adds, each predicted from
+// the level's mesh (vertices with a smaller index are known, positions of the whole level
+// are known). Written once as a template over the coder and over the mesh's adjacency: the
+// decoder walks the base mesh's incidence lists (geom.h) or the level mesh's corner lists
+// (dynmesh.h); the encoder builds incidence lists from each exported level. The predictors
+// depend on the sets of triangles only, never on the order of a list, so the two agree.
+#pragma once
+#include "dynmesh.h"
+#include "format.h"
+#include "geom.h"
+
+namespace strata {
+
+enum AttrKind : uint32_t { kAttrColor = 0, kAttrNormal = 1, kAttrUV = 2, kAttrKinds = 3 };
+constexpr int kMaxAttrComponents = 8;  // color (3 or 4) + normal (2, octahedral) + uv (2)
+constexpr int kMinAttrBits = 1, kMaxAttrBits = 16;
+
+// Attribute predictors; each section names the one each channel uses.
+enum AttrPredictor : uint32_t {
+  kAttrPredMean = 0,       // mean of the known neighbours
+  kAttrPredPara = 1,       // mean of the parallelograms over the known triangles across the star
+  kAttrPredNormal = 2,     // normals: the octahedral code of the star's geometric normal
+  kAttrPredNormalNeg = 3,  // normals: the same, reversed (the winding is opposite to the normals)
+  kAttrPredCount = 4
+};
+
+struct AttrChannel {
+  uint32_t kind;        // AttrKind
+  uint32_t comps;       // quantized components per vertex (color 3/4, normal 2, uv 2)
+  uint32_t bits;        // grid bits per component
+  uint32_t offset;      // first component in a vertex's record
+  float min[2], step[2];  // uv: value = min + q * step
+};
+
+struct AttrLayout {
+  uint32_t count;       // channels, in kind order
+  uint32_t comps;       // components per vertex, all channels
+  AttrChannel ch[kAttrKinds];
+};
+
+// Channel set from the header flags (format.h; STRATA_FLAG_COLORS, _COLOR_ALPHA, _NORMALS,
+// _UVS in strata/decoder.h). Bits and ranges come from the descriptor (attr_descriptor_*).
+
+static inline uint32_t attr_components(uint32_t flags) {
+  return ((flags & kFlagColors) ? ((flags & kFlagColorAlpha) ? 4u : 3u) : 0u) + ((flags & kFlagNormals) ? 2u : 0u) +
+         ((flags & kFlagUVs) ? 2u : 0u);
+}
+
+static inline void attr_layout_from_flags(uint32_t flags, AttrLayout* L) {
+  L->count = 0;
+  L->comps = 0;
+  const uint32_t kinds[3] = {kFlagColors, kFlagNormals, kFlagUVs};
+  for (uint32_t k = 0; k < kAttrKinds; ++k) {
+    if (!(flags & kinds[k])) continue;
+    AttrChannel& c = L->ch[L->count++];
+    c.kind = k;
+    c.comps = k == kAttrColor ? ((flags & kFlagColorAlpha) ? 4u : 3u) : 2u;
+    c.bits = 8;
+    c.offset = L->comps;
+    c.min[0] = c.min[1] = 0.0f;
+    c.step[0] = c.step[1] = 0.0f;
+    L->comps += c.comps;
+  }
+}
+
+// The descriptor at the start of the base geometry packet's attribute part: per channel one
+// byte of bits, and for uvs min[2] and step[2] as little-endian float32.
+static inline uint32_t attr_descriptor_bytes(const AttrLayout& L) {
+  uint32_t n = 0;
+  for (uint32_t i = 0; i < L.count; ++i) n += 1 + (L.ch[i].kind == kAttrUV ? 16 : 0);
+  return n;
+}
+
+static inline float attr_load_f32(const uint8_t* p) {
+  uint32_t u = load_le32(p);
+  float f;
+  STRATA_MEMCPY(&f, &u, 4);
+  return f;
+}
+
+static inline bool attr_finite(float f) { return f - f == 0.0f; }
+
+// Reads the descriptor; false when a field is out of range (bits, a uv grid that is not
+// finite or has a step that is not positive).
+static inline bool attr_descriptor_read(const uint8_t* p, uint32_t size, AttrLayout* L) {
+  if (size < attr_descriptor_bytes(*L)) return false;
+  for (uint32_t i = 0; i < L->count; ++i) {
+    AttrChannel& c = L->ch[i];
+    c.bits = *p++;
+    if (c.bits < (uint32_t)kMinAttrBits || c.bits > (uint32_t)kMaxAttrBits) return false;
+    if (c.kind == kAttrNormal && c.bits < 2) return false;
+    if (c.kind == kAttrUV) {
+      for (int k = 0; k < 2; ++k) {
+        c.min[k] = attr_load_f32(p + 4 * k);
+        c.step[k] = attr_load_f32(p + 8 + 4 * k);
+        const float top = c.min[k] + (float)((1u << c.bits) - 1) * c.step[k];
+        if (!attr_finite(c.min[k]) || !attr_finite(c.step[k]) || !(c.step[k] > 0.0f) || !attr_finite(top)) return false;
+      }
+      p += 16;
+    }
+  }
+  return true;
+}
+
+// Exact octahedral code of an integer direction (x, y, z), not all zero, on a grid of
+// 2^bits values per component: integer arithmetic only, so every build agrees.
+static inline void attr_oct_quantize_int(int64_t x, int64_t y, int64_t z, uint32_t bits, int32_t out[2]) {
+  const int64_t lim = (int64_t)1 << 30;
+  while (x >= lim || x <= -lim || y >= lim || y <= -lim || z >= lim || z <= -lim) {
+    x /= 2;
+    y /= 2;
+    z /= 2;
+  }
+  const int64_t ax = x < 0 ? -x : x, ay = y < 0 ? -y : y, az = z < 0 ? -z : z;
+  const int64_t l1 = ax + ay + az;
+  const int64_t M = ((int64_t)1 << bits) - 1;
+  if (l1 == 0) {
+    out[0] = out[1] = (int32_t)((M + 1) / 2);
+    return;
+  }
+  int64_t u = x, v = y;  // the point u / l1, v / l1 of the octahedron's upper half
+  if (z < 0) {
+    u = (l1 - ay) * (x < 0 ? -1 : 1);
+    v = (l1 - ax) * (y < 0 ? -1 : 1);
+  }
+  // round((u / l1 + 1) / 2 * M) = floor(((u + l1) * M * 2 + 2 * l1) / (4 * l1))
+  out[0] = (int32_t)floor_div(2 * (u + l1) * M + 2 * l1, 4 * l1);
+  out[1] = (int32_t)floor_div(2 * (v + l1) * M + 2 * l1, 4 * l1);
+}
+
+// The unit vector of an octahedral code (float; export only).
+static inline void attr_oct_dequantize(const uint16_t* q, uint32_t bits, float out[3]) {
+  const float M = (float)((1u << bits) - 1);
+  float u = (float)q[0] / M * 2.0f - 1.0f, v = (float)q[1] / M * 2.0f - 1.0f;
+  const float au = u < 0 ? -u : u, av = v < 0 ? -v : v;
+  const float z = 1.0f - au - av;
+  if (z < 0) {
+    const float nu = (1.0f - av) * (u < 0 ? -1.0f : 1.0f), nv = (1.0f - au) * (v < 0 ? -1.0f : 1.0f);
+    u = nu;
+    v = nv;
+  }
+  const float len2 = u * u + v * v + z * z;
+  // A freestanding square root: Newton's method from a power-of-two start is exact enough.
+  float r = 1.0f;
+  if (len2 > 0) {
+    const float x = len2;
+    for (int i = 0; i < 6; ++i) r = 0.5f * (r + x / r);  // x is in [1/3, 1]
+  }
+  out[0] = u / r;
+  out[1] = v / r;
+  out[2] = z / r;
+}
+
+// Scales x to unit length in place (Newton's square root: no libm); a zero vector becomes
+// fallback.
+static inline void attr_normalize3(float* x, const float* fallback) {
+  const float len2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+  if (!(len2 > 1e-12f)) {
+    for (int k = 0; k < 3; ++k) x[k] = fallback[k];
+    return;
+  }
+  float r = len2 < 1.0f ? 1.0f : len2;
+  for (int i = 0; i < 30; ++i) {
+    const float nr = 0.5f * (r + len2 / r);
+    if (nr >= r) break;  // converged (Newton decreases monotonically from above)
+    r = nr;
+  }
+  for (int k = 0; k < 3; ++k) x[k] /= r;
+}
+
+// Adjacency over incidence lists (the base mesh, and the encoder's exported levels).
+struct CsrStar {
+  const uint32_t* tri;
+  const uint32_t* off;
+  const uint32_t* list;
+  template <class F>
+  void each(uint32_t v, F f) const {
+    for (uint32_t i = off[v]; i < off[v + 1]; ++i) f(list[i]);
+  }
+};
+// Adjacency over a level mesh's corner lists.
+struct DynStar {
+  const uint32_t* tri;
+  const DynMesh* m;
+  template <class F>
+  void each(uint32_t v, F f) const {
+    for (uint32_t c = m->vfirst[v]; c != kNone; c = m->corner_next[c]) f(c / 3);
+  }
+};
+
+// Predicts channel ch of vertex v from vertices < v. val: the attribute records (L.comps per
+// vertex), q: the level's positions. *work counts the triangles visited.
+template <class Star>
+static inline void attr_predict(const Star& s, const uint16_t* q, const uint16_t* val, uint32_t stride,
+                                const AttrChannel& ch, uint32_t pred, uint32_t v, int32_t* out, uint64_t* work) {
+  const uint32_t* tri = s.tri;
+  const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
+  const uint32_t n = ch.comps, o = ch.offset;
+  int64_t sum[4] = {0, 0, 0, 0}, psum[4] = {0, 0, 0, 0};
+  uint64_t nx = 0, ny = 0, nz = 0;  // wrapping sums; used only for stars below 2^24 triangles
+  uint32_t cnt = 0, np = 0, star = 0;
+  uint64_t w = 0;
+  s.each(v, [&](uint32_t t) {
+    ++w;
+    const uint32_t* tv = tri + 3 * (size_t)t;
+    const uint32_t j = tv[0] == v ? 0 : tv[1] == v ? 1 : 2;
+    const uint32_t a = tv[(j + 1) % 3], b = tv[(j + 2) % 3];
+    if (pred == kAttrPredNormal || pred == kAttrPredNormalNeg) {
+      const int64_t ex = (int64_t)q[3 * (size_t)a] - q[3 * (size_t)v], ey = (int64_t)q[3 * (size_t)a + 1] - q[3 * (size_t)v + 1],
+                    ez = (int64_t)q[3 * (size_t)a + 2] - q[3 * (size_t)v + 2];
+      const int64_t fx = (int64_t)q[3 * (size_t)b] - q[3 * (size_t)v], fy = (int64_t)q[3 * (size_t)b + 1] - q[3 * (size_t)v + 1],
+                    fz = (int64_t)q[3 * (size_t)b + 2] - q[3 * (size_t)v + 2];
+      nx += (uint64_t)(ey * fz - ez * fy);
+      ny += (uint64_t)(ez * fx - ex * fz);
+      nz += (uint64_t)(ex * fy - ey * fx);
+      ++star;
+    }
+    if (a < v) {
+      for (uint32_t k = 0; k < n; ++k) sum[k] += val[(size_t)a * stride + o + k];
+      ++cnt;
+    }
+    if (b < v) {
+      for (uint32_t k = 0; k < n; ++k) sum[k] += val[(size_t)b * stride + o + k];
+      ++cnt;
+    }
+    if (pred != kAttrPredPara || a >= v || b >= v) return;
+    // Across edge (a, b): the known third vertex with the smallest index (order-free).
+    uint32_t z = kNone;
+    s.each(a, [&](uint32_t t2) {
+      ++w;
+      if (t2 == t) return;
+      const uint32_t* sv = tri + 3 * (size_t)t2;
+      const uint32_t x = tri_third(sv, a, b);
+      if (x != kNone && x < v && x < z) z = x;
+    });
+    if (z == kNone) return;
+    for (uint32_t k = 0; k < n; ++k)
+      psum[k] += (int64_t)val[(size_t)a * stride + o + k] + val[(size_t)b * stride + o + k] - val[(size_t)z * stride + o + k];
+    ++np;
+  });
+  *work += w;
+  // Each term is below 2^35 in magnitude: below 2^24 of them the sums are exact.
+  if ((pred == kAttrPredNormal || pred == kAttrPredNormalNeg) && star < (1u << 24) && (nx | ny | nz) != 0) {
+    const int64_t sg = pred == kAttrPredNormalNeg ? -1 : 1;
+    attr_oct_quantize_int(sg * (int64_t)nx, sg * (int64_t)ny, sg * (int64_t)nz, ch.bits, out);
+    return;
+  }
+  for (uint32_t k = 0; k < n; ++k) {
+    int64_t x;
+    if (np) x = floor_div(2 * psum[k] + np, 2 * (int64_t)np);
+    else if (cnt) x = floor_div(2 * sum[k] + cnt, 2 * (int64_t)cnt);
+    else if (v > 0) x = val[(size_t)(v - 1) * stride + o + k];
+    else x = (maxv + 1) / 2;
+    out[k] = (int32_t)(x < 0 ? 0 : x > maxv ? maxv : x);
+  }
+}
+
+// Triangle visits one attribute section may spend (a hostile stream meets E_LIMIT; the encoder
+// refuses a mesh that would need more).
+static inline uint64_t attr_work_limit(uint64_t V, uint64_t T) { return 4096 * (V + T) + (1u << 20); }
+
+// The adaptive models of the attribute sections, kept from level to level.
+struct AttrModels {
+  UintModel pred;
+  SintModel res[kMaxAttrComponents][4];  // [component][magnitude class of the previous residual]
+  void init() {
+    pred.init();
+    for (auto& a : res)
+      for (auto& m : a) m.init();
+  }
+};
+
+// Codes the attributes of vertices [first, last): per channel its predictor, then every
+// vertex's components. preds: per channel, the encoder's choice in, the decoder's out.
+// The encoder's val holds every vertex; the decoder writes [first, last).
+template <class Coder, class Star>
+strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md, uint16_t* val,
+                        uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit) {
+  const uint32_t stride = L.comps;
+  for (uint32_t ci = 0; ci < L.count; ++ci) {
+    const AttrChannel& ch = L.ch[ci];
+    uint32_t p = Coder::kEnc ? preds[ci] : 0;
+    if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
+    if (ch.kind != kAttrNormal && p >= kAttrPredNormal) return STRATA_E_CORRUPT;
+    preds[ci] = p;
+    const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
+    int prev[4] = {0, 0, 0, 0};
+    for (uint32_t v = first; v < last; ++v) {
+      int32_t pr[4];
+      attr_predict(s, q, val, stride, ch, p, v, pr, work);
+      if (*work > work_limit) return STRATA_E_LIMIT;
+      for (uint32_t k = 0; k < ch.comps; ++k) {
+        uint16_t* x = val + (size_t)v * stride + ch.offset + k;
+        int32_t r = Coder::kEnc ? (int32_t)*x - pr[k] : 0;
+        if (!c.s(md.res[ch.offset + k][prev[k]], r)) return STRATA_E_CORRUPT;
+        if (!Coder::kEnc) {
+          const int64_t y = (int64_t)pr[k] + r;
+          if (y < 0 || y > maxv) return STRATA_E_CORRUPT;
+          *x = (uint16_t)y;
+        }
+        prev[k] = mag_class(r);
+      }
+    }
+  }
+  return STRATA_OK;
+}
+
+// Dequantizes channel ch of vertices [0, n) into out (color: comps floats in [0, 1]; normal: 3
+// floats, unit length; uv: 2 floats).
+static inline void attr_export(const AttrLayout& L, const AttrChannel& ch, const uint16_t* val, uint32_t n, float* out) {
+  const float M = (float)((1u << ch.bits) - 1);
+  for (uint32_t v = 0; v < n; ++v) {
+    const uint16_t* x = val + (size_t)v * L.comps + ch.offset;
+    if (ch.kind == kAttrColor) {
+      for (uint32_t k = 0; k < ch.comps; ++k) out[(size_t)v * ch.comps + k] = (float)x[k] / M;
+    } else if (ch.kind == kAttrNormal) {
+      attr_oct_dequantize(x, ch.bits, out + 3 * (size_t)v);
+    } else {
+      for (uint32_t k = 0; k < 2; ++k) out[2 * (size_t)v + k] = ch.min[k] + (float)x[k] * ch.step[k];
+    }
+  }
+}
+
+}  // namespace strata
