@@ -87,6 +87,13 @@ struct MeshView {
   uint32_t triangle_count = 0;  // out
   float* parent_positions = nullptr;  // optional: geomorph starts (strata_mesh_view)
   uint32_t first_new_vertex = 0;      // out
+  // Optional attributes and their geomorph starts (strata_mesh_view; STRATA_FLAG_COLORS ...).
+  float* colors = nullptr;
+  float* normals = nullptr;
+  float* uvs = nullptr;
+  float* parent_colors = nullptr;
+  float* parent_normals = nullptr;
+  float* parent_uvs = nullptr;
 };
 
 namespace detail {
@@ -101,6 +108,12 @@ inline strata_mesh_view to_c(const MeshView<Index>& m) noexcept {
   v.vertex_count = m.vertex_count;
   v.triangle_count = m.triangle_count;
   v.parent_positions = m.parent_positions;
+  v.colors = m.colors;
+  v.normals = m.normals;
+  v.uvs = m.uvs;
+  v.parent_colors = m.parent_colors;
+  v.parent_normals = m.parent_normals;
+  v.parent_uvs = m.parent_uvs;
   return v;
 }
 template <class Index>
