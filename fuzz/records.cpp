@@ -27,6 +27,13 @@
 //   contour links stay < vcount; quantized positions on the grid; new parents are older
 //   vertices.
 //
+// - attr.h: after every segment that returns OK, its g bytes also go to attr_code as the
+//   attribute section of the vertices the segment added (colors RGBA, normals, uvs, bits from
+//   the segment's kind byte), decoded twice: over the level mesh's corner lists (DynStar) and
+//   over incidence lists built from its triangles (CsrStar). Both must give the same status
+//   and the same values (the predictors may not depend on list order: the encoder predicts
+//   over incidence lists, the decoder over corner lists); after OK every value is on its grid.
+//
 // Fixed bug (fuzz/README.md): intra_apply validates both sides before it applies either, and
 // a hostile record's fans could share triangles, leaving degenerate triangles (v, v, x);
 // regressions/fuzz_records/intra_fans_overlap_degenerate replays it, now refused.
@@ -36,6 +43,7 @@
 #include <vector>
 
 #include "fuzz_check.h"
+#include "attr.h"
 #include "levels.h"
 
 using namespace strata;
@@ -52,6 +60,40 @@ struct Bytes {  // exact-size heap copy
   Bytes(const Bytes&) = delete;
   Bytes& operator=(const Bytes&) = delete;
 };
+
+// The attribute section of vertices [first, last) from bytes (p, n), over both adjacencies.
+void fuzz_attributes(const DynMesh& m, uint8_t kb, const uint8_t* p, size_t n, uint32_t first, uint32_t last,
+                     AttrModels& md_dyn, AttrModels& md_csr, std::vector<uint16_t>& val_dyn, std::vector<uint16_t>& val_csr) {
+  AttrLayout L;
+  attr_layout_from_flags(kFlagAttributes, &L);
+  L.ch[0].bits = 1 + kb % 16;
+  L.ch[1].bits = 2 + (kb >> 4) % 15;
+  L.ch[2].bits = 1 + (kb >> 2) % 16;
+  for (int k = 0; k < 2; ++k) L.ch[2].min[k] = 0.0f, L.ch[2].step[k] = 1.0f;
+  std::vector<uint32_t> off((size_t)m.vcount + 1), list(3 * (size_t)m.tcount);
+  build_incidence(m.tri, m.tcount, m.vcount, off.data(), list.data());
+  const CsrStar csr{m.tri, off.data(), list.data()};
+  const DynStar dyn{m.tri, &m};
+  Bytes a(p, n), b(p, n);
+  ConnDecCoder ca, cb;
+  ca.rc.init(a.p, a.n);
+  cb.rc.init(b.p, b.n);
+  uint32_t pa[kAttrKinds], pb[kAttrKinds];
+  uint64_t wa = 0, wb = 0;
+  const uint64_t limit = attr_work_limit(m.vcap, m.tcap);
+  const strata_status sa = attr_code(ca, dyn, m.q, L, md_dyn, val_dyn.data(), first, last, pa, &wa, limit);
+  const strata_status sb = attr_code(cb, csr, m.q, L, md_csr, val_csr.data(), first, last, pb, &wb, limit);
+  FUZZ_CHECK(sa == sb && wa == wb);
+  FUZZ_CHECK(sa == STRATA_OK || sa == STRATA_E_CORRUPT || sa == STRATA_E_LIMIT);
+  FUZZ_CHECK(wa <= limit + 64ull * (m.vcap + m.tcap) + 4096);
+  if (sa != STRATA_OK) return;
+  FUZZ_CHECK(std::memcmp(val_dyn.data() + (size_t)first * L.comps, val_csr.data() + (size_t)first * L.comps,
+                         (size_t)(last - first) * L.comps * sizeof(uint16_t)) == 0);
+  for (uint32_t v = first; v < last; ++v)
+    for (uint32_t c = 0; c < L.count; ++c)
+      for (uint32_t k = 0; k < L.ch[c].comps; ++k)
+        FUZZ_CHECK(val_dyn[(size_t)v * L.comps + L.ch[c].offset + k] < (1u << L.ch[c].bits));
+}
 
 // rc.h on its own: a sequence of symbols drawn from the input, encoded then decoded.
 void fuzz_rc(const uint8_t* d, size_t n) {
@@ -248,6 +290,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   LevelState st;
   st.init();
+  AttrModels amd, amc;
+  amd.init();
+  amc.init();
+  std::vector<uint16_t> vd(8 * (size_t)M.m.vcap, 0), vc(8 * (size_t)M.m.vcap, 0);
   size_t pos = 8;
   for (int seg = 0; seg < 32 && pos + 2 <= size; ++seg) {
     const uint8_t kb = data[pos++];
@@ -290,6 +336,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     FUZZ_CHECK(M.m.tcount >= tbefore);
     for (uint32_t r = 0; r < M.n_ranks; ++r) FUZZ_CHECK(M.starts[r] == kNone || M.starts[r] < M.m.vcount);
     check_mesh(M, before, bits);
+    if (inserted) fuzz_attributes(M.m, kb, g.p, g.n, before, M.m.vcount, amd, amc, vd, vc);
   }
   return 0;
 }
