@@ -26,6 +26,7 @@ int usage(FILE* f) {
                "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--single] [--no-verify]\n"
                "                [--preserve-topology] [--base-triangles N]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
+               "                [--intra-predictor 0..3|auto] [--attribute-predictor 0..3|auto]\n"
                "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--chunk N] [--ascii]\n"
                "  strata info IN.strata [--json]\n"
                "  strata bench IN.strata [--json] [--repeat R]\n"
@@ -59,6 +60,7 @@ struct Args {
   bool json = false, ascii = false, verify = true, single = false, preserve_topology = false;
   long base_triangles = 32;  // encode: the contracted base's size at most
   bool attributes = true;    // encode: code colors, normals and uvs when the mesh has them
+  int intra_predictor = -1, attribute_predictor = -1;  // encode: -1 = auto
   int color_bits = strata::EncodeOptions{}.color_bits, normal_bits = strata::EncodeOptions{}.normal_bits,
       uv_bits = strata::EncodeOptions{}.uv_bits;
   strata::render::RenderOptions render;  // render
@@ -120,6 +122,8 @@ Args parse(int argc, char** argv) {
     else if (s == "--normal-bits") a.normal_bits = (int)parse_number(s, value(), 2, 16);
     else if (s == "--uv-bits") a.uv_bits = (int)parse_number(s, value(), 1, 16);
     else if (s == "--no-attributes") a.attributes = false;
+    else if (s == "--intra-predictor") { const std::string v = value(); a.intra_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 3); }
+    else if (s == "--attribute-predictor") { const std::string v = value(); a.attribute_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 3); }
     else if (s == "--levels") a.render.levels = value();
     else if (s == "--size") parse_size(value(), &a.render.width, &a.render.height);
     else if (s == "--view") parse_view(value(), &a.render.azimuth, &a.render.elevation);
@@ -226,6 +230,8 @@ int cmd_encode(const Args& a) {
   opt.color_bits = a.color_bits;
   opt.normal_bits = a.normal_bits;
   opt.uv_bits = a.uv_bits;
+  opt.intra_predictor = a.intra_predictor;
+  opt.attribute_predictor = a.attribute_predictor;
   strata::EncodeStats st;
   std::vector<uint8_t> out;
   try {

@@ -156,7 +156,8 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
   return a;
 }
 
-std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a) {
+std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
+                                                        int predictor) {
   strata_header h;
   size_t need = 0, wsz = 0;
   if (strata_peek_header(stream.data(), stream.size(), &h, &need) != STRATA_OK ||
@@ -207,6 +208,9 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       double best = INFINITY;
       for (uint32_t p = 0; p < kAttrPredCount; ++p) {
         if (p >= kAttrPredNormal && a.L.ch[ci].kind != kAttrNormal) break;
+        if (predictor >= 0 && p != (uint32_t)predictor &&
+            !(p == kAttrPredMean && predictor >= (int)kAttrPredNormal && a.L.ch[ci].kind != kAttrNormal))
+          continue;
         AttrModels trial = md;
         std::vector<uint8_t> buf(64 + 4 * (size_t)(nv - prev) * a.L.comps);
         ConnEncCoder c;

@@ -26,6 +26,9 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
 
 // The attribute section of every level of a stream coded without attributes (the levels'
 // meshes come from decoding it): a.val in the stream's vertex order. Throws EncodeError.
-std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a);
+// predictor: -1 picks the cheapest per level and channel, else that one (normal-only
+// predictors fall back to the mean on the other channels).
+std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
+                                                        int predictor = -1);
 
 }  // namespace strata

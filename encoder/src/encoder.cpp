@@ -720,6 +720,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   EncodeStats st;
   if (opt.position_bits < kMinPositionBits || opt.position_bits > kMaxPositionBits)
     throw EncodeError("--bits must be between 8 and 16 (got " + std::to_string(opt.position_bits) + ")");
+  if (opt.intra_predictor < -1 || opt.intra_predictor >= (int)kPredCount)
+    throw EncodeError("--intra-predictor must be between 0 and " + std::to_string(kPredCount - 1) + ", or auto");
+  if (opt.attribute_predictor < -1 || opt.attribute_predictor >= (int)kAttrPredCount)
+    throw EncodeError("--attribute-predictor must be between 0 and " + std::to_string(kAttrPredCount - 1) + ", or auto");
   const size_t in_v = mesh.vertex_count(), in_t = mesh.triangle_count();
   st.input_vertices = in_v;
   st.input_triangles = in_t;
@@ -890,6 +894,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     std::vector<double> best_starts;
     std::vector<uint8_t> best_c, best_g;
     for (uint32_t pk = 0; pk < kPredCount; ++pk) {
+      if (opt.intra_predictor >= 0 && pk != (uint32_t)opt.intra_predictor) continue;
       po.pred = pk;
       while (true) {
         LevelMesh trial = lm;  // the pass refines the mesh: retry from the same state
@@ -1046,7 +1051,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     const uint32_t S = attrs.L.comps;
     for (uint32_t d = 0; d < V; ++d)
       std::memcpy(&in_order.val[(size_t)d * S], &attrs.val[(size_t)L.old_of_new[dec_to_fine[d]] * S], S * sizeof(uint16_t));
-    const std::vector<std::vector<uint8_t>> sections = code_attribute_levels(out, in_order);
+    const std::vector<std::vector<uint8_t>> sections = code_attribute_levels(out, in_order, opt.attribute_predictor);
     out = assemble(&sections);
     st.attribute_flags = attrs.flags;
     st.attribute_bytes = attrs.descriptor.size();

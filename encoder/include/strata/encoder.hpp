@@ -24,6 +24,12 @@ struct EncodeOptions {
   int color_bits = 8;    // per color component, 1..16
   int normal_bits = 10;  // per octahedral component, 2..16
   int uv_bits = 12;      // per texture coordinate, 1..16
+  // Predictor switches (FORMAT.md lists them; -1, the default: the encoder tries each one per
+  // level, and per channel for attributes, and keeps the cheapest).
+  int intra_predictor = -1;      // intra-layer positions: 0 mean of three, 1 parallelograms,
+                                 // 2 parallelograms + 4-point rule, 3 parallelograms + neighbours
+  int attribute_predictor = -1;  // 0 neighbour mean, 1 parallelograms, 2 / 3 geometric normal
+                                 // (normals only; other channels fall back to the mean)
 };
 
 struct LevelStats {
