@@ -264,11 +264,7 @@ static inline uint64_t attr_work_limit(uint64_t V, uint64_t T) { return 4096 * (
 struct AttrModels {
   UintModel pred;
   SintModel res[kMaxAttrComponents][4];  // [component][magnitude class of the previous residual]
-  void init() {
-    pred.init();
-    for (auto& a : res)
-      for (auto& m : a) m.init();
-  }
+  void init() { prob_fill(*this); }
 };
 
 // Codes the attributes of vertices [first, last): per channel its predictor, then every

@@ -47,27 +47,7 @@ struct ConnModels {
   UintModel ext_more, ext_delta[2], kkk_more, kkk_same;
   SintModel kkk_apex;
   Prob kkk_flip[2];
-  void init() {
-    components.init(); layers.init(); contours.init(); contour_len[0].init(); contour_len[1].init();
-    prob_init(closed, 2);
-    prob_init(&cnt_one[0][0][0][0], 36);
-    prob_init(&cnt_zero[0][0][0][0], 36);
-    cnt_more[0].init(); cnt_more[1].init();
-    for (auto& m : apex_a) m.init();
-    for (auto& m : apex_b) m.init();
-    apex_same[0].init(); apex_same[1].init();
-    prob_init(&flip[0][0], 6);
-    loose_count.init(); loose_m.init(); loose_a.init();
-    prob_init(loose_in_b, 2);
-    loose_b.init();
-    rank_delta.init();
-    lid_delta.init();
-    prob_init(&ext_zero[0][0], 12);
-    prob_init(kkk_zero, 2);
-    ext_more.init(); ext_delta[0].init(); ext_delta[1].init(); kkk_more.init(); kkk_same.init();
-    kkk_apex.init();
-    prob_init(kkk_flip, 2);
-  }
+  void init() { prob_fill(*this); }
 };
 
 // Working memory of the traversal: per-vertex arrays of `vertex_count` entries and the

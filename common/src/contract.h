@@ -35,19 +35,7 @@ struct ContractModels {
   Prob exists, hole, t3_orient, t2_orient, t1_moved[3], t1_second[3], rem[3][2];
   UintModel n3, n_iso, n2, x_class, x_slot, x_iso, edge;
   SintModel res[3][4], p_res[3];
-  void init() {
-    prob_init(&exists, 1);
-    prob_init(&hole, 1);
-    prob_init(&t3_orient, 1);
-    prob_init(&t2_orient, 1);
-    prob_init(t1_moved, 3);
-    prob_init(t1_second, 3);
-    prob_init(&rem[0][0], 6);
-    n3.init(); n_iso.init(); n2.init(); x_class.init(); x_slot.init(); x_iso.init(); edge.init();
-    for (auto& a : res)
-      for (auto& m : a) m.init();
-    for (auto& m : p_res) m.init();
-  }
+  void init() { prob_fill(*this); }
 };
 
 // What the encoder knows about one contraction, in the mirror's indices where they exist.
@@ -245,12 +233,7 @@ struct LayeringModels {
   Prob present[2], closed;
   UintModel next[3];
   SintModel layer;
-  void init() {
-    prob_init(present, 2);
-    prob_init(&closed, 1);
-    for (auto& u : next) u.init();
-    layer.init();
-  }
+  void init() { prob_fill(*this); }
 };
 
 struct NullLayeringOracle {

@@ -24,11 +24,7 @@ static inline void build_incidence(const uint32_t* tris, uint32_t tri_count, uin
 
 struct GeomModels {
   SintModel res[3][3][4];  // [axis][predictor kind][magnitude class of the previous residual]
-  void init() {
-    for (auto& a : res)
-      for (auto& b : a)
-        for (auto& m : b) m.init();
-  }
+  void init() { prob_fill(*this); }
 };
 
 static inline int32_t floor_div(int64_t a, int64_t b) {

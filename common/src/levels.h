@@ -15,15 +15,7 @@ struct LevelModels {
   UintModel n_prev[3], n_next[3];  // by the class of the other side's count / previous
   Prob dent[2];                    // an empty side is a dent triangle [previous side empty]
   SintModel res[3][8][4];  // [axis][scale of the split edge][previous magnitude class]
-  void init() {
-    prob_init(&removed[0][0], 4);
-    prob_init(dent, 2);
-    for (auto& u : n_prev) u.init();
-    for (auto& u : n_next) u.init();
-    for (auto& a : res)
-      for (auto& b : a)
-        for (auto& m : b) m.init();
-  }
+  void init() { prob_fill(*this); }
 };
 
 struct NullLevelOracle {
@@ -231,12 +223,7 @@ struct InterModels {
   UintModel count, c_rank, a_rank, n, first, run, start_gap, layer;
   Prob reversed;
   SintModel res[3][4];  // [axis][previous magnitude class]
-  void init() {
-    count.init(); c_rank.init(); a_rank.init(); n.init(); first.init(); run.init(); start_gap.init(); layer.init();
-    prob_init(&reversed, 1);
-    for (auto& a : res)
-      for (auto& m : a) m.init();
-  }
+  void init() { prob_fill(*this); }
 };
 
 struct InterRecord {
@@ -354,13 +341,7 @@ struct LevelState {
   InterModels inter;
   UintModel rounds, predictor;
   Prob kind;
-  void init() {
-    intra.init();
-    inter.init();
-    rounds.init();
-    predictor.init();
-    prob_init(&kind, 1);
-  }
+  void init() { prob_fill(*this); }
 };
 
 struct NullPacketOracle {

@@ -18,6 +18,15 @@ struct Prob {
 static inline void prob_init(Prob* p, size_t n) {
   for (size_t i = 0; i < n; ++i) p[i].fast = p[i].slow = (uint16_t)(kProbOne / 2);
 }
+// Sets every probability of a model set (a struct made of Prob only: arrays and nested model
+// structs included) to one half, in one flat loop.
+template <class T>
+static inline void prob_fill(T& models) {
+  static_assert(sizeof(T) % sizeof(Prob) == 0, "a model set holds Prob only");
+  const Prob half = {(uint16_t)(kProbOne / 2), (uint16_t)(kProbOne / 2)};
+  unsigned char* p = reinterpret_cast<unsigned char*>(&models);
+  for (size_t i = 0; i < sizeof(T); i += sizeof(Prob)) STRATA_MEMCPY(p + i, &half, sizeof(Prob));
+}
 static inline uint32_t prob_p0(const Prob& p) { return ((uint32_t)p.fast + p.slow) >> 1; }
 static inline void prob_update(Prob& p, int bit) {
   if (bit) {
@@ -151,10 +160,7 @@ constexpr int kUintMaxLen = 32;
 struct UintModel {
   Prob len[kUintMaxLen + 1];
   Prob hi[kUintMaxLen + 1][3];
-  void init() {
-    prob_init(len, kUintMaxLen + 1);
-    prob_init(&hi[0][0], (kUintMaxLen + 1) * 3);
-  }
+  void init() { prob_fill(*this); }
 };
 
 static inline void put_uint(RangeEncoder& rc, UintModel& m, uint32_t v) {
@@ -200,7 +206,7 @@ static inline bool get_uint(RangeDecoder& rc_ref, UintModel& m, uint32_t* out) {
 struct SintModel {
   UintModel mag;
   Prob sign;
-  void init() { mag.init(); prob_init(&sign, 1); }
+  void init() { prob_fill(*this); }
 };
 static inline void put_sint(RangeEncoder& rc, SintModel& m, int32_t v) {
   uint32_t a = v < 0 ? (uint32_t)(-(int64_t)v) : (uint32_t)v;
