@@ -26,3 +26,15 @@ find_package(zstd REQUIRED)
 add_executable(strata_bench_rd bench_rd.cpp)
 target_link_libraries(strata_bench_rd PRIVATE strata_encoder strata_render strata_decoder
   meshoptimizer::meshoptimizer zstd::libzstd_shared)
+
+# Vertex attributes (normals, colors) against Draco: the marginal cost of each at the same
+# quantization, at several position bit counts and Draco speeds (bench_attributes.cpp).
+add_executable(strata_bench_attributes bench_attributes.cpp)
+if(TARGET draco::draco_static)
+  target_link_libraries(strata_bench_attributes PRIVATE strata_encoder strata_decoder draco::draco_static)
+else()
+  target_link_libraries(strata_bench_attributes PRIVATE strata_encoder strata_decoder draco::draco)
+endif()
+if(DEFINED draco_INCLUDE_DIRS)
+  target_include_directories(strata_bench_attributes SYSTEM PRIVATE ${draco_INCLUDE_DIRS})
+endif()

@@ -2,12 +2,15 @@
 # Builds the corpus benchmarks in Release and runs them on the corpus.
 #   tests/bench/run.sh [CORPUS_DIR] [extra strata_bench_corpus options...]
 # CORPUS_DIR defaults to ../shared/corpus (relative to the repo root); BUILD_DIR (environment)
-# defaults to build-bench in the repo root. BENCH (environment): "corpus", "rd" or "all" (the
-# default) picks the programs:
+# defaults to build-bench in the repo root. BENCH (environment): "corpus", "rd", "attributes" or
+# "all" (the default) picks the programs:
 #   strata_bench_corpus (Strata vs Draco) writes tests/bench/results.md, results.csv and rd.csv
 #     (rate-distortion, one row per level; not rewritten with --no-rd);
 #   strata_bench_rd (Strata's levels vs meshoptimizer) writes tests/bench/rd.md and rd.png and
-#     merges its rows (strata_progressive, meshopt_full, meshopt_lod) into rd.csv.
+#     merges its rows (strata_progressive, meshopt_full, meshopt_lod) into rd.csv;
+#   strata_bench_attributes (normals and colors, Strata vs Draco at 10/12/14 position bits) writes
+#     tests/bench/attributes.md and attributes.csv.
+# The extra options go to strata_bench_corpus, or to strata_bench_attributes with BENCH=attributes.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -18,27 +21,35 @@ corpus="${1:-../shared/corpus}"
 [ $# -gt 0 ] && shift
 build="${BUILD_DIR:-build-bench}"
 which="${BENCH:-all}"
-case "$which" in corpus|rd|all) ;; *) echo "run.sh: BENCH must be corpus, rd or all, not '$which'" >&2; exit 2;; esac
+case "$which" in corpus|rd|attributes|all) ;; *) echo "run.sh: BENCH must be corpus, rd, attributes or all, not '$which'" >&2; exit 2;; esac
 
 generator=()
 if [ ! -f "$build/CMakeCache.txt" ] && command -v ninja >/dev/null 2>&1; then generator=(-G Ninja); fi
 cmake -S "$root" -B "$build" "${generator[@]}" -DSTRATA_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release \
   -DSTRATA_BUILD_TESTS=OFF >/dev/null
 targets=()
-[ "$which" != rd ] && targets+=(strata_bench_corpus)
-[ "$which" != corpus ] && targets+=(strata_bench_rd)
+case "$which" in corpus|all) targets+=(strata_bench_corpus);; esac
+case "$which" in rd|all) targets+=(strata_bench_rd);; esac
+case "$which" in attributes|all) targets+=(strata_bench_attributes);; esac
 cmake --build "$build" --target "${targets[@]}"
 
 status=0
-if [ "$which" != rd ]; then
+if [ "$which" = corpus ] || [ "$which" = all ]; then
   "$build/tests/bench/strata_bench_corpus" "$corpus" --md "$here/results.md" --csv "$here/results.csv" \
     --rd-csv "$here/rd.csv" "$@" || status=$?
   echo "wrote $here/results.md, $here/results.csv and $here/rd.csv" >&2
 fi
-if [ "$which" != corpus ]; then
+if [ "$which" = rd ] || [ "$which" = all ]; then
   "$build/tests/bench/strata_bench_rd" "$corpus" --md "$here/rd.md" --rd-csv "$here/rd.csv" \
     --plot "$here/rd.png" >/dev/null || { s=$?; [ $status -eq 0 ] && status=$s; }
   echo "wrote $here/rd.md and $here/rd.png, merged meshoptimizer rows into $here/rd.csv" >&2
+fi
+if [ "$which" = attributes ] || [ "$which" = all ]; then
+  extra=()
+  [ "$which" = attributes ] && extra=("$@")
+  "$build/tests/bench/strata_bench_attributes" "$corpus" --md "$here/attributes.md" --csv "$here/attributes.csv" \
+    "${extra[@]}" >/dev/null || { s=$?; [ $status -eq 0 ] && status=$s; }
+  echo "wrote $here/attributes.md and $here/attributes.csv" >&2
 fi
 # 3: a mesh failed or a round trip was not exact (the results are still written).
 exit $status
