@@ -191,7 +191,7 @@ TEST_CASE("attributes come through every level, exact to their grid", "[attribut
       // The levels report their attribute sections, and they add up.
       size_t sum = 0;
       for (const auto& ls : st.levels) sum += ls.attribute_bytes;
-      CHECK(sum + 0 <= st.attribute_bytes);
+      CHECK(sum == st.attribute_bytes);
       std::vector<strata_level_info> li(fin.h.level_count);
       uint32_t n = 0;
       REQUIRE(strata_stream_levels(s.data(), s.size(), li.data(), (uint32_t)li.size(), &n) == STRATA_OK);

@@ -1056,7 +1056,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     st.attribute_flags = attrs.flags;
     st.attribute_bytes = attrs.descriptor.size();
     for (size_t i = 0; i < sections.size(); ++i) {
-      st.levels[i].attribute_bytes = sections[i].size();
+      // Level 0's part also holds the descriptor (as strata_level_info reports it).
+      st.levels[i].attribute_bytes = sections[i].size() + (i == 0 ? attrs.descriptor.size() : 0);
       st.attribute_bytes += sections[i].size();
     }
     attrs.val = std::move(in_order.val);

@@ -176,7 +176,6 @@ struct StrataResult {
   std::string error;
   size_t bytes[kVariants] = {};
   size_t attr_bytes[kVariants] = {};
-  size_t descriptor_bytes[kVariants] = {};  // attribute_bytes - the levels' attribute_bytes
   size_t last_added[kVariants] = {}, last_attr_bytes[kVariants] = {};  // the finest level
   size_t vertices = 0;  // coded vertices: the b/v divisor of both codecs
   uint32_t levels = 0;
@@ -296,8 +295,8 @@ StrataResult run_strata(const strata::Mesh* meshes, int bits, const Config& cfg)
     }
     r.bytes[v] = stream.size();
     r.attr_bytes[v] = st.attribute_bytes;
-    // EncodeStats::attribute_bytes holds the descriptor, LevelStats::attribute_bytes do not:
-    // check both against the decoder's strata_stream_levels (whose base count holds it).
+    // EncodeStats::attribute_bytes and the levels' sum (level 0 with the descriptor) against
+    // the decoder's strata_stream_levels.
     size_t level_sum = 0;
     for (const auto& l : st.levels) level_sum += l.attribute_bytes;
     std::vector<strata_level_info> info(st.levels.size() + 1);
@@ -305,10 +304,9 @@ StrataResult run_strata(const strata::Mesh* meshes, int bits, const Config& cfg)
     size_t info_sum = 0;
     if (strata_stream_levels(stream.data(), stream.size(), info.data(), (uint32_t)info.size(), &nlev) == STRATA_OK)
       for (uint32_t k = 0; k < nlev; ++k) info_sum += info[k].attribute_bytes;
-    if (info_sum != st.attribute_bytes || nlev != st.levels.size())
+    if (info_sum != st.attribute_bytes || level_sum != st.attribute_bytes || nlev != st.levels.size())
       std::cerr << "strata_bench_attributes: warning: " << kVariantName[v] << ": attribute_bytes " << st.attribute_bytes
                 << ", strata_stream_levels sum " << info_sum << " over " << nlev << " levels\n";
-    r.descriptor_bytes[v] = st.attribute_bytes - level_sum;
     // The finest level: its own attribute section per vertex it brings (its predictions use the
     // full mesh's stars, as a single-rate coder's would).
     if (st.levels.size() >= 2) {
