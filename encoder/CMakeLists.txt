@@ -17,3 +17,5 @@ target_link_libraries(strata_render PUBLIC strata_decoder PRIVATE PNG::PNG)
 
 add_executable(strata cli/strata.cpp)
 target_link_libraries(strata PRIVATE strata_encoder strata_render)
+# `strata info` walks the packets with the shared framing code (common/src/format.h).
+target_include_directories(strata PRIVATE ${PROJECT_SOURCE_DIR}/common/src)

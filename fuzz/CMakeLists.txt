@@ -82,7 +82,8 @@ if(TARGET strata_encoder)
   strata_fuzz_target(mesh_parsers LIBS strata_encoder)
 
   add_executable(strata_fuzz_make_seeds make_seeds.cpp)
-  target_include_directories(strata_fuzz_make_seeds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
+  target_include_directories(strata_fuzz_make_seeds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests
+                             ${PROJECT_SOURCE_DIR}/common/src)  # format.h: the packet framing
   target_link_libraries(strata_fuzz_make_seeds PRIVATE strata_encoder)
   add_custom_command(OUTPUT ${STRATA_FUZZ_SEEDS}/.stamp
     COMMAND strata_fuzz_make_seeds ${STRATA_FUZZ_SEEDS}

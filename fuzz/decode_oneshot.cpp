@@ -97,7 +97,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const strata_status ps = strata_peek_header(data, size, &h, &need);
   if (ps != STRATA_OK) {
     FUZZ_CHECK(strata_is_error(ps) || ps == STRATA_NEED_INPUT);
-    if (ps == STRATA_NEED_INPUT) FUZZ_CHECK(size < STRATA_HEADER_BYTES && need == STRATA_HEADER_BYTES);
+    // NEED_INPUT: below 7 bytes (need 7), or below the header's length, its byte 6.
+    if (ps == STRATA_NEED_INPUT)
+      FUZZ_CHECK(size < 7 ? need == 7 : (size < data[6] && need == data[6] && data[6] <= STRATA_HEADER_BYTES));
     // strata_decode must refuse it too.
     float p[9];
     uint32_t t[3];

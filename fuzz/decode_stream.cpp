@@ -24,9 +24,9 @@
 //                           one-shot refuses with E_CORRUPT: trailing or missing bytes);
 //     an error E        =>  the one-shot decode with allow_partial fails with the same E;
 //     NEED_INPUT        =>  the one-shot with allow_partial gives the last complete level (the
-//                           one the streaming decoder reached), or E_TRUNCATED before level 0,
-//                           or E_CORRUPT when the incomplete packet's header is already
-//                           malformed (reserved bytes), which feed does not look at;
+//                           one the streaming decoder reached), or E_TRUNCATED before level 0
+//                           (feed and the one-shot reader judge an incomplete packet's header
+//                           with the same code, from its first 6 bytes);
 // - errors are sticky: feed (consuming nothing), step, export and progress all return it;
 // - reset clears it, and the whole input fed again in one chunk ends in the same state.
 #include <cstdint>
@@ -141,7 +141,7 @@ Run stream(strata_decoder* dec, const strata_header& h, const uint8_t* data, siz
       FUZZ_CHECK(f == STRATA_OK || f == STRATA_END || strata_is_error(f));
       FUZZ_CHECK(used <= want);
       if (strata_is_error(f)) {
-        FUZZ_CHECK(f == STRATA_E_CORRUPT || f == pb);  // feed only finds an oversized packet length
+        FUZZ_CHECK(f == STRATA_E_CORRUPT || f == pb);  // feed only finds a malformed or oversized packet length
       } else if (f == STRATA_END) {
         FUZZ_CHECK(used == 0 && before.bytes_needed == 0);
       } else if (used == 0) {
@@ -252,7 +252,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, size_t input_size) {
   {
     strata_progress p;
     FUZZ_CHECK(strata_decoder_progress(dec, &p) == STRATA_OK);
-    FUZZ_CHECK(p.level == STRATA_ALL_LEVELS && p.bytes_consumed == 0 && p.bytes_needed == STRATA_HEADER_BYTES);
+    FUZZ_CHECK(p.level == STRATA_ALL_LEVELS && p.bytes_consumed == 0 && p.bytes_needed == 7);  // the header's length is its byte 6
   }
 
   const Run r = stream(dec, h, data, n, &rng);
@@ -291,13 +291,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, size_t input_size) {
     } else if (partial.status == STRATA_E_TRUNCATED) {
       FUZZ_CHECK(r.level == STRATA_ALL_LEVELS);  // the base mesh is incomplete
     } else {
-      // The incomplete packet's 12-byte header is in, with nonzero reserved bytes: the
-      // one-shot decoder looks at them before it finds the payload short, feed does not.
-      FUZZ_CHECK(partial.status == STRATA_E_CORRUPT && strict.status == STRATA_E_CORRUPT);
-      if (r.level != STRATA_ALL_LEVELS) {  // the packet after the last level reached
-        const uint64_t at = oneshot(data, n, ows.p, one_ws, h, r.level, true).bytes_used;
-        FUZZ_CHECK(at > 0 && at + 12 <= n && (data[at + 2] | data[at + 3]) != 0);
-      }
+      // Nothing else: an incomplete packet whose header feed accepted is truncated for the
+      // one-shot reader too (packet_header_parse decides for both).
+      FUZZ_CHECK(false);
     }
   }
 

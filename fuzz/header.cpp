@@ -1,13 +1,14 @@
 // fuzz_header: strata_peek_header and strata_workspace_size on arbitrary bytes.
 //
 // 1. The raw input through strata_peek_header. Checks: the status is one the API documents;
-//    NEED_INPUT only below STRATA_HEADER_BYTES, with *need = STRATA_HEADER_BYTES; bytes past
-//    the header change nothing; every prefix of an accepted header gives NEED_INPUT; an
-//    accepted header obeys the field rules and its workspace query succeeds.
-// 2. The first STRATA_HEADER_BYTES bytes (zero-padded) with the magic, major version 1 and a
-//    correct CRC-32C written in, so mutations reach the field checks. A reference copy of the
-//    header rules (reference_accepts, below: keep it in step with common/src/format.cpp and
-//    FORMAT.md) must agree with strata_peek_header on accept / refuse.
+//    NEED_INPUT only below 7 bytes (*need = 7) or below the header's length, its byte 6
+//    (*need = that length, at most STRATA_HEADER_BYTES); bytes past the header change nothing;
+//    every prefix of an accepted header gives NEED_INPUT; an accepted header obeys the field
+//    rules and its workspace query succeeds.
+// 2. The first STRATA_HEADER_BYTES bytes (zero-padded) with the magic, major version 2, a
+//    length in range and a correct CRC-32C written in, so mutations reach the field checks. A
+//    reference copy of the header rules (reference_accepts, below: keep it in step with
+//    common/src/format.cpp and FORMAT.md) must agree with strata_peek_header on accept / refuse.
 // 3. A hand-built strata_header (the count fields and level_count from the input's last 23
 //    bytes, biased towards the format limits and 32-bit edge values; every other field 0):
 //    strata_workspace_size refuses counts beyond the format limits with STRATA_E_LIMIT,
@@ -24,8 +25,9 @@
 namespace {
 
 constexpr uint32_t kMaxCount = 0x3FFFFFFFu;  // FORMAT.md: V, T <= 2^30 - 1
-constexpr size_t kH = STRATA_HEADER_BYTES;
-constexpr size_t kCrcAt = kH - 4;
+constexpr size_t kH = STRATA_HEADER_BYTES;  // the longest header
+constexpr size_t kPrefix = 7;                // magic, major, minor, the header's length
+constexpr size_t kMinH = 41;                 // every LEB128 field one byte
 
 uint32_t crc32c(const uint8_t* p, size_t n) {  // bitwise, independent of common/
   uint32_t c = 0xFFFFFFFFu;
@@ -35,9 +37,7 @@ uint32_t crc32c(const uint8_t* p, size_t n) {  // bitwise, independent of common
   }
   return ~c;
 }
-uint16_t le16(const uint8_t* p) { return (uint16_t)(p[0] | p[1] << 8); }
 uint32_t le32(const uint8_t* p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24; }
-uint64_t le64(const uint8_t* p) { return le32(p) | (uint64_t)le32(p + 4) << 32; }
 float lef32(const uint8_t* p) {
   uint32_t u = le32(p);
   float f;
@@ -48,18 +48,72 @@ void put32(uint8_t* p, uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = (uint8_t)(v >> (8 * i));
 }
 
+// Reads the header's fields in order from d[n, end), written out independently of common/.
+struct Fields {
+  const uint8_t* d;
+  size_t n, end;
+  bool bad = false;
+  // LEB128 of at most `bits` bits: 7 bits a byte, low first, the shortest encoding only.
+  uint64_t leb(unsigned bits) {
+    uint64_t v = 0;
+    for (unsigned i = 0;; ++i) {
+      if (bad || n >= end || 7 * i >= bits) {
+        bad = true;
+        return 0;
+      }
+      const uint8_t b = d[n++];
+      if (7 * i + 7 > bits && ((b & 0x7F) >> (bits - 7 * i)) != 0) bad = true;  // bits beyond the width
+      v |= (uint64_t)(b & 0x7F) << (7 * i);
+      if (!(b & 0x80)) {
+        if (i > 0 && b == 0) bad = true;  // a longer encoding than needed
+        return v;
+      }
+    }
+  }
+  unsigned byte() {
+    if (n >= end) {
+      bad = true;
+      return 0;
+    }
+    return d[n++];
+  }
+  float f32() {
+    if (end - n < 4) {
+      bad = true;
+      n = end;
+      return 0.0f;
+    }
+    n += 4;
+    return lef32(d + n - 4);
+  }
+};
+
+size_t leb_bytes(uint64_t v) {
+  size_t n = 1;
+  for (; v >= 128; v >>= 7) ++n;
+  return n;
+}
+
 // The header rules, written out independently of common/src/format.cpp.
 bool reference_accepts(const uint8_t* d) {
-  if (std::memcmp(d, "STRA", 4) != 0 || le16(d + 4) != 1) return false;
-  if (crc32c(d, kCrcAt) != le32(d + kCrcAt)) return false;
-  const uint64_t flags = le32(d + 8), V = le32(d + 12), T = le32(d + 16), levels = le32(d + 20);
-  const uint64_t packets = le32(d + 24), maxp = le32(d + 28), stream = le64(d + 32);
-  const uint64_t Vb = le32(d + 68), Tb = le32(d + 72), E = le32(d + 76), C = le32(d + 80);
-  const unsigned bits = d[40];
-  // Flag bit 0: a contracted base, with base_contour_count and contraction_levels at 84 and 88.
+  if (std::memcmp(d, "STRA", 4) != 0 || d[4] != 2) return false;
+  const unsigned minor = d[5], hb = d[6];
+  if (hb < kMinH || hb > kH) return false;
+  if (crc32c(d, hb - 4) != le32(d + hb - 4)) return false;
+  Fields f{d, kPrefix, hb - 4u};
+  const uint64_t flags = f.leb(32);
+  const unsigned bits = f.byte();
+  const uint64_t V = f.leb(32), T = f.leb(32), levels = f.leb(32), maxp = f.leb(32), stream = f.leb(64);
+  float mn[3];
+  for (float& m : mn) m = f.f32();
+  const float step = f.f32();
+  f.leb(64);  // workspace_bytes: what the reference decoder needs; no rule
+  const uint64_t Vb = f.leb(32), Tb = f.leb(32), E = f.leb(32), C = f.leb(32), BC = f.leb(32), CL = f.leb(32);
+  // The fields end at the CRC; a later minor version may append fields.
+  if (f.bad || (minor == 0 && f.n != f.end)) return false;
+  // Flag bit 0: a contracted base, with base_contour_count and contraction_levels.
   const bool contracted = flags == 1;
-  const uint64_t BC = le32(d + 84), CL = le32(d + 88);
-  if (flags > 1 || d[41] || d[42] || d[43]) return false;
+  if (flags > 1) return false;
   if (!contracted && (BC || CL)) return false;
   if (C < 1 || C > V) return false;  // contours of the finest level
   if (bits < 8 || bits > 16) return false;
@@ -67,18 +121,20 @@ bool reference_accepts(const uint8_t* d) {
   if (Vb < 3 || Vb > V || Tb < 1 || Tb > T || Vb > 3 * Tb) return false;
   if (!contracted && T - Tb > 2 * (V - Vb)) return false;  // a refinement adds one vertex, at most two triangles
   if (E > 3 * Tb) return false;
-  if (levels < 1 || levels > 256 || packets != levels + 1 + (contracted && CL + 1 < levels ? 1 : 0)) return false;
+  if (levels < 1 || levels > 256) return false;
   if (contracted && (CL < 1 || CL >= levels || BC < 1 || BC > Vb)) return false;
   if (levels == 1 && (Vb != V || Tb != T)) return false;
-  if (maxp == 0 || stream < kH + packets * 12 || stream > kH + packets * (12 + maxp)) return false;
-  for (int i = 0; i < 4; ++i)
-    if (!std::isfinite(lef32(d + 44 + 4 * i))) return false;
-  const float step = lef32(d + 56);
-  if (!(step >= 0.0f)) return false;
+  // Packets: the two base packets, one per level after the base, the layering packet when
+  // layering levels follow the contraction levels. Each has 6 .. 5 + LEB128(maxp) header bytes.
+  const uint64_t packets = levels + 1 + (contracted && CL + 1 < levels ? 1 : 0);
+  if (maxp == 0 || stream < hb + packets * 6 || stream > hb + packets * (5 + leb_bytes(maxp) + maxp)) return false;
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(mn[i])) return false;
+  if (!std::isfinite(step) || !(step >= 0.0f)) return false;
   // Every grid point min + q * step, q <= 2^bits - 1, dequantizes (in float) to a finite value.
   const float top = (float)((1u << bits) - 1) * step;
   for (int i = 0; i < 3; ++i)
-    if (!std::isfinite(top) || !std::isfinite(lef32(d + 44 + 4 * i) + top)) return false;
+    if (!std::isfinite(top) || !std::isfinite(mn[i] + top)) return false;
   return true;
 }
 
@@ -106,7 +162,7 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
 }
 
 void check_accepted(const strata_header& h) {
-  FUZZ_CHECK(h.version_major == 1 && h.flags <= STRATA_FLAG_CONTRACTION && h.level_count >= 1 &&
+  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= STRATA_FLAG_CONTRACTION && h.level_count >= 1 &&
              h.packet_count == h.level_count + 1 +
                                    ((h.flags & STRATA_FLAG_CONTRACTION) && h.contraction_levels + 1 < h.level_count));
   FUZZ_CHECK(h.vertex_count >= 3 && h.vertex_count <= kMaxCount);
@@ -117,8 +173,9 @@ void check_accepted(const strata_header& h) {
   FUZZ_CHECK((uint64_t)h.extra_edges <= 3ull * h.base_triangle_count);
   FUZZ_CHECK(h.position_bits >= 8 && h.position_bits <= 16);
   FUZZ_CHECK(h.max_packet_bytes > 0);
-  FUZZ_CHECK(h.stream_bytes >= kH + 12ull * h.packet_count);
-  FUZZ_CHECK(h.stream_bytes <= kH + (uint64_t)h.packet_count * (12 + (uint64_t)h.max_packet_bytes));
+  FUZZ_CHECK(h.stream_bytes >= h.header_bytes + 6ull * h.packet_count);
+  FUZZ_CHECK(h.stream_bytes <=
+             h.header_bytes + (uint64_t)h.packet_count * (5 + leb_bytes(h.max_packet_bytes) + (uint64_t)h.max_packet_bytes));
   for (int k = 0; k < 3; ++k) FUZZ_CHECK(std::isfinite(h.position_min[k]));
   FUZZ_CHECK(std::isfinite(h.position_step) && h.position_step >= 0.0f);
   FUZZ_CHECK(h.contour_count >= 1 && h.contour_count <= h.vertex_count);
@@ -161,7 +218,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   size_t need = 777;
   const strata_status s = strata_peek_header(data, size, &h, &need);
   FUZZ_CHECK(documented_peek_status(s));
-  if (s == STRATA_NEED_INPUT) FUZZ_CHECK(size < kH && need == kH);
+  // NEED_INPUT: fewer than 7 bytes, or fewer than the length byte 6 gives (within its range).
+  auto need_ok = [&](size_t n, size_t nd) {
+    return n < kPrefix ? nd == kPrefix : (n < data[6] && nd == data[6] && data[6] >= kMinH && data[6] <= kH);
+  };
+  if (s == STRATA_NEED_INPUT) FUZZ_CHECK(need_ok(size, need));
   if (size >= kH) {
     strata_header hh;
     std::memset(&hh, 0, sizeof hh);
@@ -170,20 +231,26 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   if (s == STRATA_OK) {
     check_accepted(h);
-    for (size_t n = 0; n < kH; ++n) {
+    FUZZ_CHECK(h.header_bytes == data[6]);
+    strata_header hh;
+    std::memset(&hh, 0, sizeof hh);
+    FUZZ_CHECK(strata_peek_header(data, h.header_bytes, &hh, nullptr) == STRATA_OK);  // nothing past it is read
+    FUZZ_CHECK(std::memcmp(&h, &hh, sizeof h) == 0);
+    for (size_t n = 0; n < h.header_bytes; ++n) {
       strata_header hp;
-      FUZZ_CHECK(strata_peek_header(data, n, &hp, &need) == STRATA_NEED_INPUT && need == kH);
+      FUZZ_CHECK(strata_peek_header(data, n, &hp, &need) == STRATA_NEED_INPUT && need_ok(n, need));
     }
   }
   FUZZ_CHECK(strata_peek_header(data, size, nullptr, &need) == STRATA_E_ARG);
 
-  // 2. The same bytes with the magic, the major version and the CRC made right.
+  // 2. The same bytes with the magic, the major version, the length and the CRC made right
+  //    (the minor version stays the input's).
   uint8_t hd[kH] = {0};
   std::memcpy(hd, data, size < kH ? size : kH);
   std::memcpy(hd, "STRA", 4);
-  hd[4] = 1;
-  hd[5] = 0;
-  put32(hd + kCrcAt, crc32c(hd, kCrcAt));
+  hd[4] = 2;
+  if (hd[6] < kMinH || hd[6] > kH) hd[6] = (uint8_t)(kMinH + hd[6] % (kH - kMinH + 1));
+  put32(hd + hd[6] - 4, crc32c(hd, hd[6] - 4u));
   std::memset(&h, 0, sizeof h);
   const strata_status s2 = strata_peek_header(hd, kH, &h, nullptr);
   FUZZ_CHECK(documented_peek_status(s2) && s2 != STRATA_NEED_INPUT && s2 != STRATA_E_MAGIC && s2 != STRATA_E_VERSION &&

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "format.h"
 #include "meshgen.hpp"
 #include "roundtrip_input.h"
 #include "strata/encoder.hpp"
@@ -189,24 +190,33 @@ std::vector<uint8_t> to_roundtrip(const strata::Mesh& m, int bits, bool raw) {
 // each), so the record decoders start from real coder output.
 std::vector<uint8_t> records_seed(const std::vector<uint8_t>& s, int bits, uint32_t salt) {
   std::vector<uint8_t> v = {(uint8_t)(((bits - 8) << 4) | (salt & 7)), (uint8_t)(salt * 7), 5, 6, 7, 9, 11, 13};
-  size_t pos = 96;
-  for (int packet = 0; pos + 12 <= s.size(); ++packet) {
-    uint32_t len;
-    std::memcpy(&len, &s[pos + 4], 4);
-    if (pos + 12 + len > s.size()) break;
-    if (packet >= 2 && len >= 12) {
-      const uint8_t* p = &s[pos + 12];
-      uint32_t cb;
-      std::memcpy(&cb, p + 8, 4);
-      if (cb > len - 12) cb = len - 12;
-      const uint32_t gb = len - 12 - cb, c = cb < 255 ? cb : 255, g = gb < 255 ? gb : 255;
-      v.push_back((uint8_t)(packet * 5));
-      v.push_back((uint8_t)c);
-      v.insert(v.end(), p + 12, p + 12 + c);
-      v.push_back((uint8_t)g);
-      v.insert(v.end(), p + 12 + cb, p + 12 + cb + g);
+  size_t pos = s[6];  // the header's length
+  for (int packet = 0; pos < s.size(); ++packet) {
+    strata::PacketView pk;
+    size_t used = 0;
+    if (strata::packet_read(&s[pos], s.size() - pos, 0xFFFFFFFFu, &pk, &used) != STRATA_OK) break;
+    if (pk.type == strata::kPacketLevel || pk.type == strata::kPacketContraction) {
+      // The level counts: three LEB128 values, the last the connectivity bytes.
+      uint64_t f[3] = {0, 0, 0};
+      size_t n = 0, k = 0;
+      for (; k < 3; ++k) {
+        size_t u = 0;
+        if (strata::leb_get(pk.payload + n, pk.payload_bytes - n, 32, &f[k], &u) != STRATA_OK) break;
+        n += u;
+      }
+      if (k == 3) {
+        const uint8_t* p = pk.payload + n;
+        const uint32_t len = pk.payload_bytes - (uint32_t)n;
+        const uint32_t cb = f[2] < len ? (uint32_t)f[2] : len;
+        const uint32_t gb = len - cb, c = cb < 255 ? cb : 255, g = gb < 255 ? gb : 255;
+        v.push_back((uint8_t)(packet * 5));
+        v.push_back((uint8_t)c);
+        v.insert(v.end(), p, p + c);
+        v.push_back((uint8_t)g);
+        v.insert(v.end(), p + cb, p + cb + g);
+      }
     }
-    pos += 12 + len;
+    pos += used;
   }
   return v;
 }

@@ -26,14 +26,14 @@ using testutil::Decoded;
 
 // Recomputes every packet checksum (for corruption tests that target the payload decoders).
 void reseal(std::vector<uint8_t>& f) {
-  size_t pos = strata::kHeaderBytes;
-  while (pos + strata::kPacketHeaderBytes <= f.size()) {
-    uint32_t n = strata::load_le32(&f[pos + 4]);
-    if (pos + strata::kPacketHeaderBytes + n > f.size()) break;
-    uint32_t c = strata::crc32c(&f[pos], 8);
-    c = strata::crc32c(&f[pos + strata::kPacketHeaderBytes], n, c);
-    strata::store_le32(&f[pos + 8], c);
-    pos += strata::kPacketHeaderBytes + n;
+  size_t pos = f[6];  // the header's length
+  uint32_t hb = 0, n = 0;
+  while (strata::packet_header_parse(&f[pos], f.size() - pos, 0xFFFFFFFFu, &hb, &n) == STRATA_OK) {
+    if (pos + hb + n > f.size()) break;
+    uint32_t c = strata::crc32c(&f[pos], hb - 4);
+    c = strata::crc32c(&f[pos + hb], n, c);
+    strata::store_le32(&f[pos + hb - 4], c);
+    pos += hb + n;
   }
 }
 
@@ -136,7 +136,7 @@ TEST_CASE("truncated streams are refused with a status", "[codec][robustness]") 
     std::vector<uint8_t> cut(s.begin(), s.begin() + n);  // exact-size buffer
     Decoded d = decode(cut);
     INFO("prefix " << n);
-    if (n < STRATA_HEADER_BYTES) CHECK(d.status == STRATA_NEED_INPUT);  // from strata_peek_header
+    if (n < s[6]) CHECK(d.status == STRATA_NEED_INPUT);  // from strata_peek_header: byte 6 is its length
     else CHECK(d.status == STRATA_E_TRUNCATED);
   }
 }
@@ -165,11 +165,14 @@ TEST_CASE("random corruption with valid checksums never crashes the decoder", "[
   std::vector<uint8_t> s = check_round_trip(m);
   std::mt19937 rng(7);
   int errors = 0, accepted = 0;
+  uint32_t first_packet_header = 0, n0 = 0;
+  REQUIRE(strata::packet_header_parse(&s[s[6]], s.size() - s[6], 0xFFFFFFFFu, &first_packet_header, &n0) == STRATA_OK);
+  const size_t start = s[6] + first_packet_header;  // past the header and the first packet's header
   for (int iter = 0; iter < 3000; ++iter) {
     std::vector<uint8_t> f = s;
     int flips = 1 + (int)(rng() % 8);
     for (int k = 0; k < flips; ++k) {
-      size_t i = STRATA_HEADER_BYTES + 12 + rng() % (f.size() - STRATA_HEADER_BYTES - 12);
+      size_t i = start + rng() % (f.size() - start);
       f[i] ^= (uint8_t)(1u << (rng() % 8));
     }
     reseal(f);

@@ -82,6 +82,20 @@ void check_partial(const Stream& s, const Decoded& d, uint32_t bad) {
   CHECK(d.positions == ref.positions);
 }
 
+// strata_decode alone, with a workspace that fits any of these small streams.
+strata_status strict_decode_status(const std::vector<uint8_t>& f) {
+  AlignedBuf ws(1u << 20);
+  std::vector<float> pos(3 * 4096);
+  std::vector<uint32_t> idx(3 * 4096);
+  strata_mesh_view v{};
+  v.positions = pos.data();
+  v.vertex_capacity = 4096;
+  v.indices = idx.data();
+  v.index_size = 4;
+  v.triangle_capacity = 4096;
+  return strata_decode(f.data(), f.size(), ws.p, 1u << 20, &v);
+}
+
 // Streams data through the streaming decoder in chunks of `chunk` bytes. Returns the levels
 // it reported (each exported and compared with the intact stream's), and the end status.
 strata_status stream_levels(const Stream& s, const std::vector<uint8_t>& data, size_t chunk, uint32_t* reached) {
@@ -135,7 +149,7 @@ TEST_CASE("every prefix, in an exact-size buffer, gives the levels its packets c
       INFO("prefix " << n);
       std::vector<uint8_t> cut(s.bytes.begin(), s.bytes.begin() + n);  // allocates exactly n bytes
       const Decoded strict = decode(cut);
-      if (n < STRATA_HEADER_BYTES) {
+      if (n < s.bytes[6]) {  // byte 6: the header's length
         CHECK(strict.status == STRATA_NEED_INPUT);  // from strata_peek_header
         continue;
       }
@@ -163,7 +177,15 @@ TEST_CASE("every single-bit flip is refused or gives an intact coarser level", "
         std::vector<uint8_t> f = s.bytes;
         f[i] ^= (uint8_t)(1u << b);
         const uint32_t bad = level_of_offset(s, i);
-        CHECK(strata_is_error(decode(f).status));  // strict: every byte is covered by a CRC
+        const Decoded strict = decode(f);
+        if (i == 6 && strict.status == STRATA_NEED_INPUT) {
+          // The header's length byte, flipped past the end of this small stream: the header
+          // asks for bytes that never come (strata_decode alone says E_TRUNCATED).
+          CHECK(f[6] > f.size());
+          CHECK(strict_decode_status(f) == STRATA_E_TRUNCATED);
+          continue;
+        }
+        CHECK(strata_is_error(strict.status));  // strict: every byte is covered by a CRC
         check_partial(s, decode(f, f.size(), STRATA_ALL_LEVELS, true), bad);
         uint32_t reached = 0;
         const strata_status st = stream_levels(s, f, 64, &reached);
@@ -231,7 +253,8 @@ TEST_CASE("every status code is reached by some input", "[robustness]") {
   auto resealed = [&](size_t at, uint8_t value) {
     std::vector<uint8_t> f = b;
     f[at] = value;
-    strata::store_le32(&f[92], strata::crc32c(f.data(), 92));
+    const size_t crc_at = f[6] - 4u;  // byte 6: the header's length, CRC included
+    strata::store_le32(&f[crc_at], strata::crc32c(f.data(), crc_at));
     return f;
   };
 
@@ -244,7 +267,7 @@ TEST_CASE("every status code is reached by some input", "[robustness]") {
     got(decode(f).status, "magic 'XTRA'");
   }
   got(decode(resealed(4, 9)).status, "major version 9");
-  got(decode(resealed(8, 2)).status, "header flag bit 1, a feature this version lacks (CRC recomputed)");
+  got(decode(resealed(7, 2)).status, "header flag bit 1, a feature this version lacks (CRC recomputed)");
   {
     std::vector<uint8_t> f = b;
     f.push_back(0);

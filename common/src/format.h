@@ -6,10 +6,18 @@
 namespace strata {
 
 constexpr uint8_t kMagic[4] = {'S', 'T', 'R', 'A'};
-constexpr uint16_t kVersionMajor = 1;
-constexpr uint16_t kVersionMinor = 0;
-constexpr size_t kHeaderBytes = 96;
-constexpr size_t kPacketHeaderBytes = 12;
+constexpr uint8_t kVersionMajor = 2;
+constexpr uint8_t kVersionMinor = 0;
+// The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
+// counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
+constexpr size_t kHeaderPrefixBytes = 7;
+constexpr size_t kMinHeaderBytes = 41;   // every LEB128 field one byte
+constexpr size_t kMaxHeaderBytes = 128;  // STRATA_HEADER_BYTES: room for fields a minor version adds
+// A packet header is a type/flags byte, the payload length (LEB128, 1..5 bytes) and a CRC-32C.
+constexpr size_t kMinPacketHeaderBytes = 6;
+constexpr size_t kMaxPacketHeaderBytes = 10;
+// The counts at the head of a level or contraction packet: three LEB128 values.
+constexpr size_t kMaxLevelPrefixBytes = 15;
 
 constexpr int kMinPositionBits = 8;
 constexpr int kMaxPositionBits = 16;
@@ -25,16 +33,19 @@ enum PacketType : uint8_t {
   kPacketContraction = 4,       // one level of triangle expansions (topology non-preserving)
   kPacketLayering = 5,          // the layering of the mesh the expansions rebuilt (no level)
 };
-// Packet flags (contraction packets only): the level changes the topology.
+// Packet flags (contraction packets only): the level changes the topology. The packet header's
+// first byte is type | flags << 4.
 constexpr uint8_t kPacketFlagTopology = 1;
 // Header flags.
 constexpr uint32_t kFlagContraction = 1;  // the base is contracted: contraction packets, then a layering packet
 constexpr uint32_t kMaxLevels = 255;
 
 struct Header {
-  uint16_t version_major, version_minor;
+  uint8_t version_major, version_minor;
+  uint8_t header_bytes;  // this header's length, CRC included (set by header_write and header_read)
   uint32_t flags;
-  uint32_t vertex_count, triangle_count, level_count, packet_count, max_packet_bytes;
+  uint32_t vertex_count, triangle_count, level_count, max_packet_bytes;
+  uint32_t packet_count;  // not stored: expected_packets(), set by header_read
   uint64_t stream_bytes;
   uint8_t position_bits;
   float position_min[3];
@@ -58,9 +69,32 @@ static inline uint32_t start_entries(const Header& h) {
   return h.base_contour_count > h.contour_count ? h.base_contour_count : h.contour_count;
 }
 
-// Serializes h into 96 bytes, CRC included.
-void header_write(const Header& h, uint8_t out[kHeaderBytes]);
-// Parses and validates (magic, version, CRC, field ranges and cross-checks).
+// LEB128: 7 bits a byte, low group first, the top bit set on every byte but the last. A value
+// has one encoding: the shortest (a last byte of 0 after another byte is corrupt).
+static inline size_t leb_size(uint64_t v) {
+  size_t n = 1;
+  while (v >= 0x80) { v >>= 7; ++n; }
+  return n;
+}
+static inline size_t leb_put(uint8_t* o, uint64_t v) {
+  size_t n = 0;
+  while (v >= 0x80) { o[n++] = (uint8_t)(v | 0x80); v >>= 7; }
+  o[n++] = (uint8_t)v;
+  return n;
+}
+// Reads a LEB128 value of at most max_bits (32 or 64) from d[0..avail): STRATA_OK with *v and
+// *used, STRATA_NEED_INPUT if it runs past avail, STRATA_E_CORRUPT if it is longer than
+// max_bits allow, exceeds them or is not the shortest encoding.
+strata_status leb_get(const uint8_t* d, size_t avail, unsigned max_bits, uint64_t* v, size_t* used);
+static inline uint32_t zigzag(int64_t x) { return (uint32_t)(((uint64_t)x << 1) ^ (uint64_t)(x >> 63)); }
+static inline int64_t unzigzag(uint32_t u) { return (int64_t)(u >> 1) ^ -(int64_t)(u & 1); }
+
+// The header's length for these fields (h.header_bytes is not read).
+size_t header_size(const Header& h);
+// Serializes h into header_size(h) bytes, CRC included; sets h.header_bytes and returns it.
+size_t header_write(Header& h, uint8_t out[kMaxHeaderBytes]);
+// Parses and validates (magic, version, length, CRC, field ranges and cross-checks).
+// STRATA_NEED_INPUT while size is below kHeaderPrefixBytes or the header's length.
 strata_status header_read(const uint8_t* data, size_t size, Header* h);
 
 struct PacketView {
@@ -69,13 +103,33 @@ struct PacketView {
   const uint8_t* payload;
   uint32_t payload_bytes;
 };
-// Writes a packet header (type, flags, length, CRC over the first 8 header bytes and the
-// payload) into out[12].
-void packet_header_write(uint8_t type, uint8_t flags, const uint8_t* payload, uint32_t bytes,
-                         uint8_t out[kPacketHeaderBytes]);
+// Writes a packet header (type | flags << 4, the LEB128 length, the CRC over those bytes and
+// the payload) into out; returns its size (6..10).
+size_t packet_header_write(uint8_t type, uint8_t flags, const uint8_t* payload, uint32_t bytes,
+                           uint8_t out[kMaxPacketHeaderBytes]);
+static inline size_t packet_header_size(uint32_t bytes) { return 5 + leb_size(bytes); }
+// The packet header at d[0..size): E_TRUNCATED below kMinPacketHeaderBytes (whatever the bytes
+// are), E_CORRUPT for a malformed length or one above max_payload, else STRATA_OK with its size
+// and the payload length. The streaming decoder and packet_read decide the same way.
+strata_status packet_header_parse(const uint8_t* d, size_t size, uint32_t max_payload, uint32_t* header_bytes,
+                                  uint32_t* payload_bytes);
 // Reads the packet at data[0..size): E_TRUNCATED if incomplete, E_CHECKSUM, E_CORRUPT.
-// On success *consumed = 12 + payload bytes.
+// On success *consumed = header + payload bytes.
 strata_status packet_read(const uint8_t* data, size_t size, uint32_t max_payload, PacketView* p,
                           size_t* consumed);
+
+// The counts at the head of a level or contraction packet's payload: the vertices added minus
+// one, the triangles added minus twice the vertices added (zigzag), the connectivity bytes.
+struct LevelPrefix {
+  uint32_t vertex_count, triangle_count;  // after the level
+  uint32_t connectivity_bytes;
+  uint32_t bytes;  // of the prefix
+};
+size_t level_prefix_write(uint32_t v_before, uint32_t t_before, uint32_t v_after, uint32_t t_after,
+                          uint32_t connectivity_bytes, uint8_t out[kMaxLevelPrefixBytes]);
+// E_CORRUPT unless v_before < vertices after <= V, triangles after <= T and the connectivity
+// section fits the payload.
+strata_status level_prefix_read(const uint8_t* payload, uint32_t payload_bytes, uint32_t v_before, uint32_t t_before,
+                                 uint32_t V, uint32_t T, LevelPrefix* out);
 
 }  // namespace strata

@@ -33,6 +33,7 @@ void to_public(const Header& h, strata_header* o) {
   o->contour_count = h.contour_count;
   o->base_contour_count = h.base_contour_count;
   o->contraction_levels = h.contraction_levels;
+  o->header_bytes = h.header_bytes;
 }
 
 bool from_public(const strata_header* p, Header* h) {
@@ -219,14 +220,17 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     // A level: contraction levels first in a contracted stream, then the layering levels. Both
     // payloads are the counts after the level, the connectivity section's size, the sections.
     const bool expansion = contracted && S.packets_done < layering_packet;
-    if (pk.type != (expansion ? kPacketContraction : kPacketLevel) || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
+    if (pk.type != (expansion ? kPacketContraction : kPacketLevel)) return STRATA_E_CORRUPT;
     DynMesh& m = S.m;
-    const uint32_t v_after = load_le32(pk.payload), t_after = load_le32(pk.payload + 4);
-    const uint32_t cbytes = load_le32(pk.payload + 8);
-    if (cbytes > pk.payload_bytes - 12 || v_after <= m.vcount || v_after > V || t_after > T) return STRATA_E_CORRUPT;
+    LevelPrefix lp;
+    if (level_prefix_read(pk.payload, pk.payload_bytes, m.vcount, m.tcount, V, T, &lp) != STRATA_OK)
+      return STRATA_E_CORRUPT;
+    const uint32_t v_after = lp.vertex_count, t_after = lp.triangle_count, cbytes = lp.connectivity_bytes;
+    const uint8_t* sections = pk.payload + lp.bytes;
+    const uint32_t section_bytes = pk.payload_bytes - lp.bytes;
     ConnDecCoder cd, gd;
-    cd.rc.init(pk.payload + 12, cbytes);
-    gd.rc.init(pk.payload + 12 + cbytes, pk.payload_bytes - 12 - cbytes);
+    cd.rc.init(sections, cbytes);
+    gd.rc.init(sections + cbytes, section_bytes - cbytes);
     S.prev_vcount = m.vcount;
     S.first_changed = m.vcount;
     strata_status s;
@@ -292,7 +296,7 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
   Session S;
   Arena arena;
   if (!session_start(S, h, ws, ws_size, arena)) return STRATA_E_WORKSPACE;
-  size_t pos = kHeaderBytes, bytes_used = 0;
+  size_t pos = h.header_bytes, bytes_used = 0;
   // The base mesh (two packets), then levels up to max_level.
   while (S.packets_done < h.packet_count && (S.packets_done < 2 || S.level < max_level)) {
     PacketView pk;
@@ -336,7 +340,8 @@ extern "C" strata_status strata_peek_header(const void* data, size_t size, strat
   Header h;
   strata_status s = header_read((const uint8_t*)data, size, &h);
   if (s == STRATA_NEED_INPUT) {
-    if (need) *need = kHeaderBytes;
+    // The header's length once its prefix is in, else the prefix.
+    if (need) *need = size < kHeaderPrefixBytes ? kHeaderPrefixBytes : ((const uint8_t*)data)[6];
     return s;
   }
   if (need) *need = 0;
@@ -386,8 +391,8 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
   strata_status s = header_read(d, size, &h);
   if (s == STRATA_NEED_INPUT) return STRATA_E_TRUNCATED;
   if (s != STRATA_OK) return s;
-  size_t pos = kHeaderBytes;
-  uint32_t cbytes = 0;
+  size_t pos = h.header_bytes;
+  uint32_t cbytes = 0, vcount = h.base_vertex_count, tcount = h.base_triangle_count;
   for (uint32_t i = 0; i < h.packet_count; ++i) {
     PacketView pk;
     size_t used;
@@ -414,12 +419,14 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       continue;  // the layering packet: no level of its own
     } else {
       const bool contraction = (h.flags & kFlagContraction) && i < 2 + h.contraction_levels;
-      if (pk.type != (contraction ? kPacketContraction : kPacketLevel) || pk.payload_bytes < 12) return STRATA_E_CORRUPT;
-      li.vertex_count = load_le32(pk.payload);
-      li.triangle_count = load_le32(pk.payload + 4);
-      li.connectivity_bytes = load_le32(pk.payload + 8);
-      if (li.connectivity_bytes > pk.payload_bytes - 12) return STRATA_E_CORRUPT;
-      li.geometry_bytes = pk.payload_bytes - 12 - li.connectivity_bytes;
+      LevelPrefix lp;
+      if (pk.type != (contraction ? kPacketContraction : kPacketLevel) ||
+          level_prefix_read(pk.payload, pk.payload_bytes, vcount, tcount, h.vertex_count, h.triangle_count, &lp) != STRATA_OK)
+        return STRATA_E_CORRUPT;
+      li.vertex_count = vcount = lp.vertex_count;
+      li.triangle_count = tcount = lp.triangle_count;
+      li.connectivity_bytes = lp.connectivity_bytes;
+      li.geometry_bytes = pk.payload_bytes - lp.bytes - lp.connectivity_bytes;
       li.kind = contraction ? STRATA_LEVEL_CONTRACTION : STRATA_LEVEL_REFINE;
       li.changes_topology = contraction && (pk.flags & kPacketFlagTopology) ? 1 : 0;
     }
@@ -440,7 +447,8 @@ struct strata_decoder {
   void* ws;
   size_t ws_size;
   uint8_t* stage;       // one unit: the header, or a packet
-  uint32_t stage_cap, stage_len, stage_need;
+  uint64_t stage_cap, stage_len, stage_need;
+  int stage_sized;      // stage_need is the unit's whole length (else the bytes that tell it)
   uint64_t consumed;
   int have_header;
   int level_pending;    // a level was completed and not yet reported
@@ -452,9 +460,9 @@ constexpr uint32_t kDecoderMagic = 0x53445452u;  // "RTDS"
 
 size_t decoder_head_bytes() { return (sizeof(strata_decoder) + 15) & ~(size_t)15; }
 
-uint32_t stage_bytes(const Header& h) {
-  uint64_t p = (uint64_t)kPacketHeaderBytes + h.max_packet_bytes;
-  return (uint32_t)(p > kHeaderBytes ? p : kHeaderBytes);
+uint64_t stage_bytes(const Header& h) {
+  uint64_t p = (uint64_t)kMaxPacketHeaderBytes + h.max_packet_bytes;
+  return p > kMaxHeaderBytes ? p : kMaxHeaderBytes;
 }
 
 strata_status decoder_begin(strata_decoder* d) {
@@ -462,7 +470,8 @@ strata_status decoder_begin(strata_decoder* d) {
   if (!session_start(d->S, h, d->ws, d->ws_size, d->arena)) return STRATA_E_WORKSPACE;
   d->error = STRATA_OK;
   d->stage_len = 0;
-  d->stage_need = kHeaderBytes;
+  d->stage_need = kHeaderPrefixBytes;  // the header's length is its byte 6
+  d->stage_sized = 0;
   d->consumed = 0;
   d->have_header = 0;
   d->level_pending = 0;
@@ -498,6 +507,7 @@ extern "C" strata_status strata_decoder_init(void* workspace, size_t workspace_s
   h.version_minor = (uint16_t)header->version_minor;
   h.flags = header->flags;
   h.packet_count = header->packet_count;
+  h.header_bytes = (uint8_t)header->header_bytes;
   h.max_packet_bytes = header->max_packet_bytes;
   h.stream_bytes = header->stream_bytes;
   h.position_bits = (uint8_t)header->position_bits;
@@ -510,7 +520,7 @@ extern "C" strata_status strata_decoder_init(void* workspace, size_t workspace_s
   d->S.h = h;
   d->stage = (uint8_t*)workspace + decoder_head_bytes();
   d->stage_cap = stage_bytes(h);
-  const size_t head = decoder_head_bytes() + ((d->stage_cap + 15u) & ~(size_t)15u);
+  const size_t head = decoder_head_bytes() + (size_t)((d->stage_cap + 15u) & ~15ull);
   d->ws = (uint8_t*)workspace + head;
   d->ws_size = workspace_size - head;
   s = decoder_begin(d);
@@ -527,19 +537,26 @@ extern "C" strata_status strata_decoder_feed(strata_decoder* d, const void* data
   size_t used = 0;
   if (d->S.packets_done >= d->S.h.packet_count) return STRATA_END;  // complete: nothing more to take
   while (used < size && d->stage_len < d->stage_need) {
-    uint32_t n = d->stage_need - d->stage_len;
-    if (n > size - used) n = (uint32_t)(size - used);
+    size_t n = (size_t)(d->stage_need - d->stage_len);  // <= stage_cap, which the workspace holds
+    if (n > size - used) n = size - used;
     STRATA_MEMCPY(d->stage + d->stage_len, src + used, n);
     d->stage_len += n;
     used += n;
-    // A packet header tells the packet's length.
-    if (d->have_header && d->stage_need == kPacketHeaderBytes && d->stage_len == kPacketHeaderBytes) {
-      const uint32_t payload = load_le32(d->stage + 4);
-      if (payload > d->S.h.max_packet_bytes) {
-        d->error = STRATA_E_CORRUPT;
-        break;
+    if (!d->stage_sized && d->stage_len == d->stage_need) {
+      d->stage_sized = 1;
+      if (d->have_header) {
+        // A packet's first 6 bytes tell its length (packet_read decides the same way).
+        uint32_t hb = 0, payload = 0;
+        if (packet_header_parse(d->stage, d->stage_len, d->S.h.max_packet_bytes, &hb, &payload) != STRATA_OK) {
+          d->error = STRATA_E_CORRUPT;
+          break;
+        }
+        d->stage_need = hb + payload;
+      } else {
+        // The header's byte 6 is its length; step refuses one out of range (header_read).
+        const uint32_t hb = d->stage[6];
+        if (hb >= kMinHeaderBytes && hb <= kMaxHeaderBytes) d->stage_need = hb;
       }
-      d->stage_need = kPacketHeaderBytes + payload;
     }
   }
   *consumed = used;
@@ -582,7 +599,8 @@ extern "C" strata_status strata_decoder_step(strata_decoder* d) {
     return s;
   }
   d->stage_len = 0;
-  d->stage_need = kPacketHeaderBytes;
+  d->stage_need = kMinPacketHeaderBytes;
+  d->stage_sized = 0;
   if (d->level_pending) {
     d->level_pending = 0;
     return STRATA_LEVEL_READY;

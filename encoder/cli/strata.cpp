@@ -17,6 +17,7 @@
 #include "strata/encoder.hpp"
 #include "strata/mesh.hpp"
 #include "render.hpp"
+#include "format.h"
 
 namespace {
 
@@ -353,6 +354,31 @@ int cmd_render(const Args& a) {
   return 0;
 }
 
+// The framing bytes of a valid stream: its header, the packet headers and the level counts.
+size_t stream_framing(const std::string& path, const std::vector<uint8_t>& d) {
+  strata::Header h;
+  if (strata::header_read(d.data(), d.size(), &h) != STRATA_OK) throw std::runtime_error(path + ": bad header");
+  size_t pos = h.header_bytes, framing = h.header_bytes;
+  uint32_t v = h.base_vertex_count, t = h.base_triangle_count;
+  while (pos < d.size()) {
+    strata::PacketView pk;
+    size_t used = 0;
+    if (strata::packet_read(d.data() + pos, d.size() - pos, h.max_packet_bytes, &pk, &used) != STRATA_OK)
+      throw std::runtime_error(path + ": bad packet");
+    framing += used - pk.payload_bytes;
+    if (pk.type == strata::kPacketLevel || pk.type == strata::kPacketContraction) {
+      strata::LevelPrefix lp;
+      if (strata::level_prefix_read(pk.payload, pk.payload_bytes, v, t, h.vertex_count, h.triangle_count, &lp) != STRATA_OK)
+        throw std::runtime_error(path + ": bad level counts");
+      framing += lp.bytes;
+      v = lp.vertex_count;
+      t = lp.triangle_count;
+    }
+    pos += used;
+  }
+  return framing;
+}
+
 const char* kind_name(uint32_t k) {
   return k == STRATA_LEVEL_BASE ? "base" : k == STRATA_LEVEL_CONTRACTION ? "expand" : "refine";
 }
@@ -369,9 +395,10 @@ int cmd_info(const Args& a) {
   size_t csum = 0, gsum = 0;
   for (auto& l : lv) { csum += l.connectivity_bytes; gsum += l.geometry_bytes; }
   const double T = r.h.triangle_count;
-  // Framing: the header, every packet's header, the counts at the head of each level packet.
-  const size_t header = STRATA_HEADER_BYTES + 12 * (size_t)r.h.packet_count + 12 * (size_t)(r.h.level_count - 1);
-  const size_t layering = d.size() - csum - gsum - header;  // a contracted stream's layering packet
+  // Framing: the header, every packet's header, the counts at the head of each level packet;
+  // the rest is the sections, and a contracted stream's layering packet.
+  const size_t header = stream_framing(a.pos[0], d);
+  const size_t layering = d.size() - csum - gsum - header;
   csum += layering;
   // Table 1 of the paper: C/T and (G+C)/T cumulative, and the same per added triangle.
   struct Row { double ct, gct, dct, dgct; };

@@ -660,11 +660,8 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
       e2m = std::move(te2m);
       m2e = std::move(tm2e);
       models = tmodels;
-      std::vector<uint8_t> payload(12);
-      store_le32(&payload[0], ms.m.vcount);
-      store_le32(&payload[4], ms.m.tcount);
-      store_le32(&payload[8], (uint32_t)nc);
-      payload.insert(payload.end(), cbuf.begin(), cbuf.begin() + nc);
+      // The sections; the stream writer puts the level's counts in front (level_prefix_write).
+      std::vector<uint8_t> payload(cbuf.begin(), cbuf.begin() + nc);
       payload.insert(payload.end(), gbuf.begin(), gbuf.begin() + ng);
       out.packets.push_back(std::move(payload));
       LevelStats ls{ms.m.vcount, ms.m.tcount, 0, nc, ng, i0 < changing};
@@ -933,11 +930,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     dec_to_fine = std::move(best_d2f);
     po.round_start = std::move(best_starts);
     if (inserted != removed) throw EncodeError("internal error: a level lost records");
-    std::vector<uint8_t> payload(12);
-    store_le32(&payload[0], lm.m.vcount);
-    store_le32(&payload[4], lm.m.tcount);
-    store_le32(&payload[8], (uint32_t)cbuf.size());
-    payload.insert(payload.end(), cbuf.begin(), cbuf.end());
+    // The sections; the stream writer puts the level's counts in front (level_prefix_write).
+    std::vector<uint8_t> payload(cbuf.begin(), cbuf.end());
     payload.insert(payload.end(), gbuf.begin(), gbuf.end());
     LevelStats ls2{lm.m.vcount, lm.m.tcount, 0, cbuf.size(), gbuf.size(), false};
     for (size_t ri = 0; ri < po.rounds_.size(); ++ri) {
@@ -973,17 +967,31 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   h.packet_count = 2 + CL + (layering_packet ? 1 : 0) + NL;
   h.contraction_levels = CL;
   h.base_contour_count = contracted ? ctr.contour_count : 0;
+  // Every level packet starts with its counts, relative to the level before (st.levels).
+  auto with_counts = [&](size_t level, std::vector<uint8_t>& p) {
+    const LevelStats &a = st.levels[level - 1], &b = st.levels[level];
+    uint8_t pre[kMaxLevelPrefixBytes];
+    const size_t n = level_prefix_write((uint32_t)a.vertices, (uint32_t)a.triangles, (uint32_t)b.vertices,
+                                        (uint32_t)b.triangles, (uint32_t)b.connectivity_bytes, pre);
+    p.insert(p.begin(), pre, pre + n);
+    return n;
+  };
+  size_t count_bytes = 0;  // the level counts, part of the framing
+  for (uint32_t i = 0; i < CL; ++i) count_bytes += with_counts(1 + i, ctr.packets[i]);
+  for (uint32_t i = 0; i < NL; ++i) count_bytes += with_counts(1 + CL + i, level_packets[i]);
   size_t maxp = std::max(b0.conn.size(), b0.geom.size());
-  size_t total = kHeaderBytes + 2 * kPacketHeaderBytes + b0.conn.size() + b0.geom.size();
+  size_t rest = 0, packet_headers = 0;  // the packets, and their headers
   auto count_packet = [&](const std::vector<uint8_t>& p) {
     maxp = std::max(maxp, p.size());
-    total += kPacketHeaderBytes + p.size();
+    packet_headers += packet_header_size((uint32_t)p.size());
+    rest += packet_header_size((uint32_t)p.size()) + p.size();
   };
+  count_packet(b0.conn);
+  count_packet(b0.geom);
   for (const auto& p : ctr.packets) count_packet(p);
   if (layering_packet) count_packet(ctr.layering);
   for (const auto& p : level_packets) count_packet(p);
   h.max_packet_bytes = (uint32_t)std::max<size_t>(maxp, 1);
-  h.stream_bytes = total;
   h.position_bits = (uint8_t)opt.position_bits;
   for (int k = 0; k < 3; ++k) h.position_min[k] = mn[k];
   h.position_step = step;
@@ -992,12 +1000,13 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   h.extra_edges = b0.n_extra;
   h.contour_count = L.contour_count;
   h.workspace_bytes = nominal_workspace_bytes(h);
+  // stream_bytes counts the header, whose length depends on it: the least fixed point.
+  h.stream_bytes = rest;
+  while (h.stream_bytes != rest + header_size(h)) h.stream_bytes = rest + header_size(h);
   std::vector<uint8_t> out(h.stream_bytes);
-  header_write(h, out.data());
-  size_t pos = kHeaderBytes;
+  size_t pos = header_write(h, out.data());
   auto put_packet = [&](uint8_t type, const std::vector<uint8_t>& p, uint8_t flags = 0) {
-    packet_header_write(type, flags, p.data(), (uint32_t)p.size(), &out[pos]);
-    pos += kPacketHeaderBytes;
+    pos += packet_header_write(type, flags, p.data(), (uint32_t)p.size(), &out[pos]);
     if (!p.empty()) std::memcpy(&out[pos], p.data(), p.size());
     pos += p.size();
   };
@@ -1013,6 +1022,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     put_packet(kPacketLevel, level_packets[i]);
     st.levels[CL + i + 1].bytes = pos;
   }
+  if (pos != out.size()) throw EncodeError("internal error: the stream size");
 
   st.vertices = V;
   st.triangles = T;
@@ -1037,7 +1047,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   }
   st.contraction_geometry_bytes = ctr.geometry_bytes;
   st.layering_bytes = layering_packet ? ctr.layering.size() : 0;
-  st.header_bytes = kHeaderBytes + h.packet_count * kPacketHeaderBytes + 12 * (NL + CL);
+  st.header_bytes = h.header_bytes + packet_headers + count_bytes;
   st.connectivity_bytes = b0.conn.size() + st.layering_bytes;
   st.geometry_bytes = b0.geom.size();
   for (size_t i = 1; i < st.levels.size(); ++i) {

@@ -24,14 +24,14 @@
 extern "C" {
 #endif
 
-/* What the fixed stream header says. */
+/* What the stream header says. */
 typedef struct strata_header {
   uint32_t version_major, version_minor;
   uint32_t flags;              /* STRATA_FLAG_* */
   uint32_t vertex_count;       /* vertices of the finest level */
   uint32_t triangle_count;     /* triangles of the finest level */
   uint32_t level_count;        /* levels in the stream (>= 1) */
-  uint32_t packet_count;       /* packets after the header */
+  uint32_t packet_count;       /* packets after the header (follows from the fields below) */
   uint32_t max_packet_bytes;   /* largest packet payload, in bytes */
   uint64_t stream_bytes;       /* total stream size, header included */
   uint32_t position_bits;      /* quantization bits per coordinate (8..16) */
@@ -44,17 +44,22 @@ typedef struct strata_header {
   uint32_t contour_count;      /* contours of the finest level (sizes the workspace) */
   uint32_t base_contour_count; /* STRATA_FLAG_CONTRACTION: contours of the base's own layering */
   uint32_t contraction_levels; /* STRATA_FLAG_CONTRACTION: levels 1 .. this one change topology */
+  uint32_t header_bytes;       /* this header's length: the first packet starts here */
 } strata_header;
 
 /* The stream starts from a contracted base: levels 1 .. contraction_levels undo triangle
  * contractions (they change the topology), the levels after them are topology-preserving. */
 #define STRATA_FLAG_CONTRACTION 1u
 
-/* Size of the fixed header in bytes: the most strata_peek_header ever needs. */
-#define STRATA_HEADER_BYTES 96
+/* The most bytes a stream header can have, so the most strata_peek_header ever needs: with
+ * STRATA_HEADER_BYTES bytes (or the whole stream, when it is shorter) it never returns
+ * STRATA_NEED_INPUT. The header's length varies (41 bytes and up; a 2.0 encoder writes at most
+ * 103): it is the header's byte 6, and header_bytes once parsed. */
+#define STRATA_HEADER_BYTES 128
 
-/* Parses the fixed header. Returns STRATA_OK, STRATA_NEED_INPUT with *need set to the bytes
- * needed, or an error (E_MAGIC, E_VERSION, E_CHECKSUM, E_CORRUPT). Consumes nothing. */
+/* Parses the header. Returns STRATA_OK, STRATA_NEED_INPUT with *need set to the bytes to have
+ * before the next call (7 until the header's length byte is in, then the header's length),
+ * or an error (E_MAGIC, E_VERSION, E_CHECKSUM, E_CORRUPT, E_UNSUPPORTED). Consumes nothing. */
 strata_status strata_peek_header(const void* data, size_t size, strata_header* header, size_t* need);
 
 /* Exact workspace, in bytes, that strata_decode needs for this stream. */
@@ -152,7 +157,9 @@ typedef struct strata_progress {
   uint32_t level;          /* the level the mesh is at; STRATA_ALL_LEVELS before level 0 */
   uint32_t level_count;
   uint64_t bytes_consumed; /* stream bytes fed and accepted */
-  uint64_t bytes_needed;   /* bytes still needed to complete the next packet (0 at the end) */
+  uint64_t bytes_needed;   /* bytes still needed to complete the next packet (0 at the end); until
+                            * the unit's length is in (the header's first 7 bytes, a packet's
+                            * first 6), the bytes needed to learn it */
 } strata_progress;
 
 /* Workspace for the streaming decoder: the one-shot workspace plus the decoder and its packet

@@ -52,7 +52,7 @@ enum class Status : int32_t {
 // The fixed stream header (see strata_header in decoder.h).
 using Header = strata_header;
 
-// Parses the fixed header: Status::ok, Status::need_input with `need` set to the bytes
+// Parses the stream header: Status::ok, Status::need_input with `need` set to the bytes
 // needed (at most STRATA_HEADER_BYTES), or an error. Consumes nothing.
 [[nodiscard]] inline Status peek_header(const void* data, size_t size, Header& header, size_t& need) noexcept {
   return to_status(strata_peek_header(data, size, &header, &need));
