@@ -551,7 +551,7 @@ extern "C" strata_status strata_decoder_feed(strata_decoder* d, const void* data
           d->error = STRATA_E_CORRUPT;
           break;
         }
-        d->stage_need = hb + payload;
+        d->stage_need = (uint64_t)hb + payload;  // <= stage_cap: payload <= max_packet_bytes
       } else {
         // The header's byte 6 is its length; step refuses one out of range (header_read).
         const uint32_t hb = d->stage[6];

@@ -19,7 +19,7 @@
  * as the bytes arrive, with its own result block (strata_wasm_stream_result, words ST_*):
  *
  *   const buf = x.strata_wasm_stream_buffer(CAP);   // frees everything; a staging area
- *   // copy the stream's first n bytes (96 are always enough) to buf, then:
+ *   // copy the stream's first n bytes (STRATA_HEADER_BYTES, 128, are always enough) to buf, then:
  *   x.strata_wasm_stream_open(buf, n);               // NEED_INPUT (1): ST_NEED header bytes
  *   // then every byte from the stream's first (the header's again), at most CAP at a time:
  *   x.strata_wasm_stream_feed(buf, n);               // ST_CONSUMED of them accepted

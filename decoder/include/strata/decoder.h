@@ -53,8 +53,9 @@ typedef struct strata_header {
 
 /* The most bytes a stream header can have, so the most strata_peek_header ever needs: with
  * STRATA_HEADER_BYTES bytes (or the whole stream, when it is shorter) it never returns
- * STRATA_NEED_INPUT. The header's length varies (41 bytes and up; a 2.0 encoder writes at most
- * 103): it is the header's byte 6, and header_bytes once parsed. */
+ * STRATA_NEED_INPUT. The header's length varies (41 bytes and up; a 2.0 header takes at most
+ * 103, with every field at its widest): it is the header's byte 6, and header_bytes once
+ * parsed. */
 #define STRATA_HEADER_BYTES 128
 
 /* Parses the header. Returns STRATA_OK, STRATA_NEED_INPUT with *need set to the bytes to have
