@@ -1,4 +1,4 @@
-// The .strata byte layout: constants, the fixed header and packet framing (see FORMAT.md).
+// The .strata byte layout: constants, the header, the packet framing and the level counts (see FORMAT.md).
 #pragma once
 #include "deps.h"
 #include "strata/common.h"
