@@ -121,7 +121,7 @@ TEST_CASE("the header's length is its byte 6, and peek asks for exactly that", "
   }
 }
 
-TEST_CASE("a later minor version may append header fields; 2.0 may not", "[framing]") {
+TEST_CASE("a later minor version may append header fields, 2.0 may not", "[framing]") {
   const std::vector<uint8_t> s = encode(progressive_mesh());
   strata::Header h;
   REQUIRE(strata::header_read(s.data(), s.size(), &h) == STRATA_OK);
