@@ -34,6 +34,7 @@ void to_public(const Header& h, strata_header* o) {
   o->contour_count = h.contour_count;
   o->base_contour_count = h.base_contour_count;
   o->contraction_levels = h.contraction_levels;
+  o->header_bytes = h.header_bytes;
 }
 
 bool from_public(const strata_header* p, Header* h) {
@@ -120,31 +121,44 @@ void export_mesh(const Header& h, const uint16_t* q, const uint32_t* tri, uint32
   out->triangle_count = nt;
 }
 
-// The sections of a packet that makes a level. Level and contraction packets: the counts
-// after the level, the connectivity section's size, with attributes the geometry section's
-// size, then the sections (the attribute section last). The base geometry packet: with
-// attributes the geometry section's size, the geometry, then the attribute part (its
-// descriptor first). False when the sizes do not fit the payload.
+// The sections of a packet that makes a level. Level and contraction packets: the level
+// prefix (the counts after the level, the connectivity section's size, with attributes the
+// geometry section's size: level_prefix_read), then the sections, the attribute section
+// last. The base geometry packet: with attributes the geometry section's size (LEB128), the
+// geometry, then the attribute part (its descriptor first). False when the sizes do not fit.
 struct Sections {
   uint32_t v_after, t_after;
   const uint8_t *conn, *geom, *attr;
   uint32_t conn_bytes, geom_bytes, attr_bytes;
 };
 
-bool split_sections(const PacketView& pk, bool level, bool attrs, Sections* o) {
-  const uint32_t pre = (level ? 12u : 0u) + (attrs ? 4u : 0u);
-  if (pk.payload_bytes < pre) return false;
-  const uint32_t rest = pk.payload_bytes - pre;
-  o->v_after = level ? load_le32(pk.payload) : 0;
-  o->t_after = level ? load_le32(pk.payload + 4) : 0;
-  o->conn_bytes = level ? load_le32(pk.payload + 8) : 0;
-  if (o->conn_bytes > rest) return false;
-  o->geom_bytes = attrs ? load_le32(pk.payload + pre - 4) : rest - o->conn_bytes;
-  if (o->geom_bytes > rest - o->conn_bytes) return false;
-  o->attr_bytes = rest - o->conn_bytes - o->geom_bytes;
-  o->conn = pk.payload + pre;
-  o->geom = o->conn + o->conn_bytes;
-  o->attr = o->geom + o->geom_bytes;
+bool split_level(const PacketView& pk, bool attrs, uint32_t v_before, uint32_t t_before, uint32_t V, uint32_t T,
+                 Sections* o) {
+  LevelPrefix lp;
+  if (level_prefix_read(pk.payload, pk.payload_bytes, v_before, t_before, V, T, attrs, &lp) != STRATA_OK) return false;
+  o->v_after = lp.vertex_count;
+  o->t_after = lp.triangle_count;
+  o->conn = pk.payload + lp.bytes;
+  o->conn_bytes = lp.connectivity_bytes;
+  o->geom = o->conn + lp.connectivity_bytes;
+  o->geom_bytes = lp.geometry_bytes;
+  o->attr = o->geom + lp.geometry_bytes;
+  o->attr_bytes = lp.attribute_bytes;
+  return true;
+}
+
+bool split_base_geometry(const PacketView& pk, bool attrs, Sections* o) {
+  o->v_after = o->t_after = 0;
+  o->conn = nullptr;
+  o->conn_bytes = 0;
+  uint64_t g = pk.payload_bytes;
+  size_t used = 0;
+  if (attrs && (leb_get(pk.payload, pk.payload_bytes, 32, &g, &used) != STRATA_OK || g > pk.payload_bytes - used))
+    return false;
+  o->geom = pk.payload + used;
+  o->geom_bytes = (uint32_t)g;
+  o->attr = o->geom + g;
+  o->attr_bytes = (uint32_t)(pk.payload_bytes - used - g);
   return true;
 }
 
@@ -212,7 +226,7 @@ strata_status session_packet(Session& S, const PacketView& pk) {
   } else if (S.packets_done == 1) {
     if (pk.type != kPacketBaseGeometry) return STRATA_E_CORRUPT;
     Sections sec;
-    if (!split_sections(pk, false, S.al.count != 0, &sec)) return STRATA_E_CORRUPT;
+    if (!split_base_geometry(pk, S.al.count != 0, &sec)) return STRATA_E_CORRUPT;
     uint32_t* off = l.first_a;  // Vb + 1 entries: the traversal's arrays are no longer needed
     build_incidence(l.tri, Tb, Vb, off, l.corner_next);
     ConnDecCoder gd;
@@ -274,9 +288,8 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     if (pk.type != (expansion ? kPacketContraction : kPacketLevel)) return STRATA_E_CORRUPT;
     DynMesh& m = S.m;
     Sections sec;
-    if (!split_sections(pk, true, S.al.count != 0, &sec)) return STRATA_E_CORRUPT;
+    if (!split_level(pk, S.al.count != 0, m.vcount, m.tcount, V, T, &sec)) return STRATA_E_CORRUPT;
     const uint32_t v_after = sec.v_after, t_after = sec.t_after;
-    if (v_after <= m.vcount || v_after > V || t_after > T) return STRATA_E_CORRUPT;
     ConnDecCoder cd, gd;
     cd.rc.init(sec.conn, sec.conn_bytes);
     gd.rc.init(sec.geom, sec.geom_bytes);
@@ -376,7 +389,7 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
   Session S;
   Arena arena;
   if (!session_start(S, h, ws, ws_size, arena)) return STRATA_E_WORKSPACE;
-  size_t pos = kHeaderBytes, bytes_used = 0;
+  size_t pos = h.header_bytes, bytes_used = 0;
   // The base mesh (two packets), then levels up to max_level.
   while (S.packets_done < h.packet_count && (S.packets_done < 2 || S.level < max_level)) {
     PacketView pk;
@@ -420,7 +433,8 @@ extern "C" strata_status strata_peek_header(const void* data, size_t size, strat
   Header h;
   strata_status s = header_read((const uint8_t*)data, size, &h);
   if (s == STRATA_NEED_INPUT) {
-    if (need) *need = kHeaderBytes;
+    // The header's length once its prefix is in, else the prefix.
+    if (need) *need = size < kHeaderPrefixBytes ? kHeaderPrefixBytes : ((const uint8_t*)data)[6];
     return s;
   }
   if (need) *need = 0;
@@ -470,8 +484,8 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
   strata_status s = header_read(d, size, &h);
   if (s == STRATA_NEED_INPUT) return STRATA_E_TRUNCATED;
   if (s != STRATA_OK) return s;
-  size_t pos = kHeaderBytes;
-  uint32_t cbytes = 0;
+  size_t pos = h.header_bytes;
+  uint32_t cbytes = 0, vcount = h.base_vertex_count, tcount = h.base_triangle_count;
   for (uint32_t i = 0; i < h.packet_count; ++i) {
     PacketView pk;
     size_t used;
@@ -490,7 +504,7 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       li.vertex_count = h.base_vertex_count;
       li.triangle_count = h.base_triangle_count;
       Sections sec;
-      if (!split_sections(pk, false, attr_components(h.flags) != 0, &sec)) return STRATA_E_CORRUPT;
+      if (!split_base_geometry(pk, attr_components(h.flags) != 0, &sec)) return STRATA_E_CORRUPT;
       li.connectivity_bytes = cbytes;
       li.geometry_bytes = sec.geom_bytes;
       li.attribute_bytes = sec.attr_bytes;
@@ -503,10 +517,10 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       const bool contraction = (h.flags & kFlagContraction) && i < 2 + h.contraction_levels;
       Sections sec;
       if (pk.type != (contraction ? kPacketContraction : kPacketLevel) ||
-          !split_sections(pk, true, attr_components(h.flags) != 0, &sec))
+          !split_level(pk, attr_components(h.flags) != 0, vcount, tcount, h.vertex_count, h.triangle_count, &sec))
         return STRATA_E_CORRUPT;
-      li.vertex_count = sec.v_after;
-      li.triangle_count = sec.t_after;
+      li.vertex_count = vcount = sec.v_after;
+      li.triangle_count = tcount = sec.t_after;
       li.connectivity_bytes = sec.conn_bytes;
       li.geometry_bytes = sec.geom_bytes;
       li.attribute_bytes = sec.attr_bytes;
@@ -530,7 +544,8 @@ struct strata_decoder {
   void* ws;
   size_t ws_size;
   uint8_t* stage;       // one unit: the header, or a packet
-  uint32_t stage_cap, stage_len, stage_need;
+  uint64_t stage_cap, stage_len, stage_need;
+  int stage_sized;      // stage_need is the unit's whole length (else the bytes that tell it)
   uint64_t consumed;
   int have_header;
   int level_pending;    // a level was completed and not yet reported
@@ -542,9 +557,9 @@ constexpr uint32_t kDecoderMagic = 0x53445452u;  // "RTDS"
 
 size_t decoder_head_bytes() { return (sizeof(strata_decoder) + 15) & ~(size_t)15; }
 
-uint32_t stage_bytes(const Header& h) {
-  uint64_t p = (uint64_t)kPacketHeaderBytes + h.max_packet_bytes;
-  return (uint32_t)(p > kHeaderBytes ? p : kHeaderBytes);
+uint64_t stage_bytes(const Header& h) {
+  uint64_t p = (uint64_t)kMaxPacketHeaderBytes + h.max_packet_bytes;
+  return p > kMaxHeaderBytes ? p : kMaxHeaderBytes;
 }
 
 strata_status decoder_begin(strata_decoder* d) {
@@ -552,7 +567,8 @@ strata_status decoder_begin(strata_decoder* d) {
   if (!session_start(d->S, h, d->ws, d->ws_size, d->arena)) return STRATA_E_WORKSPACE;
   d->error = STRATA_OK;
   d->stage_len = 0;
-  d->stage_need = kHeaderBytes;
+  d->stage_need = kHeaderPrefixBytes;  // the header's length is its byte 6
+  d->stage_sized = 0;
   d->consumed = 0;
   d->have_header = 0;
   d->level_pending = 0;
@@ -588,6 +604,7 @@ extern "C" strata_status strata_decoder_init(void* workspace, size_t workspace_s
   h.version_minor = (uint16_t)header->version_minor;
   h.flags = header->flags;
   h.packet_count = header->packet_count;
+  h.header_bytes = (uint8_t)header->header_bytes;
   h.max_packet_bytes = header->max_packet_bytes;
   h.stream_bytes = header->stream_bytes;
   h.position_bits = (uint8_t)header->position_bits;
@@ -600,7 +617,7 @@ extern "C" strata_status strata_decoder_init(void* workspace, size_t workspace_s
   d->S.h = h;
   d->stage = (uint8_t*)workspace + decoder_head_bytes();
   d->stage_cap = stage_bytes(h);
-  const size_t head = decoder_head_bytes() + ((d->stage_cap + 15u) & ~(size_t)15u);
+  const size_t head = decoder_head_bytes() + (size_t)((d->stage_cap + 15u) & ~15ull);
   d->ws = (uint8_t*)workspace + head;
   d->ws_size = workspace_size - head;
   s = decoder_begin(d);
@@ -617,19 +634,26 @@ extern "C" strata_status strata_decoder_feed(strata_decoder* d, const void* data
   size_t used = 0;
   if (d->S.packets_done >= d->S.h.packet_count) return STRATA_END;  // complete: nothing more to take
   while (used < size && d->stage_len < d->stage_need) {
-    uint32_t n = d->stage_need - d->stage_len;
-    if (n > size - used) n = (uint32_t)(size - used);
+    size_t n = (size_t)(d->stage_need - d->stage_len);  // <= stage_cap, which the workspace holds
+    if (n > size - used) n = size - used;
     STRATA_MEMCPY(d->stage + d->stage_len, src + used, n);
     d->stage_len += n;
     used += n;
-    // A packet header tells the packet's length.
-    if (d->have_header && d->stage_need == kPacketHeaderBytes && d->stage_len == kPacketHeaderBytes) {
-      const uint32_t payload = load_le32(d->stage + 4);
-      if (payload > d->S.h.max_packet_bytes) {
-        d->error = STRATA_E_CORRUPT;
-        break;
+    if (!d->stage_sized && d->stage_len == d->stage_need) {
+      d->stage_sized = 1;
+      if (d->have_header) {
+        // A packet's first 6 bytes tell its length (packet_read decides the same way).
+        uint32_t hb = 0, payload = 0;
+        if (packet_header_parse(d->stage, d->stage_len, d->S.h.max_packet_bytes, &hb, &payload) != STRATA_OK) {
+          d->error = STRATA_E_CORRUPT;
+          break;
+        }
+        d->stage_need = (uint64_t)hb + payload;  // <= stage_cap: payload <= max_packet_bytes
+      } else {
+        // The header's byte 6 is its length; step refuses one out of range (header_read).
+        const uint32_t hb = d->stage[6];
+        if (hb >= kMinHeaderBytes && hb <= kMaxHeaderBytes) d->stage_need = hb;
       }
-      d->stage_need = kPacketHeaderBytes + payload;
     }
   }
   *consumed = used;
@@ -672,7 +696,8 @@ extern "C" strata_status strata_decoder_step(strata_decoder* d) {
     return s;
   }
   d->stage_len = 0;
-  d->stage_need = kPacketHeaderBytes;
+  d->stage_need = kMinPacketHeaderBytes;
+  d->stage_sized = 0;
   if (d->level_pending) {
     d->level_pending = 0;
     return STRATA_LEVEL_READY;

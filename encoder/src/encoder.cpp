@@ -661,11 +661,8 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
       e2m = std::move(te2m);
       m2e = std::move(tm2e);
       models = tmodels;
-      std::vector<uint8_t> payload(12);
-      store_le32(&payload[0], ms.m.vcount);
-      store_le32(&payload[4], ms.m.tcount);
-      store_le32(&payload[8], (uint32_t)nc);
-      payload.insert(payload.end(), cbuf.begin(), cbuf.begin() + nc);
+      // The sections; the stream writer puts the level's counts in front (level_prefix_write).
+      std::vector<uint8_t> payload(cbuf.begin(), cbuf.begin() + nc);
       payload.insert(payload.end(), gbuf.begin(), gbuf.begin() + ng);
       out.packets.push_back(std::move(payload));
       LevelStats ls{ms.m.vcount, ms.m.tcount, 0, nc, ng, i0 < changing};
@@ -937,11 +934,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     dec_to_fine = std::move(best_d2f);
     po.round_start = std::move(best_starts);
     if (inserted != removed) throw EncodeError("internal error: a level lost records");
-    std::vector<uint8_t> payload(12);
-    store_le32(&payload[0], lm.m.vcount);
-    store_le32(&payload[4], lm.m.tcount);
-    store_le32(&payload[8], (uint32_t)cbuf.size());
-    payload.insert(payload.end(), cbuf.begin(), cbuf.end());
+    // The sections; the stream writer puts the level's counts in front (level_prefix_write).
+    std::vector<uint8_t> payload(cbuf.begin(), cbuf.end());
     payload.insert(payload.end(), gbuf.begin(), gbuf.end());
     LevelStats ls2{lm.m.vcount, lm.m.tcount, 0, cbuf.size(), gbuf.size(), false};
     for (size_t ri = 0; ri < po.rounds_.size(); ++ri) {
@@ -971,23 +965,31 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   const uint32_t NL = (uint32_t)level_packets.size(), CL = contracted ? (uint32_t)ctr.packets.size() : 0;
   const BaseCoded& b0 = contracted ? ctr.base : base;
   const bool layering_packet = contracted && NL > 0;  // the layering levels need it, nothing else
-  auto level_payload = [](const std::vector<uint8_t>& p, const std::vector<uint8_t>* a) {
-    if (!a) return p;
-    std::vector<uint8_t> r(p.begin(), p.begin() + 12);
-    const uint32_t cbytes = load_le32(&p[8]);
-    r.resize(16);
-    store_le32(&r[12], (uint32_t)(p.size() - 12 - cbytes));
-    r.insert(r.end(), p.begin() + 12, p.end());
-    r.insert(r.end(), a->begin(), a->end());
-    return r;
-  };
+  size_t framing_bytes = 0;  // header, packet headers, level counts and section sizes
   auto assemble = [&](const std::vector<std::vector<uint8_t>>* attr) {
     std::vector<std::vector<uint8_t>> pk;  // every packet after the header, in order
     std::vector<uint8_t> types, flags;
+    size_t count_bytes = 0;
+    // A level packet: its counts relative to the level before (st.levels), with attributes the
+    // geometry section's size, then the sections.
+    auto level = [&](size_t li, const std::vector<uint8_t>& sec, const std::vector<uint8_t>* a) {
+      const LevelStats &pa = st.levels[li - 1], &pb = st.levels[li];
+      const uint32_t cb = (uint32_t)pb.connectivity_bytes, gb = (uint32_t)(sec.size() - cb);
+      uint8_t pre[kMaxLevelPrefixBytes];
+      const size_t n = level_prefix_write((uint32_t)pa.vertices, (uint32_t)pa.triangles, (uint32_t)pb.vertices,
+                                          (uint32_t)pb.triangles, cb, a ? &gb : nullptr, pre);
+      count_bytes += n;
+      std::vector<uint8_t> p(pre, pre + n);
+      p.insert(p.end(), sec.begin(), sec.end());
+      if (a) p.insert(p.end(), a->begin(), a->end());
+      return p;
+    };
     std::vector<uint8_t> g0 = b0.geom;
     if (attr) {
-      g0.assign(4, 0);
-      store_le32(&g0[0], (uint32_t)b0.geom.size());
+      uint8_t pre[10];
+      const size_t n = leb_put(pre, b0.geom.size());
+      count_bytes += n;
+      g0.assign(pre, pre + n);
       g0.insert(g0.end(), b0.geom.begin(), b0.geom.end());
       g0.insert(g0.end(), attrs.descriptor.begin(), attrs.descriptor.end());
       g0.insert(g0.end(), (*attr)[0].begin(), (*attr)[0].end());
@@ -995,13 +997,13 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     pk.push_back(b0.conn), types.push_back(kPacketBaseConnectivity), flags.push_back(0);
     pk.push_back(std::move(g0)), types.push_back(kPacketBaseGeometry), flags.push_back(0);
     for (uint32_t i = 0; i < CL; ++i) {
-      pk.push_back(level_payload(ctr.packets[i], attr ? &(*attr)[1 + i] : nullptr));
+      pk.push_back(level(1 + i, ctr.packets[i], attr ? &(*attr)[1 + i] : nullptr));
       types.push_back(kPacketContraction);
       flags.push_back(ctr.levels[i].changes_topology ? kPacketFlagTopology : 0);
     }
     if (layering_packet) pk.push_back(ctr.layering), types.push_back(kPacketLayering), flags.push_back(0);
     for (uint32_t i = 0; i < NL; ++i) {
-      pk.push_back(level_payload(level_packets[i], attr ? &(*attr)[1 + CL + i] : nullptr));
+      pk.push_back(level(1 + CL + i, level_packets[i], attr ? &(*attr)[1 + CL + i] : nullptr));
       types.push_back(kPacketLevel);
       flags.push_back(0);
     }
@@ -1015,13 +1017,13 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     h.packet_count = (uint32_t)pk.size();
     h.contraction_levels = CL;
     h.base_contour_count = contracted ? ctr.contour_count : 0;
-    size_t maxp = 1, total = kHeaderBytes;
+    size_t maxp = 1, rest = 0, packet_headers = 0;
     for (const auto& p : pk) {
       maxp = std::max(maxp, p.size());
-      total += kPacketHeaderBytes + p.size();
+      packet_headers += packet_header_size((uint32_t)p.size());
+      rest += packet_header_size((uint32_t)p.size()) + p.size();
     }
     h.max_packet_bytes = (uint32_t)maxp;
-    h.stream_bytes = total;
     h.position_bits = (uint8_t)opt.position_bits;
     for (int k = 0; k < 3; ++k) h.position_min[k] = mn[k];
     h.position_step = step;
@@ -1030,22 +1032,24 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     h.extra_edges = b0.n_extra;
     h.contour_count = L.contour_count;
     h.workspace_bytes = nominal_workspace_bytes(h);
+    // stream_bytes counts the header, whose length depends on it: the least fixed point.
+    h.stream_bytes = rest;
+    while (h.stream_bytes != rest + header_size(h)) h.stream_bytes = rest + header_size(h);
     std::vector<uint8_t> o(h.stream_bytes);
-    header_write(h, o.data());
-    size_t pos = kHeaderBytes;
-    size_t level = 0;
+    size_t pos = header_write(h, o.data());
+    size_t lv = 0;
     for (size_t i = 0; i < pk.size(); ++i) {
-      packet_header_write(types[i], flags[i], pk[i].data(), (uint32_t)pk[i].size(), &o[pos]);
-      pos += kPacketHeaderBytes;
+      pos += packet_header_write(types[i], flags[i], pk[i].data(), (uint32_t)pk[i].size(), &o[pos]);
       if (!pk[i].empty()) std::memcpy(&o[pos], pk[i].data(), pk[i].size());
       pos += pk[i].size();
-      if (types[i] != kPacketBaseConnectivity && types[i] != kPacketLayering) st.levels[level++].bytes = pos;
+      if (types[i] != kPacketBaseConnectivity && types[i] != kPacketLayering) st.levels[lv++].bytes = pos;
     }
+    if (pos != o.size()) throw EncodeError("internal error: the stream size");
+    framing_bytes = h.header_bytes + packet_headers + count_bytes;
     return o;
   };
   std::vector<uint8_t> out = assemble(nullptr);
   // 7b. The attributes of every level, then the stream that carries them.
-  std::vector<uint32_t> attr_level_bytes;
   if (attrs.present()) {
     AttrSet in_order = attrs;  // records in the stream's vertex order
     const uint32_t S = attrs.L.comps;
@@ -1086,8 +1090,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   }
   st.contraction_geometry_bytes = ctr.geometry_bytes;
   st.layering_bytes = layering_packet ? ctr.layering.size() : 0;
-  st.header_bytes = kHeaderBytes + h.packet_count * kPacketHeaderBytes + (attrs.present() ? 16 : 12) * (NL + CL) +
-                    (attrs.present() ? 4 : 0);
+  st.header_bytes = framing_bytes;
   st.connectivity_bytes = b0.conn.size() + st.layering_bytes;
   st.geometry_bytes = b0.geom.size();
   for (size_t i = 1; i < st.levels.size(); ++i) {
