@@ -447,13 +447,13 @@ int cmd_info(const Args& a) {
   strata_status s = strata_stream_levels(d.data(), d.size(), lv.data(), (uint32_t)lv.size(), &nlev);
   if (s != STRATA_OK) throw std::runtime_error(a.pos[0] + ": " + strata_status_name(s));
   lv.resize(nlev);
-  size_t csum = 0, gsum = 0;
-  for (auto& l : lv) { csum += l.connectivity_bytes; gsum += l.geometry_bytes; }
+  size_t csum = 0, gsum = 0, asum = 0;
+  for (auto& l : lv) { csum += l.connectivity_bytes; gsum += l.geometry_bytes; asum += l.attribute_bytes; }
   const double T = r.h.triangle_count;
   // Framing: the header, every packet's header, the counts at the head of each level packet;
   // the rest is the sections, and a contracted stream's layering packet.
   const size_t header = stream_framing(a.pos[0], d);
-  const size_t layering = d.size() - csum - gsum - header;
+  const size_t layering = d.size() - csum - gsum - asum - header;
   csum += layering;
   // Table 1 of the paper: C/T and (G+C)/T cumulative, and the same per added triangle.
   struct Row { double ct, gct, dct, dgct; };
@@ -472,18 +472,19 @@ int cmd_info(const Args& a) {
   if (a.json) {
     std::printf("{\n  \"file\": \"%s\",\n  \"version\": \"%u.%u\",\n  \"vertices\": %u,\n  \"triangles\": %u,\n"
                 "  \"bytes\": %zu,\n  \"header_bytes\": %zu,\n  \"connectivity_bytes\": %zu,\n  \"geometry_bytes\": %zu,\n"
+                "  \"attribute_bytes\": %zu,\n"
                 "  \"bits_per_triangle\": %.4f,\n  \"connectivity_bits\": %.4f,\n  \"geometry_bits\": %.4f,\n"
                 "  \"position_bits\": %u,\n  \"packets\": %u,\n  \"max_packet_bytes\": %u,\n"
                 "  \"workspace_bytes\": %zu,\n  \"workspace_bytes_per_triangle\": %.2f,\n  \"levels\": [\n",
                 a.pos[0].c_str(), r.h.version_major, r.h.version_minor, r.h.vertex_count, r.h.triangle_count, d.size(),
-                header, csum, gsum, 8.0 * d.size() / T, 8.0 * csum / T, 8.0 * gsum / T, r.h.position_bits,
+                header, csum, gsum, asum, 8.0 * d.size() / T, 8.0 * csum / T, 8.0 * gsum / T, r.h.position_bits,
                 r.h.packet_count, r.h.max_packet_bytes, r.workspace, r.workspace / T);
     for (size_t i = 0; i < lv.size(); ++i)
       std::printf("    {\"level\": %zu, \"vertices\": %u, \"triangles\": %u, \"bytes\": %llu, "
-                  "\"connectivity_bytes\": %u, \"geometry_bytes\": %u, \"c_per_t\": %.3f, \"gc_per_t\": %.3f, "
+                  "\"connectivity_bytes\": %u, \"geometry_bytes\": %u, \"attribute_bytes\": %u, \"c_per_t\": %.3f, \"gc_per_t\": %.3f, "
                   "\"dc_per_dt\": %.3f, \"dgc_per_dt\": %.3f, \"kind\": \"%s\", \"changes_topology\": %s}%s\n",
                   i, lv[i].vertex_count, lv[i].triangle_count, (unsigned long long)lv[i].end_offset,
-                  lv[i].connectivity_bytes, lv[i].geometry_bytes, rows[i].ct, rows[i].gct, rows[i].dct, rows[i].dgct,
+                  lv[i].connectivity_bytes, lv[i].geometry_bytes, lv[i].attribute_bytes, rows[i].ct, rows[i].gct, rows[i].dct, rows[i].dgct,
                   kind_name(lv[i].kind), lv[i].changes_topology ? "true" : "false",
                   i + 1 < lv.size() ? "," : "");
     std::printf("  ]\n}\n");
@@ -494,6 +495,8 @@ int cmd_info(const Args& a) {
     std::printf("  bytes          %zu (%.2f bits/triangle)\n", d.size(), 8.0 * d.size() / T);
     std::printf("    header+framing %6zu\n    connectivity   %6zu (%.2f bits/triangle)\n    geometry       %6zu (%.2f bits/triangle)\n",
                 header, csum, 8.0 * csum / T, gsum, 8.0 * gsum / T);
+    if (asum)
+      std::printf("    attributes     %6zu (%.2f bits/vertex)\n", asum, 8.0 * asum / r.h.vertex_count);
     if (layering)
       std::printf("    (connectivity includes the layering packet, %zu bytes: the contours of the topology-preserving base)\n", layering);
     std::printf("  packets        %u (largest payload %u bytes)\n", r.h.packet_count, r.h.max_packet_bytes);
