@@ -22,6 +22,48 @@ struct Work {
   std::vector<std::vector<uint32_t>> inc;  // vertex -> alive triangles
   std::vector<uint16_t> q;
   uint32_t n_alive = 0;
+  ContractOrder order = kContractPaper;
+  // Quadric of each vertex (kContractQuadric): the symmetric 4x4 matrix of its planes, 10
+  // coefficients (a2 ab ac ad b2 bc bd c2 cd d2), area-weighted, summed as vertices merge.
+  std::vector<std::array<double, 10>> Q;
+
+  void add_plane_quadrics(uint32_t tr) {
+    const uint32_t a = t[tr][0], b = t[tr][1], c = t[tr][2];
+    double u[3], v[3], p0[3];
+    for (int k = 0; k < 3; ++k) {
+      p0[k] = q[3 * (size_t)a + k];
+      u[k] = (double)q[3 * (size_t)b + k] - p0[k];
+      v[k] = (double)q[3 * (size_t)c + k] - p0[k];
+    }
+    double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (len <= 0) return;
+    const double area = 0.5 * len;
+    for (double& x : n) x /= len;
+    const double d = -(n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2]);
+    const double pl[4] = {n[0], n[1], n[2], d};
+    std::array<double, 10> k{};
+    int i = 0;
+    for (int r = 0; r < 4; ++r)
+      for (int s = r; s < 4; ++s) k[i++] = area * pl[r] * pl[s];
+    for (uint32_t x : {a, b, c})
+      for (int j = 0; j < 10; ++j) Q[x][j] += k[j];
+  }
+  static double eval(const std::array<double, 10>& k, const double p[3]) {
+    const double x = p[0], y = p[1], z = p[2];
+    return k[0] * x * x + 2 * k[1] * x * y + 2 * k[2] * x * z + 2 * k[3] * x + k[4] * y * y + 2 * k[5] * y * z +
+           2 * k[6] * y + k[7] * z * z + 2 * k[8] * z + k[9];
+  }
+  // The quadric error of merging tr's vertices at their barycentre.
+  double quadric_key(const std::array<uint32_t, 3>& tv) const {
+    std::array<double, 10> k{};
+    double p[3] = {0, 0, 0};
+    for (uint32_t v : tv) {
+      for (int j = 0; j < 10; ++j) k[j] += Q[v][j];
+      for (int a = 0; a < 3; ++a) p[a] += q[3 * (size_t)v + a] / 3.0;
+    }
+    return std::max(0.0, eval(k, p));
+  }
 
   void unlink(uint32_t tr, uint32_t v) {
     auto& l = inc[v];
@@ -149,6 +191,7 @@ struct Work {
     return false;
   }
   double hole_key(const std::array<uint32_t, 3>& h) const {
+    if (order == kContractQuadric) return quadric_key(h);
     double u[3], v[3];
     for (int k = 0; k < 3; ++k) {
       u[k] = (double)q[3 * (size_t)h[1] + k] - q[3 * (size_t)h[0] + k];
@@ -159,6 +202,7 @@ struct Work {
   }
   // A(t) * S(t), S(t) = max over the triangles sharing an edge with t of P(s) / P(t).
   double key(uint32_t tr) const {
+    if (order == kContractQuadric) return quadric_key(t[tr]);
     const double pt = perimeter(tr);
     double smax = 1.0;
     if (pt > 0)
@@ -221,8 +265,9 @@ bool link_ok(uint32_t v, const std::vector<std::array<uint32_t, 3>>& tris) {
 }  // namespace
 
 ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
-                             uint32_t target_triangles) {
+                             uint32_t target_triangles, ContractOrder order) {
   Work w;
+  w.order = order;
   const uint32_t T = (uint32_t)(tris.size() / 3);
   w.t.resize(T);
   w.alive.assign(T, 1);
@@ -233,6 +278,10 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
   for (uint32_t i = 0; i < T; ++i) {
     w.t[i] = {tris[3 * (size_t)i], tris[3 * (size_t)i + 1], tris[3 * (size_t)i + 2]};
     for (uint32_t v : w.t[i]) w.inc[v].push_back(i);
+  }
+  if (order == kContractQuadric) {
+    w.Q.assign(vertex_count, std::array<double, 10>{});
+    for (uint32_t i = 0; i < T; ++i) w.add_plane_quadrics(i);
   }
   using Item = std::tuple<double, uint32_t, uint32_t>;  // key, triangle, version
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
@@ -249,6 +298,10 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
       // hole (ids from T on).
       preserving = false;
       res.preserving = res.ops.size();
+      // The quadric order is for the topology-keeping contractions (the levels the viewer
+      // sees longest); the others go the paper's way, smallest area x sliver factor first,
+      // which keeps clearing triangles where few vertices carry many (soups, duplicates).
+      w.order = kContractPaper;
       for (uint32_t i = 0; i < T; ++i)
         if (w.alive[i]) pq.push({w.key(i), i, ++w.version[i]});
       for (uint32_t a = 0; a < vertex_count; ++a) {
@@ -360,6 +413,8 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
       }
     op.s_isolated = w.inc[s].empty();
     for (int a = 0; a < 3; ++a) w.q[3 * (size_t)s + a] = op.p[a];
+    if (order == kContractQuadric)
+      for (int j = 0; j < 10; ++j) w.Q[s][j] += w.Q[b][j] + w.Q[c][j];
     // New keys around the survivor (its triangles and their edge neighbours).
     std::vector<uint32_t> upd;
     for (uint32_t x : w.inc[s]) {
