@@ -35,14 +35,69 @@ namespace {
 constexpr uint32_t kMaxCount = 1u << 16;  // many decodes per input: keep them small
 constexpr uint32_t kMaxPacket = 1u << 20;
 
-// A buffer of exactly n bytes, 16-aligned at its start; its end is the allocation's end.
+// A buffer of exactly n bytes, 16-aligned at its start, whose end ASan guards: under ASan it
+// is carved from one pool reused by every input, with the bytes after it poisoned
+// (__asan_poison_memory_region marks a partial last granule too, so a one-byte overrun is
+// caught as with an allocation of its own), which spares the allocator tens of large
+// allocations per input (its quarantine recycling was the slowest part, and under load it
+// went past the 1 s timeout). Without ASan, or when the pool is full: its own allocation.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define STRATA_SIZING_POOL 1
+#endif
+#endif
+#if !defined(STRATA_SIZING_POOL) && defined(__SANITIZE_ADDRESS__)
+#define STRATA_SIZING_POOL 1
+#endif
+#ifdef STRATA_SIZING_POOL
+}  // namespace
+#include <sanitizer/asan_interface.h>
+#include <sys/mman.h>
+namespace {
+constexpr size_t kPoolBytes = size_t(96) << 20;  // mapped, not allocated: LeakSanitizer does not scan it
+constexpr size_t kRedZone = 64;
+uint8_t* g_pool = nullptr;
+size_t g_top = 0;  // bytes of the pool in use (Bufs are freed last-in first-out)
+void pool_reset() {
+  if (!g_pool) {
+    void* m = mmap(nullptr, kPoolBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    g_pool = m == MAP_FAILED ? nullptr : (uint8_t*)m;
+    if (g_pool) ASAN_POISON_MEMORY_REGION(g_pool, kPoolBytes);
+  }
+  g_top = 0;
+}
+#else
+void pool_reset() {}
+#endif
+
 struct Buf {
   void* p = nullptr;
   size_t n = 0;
+  bool pooled = false;
+  size_t top_before = 0;
   explicit Buf(size_t bytes) : n(bytes) {
+#ifdef STRATA_SIZING_POOL
+    if (g_pool && bytes && g_top + bytes + kRedZone + 16 <= kPoolBytes) {
+      top_before = g_top;
+      p = g_pool + g_top;
+      ASAN_UNPOISON_MEMORY_REGION(p, bytes);
+      g_top = (g_top + bytes + kRedZone + 15) & ~(size_t)15;
+      pooled = true;
+      return;
+    }
+#endif
     if (posix_memalign(&p, STRATA_WORKSPACE_ALIGN, bytes) != 0) p = nullptr;
   }
-  ~Buf() { std::free(p); }
+  ~Buf() {
+#ifdef STRATA_SIZING_POOL
+    if (pooled) {
+      ASAN_POISON_MEMORY_REGION(p, n);
+      if (g_top == ((top_before + n + kRedZone + 15) & ~(size_t)15)) g_top = top_before;  // the last one
+      return;
+    }
+#endif
+    std::free(p);
+  }
   Buf(const Buf&) = delete;
   Buf& operator=(const Buf&) = delete;
 };
@@ -77,6 +132,7 @@ struct Ref {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, size_t n) {
+  pool_reset();
   Buf copy(n);  // the stream in an exact-size buffer
   if (!copy.p) return 0;
   if (n) std::memcpy(copy.p, input, n);

@@ -25,7 +25,12 @@ static inline void prob_fill(T& models) {
   static_assert(sizeof(T) % sizeof(Prob) == 0, "a model set holds Prob only");
   const Prob half = {(uint16_t)(kProbOne / 2), (uint16_t)(kProbOne / 2)};
   unsigned char* p = reinterpret_cast<unsigned char*>(&models);
-  for (size_t i = 0; i < sizeof(T); i += sizeof(Prob)) STRATA_MEMCPY(p + i, &half, sizeof(Prob));
+  STRATA_MEMCPY(p, &half, sizeof(Prob));
+  for (size_t done = sizeof(Prob); done < sizeof(T);) {  // doubling copies of what is set
+    const size_t n = done < sizeof(T) - done ? done : sizeof(T) - done;
+    STRATA_MEMCPY(p + done, p, n);
+    done += n;
+  }
 }
 static inline uint32_t prob_p0(const Prob& p) { return ((uint32_t)p.fast + p.slow) >> 1; }
 static inline void prob_update(Prob& p, int bit) {
