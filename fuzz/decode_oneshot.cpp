@@ -145,6 +145,36 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FUZZ_CHECK(size == h.stream_bytes);
   check_mesh(h, pos, idx, V, T);
 
+  // With attributes: a decode that exports them and their geomorph parents, in exact-size
+  // buffers. Colors lie in [0, 1], normals and parent normals are unit vectors, uvs are
+  // finite; the mesh is the same. A parent buffer without its value buffer is E_OUTPUT.
+  if (h.flags & (STRATA_FLAG_COLORS | STRATA_FLAG_NORMALS | STRATA_FLAG_UVS)) {
+    const size_t cc = (h.flags & STRATA_FLAG_COLOR_ALPHA) ? 4 : 3;
+    const bool hc = (h.flags & STRATA_FLAG_COLORS) != 0, hn = (h.flags & STRATA_FLAG_NORMALS) != 0,
+               hu = (h.flags & STRATA_FLAG_UVS) != 0;
+    std::vector<float> pos3(3 * (size_t)V), col(hc ? cc * V : 0), pcol(col.size()), nor(hn ? 3 * (size_t)V : 0),
+        pnor(nor.size()), uv(hu ? 2 * (size_t)V : 0), puv(uv.size()), ppos(3 * (size_t)V);
+    std::vector<uint32_t> idx3(3 * (size_t)T);
+    strata_mesh_view a = view(pos3.data(), V, idx3.data(), 4, T);
+    a.parent_positions = ppos.data();
+    if (hc) a.colors = col.data(), a.parent_colors = pcol.data();
+    if (hn) a.normals = nor.data(), a.parent_normals = pnor.data();
+    if (hu) a.uvs = uv.data(), a.parent_uvs = puv.data();
+    FUZZ_CHECK(strata_decode(data, size, ws.p, ws_size, &a) == STRATA_OK);
+    FUZZ_CHECK(std::memcmp(pos, pos3.data(), sizeof(float) * 3 * (size_t)V) == 0);
+    for (size_t i = 0; i < col.size(); ++i) FUZZ_CHECK(col[i] >= 0.0f && col[i] <= 1.0f && pcol[i] >= 0.0f && pcol[i] <= 1.0f);
+    for (size_t v = 0; v < nor.size() / 3; ++v)
+      for (const float* n : {&nor[3 * v], &pnor[3 * v]}) {
+        const double l2 = (double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2];
+        FUZZ_CHECK(l2 > 0.999 && l2 < 1.001);
+      }
+    for (size_t i = 0; i < uv.size(); ++i) FUZZ_CHECK(std::isfinite(uv[i]) && std::isfinite(puv[i]));
+    strata_mesh_view b = view(pos3.data(), V, idx3.data(), 4, T);
+    float* only = hc ? pcol.data() : hn ? pnor.data() : puv.data();
+    (hc ? b.parent_colors : hn ? b.parent_normals : b.parent_uvs) = only;
+    FUZZ_CHECK(strata_decode(data, size, ws.p, ws_size, &b) == STRATA_E_OUTPUT);
+  }
+
   // Second decode: quantized positions out, 16-bit indices when they fit. Same mesh.
   {
     const bool small = V <= 65536u;
