@@ -13,6 +13,20 @@ option(STRATA_BUILD_BENCH "Build the benchmarks against Draco and meshoptimizer"
 option(STRATA_FUZZ "Build the libFuzzer targets (clang)" OFF)
 set(STRATA_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 option(STRATA_INSTALL "Generate install rules and the CMake package" ON)
+# The zstd entropy profile (STRATA_FLAG_ZSTD): the decoder decompresses through a static
+# ZSTD_DCtx in its workspace, the encoder can write it (`strata encode --zstd`). On by default
+# on a host build where libzstd is found (Debian: libzstd-dev); never for bare metal or wasm.
+find_path(STRATA_ZSTD_INCLUDE_DIR zstd.h)
+find_library(STRATA_ZSTD_LIBRARY NAMES zstd)
+set(_strata_zstd_default OFF)
+if(_strata_host AND STRATA_ZSTD_INCLUDE_DIR AND STRATA_ZSTD_LIBRARY)
+  set(_strata_zstd_default ON)
+endif()
+option(STRATA_WITH_ZSTD "Build the zstd entropy profile (needs libzstd)" ${_strata_zstd_default})
+if(STRATA_WITH_ZSTD AND NOT (STRATA_ZSTD_INCLUDE_DIR AND STRATA_ZSTD_LIBRARY))
+  message(FATAL_ERROR "STRATA_WITH_ZSTD is ON but zstd.h or libzstd was not found (Debian: libzstd-dev)")
+endif()
+message(STATUS "Strata: zstd profile ${STRATA_WITH_ZSTD}")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -7,3 +7,11 @@ target_include_directories(strata_decoder PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/common/src)
 target_link_libraries(strata_decoder PUBLIC strata_common)
 target_compile_options(strata_decoder PRIVATE ${STRATA_FREESTANDING_FLAGS})
+# The zstd profile: the decoder calls only ZSTD_estimateDCtxSize, ZSTD_initStaticDCtx,
+# ZSTD_findFrameCompressedSize, ZSTD_getFrameContentSize and ZSTD_decompressDCtx (no allocation);
+# libzstd itself references malloc for the APIs Strata does not call.
+if(STRATA_WITH_ZSTD)
+  target_compile_definitions(strata_decoder PRIVATE STRATA_HAVE_ZSTD=1)
+  target_include_directories(strata_decoder PRIVATE ${STRATA_ZSTD_INCLUDE_DIR})
+  target_link_libraries(strata_decoder PUBLIC ${STRATA_ZSTD_LIBRARY})
+endif()

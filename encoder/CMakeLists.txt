@@ -7,6 +7,11 @@ target_include_directories(strata_encoder PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/common/src)
 target_link_libraries(strata_encoder PUBLIC strata_decoder strata_common PRIVATE tinyobjloader::tinyobjloader)
+if(STRATA_WITH_ZSTD)  # the zstd profile's compression (EncodeOptions::entropy)
+  target_compile_definitions(strata_encoder PRIVATE STRATA_HAVE_ZSTD=1)
+  target_include_directories(strata_encoder PRIVATE ${STRATA_ZSTD_INCLUDE_DIR})
+  target_link_libraries(strata_encoder PRIVATE ${STRATA_ZSTD_LIBRARY})
+endif()
 
 # Pictures of a stream's levels (`strata render`) and the small image toolkit the benchmark's
 # plots share: libpng, on the encoder side only (the decoder never links it). Not installed.

@@ -121,7 +121,7 @@ TEST_CASE("the header's length is its byte 6, and peek asks for exactly that", "
   }
 }
 
-TEST_CASE("a later minor version may append header fields, 2.0 may not", "[framing]") {
+TEST_CASE("a later minor version may append header fields, 2.0 and 2.1 may not", "[framing]") {
   const std::vector<uint8_t> s = encode(progressive_mesh());
   strata::Header h;
   REQUIRE(strata::header_read(s.data(), s.size(), &h) == STRATA_OK);
@@ -140,14 +140,15 @@ TEST_CASE("a later minor version may append header fields, 2.0 may not", "[frami
     reseal_header(f);
     return f;
   };
-  const testutil::Decoded later = decode(with_extra(1));
+  const testutil::Decoded later = decode(with_extra(2));
   REQUIRE(later.status == STRATA_OK);
-  CHECK(later.h.version_minor == 1);
+  CHECK(later.h.version_minor == 2);
   CHECK(later.indices == decode(s).indices);
   uint32_t levels = 0;
-  CHECK(stream(with_extra(1), 1, &levels) == STRATA_END);
+  CHECK(stream(with_extra(2), 1, &levels) == STRATA_END);
   CHECK(levels == h.level_count);
   CHECK(decode(with_extra(0)).status == STRATA_E_CORRUPT);
+  CHECK(decode(with_extra(1)).status == STRATA_E_CORRUPT);  // 2.1's fields fill its header too
 }
 
 TEST_CASE("packet headers: one type/flags byte, the shortest LEB128 length, a CRC", "[framing]") {

@@ -16,6 +16,7 @@
 // Every triangle carries one orientation bit against its canonical winding, so winding
 // survives on any surface, orientable or not.
 #pragma once
+#include "bytecoder.h"
 #include "rc.h"
 #include "strata/common.h"
 
@@ -82,15 +83,31 @@ struct ConnEncCoder {
   void (*trace)(void* ctx, const void* model, double bits) = nullptr;
   void* trace_ctx = nullptr;
   double cost = 0;
-  bool u(UintModel& m, uint32_t& v) { double c0 = cost; put_uint(rc, m, v); if (trace) trace(trace_ctx, &m, cost - c0); return true; }
-  bool s(SintModel& m, int32_t& v) { double c0 = cost; put_sint(rc, m, v); if (trace) trace(trace_ctx, &m, cost - c0); return true; }
-  void b(Prob& p, int& bit) { double c0 = cost; rc.bit(p, bit); if (trace) trace(trace_ctx, &p, cost - c0); }
-  void direct(uint32_t v, int nbits) { rc.direct(v, nbits); }
+  // Optional recorder (the zstd profile): every symbol coded is also written in its byte form
+  // (bytecoder.h), so that form holds exactly the symbols of the range-coded section.
+  ByteEncoder* bytes = nullptr;
+  bool u(UintModel& m, uint32_t& v) {
+    double c0 = cost; put_uint(rc, m, v); if (trace) trace(trace_ctx, &m, cost - c0);
+    if (bytes) bytes->u(v);
+    return true;
+  }
+  bool s(SintModel& m, int32_t& v) {
+    double c0 = cost; put_sint(rc, m, v); if (trace) trace(trace_ctx, &m, cost - c0);
+    if (bytes) bytes->s(v);
+    return true;
+  }
+  void b(Prob& p, int& bit) {
+    double c0 = cost; rc.bit(p, bit); if (trace) trace(trace_ctx, &p, cost - c0);
+    if (bytes) bytes->b(bit);
+  }
+  void direct(uint32_t v, int nbits) { rc.direct(v, nbits); if (bytes) bytes->direct(v, nbits); }
   bool exhausted() const { return false; }
 };
 struct ConnDecCoder {
   static constexpr bool kEnc = false;
   RangeDecoder rc;
+  void init(const uint8_t* data, size_t n) { rc.init(data, n); }
+  bool failed() const { return rc.overran(); }  // the section was malformed
   bool u(UintModel& m, uint32_t& v) { return get_uint(rc, m, &v); }
   bool s(SintModel& m, int32_t& v) { return get_sint(rc, m, &v); }
   void b(Prob& p, int& bit) { bit = rc.bit(p); }

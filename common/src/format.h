@@ -7,7 +7,9 @@ namespace strata {
 
 constexpr uint8_t kMagic[4] = {'S', 'T', 'R', 'A'};
 constexpr uint8_t kVersionMajor = 2;
-constexpr uint8_t kVersionMinor = 0;
+// The newest minor version this code reads. 2.1 adds the zstd profile (flag bit 5 and the
+// unpacked_bytes field); the encoder writes 2.0 for a stream without it, so 2.0 decoders read it.
+constexpr uint8_t kVersionMinor = 1;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
 constexpr size_t kHeaderPrefixBytes = 7;
@@ -41,6 +43,9 @@ constexpr uint32_t kFlagContraction = 1;  // the base is contracted: contraction
 // Vertex attributes (attr.h): each level's packet carries an attribute section.
 constexpr uint32_t kFlagColors = 2, kFlagColorAlpha = 4, kFlagNormals = 8, kFlagUVs = 16;
 constexpr uint32_t kFlagAttributes = kFlagColors | kFlagColorAlpha | kFlagNormals | kFlagUVs;
+// The zstd profile (bytecoder.h): every section is the byte form of its symbols, compressed as
+// one zstd frame; the header then carries unpacked_bytes.
+constexpr uint32_t kFlagZstd = 32;
 constexpr uint32_t kMaxLevels = 255;
 
 struct Header {
@@ -59,6 +64,7 @@ struct Header {
   uint32_t contour_count;  // contours of the finest level's layering (sizes the workspace)
   uint32_t base_contour_count;   // kFlagContraction: contours of the base mesh's own layering
   uint32_t contraction_levels;   // kFlagContraction: levels 1 .. this one are contraction levels
+  uint32_t unpacked_bytes;       // kFlagZstd: the largest sum of one packet's decompressed sections
 };
 // A contracted stream has a layering packet when layering levels follow its contraction levels.
 static inline bool has_layering_packet(const Header& h) {

@@ -6,6 +6,13 @@
 #include "contract.h"
 #include "attr.h"
 
+#if STRATA_HAVE_ZSTD
+// The zstd profile: decompression only, through a DCtx placed in the workspace
+// (ZSTD_initStaticDCtx; the static-linking API). zstd.h needs only <limits.h> and <stddef.h>.
+#define ZSTD_STATIC_LINKING_ONLY
+#include <zstd.h>
+#endif
+
 using namespace strata;
 
 namespace {
@@ -35,7 +42,27 @@ void to_public(const Header& h, strata_header* o) {
   o->base_contour_count = h.base_contour_count;
   o->contraction_levels = h.contraction_levels;
   o->header_bytes = h.header_bytes;
+  o->unpacked_bytes = h.unpacked_bytes;
 }
+
+// The header flags this build decodes.
+constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes
+#if STRATA_HAVE_ZSTD
+                                     | kFlagZstd
+#endif
+    ;
+
+// A stream whose header names a profile this build lacks (header_read accepts every flag of
+// the format) is refused before anything is sized.
+strata_status header_supported(uint32_t flags) {
+  return (flags & ~kSupportedFlags) ? STRATA_E_UNSUPPORTED : STRATA_OK;
+}
+
+#if STRATA_HAVE_ZSTD
+size_t zstd_context_bytes() { return ZSTD_estimateDCtxSize(); }
+#else
+size_t zstd_context_bytes() { return 0; }
+#endif
 
 bool from_public(const strata_header* p, Header* h) {
   h->vertex_count = p->vertex_count;
@@ -48,6 +75,7 @@ bool from_public(const strata_header* p, Header* h) {
   h->flags = p->flags;
   h->base_contour_count = p->base_contour_count;
   h->contraction_levels = p->contraction_levels;
+  h->unpacked_bytes = p->unpacked_bytes;
   return h->contour_count <= h->vertex_count && h->base_contour_count <= h->base_vertex_count && h->vertex_count <= kMaxVertices && h->triangle_count <= kMaxTriangles &&
          h->base_vertex_count <= h->vertex_count && h->base_triangle_count <= h->triangle_count &&
          (uint64_t)h->extra_edges <= 3ull * h->base_triangle_count;
@@ -69,6 +97,9 @@ struct Layout {
   LayeringModels* laymodels;
   uint16_t* attr;         // attribute components * V (attr.h), when the stream has attributes
   AttrModels* amodels;
+  // kFlagZstd: the decompression context and the buffer of one packet's decompressed sections.
+  void* zctx;
+  uint8_t* zbuf;
   // The base traversal's scratch.
   uint8_t* vflag;         // Vb
   uint32_t* first_a;      // 2Vb + 1: first_a, last_a; then the incidence offsets
@@ -98,6 +129,9 @@ void layout(Arena& a, const Header& h, Layout* l) {
   const uint32_t ac = attr_components(h.flags);
   l->attr = ac ? a.array<uint16_t>((uint64_t)ac * V) : nullptr;
   l->amodels = ac ? (AttrModels*)a.take(1, sizeof(AttrModels)) : nullptr;
+  const bool zstd = (h.flags & kFlagZstd) != 0;
+  l->zctx = zstd ? a.take(1, zstd_context_bytes()) : nullptr;
+  l->zbuf = zstd ? a.array<uint8_t>(h.unpacked_bytes) : nullptr;
   l->vflag = a.array<uint8_t>(Vb);
   l->first_a = a.array<uint32_t>(2 * Vb + 1);
   l->ext_off = a.array<uint32_t>(Vb + 1);
@@ -175,6 +209,8 @@ struct Session {
   uint32_t first_changed; // the smallest index whose data the last level changed
   int level_reached;      // the last packet completed a level
   AttrLayout al;          // the attribute channels (from the flags, then the descriptor)
+  void* dctx;             // kFlagZstd: the static ZSTD_DCtx in the workspace
+  uint32_t zused;         // bytes of zbuf the current packet's sections fill
 };
 
 bool session_start(Session& S, const Header& h, void* ws, size_t ws_size, Arena& arena) {
@@ -188,11 +224,48 @@ bool session_start(Session& S, const Header& h, void* ws, size_t ws_size, Arena&
   S.first_changed = h.base_vertex_count;
   S.level_reached = 0;
   attr_layout_from_flags(h.flags, &S.al);
+  S.dctx = nullptr;
+  S.zused = 0;
+#if STRATA_HAVE_ZSTD
+  if (h.flags & kFlagZstd) {
+    S.dctx = ZSTD_initStaticDCtx(S.l.zctx, zstd_context_bytes());
+    if (!S.dctx) return false;
+  }
+#endif
   return true;
 }
 
-// Processes the next packet of the stream (its type is checked against its place).
-strata_status session_packet(Session& S, const PacketView& pk) {
+// A section of the packet, ready for its coder. The range profile reads it in place; the zstd
+// profile decompresses its frame into the next free bytes of the packet's buffer first (an
+// empty section is an empty byte form). False when the section is malformed.
+bool open_section(Session&, ConnDecCoder& c, const uint8_t* p, uint32_t n) {
+  c.init(p, n);
+  return true;
+}
+#if STRATA_HAVE_ZSTD
+bool open_section(Session& S, ByteDecCoder& c, const uint8_t* p, uint32_t n) {
+  const uint32_t room = S.h.unpacked_bytes - S.zused;
+  uint8_t* dst = S.l.zbuf + S.zused;
+  if (n == 0) {
+    c.init(dst, 0);
+    return true;
+  }
+  // One whole frame, nothing after it, whose declared size fits what the header promised.
+  if (ZSTD_findFrameCompressedSize(p, n) != n) return false;
+  const unsigned long long want = ZSTD_getFrameContentSize(p, n);
+  if (want == ZSTD_CONTENTSIZE_UNKNOWN || want == ZSTD_CONTENTSIZE_ERROR || want > room) return false;
+  const size_t got = ZSTD_decompressDCtx((ZSTD_DCtx*)S.dctx, dst, (size_t)want, p, n);
+  if (ZSTD_isError(got) || got != want) return false;
+  S.zused += (uint32_t)got;
+  c.init(dst, got);
+  return true;
+}
+#endif
+
+// Processes the next packet of the stream (its type is checked against its place). Dec is the
+// sections' coder: ConnDecCoder (range profile) or ByteDecCoder (zstd profile).
+template <class Dec>
+strata_status session_packet_with(Session& S, const PacketView& pk) {
   const Header& h = S.h;
   Layout& l = S.l;
   const uint32_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count, Tb = h.base_triangle_count;
@@ -201,6 +274,7 @@ strata_status session_packet(Session& S, const PacketView& pk) {
   const bool contracted = (h.flags & kFlagContraction) != 0;
   const uint32_t layering_packet = 2 + h.contraction_levels;  // contracted streams only
   S.level_reached = 0;
+  S.zused = 0;
   if (S.packets_done == 0) {
     if (pk.type != kPacketBaseConnectivity) return STRATA_E_CORRUPT;
     ConnWork w{};
@@ -217,11 +291,11 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     w.starts = l.starts;
     w.n_ranks = contracted ? h.base_contour_count : h.contour_count;
     for (uint32_t i = 0; i < w.n_ranks; ++i) l.starts[i] = kNone;
-    ConnDecCoder cd;
-    cd.rc.init(pk.payload, pk.payload_bytes);
+    Dec cd;
+    if (!open_section(S, cd, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
     NullOracle none;
     strata_status s = conn_code(cd, none, w);
-    if (s == STRATA_OK && cd.rc.overran()) s = STRATA_E_CORRUPT;
+    if (s == STRATA_OK && cd.failed()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
   } else if (S.packets_done == 1) {
     if (pk.type != kPacketBaseGeometry) return STRATA_E_CORRUPT;
@@ -229,23 +303,23 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     if (!split_base_geometry(pk, S.al.count != 0, &sec)) return STRATA_E_CORRUPT;
     uint32_t* off = l.first_a;  // Vb + 1 entries: the traversal's arrays are no longer needed
     build_incidence(l.tri, Tb, Vb, off, l.corner_next);
-    ConnDecCoder gd;
-    gd.rc.init(sec.geom, sec.geom_bytes);
+    Dec gd;
+    if (!open_section(S, gd, sec.geom, sec.geom_bytes)) return STRATA_E_CORRUPT;
     strata_status s = geom_code(gd, Vb, l.tri, off, l.corner_next, h.position_bits, l.q);
-    if (s == STRATA_OK && gd.rc.overran()) s = STRATA_E_CORRUPT;
+    if (s == STRATA_OK && gd.failed()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
     if (S.al.count) {
       // The attribute descriptor, then the base's attributes over its incidence lists.
       if (!attr_descriptor_read(sec.attr, sec.attr_bytes, &S.al)) return STRATA_E_CORRUPT;
       const uint32_t db = attr_descriptor_bytes(S.al);
       l.amodels->init();
-      ConnDecCoder ad;
-      ad.rc.init(sec.attr + db, sec.attr_bytes - db);
+      Dec ad;
+      if (!open_section(S, ad, sec.attr + db, sec.attr_bytes - db)) return STRATA_E_CORRUPT;
       const CsrStar star{l.tri, off, l.corner_next};
       uint32_t preds[kAttrKinds];
       uint64_t work = 0;
       s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, 0, Vb, preds, &work, attr_work_limit(V, T));
-      if (s == STRATA_OK && ad.rc.overran()) s = STRATA_E_CORRUPT;
+      if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
     }
     DynMesh& m = S.m;
@@ -275,11 +349,11 @@ strata_status session_packet(Session& S, const PacketView& pk) {
   } else if (has_layering_packet(h) && S.packets_done == layering_packet) {
     // The layering of the mesh the expansions rebuilt: no new level.
     if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
-    ConnDecCoder cd;
-    cd.rc.init(pk.payload, pk.payload_bytes);
+    Dec cd;
+    if (!open_section(S, cd, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
     NullLayeringOracle none;
     strata_status s = layering_code(cd, none, S.m, *l.laymodels, l.starts, h.contour_count);
-    if (s == STRATA_OK && cd.rc.overran()) s = STRATA_E_CORRUPT;
+    if (s == STRATA_OK && cd.failed()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
   } else {
     // A level: contraction levels first in a contracted stream, then the layering levels. Both
@@ -290,9 +364,9 @@ strata_status session_packet(Session& S, const PacketView& pk) {
     Sections sec;
     if (!split_level(pk, S.al.count != 0, m.vcount, m.tcount, V, T, &sec)) return STRATA_E_CORRUPT;
     const uint32_t v_after = sec.v_after, t_after = sec.t_after;
-    ConnDecCoder cd, gd;
-    cd.rc.init(sec.conn, sec.conn_bytes);
-    gd.rc.init(sec.geom, sec.geom_bytes);
+    Dec cd, gd;
+    if (!open_section(S, cd, sec.conn, sec.conn_bytes) || !open_section(S, gd, sec.geom, sec.geom_bytes))
+      return STRATA_E_CORRUPT;
     S.prev_vcount = m.vcount;
     S.first_changed = m.vcount;
     strata_status s;
@@ -304,17 +378,17 @@ strata_status session_packet(Session& S, const PacketView& pk) {
       NullPacketOracle none;
       s = level_packet_code(cd, gd, none, m, *l.lstate, l.starts, h.contour_count, h.position_bits, l.runs, V, &inserted);
     }
-    if (s == STRATA_OK && (cd.rc.overran() || gd.rc.overran() || m.vcount != v_after || m.tcount != t_after))
+    if (s == STRATA_OK && (cd.failed() || gd.failed() || m.vcount != v_after || m.tcount != t_after))
       s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
     if (S.al.count) {  // the attributes of the vertices the level added, over its corner lists
-      ConnDecCoder ad;
-      ad.rc.init(sec.attr, sec.attr_bytes);
+      Dec ad;
+      if (!open_section(S, ad, sec.attr, sec.attr_bytes)) return STRATA_E_CORRUPT;
       const DynStar star{l.tri, &m};
       uint32_t preds[kAttrKinds];
       uint64_t work = 0;
       s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, S.prev_vcount, m.vcount, preds, &work, attr_work_limit(V, T));
-      if (s == STRATA_OK && ad.rc.overran()) s = STRATA_E_CORRUPT;
+      if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
     }
     S.level++;
@@ -324,6 +398,13 @@ strata_status session_packet(Session& S, const PacketView& pk) {
   // The last level is the finest one.
   if (S.packets_done == h.packet_count && (S.m.vcount != V || S.m.tcount != T)) return STRATA_E_CORRUPT;
   return STRATA_OK;
+}
+
+strata_status session_packet(Session& S, const PacketView& pk) {
+#if STRATA_HAVE_ZSTD
+  if (S.h.flags & kFlagZstd) return session_packet_with<ByteDecCoder>(S, pk);
+#endif
+  return session_packet_with<ConnDecCoder>(S, pk);
 }
 
 strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* qout) {
@@ -383,6 +464,7 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
   Header h;
   strata_status s = header_read(d, size, &h);
   if (s == STRATA_NEED_INPUT) return STRATA_E_TRUNCATED;
+  if (s == STRATA_OK) s = header_supported(h.flags);
   if (s != STRATA_OK) return s;
   if (out->index_size != 2 && out->index_size != 4) return STRATA_E_ARG;
   if (((uintptr_t)ws & (STRATA_WORKSPACE_ALIGN - 1)) != 0) return STRATA_E_WORKSPACE;
@@ -438,13 +520,17 @@ extern "C" strata_status strata_peek_header(const void* data, size_t size, strat
     return s;
   }
   if (need) *need = 0;
+  if (s == STRATA_OK) s = header_supported(h.flags);
   if (s != STRATA_OK) return s;
   to_public(h, header);
   return STRATA_OK;
 }
 
+extern "C" uint32_t strata_supported_flags(void) { return kSupportedFlags; }
+
 extern "C" strata_status strata_workspace_size(const strata_header* header, size_t* bytes) {
   if (!header || !bytes) return STRATA_E_ARG;
+  if (header_supported(header->flags) != STRATA_OK) return STRATA_E_UNSUPPORTED;
   Header h;
   if (!from_public(header, &h)) return STRATA_E_LIMIT;
   Arena a;
@@ -681,7 +767,7 @@ extern "C" strata_status strata_decoder_step(strata_decoder* d) {
                            g.base_vertex_count != h.base_vertex_count || g.extra_edges != h.extra_edges ||
                            g.contour_count != h.contour_count || g.stream_bytes != h.stream_bytes ||
                            g.flags != h.flags || g.base_contour_count != h.base_contour_count ||
-                           g.contraction_levels != h.contraction_levels))
+                           g.contraction_levels != h.contraction_levels || g.unpacked_bytes != h.unpacked_bytes))
       s = STRATA_E_ARG;
     if (s == STRATA_OK) d->have_header = 1;
   } else {
@@ -750,5 +836,13 @@ extern "C" strata_status strata_check_limits(const strata_header* header, const 
   if (header->vertex_count > limits->max_vertices || header->triangle_count > limits->max_triangles ||
       header->max_packet_bytes > limits->max_packet_bytes)
     return STRATA_E_LIMIT;
+  if (header->flags & STRATA_FLAG_ZSTD) {
+    // The zstd profile's buffer is sized by unpacked_bytes, which the limits do not name: the
+    // stream fits the limits only if its workspace fits their bound.
+    size_t need = 0, bound = 0;
+    const strata_status s = strata_decoder_workspace_size(header, &need);
+    if (s == STRATA_E_UNSUPPORTED) return s;
+    if (s != STRATA_OK || strata_workspace_bound(limits, &bound) != STRATA_OK || need > bound) return STRATA_E_LIMIT;
+  }
   return STRATA_OK;
 }

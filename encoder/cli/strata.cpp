@@ -28,6 +28,7 @@ int usage(FILE* f) {
                "                [--preserve-topology] [--base-triangles N]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
                "                [--intra-predictor 0..3|auto] [--attribute-predictor 0..3|auto]\n"
+               "                [--zstd] [--zstd-level N]\n"
                "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--chunk N] [--ascii]\n"
                "  strata info IN.strata [--json]\n"
                "  strata bench IN.strata [--json] [--repeat R]\n"
@@ -61,6 +62,8 @@ struct Args {
   bool json = false, ascii = false, verify = true, single = false, preserve_topology = false;
   long base_triangles = 32;  // encode: the contracted base's size at most
   bool attributes = true;    // encode: code colors, normals and uvs when the mesh has them
+  bool zstd = false;         // encode: the zstd entropy profile
+  int zstd_level = 19;
   int intra_predictor = -1, attribute_predictor = -1;  // encode: -1 = auto
   int color_bits = strata::EncodeOptions{}.color_bits, normal_bits = strata::EncodeOptions{}.normal_bits,
       uv_bits = strata::EncodeOptions{}.uv_bits;
@@ -123,6 +126,8 @@ Args parse(int argc, char** argv) {
     else if (s == "--normal-bits") a.normal_bits = (int)parse_number(s, value(), 2, 16);
     else if (s == "--uv-bits") a.uv_bits = (int)parse_number(s, value(), 1, 16);
     else if (s == "--no-attributes") a.attributes = false;
+    else if (s == "--zstd") a.zstd = true;
+    else if (s == "--zstd-level") { a.zstd = true; a.zstd_level = (int)parse_number(s, value(), 1, 22); }
     else if (s == "--intra-predictor") { const std::string v = value(); a.intra_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 3); }
     else if (s == "--attribute-predictor") { const std::string v = value(); a.attribute_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 3); }
     else if (s == "--levels") a.render.levels = value();
@@ -233,6 +238,8 @@ int cmd_encode(const Args& a) {
   opt.uv_bits = a.uv_bits;
   opt.intra_predictor = a.intra_predictor;
   opt.attribute_predictor = a.attribute_predictor;
+  if (a.zstd) opt.entropy = strata::EncodeOptions::Entropy::zstd;
+  opt.zstd_level = a.zstd_level;
   strata::EncodeStats st;
   std::vector<uint8_t> out;
   try {
@@ -249,6 +256,9 @@ int cmd_encode(const Args& a) {
               a.pos[0].c_str(), st.triangles, st.vertices, a.out.c_str(), st.total_bytes,
               8.0 * st.total_bytes / st.triangles, 8.0 * st.connectivity_bytes / st.triangles,
               8.0 * st.geometry_bytes / st.triangles, st.levels.size(), st.base_triangles, ms);
+  if (st.zstd)
+    std::printf("  zstd profile (level %d): %zu bytes against %zu range-coded (%.3fx); decompressed packets up to %zu bytes\n",
+                a.zstd_level, st.total_bytes, st.range_bytes, (double)st.total_bytes / st.range_bytes, st.unpacked_bytes);
   if (st.attribute_flags)
     std::printf("  attributes:%s%s%s %zu bytes, %.2f bits/vertex\n", (st.attribute_flags & STRATA_FLAG_COLORS) ? " colors" : "",
                 (st.attribute_flags & STRATA_FLAG_NORMALS) ? " normals" : "", (st.attribute_flags & STRATA_FLAG_UVS) ? " uvs" : "",

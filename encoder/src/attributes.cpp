@@ -1,5 +1,6 @@
 // Encoder side of the vertex attributes: quantization and the per-level sections.
 #include "attributes.hpp"
+#include "byteform.hpp"
 
 #include <algorithm>
 #include <cfloat>
@@ -157,7 +158,7 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
 }
 
 std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
-                                                        int predictor) {
+                                                        int predictor, std::vector<std::vector<uint8_t>>* bytes) {
   strata_header h;
   size_t need = 0, wsz = 0;
   if (strata_peek_header(stream.data(), stream.size(), &h, &need) != STRATA_OK ||
@@ -232,6 +233,8 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       sec.assign(cap, 0);
       ConnEncCoder c;
       c.rc.init(sec.data(), sec.size());
+      ByteForm form;
+      if (bytes) form.attach(c);
       AttrModels m2 = md;
       uint32_t pp[kAttrKinds] = {preds[0], preds[1], preds[2]};
       uint64_t work = 0;
@@ -245,6 +248,7 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       }
       sec.resize(n);
       md = m2;
+      if (bytes) bytes->push_back(form.take());
       break;
     }
     sections.push_back(std::move(sec));

@@ -28,7 +28,9 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
 // meshes come from decoding it): a.val in the stream's vertex order. Throws EncodeError.
 // predictor: -1 picks the cheapest per level and channel, else that one (normal-only
 // predictors fall back to the mean on the other channels).
+// bytes (optional): each section's byte form (the zstd profile), from the same symbols.
 std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
-                                                        int predictor = -1);
+                                                        int predictor = -1,
+                                                        std::vector<std::vector<uint8_t>>* bytes = nullptr);
 
 }  // namespace strata

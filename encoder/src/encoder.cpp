@@ -22,10 +22,16 @@
 #include "levels.h"
 #include "contract.h"
 #include "attributes.hpp"
+#include "byteform.hpp"
 #include "contract.hpp"
 #include "mesh_store.hpp"
 #include "simplify.hpp"
 #include "strata/decoder.h"
+#if STRATA_HAVE_ZSTD
+#include <zstd.h>
+#else
+#define STRATA_HAVE_ZSTD 0
+#endif
 
 namespace strata {
 uint64_t nominal_workspace_bytes(const Header& h);  // decoder/src/decoder.cpp
@@ -118,17 +124,21 @@ bool same_winding(const uint32_t* t, uint32_t a, uint32_t b) {
   return false;
 }
 
+// Codes one section (fn codes its symbols); *bytes, when given, gets their byte form.
 template <class Fn>
-std::vector<uint8_t> run_coder(size_t initial_cap, Fn fn) {
+std::vector<uint8_t> run_coder(size_t initial_cap, Fn fn, std::vector<uint8_t>* bytes = nullptr) {
   size_t cap = initial_cap;
   while (true) {
     std::vector<uint8_t> buf(cap);
     ConnEncCoder c;
     c.rc.init(buf.data(), buf.size());
+    ByteForm form;
+    if (bytes) form.attach(c);
     fn(c);
     size_t n = c.rc.finish();
     if (!c.rc.overflow) {
       buf.resize(n);
+      if (bytes) *bytes = form.take();
       return buf;
     }
     cap = n + n / 4 + 1024;
@@ -139,6 +149,7 @@ std::vector<uint8_t> run_coder(size_t initial_cap, Fn fn) {
 // geometry sections, the triangles in the order the decoder produces them, and the extra-edge count.
 struct BaseCoded {
   std::vector<uint8_t> conn, geom;
+  std::vector<uint8_t> conn_b, geom_b;  // their byte forms (the zstd profile)
   std::vector<uint32_t> ctris;
   std::vector<uint8_t> vflag;      // as the decoder's traversal leaves them
   std::vector<uint32_t> layer_id;  // per base vertex, as the decoder's traversal numbers layers
@@ -239,6 +250,7 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
   strata_status cs = STRATA_OK;
   struct Trace { const ConnWork* w; std::vector<std::pair<std::string, double>> acc; } trace{&w, {}};
   bool tracing = std::getenv("STRATA_TRACE_CONN") != nullptr;
+  std::vector<uint8_t> conn_b;
   std::vector<uint8_t> conn = run_coder(64 + 2 * (size_t)T + V, [&](ConnEncCoder& c) {
     if (tracing) {
       c.rc.cost_acc = &c.cost;
@@ -270,7 +282,7 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
       };
     }
     cs = conn_code(c, o, w);
-  });
+  }, &conn_b);
   if (tracing) {
     double total = 0;
     for (auto& kv : trace.acc) total += kv.second;
@@ -290,14 +302,17 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
   build_incidence(ctris.data(), T, V, off.data(), list.data());
   strata_status gs = STRATA_OK;
   std::vector<uint16_t> qm = q;  // the coder's interface is the decoder's: it takes a mutable array
+  std::vector<uint8_t> geom_b;
   std::vector<uint8_t> geom = run_coder(64 + 6 * (size_t)V, [&](ConnEncCoder& c) {
     gs = geom_code(c, V, ctris.data(), off.data(), list.data(), bits, qm.data());
-  });
+  }, &geom_b);
   if (gs != STRATA_OK) throw EncodeError(std::string("internal error: geometry coder: ") + strata_status_name(gs));
 
   BaseCoded b;
   b.conn = std::move(conn);
   b.geom = std::move(geom);
+  b.conn_b = std::move(conn_b);
+  b.geom_b = std::move(geom_b);
   b.ctris = std::move(ctris);
   b.vflag = std::move(vflag);
   b.layer_id = std::move(layer_id);
@@ -558,6 +573,8 @@ struct LayeringOracle {
 struct ContractionCoded {
   std::vector<std::vector<uint8_t>> packets;  // contraction levels, coarsest first
   std::vector<uint8_t> layering;              // the layering packet
+  std::vector<std::vector<uint8_t>> conn_b, geom_b;  // the byte forms of the contraction levels' sections
+  std::vector<uint8_t> layering_b;                   // and of the layering packet
   BaseCoded base;                             // the contracted base
   std::vector<uint16_t> qc;                   // its positions, in its numbering
   uint32_t vc = 0, tc = 0, contour_count = 0;
@@ -649,6 +666,9 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
       cc.rc.init(cbuf.data(), cbuf.size());
       gc.rc.init(gbuf.data(), gbuf.size());
       cc.rc.cost_acc = &cc.cost;
+      ByteForm cform, gform;
+      cform.attach(cc);
+      gform.attach(gc);
       strata_status s = contract_level_code(cc, gc, o, trial.m, tmodels, bits, nullptr);
       if (s != STRATA_OK) throw EncodeError(std::string("internal error: contraction coder: ") + strata_status_name(s));
       const size_t nc = cc.rc.finish(), ng = gc.rc.finish();
@@ -665,6 +685,8 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
       std::vector<uint8_t> payload(cbuf.begin(), cbuf.begin() + nc);
       payload.insert(payload.end(), gbuf.begin(), gbuf.begin() + ng);
       out.packets.push_back(std::move(payload));
+      out.conn_b.push_back(cform.take());
+      out.geom_b.push_back(gform.take());
       LevelStats ls{ms.m.vcount, ms.m.tcount, 0, nc, ng, i0 < changing};
       ls.records = i1 - i0;
       out.levels.push_back(ls);
@@ -700,7 +722,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
   out.layering = run_coder(64 + (size_t)Vb, [&](ConnEncCoder& c) {
     lmod.init();
     ls = layering_code(c, lo, ms.m, lmod, out.starts.data(), (uint32_t)out.starts.size());
-  });
+  }, &out.layering_b);
   if (ls != STRATA_OK) throw EncodeError(std::string("internal error: layering coder: ") + strata_status_name(ls));
   for (uint32_t d = 0; d < Vb; ++d) {
     const uint32_t b = m2e[d];
@@ -712,6 +734,27 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
 }
 
 }  // namespace
+
+bool encoder_has_zstd() { return STRATA_HAVE_ZSTD != 0; }
+
+std::vector<uint8_t> zstd_section(const std::vector<uint8_t>& raw, int level) {
+  if (raw.empty()) return {};
+#if STRATA_HAVE_ZSTD
+  std::unique_ptr<ZSTD_CCtx, size_t (*)(ZSTD_CCtx*)> cx(ZSTD_createCCtx(), &ZSTD_freeCCtx);
+  if (!cx) throw EncodeError("zstd: out of memory");
+  ZSTD_CCtx_setParameter(cx.get(), ZSTD_c_compressionLevel, level);
+  ZSTD_CCtx_setParameter(cx.get(), ZSTD_c_contentSizeFlag, 1);
+  ZSTD_CCtx_setParameter(cx.get(), ZSTD_c_checksumFlag, 0);
+  std::vector<uint8_t> out(ZSTD_compressBound(raw.size()));
+  const size_t n = ZSTD_compress2(cx.get(), out.data(), out.size(), raw.data(), raw.size());
+  if (ZSTD_isError(n)) throw EncodeError(std::string("zstd: ") + ZSTD_getErrorName(n));
+  out.resize(n);
+  return out;
+#else
+  (void)level;
+  throw EncodeError("this build has no zstd profile");
+#endif
+}
 
 std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeStats* stats_out) {
   EncodeStats st;
@@ -858,6 +901,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     st.levels.push_back({Vb, Tb, 0, base.conn.size(), base.geom.size(), false});
   }
   std::vector<std::vector<uint8_t>> level_packets;
+  std::vector<std::vector<uint8_t>> level_conn_b, level_geom_b;  // their sections' byte forms
   std::vector<uint32_t> run_buf(V + 1);
   // Levels: consecutive rounds, coarsest first, grouped until the triangles grow by half
   // (every refinement adds about two triangles per vertex).
@@ -889,7 +933,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     LevelMesh best_mesh;
     std::vector<uint32_t> best_d2f;
     std::vector<double> best_starts;
-    std::vector<uint8_t> best_c, best_g;
+    std::vector<uint8_t> best_c, best_g, best_cb, best_gb;
     for (uint32_t pk = 0; pk < kPredCount; ++pk) {
       if (opt.intra_predictor >= 0 && pk != (uint32_t)opt.intra_predictor) continue;
       po.pred = pk;
@@ -903,6 +947,9 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
         cc.rc.init(cbuf.data(), cbuf.size());
         gc.rc.init(gbuf.data(), gbuf.size());
         cc.rc.cost_acc = &cc.cost;  // per-round connectivity cost, for the statistics
+        ByteForm cform, gform;
+        cform.attach(cc);
+        gform.attach(gc);
         po.cost = &cc.cost;
         po.round_start.clear();
         ls = level_packet_code(cc, gc, po, trial.m, trial.state, trial.starts.data(), (uint32_t)trial.starts.size(),
@@ -921,6 +968,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
           gbuf.resize(ng);
           best_c = cbuf;
           best_g = gbuf;
+          best_cb = cform.take();
+          best_gb = gform.take();
           best_mesh = std::move(trial);
           best_d2f = std::move(d2f);
           best_starts = po.round_start;
@@ -952,6 +1001,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     }
     st.levels.push_back(ls2);
     level_packets.push_back(std::move(payload));
+    level_conn_b.push_back(std::move(best_cb));
+    level_geom_b.push_back(std::move(best_gb));
   }
   if (lm.m.vcount != V || lm.m.tcount != T) throw EncodeError("internal error: the levels do not reach the input");
   std::vector<uint32_t> fine_to_dec(V, kUnset);
@@ -966,10 +1017,38 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   const BaseCoded& b0 = contracted ? ctr.base : base;
   const bool layering_packet = contracted && NL > 0;  // the layering levels need it, nothing else
   size_t framing_bytes = 0;  // header, packet headers, level counts and section sizes
-  auto assemble = [&](const std::vector<std::vector<uint8_t>>* attr) {
+  // The zstd profile's section sizes, for the statistics: per level {connectivity, geometry,
+  // attributes}, and the layering packet.
+  std::vector<std::array<size_t, 3>> zsizes;
+  size_t zlayering = 0;
+  // attr: the attribute sections (range coded), or null for a stream without them. z: the zstd
+  // profile, from the byte forms (attr_b: the attribute sections').
+  auto assemble = [&](const std::vector<std::vector<uint8_t>>* attr, bool z,
+                      const std::vector<std::vector<uint8_t>>* attr_b) {
     std::vector<std::vector<uint8_t>> pk;  // every packet after the header, in order
     std::vector<uint8_t> types, flags;
     size_t count_bytes = 0;
+    size_t unpacked = 1;  // zstd: the largest sum of one packet's byte forms
+    zsizes.assign(st.levels.size(), {0, 0, 0});
+    auto Z = [&](const std::vector<uint8_t>& raw) { return zstd_section(raw, opt.zstd_level); };
+    // A zstd level packet: the counts (the sections' compressed sizes), the frames.
+    auto level_z = [&](size_t li, const std::vector<uint8_t>& cr, const std::vector<uint8_t>& gr,
+                       const std::vector<uint8_t>* ar) {
+      const LevelStats &pa = st.levels[li - 1], &pb = st.levels[li];
+      const std::vector<uint8_t> c = Z(cr), g = Z(gr), a = ar ? Z(*ar) : std::vector<uint8_t>();
+      unpacked = std::max(unpacked, cr.size() + gr.size() + (ar ? ar->size() : 0));
+      zsizes[li] = {c.size(), g.size(), a.size()};
+      const uint32_t cb = (uint32_t)c.size(), gb = (uint32_t)g.size();
+      uint8_t pre[kMaxLevelPrefixBytes];
+      const size_t n = level_prefix_write((uint32_t)pa.vertices, (uint32_t)pa.triangles, (uint32_t)pb.vertices,
+                                          (uint32_t)pb.triangles, cb, ar ? &gb : nullptr, pre);
+      count_bytes += n;
+      std::vector<uint8_t> p(pre, pre + n);
+      p.insert(p.end(), c.begin(), c.end());
+      p.insert(p.end(), g.begin(), g.end());
+      p.insert(p.end(), a.begin(), a.end());
+      return p;
+    };
     // A level packet: its counts relative to the level before (st.levels), with attributes the
     // geometry section's size, then the sections.
     auto level = [&](size_t li, const std::vector<uint8_t>& sec, const std::vector<uint8_t>* a) {
@@ -984,6 +1063,42 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       if (a) p.insert(p.end(), a->begin(), a->end());
       return p;
     };
+    if (z) {
+      const std::vector<uint8_t>* a0 = attr ? &(*attr_b)[0] : nullptr;
+      std::vector<uint8_t> c0 = Z(b0.conn_b), gz = Z(b0.geom_b), g0;
+      unpacked = std::max({unpacked, b0.conn_b.size(), b0.geom_b.size() + (a0 ? a0->size() : 0)});
+      zsizes[0] = {c0.size(), gz.size(), 0};
+      if (a0) {
+        uint8_t pre[10];
+        const size_t n = leb_put(pre, gz.size());
+        count_bytes += n;
+        g0.assign(pre, pre + n);
+        g0.insert(g0.end(), gz.begin(), gz.end());
+        g0.insert(g0.end(), attrs.descriptor.begin(), attrs.descriptor.end());
+        const std::vector<uint8_t> az = Z(*a0);
+        zsizes[0][2] = az.size();
+        g0.insert(g0.end(), az.begin(), az.end());
+      } else {
+        g0 = std::move(gz);
+      }
+      pk.push_back(std::move(c0)), types.push_back(kPacketBaseConnectivity), flags.push_back(0);
+      pk.push_back(std::move(g0)), types.push_back(kPacketBaseGeometry), flags.push_back(0);
+      for (uint32_t i = 0; i < CL; ++i) {
+        pk.push_back(level_z(1 + i, ctr.conn_b[i], ctr.geom_b[i], attr ? &(*attr_b)[1 + i] : nullptr));
+        types.push_back(kPacketContraction);
+        flags.push_back(ctr.levels[i].changes_topology ? kPacketFlagTopology : 0);
+      }
+      if (layering_packet) {
+        pk.push_back(Z(ctr.layering_b)), types.push_back(kPacketLayering), flags.push_back(0);
+        unpacked = std::max(unpacked, ctr.layering_b.size());
+        zlayering = pk.back().size();
+      }
+      for (uint32_t i = 0; i < NL; ++i) {
+        pk.push_back(level_z(1 + CL + i, level_conn_b[i], level_geom_b[i], attr ? &(*attr_b)[1 + CL + i] : nullptr));
+        types.push_back(kPacketLevel);
+        flags.push_back(0);
+      }
+    } else {
     std::vector<uint8_t> g0 = b0.geom;
     if (attr) {
       uint8_t pre[10];
@@ -1007,10 +1122,13 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       types.push_back(kPacketLevel);
       flags.push_back(0);
     }
+    }
     h = Header{};
     h.version_major = kVersionMajor;
-    h.version_minor = kVersionMinor;
-    h.flags = (contracted ? kFlagContraction : 0) | (attr ? attrs.flags : 0);
+    h.version_minor = z ? 1 : 0;  // the oldest minor version that has what the stream uses
+    h.flags = (contracted ? kFlagContraction : 0) | (attr ? attrs.flags : 0) | (z ? kFlagZstd : 0);
+    h.unpacked_bytes = z ? (uint32_t)unpacked : 0;
+    if (unpacked > 0xFFFFFFFFu) throw EncodeError("a packet's byte form exceeds 4 GiB: too large for the zstd profile");
     h.vertex_count = V;
     h.triangle_count = T;
     h.level_count = 1 + CL + NL;
@@ -1048,15 +1166,21 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     framing_bytes = h.header_bytes + packet_headers + count_bytes;
     return o;
   };
-  std::vector<uint8_t> out = assemble(nullptr);
+  const bool zstd = opt.entropy == EncodeOptions::Entropy::zstd;
+  if (zstd && !encoder_has_zstd()) throw EncodeError("this build has no zstd profile (configure with STRATA_WITH_ZSTD and libzstd)");
+  if (zstd && (opt.zstd_level < 1 || opt.zstd_level > 22))
+    throw EncodeError("--zstd-level must be between 1 and 22 (got " + std::to_string(opt.zstd_level) + ")");
+  std::vector<uint8_t> out = assemble(nullptr, false, nullptr);
+  std::vector<std::vector<uint8_t>> attr_sections, attr_bytes;
   // 7b. The attributes of every level, then the stream that carries them.
   if (attrs.present()) {
     AttrSet in_order = attrs;  // records in the stream's vertex order
     const uint32_t S = attrs.L.comps;
     for (uint32_t d = 0; d < V; ++d)
       std::memcpy(&in_order.val[(size_t)d * S], &attrs.val[(size_t)L.old_of_new[dec_to_fine[d]] * S], S * sizeof(uint16_t));
-    const std::vector<std::vector<uint8_t>> sections = code_attribute_levels(out, in_order, opt.attribute_predictor);
-    out = assemble(&sections);
+    attr_sections = code_attribute_levels(out, in_order, opt.attribute_predictor, zstd ? &attr_bytes : nullptr);
+    const std::vector<std::vector<uint8_t>>& sections = attr_sections;
+    out = assemble(&sections, false, nullptr);
     st.attribute_flags = attrs.flags;
     st.attribute_bytes = attrs.descriptor.size();
     for (size_t i = 0; i < sections.size(); ++i) {
@@ -1065,6 +1189,22 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       st.attribute_bytes += sections[i].size();
     }
     attrs.val = std::move(in_order.val);
+  }
+  // 7c. The zstd profile: the same packets from the sections' byte forms, each one zstd frame.
+  if (zstd) {
+    st.range_bytes = out.size();
+    out = assemble(attrs.present() ? &attr_sections : nullptr, true, attrs.present() ? &attr_bytes : nullptr);
+    st.zstd = true;
+    st.unpacked_bytes = h.unpacked_bytes;
+    for (size_t i = 0; i < st.levels.size(); ++i) {
+      st.levels[i].connectivity_bytes = zsizes[i][0];
+      st.levels[i].geometry_bytes = zsizes[i][1];
+      if (attrs.present()) st.levels[i].attribute_bytes = zsizes[i][2] + (i == 0 ? attrs.descriptor.size() : 0);
+    }
+    if (attrs.present()) {
+      st.attribute_bytes = attrs.descriptor.size();
+      for (const auto& z : zsizes) st.attribute_bytes += z[2];
+    }
   }
 
   st.vertices = V;
@@ -1089,10 +1229,14 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     st.contraction_holes = ctr.holes;
   }
   st.contraction_geometry_bytes = ctr.geometry_bytes;
-  st.layering_bytes = layering_packet ? ctr.layering.size() : 0;
+  if (zstd) {
+    st.contraction_geometry_bytes = 0;
+    for (uint32_t i = 0; i < CL; ++i) st.contraction_geometry_bytes += zsizes[1 + i][1];
+  }
+  st.layering_bytes = layering_packet ? (zstd ? zlayering : ctr.layering.size()) : 0;
   st.header_bytes = framing_bytes;
-  st.connectivity_bytes = b0.conn.size() + st.layering_bytes;
-  st.geometry_bytes = b0.geom.size();
+  st.connectivity_bytes = st.levels[0].connectivity_bytes + st.layering_bytes;
+  st.geometry_bytes = st.levels[0].geometry_bytes;
   for (size_t i = 1; i < st.levels.size(); ++i) {
     st.connectivity_bytes += st.levels[i].connectivity_bytes;
     st.geometry_bytes += st.levels[i].geometry_bytes;

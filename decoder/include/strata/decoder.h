@@ -45,6 +45,8 @@ typedef struct strata_header {
   uint32_t base_contour_count; /* STRATA_FLAG_CONTRACTION: contours of the base's own layering */
   uint32_t contraction_levels; /* STRATA_FLAG_CONTRACTION: levels 1 .. this one change topology */
   uint32_t header_bytes;       /* this header's length: the first packet starts here */
+  uint32_t unpacked_bytes;     /* STRATA_FLAG_ZSTD: the largest sum of one packet's decompressed
+                                * sections (the workspace holds one such buffer); else 0 */
 } strata_header;
 
 /* The stream starts from a contracted base: levels 1 .. contraction_levels undo triangle
@@ -57,6 +59,15 @@ typedef struct strata_header {
 #define STRATA_FLAG_COLOR_ALPHA 4u
 #define STRATA_FLAG_NORMALS 8u
 #define STRATA_FLAG_UVS 16u
+/* The zstd entropy profile (format 2.1): every section is a zstd frame of byte-aligned
+ * symbols instead of range-coded bits. Decoded only by a decoder built with STRATA_WITH_ZSTD
+ * (through ZSTD_initStaticDCtx inside the workspace); one built without it answers such a
+ * stream with STRATA_E_UNSUPPORTED. */
+#define STRATA_FLAG_ZSTD 32u
+
+/* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
+ * built with zstd). */
+uint32_t strata_supported_flags(void);
 
 /* The most bytes a stream header can have, so the most strata_peek_header ever needs: with
  * STRATA_HEADER_BYTES bytes (or the whole stream, when it is shorter) it never returns

@@ -30,7 +30,16 @@ struct EncodeOptions {
                                  // 2 parallelograms + 4-point rule, 3 parallelograms + neighbours
   int attribute_predictor = -1;  // 0 neighbour mean, 1 parallelograms, 2 / 3 geometric normal
                                  // (normals only; other channels fall back to the mean)
+  // Entropy profile (README, "Entropy profiles"): the adaptive range coder (the default), or
+  // the zstd profile: the same symbols byte-aligned, each section one zstd frame (format 2.1,
+  // STRATA_FLAG_ZSTD; needs a build with STRATA_WITH_ZSTD).
+  enum class Entropy { range, zstd };
+  Entropy entropy = Entropy::range;
+  int zstd_level = 19;  // 1..22
 };
+
+// True when this build of the encoder can write the zstd profile.
+bool encoder_has_zstd();
 
 struct LevelStats {
   size_t vertices = 0, triangles = 0;
@@ -58,6 +67,9 @@ struct EncodeStats {
   size_t attribute_bytes = 0;                // attribute sections (and their descriptor), all levels
   uint32_t attribute_flags = 0;              // STRATA_FLAG_COLORS ... of the stream
   uint64_t workspace_bytes = 0;
+  bool zstd = false;                         // the zstd profile
+  size_t unpacked_bytes = 0;                 // zstd: the header's largest decompressed packet
+  size_t range_bytes = 0;                    // zstd: the same stream's size in the range profile
   size_t base_vertices = 0, base_triangles = 0;
   size_t contractions = 0;                   // triangle contractions (topology non-preserving phase)
   size_t contraction_levels = 0;             // levels 1 .. this one undo them
