@@ -2,7 +2,8 @@
 // a hole, a Moebius strip, two triangles sharing an edge, a triangle soup, three small spheres),
 // each also contracted to 2 triangles (--base-triangles 2), as
 //   OUT/fuzz_decode_oneshot/, OUT/fuzz_decode_oneshot_nocrc/, OUT/fuzz_header/
-//       .strata streams from strata::encode at 8, 12 and 16 bits, progressive and single-level
+//       .strata streams from strata::encode at 8, 12 and 16 bits, progressive and single-level,
+//       and (in a build with zstd) the zstd profile: progressive, single-level, contracted
 //   OUT/fuzz_sizing/        the same streams
 //   OUT/fuzz_decode_stream/ the same streams behind 4 PRNG seed bytes (chunking and step budget)
 //   OUT/fuzz_records/       ring-mesh parameters + the level packets' sections as records
@@ -244,18 +245,23 @@ int main(int argc, char** argv) {
       const std::string name = nm.first;
       const strata::Mesh& m = nm.second;
       for (int bits : {8, 12, 16})
-        for (int mode = 0; mode < 5; ++mode) {
+        for (int mode = 0; mode < 8; ++mode) {
           // progressive, single-level, contracted to 2 triangles; with colors, normals and
-          // uvs: progressive, single-level
-          const bool progressive = mode != 1 && mode != 4;
+          // uvs: progressive, single-level; the zstd profile: progressive with attributes,
+          // single-level, contracted to 2 triangles
+          if (mode >= 5 && !strata::encoder_has_zstd()) break;
+          const bool progressive = mode != 1 && mode != 4 && mode != 6;
           strata::EncodeOptions opt;
           opt.position_bits = bits;
           opt.progressive = progressive;
-          if (mode == 2) opt.base_triangles = 2;  // the small seeds reach the contraction phase too
+          if (mode == 2 || mode == 7) opt.base_triangles = 2;  // the small seeds reach the contraction phase too
+          if (mode >= 5) opt.entropy = strata::EncodeOptions::Entropy::zstd;
           strata::Mesh ma = m;
-          if (mode >= 3) meshgen::with_attributes(ma, true, true, true, bits == 16);
+          if (mode == 3 || mode == 4 || mode == 5) meshgen::with_attributes(ma, true, true, true, bits == 16);
           const std::vector<uint8_t> s = strata::encode(ma, opt);
-          static const char* const suffix[] = {"", "_single", "_contracted", "_attributes", "_single_attributes"};
+          static const char* const suffix[] = {"",           "_single",      "_contracted",  "_attributes",
+                                               "_single_attributes", "_zstd_attributes", "_zstd_single",
+                                               "_zstd_contracted"};
           const std::string file = name + "_" + std::to_string(bits) + suffix[mode] + ".strata";
           for (const char* t : stream_targets) write(out / t / file, s), ++files;
           // fuzz_decode_stream: 4 bytes of PRNG seed first (two chunkings per stream).

@@ -7,6 +7,11 @@ add_executable(strata_tests main.cpp ${STRATA_TEST_SOURCES})
 target_link_libraries(strata_tests PRIVATE strata_encoder strata_render strata_decoder strata_common Catch2::Catch2 PNG::PNG)
 target_include_directories(strata_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/common/src)
 target_compile_definitions(strata_tests PRIVATE STRATA_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+if(STRATA_WITH_ZSTD)  # test_zstd.cpp recompresses corrupted byte forms
+  target_compile_definitions(strata_tests PRIVATE STRATA_TEST_ZSTD=1)
+  target_include_directories(strata_tests PRIVATE ${STRATA_ZSTD_INCLUDE_DIR})
+  target_link_libraries(strata_tests PRIVATE ${STRATA_ZSTD_LIBRARY})
+endif()
 if(CMAKE_CROSSCOMPILING AND NOT CMAKE_CROSSCOMPILING_EMULATOR)
   add_test(NAME strata_tests COMMAND strata_tests)
 else()
@@ -25,12 +30,37 @@ if(NOT STRATA_SANITIZE)
   add_test(NAME decoder_no_heap COMMAND strata_no_heap_test)
 endif()
 
+# A build with the zstd profile also builds the decoder without it (the configuration of the
+# cross builds and of hosts without libzstd), from the same sources: a zstd stream gives
+# STRATA_E_UNSUPPORTED there, a range-coded one decodes.
+if(STRATA_WITH_ZSTD)
+  get_target_property(_dec_sources strata_decoder SOURCES)
+  add_library(strata_decoder_nozstd STATIC ${_dec_sources})
+  target_include_directories(strata_decoder_nozstd PUBLIC ${PROJECT_SOURCE_DIR}/decoder/include
+    PRIVATE ${PROJECT_SOURCE_DIR}/decoder/src ${PROJECT_SOURCE_DIR}/common/src)
+  target_link_libraries(strata_decoder_nozstd PUBLIC strata_common)
+  target_compile_options(strata_decoder_nozstd PRIVATE ${STRATA_FREESTANDING_FLAGS})
+  add_executable(strata_no_zstd_check no_zstd.c)
+  target_link_libraries(strata_no_zstd_check PRIVATE strata_decoder_nozstd)
+  set_target_properties(strata_no_zstd_check PROPERTIES C_STANDARD 11)  # aligned_alloc
+  add_test(NAME no_zstd_streams
+    COMMAND ${CMAKE_COMMAND} -E chdir ${CMAKE_CURRENT_BINARY_DIR} sh -c
+            "$<TARGET_FILE:strata> encode ${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off -o nz_range.strata >/dev/null && $<TARGET_FILE:strata> encode ${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off --zstd -o nz_zstd.strata >/dev/null && $<TARGET_FILE:strata_no_zstd_check> nz_range.strata nz_zstd.strata")
+  set(_freestanding_libs "$<TARGET_FILE:strata_decoder>;$<TARGET_FILE:strata_decoder_nozstd>;$<TARGET_FILE:strata_common>")
+else()
+  set(_freestanding_libs "$<TARGET_FILE:strata_decoder>;$<TARGET_FILE:strata_common>")
+endif()
+
 # The decoder and common libraries reference no heap, exception or RTTI symbol. (Sanitizer
 # builds add runtime type-info references of their own, so the check runs on normal builds.)
+# With the zstd profile, strata_decoder's own objects reference only ZSTD_* functions (checked
+# here), but the libzstd it links references malloc for the APIs Strata does not call: the
+# link-level promise of no heap is the zstd-less decoder's (strata_decoder_nozstd, and the
+# cross builds' images); decoder_no_heap shows that a zstd decode allocates nothing at run time.
 if(NOT STRATA_SANITIZE)
 add_test(NAME freestanding_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM}
-          "-DLIBS=$<TARGET_FILE:strata_decoder>;$<TARGET_FILE:strata_common>"
+          "-DLIBS=${_freestanding_libs}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_freestanding.cmake)
 endif()
 

@@ -59,12 +59,17 @@ TEST_CASE("the decoder makes no allocation while it decodes", "[heap]") {
   g_counting = false;
   REQUIRE(g_calls >= 4);
 
-  for (bool preserve : {false, true}) {
-    INFO("preserve_topology " << preserve);
+  // Both entropy profiles: with zstd, decompression runs in the workspace (a static DCtx).
+  for (int run = 0; run < 4; ++run) {
+    const bool preserve = run & 1, zstd = run >= 2;
+    if (zstd && !(strata::encoder_has_zstd() && (strata_supported_flags() & STRATA_FLAG_ZSTD))) continue;
+    INFO("preserve_topology " << preserve << ", zstd " << zstd);
     strata::Mesh mesh = meshgen::sphere(16, 24);
     meshgen::append(mesh, meshgen::genus3(), 3, 0, 0);
+    if (zstd) meshgen::with_attributes(mesh, true, true, true, false);
     strata::EncodeOptions opt;
     opt.preserve_topology = preserve;
+    if (zstd) opt.entropy = strata::EncodeOptions::Entropy::zstd;
     const std::vector<uint8_t> s = strata::encode(mesh, opt);
     strata_header h;
     size_t need = 0, ws = 0, sws = 0;
