@@ -38,6 +38,11 @@ target_include_directories(strata_decoder_nocrc
   PRIVATE ${PROJECT_SOURCE_DIR}/common/src ${PROJECT_SOURCE_DIR}/decoder/src)
 target_compile_definitions(strata_decoder_nocrc PUBLIC STRATA_FUZZING=1 PRIVATE STRATA_FUZZING_SKIP_CRC=1)
 target_compile_options(strata_decoder_nocrc PRIVATE ${STRATA_FREESTANDING_FLAGS})
+if(STRATA_WITH_ZSTD)  # the zstd profile too, as strata_decoder has it
+  target_compile_definitions(strata_decoder_nocrc PRIVATE STRATA_HAVE_ZSTD=1)
+  target_include_directories(strata_decoder_nocrc PRIVATE ${STRATA_ZSTD_INCLUDE_DIR})
+  target_link_libraries(strata_decoder_nocrc PUBLIC ${STRATA_ZSTD_LIBRARY})
+endif()
 if(STRATA_FUZZ)
   target_compile_options(strata_decoder_nocrc PRIVATE ${_fuzz_instrument})
 endif()

@@ -20,7 +20,8 @@
 // - the streaming decoder: init with s < exact bytes is E_WORKSPACE, with exact and exact + k
 //   it decodes the stream (fed in one piece) to the state the one-shot decoder reaches, and
 //   export into short buffers is E_OUTPUT; the static bound (strata_workspace_bound) of limits
-//   equal to the header's counts holds it, and strata_check_limits refuses limits one short.
+//   equal to the header's counts holds it (a range-coded stream; a zstd stream passes
+//   strata_check_limits only when it fits), and strata_check_limits refuses limits one short.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -206,9 +207,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, size_t n) {
   {
     strata_limits lim{h.vertex_count, h.triangle_count, h.max_packet_bytes};
     size_t bound = 0;
-    FUZZ_CHECK(strata_workspace_bound(&lim, &bound) == STRATA_OK && bound >= dexact);
+    FUZZ_CHECK(strata_workspace_bound(&lim, &bound) == STRATA_OK);
     FUZZ_CHECK(bound <= STRATA_WORKSPACE_BOUND(lim.max_vertices, lim.max_triangles, lim.max_packet_bytes));
-    FUZZ_CHECK(strata_check_limits(&h, &lim) == STRATA_OK);
+    // The bound is the range profile's: a zstd stream passes the limits only if it fits.
+    if (!(h.flags & STRATA_FLAG_ZSTD)) FUZZ_CHECK(bound >= dexact);
+    FUZZ_CHECK(strata_check_limits(&h, &lim) == (bound >= dexact ? STRATA_OK : STRATA_E_LIMIT));
     strata_limits less = lim;
     less.max_triangles -= 1;
     FUZZ_CHECK(strata_check_limits(&h, &less) == STRATA_E_LIMIT);
