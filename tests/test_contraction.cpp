@@ -277,3 +277,17 @@ TEST_CASE("contraction: topology-keeping contractions come first", "[contraction
   CHECK(st2.topology_level >= 1);
   for (size_t k = 1; k < st2.levels.size(); ++k) CHECK(st2.levels[k].changes_topology == (k <= st2.topology_level));
 }
+
+TEST_CASE("contraction order: the paper's and the quadric order both round-trip", "[contraction]") {
+  strata::Mesh m = meshgen::spheres_joined(3);
+  strata::EncodeOptions quadric, paper;
+  paper.contraction_order = strata::EncodeOptions::ContractionOrder::paper;
+  strata::EncodeStats sq, sp;
+  const std::vector<uint8_t> a = testutil::check_round_trip(m, quadric, &sq);
+  const std::vector<uint8_t> b = testutil::check_round_trip(m, paper, &sp);
+  CHECK(sq.contractions > 0);
+  CHECK(sp.contractions > 0);
+  CHECK(sq.base_triangles <= 32);
+  CHECK(sp.base_triangles <= 32);
+  CHECK(a != b);  // the orders differ, so the streams do
+}

@@ -25,7 +25,7 @@ int usage(FILE* f) {
   std::fprintf(f,
                "usage:\n"
                "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--single] [--no-verify]\n"
-               "                [--preserve-topology] [--base-triangles N]\n"
+               "                [--preserve-topology] [--base-triangles N] [--contraction-order quadric|paper]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
                "                [--intra-predictor 0..3|auto] [--attribute-predictor 0..3|auto]\n"
                "                [--zstd] [--zstd-level N]\n"
@@ -65,6 +65,7 @@ struct Args {
   bool zstd = false;         // encode: the zstd entropy profile
   int zstd_level = 19;
   int intra_predictor = -1, attribute_predictor = -1;  // encode: -1 = auto
+  bool paper_order = false;  // encode: --contraction-order paper
   int color_bits = strata::EncodeOptions{}.color_bits, normal_bits = strata::EncodeOptions{}.normal_bits,
       uv_bits = strata::EncodeOptions{}.uv_bits;
   strata::render::RenderOptions render;  // render
@@ -126,6 +127,11 @@ Args parse(int argc, char** argv) {
     else if (s == "--normal-bits") a.normal_bits = (int)parse_number(s, value(), 2, 16);
     else if (s == "--uv-bits") a.uv_bits = (int)parse_number(s, value(), 1, 16);
     else if (s == "--no-attributes") a.attributes = false;
+    else if (s == "--contraction-order") {
+      const std::string v = value();
+      if (v != "quadric" && v != "paper") throw std::runtime_error("--contraction-order takes quadric or paper, got '" + v + "'");
+      a.paper_order = v == "paper";
+    }
     else if (s == "--zstd") a.zstd = true;
     else if (s == "--zstd-level") { a.zstd = true; a.zstd_level = (int)parse_number(s, value(), 1, 22); }
     else if (s == "--intra-predictor") { const std::string v = value(); a.intra_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 3); }
@@ -237,6 +243,7 @@ int cmd_encode(const Args& a) {
   opt.normal_bits = a.normal_bits;
   opt.uv_bits = a.uv_bits;
   opt.intra_predictor = a.intra_predictor;
+  if (a.paper_order) opt.contraction_order = strata::EncodeOptions::ContractionOrder::paper;
   opt.attribute_predictor = a.attribute_predictor;
   if (a.zstd) opt.entropy = strata::EncodeOptions::Entropy::zstd;
   opt.zstd_level = a.zstd_level;

@@ -592,9 +592,10 @@ struct ContractionCoded {
 // The coarsest topology-preserving mesh (Lb numbering: bt, qb, and its base coding) contracted
 // to at most `target` triangles, and the packets that rebuild it. False when nothing contracts.
 bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const std::vector<uint16_t>& qb,
-                      const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out) {
+                      const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out,
+                      ContractOrder contract_order) {
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
-  ContractResult cr = contract_mesh(Vb, bt, qb, target);
+  ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order);
   if (cr.ops.empty()) return false;
   for (const ContractOp& op : cr.ops) {
     out.type1 += op.t1.size();
@@ -883,7 +884,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   // expansions that rebuild it, and its layering.
   ContractionCoded ctr;
   const bool contracted = opt.progressive && !opt.preserve_topology && Tb > opt.base_triangles &&
-                          code_contraction(Lb, bt, qb, base, V, T, opt.base_triangles, opt.position_bits, ctr);
+                          code_contraction(Lb, bt, qb, base, V, T, opt.base_triangles, opt.position_bits, ctr,
+                                           opt.contraction_order == EncodeOptions::ContractionOrder::paper
+                                               ? kContractPaper
+                                               : kContractQuadric);
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
   LevelMesh lm;
