@@ -279,7 +279,8 @@ TEST_CASE("contraction: topology-keeping contractions come first", "[contraction
 }
 
 TEST_CASE("contraction order: the paper's and the quadric order both round-trip", "[contraction]") {
-  strata::Mesh m = meshgen::spheres_joined(3);
+  strata::Mesh m = meshgen::genus3();
+  meshgen::append(m, meshgen::sphere(24, 32), 10, 0, 0);
   strata::EncodeOptions quadric, paper;
   paper.contraction_order = strata::EncodeOptions::ContractionOrder::paper;
   strata::EncodeStats sq, sp;
