@@ -15,9 +15,12 @@
 
 namespace {
 
-strata::EncodeStats contract_and_check(const strata::Mesh& m, uint32_t base_triangles = 32) {
+strata::EncodeStats contract_and_check(
+    const strata::Mesh& m, uint32_t base_triangles = 32,
+    strata::EncodeOptions::ContractionOrder order = strata::EncodeOptions::ContractionOrder::quadric) {
   strata::EncodeOptions opt;
   opt.base_triangles = base_triangles;
+  opt.contraction_order = order;
   strata::EncodeStats st;
   std::vector<uint8_t> s = testutil::check_round_trip(m, opt, &st);
   // At most base_triangles, except that the mesh is never emptied: when every contraction left
@@ -79,11 +82,15 @@ TEST_CASE("contraction: tetrahedra vanish through isolated vertices", "[contract
 TEST_CASE("contraction: a genus-20 surface reaches the base size", "[contraction]") {
   std::vector<std::array<int, 3>> holes;
   for (int i = 0; i < 20; ++i) holes.push_back({1 + 2 * i, 1, 0});
-  strata::EncodeStats st = contract_and_check(meshgen::voxel_surface(41, 3, 1, holes));
-  // Twenty handles in 32 triangles: tunnels close, some through contracted holes (three edges,
-  // no triangle), the case the record's hole bit is for.
+  // Twenty handles in 32 triangles: tunnels close. In the paper's order some close through
+  // contracted holes (three edges, no triangle), the case the record's hole bit is for; the
+  // quadric order reaches the base without them on this surface.
+  strata::EncodeStats st = contract_and_check(meshgen::voxel_surface(41, 3, 1, holes), 32,
+                                              strata::EncodeOptions::ContractionOrder::paper);
   CHECK(st.contraction_holes > 0);
   CHECK(st.topology_level >= 1);
+  strata::EncodeStats sq = contract_and_check(meshgen::voxel_surface(41, 3, 1, holes));
+  CHECK(sq.topology_level >= 1);
 }
 
 TEST_CASE("contraction: a 500-triangle soup reaches the base size", "[contraction]") {

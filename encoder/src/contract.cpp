@@ -202,7 +202,22 @@ struct Work {
   }
   // A(t) * S(t), S(t) = max over the triangles sharing an edge with t of P(s) / P(t).
   double key(uint32_t tr) const {
-    if (order == kContractQuadric) return quadric_key(t[tr]);
+    if (order == kContractQuadric) {
+      // Divided by the triangles the contraction removes (1 + those with two or more of its
+      // vertices), so that where few vertices carry many triangles (soups, duplicates) the
+      // contractions that clear the most go first and the target is still reached.
+      const std::array<uint32_t, 3>& tv = t[tr];
+      uint32_t removed = 0;
+      for (int i = 0; i < 3; ++i)
+        for (uint32_t x : inc[tv[i]]) {
+          if (count_in(t[x], tv[0], tv[1], tv[2]) < 2) continue;
+          bool first = true;  // each triangle counted at the first of tv's vertices it has
+          for (int j = 0; j < i; ++j)
+            if (t[x][0] == tv[j] || t[x][1] == tv[j] || t[x][2] == tv[j]) first = false;
+          removed += first;
+        }
+      return quadric_key(tv) / (double)(removed ? removed : 1);
+    }
     const double pt = perimeter(tr);
     double smax = 1.0;
     if (pt > 0)
@@ -298,10 +313,6 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
       // hole (ids from T on).
       preserving = false;
       res.preserving = res.ops.size();
-      // The quadric order is for the topology-keeping contractions (the levels the viewer
-      // sees longest); the others go the paper's way, smallest area x sliver factor first,
-      // which keeps clearing triangles where few vertices carry many (soups, duplicates).
-      w.order = kContractPaper;
       for (uint32_t i = 0; i < T; ++i)
         if (w.alive[i]) pq.push({w.key(i), i, ++w.version[i]});
       for (uint32_t a = 0; a < vertex_count; ++a) {

@@ -44,11 +44,11 @@ struct ContractResult {
 // characteristic and the components stay, nothing becomes non-manifold), in priority order
 // until none is left; then any contraction, of a triangle or of a hole (three vertices joined
 // pairwise by edges that are not a triangle of the mesh: a tunnel or a three-edge boundary).
-// order: which triangle goes first among the topology-keeping contractions. kContractPaper:
-// the paper's smallest area x sliver factor; kContractQuadric: the smallest quadric error
-// (Garland-Heckbert) of the merged vertex at the barycentre, the quadrics summed as vertices
-// merge, so the coarse levels stay closer to the surface. The contractions that change the
-// topology always go in the paper's order.
+// order: which triangle goes first. kContractPaper: the paper's smallest area x sliver
+// factor; kContractQuadric: the smallest quadric error (Garland-Heckbert) of the merged vertex
+// at the barycentre, the quadrics summed as vertices merge, divided by the triangles the
+// contraction removes, so the coarse levels stay closer to the surface and meshes where few
+// vertices carry many triangles still reach the target.
 enum ContractOrder { kContractPaper = 0, kContractQuadric = 1 };
 ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
                              uint32_t target_triangles, ContractOrder order = kContractQuadric);

@@ -19,9 +19,9 @@ struct EncodeOptions {
   // every level's topology the input's.
   bool preserve_topology = false;
   uint32_t base_triangles = 32;  // contract until the base has at most this many triangles
-  // The order of the topology-keeping contractions: the smallest quadric error first (the
-  // default: coarse levels closer to the surface), or the paper's smallest area x sliver
-  // factor. The contractions that change the topology always follow the paper's order.
+  // The order of the contractions (within each phase): the smallest quadric error per removed
+  // triangle first (the default: coarse levels closer to the surface), or the paper's
+  // smallest area x sliver factor.
   enum class ContractionOrder { quadric, paper } contraction_order = ContractionOrder::quadric;
   // Vertex attributes (colors, normals, texture coordinates), coded when the mesh has them.
   bool attributes = true;
