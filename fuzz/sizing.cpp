@@ -1,5 +1,5 @@
-// fuzz_sizing: workspace and output buffers of every size around the exact one, each placed
-// flush against the end of its own allocation, so ASan catches a one-byte overrun. Linked
+// fuzz_sizing: workspace and output buffers of every size around the exact one, each followed
+// by memory ASan refuses (Buf below), so a one-byte overrun is caught. Linked
 // against strata_decoder_nocrc, so mutated streams with new counts still decode.
 //
 // Input: a stream (the seeds are fuzz_decode_oneshot's). The choices (which sizes below the
