@@ -1277,11 +1277,14 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     }
     strata_status ds = strata_decode_quantized(out.data(), out.size(), wsmem.get(), ws, &view, q_out.data());
     if (ds != STRATA_OK) throw EncodeError(std::string("internal error: verification decode failed: ") + strata_status_name(ds));
+    // The same dequantization, compiled here and in the decoder: equal but for the last bits
+    // where one build contracts a multiply-add and the other does not (aarch64's default).
     for (uint32_t ci = 0; ci < attrs.L.count; ++ci) {
       std::vector<float> want(attr_out[ci].size());
       attr_export(attrs.L, attrs.L.ch[ci], attrs.val.data(), V, want.data());
-      if (std::memcmp(want.data(), attr_out[ci].data(), want.size() * sizeof(float)) != 0)
-        throw EncodeError("internal error: verification decode gives other attributes");
+      for (size_t i = 0; i < want.size(); ++i)
+        if (!(std::fabs(want[i] - attr_out[ci][i]) <= 1e-5f * (1.0f + std::fabs(want[i]))))
+          throw EncodeError("internal error: verification decode gives other attributes");
     }
     for (uint32_t d = 0; d < V; ++d)
       for (int k = 0; k < 3; ++k)
