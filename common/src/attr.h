@@ -72,13 +72,6 @@ static inline uint32_t attr_descriptor_bytes(const AttrLayout& L) {
   return n;
 }
 
-static inline float attr_load_f32(const uint8_t* p) {
-  uint32_t u = load_le32(p);
-  float f;
-  STRATA_MEMCPY(&f, &u, 4);
-  return f;
-}
-
 static inline bool attr_finite(float f) { return f - f == 0.0f; }
 
 // Reads the descriptor; false when a field is out of range (bits, a uv grid that is not
@@ -92,8 +85,8 @@ static inline bool attr_descriptor_read(const uint8_t* p, uint32_t size, AttrLay
     if (c.kind == kAttrNormal && c.bits < 2) return false;
     if (c.kind == kAttrUV) {
       for (int k = 0; k < 2; ++k) {
-        c.min[k] = attr_load_f32(p + 4 * k);
-        c.step[k] = attr_load_f32(p + 8 + 4 * k);
+        c.min[k] = load_lef32(p + 4 * k);
+        c.step[k] = load_lef32(p + 8 + 4 * k);
         const float top = c.min[k] + (float)((1u << c.bits) - 1) * c.step[k];
         if (!attr_finite(c.min[k]) || !attr_finite(c.step[k]) || !(c.step[k] > 0.0f) || !attr_finite(top)) return false;
       }
@@ -129,29 +122,6 @@ static inline void attr_oct_quantize_int(int64_t x, int64_t y, int64_t z, uint32
   out[1] = (int32_t)floor_div(2 * (v + l1) * M + 2 * l1, 4 * l1);
 }
 
-// The unit vector of an octahedral code (float; export only).
-static inline void attr_oct_dequantize(const uint16_t* q, uint32_t bits, float out[3]) {
-  const float M = (float)((1u << bits) - 1);
-  float u = (float)q[0] / M * 2.0f - 1.0f, v = (float)q[1] / M * 2.0f - 1.0f;
-  const float au = u < 0 ? -u : u, av = v < 0 ? -v : v;
-  const float z = 1.0f - au - av;
-  if (z < 0) {
-    const float nu = (1.0f - av) * (u < 0 ? -1.0f : 1.0f), nv = (1.0f - au) * (v < 0 ? -1.0f : 1.0f);
-    u = nu;
-    v = nv;
-  }
-  const float len2 = u * u + v * v + z * z;
-  // A freestanding square root: Newton's method from a power-of-two start is exact enough.
-  float r = 1.0f;
-  if (len2 > 0) {
-    const float x = len2;
-    for (int i = 0; i < 6; ++i) r = 0.5f * (r + x / r);  // x is in [1/3, 1]
-  }
-  out[0] = u / r;
-  out[1] = v / r;
-  out[2] = z / r;
-}
-
 // Scales x to unit length in place (Newton's square root: no libm); a zero vector becomes
 // fallback.
 static inline void attr_normalize3(float* x, const float* fallback) {
@@ -167,6 +137,24 @@ static inline void attr_normalize3(float* x, const float* fallback) {
     r = nr;
   }
   for (int k = 0; k < 3; ++k) x[k] /= r;
+}
+
+// The unit vector of an octahedral code (float; export only).
+static inline void attr_oct_dequantize(const uint16_t* q, uint32_t bits, float out[3]) {
+  const float M = (float)((1u << bits) - 1);
+  float u = (float)q[0] / M * 2.0f - 1.0f, v = (float)q[1] / M * 2.0f - 1.0f;
+  const float au = u < 0 ? -u : u, av = v < 0 ? -v : v;
+  const float z = 1.0f - au - av;
+  if (z < 0) {
+    const float nu = (1.0f - av) * (u < 0 ? -1.0f : 1.0f), nv = (1.0f - au) * (v < 0 ? -1.0f : 1.0f);
+    u = nu;
+    v = nv;
+  }
+  out[0] = u;
+  out[1] = v;
+  out[2] = z;
+  static const float up[3] = {0.0f, 0.0f, 1.0f};
+  attr_normalize3(out, up);  // the L1 norm is 1: never the zero vector
 }
 
 // Adjacency over incidence lists (the base mesh, and the encoder's exported levels).

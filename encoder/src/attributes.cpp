@@ -19,9 +19,8 @@ namespace {
 constexpr uint32_t kUnsetIndex = 0xFFFFFFFFu;
 
 void put_f32(std::vector<uint8_t>& out, float f) {
-  uint32_t u;
-  std::memcpy(&u, &f, 4);
-  for (int i = 0; i < 4; ++i) out.push_back((uint8_t)(u >> (8 * i)));
+  out.resize(out.size() + 4);
+  store_lef32(&out[out.size() - 4], f);
 }
 
 // One value per kept vertex (components floats each). Per-corner attributes take the value of
