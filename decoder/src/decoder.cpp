@@ -428,7 +428,7 @@ strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* 
     for (uint32_t v = first_new; v < m.vcount; ++v) {
       const uint32_t a = S.l.parent[2 * (size_t)v], b = S.l.parent[2 * (size_t)v + 1];
       for (int k = 0; k < 3; ++k)
-        pp[3 * (size_t)v + k] = (a < v && b < v) ? 0.5f * (pp[3 * (size_t)a + k] + pp[3 * (size_t)b + k])
+        pp[3 * (size_t)v + k] = (a < v && b < v) ? 0.5f * pp[3 * (size_t)a + k] + 0.5f * pp[3 * (size_t)b + k]
                                                 : out->positions[3 * (size_t)v + k];
     }
   }
@@ -449,7 +449,7 @@ strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* 
         for (uint32_t k = 0; k < n; ++k) o[k] = dst[(size_t)n * v + k];
         continue;
       }
-      for (uint32_t k = 0; k < n; ++k) o[k] = 0.5f * (par[(size_t)n * a + k] + par[(size_t)n * b + k]);
+      for (uint32_t k = 0; k < n; ++k) o[k] = 0.5f * par[(size_t)n * a + k] + 0.5f * par[(size_t)n * b + k];
       if (ch.kind == kAttrNormal) attr_normalize3(o, dst + (size_t)n * v);
     }
   }
