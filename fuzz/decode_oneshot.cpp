@@ -108,7 +108,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     FUZZ_CHECK(strata_is_error(strata_decode(data, size, ws, sizeof ws, &v)));
     return 0;
   }
-  const uint32_t V = h.vertex_count, T = h.triangle_count;
+  // Output vertices: with seams one per wedge (>= the stream's vertices).
+  FUZZ_CHECK(h.output_vertex_count >= h.vertex_count);
+  FUZZ_CHECK((h.flags & STRATA_FLAG_WEDGES) || h.output_vertex_count == h.vertex_count);
+  const uint32_t V = h.output_vertex_count, T = h.triangle_count;
   FUZZ_CHECK(V >= 3 && T >= 1 && (uint64_t)V <= 3ull * T && h.level_count >= 1);
   FUZZ_CHECK(h.base_vertex_count <= V && h.base_triangle_count <= T);
   if (V > kMaxCount || T > kMaxCount) return 0;  // the caller-limits role
@@ -220,9 +223,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // Levels.
   const Level base = decode_level(data, size, ws.p, ws_size, 0, false);
   FUZZ_CHECK(base.status == STRATA_OK && base.res.level == 0 && base.res.level_count == h.level_count);
-  FUZZ_CHECK(base.pos.size() == 3 * (size_t)h.base_vertex_count && base.idx.size() == 3 * (size_t)h.base_triangle_count);
+  FUZZ_CHECK((h.flags & STRATA_FLAG_WEDGES) ? base.pos.size() >= 3 * (size_t)h.base_vertex_count
+                                            : base.pos.size() == 3 * (size_t)h.base_vertex_count);
+  FUZZ_CHECK(base.idx.size() == 3 * (size_t)h.base_triangle_count);
   FUZZ_CHECK(base.res.bytes_used <= size && (h.level_count > 1 || base.res.bytes_used == size));
-  check_mesh(h, base.pos.data(), base.idx.data(), h.base_vertex_count, h.base_triangle_count);
+  check_mesh(h, base.pos.data(), base.idx.data(), (uint32_t)(base.pos.size() / 3), h.base_triangle_count);
 
   const uint32_t pick = data[size / 2] % h.level_count;
   const Level mid = decode_level(data, size, ws.p, ws_size, pick, false);

@@ -84,7 +84,7 @@ void trim(Mesh& m, const strata_mesh_view& v) {
 Mesh oneshot(const uint8_t* d, size_t n, void* ws, size_t ws_size, const strata_header& h, uint32_t max_level,
              bool partial) {
   Mesh m;
-  strata_mesh_view v = view_of(m, h.vertex_count, h.triangle_count);
+  strata_mesh_view v = view_of(m, h.output_vertex_count, h.triangle_count);
   strata_decode_options o{max_level, partial ? 1u : 0u};
   strata_decode_result r{};
   m.status = strata_decode_ex(d, n, ws, ws_size, &o, &v, m.q.data(), &r);
@@ -98,7 +98,7 @@ Mesh oneshot(const uint8_t* d, size_t n, void* ws, size_t ws_size, const strata_
 
 Mesh do_export(strata_decoder* dec, const strata_header& h) {
   Mesh m;
-  strata_mesh_view v = view_of(m, h.vertex_count, h.triangle_count);
+  strata_mesh_view v = view_of(m, h.output_vertex_count, h.triangle_count);
   m.status = strata_decoder_export(dec, &v, m.q.data());
   if (m.status == STRATA_OK) trim(m, v);
   return m;

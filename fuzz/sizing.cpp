@@ -141,7 +141,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, size_t n) {
   strata_header h;
   size_t need = 0;
   if (strata_peek_header(data, n, &h, &need) != STRATA_OK) return 0;
-  if (h.vertex_count > kMaxCount || h.triangle_count > kMaxCount || h.max_packet_bytes > kMaxPacket) return 0;
+  if (h.output_vertex_count > kMaxCount || h.triangle_count > kMaxCount || h.max_packet_bytes > kMaxPacket) return 0;
   uint64_t hash = 1469598103934665603ull;
   for (size_t i = 0; i < n; ++i) hash = (hash ^ data[i]) * 1099511628211ull;
   Rng rng{hash};
@@ -163,7 +163,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, size_t n) {
     if (ref.status == STRATA_E_OUTPUT) {  // a level decodes: these are its counts
       ref.nv = v.vertex_count;
       ref.nt = v.triangle_count;
-      FUZZ_CHECK(ref.nv >= 3 && ref.nv <= h.vertex_count && ref.nt >= 1 && ref.nt <= h.triangle_count);
+      FUZZ_CHECK(ref.nv >= 3 && ref.nv <= h.output_vertex_count && ref.nt >= 1 && ref.nt <= h.triangle_count);
       ref.pos.resize(3 * (size_t)ref.nv);
       ref.parent.resize(3 * (size_t)ref.nv);
       ref.q.resize(3 * (size_t)ref.nv);
@@ -179,7 +179,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, size_t n) {
 
   // One-shot workspace sizes. The view has room for the whole finest level.
   {
-    std::vector<float> pos(3 * (size_t)h.vertex_count);
+    std::vector<float> pos(3 * (size_t)h.output_vertex_count);
     std::vector<uint32_t> idx(3 * (size_t)h.triangle_count);
     const size_t k = 1 + rng.next() % 64;
     const size_t sizes[] = {0, 1, 15, 16, 17, (size_t)(rng.next() % exact), exact / 2, exact - 17, exact - 16,
@@ -187,14 +187,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, size_t n) {
     for (size_t s : sizes) {
       Buf ws(s);
       if (!ws.p && s) return 0;
-      strata_mesh_view v = view(pos.data(), h.vertex_count, idx.data(), 4, h.triangle_count);
+      strata_mesh_view v = view(pos.data(), h.output_vertex_count, idx.data(), 4, h.triangle_count);
       const strata_status st = strata_decode_ex(data, n, ws.p, s, &opt, &v, nullptr, nullptr);
       if (s < exact) FUZZ_CHECK(st == STRATA_E_WORKSPACE);
       else FUZZ_CHECK(st == ref.status);
     }
     Buf ws(exact + 16);  // misaligned by 8
     if (!ws.p) return 0;
-    strata_mesh_view v = view(pos.data(), h.vertex_count, idx.data(), 4, h.triangle_count);
+    strata_mesh_view v = view(pos.data(), h.output_vertex_count, idx.data(), 4, h.triangle_count);
     FUZZ_CHECK(strata_decode_ex(data, n, (uint8_t*)ws.p + 8, exact + 8, &opt, &v, nullptr, nullptr) ==
                STRATA_E_WORKSPACE);
   }
@@ -261,7 +261,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, size_t n) {
   size_t dexact = 0;
   FUZZ_CHECK(strata_decoder_workspace_size(&h, &dexact) == STRATA_OK && dexact > exact);
   {
-    strata_limits lim{h.vertex_count, h.triangle_count, h.max_packet_bytes};
+    strata_limits lim{h.output_vertex_count, h.triangle_count, h.max_packet_bytes};
     size_t bound = 0;
     FUZZ_CHECK(strata_workspace_bound(&lim, &bound) == STRATA_OK);
     FUZZ_CHECK(bound <= STRATA_WORKSPACE_BOUND(lim.max_vertices, lim.max_triangles, lim.max_packet_bytes));
@@ -309,9 +309,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, size_t n) {
     {
       Buf ows(exact);
       if (!ows.p) return 0;
-      all.pos.resize(3 * (size_t)h.vertex_count);
+      all.pos.resize(3 * (size_t)h.output_vertex_count);
       all.idx.resize(3 * (size_t)h.triangle_count);
-      strata_mesh_view v = view(all.pos.data(), h.vertex_count, all.idx.data(), 4, h.triangle_count);
+      strata_mesh_view v = view(all.pos.data(), h.output_vertex_count, all.idx.data(), 4, h.triangle_count);
       const strata_decode_options o{p.level, 1};
       FUZZ_CHECK(strata_decode_ex(data, n, ows.p, exact, &o, &v, nullptr, nullptr) == STRATA_OK);
       all.nv = v.vertex_count;

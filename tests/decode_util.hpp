@@ -26,6 +26,7 @@ struct Decoded {
   uint32_t first_new = 0;   // the view's first_new_vertex
   std::vector<float> colors, normals, uvs;  // when the stream has them
   std::vector<float> parent_colors, parent_normals, parent_uvs;
+  std::vector<uint32_t> sources;  // per output vertex, its stream vertex (seams duplicate vertices)
 };
 
 // Decodes data[0, size) up to max_level; with partial, a cut stream gives its last level.
@@ -39,16 +40,18 @@ inline Decoded decode(const std::vector<uint8_t>& data, size_t size, uint32_t ma
   d.status = strata_workspace_size(&d.h, &ws);
   if (d.status != STRATA_OK) return d;
   AlignedBuf buf(ws);
-  d.positions.resize(3 * (size_t)d.h.vertex_count);
+  d.positions.resize(3 * (size_t)d.h.output_vertex_count);
   d.indices.resize(3 * (size_t)d.h.triangle_count);
-  d.q.resize(3 * (size_t)d.h.vertex_count);
+  d.q.resize(3 * (size_t)d.h.output_vertex_count);
   strata_mesh_view v{};
   v.positions = d.positions.data();
-  v.vertex_capacity = d.h.vertex_count;
+  v.vertex_capacity = d.h.output_vertex_count;
   v.indices = d.indices.data();
   v.index_size = 4;
   v.triangle_capacity = d.h.triangle_count;
-  const size_t cc = (d.h.flags & STRATA_FLAG_COLOR_ALPHA) ? 4 : 3, V = d.h.vertex_count;
+  d.sources.resize(d.h.output_vertex_count);
+  v.source_vertices = d.sources.data();
+  const size_t cc = (d.h.flags & STRATA_FLAG_COLOR_ALPHA) ? 4 : 3, V = d.h.output_vertex_count;
   auto want = [&](uint32_t flag, size_t per, std::vector<float>& a, std::vector<float>& pa, float** pv, float** ppv) {
     if (!(d.h.flags & flag)) return;
     a.assign(per * V, -9.0f);
@@ -65,6 +68,7 @@ inline Decoded decode(const std::vector<uint8_t>& data, size_t size, uint32_t ma
   d.positions.resize(3 * (size_t)v.vertex_count);
   d.indices.resize(3 * (size_t)v.triangle_count);
   d.q.resize(3 * (size_t)v.vertex_count);
+  d.sources.resize(v.vertex_count);
   for (auto* a : {&d.colors, &d.parent_colors}) if (!a->empty()) a->resize(cc * v.vertex_count);
   for (auto* a : {&d.normals, &d.parent_normals}) if (!a->empty()) a->resize(3 * (size_t)v.vertex_count);
   for (auto* a : {&d.uvs, &d.parent_uvs}) if (!a->empty()) a->resize(2 * (size_t)v.vertex_count);

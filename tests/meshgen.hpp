@@ -241,4 +241,48 @@ inline strata::Mesh soup(int vertices, int triangles, uint32_t seed) {
   return m;
 }
 
+// Per-corner attributes with real seams, as an OBJ with separate vt/vn indices gives them:
+// spherical texture coordinates around the z axis (the corners of a triangle that straddles the
+// wrap take u + 1: a UV seam along a meridian), and normals that are smooth above the
+// equator and flat below it (every corner of a lower triangle has its face's normal: hard
+// edges). Values are stored once per corner (corners[c] == c).
+inline strata::Mesh& with_seams(strata::Mesh& m) {
+  const double pi = 3.14159265358979323846;
+  const size_t C = m.triangles.size();
+  m.colors = {}, m.normals = {}, m.uvs = {};
+  m.uvs.components = 2;
+  m.normals.components = 3;
+  m.uvs.corners.resize(C);
+  m.normals.corners.resize(C);
+  for (size_t t = 0; 3 * t < C; ++t) {
+    const uint32_t* p = &m.triangles[3 * t];
+    double u[3], w[3], mz = 0;
+    for (int j = 0; j < 3; ++j) {
+      const float* x = &m.positions[3 * (size_t)p[j]];
+      u[j] = std::atan2((double)x[1], (double)x[0]) / (2 * pi) + 0.5;
+      w[j] = std::acos(std::max(-1.0, std::min(1.0, (double)x[2]))) / pi;
+      mz += x[2] / 3.0;
+    }
+    const double hi = std::max({u[0], u[1], u[2]});
+    for (int j = 0; j < 3; ++j)
+      if (hi - u[j] > 0.5) u[j] += 1.0;  // straddles the wrap
+    const float* a = &m.positions[3 * (size_t)p[0]];
+    const float* b = &m.positions[3 * (size_t)p[1]];
+    const float* c = &m.positions[3 * (size_t)p[2]];
+    double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, f[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    double n[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
+    const double nl = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int j = 0; j < 3; ++j) {
+      const size_t cix = 3 * t + j;
+      m.uvs.values.push_back((float)u[j]);
+      m.uvs.values.push_back((float)w[j]);
+      m.uvs.corners[cix] = (uint32_t)cix;
+      const float* x = &m.positions[3 * (size_t)p[j]];
+      for (int k = 0; k < 3; ++k) m.normals.values.push_back(mz < 0 && nl > 0 ? (float)(n[k] / nl) : x[k]);
+      m.normals.corners[cix] = (uint32_t)cix;
+    }
+  }
+  return m;
+}
+
 }  // namespace meshgen

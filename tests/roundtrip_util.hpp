@@ -36,21 +36,29 @@ inline std::vector<uint8_t> check_round_trip(const strata::Mesh& m, const strata
     if (a == b || b == c || a == c) continue;
     want.push_back(canonical(st.new_index[a], st.new_index[b], st.new_index[c]));
   }
+  // With seams the output vertices are wedges: their stream vertices are what the input names.
+  const std::vector<uint32_t>& src = d.sources;
   for (size_t t = 0; t < d.indices.size() / 3; ++t)
-    got.push_back(canonical(d.indices[3 * t], d.indices[3 * t + 1], d.indices[3 * t + 2]));
+    got.push_back(canonical(src[d.indices[3 * t]], src[d.indices[3 * t + 1]], src[d.indices[3 * t + 2]]));
   std::sort(want.begin(), want.end());
   std::sort(got.begin(), got.end());
   REQUIRE(got.size() == want.size());
   REQUIRE(got == want);
   // Positions within half a step (plus float rounding of min + q * step).
   const double step = d.h.position_step;
+  std::vector<uint32_t> out_of(d.h.vertex_count, UINT32_MAX);  // a stream vertex's first output vertex
+  for (size_t o = src.size(); o-- > 0;) out_of[src[o]] = (uint32_t)o;
   double worst = 0;
   for (size_t i = 0; i < m.vertex_count(); ++i) {
     uint32_t n = st.new_index[i];
     if (n == UINT32_MAX) continue;
+    REQUIRE(out_of[n] != UINT32_MAX);
     for (int k = 0; k < 3; ++k)
-      worst = std::max(worst, std::abs((double)d.positions[3 * (size_t)n + k] - m.positions[3 * i + k]));
+      worst = std::max(worst, std::abs((double)d.positions[3 * (size_t)out_of[n] + k] - m.positions[3 * i + k]));
   }
+  // Output vertices of one stream vertex share its position exactly.
+  for (size_t o = 0; o < src.size(); ++o)
+    for (int k = 0; k < 3; ++k) REQUIRE(d.positions[3 * o + k] == d.positions[3 * (size_t)out_of[src[o]] + k]);
   CHECK(worst <= 0.5 * step * (1 + 1e-4) + 1e-6);
   CHECK(d.h.vertex_count == st.vertices);
   CHECK(d.h.workspace_bytes == st.workspace_bytes);

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -235,25 +237,133 @@ TEST_CASE("attribute grids follow the bit options", "[attributes]") {
   CHECK_THROWS_AS(strata::encode(m, bad), strata::EncodeError);
 }
 
-TEST_CASE("per-corner attributes: one value per vertex, seams counted in a note", "[attributes]") {
+TEST_CASE("per-corner attributes without a seam stay one value per vertex", "[attributes]") {
   strata::Mesh m = meshgen::sphere(8, 12);
   meshgen::with_attributes(m, false, true, false);
-  // The same normals, given per corner (as OBJ's vn indices do): no seam.
+  // The same normals, given per corner (as OBJ's vn indices do): no seam, no wedges.
   strata::Mesh pc = m;
   pc.normals.corners = pc.triangles;
   strata::EncodeStats st;
-  testutil::check_round_trip(pc, strata::EncodeOptions{}, &st);
+  const std::vector<uint8_t> s = testutil::check_round_trip(pc, strata::EncodeOptions{}, &st);
   CHECK(st.notes.empty());
-  // A seam: the corners of the first triangle get a normal of their own.
-  pc.normals.values.insert(pc.normals.values.end(), {0.0f, 0.0f, -1.0f});
-  const uint32_t extra = (uint32_t)(pc.normals.values.size() / 3 - 1);
-  for (int j = 0; j < 3; ++j) pc.normals.corners[j] = extra;
-  testutil::check_round_trip(pc, strata::EncodeOptions{}, &st);
-  REQUIRE(st.notes.size() == 1);
-  CHECK(st.notes[0].find("seams are not coded") != std::string::npos);
+  const testutil::Decoded d = testutil::decode(s);
+  CHECK(!(d.h.flags & STRATA_FLAG_WEDGES));
+  CHECK(d.h.output_vertex_count == d.h.vertex_count);
+  CHECK(d.h.version_minor == 0);
   // A corner index out of range is refused, naming the triangle.
   pc.normals.corners[4] = 1000000;
   CHECK_THROWS_WITH(strata::encode(pc, strata::EncodeOptions{}), Catch::Contains("triangle 1 corner 1"));
+}
+
+namespace {
+
+// The input's per-corner values of a seam mesh, per stream vertex (EncodeStats::new_index).
+struct CornerValues {
+  std::vector<std::vector<std::array<float, 5>>> of;  // uv, normal
+  CornerValues(const strata::Mesh& m, const strata::EncodeStats& st) : of(st.vertices) {
+    for (size_t c = 0; c < m.triangles.size(); ++c) {
+      const uint32_t v = st.new_index[m.triangles[c]];
+      const float* u = &m.uvs.values[2 * (size_t)m.uvs.corners[c]];
+      const float* n = &m.normals.values[3 * (size_t)m.normals.corners[c]];
+      of[v].push_back({u[0], u[1], n[0], n[1], n[2]});
+    }
+  }
+};
+
+// Equal within the quantization: 12-bit uvs over a range of about 1.1, 10-bit normals.
+bool close(const std::array<float, 5>& a, const float* uv, const float* n) {
+  const double d = (double)a[2] * n[0] + (double)a[3] * n[1] + (double)a[4] * n[2];
+  return std::fabs(a[0] - uv[0]) < 4e-4 && std::fabs(a[1] - uv[1]) < 4e-4 && d > 0.999;
+}
+
+}  // namespace
+
+TEST_CASE("attribute seams: per-corner uvs and normals stay sharp and uncracked on every level", "[attributes][seams]") {
+  strata::Mesh m = meshgen::sphere(16, 24);
+  meshgen::with_seams(m);
+  for (bool preserve : {false, true}) {
+    INFO((preserve ? "--preserve-topology" : "with contraction"));
+    strata::EncodeOptions opt;
+    opt.preserve_topology = preserve;
+    strata::EncodeStats st;
+    const std::vector<uint8_t> s = testutil::check_round_trip(m, opt, &st);
+    REQUIRE(st.notes.size() == 1);
+    CHECK(st.notes[0].find("attribute seams") != std::string::npos);
+    const CornerValues want(m, st);
+    const testutil::Decoded d = testutil::decode(s);
+    REQUIRE(d.status == STRATA_OK);
+    REQUIRE((d.h.flags & STRATA_FLAG_WEDGES));
+    CHECK(d.h.version_minor == 2);
+    // Vertices are duplicated at the seams only: more than one per vertex, far fewer than one
+    // per corner (the flat lower half has a wedge per triangle around each of its vertices).
+    CHECK(d.h.output_vertex_count > d.h.vertex_count);
+    CHECK(d.h.output_vertex_count < 3 * d.h.triangle_count / 2);
+    REQUIRE(d.sources.size() == d.h.output_vertex_count);
+    // The finest level: every corner has its input corner's values (the triangles as a
+    // multiset: each output triangle is matched to an unused input triangle of the same
+    // stream vertices and orientation).
+    std::map<testutil::Tri, std::vector<size_t>> input;
+    for (size_t t = 0; t < m.triangle_count(); ++t)
+      input[testutil::canonical(st.new_index[m.triangles[3 * t]], st.new_index[m.triangles[3 * t + 1]],
+                                st.new_index[m.triangles[3 * t + 2]])]
+          .push_back(t);
+    size_t matched = 0;
+    for (size_t t = 0; t < d.indices.size() / 3; ++t) {
+      const uint32_t* o = &d.indices[3 * t];
+      const uint32_t sv[3] = {d.sources[o[0]], d.sources[o[1]], d.sources[o[2]]};
+      auto it = input.find(testutil::canonical(sv[0], sv[1], sv[2]));
+      REQUIRE(it != input.end());
+      REQUIRE(!it->second.empty());
+      const size_t it_t = it->second.back();
+      it->second.pop_back();
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) {
+          const size_t c = 3 * it_t + i;
+          if (st.new_index[m.triangles[c]] != sv[j]) continue;
+          const float* u = &m.uvs.values[2 * (size_t)m.uvs.corners[c]];
+          const float* n = &m.normals.values[3 * (size_t)m.normals.corners[c]];
+          const std::array<float, 5> a = {u[0], u[1], n[0], n[1], n[2]};
+          CHECK(close(a, &d.uvs[2 * (size_t)o[j]], &d.normals[3 * (size_t)o[j]]));
+          ++matched;
+        }
+    }
+    CHECK(matched == 3 * m.triangle_count());
+    // The output vertices of one stream vertex have different values (no needless duplicates).
+    for (size_t o = 1; o < d.sources.size(); ++o)
+      if (d.sources[o] == d.sources[o - 1])
+        CHECK((d.uvs[2 * o] != d.uvs[2 * o - 2] || d.uvs[2 * o + 1] != d.uvs[2 * o - 1] ||
+               d.normals[3 * o] != d.normals[3 * o - 3] || d.normals[3 * o + 1] != d.normals[3 * o - 2] ||
+               d.normals[3 * o + 2] != d.normals[3 * o - 1]));
+    // Every level: output vertices of one stream vertex share its position (no crack), and
+    // every corner carries one of its vertex's input values (seams stay sharp: nothing is
+    // blended across them). Levels grow; the geomorph starts are finite.
+    uint32_t prev_out = 0;
+    for (uint32_t k = 0; k < d.h.level_count; ++k) {
+      INFO("level " << k);
+      const testutil::Decoded l = testutil::decode(s, s.size(), k);
+      REQUIRE(l.status == STRATA_OK);
+      const uint32_t nout = (uint32_t)l.sources.size();
+      CHECK(nout > prev_out);
+      prev_out = nout;
+      std::vector<uint32_t> first(d.h.vertex_count, UINT32_MAX);
+      for (uint32_t o = 0; o < nout; ++o) {
+        REQUIRE(l.sources[o] < d.h.vertex_count);
+        if (o > 0) REQUIRE(l.sources[o] >= l.sources[o - 1]);  // a vertex's wedges are consecutive
+        if (first[l.sources[o]] == UINT32_MAX) first[l.sources[o]] = o;
+        for (int q = 0; q < 3; ++q) REQUIRE(l.positions[3 * (size_t)o + q] == l.positions[3 * (size_t)first[l.sources[o]] + q]);
+        for (int q = 0; q < 2; ++q) REQUIRE(std::isfinite(l.parent_uvs[2 * (size_t)o + q]));
+      }
+      size_t bad = 0;
+      for (size_t c = 0; c < l.indices.size(); ++c) {
+        const uint32_t o = l.indices[c];
+        REQUIRE(o < nout);
+        bool any = false;
+        for (const auto& a : want.of[l.sources[o]]) any = any || close(a, &l.uvs[2 * (size_t)o], &l.normals[3 * (size_t)o]);
+        bad += !any;
+      }
+      CHECK(bad == 0);
+    }
+  }
 }
 
 TEST_CASE("attributes are predicted: smooth attributes cost well below their raw bits", "[attributes]") {

@@ -274,7 +274,7 @@ TEST_CASE("every status code is reached by some input", "[robustness]") {
     got(decode(f).status, "magic 'XTRA'");
   }
   got(decode(resealed(4, 9)).status, "major version 9");
-  got(decode(resealed(7, 64)).status, "header flag bit 6, a feature this version lacks (CRC recomputed)");
+  got(decode(resealed(7, 128)).status, "header flag bit 7, a feature this version lacks (CRC recomputed)");
   {
     std::vector<uint8_t> f = b;
     f.push_back(0);

@@ -290,6 +290,125 @@ strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLa
   return STRATA_OK;
 }
 
+// ---- Attribute seams (kFlagWedges) -----------------------------------------------------------
+// A vertex carries 1 + e wedges, each a full attribute record: wedge 0 is its record in val
+// (attr_code codes it), the e extra ones are records in xval at xoff[v] .. xoff[v] + e - 1
+// (xoff: prefix sums over the vertices, xoff[0] = 0). Every corner of a vertex with extra
+// wedges names the one it uses in cw (one byte per corner, at 3t + j). A section continues,
+// after attr_code's part, with
+//   - per vertex of [first, last): its extra count e (UintModel);
+//   - per extra wedge: its components, each as the residual from wedge 0's;
+//   - per corner of the level's triangles, in triangle order, whose vertex has extra wedges: its
+//     wedge. Predicted from the corners of the same vertex already coded (smaller triangle
+//     index) in the triangles across the corner's two edges: one of the stars' triangles with
+//     the smallest index each, so the prediction depends on sets of triangles only.
+// Every level codes the wedges of all its corners again: levels retriangulate, and a corner's
+// wedge follows from the triangle it is in.
+struct WedgeModels {
+  UintModel count;
+  SintModel res[kMaxAttrComponents];
+  Prob same[3];     // the corner uses the predicted wedge; [one neighbour, two that agree, two that differ]
+  Prob other;       // two neighbours differ and the first is wrong: the second
+  UintModel index;  // else its rank among the wedges not ruled out
+  void init() { prob_fill(*this); }
+};
+
+constexpr uint32_t kNoWedge = 0xFFFFFFFFu;
+
+// xcap: the extra wedges the stream may hold (wedge_count - V). The decoder sets xoff[first + 1
+// .. last], xval for those vertices and cw for the corners with a choice; the encoder reads them.
+template <class Coder, class Star>
+strata_status wedge_code(Coder& c, const Star& s, const uint32_t* tri, uint32_t nt, const AttrLayout& L, WedgeModels& md,
+                         const uint16_t* val, uint16_t* xval, uint32_t* xoff, uint64_t xcap, uint8_t* cw, uint32_t first,
+                         uint32_t last, uint64_t* work, uint64_t work_limit) {
+  const uint32_t S = L.comps;
+  for (uint32_t v = first; v < last; ++v) {
+    uint32_t e = Coder::kEnc ? xoff[v + 1] - xoff[v] : 0;
+    if (!c.u(md.count, e) || e >= kMaxWedgesPerVertex || (uint64_t)xoff[v] + e > xcap) return STRATA_E_CORRUPT;
+    if (!Coder::kEnc) xoff[v + 1] = xoff[v] + e;
+  }
+  for (uint32_t v = first; v < last; ++v) {
+    for (uint32_t x = xoff[v]; x < xoff[v + 1]; ++x) {
+      for (uint32_t ci = 0; ci < L.count; ++ci) {
+        const AttrChannel& ch = L.ch[ci];
+        const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
+        for (uint32_t k = ch.offset; k < ch.offset + ch.comps; ++k) {
+          const int32_t base = val[(size_t)v * S + k];
+          uint16_t* o = xval + (size_t)x * S + k;
+          int32_t r = Coder::kEnc ? (int32_t)*o - base : 0;
+          if (!c.s(md.res[k], r)) return STRATA_E_CORRUPT;
+          if (!Coder::kEnc) {
+            const int64_t y = (int64_t)base + r;
+            if (y < 0 || y > maxv) return STRATA_E_CORRUPT;
+            *o = (uint16_t)y;
+          }
+        }
+      }
+    }
+  }
+  uint64_t w = 0;
+  for (uint32_t t = 0; t < nt; ++t) {
+    for (uint32_t j = 0; j < 3; ++j) {
+      const uint32_t v = tri[3 * (size_t)t + j];
+      if (v >= last) return STRATA_E_CORRUPT;
+      const uint32_t k = xoff[v + 1] - xoff[v] + 1;  // wedges of v
+      if (k == 1) continue;
+      const uint32_t a = tri[3 * (size_t)t + (j + 1) % 3], b = tri[3 * (size_t)t + (j + 2) % 3];
+      uint32_t ta = kNone, tb = kNone, wa = kNoWedge, wb = kNoWedge;
+      s.each(v, [&](uint32_t t2) {
+        ++w;
+        if (t2 >= t) return;
+        const uint32_t* sv = tri + 3 * (size_t)t2;
+        const uint32_t j2 = sv[0] == v ? 0 : sv[1] == v ? 1 : 2;
+        const bool ha = sv[0] == a || sv[1] == a || sv[2] == a, hb = sv[0] == b || sv[1] == b || sv[2] == b;
+        if (ha && t2 < ta) { ta = t2; wa = cw[3 * (size_t)t2 + j2]; }
+        if (hb && t2 < tb) { tb = t2; wb = cw[3 * (size_t)t2 + j2]; }
+      });
+      *work += w;
+      w = 0;
+      if (*work > work_limit) return STRATA_E_LIMIT;
+      uint8_t* o = cw + 3 * (size_t)t + j;
+      uint32_t x = Coder::kEnc ? *o : 0;
+      const uint32_t p = wa != kNoWedge ? wa : wb;
+      const uint32_t alt = (wa != kNoWedge && wb != kNoWedge && wa != wb) ? wb : kNoWedge;
+      if (p != kNoWedge && p >= k) return STRATA_E_CORRUPT;
+      bool done = false;
+      if (p != kNoWedge) {
+        const int ctx = alt != kNoWedge ? 2 : (wa != kNoWedge && wb != kNoWedge) ? 1 : 0;
+        int hit = Coder::kEnc ? (x == p) : 0;
+        c.b(md.same[ctx], hit);
+        if (hit) { x = p; done = true; }
+        if (!done && alt != kNoWedge) {
+          if (alt >= k) return STRATA_E_CORRUPT;
+          int h2 = Coder::kEnc ? (x == alt) : 0;
+          c.b(md.other, h2);
+          if (h2) { x = alt; done = true; }
+        }
+      }
+      if (!done) {
+        // The rank of x among the wedges other than p and alt.
+        const uint32_t lo = p == kNoWedge ? kNoWedge : (alt != kNoWedge && alt < p ? alt : p);
+        const uint32_t hi = p == kNoWedge ? kNoWedge : (alt != kNoWedge && alt > p ? alt : (alt == kNoWedge ? kNoWedge : p));
+        const uint32_t excluded = (p != kNoWedge) + (alt != kNoWedge);
+        if (k <= excluded) return STRATA_E_CORRUPT;
+        uint32_t r = 0;
+        if (Coder::kEnc) r = x - (lo != kNoWedge && x > lo) - (hi != kNoWedge && x > hi);
+        if (!c.u(md.index, r) || r >= k - excluded) return STRATA_E_CORRUPT;
+        if (!Coder::kEnc) {
+          x = r;
+          if (lo != kNoWedge && x >= lo) ++x;
+          if (hi != kNoWedge && x >= hi) ++x;
+        }
+      }
+      if (!Coder::kEnc) *o = (uint8_t)x;
+    }
+  }
+  return STRATA_OK;
+}
+
+// The output vertex of wedge x of vertex v (a vertex's wedges are consecutive, vertices in order).
+static inline uint32_t wedge_vertex(const uint32_t* xoff, uint32_t v, uint32_t x) { return v + xoff[v] + x; }
+
 // Dequantizes channel ch of vertices [0, n) into out (color: comps floats in [0, 1]; normal: 3
 // floats, unit length; uv: 2 floats).
 static inline void attr_export(const AttrLayout& L, const AttrChannel& ch, const uint16_t* val, uint32_t n, float* out) {

@@ -62,6 +62,7 @@ void write_fields(const Header& h, FieldWriter& w) {
   w.leb(h.base_contour_count);
   w.leb(h.contraction_levels);
   if (h.flags & kFlagZstd) w.leb(h.unpacked_bytes);
+  if (h.flags & kFlagWedges) w.leb(h.wedge_count);
 }
 
 struct FieldReader {
@@ -157,15 +158,20 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   h->base_contour_count = r.u32();
   h->contraction_levels = r.u32();
   h->unpacked_bytes = (h->flags & kFlagZstd) ? r.u32() : 0;  // 2.1: only in the zstd profile
+  h->wedge_count = (h->flags & kFlagWedges) ? r.u32() : 0;    // 2.2: only with attribute seams
   // The fields fill the header; a later minor version may append fields, which this one skips.
   if (r.bad || (r.n != crc_at && h->version_minor <= kVersionMinor)) return STRATA_E_CORRUPT;
   h->packet_count = (uint32_t)expected_packets(*h);
   if (h->contour_count < 1 || h->contour_count > h->vertex_count) return STRATA_E_CORRUPT;
   // Field ranges and cross-checks, before anyone sizes anything from these numbers.
-  if (h->flags & ~(kFlagContraction | kFlagAttributes | kFlagZstd)) return STRATA_E_UNSUPPORTED;  // features this version lacks
+  if (h->flags & ~(kFlagContraction | kFlagAttributes | kFlagZstd | kFlagWedges)) return STRATA_E_UNSUPPORTED;  // features this version lacks
   // (a decoder built without zstd refuses kFlagZstd itself: decoder.cpp)
   if ((h->flags & kFlagZstd) && h->unpacked_bytes == 0) return STRATA_E_CORRUPT;
   if ((h->flags & kFlagColorAlpha) && !(h->flags & kFlagColors)) return STRATA_E_CORRUPT;
+  // Wedges hold attributes; each is used by a corner of the finest level (W <= 3T).
+  if ((h->flags & kFlagWedges) && (!(h->flags & kFlagAttributes) || h->wedge_count < h->vertex_count ||
+                                   (uint64_t)h->wedge_count > 3ull * h->triangle_count))
+    return STRATA_E_CORRUPT;
   const bool contracted = (h->flags & kFlagContraction) != 0;
   if (!contracted && (h->base_contour_count | h->contraction_levels)) return STRATA_E_CORRUPT;
   if (h->position_bits < kMinPositionBits || h->position_bits > kMaxPositionBits) return STRATA_E_CORRUPT;

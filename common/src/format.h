@@ -8,8 +8,9 @@ namespace strata {
 constexpr uint8_t kMagic[4] = {'S', 'T', 'R', 'A'};
 constexpr uint8_t kVersionMajor = 2;
 // The newest minor version this code reads. 2.1 adds the zstd profile (flag bit 5 and the
-// unpacked_bytes field); the encoder writes 2.0 for a stream without it, so 2.0 decoders read it.
-constexpr uint8_t kVersionMinor = 1;
+// unpacked_bytes field), 2.2 attribute seams (flag bit 6 and the wedge_count field); the encoder
+// writes the oldest minor version that has what a stream uses, so older decoders read the rest.
+constexpr uint8_t kVersionMinor = 2;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
 constexpr size_t kHeaderPrefixBytes = 7;
@@ -46,6 +47,11 @@ constexpr uint32_t kFlagAttributes = kFlagColors | kFlagColorAlpha | kFlagNormal
 // The zstd profile (bytecoder.h): every section is the byte form of its symbols, compressed as
 // one zstd frame; the header then carries unpacked_bytes.
 constexpr uint32_t kFlagZstd = 32;
+// Attribute seams (attr.h, wedges): a vertex may carry several attribute values (wedges), each
+// triangle corner names the one it uses; the header then carries wedge_count.
+constexpr uint32_t kFlagWedges = 64;
+// A vertex has at most this many wedges (a corner's wedge index is one byte).
+constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;
 
 struct Header {
@@ -65,7 +71,13 @@ struct Header {
   uint32_t base_contour_count;   // kFlagContraction: contours of the base mesh's own layering
   uint32_t contraction_levels;   // kFlagContraction: levels 1 .. this one are contraction levels
   uint32_t unpacked_bytes;       // kFlagZstd: the largest sum of one packet's decompressed sections
+  uint32_t wedge_count;          // kFlagWedges: the finest level's wedges, every vertex's included (>= V)
 };
+// The vertices an export of the finest level writes: one per wedge with seams, else one per
+// vertex.
+static inline uint32_t output_vertices(const Header& h) {
+  return (h.flags & kFlagWedges) ? h.wedge_count : h.vertex_count;
+}
 // A contracted stream has a layering packet when layering levels follow its contraction levels.
 static inline bool has_layering_packet(const Header& h) {
   return (h.flags & kFlagContraction) && (uint64_t)h.contraction_levels + 1 < h.level_count;

@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
   ws = ws_block ? (void*)(((uintptr_t)ws_block + STRATA_WORKSPACE_ALIGN - 1) &
                           ~(uintptr_t)(STRATA_WORKSPACE_ALIGN - 1))
                 : NULL;
-  positions = (float*)malloc(3 * sizeof(float) * ((size_t)h.vertex_count + 1));
+  positions = (float*)malloc(3 * sizeof(float) * ((size_t)h.output_vertex_count + 1));
   indices = (uint32_t*)malloc(3 * sizeof(uint32_t) * ((size_t)h.triangle_count + 1));
   if (!ws_block || !positions || !indices) {
     fprintf(stderr, "%s: out of memory\n", path);
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   }
 
   out.positions = positions;
-  out.vertex_capacity = h.vertex_count;
+  out.vertex_capacity = h.output_vertex_count;
   out.indices = indices;
   out.index_size = 4;
   out.triangle_capacity = h.triangle_count;

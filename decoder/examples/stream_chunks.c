@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   size_t ws_size = 0;
   strata_decoder_workspace_size(&h, &ws_size);
   void* ws = aligned_alloc(STRATA_WORKSPACE_ALIGN, (ws_size + 15) & ~(size_t)15);
-  float* pos = malloc(sizeof(float) * 3 * h.vertex_count);
+  float* pos = malloc(sizeof(float) * 3 * h.output_vertex_count);
   unsigned* idx = malloc(sizeof(unsigned) * 3 * h.triangle_count);
   strata_decoder* d = NULL;
   s = strata_decoder_init(ws, ws_size, &h, &d);
@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
     if (s == STRATA_LEVEL_READY) {
       strata_mesh_view v = {0};
       v.positions = pos;
-      v.vertex_capacity = h.vertex_count;
+      v.vertex_capacity = h.output_vertex_count;
       v.indices = idx;
       v.index_size = 4;
       v.triangle_capacity = h.triangle_count;

@@ -43,10 +43,11 @@ void to_public(const Header& h, strata_header* o) {
   o->contraction_levels = h.contraction_levels;
   o->header_bytes = h.header_bytes;
   o->unpacked_bytes = h.unpacked_bytes;
+  o->output_vertex_count = output_vertices(h);
 }
 
 // The header flags this build decodes.
-constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes
+constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -76,9 +77,12 @@ bool from_public(const strata_header* p, Header* h) {
   h->base_contour_count = p->base_contour_count;
   h->contraction_levels = p->contraction_levels;
   h->unpacked_bytes = p->unpacked_bytes;
+  h->wedge_count = (p->flags & kFlagWedges) ? p->output_vertex_count : 0;
   return h->contour_count <= h->vertex_count && h->base_contour_count <= h->base_vertex_count && h->vertex_count <= kMaxVertices && h->triangle_count <= kMaxTriangles &&
          h->base_vertex_count <= h->vertex_count && h->base_triangle_count <= h->triangle_count &&
-         (uint64_t)h->extra_edges <= 3ull * h->base_triangle_count;
+         (uint64_t)h->extra_edges <= 3ull * h->base_triangle_count &&
+         (!(h->flags & kFlagWedges) ||
+          (h->wedge_count >= h->vertex_count && (uint64_t)h->wedge_count <= 3ull * h->triangle_count));
 }
 
 struct Layout {
@@ -97,6 +101,12 @@ struct Layout {
   LayeringModels* laymodels;
   uint16_t* attr;         // attribute components * V (attr.h), when the stream has attributes
   AttrModels* amodels;
+  // kFlagWedges: the extra wedges (attr.h): per-vertex prefix sums, their records, the corners'
+  // wedges and the models.
+  uint32_t* xoff;         // V + 1
+  uint16_t* xval;         // attribute components * (wedge_count - V)
+  uint8_t* cw;            // 3T
+  WedgeModels* wmodels;
   // kFlagZstd: the decompression context and the buffer of one packet's decompressed sections.
   void* zctx;
   uint8_t* zbuf;
@@ -129,6 +139,12 @@ void layout(Arena& a, const Header& h, Layout* l) {
   const uint32_t ac = attr_components(h.flags);
   l->attr = ac ? a.array<uint16_t>((uint64_t)ac * V) : nullptr;
   l->amodels = ac ? (AttrModels*)a.take(1, sizeof(AttrModels)) : nullptr;
+  const bool wedges = ac && (h.flags & kFlagWedges);
+  const uint64_t extra = wedges && h.wedge_count > V ? h.wedge_count - V : 0;
+  l->xoff = wedges ? a.array<uint32_t>(V + 1) : nullptr;
+  l->xval = wedges ? a.array<uint16_t>((uint64_t)ac * extra) : nullptr;
+  l->cw = wedges ? a.array<uint8_t>(3 * T) : nullptr;
+  l->wmodels = wedges ? (WedgeModels*)a.take(1, sizeof(WedgeModels)) : nullptr;
   const bool zstd = (h.flags & kFlagZstd) != 0;
   l->zctx = zstd ? a.take(1, zstd_context_bytes()) : nullptr;
   l->zbuf = zstd ? a.array<uint8_t>(h.unpacked_bytes) : nullptr;
@@ -319,6 +335,12 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
       uint32_t preds[kAttrKinds];
       uint64_t work = 0;
       s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, 0, Vb, preds, &work, attr_work_limit(V, T));
+      if (s == STRATA_OK && l.xoff) {
+        l.xoff[0] = 0;
+        l.wmodels->init();
+        s = wedge_code(ad, star, l.tri, Tb, S.al, *l.wmodels, l.attr, l.xval, l.xoff, (uint64_t)h.wedge_count - V, l.cw, 0, Vb,
+                       &work, attr_work_limit(V, T));
+      }
       if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
     }
@@ -388,6 +410,9 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
       uint32_t preds[kAttrKinds];
       uint64_t work = 0;
       s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, S.prev_vcount, m.vcount, preds, &work, attr_work_limit(V, T));
+      if (s == STRATA_OK && l.xoff)
+        s = wedge_code(ad, star, l.tri, m.tcount, S.al, *l.wmodels, l.attr, l.xval, l.xoff, (uint64_t)h.wedge_count - V, l.cw,
+                       S.prev_vcount, m.vcount, &work, attr_work_limit(V, T));
       if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
     }
@@ -395,8 +420,9 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
     S.level_reached = 1;
   }
   S.packets_done++;
-  // The last level is the finest one.
+  // The last level is the finest one (with seams: with every wedge the header counts).
   if (S.packets_done == h.packet_count && (S.m.vcount != V || S.m.tcount != T)) return STRATA_E_CORRUPT;
+  if (S.packets_done == h.packet_count && l.xoff && V + l.xoff[V] != h.wedge_count) return STRATA_E_CORRUPT;
   return STRATA_OK;
 }
 
@@ -407,30 +433,73 @@ strata_status session_packet(Session& S, const PacketView& pk) {
   return session_packet_with<ConnDecCoder>(S, pk);
 }
 
+// With seams (kFlagWedges) the output has one vertex per wedge: vertex v's wedges are output
+// vertices v + xoff[v] .. v + xoff[v + 1], positions repeated; the indices name the corners'
+// wedges. Geomorph starts are computed per stream vertex, on its first wedge, then repeated.
 strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* qout) {
   const DynMesh& m = S.m;
+  const uint32_t* xoff = S.l.xoff;
+  const uint32_t nv = m.vcount, nt = m.tcount;
+  const uint32_t nout = xoff ? nv + xoff[nv] : nv;
   if (out->index_size != 2 && out->index_size != 4) return STRATA_E_ARG;
-  if (out->vertex_capacity < m.vcount || out->triangle_capacity < m.tcount ||
-      (out->index_size == 2 && m.vcount > 65536u) || !out->positions || !out->indices) {
-    out->vertex_count = m.vcount;
-    out->triangle_count = m.tcount;
+  if (out->vertex_capacity < nout || out->triangle_capacity < nt || (out->index_size == 2 && nout > 65536u) ||
+      !out->positions || !out->indices) {
+    out->vertex_count = nout;
+    out->triangle_count = nt;
     return STRATA_E_OUTPUT;
   }
-  export_mesh(S.h, S.l.q, S.l.tri, m.vcount, m.tcount, out, qout);
-  const uint32_t first_new = S.packets_done > 2 ? S.prev_vcount : m.vcount;
-  out->first_new_vertex = S.packets_done > 2 ? S.first_changed : m.vcount;
+  // The output vertex of v's first wedge.
+  auto first = [&](uint32_t v) { return xoff ? v + xoff[v] : v; };
+  auto wedges = [&](uint32_t v) { return xoff ? xoff[v + 1] - xoff[v] + 1 : 1u; };
+  if (!xoff) {
+    export_mesh(S.h, S.l.q, S.l.tri, nv, nt, out, qout);
+  } else {
+    const Header& h = S.h;
+    const uint16_t* q = S.l.q;
+    for (uint32_t v = 0; v < nv; ++v) {
+      const uint32_t o = first(v), n = wedges(v);
+      for (uint32_t x = 0; x < n; ++x)
+        for (int k = 0; k < 3; ++k) {
+          out->positions[3 * (size_t)(o + x) + k] = h.position_min[k] + (float)q[3 * (size_t)v + k] * h.position_step;
+          if (qout) qout[3 * (size_t)(o + x) + k] = q[3 * (size_t)v + k];
+        }
+    }
+    const uint32_t* tri = S.l.tri;
+    const uint8_t* cw = S.l.cw;
+    for (size_t c = 0; c < 3 * (size_t)nt; ++c) {
+      const uint32_t v = tri[c];
+      const uint32_t id = first(v) + (xoff[v + 1] != xoff[v] ? cw[c] : 0u);
+      if (out->index_size == 4) ((uint32_t*)out->indices)[c] = id;
+      else ((uint16_t*)out->indices)[c] = (uint16_t)id;
+    }
+    out->vertex_count = nout;
+    out->triangle_count = nt;
+  }
+  if (out->source_vertices)
+    for (uint32_t v = 0; v < nv; ++v)
+      for (uint32_t x = 0, o = first(v); x < wedges(v); ++x) out->source_vertices[o + x] = v;
+  const uint32_t first_new = S.packets_done > 2 ? S.prev_vcount : nv;
+  out->first_new_vertex = first(S.packets_done > 2 ? S.first_changed : nv);
   if (out->parent_positions) {
     float* pp = out->parent_positions;
-    for (size_t i = 0; i < 3 * (size_t)first_new; ++i) pp[i] = out->positions[i];
+    for (uint32_t v = 0; v < first_new; ++v) {
+      const uint32_t o = first(v);
+      for (int k = 0; k < 3; ++k) pp[3 * (size_t)o + k] = out->positions[3 * (size_t)o + k];
+    }
     // A new vertex starts at the midpoint of its two parents' starts (a parent new in this
     // level too, from a finer round of the same packet, has its own start already: it has the
     // smaller index).
-    for (uint32_t v = first_new; v < m.vcount; ++v) {
+    for (uint32_t v = first_new; v < nv; ++v) {
       const uint32_t a = S.l.parent[2 * (size_t)v], b = S.l.parent[2 * (size_t)v + 1];
+      const uint32_t o = first(v);
       for (int k = 0; k < 3; ++k)
-        pp[3 * (size_t)v + k] = (a < v && b < v) ? 0.5f * pp[3 * (size_t)a + k] + 0.5f * pp[3 * (size_t)b + k]
-                                                : out->positions[3 * (size_t)v + k];
+        pp[3 * (size_t)o + k] = (a < v && b < v) ? 0.5f * pp[3 * (size_t)first(a) + k] + 0.5f * pp[3 * (size_t)first(b) + k]
+                                                : out->positions[3 * (size_t)o + k];
     }
+    if (xoff)
+      for (uint32_t v = 0; v < nv; ++v)
+        for (uint32_t x = 1, o = first(v); x < wedges(v); ++x)
+          for (int k = 0; k < 3; ++k) pp[3 * (size_t)(o + x) + k] = pp[3 * (size_t)o + k];
   }
   for (uint32_t ci = 0; ci < S.al.count; ++ci) {
     const AttrChannel& ch = S.al.ch[ci];
@@ -438,19 +507,34 @@ strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* 
     float* par = ch.kind == kAttrColor ? out->parent_colors : ch.kind == kAttrNormal ? out->parent_normals : out->parent_uvs;
     if (!dst && !par) continue;
     if (!dst) return STRATA_E_OUTPUT;  // parents need the values themselves
-    attr_export(S.al, ch, S.l.attr, m.vcount, dst);
-    if (!par) continue;
     const uint32_t n = ch.kind == kAttrColor ? ch.comps : ch.kind == kAttrNormal ? 3 : 2;
-    for (size_t i = 0; i < (size_t)n * first_new; ++i) par[i] = dst[i];
-    for (uint32_t v = first_new; v < m.vcount; ++v) {
-      const uint32_t a = S.l.parent[2 * (size_t)v], b = S.l.parent[2 * (size_t)v + 1];
-      float* o = par + (size_t)n * v;
-      if (!(a < v && b < v)) {
-        for (uint32_t k = 0; k < n; ++k) o[k] = dst[(size_t)n * v + k];
-        continue;
+    if (!xoff) {
+      attr_export(S.al, ch, S.l.attr, nv, dst);
+    } else {
+      // Wedge 0 from the vertex records, the others from the wedge records.
+      for (uint32_t v = 0; v < nv; ++v) {
+        const uint32_t o = first(v);
+        attr_export(S.al, ch, S.l.attr + (size_t)v * S.al.comps, 1, dst + (size_t)n * o);
+        for (uint32_t x = 1; x < wedges(v); ++x)
+          attr_export(S.al, ch, S.l.xval + (size_t)(xoff[v] + x - 1) * S.al.comps, 1, dst + (size_t)n * (o + x));
       }
-      for (uint32_t k = 0; k < n; ++k) o[k] = 0.5f * par[(size_t)n * a + k] + 0.5f * par[(size_t)n * b + k];
-      if (ch.kind == kAttrNormal) attr_normalize3(o, dst + (size_t)n * v);
+    }
+    if (!par) continue;
+    for (uint32_t v = 0; v < nv; ++v) {
+      const uint32_t o = first(v), a = v < first_new ? kNone : S.l.parent[2 * (size_t)v],
+                     b = v < first_new ? kNone : S.l.parent[2 * (size_t)v + 1];
+      // A new vertex's value starts at its parents' mean, unless a seam makes that ambiguous (a
+      // vertex or parent with several wedges): then at its own value.
+      const bool blend = a < v && b < v && wedges(v) == 1 && wedges(a) == 1 && wedges(b) == 1;
+      for (uint32_t x = 0; x < wedges(v); ++x) {
+        float* p = par + (size_t)n * (o + x);
+        if (!blend) {
+          for (uint32_t k = 0; k < n; ++k) p[k] = dst[(size_t)n * (o + x) + k];
+          continue;
+        }
+        for (uint32_t k = 0; k < n; ++k) p[k] = 0.5f * par[(size_t)n * first(a) + k] + 0.5f * par[(size_t)n * first(b) + k];
+        if (ch.kind == kAttrNormal) attr_normalize3(p, dst + (size_t)n * o);
+      }
     }
   }
   return STRATA_OK;
@@ -767,7 +851,8 @@ extern "C" strata_status strata_decoder_step(strata_decoder* d) {
                            g.base_vertex_count != h.base_vertex_count || g.extra_edges != h.extra_edges ||
                            g.contour_count != h.contour_count || g.stream_bytes != h.stream_bytes ||
                            g.flags != h.flags || g.base_contour_count != h.base_contour_count ||
-                           g.contraction_levels != h.contraction_levels || g.unpacked_bytes != h.unpacked_bytes))
+                           g.contraction_levels != h.contraction_levels || g.unpacked_bytes != h.unpacked_bytes ||
+                           g.wedge_count != h.wedge_count))
       s = STRATA_E_ARG;
     if (s == STRATA_OK) d->have_header = 1;
   } else {
@@ -824,7 +909,10 @@ extern "C" strata_status strata_workspace_bound(const strata_limits* limits, siz
   h.triangle_count = h.base_triangle_count = limits->max_triangles;
   h.extra_edges = 3 * limits->max_triangles;
   h.level_count = 3;
-  h.flags = STRATA_FLAG_CONTRACTION | STRATA_FLAG_COLORS | STRATA_FLAG_COLOR_ALPHA | STRATA_FLAG_NORMALS | STRATA_FLAG_UVS;
+  h.flags = STRATA_FLAG_CONTRACTION | STRATA_FLAG_COLORS | STRATA_FLAG_COLOR_ALPHA | STRATA_FLAG_NORMALS | STRATA_FLAG_UVS |
+            STRATA_FLAG_WEDGES;
+  // Seams: the output vertices (every wedge) are within max_vertices too (strata_check_limits).
+  h.output_vertex_count = limits->max_vertices;
   h.base_contour_count = limits->max_vertices;
   h.contraction_levels = 1;
   h.max_packet_bytes = limits->max_packet_bytes;
@@ -834,7 +922,7 @@ extern "C" strata_status strata_workspace_bound(const strata_limits* limits, siz
 extern "C" strata_status strata_check_limits(const strata_header* header, const strata_limits* limits) {
   if (!header || !limits) return STRATA_E_ARG;
   if (header->vertex_count > limits->max_vertices || header->triangle_count > limits->max_triangles ||
-      header->max_packet_bytes > limits->max_packet_bytes)
+      header->output_vertex_count > limits->max_vertices || header->max_packet_bytes > limits->max_packet_bytes)
     return STRATA_E_LIMIT;
   if (header->flags & STRATA_FLAG_ZSTD) {
     // The zstd profile's buffer is sized by unpacked_bytes, which the limits do not name: the

@@ -154,6 +154,7 @@ struct Decoded {
   std::vector<float> positions;
   std::vector<uint32_t> indices;
   std::vector<float> colors, normals, uvs;  // when the stream has them
+  std::vector<uint32_t> sources;            // per output vertex, its stream vertex (seams)
   int color_components() const { return (h.flags & STRATA_FLAG_COLOR_ALPHA) ? 4 : 3; }
 };
 
@@ -161,24 +162,27 @@ struct Decoded {
 // stream's attributes.
 strata_mesh_view view_of(Decoded& r) {
   const strata_header& h = r.h;
-  r.positions.resize(3 * (size_t)h.vertex_count);
+  const uint32_t nv = h.output_vertex_count;  // with seams: a vertex per wedge
+  r.positions.resize(3 * (size_t)nv);
   r.indices.resize(3 * (size_t)h.triangle_count);
+  r.sources.resize(nv);
   strata_mesh_view v{};
   v.positions = r.positions.data();
-  v.vertex_capacity = h.vertex_count;
+  v.vertex_capacity = nv;
+  v.source_vertices = r.sources.data();
   v.indices = r.indices.data();
   v.index_size = 4;
   v.triangle_capacity = h.triangle_count;
   if (h.flags & STRATA_FLAG_COLORS) {
-    r.colors.resize((size_t)r.color_components() * h.vertex_count);
+    r.colors.resize((size_t)r.color_components() * nv);
     v.colors = r.colors.data();
   }
   if (h.flags & STRATA_FLAG_NORMALS) {
-    r.normals.resize(3 * (size_t)h.vertex_count);
+    r.normals.resize(3 * (size_t)nv);
     v.normals = r.normals.data();
   }
   if (h.flags & STRATA_FLAG_UVS) {
-    r.uvs.resize(2 * (size_t)h.vertex_count);
+    r.uvs.resize(2 * (size_t)nv);
     v.uvs = r.uvs.data();
   }
   return v;
@@ -188,6 +192,7 @@ strata_mesh_view view_of(Decoded& r) {
 void trim(Decoded& r, const strata_mesh_view& v) {
   r.positions.resize(3 * (size_t)v.vertex_count);
   r.indices.resize(3 * (size_t)v.triangle_count);
+  r.sources.resize(v.vertex_count);
   if (!r.colors.empty()) r.colors.resize((size_t)r.color_components() * v.vertex_count);
   if (!r.normals.empty()) r.normals.resize(3 * (size_t)v.vertex_count);
   if (!r.uvs.empty()) r.uvs.resize(2 * (size_t)v.vertex_count);
@@ -346,11 +351,32 @@ int cmd_decode(const Args& a) {
     std::fprintf(stderr, "%s: note: the stream has %u levels; decoded the finest (%u)\n", a.pos[0].c_str(),
                  r.h.level_count, r.res.level);
   strata::Mesh m;
-  m.positions = std::move(r.positions);
-  m.triangles = std::move(r.indices);
-  if (!r.colors.empty()) m.colors.components = r.color_components(), m.colors.values = std::move(r.colors);
-  if (!r.normals.empty()) m.normals.components = 3, m.normals.values = std::move(r.normals);
-  if (!r.uvs.empty()) m.uvs.components = 2, m.uvs.values = std::move(r.uvs);
+  if (r.h.flags & STRATA_FLAG_WEDGES) {
+    // Seams: one position per stream vertex, the normals and uvs per corner (OBJ's vn/vt
+    // indices; formats without per-corner attributes get the positions and say what they drop).
+    uint32_t nv = 0;
+    for (uint32_t s : r.sources) nv = std::max(nv, s + 1);
+    m.positions.assign(3 * (size_t)nv, 0.0f);
+    for (size_t o = 0; o < r.sources.size(); ++o)
+      for (int k = 0; k < 3; ++k) m.positions[3 * (size_t)r.sources[o] + k] = r.positions[3 * o + k];
+    m.triangles.resize(r.indices.size());
+    for (size_t c = 0; c < r.indices.size(); ++c) m.triangles[c] = r.sources[r.indices[c]];
+    if (!r.colors.empty()) {  // colors are per vertex: the first wedge's
+      m.colors.components = r.color_components();
+      m.colors.values.assign((size_t)m.colors.components * nv, 0.0f);
+      for (size_t o = r.sources.size(); o-- > 0;)
+        for (int k = 0; k < m.colors.components; ++k)
+          m.colors.values[(size_t)m.colors.components * r.sources[o] + k] = r.colors[(size_t)m.colors.components * o + k];
+    }
+    if (!r.normals.empty()) m.normals.components = 3, m.normals.values = std::move(r.normals), m.normals.corners = r.indices;
+    if (!r.uvs.empty()) m.uvs.components = 2, m.uvs.values = std::move(r.uvs), m.uvs.corners = r.indices;
+  } else {
+    m.positions = std::move(r.positions);
+    m.triangles = std::move(r.indices);
+    if (!r.colors.empty()) m.colors.components = r.color_components(), m.colors.values = std::move(r.colors);
+    if (!r.normals.empty()) m.normals.components = 3, m.normals.values = std::move(r.normals);
+    if (!r.uvs.empty()) m.uvs.components = 2, m.uvs.values = std::move(r.uvs);
+  }
   strata::save_mesh(a.out, m, a.ascii);
   std::printf("%s: level %u of %u (%zu triangles, %zu vertices, %llu bytes used) -> %s (decode %.2f ms, workspace %zu bytes)\n",
               a.pos[0].c_str(), r.res.level, r.h.level_count - 1, m.triangle_count(), m.vertex_count(),

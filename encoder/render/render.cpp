@@ -59,11 +59,11 @@ std::vector<LevelMesh> decode_levels(const uint8_t* data, size_t size, const std
   std::vector<LevelMesh> out;
   for (uint32_t k : levels) {
     LevelMesh m;
-    m.positions.resize(3 * (size_t)h.vertex_count);
+    m.positions.resize(3 * (size_t)h.output_vertex_count);
     m.indices.resize(3 * (size_t)h.triangle_count);
     strata_mesh_view v{};
     v.positions = m.positions.data();
-    v.vertex_capacity = h.vertex_count;
+    v.vertex_capacity = h.output_vertex_count;
     v.indices = m.indices.data();
     v.index_size = 4;
     v.triangle_capacity = h.triangle_count;

@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <array>
+#include <utility>
 
 #include "conn.h"
 #include "strata/decoder.h"
@@ -21,42 +23,6 @@ constexpr uint32_t kUnsetIndex = 0xFFFFFFFFu;
 void put_f32(std::vector<uint8_t>& out, float f) {
   out.resize(out.size() + 4);
   store_lef32(&out[out.size() - 4], f);
-}
-
-// One value per kept vertex (components floats each). Per-corner attributes take the value of
-// the vertex's first corner; *seams counts the corners that differ from it.
-std::vector<float> per_vertex(const Mesh& mesh, const Attribute& at, const std::vector<uint32_t>& kept,
-                              const std::vector<uint32_t>& compact, const char* what, size_t* seams) {
-  const size_t V = kept.size(), n = (size_t)at.components;
-  std::vector<float> out(V * n, 0.0f);
-  *seams = 0;
-  if (!at.per_corner()) {
-    if (at.values.size() < n * mesh.vertex_count())
-      throw EncodeError(std::string(what) + ": " + std::to_string(at.values.size() / n) + " values for " +
-                        std::to_string(mesh.vertex_count()) + " vertices");
-    for (size_t i = 0; i < V; ++i) std::memcpy(&out[i * n], &at.values[(size_t)kept[i] * n], n * sizeof(float));
-    return out;
-  }
-  if (at.corners.size() != mesh.triangles.size())
-    throw EncodeError(std::string(what) + ": " + std::to_string(at.corners.size()) + " corner indices for " +
-                      std::to_string(mesh.triangles.size()) + " triangle corners");
-  std::vector<char> seen(V, 0);
-  for (size_t c = 0; c < mesh.triangles.size(); ++c) {
-    const uint32_t v = compact[mesh.triangles[c]];
-    if (v == kUnsetIndex) continue;
-    const size_t idx = at.corners[c];
-    if ((idx + 1) * n > at.values.size())
-      throw EncodeError(std::string(what) + ": triangle " + std::to_string(c / 3) + " corner " + std::to_string(c % 3) +
-                        ": index " + std::to_string(idx) + " out of range");
-    const float* x = &at.values[idx * n];
-    if (!seen[v]) {
-      std::memcpy(&out[(size_t)v * n], x, n * sizeof(float));
-      seen[v] = 1;
-    } else if (std::memcmp(&out[(size_t)v * n], x, n * sizeof(float)) != 0) {
-      ++*seams;
-    }
-  }
-  return out;
 }
 
 int check_bits(int bits, int lo, const char* opt) {
@@ -89,30 +55,58 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
             (uvs ? kFlagUVs : 0u);
   attr_layout_from_flags(a.flags, &a.L);
   if (!a.present()) return a;
-  const size_t V = kept.size(), S = a.L.comps;
-  a.val.assign(V * S, 0);
+  const size_t V = kept.size(), S = a.L.comps, C = mesh.triangles.size();
+  // The corners of the triangles kept (the encoder drops those with a repeated vertex).
+  std::vector<char> corner_kept(C, 0);
+  for (size_t t = 0; 3 * t + 2 < C; ++t) {
+    const uint32_t* p = &mesh.triangles[3 * t];
+    if (p[0] != p[1] && p[1] != p[2] && p[0] != p[2] && compact[p[0]] != kUnsetIndex)
+      corner_kept[3 * t] = corner_kept[3 * t + 1] = corner_kept[3 * t + 2] = 1;
+  }
+  // Per channel: the quantized value table (per input vertex, or per OBJ value) and each
+  // kept corner's entry.
+  std::vector<std::vector<uint16_t>> table(a.L.count);
+  std::vector<const Attribute*> src(a.L.count);
+  auto entry = [&](uint32_t ci, size_t c) -> size_t {
+    return src[ci]->per_corner() ? (size_t)src[ci]->corners[c] : (size_t)mesh.triangles[c];
+  };
   for (uint32_t ci = 0; ci < a.L.count; ++ci) {
     AttrChannel& ch = a.L.ch[ci];
     const Attribute& at = ch.kind == kAttrColor ? mesh.colors : ch.kind == kAttrNormal ? mesh.normals : mesh.uvs;
     const char* what = ch.kind == kAttrColor ? "colors" : ch.kind == kAttrNormal ? "normals" : "texture coordinates";
-    size_t seams = 0;
-    const std::vector<float> f = per_vertex(mesh, at, kept, compact, what, &seams);
-    if (seams)
-      notes.push_back(std::string(what) + ": " + std::to_string(seams) +
-                      " corner(s) differ from their vertex's first value; seams are not coded yet, they take that value");
+    src[ci] = &at;
+    const size_t n = (size_t)at.components;
+    if (!at.per_corner() && at.values.size() < n * mesh.vertex_count())
+      throw EncodeError(std::string(what) + ": " + std::to_string(at.values.size() / n) + " values for " +
+                        std::to_string(mesh.vertex_count()) + " vertices");
+    if (at.per_corner() && at.corners.size() != C)
+      throw EncodeError(std::string(what) + ": " + std::to_string(at.corners.size()) + " corner indices for " +
+                        std::to_string(C) + " triangle corners");
+    const size_t entries = at.values.size() / n;
+    std::vector<char> used(entries, 0);
+    for (size_t c = 0; c < C; ++c) {
+      if (!corner_kept[c]) continue;
+      const size_t e = entry(ci, c);
+      if (e >= entries)
+        throw EncodeError(std::string(what) + ": triangle " + std::to_string(c / 3) + " corner " + std::to_string(c % 3) +
+                          ": index " + std::to_string(e) + " out of range");
+      used[e] = 1;
+    }
     ch.bits = (uint32_t)(ch.kind == kAttrColor ? cbits : ch.kind == kAttrNormal ? nbits : ubits);
     const uint32_t M = (1u << ch.bits) - 1;
-    const size_t n = (size_t)at.components;
-    auto put = [&](size_t v, uint32_t k, double x) {
+    std::vector<uint16_t>& qt = table[ci];
+    qt.assign(entries * ch.comps, 0);
+    const std::vector<float>& f = at.values;
+    auto put = [&](size_t e, uint32_t k, double x) {
       long q = std::lround(x);
-      a.val[v * S + ch.offset + k] = (uint16_t)std::min<long>(std::max<long>(q, 0), (long)M);
+      qt[e * ch.comps + k] = (uint16_t)std::min<long>(std::max<long>(q, 0), (long)M);
     };
     if (ch.kind == kAttrColor) {
-      for (size_t v = 0; v < V; ++v)
-        for (uint32_t k = 0; k < ch.comps; ++k) put(v, k, std::min(1.0, std::max(0.0, (double)f[v * n + k])) * M);
+      for (size_t e = 0; e < entries; ++e)
+        for (uint32_t k = 0; k < ch.comps; ++k) put(e, k, std::min(1.0, std::max(0.0, (double)f[e * n + k])) * M);
     } else if (ch.kind == kAttrNormal) {
-      for (size_t v = 0; v < V; ++v) {
-        double x = f[v * 3], y = f[v * 3 + 1], z = f[v * 3 + 2];
+      for (size_t e = 0; e < entries; ++e) {
+        double x = f[e * 3], y = f[e * 3 + 1], z = f[e * 3 + 2];
         double l1 = std::fabs(x) + std::fabs(y) + std::fabs(z);
         if (!(l1 > 0) || !std::isfinite(l1)) { x = 0; y = 0; z = 1; l1 = 1; }
         double u = x / l1, w = y / l1;
@@ -121,16 +115,19 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
           u = nu;
           w = nw;
         }
-        put(v, 0, (u + 1) / 2 * M);
-        put(v, 1, (w + 1) / 2 * M);
+        put(e, 0, (u + 1) / 2 * M);
+        put(e, 1, (w + 1) / 2 * M);
       }
     } else {
       for (int k = 0; k < 2; ++k) {
         float mn = INFINITY, mx = -INFINITY;
-        for (size_t v = 0; v < V; ++v) {
-          mn = std::min(mn, f[v * 2 + k]);
-          mx = std::max(mx, f[v * 2 + k]);
+        for (size_t e = 0; e < entries; ++e) {
+          if (!used[e]) continue;
+          mn = std::min(mn, f[e * 2 + k]);
+          mx = std::max(mx, f[e * 2 + k]);
         }
+        if (!std::isfinite(mn) || !std::isfinite(mx))
+          throw EncodeError("texture coordinates: a value is not finite");
         const double extent = (double)mx - mn;
         float step = extent > 0 ? (float)(extent / M) : 1.0f;
         step = std::max(step, FLT_MIN);
@@ -139,9 +136,64 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
           throw EncodeError("texture coordinates span more than the float range: they cannot be quantized");
         ch.min[k] = mn;
         ch.step[k] = step;
-        for (size_t v = 0; v < V; ++v) put(v, (uint32_t)k, ((double)f[v * 2 + k] - mn) / step);
+        for (size_t e = 0; e < entries; ++e)
+          if (used[e]) put(e, (uint32_t)k, ((double)f[e * 2 + k] - mn) / step);
       }
     }
+  }
+  // Each kept corner's record; a vertex's wedges are its corners' distinct records, in corner
+  // order (its first corner's is wedge 0).
+  auto record = [&](size_t c, uint16_t* out) {
+    for (uint32_t ci = 0; ci < a.L.count; ++ci) {
+      const AttrChannel& ch = a.L.ch[ci];
+      const size_t e = entry(ci, c);
+      for (uint32_t k = 0; k < ch.comps; ++k) out[ch.offset + k] = table[ci][e * ch.comps + k];
+    }
+  };
+  a.val.assign(V * S, 0);
+  a.corner_wedge.assign(C, 0xFF);
+  std::vector<char> seen(V, 0);
+  std::vector<std::vector<uint16_t>> extra(V);  // S per extra wedge
+  std::vector<uint16_t> r(S);
+  size_t extras = 0, seam_vertices = 0;
+  for (size_t c = 0; c < C; ++c) {
+    if (!corner_kept[c]) continue;
+    const uint32_t v = compact[mesh.triangles[c]];
+    record(c, r.data());
+    if (!seen[v]) {
+      std::memcpy(&a.val[(size_t)v * S], r.data(), S * sizeof(uint16_t));
+      seen[v] = 1;
+      a.corner_wedge[c] = 0;
+      continue;
+    }
+    if (std::memcmp(&a.val[(size_t)v * S], r.data(), S * sizeof(uint16_t)) == 0) {
+      a.corner_wedge[c] = 0;
+      continue;
+    }
+    std::vector<uint16_t>& ex = extra[v];
+    size_t x = 0;
+    while (x < ex.size() / S && std::memcmp(&ex[x * S], r.data(), S * sizeof(uint16_t)) != 0) ++x;
+    if (x == ex.size() / S) {
+      if (x + 1 >= kMaxWedgesPerVertex)
+        throw EncodeError("vertex " + std::to_string(kept[v]) + ": more than " + std::to_string(kMaxWedgesPerVertex) +
+                          " distinct attribute values at its corners");
+      if (x == 0) ++seam_vertices;
+      ex.insert(ex.end(), r.begin(), r.end());
+      ++extras;
+    }
+    a.corner_wedge[c] = (uint8_t)(x + 1);
+  }
+  if (extras) {
+    a.flags |= kFlagWedges;
+    a.xoff.assign(V + 1, 0);
+    for (size_t v = 0; v < V; ++v) {
+      a.xoff[v + 1] = a.xoff[v] + (uint32_t)(extra[v].size() / S);
+      a.xval.insert(a.xval.end(), extra[v].begin(), extra[v].end());
+    }
+    notes.push_back("attribute seams: " + std::to_string(seam_vertices) + " vertices carry " + std::to_string(extras) +
+                    " more value(s) than one per vertex (wedges; exports duplicate them)");
+  } else {
+    a.corner_wedge.clear();
   }
   for (uint32_t ci = 0; ci < a.L.count; ++ci) {
     const AttrChannel& ch = a.L.ch[ci];
@@ -156,8 +208,97 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
   return a;
 }
 
+namespace {
+
+// Chooses the wedge of every corner of a level whose vertex has several (WedgeSource).
+struct WedgeChooser {
+  const AttrSet& a;
+  const WedgeSource& ws;
+  std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> keyed;  // rotated input triangles, sorted
+  std::vector<uint32_t> off, list;                                  // the input triangles of each vertex
+  std::vector<uint32_t> used;                                       // the level that matched an input triangle
+  WedgeChooser(const AttrSet& a_, const WedgeSource& ws_, uint32_t V) : a(a_), ws(ws_) {
+    const uint32_t T = (uint32_t)(ws.tris.size() / 3);
+    keyed.resize(T);
+    for (uint32_t i = 0; i < T; ++i) keyed[i] = {rotated(&ws.tris[3 * (size_t)i]), i};
+    std::sort(keyed.begin(), keyed.end());
+    off.resize((size_t)V + 1);
+    list.resize(3 * (size_t)T);
+    build_incidence(ws.tris.data(), T, V, off.data(), list.data());
+    used.assign(T, UINT32_MAX);
+  }
+  static std::array<uint32_t, 3> rotated(const uint32_t* p) {
+    const int m = (p[1] < p[0] && p[1] < p[2]) ? 1 : (p[2] < p[0] && p[2] < p[1]) ? 2 : 0;
+    return {p[m], p[(m + 1) % 3], p[(m + 2) % 3]};
+  }
+  bool multi(uint32_t v) const { return a.xoff[v + 1] != a.xoff[v]; }
+  uint8_t wedge_in(uint32_t i, uint32_t v) const {
+    for (int j = 0; j < 3; ++j)
+      if (ws.tris[3 * (size_t)i + j] == v) return ws.wedge[3 * (size_t)i + j];
+    return 0;
+  }
+  void centroid(const uint32_t* p, double* c) const {
+    for (int k = 0; k < 3; ++k)
+      c[k] = ((double)ws.q[3 * (size_t)p[0] + k] + ws.q[3 * (size_t)p[1] + k] + ws.q[3 * (size_t)p[2] + k]) / 3.0;
+  }
+  void choose(const uint32_t* idx, uint32_t nt, uint32_t level, std::vector<uint8_t>& cw) {
+    cw.assign(3 * (size_t)nt, 0);
+    for (uint32_t t = 0; t < nt; ++t) {
+      const uint32_t* p = idx + 3 * (size_t)t;
+      if (!multi(p[0]) && !multi(p[1]) && !multi(p[2])) continue;
+      // A triangle of the input: its corners' own wedges.
+      const auto key = rotated(p);
+      auto it = std::lower_bound(keyed.begin(), keyed.end(), std::make_pair(key, 0u));
+      for (; it != keyed.end() && it->first == key; ++it)
+        if (used[it->second] != level) break;
+      if (it != keyed.end() && it->first == key) {
+        used[it->second] = level;
+        for (int j = 0; j < 3; ++j) cw[3 * (size_t)t + j] = wedge_in(it->second, p[j]);
+        continue;
+      }
+      // Else per corner: the input triangle around the vertex that shares an edge with this
+      // one, or lies most nearly in its direction.
+      double ct[3];
+      centroid(p, ct);
+      for (int j = 0; j < 3; ++j) {
+        const uint32_t v = p[j], na = p[(j + 1) % 3], nb = p[(j + 2) % 3];
+        if (!multi(v)) continue;
+        double d[3], dl = 0;
+        for (int k = 0; k < 3; ++k) {
+          d[k] = ct[k] - ws.q[3 * (size_t)v + k];
+          dl += d[k] * d[k];
+        }
+        double best = -INFINITY;
+        uint8_t w = 0;
+        for (uint32_t e = off[v]; e < off[v + 1]; ++e) {
+          const uint32_t i = list[e];
+          const uint32_t* ip = &ws.tris[3 * (size_t)i];
+          double ci[3], cl = 0, dot = 0;
+          centroid(ip, ci);
+          for (int k = 0; k < 3; ++k) {
+            ci[k] -= ws.q[3 * (size_t)v + k];
+            cl += ci[k] * ci[k];
+            dot += ci[k] * d[k];
+          }
+          double score = (dl > 0 && cl > 0) ? dot / std::sqrt(dl * cl) : 0.0;
+          for (int k = 0; k < 3; ++k)
+            if (ip[k] == na || ip[k] == nb) score += 4.0;
+          if (score > best) {
+            best = score;
+            w = wedge_in(i, v);
+          }
+        }
+        cw[3 * (size_t)t + j] = w;
+      }
+    }
+  }
+};
+
+}  // namespace
+
 std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
-                                                        int predictor, std::vector<std::vector<uint8_t>>* bytes) {
+                                                        int predictor, std::vector<std::vector<uint8_t>>* bytes,
+                                                        const WedgeSource* wsrc) {
   strata_header h;
   size_t need = 0, wsz = 0;
   if (strata_peek_header(stream.data(), stream.size(), &h, &need) != STRATA_OK ||
@@ -173,6 +314,13 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
   std::vector<uint32_t> idx(3 * (size_t)T), off((size_t)V + 1), list(3 * (size_t)T);
   AttrModels md;
   md.init();
+  WedgeModels wm;
+  wm.init();
+  const bool seams = a.wedges();
+  if (seams && (!wsrc || a.xoff.size() != (size_t)V + 1)) throw EncodeError("internal error: attributes: no wedge source");
+  std::unique_ptr<WedgeChooser> chooser(seams ? new WedgeChooser(a, *wsrc, V) : nullptr);
+  std::vector<uint8_t> cw;
+  uint32_t level = 0;
   std::vector<std::vector<uint8_t>> sections;
   const uint64_t work_limit = attr_work_limit(V, T);
   uint32_t prev = 0;
@@ -227,18 +375,25 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
         }
       }
     }
+    if (seams) chooser->choose(idx.data(), nt, level, cw);
+    ++level;
     std::vector<uint8_t> sec;
-    for (size_t cap = 64 + 4 * (size_t)(nv - prev) * a.L.comps;;) {
+    for (size_t cap = 64 + 4 * (size_t)(nv - prev) * a.L.comps + (seams ? 3 * (size_t)nt : 0);;) {
       sec.assign(cap, 0);
       ConnEncCoder c;
       c.rc.init(sec.data(), sec.size());
       ByteForm form;
       if (bytes) form.attach(c);
       AttrModels m2 = md;
+      WedgeModels w2 = wm;
       uint32_t pp[kAttrKinds] = {preds[0], preds[1], preds[2]};
       uint64_t work = 0;
-      const strata_status cs =
+      strata_status cs =
           attr_code(c, star, q.data(), a.L, m2, const_cast<uint16_t*>(a.val.data()), prev, nv, pp, &work, work_limit);
+      if (cs == STRATA_OK && seams)
+        cs = wedge_code(c, star, idx.data(), nt, a.L, w2, a.val.data(), const_cast<uint16_t*>(a.xval.data()),
+                        const_cast<uint32_t*>(a.xoff.data()), a.xoff[V], cw.data(), prev, nv, &work, work_limit);
+      if (cs == STRATA_E_LIMIT) throw EncodeError("the mesh's attribute seams need more work per level than a decoder allows");
       if (cs != STRATA_OK) throw EncodeError(std::string("internal error: attributes: ") + strata_status_name(cs));
       const size_t n = c.rc.finish();
       if (c.rc.overflow) {
@@ -247,6 +402,7 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       }
       sec.resize(n);
       md = m2;
+      wm = w2;
       if (bytes) bytes->push_back(form.take());
       break;
     }

@@ -12,15 +12,31 @@ namespace strata {
 
 struct AttrSet {
   AttrLayout L{};
-  uint32_t flags = 0;                // header flag bits (kFlagColors ...)
-  std::vector<uint16_t> val;         // L.comps per vertex
+  uint32_t flags = 0;                // header flag bits (kFlagColors ...; kFlagWedges with seams)
+  std::vector<uint16_t> val;         // L.comps per vertex: its wedge 0
   std::vector<uint8_t> descriptor;   // attr_descriptor_read's bytes
+  // Seams (kFlagWedges): the extra wedges of vertex v are xval records xoff[v] .. xoff[v+1]-1;
+  // corner_wedge: per corner of the input's triangles, the wedge it uses (0xFF: a dropped
+  // triangle's corner).
+  std::vector<uint32_t> xoff;
+  std::vector<uint16_t> xval;
+  std::vector<uint8_t> corner_wedge;
   bool present() const { return L.count > 0; }
+  bool wedges() const { return (flags & kFlagWedges) != 0; }
+};
+
+// The finest level's triangles with the wedges of their corners, in the stream's vertex ids,
+// and the finest positions: what the wedges of every level are chosen from.
+struct WedgeSource {
+  std::vector<uint32_t> tris;   // 3 per input triangle kept
+  std::vector<uint8_t> wedge;   // 3 per input triangle kept
+  std::vector<uint16_t> q;      // 3 per vertex
 };
 
 // Quantizes the attributes of the vertices kept (kept[i]: the input vertex of vertex i;
-// compact: its inverse, UINT32_MAX for dropped vertices). Per-corner attributes become
-// per-vertex; corners whose value differs from their vertex's first one are counted in a note.
+// compact: its inverse, UINT32_MAX for dropped vertices). Per-corner attributes (OBJ's vt/vn
+// indices) give each vertex one wedge per distinct quantized value among its corners: the
+// first corner's is wedge 0, in val.
 AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept, const std::vector<uint32_t>& compact,
                             const EncodeOptions& opt, std::vector<std::string>& notes);
 
@@ -29,8 +45,13 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
 // predictor: -1 picks the cheapest per level and channel, else that one (normal-only
 // predictors fall back to the mean on the other channels).
 // bytes (optional): each section's byte form (the zstd profile), from the same symbols.
+// With seams (a.wedges()) ws gives the finest level's corners, a.xoff and a.xval are in the
+// stream's vertex order too, and each level's corners take the wedge of the input corner they
+// are (a level triangle that is an input triangle) or else of the input corner of the same
+// vertex that lies most nearly in the same direction.
 std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
                                                         int predictor = -1,
-                                                        std::vector<std::vector<uint8_t>>* bytes = nullptr);
+                                                        std::vector<std::vector<uint8_t>>* bytes = nullptr,
+                                                        const WedgeSource* ws = nullptr);
 
 }  // namespace strata

@@ -1129,12 +1129,14 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     }
     h = Header{};
     h.version_major = kVersionMajor;
-    h.version_minor = z ? 1 : 0;  // the oldest minor version that has what the stream uses
+    const bool seams = attr && attrs.wedges();
+    h.version_minor = seams ? 2 : z ? 1 : 0;  // the oldest minor version that has what the stream uses
     h.flags = (contracted ? kFlagContraction : 0) | (attr ? attrs.flags : 0) | (z ? kFlagZstd : 0);
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;
     if (unpacked > 0xFFFFFFFFu) throw EncodeError("a packet's byte form exceeds 4 GiB: too large for the zstd profile");
     h.vertex_count = V;
     h.triangle_count = T;
+    h.wedge_count = seams ? V + attrs.xoff[V] : 0;
     h.level_count = 1 + CL + NL;
     h.packet_count = (uint32_t)pk.size();
     h.contraction_levels = CL;
@@ -1182,7 +1184,31 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     const uint32_t S = attrs.L.comps;
     for (uint32_t d = 0; d < V; ++d)
       std::memcpy(&in_order.val[(size_t)d * S], &attrs.val[(size_t)L.old_of_new[dec_to_fine[d]] * S], S * sizeof(uint16_t));
-    attr_sections = code_attribute_levels(out, in_order, opt.attribute_predictor, zstd ? &attr_bytes : nullptr);
+    // Seams: the extra wedges in the stream's vertex order, and the input's corners in its ids.
+    WedgeSource wsrc;
+    if (attrs.wedges()) {
+      in_order.xoff.assign((size_t)V + 1, 0);
+      in_order.xval.clear();
+      for (uint32_t d = 0; d < V; ++d) {
+        const uint32_t k = L.old_of_new[dec_to_fine[d]];
+        in_order.xoff[d + 1] = in_order.xoff[d] + (attrs.xoff[k + 1] - attrs.xoff[k]);
+        in_order.xval.insert(in_order.xval.end(), attrs.xval.begin() + (size_t)attrs.xoff[k] * S,
+                             attrs.xval.begin() + (size_t)attrs.xoff[k + 1] * S);
+      }
+      for (size_t t = 0; 3 * t + 2 < mesh.triangles.size(); ++t) {
+        const size_t c = 3 * t;
+        if (attrs.corner_wedge[c] == 0xFF) continue;
+        for (int j = 0; j < 3; ++j) {
+          wsrc.tris.push_back(fine_to_dec[L.new_of_old[compact[mesh.triangles[c + j]]]]);
+          wsrc.wedge.push_back(attrs.corner_wedge[c + j]);
+        }
+      }
+      wsrc.q.resize(3 * (size_t)V);
+      for (uint32_t d = 0; d < V; ++d)
+        for (int k = 0; k < 3; ++k) wsrc.q[3 * (size_t)d + k] = qf[3 * (size_t)dec_to_fine[d] + k];
+    }
+    attr_sections = code_attribute_levels(out, in_order, opt.attribute_predictor, zstd ? &attr_bytes : nullptr,
+                                          attrs.wedges() ? &wsrc : nullptr);
     const std::vector<std::vector<uint8_t>>& sections = attr_sections;
     out = assemble(&sections, false, nullptr);
     st.attribute_flags = attrs.flags;
@@ -1193,6 +1219,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       st.attribute_bytes += sections[i].size();
     }
     attrs.val = std::move(in_order.val);
+    attrs.xoff = std::move(in_order.xoff);
+    attrs.xval = std::move(in_order.xval);
   }
   // 7c. The zstd profile: the same packets from the sections' byte forms, each one zstd frame.
   if (zstd) {
@@ -1258,52 +1286,87 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     if (strata_peek_header(out.data(), out.size(), &ph, &need) != STRATA_OK || strata_workspace_size(&ph, &ws) != STRATA_OK)
       throw EncodeError("internal error: the stream header does not parse");
     std::unique_ptr<uint8_t, decltype(&std::free)> wsmem((uint8_t*)std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (ws + 15) & ~(size_t)15), &std::free);
-    std::vector<float> pos_out(3 * (size_t)V);
-    std::vector<uint32_t> idx_out(3 * (size_t)T);
-    std::vector<uint16_t> q_out(3 * (size_t)V);
+    // With seams the output has a vertex per wedge (W), each naming its stream vertex.
+    const uint32_t W = attrs.wedges() ? V + attrs.xoff[V] : V;
+    std::vector<float> pos_out(3 * (size_t)W);
+    std::vector<uint32_t> idx_out(3 * (size_t)T), src_out(W);
+    std::vector<uint16_t> q_out(3 * (size_t)W);
     strata_mesh_view view{};
     view.positions = pos_out.data();
-    view.vertex_capacity = V;
+    view.vertex_capacity = W;
     view.indices = idx_out.data();
     view.index_size = 4;
     view.triangle_capacity = T;
+    view.source_vertices = src_out.data();
     // Attributes: each channel exported as the decoder's own dequantization of the records.
     std::vector<float> attr_out[kAttrKinds];
     for (uint32_t ci = 0; ci < attrs.L.count; ++ci) {
       const AttrChannel& ch = attrs.L.ch[ci];
       const size_t per = ch.kind == kAttrColor ? ch.comps : ch.kind == kAttrNormal ? 3 : 2;
-      attr_out[ci].assign(per * V, -7.0f);
+      attr_out[ci].assign(per * W, -7.0f);
       (ch.kind == kAttrColor ? view.colors : ch.kind == kAttrNormal ? view.normals : view.uvs) = attr_out[ci].data();
     }
     strata_status ds = strata_decode_quantized(out.data(), out.size(), wsmem.get(), ws, &view, q_out.data());
     if (ds != STRATA_OK) throw EncodeError(std::string("internal error: verification decode failed: ") + strata_status_name(ds));
+    if (view.vertex_count != W) throw EncodeError("internal error: verification decode gives another vertex count");
+    // Output vertex o is wedge x of stream vertex src_out[o]: its record.
+    std::vector<uint32_t> wedge_of(W, 0);
+    std::vector<uint16_t> rec((size_t)W * std::max<uint32_t>(attrs.L.comps, 1));
+    for (uint32_t o = 0; o < W; ++o) {
+      const uint32_t d = src_out[o];
+      if (d >= V) throw EncodeError("internal error: verification decode gives a bad source vertex");
+      const uint32_t x = attrs.wedges() ? o - (d + attrs.xoff[d]) : 0;
+      if (attrs.wedges() && x > attrs.xoff[d + 1] - attrs.xoff[d]) throw EncodeError("internal error: verification: wedge order");
+      wedge_of[o] = x;
+      if (attrs.L.comps)
+        std::memcpy(&rec[(size_t)o * attrs.L.comps],
+                    x == 0 ? &attrs.val[(size_t)d * attrs.L.comps] : &attrs.xval[(size_t)(attrs.xoff[d] + x - 1) * attrs.L.comps],
+                    attrs.L.comps * sizeof(uint16_t));
+    }
     // The same dequantization, compiled here and in the decoder: equal but for the last bits
     // where one build contracts a multiply-add and the other does not (aarch64's default).
     for (uint32_t ci = 0; ci < attrs.L.count; ++ci) {
       std::vector<float> want(attr_out[ci].size());
-      attr_export(attrs.L, attrs.L.ch[ci], attrs.val.data(), V, want.data());
+      attr_export(attrs.L, attrs.L.ch[ci], rec.data(), W, want.data());
       for (size_t i = 0; i < want.size(); ++i)
         if (!(std::fabs(want[i] - attr_out[ci][i]) <= 1e-5f * (1.0f + std::fabs(want[i]))))
           throw EncodeError("internal error: verification decode gives other attributes");
     }
-    for (uint32_t d = 0; d < V; ++d)
+    for (uint32_t o = 0; o < W; ++o)
       for (int k = 0; k < 3; ++k)
-        if (q_out[3 * (size_t)d + k] != qf[3 * (size_t)dec_to_fine[d] + k])
+        if (q_out[3 * (size_t)o + k] != qf[3 * (size_t)dec_to_fine[src_out[o]] + k])
           throw EncodeError("internal error: verification decode gives other positions");
-    // The multiset of oriented triangles must be the input's.
-    auto canon = [](const std::vector<uint32_t>& t) {
-      std::vector<std::array<uint32_t, 3>> r(t.size() / 3);
+    // The multiset of oriented triangles, with the wedge of every corner, must be the input's.
+    using Key = std::array<uint32_t, 6>;
+    auto canon = [](const std::vector<uint32_t>& t, const std::vector<uint32_t>& w) {
+      std::vector<Key> r(t.size() / 3);
       for (size_t i = 0; i < r.size(); ++i) {
         const uint32_t* p = &t[3 * i];
         int mj = (p[1] < p[0] && p[1] < p[2]) ? 1 : (p[2] < p[0] && p[2] < p[1]) ? 2 : 0;
-        r[i] = {p[mj], p[(mj + 1) % 3], p[(mj + 2) % 3]};
+        for (int j = 0; j < 3; ++j) {
+          r[i][2 * j] = p[(mj + j) % 3];
+          r[i][2 * j + 1] = w[3 * i + (mj + j) % 3];
+        }
       }
       std::sort(r.begin(), r.end());
       return r;
     };
-    std::vector<uint32_t> want(ft.size());
+    std::vector<uint32_t> got(3 * (size_t)T), got_w(3 * (size_t)T);
+    for (size_t i = 0; i < got.size(); ++i) {
+      if (idx_out[i] >= W) throw EncodeError("internal error: verification decode gives a bad index");
+      got[i] = src_out[idx_out[i]];
+      got_w[i] = wedge_of[idx_out[i]];
+    }
+    std::vector<uint32_t> want(ft.size()), want_w(ft.size(), 0);
     for (size_t i = 0; i < ft.size(); ++i) want[i] = fine_to_dec[ft[i]];
-    if (canon(idx_out) != canon(want)) throw EncodeError("internal error: decoded triangles differ from the input");
+    if (attrs.wedges()) {
+      // ft lists the kept triangles in input order: their corners' wedges, in the same order.
+      size_t n = 0;
+      for (size_t c = 0; c < attrs.corner_wedge.size() && n < want_w.size(); ++c)
+        if (attrs.corner_wedge[c] != 0xFF) want_w[n++] = attrs.corner_wedge[c];
+      if (n != want_w.size()) throw EncodeError("internal error: verification: corner count");
+    }
+    if (canon(got, got_w) != canon(want, want_w)) throw EncodeError("internal error: decoded triangles differ from the input");
   }
   if (stats_out) *stats_out = std::move(st);
   return out;

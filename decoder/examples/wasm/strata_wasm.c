@@ -95,14 +95,14 @@ int32_t EXPORT(strata_wasm_decode)(const void* data, uint32_t size, uint32_t max
   uint32_t* idx = NULL;
   if (s == STRATA_OK) {
     ws = strata_wasm_alloc((uint32_t)ws_size);
-    pos = (float*)strata_wasm_alloc(h.vertex_count * 12u);
+    pos = (float*)strata_wasm_alloc(h.output_vertex_count * 12u);
     idx = (uint32_t*)strata_wasm_alloc(h.triangle_count * 12u);
     if (!ws || !pos || !idx) s = STRATA_E_WORKSPACE;
   }
   if (s == STRATA_OK) {
     strata_mesh_view out = {0};
     out.positions = pos;
-    out.vertex_capacity = h.vertex_count;
+    out.vertex_capacity = h.output_vertex_count;
     out.indices = idx;
     out.index_size = 4;
     out.triangle_capacity = h.triangle_count;
@@ -184,7 +184,7 @@ int32_t EXPORT(strata_wasm_stream_open)(const void* data, uint32_t size) {
   void* ws = NULL;
   if (s == STRATA_OK) {
     ws = strata_wasm_alloc((uint32_t)ws_size);
-    stream_pos = (float*)strata_wasm_alloc(stream_header.vertex_count * 12u);
+    stream_pos = (float*)strata_wasm_alloc(stream_header.output_vertex_count * 12u);
     stream_idx = (uint32_t*)strata_wasm_alloc(stream_header.triangle_count * 12u);
     if (!ws || !stream_pos || !stream_idx) s = STRATA_E_WORKSPACE;
   }
@@ -218,7 +218,7 @@ int32_t EXPORT(strata_wasm_stream_export)(void) {
   if (!stream_decoder) return stream_done(STRATA_E_STATE);
   strata_mesh_view out = {0};
   out.positions = stream_pos;
-  out.vertex_capacity = stream_header.vertex_count;
+  out.vertex_capacity = stream_header.output_vertex_count;
   out.indices = stream_idx;
   out.index_size = 4;
   out.triangle_capacity = stream_header.triangle_count;

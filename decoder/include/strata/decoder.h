@@ -8,9 +8,9 @@
  *   if (strata_peek_header(data, size, &h, &need) != STRATA_OK) ...;   // NEED_INPUT: need bytes
  *   size_t ws_size; strata_workspace_size(&h, &ws_size);
  *   void* ws = aligned_alloc(STRATA_WORKSPACE_ALIGN, ws_size);          // or a static buffer
- *   float* pos = ...;  uint32_t* idx = ...;   // h.vertex_count * 3 floats, h.triangle_count * 3
+ *   float* pos = ...;  uint32_t* idx = ...;   // h.output_vertex_count * 3 floats, h.triangle_count * 3
  *   strata_mesh_view out = {0};
- *   out.positions = pos; out.vertex_capacity = h.vertex_count;
+ *   out.positions = pos; out.vertex_capacity = h.output_vertex_count;
  *   out.indices = idx; out.index_size = 4; out.triangle_capacity = h.triangle_count;
  *   strata_status s = strata_decode(data, size, ws, ws_size, &out);
  *
@@ -47,6 +47,9 @@ typedef struct strata_header {
   uint32_t header_bytes;       /* this header's length: the first packet starts here */
   uint32_t unpacked_bytes;     /* STRATA_FLAG_ZSTD: the largest sum of one packet's decompressed
                                 * sections (the workspace holds one such buffer); else 0 */
+  uint32_t output_vertex_count; /* vertices an export of the finest level writes: vertex_count,
+                                 * plus with STRATA_FLAG_WEDGES the duplicates at attribute seams.
+                                 * Size vertex buffers (vertex_capacity) with this. */
 } strata_header;
 
 /* The stream starts from a contracted base: levels 1 .. contraction_levels undo triangle
@@ -64,6 +67,12 @@ typedef struct strata_header {
  * (through ZSTD_initStaticDCtx inside the workspace); one built without it answers such a
  * stream with STRATA_E_UNSUPPORTED. */
 #define STRATA_FLAG_ZSTD 32u
+/* Attribute seams (format 2.2): a vertex may carry several attribute values ("wedges", e.g. the
+ * two texture coordinates of a vertex on a UV seam); every triangle corner uses one of its
+ * vertex's wedges. An export then writes one output vertex per wedge (positions duplicated,
+ * in a stable order: a vertex's wedges are consecutive, vertices in stream order) and indices
+ * into those, so seams stay sharp at every level and the surface does not crack. */
+#define STRATA_FLAG_WEDGES 64u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */
@@ -113,6 +122,10 @@ typedef struct strata_mesh_view {
   float* parent_colors;
   float* parent_normals;
   float* parent_uvs;
+  /* Optional (may be NULL): vertex_capacity entries, per output vertex the stream vertex whose
+   * position it carries (with STRATA_FLAG_WEDGES several output vertices share one; else the
+   * identity). */
+  uint32_t* source_vertices;
 } strata_mesh_view;
 
 /* One-shot decode of a whole stream into caller buffers. The workspace must be aligned to
@@ -235,7 +248,7 @@ strata_status strata_check_limits(const strata_header* header, const strata_limi
 
 /* A compile-time upper bound of strata_workspace_bound, for static arrays (tested to hold). */
 #define STRATA_WORKSPACE_BOUND(V, T, P) \
-  ((size_t)(T) * 36u + (size_t)(V) * 64u + (size_t)(P) + (size_t)128000u)
+  ((size_t)(T) * 39u + (size_t)(V) * 68u + (size_t)(P) + (size_t)132000u)
 
 #ifdef __cplusplus
 }

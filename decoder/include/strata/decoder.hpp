@@ -94,6 +94,7 @@ struct MeshView {
   float* parent_colors = nullptr;
   float* parent_normals = nullptr;
   float* parent_uvs = nullptr;
+  uint32_t* source_vertices = nullptr;  // optional: per output vertex, its stream vertex (seams)
 };
 
 namespace detail {
@@ -114,6 +115,7 @@ inline strata_mesh_view to_c(const MeshView<Index>& m) noexcept {
   v.parent_colors = m.parent_colors;
   v.parent_normals = m.parent_normals;
   v.parent_uvs = m.parent_uvs;
+  v.source_vertices = m.source_vertices;
   return v;
 }
 template <class Index>

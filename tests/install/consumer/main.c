@@ -42,9 +42,9 @@ int main(int argc, char** argv) {
   }
   /* 16 extra bytes so the workspace can be aligned by hand (C99 has no aligned_alloc). */
   ws = malloc(ws_size + STRATA_WORKSPACE_ALIGN);
-  out.positions = (float*)malloc(12 * ((size_t)h.vertex_count + 1));
+  out.positions = (float*)malloc(12 * ((size_t)h.output_vertex_count + 1));
   out.indices = malloc(12 * ((size_t)h.triangle_count + 1));
-  out.vertex_capacity = h.vertex_count;
+  out.vertex_capacity = h.output_vertex_count;
   out.triangle_capacity = h.triangle_count;
   out.index_size = 4;
   if (ws && out.positions && out.indices) {
