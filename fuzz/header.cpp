@@ -111,13 +111,17 @@ bool reference_accepts(const uint8_t* d) {
   const uint64_t Vb = f.leb(32), Tb = f.leb(32), E = f.leb(32), C = f.leb(32), BC = f.leb(32), CL = f.leb(32);
   // 2.1: with flag bit 5 (the zstd profile), unpacked_bytes, at least 1.
   const uint64_t U = (flags & 32) ? f.leb(32) : 1;
-  // The fields end at the CRC (2.0 and 2.1); a later minor version may append fields.
-  if (f.bad || (minor <= 1 && f.n != f.end)) return false;
+  // 2.2: with flag bit 6 (attribute seams), wedge_count.
+  const uint64_t W = (flags & 64) ? f.leb(32) : 0;
+  // The fields end at the CRC (2.0 to 2.2); a later minor version may append fields.
+  if (f.bad || (minor <= 2 && f.n != f.end)) return false;
   // Flag bit 0: a contracted base, with base_contour_count and contraction_levels.
   // Bits 1..4: colors, their alpha (only with colors), normals, uvs. Bit 5: the zstd profile,
   // which a decoder built without zstd refuses (E_UNSUPPORTED).
   const bool contracted = (flags & 1) != 0;
-  if (flags > 63 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
+  if (flags > 127 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
+  // Bit 6: wedges hold attributes; at least one per vertex, each used by a corner (W <= 3T).
+  if ((flags & 64) && (!(flags & 30) || W < V || W > 3 * T)) return false;
   if ((flags & 32) && !(strata_supported_flags() & STRATA_FLAG_ZSTD)) return false;
   if (!contracted && (BC || CL)) return false;
   if (C < 1 || C > V) return false;  // contours of the finest level
@@ -146,7 +150,9 @@ bool reference_accepts(const uint8_t* d) {
 bool counts_valid(const strata_header& h) {
   return h.vertex_count <= kMaxCount && h.triangle_count <= kMaxCount && h.base_vertex_count <= h.vertex_count &&
          h.base_triangle_count <= h.triangle_count && (uint64_t)h.extra_edges <= 3ull * h.base_triangle_count &&
-         h.contour_count <= h.vertex_count && h.base_contour_count <= h.base_vertex_count;
+         h.contour_count <= h.vertex_count && h.base_contour_count <= h.base_vertex_count &&
+         (!(h.flags & STRATA_FLAG_WEDGES) ||
+          (h.output_vertex_count >= h.vertex_count && (uint64_t)h.output_vertex_count <= 3ull * h.triangle_count));
 }
 
 void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
@@ -159,7 +165,8 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
   // Any sane layout: 64 bytes per element, plus 1 MiB for fixed tables and red zones.
   // The zstd profile adds its context (under 1 MiB) and its buffer of unpacked_bytes.
   const uint64_t ceiling = 64 * (V + T + Vb + E + (uint64_t)h.contour_count + h.base_contour_count) + (1u << 20) +
-                           ((h.flags & STRATA_FLAG_ZSTD) ? h.unpacked_bytes + (1ull << 20) : 0);
+                           ((h.flags & STRATA_FLAG_ZSTD) ? h.unpacked_bytes + (1ull << 20) : 0) +
+                           ((h.flags & STRATA_FLAG_WEDGES) ? 64ull * h.output_vertex_count : 0);
   if (counts_valid(h) && ceiling <= (uint64_t)SIZE_MAX) FUZZ_CHECK(s == STRATA_OK);
   if (s != STRATA_OK) {
     FUZZ_CHECK(s == STRATA_E_LIMIT);
@@ -169,7 +176,7 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
 }
 
 void check_accepted(const strata_header& h) {
-  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 63 && h.level_count >= 1 &&
+  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 127 && h.level_count >= 1 &&
              h.packet_count == h.level_count + 1 +
                                    ((h.flags & STRATA_FLAG_CONTRACTION) && h.contraction_levels + 1 < h.level_count));
   FUZZ_CHECK(h.vertex_count >= 3 && h.vertex_count <= kMaxCount);
@@ -181,6 +188,9 @@ void check_accepted(const strata_header& h) {
   FUZZ_CHECK(h.position_bits >= 8 && h.position_bits <= 16);
   FUZZ_CHECK(h.max_packet_bytes > 0);
   FUZZ_CHECK((h.flags & STRATA_FLAG_ZSTD) ? h.unpacked_bytes >= 1 : h.unpacked_bytes == 0);
+  FUZZ_CHECK((h.flags & STRATA_FLAG_WEDGES) ? h.output_vertex_count >= h.vertex_count &&
+                                                   (uint64_t)h.output_vertex_count <= 3ull * h.triangle_count
+                                             : h.output_vertex_count == h.vertex_count);
   FUZZ_CHECK(h.stream_bytes >= h.header_bytes + 6ull * h.packet_count);
   FUZZ_CHECK(h.stream_bytes <=
              h.header_bytes + (uint64_t)h.packet_count * (5 + leb_bytes(h.max_packet_bytes) + (uint64_t)h.max_packet_bytes));

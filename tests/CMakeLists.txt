@@ -80,6 +80,11 @@ add_test(NAME cli_round_trip
   COMMAND ${CMAKE_COMMAND} -DSTRATA=${STRATA_CLI} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_round_trip.cmake)
 
+# Attribute seams through the command line: OBJ vt/vn indices -> wedges -> OBJ again.
+add_test(NAME cli_seams
+  COMMAND ${CMAKE_COMMAND} -DSTRATA=${STRATA_CLI} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/data/example/uv_sphere.obj
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_seams -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_seams.cmake)
+
 # strata render: a deterministic PNG of the right size; bad options refused.
 add_test(NAME cli_render
   COMMAND ${CMAKE_COMMAND} -DSTRATA=${STRATA_CLI} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/data/example/bumpy_torus.off

@@ -46,7 +46,7 @@ int fail(const char* path, const char* what, strata::Status s) {
 template <class Index>
 int decode_and_print(const char* path, const void* data, size_t size, const strata::Header& h, size_t ws_size) {
   Block ws_block(ws_size + STRATA_WORKSPACE_ALIGN);
-  Block positions(3 * sizeof(float) * (size_t)h.vertex_count);
+  Block positions(3 * sizeof(float) * (size_t)h.output_vertex_count);
   Block indices(3 * sizeof(Index) * (size_t)h.triangle_count);
   if (!ws_block.p || !positions.p || !indices.p) {
     fprintf(stderr, "%s: out of memory\n", path);
@@ -55,7 +55,7 @@ int decode_and_print(const char* path, const void* data, size_t size, const stra
   // malloc does not promise STRATA_WORKSPACE_ALIGN: align by hand.
   void* ws = (void*)(((uintptr_t)ws_block.p + STRATA_WORKSPACE_ALIGN - 1) & ~(uintptr_t)(STRATA_WORKSPACE_ALIGN - 1));
 
-  strata::MeshView<Index> out{(float*)positions.p, h.vertex_count, (Index*)indices.p, h.triangle_count};
+  strata::MeshView<Index> out{(float*)positions.p, h.output_vertex_count, (Index*)indices.p, h.triangle_count};
   const strata::Status s = strata::decode(data, size, ws, ws_size, out);
   if (s != strata::Status::ok) return fail(path, "decode", s);
 
@@ -101,6 +101,6 @@ int main(int argc, char** argv) {
   s = strata::workspace_size(h, ws_size);
   if (s != strata::Status::ok) return fail(path, "workspace size", s);
 
-  if (h.vertex_count <= 65536u) return decode_and_print<uint16_t>(path, data.p, size, h, ws_size);
+  if (h.output_vertex_count <= 65536u) return decode_and_print<uint16_t>(path, data.p, size, h, ws_size);
   return decode_and_print<uint32_t>(path, data.p, size, h, ws_size);
 }

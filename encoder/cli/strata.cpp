@@ -514,12 +514,13 @@ int cmd_info(const Args& a) {
   }
   if (a.json) {
     std::printf("{\n  \"file\": \"%s\",\n  \"version\": \"%u.%u\",\n  \"profile\": \"%s\",\n  \"vertices\": %u,\n  \"triangles\": %u,\n"
-                "  \"bytes\": %zu,\n  \"header_bytes\": %zu,\n  \"connectivity_bytes\": %zu,\n  \"geometry_bytes\": %zu,\n"
+                "  \"output_vertices\": %u,\n  \"bytes\": %zu,\n  \"header_bytes\": %zu,\n  \"connectivity_bytes\": %zu,\n  \"geometry_bytes\": %zu,\n"
                 "  \"attribute_bytes\": %zu,\n"
                 "  \"bits_per_triangle\": %.4f,\n  \"connectivity_bits\": %.4f,\n  \"geometry_bits\": %.4f,\n"
                 "  \"position_bits\": %u,\n  \"packets\": %u,\n  \"max_packet_bytes\": %u,\n"
                 "  \"workspace_bytes\": %zu,\n  \"workspace_bytes_per_triangle\": %.2f,\n  \"levels\": [\n",
-                a.pos[0].c_str(), r.h.version_major, r.h.version_minor, (r.h.flags & STRATA_FLAG_ZSTD) ? "zstd" : "range", r.h.vertex_count, r.h.triangle_count, d.size(),
+                a.pos[0].c_str(), r.h.version_major, r.h.version_minor, (r.h.flags & STRATA_FLAG_ZSTD) ? "zstd" : "range", r.h.vertex_count, r.h.triangle_count,
+                r.h.output_vertex_count, d.size(),
                 header, csum, gsum, asum, 8.0 * d.size() / T, 8.0 * csum / T, 8.0 * gsum / T, r.h.position_bits,
                 r.h.packet_count, r.h.max_packet_bytes, r.workspace, r.workspace / T);
     for (size_t i = 0; i < lv.size(); ++i)
@@ -537,8 +538,12 @@ int cmd_info(const Args& a) {
                 (r.h.flags & (STRATA_FLAG_COLORS | STRATA_FLAG_NORMALS | STRATA_FLAG_UVS)) ? ", attributes:" : "",
                 (r.h.flags & STRATA_FLAG_COLORS) ? ((r.h.flags & STRATA_FLAG_COLOR_ALPHA) ? " RGBA colors" : " RGB colors") : "",
                 (r.h.flags & STRATA_FLAG_NORMALS) ? " normals" : "", (r.h.flags & STRATA_FLAG_UVS) ? " uvs" : "");
-    std::printf("  vertices       %u\n  triangles      %u\n  position bits  %u (step %g)\n", r.h.vertex_count,
-                r.h.triangle_count, r.h.position_bits, (double)r.h.position_step);
+    std::printf("  vertices       %u\n", r.h.vertex_count);
+    if (r.h.flags & STRATA_FLAG_WEDGES)
+      std::printf("  seams          %u output vertices: %u wedges more than one per vertex (attribute seams)\n",
+                  r.h.output_vertex_count, r.h.output_vertex_count - r.h.vertex_count);
+    std::printf("  triangles      %u\n  position bits  %u (step %g)\n", r.h.triangle_count, r.h.position_bits,
+                (double)r.h.position_step);
     std::printf("  bytes          %zu (%.2f bits/triangle)\n", d.size(), 8.0 * d.size() / T);
     std::printf("    header+framing %6zu\n    connectivity   %6zu (%.2f bits/triangle)\n    geometry       %6zu (%.2f bits/triangle)\n",
                 header, csum, 8.0 * csum / T, gsum, 8.0 * gsum / T);
