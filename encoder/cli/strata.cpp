@@ -3,6 +3,7 @@
 //   strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N]
 //   strata info IN.strata [--json]
 //   strata render IN.strata -o OUT.png [--levels 0,2,last|all] [--size WxH] [--edges] [--smooth] [--view az,el]
+//                 [--uv-checker N]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -33,7 +34,7 @@ int usage(FILE* f) {
                "  strata info IN.strata [--json]\n"
                "  strata bench IN.strata [--json] [--repeat R]\n"
                "  strata render IN.strata -o OUT.png [--levels 0,2,last|all] [--size WxH] [--edges] [--smooth]\n"
-               "                [--view AZ,EL]\n");
+               "                [--view AZ,EL] [--uv-checker N]  (N squares per uv unit: the texture mapping and its seams)\n");
   return f == stderr ? 2 : 0;
 }
 
@@ -141,6 +142,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--view") parse_view(value(), &a.render.azimuth, &a.render.elevation);
     else if (s == "--edges") a.render.edges = true;
     else if (s == "--smooth") a.render.smooth = true;
+    else if (s == "--uv-checker") a.render.uv_checker = (int)std::stol(value());
     else if (!s.empty() && s[0] == '-') throw std::runtime_error("unknown option " + s);
     else a.pos.push_back(s);
   }

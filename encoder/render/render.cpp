@@ -67,6 +67,10 @@ std::vector<LevelMesh> decode_levels(const uint8_t* data, size_t size, const std
     v.indices = m.indices.data();
     v.index_size = 4;
     v.triangle_capacity = h.triangle_count;
+    if (h.flags & STRATA_FLAG_UVS) {
+      m.uvs.resize(2 * (size_t)h.output_vertex_count);
+      v.uvs = m.uvs.data();
+    }
     strata_decode_options o{k, 0};
     strata_decode_result r{};
     s = strata_decode_ex(data, size, ws.get(), ws_size, &o, &v, nullptr, &r);
@@ -81,6 +85,7 @@ std::vector<LevelMesh> decode_levels(const uint8_t* data, size_t size, const std
     m.stream_bytes = size;
     m.positions.resize(3 * (size_t)v.vertex_count);
     m.indices.resize(3 * (size_t)v.triangle_count);
+    if (!m.uvs.empty()) m.uvs.resize(2 * (size_t)v.vertex_count);
     out.push_back(std::move(m));
   }
   return out;
@@ -188,6 +193,7 @@ Image rasterize(const LevelMesh& m, const Camera& cam, const RenderOptions& o, i
     for (size_t i = 0; i < V; ++i) vshade[i] = lambert(vn[i]);
   }
   const double edge_px = 0.7 * kSuper;  // edge overlay half-width, supersampled pixels
+  const bool checker = o.uv_checker > 0 && m.uvs.size() == 2 * V;
   for (size_t t = 0; t < T; ++t) {
     uint32_t f[3] = {m.indices[3 * t], m.indices[3 * t + 1], m.indices[3 * t + 2]};
     if (f[0] >= V || f[1] >= V || f[2] >= V) continue;
@@ -230,7 +236,16 @@ Image rasterize(const LevelMesh& m, const Camera& cam, const RenderOptions& o, i
         float& zb = zbuf[(size_t)py * w + px];
         if (!(depth > zb)) continue;
         zb = depth;
-        const double in = o.smooth ? b0 * vshade[f[0]] + b1 * vshade[f[1]] + b2 * vshade[f[2]] : flat;
+        double in = o.smooth ? b0 * vshade[f[0]] + b1 * vshade[f[1]] + b2 * vshade[f[2]] : flat;
+        if (checker) {
+          // The uv at this pixel (affine across the triangle), dark and light squares.
+          const float* u0 = &m.uvs[2 * (size_t)f[0]];
+          const float* u1 = &m.uvs[2 * (size_t)f[1]];
+          const float* u2 = &m.uvs[2 * (size_t)f[2]];
+          const double u = b0 * u0[0] + b1 * u1[0] + b2 * u2[0], v = b0 * u0[1] + b1 * u1[1] + b2 * u2[1];
+          const long cu = (long)std::floor(u * o.uv_checker), cv = (long)std::floor(v * o.uv_checker);
+          if ((cu + cv) & 1) in *= 0.45;
+        }
         img.set(px, py, shade(in));
         if (o.edges) {
           // Distance to the nearest edge, in supersampled pixels (edge function / 16 / length * 16).
