@@ -245,11 +245,15 @@ inline strata::Mesh soup(int vertices, int triangles, uint32_t seed) {
 // spherical texture coordinates around the z axis (the corners of a triangle that straddles the
 // wrap take u + 1: a UV seam along a meridian), and normals that are smooth above the
 // equator and flat below it (every corner of a lower triangle has its face's normal: hard
-// edges). Values are stored once per corner (corners[c] == c).
+// edges). Values are stored once per corner (corners[c] == c). Colors stay per vertex (a
+// smooth function of the position).
 inline strata::Mesh& with_seams(strata::Mesh& m) {
   const double pi = 3.14159265358979323846;
   const size_t C = m.triangles.size();
   m.colors = {}, m.normals = {}, m.uvs = {};
+  m.colors.components = 3;
+  for (size_t i = 0; i < m.vertex_count(); ++i)
+    for (int k = 0; k < 3; ++k) m.colors.values.push_back((float)(0.5 + 0.45 * std::sin(2.0 * m.positions[3 * i + k] + k)));
   m.uvs.components = 2;
   m.normals.components = 3;
   m.uvs.corners.resize(C);

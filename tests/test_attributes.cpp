@@ -278,7 +278,7 @@ bool close(const std::array<float, 5>& a, const float* uv, const float* n) {
 
 }  // namespace
 
-TEST_CASE("attribute seams: per-corner uvs and normals stay sharp and uncracked on every level", "[attributes][seams]") {
+TEST_CASE("attribute seams: per-corner uvs and normals (and per-vertex colors) stay sharp and uncracked on every level", "[attributes][seams]") {
   strata::Mesh m = meshgen::sphere(16, 24);
   meshgen::with_seams(m);
   for (bool preserve : {false, true}) {
@@ -329,6 +329,12 @@ TEST_CASE("attribute seams: per-corner uvs and normals stay sharp and uncracked 
     }
     CHECK(matched == 3 * m.triangle_count());
     // The output vertices of one stream vertex have different values (no needless duplicates).
+    // Colors are per vertex: every wedge of a vertex has its color, within the 8-bit step.
+    for (size_t o = 0; o < d.sources.size(); ++o) {
+      size_t in = 0;
+      while (st.new_index[in] != d.sources[o]) ++in;
+      for (int k = 0; k < 3; ++k) CHECK(std::fabs(d.colors[3 * o + k] - m.colors.values[3 * in + k]) <= 0.5f / 255 + 1e-6f);
+    }
     for (size_t o = 1; o < d.sources.size(); ++o)
       if (d.sources[o] == d.sources[o - 1])
         CHECK((d.uvs[2 * o] != d.uvs[2 * o - 2] || d.uvs[2 * o + 1] != d.uvs[2 * o - 1] ||
@@ -337,6 +343,8 @@ TEST_CASE("attribute seams: per-corner uvs and normals stay sharp and uncracked 
     // Every level: output vertices of one stream vertex share its position (no crack), and
     // every corner carries one of its vertex's input values (seams stay sharp: nothing is
     // blended across them). Levels grow; the geomorph starts are finite.
+    std::vector<uint32_t> fine_first(d.h.vertex_count, UINT32_MAX);
+    for (size_t o = d.sources.size(); o-- > 0;) fine_first[d.sources[o]] = (uint32_t)o;
     uint32_t prev_out = 0;
     for (uint32_t k = 0; k < d.h.level_count; ++k) {
       INFO("level " << k);
@@ -352,6 +360,9 @@ TEST_CASE("attribute seams: per-corner uvs and normals stay sharp and uncracked 
         if (first[l.sources[o]] == UINT32_MAX) first[l.sources[o]] = o;
         for (int q = 0; q < 3; ++q) REQUIRE(l.positions[3 * (size_t)o + q] == l.positions[3 * (size_t)first[l.sources[o]] + q]);
         for (int q = 0; q < 2; ++q) REQUIRE(std::isfinite(l.parent_uvs[2 * (size_t)o + q]));
+        // The vertex's color, as the finest level has it.
+        const uint32_t fo = fine_first[l.sources[o]];
+        for (int q = 0; q < 3; ++q) REQUIRE(l.colors[3 * (size_t)o + q] == d.colors[3 * (size_t)fo + q]);
       }
       size_t bad = 0;
       for (size_t c = 0; c < l.indices.size(); ++c) {
