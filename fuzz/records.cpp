@@ -246,6 +246,7 @@ void build(Mesh& M, const uint32_t* sizes, uint32_t rings, bool cap, uint32_t sp
   m.parent = nullptr;
   m.work = 0;
   m.work_limit = 4096ull * ((uint64_t)vcap + tcap) + (1u << 20);  // the decoder's budget
+  m.refine_shift = 0;
   dm_relink_all(m);
 }
 
@@ -314,6 +315,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const int kind = (mode & 3) == 3 ? kb % 3 : (mode & 3);
     const uint32_t before = M.m.vcount, tbefore = M.m.tcount;
     const uint64_t work_before = M.m.work;
+    // The top bit: the layering residuals in steps of 2^1..2^3 (the separate bit budgets).
+    M.m.refine_shift = (kb & 0x80) ? (uint32_t)(1 + (kb >> 4) % 3) : 0u;
+    if ((int)M.m.refine_shift > bits - 8) M.m.refine_shift = (uint32_t)(bits - 8);
     uint32_t inserted = 0;
     strata_status s;
     if (kind == 0) {

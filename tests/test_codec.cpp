@@ -103,6 +103,68 @@ TEST_CASE("every quantization from 8 to 16 bits keeps half a step", "[codec]") {
   }
 }
 
+TEST_CASE("--bits-coarse: the coarse levels on a finer grid than the layering levels' vertices", "[codec][bits]") {
+  // The paper's Section 5 budget: 12 bits for the base and the contraction levels, 10 for the
+  // vertices the topology-preserving levels add.
+  for (const strata::Mesh& m : {meshgen::sphere(24, 32), meshgen::genus3()}) {
+  strata::EncodeOptions o10, o12, both;
+  o10.position_bits = 10;
+  o12.position_bits = 12;
+  both.position_bits = 10;
+  both.coarse_bits = 12;
+  strata::EncodeStats st;
+  const std::vector<uint8_t> s = strata::encode(m, both, &st);
+  const size_t n10 = strata::encode(m, o10).size(), n12 = strata::encode(m, o12).size();
+  INFO(n10 << " bytes at 10 bits, " << s.size() << " with --bits-coarse 12, " << n12 << " at 12 bits");
+  // Dearer than 12 bits everywhere it is not; near 10 bits (on the sphere below it: the
+  // precise coarse vertices predict the fine ones better, as the paper argues).
+  CHECK(s.size() < n12);
+  CHECK(s.size() < n10 + n10 / 5);
+  const testutil::Decoded d = testutil::decode(s);
+  REQUIRE(d.status == STRATA_OK);
+  CHECK((d.h.flags & STRATA_FLAG_REFINE_BITS));
+  CHECK(d.h.position_bits == 12);
+  CHECK(d.h.refine_bits == 10);
+  CHECK(d.h.version_minor == 2);
+  // The vertices of the topology-preserving base (the last contraction level's) are within
+  // half a 12-bit step; the layering levels' within half a 10-bit step plus half a 12-bit one
+  // (the grid, then the coarser residual).
+  const testutil::Decoded tp = testutil::decode(s, s.size(), st.contraction_levels);
+  REQUIRE(tp.status == STRATA_OK);
+  const size_t coarse = tp.positions.size() / 3;
+  REQUIRE(coarse < d.positions.size() / 3);
+  const double step = d.h.position_step;
+  double worst_coarse = 0, worst_fine = 0;
+  for (size_t i = 0; i < m.vertex_count(); ++i) {
+    const uint32_t n = st.new_index[i];
+    double e = 0;
+    for (int k = 0; k < 3; ++k) e = std::max(e, std::abs((double)d.positions[3 * (size_t)n + k] - m.positions[3 * i + k]));
+    (n < coarse ? worst_coarse : worst_fine) = std::max(n < coarse ? worst_coarse : worst_fine, e);
+  }
+  CHECK(worst_coarse <= 0.5 * step * (1 + 1e-4) + 1e-6);
+  CHECK(worst_fine <= (0.5 * 4 + 0.5) * step * (1 + 1e-4) + 1e-6);
+  CHECK(worst_fine > 0.5 * step);  // the layering levels' vertices really are on the coarser steps
+  // Every level decodes, and the triangles are the input's.
+  for (uint32_t k = 0; k < d.h.level_count; ++k) CHECK(testutil::decode(s, s.size(), k).status == STRATA_OK);
+  std::vector<testutil::Tri> want, got;
+  for (size_t t = 0; t < m.triangle_count(); ++t)
+    want.push_back(testutil::canonical(st.new_index[m.triangles[3 * t]], st.new_index[m.triangles[3 * t + 1]],
+                                       st.new_index[m.triangles[3 * t + 2]]));
+  for (size_t t = 0; t < d.indices.size() / 3; ++t)
+    got.push_back(testutil::canonical(d.indices[3 * t], d.indices[3 * t + 1], d.indices[3 * t + 2]));
+  std::sort(want.begin(), want.end());
+  std::sort(got.begin(), got.end());
+  CHECK(got == want);
+  // The same bits for both phases is the plain stream; fewer coarse bits are refused.
+  strata::EncodeOptions same = o12;
+  same.coarse_bits = 12;
+  CHECK(strata::encode(m, same) == strata::encode(m, o12));
+  strata::EncodeOptions bad = o12;
+  bad.coarse_bits = 10;
+  CHECK_THROWS_WITH(strata::encode(m, bad), Catch::Contains("--bits-coarse"));
+  }
+}
+
 TEST_CASE("degenerate triangles and unreferenced vertices are dropped and reported", "[codec]") {
   strata::Mesh m = meshgen::sphere(6, 8);
   meshgen::add_vertex(m, 5, 5, 5);  // unreferenced

@@ -22,6 +22,10 @@ struct DynMesh {
   uint32_t* parent;         // optional, 2 * vcap: the two vertices whose midpoint an added vertex
                             // starts from in a geomorph (refinements fill it when not null)
   uint64_t work, work_limit;  // steps spent walking corner lists, and the cap (hostile input)
+  // Layering levels' positions in steps of 2^refine_shift grid units (header bit 7: the paper's
+  // separate bit budgets, --bits below --bits-coarse); 0: every grid point. Whoever sets up
+  // a mesh sets it (value-initialization gives 0).
+  uint32_t refine_shift;
 };
 
 static inline void dm_link(DynMesh& m, uint32_t t) {

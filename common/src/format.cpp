@@ -63,6 +63,7 @@ void write_fields(const Header& h, FieldWriter& w) {
   w.leb(h.contraction_levels);
   if (h.flags & kFlagZstd) w.leb(h.unpacked_bytes);
   if (h.flags & kFlagWedges) w.leb(h.wedge_count);
+  if (h.flags & kFlagRefineBits) w.u8(h.refine_bits);
 }
 
 struct FieldReader {
@@ -159,12 +160,13 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   h->contraction_levels = r.u32();
   h->unpacked_bytes = (h->flags & kFlagZstd) ? r.u32() : 0;  // 2.1: only in the zstd profile
   h->wedge_count = (h->flags & kFlagWedges) ? r.u32() : 0;    // 2.2: only with attribute seams
+  h->refine_bits = (h->flags & kFlagRefineBits) ? r.u8() : h->position_bits;  // 2.2: separate bit budgets
   // The fields fill the header; a later minor version may append fields, which this one skips.
   if (r.bad || (r.n != crc_at && h->version_minor <= kVersionMinor)) return STRATA_E_CORRUPT;
   h->packet_count = (uint32_t)expected_packets(*h);
   if (h->contour_count < 1 || h->contour_count > h->vertex_count) return STRATA_E_CORRUPT;
   // Field ranges and cross-checks, before anyone sizes anything from these numbers.
-  if (h->flags & ~(kFlagContraction | kFlagAttributes | kFlagZstd | kFlagWedges)) return STRATA_E_UNSUPPORTED;  // features this version lacks
+  if (h->flags & ~(kFlagContraction | kFlagAttributes | kFlagZstd | kFlagWedges | kFlagRefineBits)) return STRATA_E_UNSUPPORTED;  // features this version lacks
   // (a decoder built without zstd refuses kFlagZstd itself: decoder.cpp)
   if ((h->flags & kFlagZstd) && h->unpacked_bytes == 0) return STRATA_E_CORRUPT;
   if ((h->flags & kFlagColorAlpha) && !(h->flags & kFlagColors)) return STRATA_E_CORRUPT;
@@ -175,6 +177,8 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   const bool contracted = (h->flags & kFlagContraction) != 0;
   if (!contracted && (h->base_contour_count | h->contraction_levels)) return STRATA_E_CORRUPT;
   if (h->position_bits < kMinPositionBits || h->position_bits > kMaxPositionBits) return STRATA_E_CORRUPT;
+  if ((h->flags & kFlagRefineBits) && (h->refine_bits < kMinPositionBits || h->refine_bits >= h->position_bits))
+    return STRATA_E_CORRUPT;
   if (h->vertex_count < 3 || h->vertex_count > kMaxVertices) return STRATA_E_CORRUPT;
   if (h->triangle_count < 1 || h->triangle_count > kMaxTriangles) return STRATA_E_CORRUPT;
   // Every vertex is used by a triangle: V <= 3T.

@@ -8,7 +8,8 @@ namespace strata {
 constexpr uint8_t kMagic[4] = {'S', 'T', 'R', 'A'};
 constexpr uint8_t kVersionMajor = 2;
 // The newest minor version this code reads. 2.1 adds the zstd profile (flag bit 5 and the
-// unpacked_bytes field), 2.2 attribute seams (flag bit 6 and the wedge_count field); the encoder
+// unpacked_bytes field), 2.2 attribute seams (flag bit 6 and the wedge_count field) and the
+// separate bit budgets (flag bit 7 and the refine_bits field); the encoder
 // writes the oldest minor version that has what a stream uses, so older decoders read the rest.
 constexpr uint8_t kVersionMinor = 2;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
@@ -50,6 +51,10 @@ constexpr uint32_t kFlagZstd = 32;
 // Attribute seams (attr.h, wedges): a vertex may carry several attribute values (wedges), each
 // triangle corner names the one it uses; the header then carries wedge_count.
 constexpr uint32_t kFlagWedges = 64;
+// The paper's separate bit budgets (2.2): the layering levels' new vertices lie on a grid of
+// refine_bits (below position_bits, the grid of the base and the contraction levels); the
+// header then carries refine_bits.
+constexpr uint32_t kFlagRefineBits = 128;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;
@@ -72,7 +77,12 @@ struct Header {
   uint32_t contraction_levels;   // kFlagContraction: levels 1 .. this one are contraction levels
   uint32_t unpacked_bytes;       // kFlagZstd: the largest sum of one packet's decompressed sections
   uint32_t wedge_count;          // kFlagWedges: the finest level's wedges, every vertex's included (>= V)
+  uint8_t refine_bits;           // kFlagRefineBits: the layering levels' bits, 8 <= it < position_bits; else position_bits
 };
+// The layering levels' residual scale: their positions move in steps of 2^shift grid units.
+static inline uint32_t refine_shift(const Header& h) {
+  return (h.flags & kFlagRefineBits) ? (uint32_t)(h.position_bits - h.refine_bits) : 0u;
+}
 // The vertices an export of the finest level writes: one per wedge with seams, else one per
 // vertex.
 static inline uint32_t output_vertices(const Header& h) {

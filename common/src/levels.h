@@ -121,6 +121,27 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
   return n;
 }
 
+// One coordinate of a layering level's new vertex: the residual from the prediction, coded in
+// steps of 2^shift grid units (m.refine_shift). The encoder rounds (want: the exact grid
+// position); with a shift the result is clamped to the grid, without one a position off the
+// grid is corrupt. *x: the position both sides keep; the coded residual returns for contexts.
+template <class Coder>
+static inline bool level_residual(Coder& g, SintModel& md, int32_t pred, uint16_t want, uint32_t shift, int32_t maxq,
+                                  uint16_t* x, int32_t* coded) {
+  int32_t r = 0;
+  if (Coder::kEnc) {
+    const int32_t d = (int32_t)want - pred;
+    r = shift ? (int32_t)floor_div(2 * (int64_t)d + ((int64_t)1 << shift), (int64_t)2 << shift) : d;
+  }
+  if (!g.s(md, r)) return false;
+  int64_t y = (int64_t)pred + (int64_t)r * ((int64_t)1 << shift);
+  if (shift) y = y < 0 ? 0 : y > maxq ? maxq : y;
+  else if (y < 0 || y > maxq) return false;
+  *x = (uint16_t)y;
+  *coded = r;
+  return true;
+}
+
 template <class Coder, class Oracle>
 strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels& md, const uint32_t* contour_starts,
                          uint32_t n_contours, int bits, uint32_t predictor, uint32_t* inserted_out) {
@@ -193,11 +214,10 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels&
         uint16_t qv[3] = {0, 0, 0};
         if (Coder::kEnc) o.position(v, qv);
         for (int k = 0; k < 3; ++k) {
-          int32_t r = Coder::kEnc ? (int32_t)qv[k] - pred[k] : 0;
-          if (!g.s(md.res[k][scale][prev_mag[k]], r)) return STRATA_E_CORRUPT;
-          int64_t x = (int64_t)pred[k] + r;
-          if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
-          m.q[3 * (size_t)v + k] = (uint16_t)x;
+          int32_t r;
+          if (!level_residual(g, md.res[k][scale][prev_mag[k]], pred[k], qv[k], m.refine_shift, maxq,
+                              &m.q[3 * (size_t)v + k], &r))
+            return STRATA_E_CORRUPT;
           prev_mag[k] = lv_mag(r);
         }
         before = v;
@@ -311,11 +331,9 @@ strata_status inter_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, InterM
       for (int k = 0; k < 3; ++k) {
         int64_t p = cnt ? floor_div(2 * sum[k] + cnt, 2 * (int64_t)cnt) : (maxq + 1) / 2;
         p = p < 0 ? 0 : p > maxq ? maxq : p;
-        int32_t res = Coder::kEnc ? (int32_t)qv[k] - (int32_t)p : 0;
-        if (!g.s(md.res[k][prev_mag[k]], res)) return STRATA_E_CORRUPT;
-        int64_t x = p + res;
-        if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
-        m.q[3 * (size_t)v + k] = (uint16_t)x;
+        int32_t res;
+        if (!level_residual(g, md.res[k][prev_mag[k]], (int32_t)p, qv[k], m.refine_shift, maxq, &m.q[3 * (size_t)v + k], &res))
+          return STRATA_E_CORRUPT;
         prev_mag[k] = lv_mag(res);
       }
     }

@@ -44,10 +44,11 @@ void to_public(const Header& h, strata_header* o) {
   o->header_bytes = h.header_bytes;
   o->unpacked_bytes = h.unpacked_bytes;
   o->output_vertex_count = output_vertices(h);
+  o->refine_bits = h.refine_bits;
 }
 
 // The header flags this build decodes.
-constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges
+constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges | kFlagRefineBits
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -358,6 +359,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
     m.parent = l.parent;
     m.work = 0;
     m.work_limit = kWorkPerElement * ((uint64_t)V + T) + (1u << 20);
+    m.refine_shift = refine_shift(h);
     if (h.level_count > 1) {  // a single-level stream has no level mesh
       if (!contracted) level_setup(m, l.vflag, Vb);  // else the layering packet sets it
       dm_relink_all(m);
@@ -781,6 +783,7 @@ extern "C" strata_status strata_decoder_init(void* workspace, size_t workspace_s
   for (int i = 0; i < 3; ++i) h.position_min[i] = header->position_min[i];
   h.position_step = header->position_step;
   h.workspace_bytes = header->workspace_bytes;
+  h.refine_bits = (uint8_t)header->refine_bits;
   strata_decoder* d = (strata_decoder*)workspace;
   STRATA_MEMSET(d, 0, sizeof(*d));
   d->magic = kDecoderMagic;
@@ -852,7 +855,7 @@ extern "C" strata_status strata_decoder_step(strata_decoder* d) {
                            g.contour_count != h.contour_count || g.stream_bytes != h.stream_bytes ||
                            g.flags != h.flags || g.base_contour_count != h.base_contour_count ||
                            g.contraction_levels != h.contraction_levels || g.unpacked_bytes != h.unpacked_bytes ||
-                           g.wedge_count != h.wedge_count))
+                           g.wedge_count != h.wedge_count || g.refine_bits != h.refine_bits))
       s = STRATA_E_ARG;
     if (s == STRATA_OK) d->have_header = 1;
   } else {

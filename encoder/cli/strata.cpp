@@ -25,7 +25,7 @@ namespace {
 int usage(FILE* f) {
   std::fprintf(f,
                "usage:\n"
-               "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--single] [--no-verify]\n"
+               "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--bits-coarse N] [--single] [--no-verify]\n"
                "                [--preserve-topology] [--base-triangles N] [--contraction-order quadric|paper]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
                "                [--intra-predictor 0..3|auto] [--attribute-predictor 0..3|auto]\n"
@@ -56,6 +56,7 @@ struct Args {
   std::vector<std::string> pos;
   std::string out;
   int bits = 12;
+  int bits_coarse = 0;  // 0: --bits
   long level = -1;           // decode: -1 = finest
   long long bytes = -1;      // decode: -1 = whole stream
   size_t chunk = 0;          // decode: feed the streaming decoder this many bytes at a time
@@ -114,6 +115,7 @@ Args parse(int argc, char** argv) {
     };
     if (s == "-o" || s == "--output") a.out = value();
     else if (s == "--bits") a.bits = (int)parse_number(s, value(), 8, 16);
+    else if (s == "--bits-coarse") a.bits_coarse = (int)parse_number(s, value(), 8, 16);
     else if (s == "--level") a.level = (long)parse_number(s, value(), 0, 1000000);
     else if (s == "--bytes") a.bytes = parse_number(s, value(), 0, (long long)1 << 50);
     else if (s == "--chunk") a.chunk = (size_t)parse_number(s, value(), 1, (long long)1 << 40);
@@ -241,6 +243,7 @@ int cmd_encode(const Args& a) {
     std::fprintf(stderr, "%s: note: welded %zu STL corner(s) with identical positions\n", a.pos[0].c_str(), rep.welded_vertices);
   strata::EncodeOptions opt;
   opt.position_bits = a.bits;
+  opt.coarse_bits = a.bits_coarse;
   opt.verify = a.verify;
   opt.progressive = !a.single;
   opt.preserve_topology = a.preserve_topology;
@@ -519,12 +522,12 @@ int cmd_info(const Args& a) {
                 "  \"output_vertices\": %u,\n  \"bytes\": %zu,\n  \"header_bytes\": %zu,\n  \"connectivity_bytes\": %zu,\n  \"geometry_bytes\": %zu,\n"
                 "  \"attribute_bytes\": %zu,\n"
                 "  \"bits_per_triangle\": %.4f,\n  \"connectivity_bits\": %.4f,\n  \"geometry_bits\": %.4f,\n"
-                "  \"position_bits\": %u,\n  \"packets\": %u,\n  \"max_packet_bytes\": %u,\n"
+                "  \"position_bits\": %u,\n  \"refine_bits\": %u,\n  \"packets\": %u,\n  \"max_packet_bytes\": %u,\n"
                 "  \"workspace_bytes\": %zu,\n  \"workspace_bytes_per_triangle\": %.2f,\n  \"levels\": [\n",
                 a.pos[0].c_str(), r.h.version_major, r.h.version_minor, (r.h.flags & STRATA_FLAG_ZSTD) ? "zstd" : "range", r.h.vertex_count, r.h.triangle_count,
                 r.h.output_vertex_count, d.size(),
                 header, csum, gsum, asum, 8.0 * d.size() / T, 8.0 * csum / T, 8.0 * gsum / T, r.h.position_bits,
-                r.h.packet_count, r.h.max_packet_bytes, r.workspace, r.workspace / T);
+                r.h.refine_bits, r.h.packet_count, r.h.max_packet_bytes, r.workspace, r.workspace / T);
     for (size_t i = 0; i < lv.size(); ++i)
       std::printf("    {\"level\": %zu, \"vertices\": %u, \"triangles\": %u, \"bytes\": %llu, "
                   "\"connectivity_bytes\": %u, \"geometry_bytes\": %u, \"attribute_bytes\": %u, \"c_per_t\": %.3f, \"gc_per_t\": %.3f, "
@@ -546,6 +549,9 @@ int cmd_info(const Args& a) {
                   r.h.output_vertex_count, r.h.output_vertex_count - r.h.vertex_count);
     std::printf("  triangles      %u\n  position bits  %u (step %g)\n", r.h.triangle_count, r.h.position_bits,
                 (double)r.h.position_step);
+    if (r.h.flags & STRATA_FLAG_REFINE_BITS)
+      std::printf("                 %u for the vertices of the layering levels (step %g; --bits-coarse)\n", r.h.refine_bits,
+                  (double)r.h.position_step * (double)(1u << (r.h.position_bits - r.h.refine_bits)));
     std::printf("  bytes          %zu (%.2f bits/triangle)\n", d.size(), 8.0 * d.size() / T);
     std::printf("    header+framing %6zu\n    connectivity   %6zu (%.2f bits/triangle)\n    geometry       %6zu (%.2f bits/triangle)\n",
                 header, csum, 8.0 * csum / T, gsum, 8.0 * gsum / T);

@@ -761,6 +761,14 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   EncodeStats st;
   if (opt.position_bits < kMinPositionBits || opt.position_bits > kMaxPositionBits)
     throw EncodeError("--bits must be between 8 and 16 (got " + std::to_string(opt.position_bits) + ")");
+  // The paper's separate bit budgets: the base and the contraction levels on the grid of
+  // --bits-coarse, the layering levels' new vertices in steps of 2^(coarse - bits) of it.
+  const int grid_bits = opt.coarse_bits ? opt.coarse_bits : opt.position_bits;
+  if (grid_bits < opt.position_bits || grid_bits > kMaxPositionBits)
+    throw EncodeError("--bits-coarse must be between --bits (" + std::to_string(opt.position_bits) +
+                      ") and 16 (got " + std::to_string(opt.coarse_bits) +
+                      "): the coarse levels' vertices get at least the bits of the finer ones");
+  const uint32_t shift = (uint32_t)(grid_bits - opt.position_bits);
   if (opt.intra_predictor < -1 || opt.intra_predictor >= (int)kPredCount)
     throw EncodeError("--intra-predictor must be between 0 and " + std::to_string(kPredCount - 1) + ", or auto");
   if (opt.attribute_predictor < -1 || opt.attribute_predictor >= (int)kAttrPredCount)
@@ -807,7 +815,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       mn[k] = std::min(mn[k], p);
       mx[k] = std::max(mx[k], p);
     }
-  const uint32_t maxq = (1u << opt.position_bits) - 1;
+  const uint32_t maxq = (1u << grid_bits) - 1;
   double extent = std::max({(double)mx[0] - mn[0], (double)mx[1] - mn[1], (double)mx[2] - mn[2]});
   float step = extent > 0 ? (float)(extent / maxq) : 0.0f;
   if (extent > 0) {
@@ -876,7 +884,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   std::vector<uint16_t> qb(3 * (size_t)Vb);
   for (uint32_t b = 0; b < Vb; ++b)
     for (int k = 0; k < 3; ++k) qb[3 * (size_t)b + k] = qf[3 * (size_t)Lb.old_of_new[b] + k];
-  BaseCoded base = code_base(Lb, bt, qb, opt.position_bits, st);
+  BaseCoded base = code_base(Lb, bt, qb, grid_bits, st);
   st.preserving_base_vertices = Vb;
   st.preserving_base_triangles = Tb;
 
@@ -884,7 +892,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   // expansions that rebuild it, and its layering.
   ContractionCoded ctr;
   const bool contracted = opt.progressive && !opt.preserve_topology && Tb > opt.base_triangles &&
-                          code_contraction(Lb, bt, qb, base, V, T, opt.base_triangles, opt.position_bits, ctr,
+                          code_contraction(Lb, bt, qb, base, V, T, opt.base_triangles, grid_bits, ctr,
                                            opt.contraction_order == EncodeOptions::ContractionOrder::paper
                                                ? kContractPaper
                                                : kContractQuadric);
@@ -904,6 +912,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     for (uint32_t b = 0; b < Vb; ++b) dec_to_fine[b] = Lb.old_of_new[b];
     st.levels.push_back({Vb, Tb, 0, base.conn.size(), base.geom.size(), false});
   }
+  // The layering levels code their vertices in steps of 2^shift: the mirror keeps what the
+  // decoder will have (the later predictions start from it).
+  lm.m.refine_shift = shift;
+  const uint32_t layering_first_vertex = lm.m.vcount;
   std::vector<std::vector<uint8_t>> level_packets;
   std::vector<std::vector<uint8_t>> level_conn_b, level_geom_b;  // their sections' byte forms
   std::vector<uint32_t> run_buf(V + 1);
@@ -957,7 +969,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
         po.cost = &cc.cost;
         po.round_start.clear();
         ls = level_packet_code(cc, gc, po, trial.m, trial.state, trial.starts.data(), (uint32_t)trial.starts.size(),
-                               opt.position_bits, run_buf.data(), (uint32_t)run_buf.size(), &inserted);
+                               grid_bits, run_buf.data(), (uint32_t)run_buf.size(), &inserted);
         size_t nc = cc.rc.finish(), ng = gc.rc.finish();
         if (ls != STRATA_OK) throw EncodeError(std::string("internal error: level coder: ") + strata_status_name(ls));
         if (cc.rc.overflow || gc.rc.overflow) {
@@ -1148,7 +1160,12 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       rest += packet_header_size((uint32_t)p.size()) + p.size();
     }
     h.max_packet_bytes = (uint32_t)maxp;
-    h.position_bits = (uint8_t)opt.position_bits;
+    h.position_bits = (uint8_t)grid_bits;
+    if (shift) {
+      h.flags |= kFlagRefineBits;
+      h.version_minor = 2;
+    }
+    h.refine_bits = (uint8_t)opt.position_bits;
     for (int k = 0; k < 3; ++k) h.position_min[k] = mn[k];
     h.position_step = step;
     h.base_vertex_count = contracted ? ctr.vc : Vb;
@@ -1332,10 +1349,13 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
         if (!(std::fabs(want[i] - attr_out[ci][i]) <= 1e-5f * (1.0f + std::fabs(want[i]))))
           throw EncodeError("internal error: verification decode gives other attributes");
     }
+    // Exact, but for the layering levels' vertices with --bits-coarse: within half their step.
     for (uint32_t o = 0; o < W; ++o)
-      for (int k = 0; k < 3; ++k)
-        if (q_out[3 * (size_t)o + k] != qf[3 * (size_t)dec_to_fine[src_out[o]] + k])
-          throw EncodeError("internal error: verification decode gives other positions");
+      for (int k = 0; k < 3; ++k) {
+        const int32_t diff = (int32_t)q_out[3 * (size_t)o + k] - (int32_t)qf[3 * (size_t)dec_to_fine[src_out[o]] + k];
+        const int32_t tol = shift && src_out[o] >= layering_first_vertex ? (int32_t)1 << (shift - 1) : 0;
+        if (diff < -tol || diff > tol) throw EncodeError("internal error: verification decode gives other positions");
+      }
     // The multiset of oriented triangles, with the wedge of every corner, must be the input's.
     using Key = std::array<uint32_t, 6>;
     auto canon = [](const std::vector<uint32_t>& t, const std::vector<uint32_t>& w) {

@@ -50,6 +50,8 @@ typedef struct strata_header {
   uint32_t output_vertex_count; /* vertices an export of the finest level writes: vertex_count,
                                  * plus with STRATA_FLAG_WEDGES the duplicates at attribute seams.
                                  * Size vertex buffers (vertex_capacity) with this. */
+  uint32_t refine_bits;        /* the layering levels' position bits: position_bits, or fewer
+                                * with STRATA_FLAG_REFINE_BITS */
 } strata_header;
 
 /* The stream starts from a contracted base: levels 1 .. contraction_levels undo triangle
@@ -73,6 +75,10 @@ typedef struct strata_header {
  * in a stable order: a vertex's wedges are consecutive, vertices in stream order) and indices
  * into those, so seams stay sharp at every level and the surface does not crack. */
 #define STRATA_FLAG_WEDGES 64u
+/* Separate bit budgets (format 2.2, the paper's Section 5): the base and the contraction levels
+ * lie on the position_bits grid, the vertices the layering levels add on a coarser one of
+ * refine_bits (strata encode --bits B --bits-coarse C, C > B). */
+#define STRATA_FLAG_REFINE_BITS 128u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */

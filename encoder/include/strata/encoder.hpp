@@ -12,6 +12,10 @@ namespace strata {
 
 struct EncodeOptions {
   int position_bits = 12;   // quantization bits per coordinate, 8..16
+  // The paper's separate bit budgets (its Section 5: 12 bits for the coarse phase, 10 for the
+  // topology-preserving one): the base and the contraction levels get coarse_bits, the
+  // vertices the layering levels add position_bits. 0: position_bits for all.
+  int coarse_bits = 0;
   bool verify = true;       // decode the stream with the real decoder and compare
   bool progressive = true;  // levels of detail (false: one level, the single-resolution codec)
   int max_rounds = 16;      // intra-layer simplification rounds at most (one level each)
