@@ -103,7 +103,7 @@ TEST_CASE("every quantization from 8 to 16 bits keeps half a step", "[codec]") {
   }
 }
 
-TEST_CASE("--bits-coarse: the coarse levels on a finer grid than the layering levels' vertices", "[codec][bits]") {
+TEST_CASE("separate bit budgets (bits-coarse): the coarse levels on a finer grid than the layering levels' vertices", "[codec][bits]") {
   // The paper's Section 5 budget: 12 bits for the base and the contraction levels, 10 for the
   // vertices the topology-preserving levels add.
   for (const strata::Mesh& m : {meshgen::sphere(24, 32), meshgen::genus3()}) {
