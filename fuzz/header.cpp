@@ -113,13 +113,16 @@ bool reference_accepts(const uint8_t* d) {
   const uint64_t U = (flags & 32) ? f.leb(32) : 1;
   // 2.2: with flag bit 6 (attribute seams), wedge_count.
   const uint64_t W = (flags & 64) ? f.leb(32) : 0;
+  // 2.2: with flag bit 7 (separate bit budgets), refine_bits: 8 .. position_bits - 1.
+  const unsigned RB = (flags & 128) ? f.byte() : bits;
   // The fields end at the CRC (2.0 to 2.2); a later minor version may append fields.
   if (f.bad || (minor <= 2 && f.n != f.end)) return false;
   // Flag bit 0: a contracted base, with base_contour_count and contraction_levels.
   // Bits 1..4: colors, their alpha (only with colors), normals, uvs. Bit 5: the zstd profile,
   // which a decoder built without zstd refuses (E_UNSUPPORTED).
   const bool contracted = (flags & 1) != 0;
-  if (flags > 127 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
+  if (flags > 255 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
+  if ((flags & 128) && (RB < 8 || RB >= bits)) return false;
   // Bit 6: wedges hold attributes; at least one per vertex, each used by a corner (W <= 3T).
   if ((flags & 64) && (!(flags & 30) || W < V || W > 3 * T)) return false;
   if ((flags & 32) && !(strata_supported_flags() & STRATA_FLAG_ZSTD)) return false;
@@ -176,7 +179,7 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
 }
 
 void check_accepted(const strata_header& h) {
-  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 127 && h.level_count >= 1 &&
+  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 255 && h.level_count >= 1 &&
              h.packet_count == h.level_count + 1 +
                                    ((h.flags & STRATA_FLAG_CONTRACTION) && h.contraction_levels + 1 < h.level_count));
   FUZZ_CHECK(h.vertex_count >= 3 && h.vertex_count <= kMaxCount);
@@ -191,6 +194,8 @@ void check_accepted(const strata_header& h) {
   FUZZ_CHECK((h.flags & STRATA_FLAG_WEDGES) ? h.output_vertex_count >= h.vertex_count &&
                                                    (uint64_t)h.output_vertex_count <= 3ull * h.triangle_count
                                              : h.output_vertex_count == h.vertex_count);
+  FUZZ_CHECK((h.flags & STRATA_FLAG_REFINE_BITS) ? h.refine_bits >= 8 && h.refine_bits < h.position_bits
+                                                 : h.refine_bits == h.position_bits);
   FUZZ_CHECK(h.stream_bytes >= h.header_bytes + 6ull * h.packet_count);
   FUZZ_CHECK(h.stream_bytes <=
              h.header_bytes + (uint64_t)h.packet_count * (5 + leb_bytes(h.max_packet_bytes) + (uint64_t)h.max_packet_bytes));
