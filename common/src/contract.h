@@ -73,6 +73,7 @@ strata_status contract_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Con
   const int32_t maxq = (int32_t)((1u << bits) - 1);
   uint32_t nops = Coder::kEnc ? o.count() : 0;
   if (!c.u(md.n2, nops) || nops > m.vcap) return STRATA_E_CORRUPT;  // n2's model: the count is rare
+  const uint32_t level_first = m.vcount;  // the vertices older than the level
   int prev_mag[3] = {0, 0, 0};
   for (uint32_t i = 0; i < nops; ++i) {
     if (c.exhausted() || g.exhausted()) return STRATA_E_CORRUPT;  // records past the end of the data
@@ -125,6 +126,13 @@ strata_status contract_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Con
           if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
           p[k] = (int32_t)x;
         }
+      }
+      // A survivor older than the level moves: the first time, keep where it was (its geomorph
+      // start, dm_moved_in); its parents were only needed in the level that made it.
+      uint16_t before[3];
+      if (m.parent && exists && s < level_first && !dm_moved_in(m.parent, s, m.level, before)) {
+        m.parent[2 * (size_t)s] = kMovedMark | (m.level & 0x7FFFu) << 16 | m.q[3 * (size_t)s + 2];
+        m.parent[2 * (size_t)s + 1] = (uint32_t)m.q[3 * (size_t)s] | (uint32_t)m.q[3 * (size_t)s + 1] << 16;
       }
       for (int k = 0; k < 3; ++k) {
         const int64_t sum = Coder::kEnc ? (int64_t)r.pos[0][k] + r.pos[1][k] + r.pos[2][k] : 0;

@@ -26,7 +26,24 @@ struct DynMesh {
   // separate bit budgets, --bits below --bits-coarse); 0: every grid point. Whoever sets up
   // a mesh sets it (value-initialization gives 0).
   uint32_t refine_shift;
+  // The level being decoded, for the geomorph marks of contraction survivors (contract.h;
+  // read only with parent).
+  uint32_t level;
 };
+
+// Geomorph mark of a vertex an expansion moved (contract.h): its parent pair holds, instead of
+// two vertices, its position before the level: parent[2v] = kMovedMark | level << 16 | q[2],
+// parent[2v + 1] = q[0] | q[1] << 16. The mark's bit 31 with level < 2^15 is never kNone, and a
+// vertex index never has bit 31 (indices stay below 2^30).
+constexpr uint32_t kMovedMark = 0x80000000u;
+static inline bool dm_moved_in(const uint32_t* parent, uint32_t v, uint32_t level, uint16_t q_before[3]) {
+  const uint32_t w0 = parent[2 * (size_t)v], w1 = parent[2 * (size_t)v + 1];
+  if (w0 == kNone || !(w0 & kMovedMark) || ((w0 >> 16) & 0x7FFFu) != (level & 0x7FFFu)) return false;
+  q_before[0] = (uint16_t)(w1 & 0xFFFFu);
+  q_before[1] = (uint16_t)(w1 >> 16);
+  q_before[2] = (uint16_t)(w0 & 0xFFFFu);
+  return true;
+}
 
 static inline void dm_link(DynMesh& m, uint32_t t) {
   for (uint32_t j = 0; j < 3; ++j) {

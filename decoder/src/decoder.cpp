@@ -396,6 +396,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
     strata_status s;
     if (expansion) {
       NullContractOracle none;
+      m.level = S.level + 1;
       s = contract_level_code(cd, gd, none, m, *l.cmodels, h.position_bits, &S.first_changed);
     } else {
       uint32_t inserted = 0;
@@ -484,9 +485,17 @@ strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* 
   out->first_new_vertex = first(S.packets_done > 2 ? S.first_changed : nv);
   if (out->parent_positions) {
     float* pp = out->parent_positions;
+    // An older vertex keeps its place, unless the level's expansions moved it (a contraction
+    // survivor): then it starts where it was.
+    const Header& hh = S.h;
     for (uint32_t v = 0; v < first_new; ++v) {
       const uint32_t o = first(v);
-      for (int k = 0; k < 3; ++k) pp[3 * (size_t)o + k] = out->positions[3 * (size_t)o + k];
+      uint16_t qb[3];
+      if (S.packets_done > 2 && v >= S.first_changed && dm_moved_in(S.l.parent, v, S.level, qb)) {
+        for (int k = 0; k < 3; ++k) pp[3 * (size_t)o + k] = hh.position_min[k] + (float)qb[k] * hh.position_step;
+      } else {
+        for (int k = 0; k < 3; ++k) pp[3 * (size_t)o + k] = out->positions[3 * (size_t)o + k];
+      }
     }
     // A new vertex starts at the midpoint of its two parents' starts (a parent new in this
     // level too, from a finer round of the same packet, has its own start already: it has the

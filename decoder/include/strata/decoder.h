@@ -113,10 +113,13 @@ typedef struct strata_mesh_view {
   uint32_t triangle_count;   /* out */
   /* Optional (may be NULL): vertex_capacity * 3 floats. For a geomorph from the previous
    * level: each vertex's position in that level (a vertex the last level added starts on the
-   * coarse surface, at the midpoint of the edge or chord it splits; older vertices keep their
-   * position). */
+   * coarse surface, at the midpoint of the edge or chord it splits, or for a contraction level
+   * at the point it expands from; older vertices keep their position, and a contraction
+   * survivor the level moved starts where it was). */
   float* parent_positions;
-  uint32_t first_new_vertex; /* out: vertices [first_new_vertex, vertex_count) came with this level */
+  uint32_t first_new_vertex; /* out: the data of vertices [first_new_vertex, vertex_count) changed
+                              * with this level: the new ones, and with contraction levels the
+                              * survivors they moved */
   /* Optional attributes (may be NULL; ignored when the stream has none): vertex_capacity
    * values each. colors: 3 floats in [0, 1] (4 with STRATA_FLAG_COLOR_ALPHA), normals: 3
    * floats of unit length, uvs: 2 floats. The parent_* buffers, for a geomorph: each vertex's
