@@ -291,22 +291,23 @@ strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLa
 }
 
 // ---- Attribute seams (kFlagWedges) -----------------------------------------------------------
-// A vertex carries 1 + e wedges, each a full attribute record: wedge 0 is its record in val
-// (attr_code codes it), the e extra ones are records in xval at xoff[v] .. xoff[v] + e - 1
-// (xoff: prefix sums over the vertices, xoff[0] = 0). Every corner of a vertex with extra
-// wedges names the one it uses in cw (one byte per corner, at 3t + j). A section continues,
-// after attr_code's part, with
-//   - per vertex of [first, last): its extra count e (UintModel);
-//   - per extra wedge: its components, each as the residual from wedge 0's;
-//   - per corner of the level's triangles, in triangle order, whose vertex has extra wedges: its
-//     wedge. Predicted from the corners of the same vertex already coded (smaller triangle
-//     index) in the triangles across the corner's two edges: one of the stars' triangles with
-//     the smallest index each, so the prediction depends on sets of triangles only.
+// A vertex carries 1 + e wedges, each a full attribute record: wedge 0 in val, the e extra ones
+// in xval at xoff[v] .. xoff[v] + e - 1 (xoff: prefix sums over the vertices, xoff[0] = 0).
+// Every corner of a vertex with extra wedges names the one it uses in cw (one byte per corner,
+// at 3t + j). With seams a section replaces attr_code's part with (attr_code_wedges):
+//   1. per vertex of [first, last): its extra count e (UintModel);
+//   2. per corner of the level's triangles, in triangle order, whose vertex has extra wedges:
+//      its wedge, predicted from the same vertex's corners already coded (smaller triangle
+//      index) in the triangles across the corner's two edges (the smallest-indexed such
+//      triangle each), so the prediction depends on sets of triangles only;
+//   3. per channel its predictor, then per vertex of [first, last) and per wedge of it, the
+//      components, each predicted from the triangles whose corner at the vertex uses that
+//      wedge, with each neighbour's value the wedge its corner in that triangle uses: a seam
+//      splits the star, and a chart's values are predicted from that chart only.
 // Every level codes the wedges of all its corners again: levels retriangulate, and a corner's
 // wedge follows from the triangle it is in.
 struct WedgeModels {
   UintModel count;
-  SintModel res[kMaxAttrComponents];
   Prob same[3];     // the corner uses the predicted wedge; [one neighbour, two that agree, two that differ]
   Prob other;       // two neighbours differ and the first is wrong: the second
   UintModel index;  // else its rank among the wedges not ruled out
@@ -315,43 +316,121 @@ struct WedgeModels {
 
 constexpr uint32_t kNoWedge = 0xFFFFFFFFu;
 
-// xcap: the extra wedges the stream may hold (wedge_count - V). The decoder sets xoff[first + 1
-// .. last], xval for those vertices and cw for the corners with a choice; the encoder reads them.
+struct WedgeView {
+  uint16_t* val;   // wedge 0 of every vertex (stride S)
+  uint16_t* xval;  // the extra wedges
+  uint32_t* xoff;  // V + 1
+  uint8_t* cw;     // 3T
+  uint32_t S;      // components per record
+  uint16_t* rec(uint32_t v, uint32_t x) const {
+    return x == 0 ? val + (size_t)v * S : xval + (size_t)(xoff[v] + x - 1) * S;
+  }
+  uint32_t wedges(uint32_t v) const { return xoff[v + 1] - xoff[v] + 1; }
+  // The wedge corner j of triangle t uses.
+  uint32_t at(const uint32_t* tri, uint32_t t, uint32_t j) const {
+    const uint32_t v = tri[3 * (size_t)t + j];
+    return xoff[v + 1] != xoff[v] ? cw[3 * (size_t)t + j] : 0u;
+  }
+};
+
+static inline uint32_t tri_corner(const uint32_t* tv, uint32_t v) { return tv[0] == v ? 0 : tv[1] == v ? 1 : 2; }
+
+// attr_predict for wedge x of vertex v: the star triangles whose corner at v uses x, each
+// neighbour's value its corner's wedge there. A parallelogram across edge (a, b) counts only
+// when a and b use the same wedges in both triangles (one chart). No such triangle: wedge 0's
+// value for an extra wedge, else as attr_predict.
+template <class Star>
+static inline void attr_predict_wedge(const Star& s, const uint16_t* q, const WedgeView& W, const AttrChannel& ch,
+                                      uint32_t pred, uint32_t v, uint32_t x, int32_t* out, uint64_t* work) {
+  const uint32_t* tri = s.tri;
+  const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
+  const uint32_t n = ch.comps, o = ch.offset;
+  int64_t sum[4] = {0, 0, 0, 0}, psum[4] = {0, 0, 0, 0};
+  uint64_t nx = 0, ny = 0, nz = 0;
+  uint32_t cnt = 0, np = 0, star = 0;
+  uint64_t w = 0;
+  s.each(v, [&](uint32_t t) {
+    ++w;
+    const uint32_t* tv = tri + 3 * (size_t)t;
+    const uint32_t j = tri_corner(tv, v);
+    if (W.at(tri, t, j) != x) return;
+    const uint32_t ja = (j + 1) % 3, jb = (j + 2) % 3, a = tv[ja], b = tv[jb];
+    const uint32_t wa = W.at(tri, t, ja), wb = W.at(tri, t, jb);
+    if (pred == kAttrPredNormal || pred == kAttrPredNormalNeg) {
+      const int64_t ex = (int64_t)q[3 * (size_t)a] - q[3 * (size_t)v], ey = (int64_t)q[3 * (size_t)a + 1] - q[3 * (size_t)v + 1],
+                    ez = (int64_t)q[3 * (size_t)a + 2] - q[3 * (size_t)v + 2];
+      const int64_t fx = (int64_t)q[3 * (size_t)b] - q[3 * (size_t)v], fy = (int64_t)q[3 * (size_t)b + 1] - q[3 * (size_t)v + 1],
+                    fz = (int64_t)q[3 * (size_t)b + 2] - q[3 * (size_t)v + 2];
+      nx += (uint64_t)(ey * fz - ez * fy);
+      ny += (uint64_t)(ez * fx - ex * fz);
+      nz += (uint64_t)(ex * fy - ey * fx);
+      ++star;
+    }
+    if (a < v) {
+      const uint16_t* r = W.rec(a, wa);
+      for (uint32_t k = 0; k < n; ++k) sum[k] += r[o + k];
+      ++cnt;
+    }
+    if (b < v) {
+      const uint16_t* r = W.rec(b, wb);
+      for (uint32_t k = 0; k < n; ++k) sum[k] += r[o + k];
+      ++cnt;
+    }
+    if (pred != kAttrPredPara || a >= v || b >= v) return;
+    // Across edge (a, b): the known third vertex with the smallest index, in the triangle with
+    // the smallest index (order-free: both sides number the triangles alike).
+    uint32_t z = kNone, tz = kNone;
+    s.each(a, [&](uint32_t t2) {
+      ++w;
+      if (t2 == t) return;
+      const uint32_t* sv = tri + 3 * (size_t)t2;
+      const uint32_t c = tri_third(sv, a, b);
+      if (c != kNone && c < v && (c < z || (c == z && t2 < tz))) z = c, tz = t2;  // ties: the smaller triangle
+    });
+    if (z == kNone) return;
+    const uint32_t* zv = tri + 3 * (size_t)tz;
+    if (W.at(tri, tz, tri_corner(zv, a)) != wa || W.at(tri, tz, tri_corner(zv, b)) != wb) return;  // another chart
+    const uint16_t *ra = W.rec(a, wa), *rb = W.rec(b, wb), *rz = W.rec(z, W.at(tri, tz, tri_corner(zv, z)));
+    for (uint32_t k = 0; k < n; ++k) psum[k] += (int64_t)ra[o + k] + rb[o + k] - rz[o + k];
+    ++np;
+  });
+  *work += w;
+  if ((pred == kAttrPredNormal || pred == kAttrPredNormalNeg) && star < (1u << 24) && (nx | ny | nz) != 0) {
+    const int64_t sg = pred == kAttrPredNormalNeg ? -1 : 1;
+    attr_oct_quantize_int(sg * (int64_t)nx, sg * (int64_t)ny, sg * (int64_t)nz, ch.bits, out);
+    return;
+  }
+  for (uint32_t k = 0; k < n; ++k) {
+    int64_t y;
+    if (np) y = floor_div(2 * psum[k] + np, 2 * (int64_t)np);
+    else if (cnt) y = floor_div(2 * sum[k] + cnt, 2 * (int64_t)cnt);
+    else if (x > 0) y = W.rec(v, 0)[o + k];
+    else if (v > 0) y = W.rec(v - 1, 0)[o + k];
+    else y = (maxv + 1) / 2;
+    out[k] = (int32_t)(y < 0 ? 0 : y > maxv ? maxv : y);
+  }
+}
+
+// The section of vertices [first, last) with seams (see above). xcap: the extra wedges the
+// stream may hold (wedge_count - V). The decoder sets xoff[first + 1 .. last], the records and
+// cw; the encoder reads them. preds: per channel, the encoder's choice in, the decoder's out.
 template <class Coder, class Star>
-strata_status wedge_code(Coder& c, const Star& s, const uint32_t* tri, uint32_t nt, const AttrLayout& L, WedgeModels& md,
-                         const uint16_t* val, uint16_t* xval, uint32_t* xoff, uint64_t xcap, uint8_t* cw, uint32_t first,
-                         uint32_t last, uint64_t* work, uint64_t work_limit) {
-  const uint32_t S = L.comps;
+strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint16_t* q, const AttrLayout& L,
+                               AttrModels& md, WedgeModels& wm, const WedgeView& W, uint64_t xcap, uint32_t first,
+                               uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit) {
+  const uint32_t* tri = s.tri;
+  uint32_t* xoff = W.xoff;
   for (uint32_t v = first; v < last; ++v) {
     uint32_t e = Coder::kEnc ? xoff[v + 1] - xoff[v] : 0;
-    if (!c.u(md.count, e) || e >= kMaxWedgesPerVertex || (uint64_t)xoff[v] + e > xcap) return STRATA_E_CORRUPT;
+    if (!c.u(wm.count, e) || e >= kMaxWedgesPerVertex || (uint64_t)xoff[v] + e > xcap) return STRATA_E_CORRUPT;
     if (!Coder::kEnc) xoff[v + 1] = xoff[v] + e;
-  }
-  for (uint32_t v = first; v < last; ++v) {
-    for (uint32_t x = xoff[v]; x < xoff[v + 1]; ++x) {
-      for (uint32_t ci = 0; ci < L.count; ++ci) {
-        const AttrChannel& ch = L.ch[ci];
-        const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
-        for (uint32_t k = ch.offset; k < ch.offset + ch.comps; ++k) {
-          const int32_t base = val[(size_t)v * S + k];
-          uint16_t* o = xval + (size_t)x * S + k;
-          int32_t r = Coder::kEnc ? (int32_t)*o - base : 0;
-          if (!c.s(md.res[k], r)) return STRATA_E_CORRUPT;
-          if (!Coder::kEnc) {
-            const int64_t y = (int64_t)base + r;
-            if (y < 0 || y > maxv) return STRATA_E_CORRUPT;
-            *o = (uint16_t)y;
-          }
-        }
-      }
-    }
   }
   uint64_t w = 0;
   for (uint32_t t = 0; t < nt; ++t) {
     for (uint32_t j = 0; j < 3; ++j) {
       const uint32_t v = tri[3 * (size_t)t + j];
       if (v >= last) return STRATA_E_CORRUPT;
-      const uint32_t k = xoff[v + 1] - xoff[v] + 1;  // wedges of v
+      const uint32_t k = W.wedges(v);
       if (k == 1) continue;
       const uint32_t a = tri[3 * (size_t)t + (j + 1) % 3], b = tri[3 * (size_t)t + (j + 2) % 3];
       uint32_t ta = kNone, tb = kNone, wa = kNoWedge, wb = kNoWedge;
@@ -359,41 +438,40 @@ strata_status wedge_code(Coder& c, const Star& s, const uint32_t* tri, uint32_t 
         ++w;
         if (t2 >= t) return;
         const uint32_t* sv = tri + 3 * (size_t)t2;
-        const uint32_t j2 = sv[0] == v ? 0 : sv[1] == v ? 1 : 2;
+        const uint32_t j2 = tri_corner(sv, v);
         const bool ha = sv[0] == a || sv[1] == a || sv[2] == a, hb = sv[0] == b || sv[1] == b || sv[2] == b;
-        if (ha && t2 < ta) { ta = t2; wa = cw[3 * (size_t)t2 + j2]; }
-        if (hb && t2 < tb) { tb = t2; wb = cw[3 * (size_t)t2 + j2]; }
+        if (ha && t2 < ta) { ta = t2; wa = W.cw[3 * (size_t)t2 + j2]; }
+        if (hb && t2 < tb) { tb = t2; wb = W.cw[3 * (size_t)t2 + j2]; }
       });
       *work += w;
       w = 0;
       if (*work > work_limit) return STRATA_E_LIMIT;
-      uint8_t* o = cw + 3 * (size_t)t + j;
+      uint8_t* o = W.cw + 3 * (size_t)t + j;
       uint32_t x = Coder::kEnc ? *o : 0;
       const uint32_t p = wa != kNoWedge ? wa : wb;
       const uint32_t alt = (wa != kNoWedge && wb != kNoWedge && wa != wb) ? wb : kNoWedge;
-      if (p != kNoWedge && p >= k) return STRATA_E_CORRUPT;
+      if ((p != kNoWedge && p >= k) || (alt != kNoWedge && alt >= k)) return STRATA_E_CORRUPT;
       bool done = false;
       if (p != kNoWedge) {
         const int ctx = alt != kNoWedge ? 2 : (wa != kNoWedge && wb != kNoWedge) ? 1 : 0;
         int hit = Coder::kEnc ? (x == p) : 0;
-        c.b(md.same[ctx], hit);
+        c.b(wm.same[ctx], hit);
         if (hit) { x = p; done = true; }
         if (!done && alt != kNoWedge) {
-          if (alt >= k) return STRATA_E_CORRUPT;
           int h2 = Coder::kEnc ? (x == alt) : 0;
-          c.b(md.other, h2);
+          c.b(wm.other, h2);
           if (h2) { x = alt; done = true; }
         }
       }
       if (!done) {
         // The rank of x among the wedges other than p and alt.
         const uint32_t lo = p == kNoWedge ? kNoWedge : (alt != kNoWedge && alt < p ? alt : p);
-        const uint32_t hi = p == kNoWedge ? kNoWedge : (alt != kNoWedge && alt > p ? alt : (alt == kNoWedge ? kNoWedge : p));
+        const uint32_t hi = alt == kNoWedge ? kNoWedge : (alt > p ? alt : p);
         const uint32_t excluded = (p != kNoWedge) + (alt != kNoWedge);
         if (k <= excluded) return STRATA_E_CORRUPT;
         uint32_t r = 0;
         if (Coder::kEnc) r = x - (lo != kNoWedge && x > lo) - (hi != kNoWedge && x > hi);
-        if (!c.u(md.index, r) || r >= k - excluded) return STRATA_E_CORRUPT;
+        if (!c.u(wm.index, r) || r >= k - excluded) return STRATA_E_CORRUPT;
         if (!Coder::kEnc) {
           x = r;
           if (lo != kNoWedge && x >= lo) ++x;
@@ -401,6 +479,34 @@ strata_status wedge_code(Coder& c, const Star& s, const uint32_t* tri, uint32_t 
         }
       }
       if (!Coder::kEnc) *o = (uint8_t)x;
+    }
+  }
+  for (uint32_t ci = 0; ci < L.count; ++ci) {
+    const AttrChannel& ch = L.ch[ci];
+    uint32_t p = Coder::kEnc ? preds[ci] : 0;
+    if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
+    if (ch.kind != kAttrNormal && p >= kAttrPredNormal) return STRATA_E_CORRUPT;
+    preds[ci] = p;
+    const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
+    int prev[4] = {0, 0, 0, 0};
+    for (uint32_t v = first; v < last; ++v) {
+      for (uint32_t x = 0; x < W.wedges(v); ++x) {
+        int32_t pr[4];
+        attr_predict_wedge(s, q, W, ch, p, v, x, pr, work);
+        if (*work > work_limit) return STRATA_E_LIMIT;
+        uint16_t* rec = W.rec(v, x);
+        for (uint32_t k = 0; k < ch.comps; ++k) {
+          uint16_t* y = rec + ch.offset + k;
+          int32_t r = Coder::kEnc ? (int32_t)*y - pr[k] : 0;
+          if (!c.s(md.res[ch.offset + k][prev[k]], r)) return STRATA_E_CORRUPT;
+          if (!Coder::kEnc) {
+            const int64_t z = (int64_t)pr[k] + r;
+            if (z < 0 || z > maxv) return STRATA_E_CORRUPT;
+            *y = (uint16_t)z;
+          }
+          prev[k] = mag_class(r);
+        }
+      }
     }
   }
   return STRATA_OK;

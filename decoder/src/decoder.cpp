@@ -335,12 +335,14 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
       const CsrStar star{l.tri, off, l.corner_next};
       uint32_t preds[kAttrKinds];
       uint64_t work = 0;
-      s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, 0, Vb, preds, &work, attr_work_limit(V, T));
-      if (s == STRATA_OK && l.xoff) {
+      if (l.xoff) {
         l.xoff[0] = 0;
         l.wmodels->init();
-        s = wedge_code(ad, star, l.tri, Tb, S.al, *l.wmodels, l.attr, l.xval, l.xoff, (uint64_t)h.wedge_count - V, l.cw, 0, Vb,
-                       &work, attr_work_limit(V, T));
+        const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps};
+        s = attr_code_wedges(ad, star, Tb, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V, 0, Vb, preds,
+                             &work, attr_work_limit(V, T));
+      } else {
+        s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, 0, Vb, preds, &work, attr_work_limit(V, T));
       }
       if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
@@ -412,10 +414,13 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
       const DynStar star{l.tri, &m};
       uint32_t preds[kAttrKinds];
       uint64_t work = 0;
-      s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, S.prev_vcount, m.vcount, preds, &work, attr_work_limit(V, T));
-      if (s == STRATA_OK && l.xoff)
-        s = wedge_code(ad, star, l.tri, m.tcount, S.al, *l.wmodels, l.attr, l.xval, l.xoff, (uint64_t)h.wedge_count - V, l.cw,
-                       S.prev_vcount, m.vcount, &work, attr_work_limit(V, T));
+      if (l.xoff) {
+        const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps};
+        s = attr_code_wedges(ad, star, m.tcount, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V,
+                             S.prev_vcount, m.vcount, preds, &work, attr_work_limit(V, T));
+      } else {
+        s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, S.prev_vcount, m.vcount, preds, &work, attr_work_limit(V, T));
+      }
       if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
     }

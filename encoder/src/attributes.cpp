@@ -347,6 +347,16 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
     const uint32_t nv = view.vertex_count, nt = view.triangle_count;
     build_incidence(idx.data(), nt, nv, off.data(), list.data());
     const CsrStar star{idx.data(), off.data(), list.data()};
+    if (seams) chooser->choose(idx.data(), nt, level, cw);
+    ++level;
+    // One section (or a trial of one channel): with seams the wedges' code, else attr_code.
+    auto code = [&](ConnEncCoder& c, const AttrLayout& lay, AttrModels& am, WedgeModels& wmod, uint32_t* pp,
+                    uint64_t* work) {
+      if (!seams) return attr_code(c, star, q.data(), lay, am, const_cast<uint16_t*>(a.val.data()), prev, nv, pp, work, work_limit);
+      const WedgeView W{const_cast<uint16_t*>(a.val.data()), const_cast<uint16_t*>(a.xval.data()),
+                        const_cast<uint32_t*>(a.xoff.data()), cw.data(), a.L.comps};
+      return attr_code_wedges(c, star, nt, q.data(), lay, am, wmod, W, a.xoff[V], prev, nv, pp, work, work_limit);
+    };
     // Per channel, the predictor that codes this level's vertices in the fewest bits.
     uint32_t preds[kAttrKinds] = {0, 0, 0};
     for (uint32_t ci = 0; ci < a.L.count; ++ci) {
@@ -360,23 +370,20 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
             !(p == kAttrPredMean && predictor >= (int)kAttrPredNormal && a.L.ch[ci].kind != kAttrNormal))
           continue;
         AttrModels trial = md;
+        WedgeModels wtrial = wm;
         std::vector<uint8_t> buf(64 + 4 * (size_t)(nv - prev) * a.L.comps);
         ConnEncCoder c;
         c.rc.init(buf.data(), buf.size());
         c.rc.cost_acc = &c.cost;
         uint64_t work = 0;
         uint32_t pp[1] = {p};
-        if (attr_code(c, star, q.data(), one, trial, const_cast<uint16_t*>(a.val.data()), prev, nv, pp, &work, work_limit) !=
-            STRATA_OK)
-          continue;
+        if (code(c, one, trial, wtrial, pp, &work) != STRATA_OK) continue;
         if (c.cost < best) {
           best = c.cost;
           preds[ci] = p;
         }
       }
     }
-    if (seams) chooser->choose(idx.data(), nt, level, cw);
-    ++level;
     std::vector<uint8_t> sec;
     for (size_t cap = 64 + 4 * (size_t)(nv - prev) * a.L.comps + (seams ? 3 * (size_t)nt : 0);;) {
       sec.assign(cap, 0);
@@ -388,11 +395,7 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       WedgeModels w2 = wm;
       uint32_t pp[kAttrKinds] = {preds[0], preds[1], preds[2]};
       uint64_t work = 0;
-      strata_status cs =
-          attr_code(c, star, q.data(), a.L, m2, const_cast<uint16_t*>(a.val.data()), prev, nv, pp, &work, work_limit);
-      if (cs == STRATA_OK && seams)
-        cs = wedge_code(c, star, idx.data(), nt, a.L, w2, a.val.data(), const_cast<uint16_t*>(a.xval.data()),
-                        const_cast<uint32_t*>(a.xoff.data()), a.xoff[V], cw.data(), prev, nv, &work, work_limit);
+      const strata_status cs = code(c, a.L, m2, w2, pp, &work);
       if (cs == STRATA_E_LIMIT) throw EncodeError("the mesh's attribute seams need more work per level than a decoder allows");
       if (cs != STRATA_OK) throw EncodeError(std::string("internal error: attributes: ") + strata_status_name(cs));
       const size_t n = c.rc.finish();

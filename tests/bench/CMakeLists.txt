@@ -38,3 +38,15 @@ endif()
 if(DEFINED draco_INCLUDE_DIRS)
   target_include_directories(strata_bench_attributes SYSTEM PRIVATE ${draco_INCLUDE_DIRS})
 endif()
+
+# Attribute seams against Draco: the same OBJ files with per-corner normals and uvs for both
+# codecs (bench_seams.cpp).
+add_executable(strata_bench_seams bench_seams.cpp)
+if(TARGET draco::draco_static)
+  target_link_libraries(strata_bench_seams PRIVATE strata_encoder strata_decoder draco::draco_static)
+else()
+  target_link_libraries(strata_bench_seams PRIVATE strata_encoder strata_decoder draco::draco)
+endif()
+if(DEFINED draco_INCLUDE_DIRS)
+  target_include_directories(strata_bench_seams SYSTEM PRIVATE ${draco_INCLUDE_DIRS})
+endif()
