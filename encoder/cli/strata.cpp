@@ -26,6 +26,8 @@ int usage(FILE* f) {
                "usage:\n"
                "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--single] [--no-verify]\n"
                "                [--preserve-topology] [--base-triangles N] [--contraction-order quadric|paper]\n"
+               "                [--removal-order error|topology] [--error-quantile Q]\n"
+               "                [--error-cap E] [--layering-stop F]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
                "                [--intra-predictor 0..3|auto] [--attribute-predictor 0..3|auto]\n"
                "                [--zstd] [--zstd-level N]\n"
@@ -66,6 +68,9 @@ struct Args {
   int zstd_level = 19;
   int intra_predictor = -1, attribute_predictor = -1;  // encode: -1 = auto
   bool paper_order = false;  // encode: --contraction-order paper
+  bool topology_removal = false;  // encode: --removal-order topology
+  double error_quantile = strata::EncodeOptions{}.error_quantile;
+  double error_cap = strata::EncodeOptions{}.error_cap, layering_stop = strata::EncodeOptions{}.layering_stop;
   int color_bits = strata::EncodeOptions{}.color_bits, normal_bits = strata::EncodeOptions{}.normal_bits,
       uv_bits = strata::EncodeOptions{}.uv_bits;
   strata::render::RenderOptions render;  // render
@@ -131,6 +136,25 @@ Args parse(int argc, char** argv) {
       const std::string v = value();
       if (v != "quadric" && v != "paper") throw std::runtime_error("--contraction-order takes quadric or paper, got '" + v + "'");
       a.paper_order = v == "paper";
+    }
+    else if (s == "--removal-order") {
+      const std::string v = value();
+      if (v != "error" && v != "topology") throw std::runtime_error("--removal-order takes error or topology, got '" + v + "'");
+      a.topology_removal = v == "topology";
+    }
+    else if (s == "--error-quantile") {
+      const std::string v = value();
+      char* end = nullptr;
+      a.error_quantile = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !(a.error_quantile > 0 && a.error_quantile <= 1))
+        throw std::runtime_error("--error-quantile takes a number in (0, 1], got '" + v + "'");
+    }
+    else if (s == "--error-cap" || s == "--layering-stop") {
+      const std::string v = value();
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !(x >= 0 && x <= 1)) throw std::runtime_error(s + " takes a number in [0, 1], got '" + v + "'");
+      (s == "--error-cap" ? a.error_cap : a.layering_stop) = x;
     }
     else if (s == "--zstd") a.zstd = true;
     else if (s == "--zstd-level") { a.zstd = true; a.zstd_level = (int)parse_number(s, value(), 1, 22); }
@@ -244,6 +268,10 @@ int cmd_encode(const Args& a) {
   opt.uv_bits = a.uv_bits;
   opt.intra_predictor = a.intra_predictor;
   if (a.paper_order) opt.contraction_order = strata::EncodeOptions::ContractionOrder::paper;
+  if (a.topology_removal) opt.removal_order = strata::EncodeOptions::RemovalOrder::topology;
+  opt.error_quantile = a.error_quantile;
+  opt.error_cap = a.error_cap;
+  opt.layering_stop = a.layering_stop;
   opt.attribute_predictor = a.attribute_predictor;
   if (a.zstd) opt.entropy = strata::EncodeOptions::Entropy::zstd;
   opt.zstd_level = a.zstd_level;

@@ -839,7 +839,13 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
 
   // 4. Intra-layer simplification rounds (none for a single-resolution stream).
   SimplifyOptions so;
-  so.max_rounds = opt.progressive ? opt.max_rounds : 0;
+  so.error_driven = opt.removal_order == EncodeOptions::RemovalOrder::error;
+  so.error_quantile = opt.error_quantile;
+  if (!opt.preserve_topology) so.error_cap = opt.error_cap;
+  so.uncap_vertices = 4 * opt.base_triangles;  // about 8 x base_triangles triangles
+  if (!opt.preserve_topology) so.stop_vertices = (uint32_t)(opt.layering_stop * V);
+  // Error-driven rounds each remove fewer vertices: they get more rounds to reach the same base.
+  so.max_rounds = opt.progressive ? (so.error_driven ? 4 * opt.max_rounds : opt.max_rounds) : 0;
   SimplifyResult sr = simplify_intra(L, ft, so, qf);
   const uint32_t R = (uint32_t)sr.rounds.size();
   if (std::getenv("STRATA_TRACE_SIMPLIFY")) {

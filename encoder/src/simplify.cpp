@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "mesh_store.hpp"
 #include "refine.h"
@@ -20,8 +23,122 @@ Tri canonical(const uint32_t* t) {
   return {t[j], t[(j + 1) % 3], t[(j + 2) % 3]};
 }
 
+struct V3 {
+  double x, y, z;
+};
+V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+V3 operator*(double k, V3 a) { return {k * a.x, k * a.y, k * a.z}; }
+double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+
+// Squared distance from p to the triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).
+double point_tri_d2(V3 p, V3 a, V3 b, V3 c) {
+  V3 ab = b - a, ac = c - a, ap = p - a;
+  double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  V3 r;
+  if (d1 <= 0 && d2 <= 0) r = a;
+  else {
+    V3 bp = p - b;
+    double d3 = dot(ab, bp), d4 = dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) r = b;
+    else {
+      double vc = d1 * d4 - d3 * d2;
+      if (vc <= 0 && d1 >= 0 && d3 <= 0) r = a + (d1 / (d1 - d3)) * ab;
+      else {
+        V3 cp = p - c;
+        double d5 = dot(ab, cp), d6 = dot(ac, cp);
+        if (d6 >= 0 && d5 <= d6) r = c;
+        else {
+          double vb = d5 * d2 - d1 * d6;
+          if (vb <= 0 && d2 >= 0 && d6 <= 0) r = a + (d2 / (d2 - d6)) * ac;
+          else {
+            double va = d3 * d6 - d5 * d4;
+            if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) r = b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+            else {
+              double den = va + vb + vc;
+              if (den <= 0) {  // degenerate: the nearest vertex
+                double da = dot(p - a, p - a), db = dot(p - b, p - b), dc = dot(p - c, p - c);
+                return std::min(da, std::min(db, dc));
+              }
+              r = a + (vb / den) * ab + (vc / den) * ac;
+            }
+          }
+        }
+      }
+    }
+  }
+  V3 d = p - r;
+  return dot(d, d);
+}
+
+constexpr double kInf = 1e300;
+
 struct Work : MeshStore {
   size_t* reasons = nullptr;  // SimplifyResult::reject_reasons
+  // Error-driven removal (SimplifyOptions::error_driven): every removed vertex is represented
+  // by a surviving one (rep: the removed vertices each survivor stands for), and a removal is
+  // measured by the distance of those fine vertices to the coarse triangles that replace the
+  // star, and of those triangles' centroids to the star.
+  bool measure = false;
+  bool guard = false;  // the threshold applies (until the rounds stall with it)
+  double tau = kInf;   // removals measured above this wait for a later round
+  std::vector<std::vector<uint32_t>> rep;
+
+  V3 pos(uint32_t v) const { return {(double)q[3 * (size_t)v], (double)q[3 * (size_t)v + 1], (double)q[3 * (size_t)v + 2]}; }
+  // The error of replacing v's star (fine, as wound) by `coarse`.
+  template <class TriT>
+  double removal_error(uint32_t v, const std::vector<TriT>& coarse, const std::vector<TriT>& fine) {
+    double e = 0;
+    for (const TriT& t : coarse) {
+      V3 a = pos(t[0]), b = pos(t[1]), c = pos(t[2]);
+      V3 g = (1.0 / 3) * (a + b + c);
+      double best = kInf;
+      for (const TriT& f : fine) best = std::min(best, point_tri_d2(g, pos(f[0]), pos(f[1]), pos(f[2])));
+      e = std::max(e, best);
+    }
+    // The fine vertices v stands for may lie under the triangles around the new patch as well
+    // as under it: the patch and the triangles of its vertices that are not v's.
+    std::vector<std::array<uint32_t, 3>> near;
+    for (const TriT& t : coarse) near.push_back({t[0], t[1], t[2]});
+    const size_t patch = near.size();
+    if (!rep[v].empty()) {
+      std::vector<uint32_t> slots;
+      for (const TriT& t : coarse)
+        for (int j = 0; j < 3; ++j)
+          for (uint32_t c = m.vfirst[t[j]]; c != kNone; c = m.corner_next[c]) {
+            const uint32_t* x = m.tri + 3 * (size_t)(c / 3);
+            if (!tri_has(x, v)) slots.push_back(c / 3);
+          }
+      std::sort(slots.begin(), slots.end());
+      slots.erase(std::unique(slots.begin(), slots.end()), slots.end());
+      for (uint32_t sl : slots) near.push_back({m.tri[3 * sl], m.tri[3 * sl + 1], m.tri[3 * sl + 2]});
+    }
+    auto fine_pt = [&](uint32_t u, size_t count) {
+      V3 p = pos(u);
+      double best = kInf;
+      for (size_t i = 0; i < count; ++i) best = std::min(best, point_tri_d2(p, pos(near[i][0]), pos(near[i][1]), pos(near[i][2])));
+      e = std::max(e, best);
+    };
+    fine_pt(v, patch);
+    for (uint32_t u : rep[v]) fine_pt(u, near.size());
+    return std::sqrt(e);
+  }
+  // v is gone: the vertices it stood for, and itself, go to the nearest of `to`.
+  void hand_over(uint32_t v, const std::vector<uint32_t>& to) {
+    auto give = [&](uint32_t u) {
+      uint32_t best = kNone;
+      double bd = kInf;
+      for (uint32_t t : to) {
+        V3 d = pos(u) - pos(t);
+        if (dot(d, d) < bd) { bd = dot(d, d); best = t; }
+      }
+      rep[best].push_back(u);
+    };
+    give(v);
+    for (uint32_t u : rep[v]) give(u);
+    std::vector<uint32_t>().swap(rep[v]);
+  }
 
   std::vector<uint32_t> star(uint32_t v) {  // slots around v
     std::vector<uint32_t> s;
@@ -164,6 +281,23 @@ void coarse_side(uint32_t vL, uint32_t vR, const std::vector<uint32_t>& p, int s
   for (size_t i = m; i < n; ++i) put(vR, p[i - 1], p[i]);
 }
 
+// The error try_decimate would measure for removing v, without the checks it makes after
+// the star (kInf when the star does not qualify).
+double candidate_error(Work& w, uint32_t vL, uint32_t v, uint32_t vR) {
+  DynMesh& m = w.m;
+  const uint32_t L = m.layer[v];
+  if (m.layer[vL] != L || m.layer[vR] != L) return kInf;
+  std::vector<uint32_t> pp, pn;
+  int sp = 1, sn = 1, dent = 0;
+  const bool ok = star_sides(w, v, vL, vR, pp, sp, pn, sn, &dent);
+  if (!ok || (pp.empty() && pn.empty())) return kInf;
+  std::vector<Tri> coarse, fine_raw;
+  coarse_side(vL, vR, pp, sp, coarse);
+  coarse_side(vL, vR, pn, sn, coarse);
+  for (uint32_t s : w.star(v)) fine_raw.push_back({m.tri[3 * s], m.tri[3 * s + 1], m.tri[3 * s + 2]});
+  return w.removal_error(v, coarse, fine_raw);
+}
+
 bool try_decimate(Work& w, uint32_t vL, uint32_t v, uint32_t vR, IntraOp* op) {
   DynMesh& m = w.m;
   const uint32_t L = m.layer[v];
@@ -189,6 +323,7 @@ bool try_decimate(Work& w, uint32_t vL, uint32_t v, uint32_t vR, IntraOp* op) {
   std::vector<Tri> fine = w.star_tris(v);
   std::vector<Tri> fine_raw;
   for (uint32_t s : st) fine_raw.push_back({m.tri[3 * s], m.tri[3 * s + 1], m.tri[3 * s + 2]});
+  if (w.guard && w.removal_error(v, coarse, fine_raw) > w.tau) REJECT(3);
 
   // Decimate, then rebuild with the shared refinement and compare.
   w.remove_slots(st);
@@ -222,6 +357,12 @@ bool try_decimate(Work& w, uint32_t vL, uint32_t v, uint32_t vR, IntraOp* op) {
     m.cnext[vL] = v;
     m.cnext[v] = vR;
     return false;
+  }
+  if (w.measure) {
+    std::vector<uint32_t> to{vL, vR};
+    to.insert(to.end(), pp.begin(), pp.end());
+    to.insert(to.end(), pn.begin(), pn.end());
+    w.hand_over(v, to);
   }
   op->vL = vL;
   op->v = v;
@@ -461,6 +602,12 @@ bool try_remove_contour(Work& w, ContourState& cs, uint32_t cr, InterOp* op) {
   }
   cs.removed[cr] = 1;
   cs.touched[ar] = cs.touched[br] = 1;
+  if (w.measure)
+    for (size_t j = 0; j < n; ++j) {
+      std::vector<uint32_t> to = pp[j];
+      to.insert(to.end(), pn[j].begin(), pn[j].end());
+      w.hand_over(c[j], to);
+    }
   return true;
 }
 
@@ -500,8 +647,54 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
   uint32_t alive = V;
   std::vector<uint32_t> seq;
   std::vector<uint8_t> gone_now(V, 0);
+  w.measure = w.guard = opt.error_driven;
+  if (w.measure) w.rep.assign(V, {});
+  double tau = 0, cap = 1e299;
+  if (opt.error_cap > 0) {
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (uint32_t v = 0; v < V; ++v)
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], (double)q[3 * (size_t)v + k]);
+        hi[k] = std::max(hi[k], (double)q[3 * (size_t)v + k]);
+      }
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) d2 += (hi[k] - lo[k]) * (hi[k] - lo[k]);
+    cap = std::max(0.5, opt.error_cap * std::sqrt(d2));
+  }
+  std::vector<double> errs;
   for (int round = 0; round < opt.max_rounds; ++round) {
+    if (alive <= opt.stop_vertices) break;
     Round rd;
+    if (w.guard) {
+      // This round's threshold: the error_quantile of its candidates' errors, never below the
+      // last round's, so that the finer levels are the ones that removed the smaller errors.
+      errs.clear();
+      for (size_t ci = 0; ci < r.contour_starts.size(); ++ci) {
+        if (cs.removed[ci]) continue;
+        const uint32_t s = r.contour_starts[ci];
+        seq = contour_vertices(w, s);
+        const bool closed = w.m.cnext[seq.back()] == s && seq.size() >= 3;
+        if (seq.size() < (closed ? 4u : 3u) || len[ci] <= (closed ? 3u : 2u)) continue;
+        for (size_t i = seq.size() - (closed ? 1 : 2); i >= 1; --i) {
+          const double e = candidate_error(w, seq[i - 1], seq[i], (i + 1 < seq.size()) ? seq[i + 1] : s);
+          if (e < kInf) errs.push_back(e);
+        }
+      }
+      if (errs.empty() || opt.error_quantile >= 1) {
+        tau = 1e299;  // every finite error: only the removals that fold a triangle over wait
+      } else {
+        const size_t k = std::min(errs.size() - 1, (size_t)(opt.error_quantile * (double)errs.size()));
+        std::nth_element(errs.begin(), errs.begin() + k, errs.end());
+        tau = std::max(tau, errs[k]);
+      }
+      w.tau = std::min(tau, cap);
+      if (std::getenv("STRATA_TRACE_ERRORS") && !errs.empty()) {
+        std::sort(errs.begin(), errs.end());
+        std::fprintf(stderr, "round %d: %zu candidates, error / cap at 10/50/90/99%%: %.3g %.3g %.3g %.3g\n", round,
+                     errs.size(), errs[errs.size() / 10] / cap, errs[errs.size() / 2] / cap, errs[errs.size() * 9 / 10] / cap,
+                     errs[errs.size() * 99 / 100] / cap);
+      }
+    }
     // Reverse traversal order, so the decoder refines in traversal order.
     for (size_t ci = r.contour_starts.size(); ci-- > 0;) {
       if (cs.removed[ci]) continue;
@@ -512,6 +705,7 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
       // Candidates: not the start, not the end of an open contour, no removed successor.
       for (size_t i = seq.size() - (closed ? 1 : 2); i >= 1; --i) {
         if (len[ci] <= (closed ? 3u : 2u)) break;  // a closed contour keeps 3 vertices, an open one its ends
+        if (alive <= opt.stop_vertices) break;
         const uint32_t v = seq[i], vL = seq[i - 1], vR = (i + 1 < seq.size()) ? seq[i + 1] : s;
         if (gone_now[vR]) continue;
         IntraOp op;
@@ -527,13 +721,23 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
       }
     }
     for (const IntraOp& op : rd.intra) gone_now[op.v] = 0;
+    if (w.guard && cap >= 1e299 && rd.intra.size() < opt.min_gain * alive) {
+      // The rounds stall under the threshold: from here on the paper's rules alone, to the
+      // same base.
+      w.guard = false;
+      if (!rd.intra.empty()) {
+        std::reverse(rd.intra.begin(), rd.intra.end());
+        r.rounds.push_back(std::move(rd));
+      }
+      continue;
+    }
     if (rd.intra.size() < opt.min_gain * alive && opt.inter) {
       // The intra-layer rounds stall: remove whole contours (one inter-layer round), then go on.
       cs.touched.assign(L.contour_count, 0);
       Round ir;
       ir.inter = true;
       for (size_t ci = r.contour_starts.size(); ci-- > 0;) {
-        if (cs.removed[ci] || cs.touched[ci] || len[ci] < 3) continue;
+        if (cs.removed[ci] || cs.touched[ci] || len[ci] < 3 || alive <= opt.stop_vertices) continue;
         InterOp op;
         if (try_remove_contour(w, cs, (uint32_t)ci, &op)) {
           for (uint32_t v : op.ids) r.removed[v] = 1;
@@ -545,7 +749,14 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
         std::reverse(rd.intra.begin(), rd.intra.end());
         r.rounds.push_back(std::move(rd));
       }
-      if (ir.ops.empty()) break;
+      if (ir.ops.empty()) {
+        if (w.guard && alive <= opt.uncap_vertices) {
+          // Stalled under the cap with few vertices left: not worth a contraction phase.
+          w.guard = false;
+          continue;
+        }
+        break;
+      }
       std::reverse(ir.ops.begin(), ir.ops.end());
       r.rounds.push_back(std::move(ir));
       continue;
@@ -554,6 +765,11 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
     std::reverse(rd.intra.begin(), rd.intra.end());
     r.rounds.push_back(std::move(rd));
     if (!opt.inter && r.rounds.back().intra.size() < opt.min_gain * alive) break;
+  }
+  if (std::getenv("STRATA_TRACE_SIMPLIFY")) {
+    std::fprintf(stderr, "rounds (finest first):");
+    for (const Round& x : r.rounds) std::fprintf(stderr, " %s%zu", x.inter ? "I" : "", x.removed());
+    std::fprintf(stderr, "\n");
   }
   r.tris.assign(w.tri.begin(), w.tri.begin() + 3 * (size_t)w.m.tcount);
   r.cnext = w.cnext;

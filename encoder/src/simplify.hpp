@@ -43,6 +43,19 @@ struct SimplifyOptions {
   int max_rounds = 24;
   double min_gain = 0.01;  // an intra-layer round removing less than this share of the vertices stalls
   bool inter = true;       // inter-layer rounds (whole contours) when the intra-layer ones stall
+  // Error-driven intra-layer rounds: a round removes only the candidates whose error (the
+  // distance of the fine vertices they stand for to the coarse triangles, and back) is at most
+  // a threshold: the error_quantile of the round's candidates, never below the last round's.
+  // The others wait for a later round. Off: every candidate the topology allows (the paper's).
+  bool error_driven = false;
+  // The layering rounds stop once at most this many vertices are left (0: when they stall):
+  // the contraction phase, closer to the surface, takes the coarse levels from there.
+  uint32_t stop_vertices = 0;
+  double error_quantile = 0.5;
+  // With error_driven: no removal above this error (relative to the bounding-box diagonal;
+  // 0: none), even when the rounds stall; the contraction phase takes the rest.
+  double error_cap = 0;
+  uint32_t uncap_vertices = 0;  // stalled under the cap with at most this many vertices: lift it
 };
 
 struct SimplifyResult {

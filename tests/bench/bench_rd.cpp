@@ -163,6 +163,8 @@ struct Config {
   int bits = 12;
   size_t samples = 20000;
   int threads = 1;
+  strata::EncodeOptions encode;  // Strata's options (position_bits and verify are set from here)
+  bool no_meshopt = false;       // Strata's curve alone (for quick comparisons of encoder options)
 };
 
 MeshResult run_mesh(const std::string& path, const Config& cfg) {
@@ -190,7 +192,7 @@ MeshResult run_mesh(const std::string& path, const Config& cfg) {
   const Reference ref = make_reference(input, cfg.samples);
 
   // Strata: the progressive stream, every level through the decoder API.
-  strata::EncodeOptions eo;
+  strata::EncodeOptions eo = cfg.encode;
   eo.position_bits = cfg.bits;
   eo.verify = false;
   std::vector<uint8_t> stream;
@@ -550,7 +552,9 @@ rd::Image plot(const std::vector<const MeshResult*>& meshes) {
 
 int usage() {
   std::cerr << "usage: strata_bench_rd DIR [--bits N] [--samples N] [--threads N] [--md FILE] [--rd-csv FILE]\n"
-               "                       [--plot FILE] [--plot-meshes a,b,...]\n"
+               "                       [--plot FILE] [--plot-meshes a,b,...] [--contraction-order quadric|paper]\n"
+               "                       [--removal-order error|topology] [--error-quantile Q] [--base-triangles N]\n"
+               "                       [--preserve-topology] [--only a,b,...]\n"
                "  --bits N         position quantization bits, 8..16 (default 12), the grid for both codecs\n"
                "  --samples N      surface samples per side for the distance (default 20000)\n"
                "  --threads N      threads for the distance queries (default: hardware, at most 8)\n"
@@ -558,7 +562,10 @@ int usage() {
                "  --rd-csv FILE    merge this run's rows (strata_progressive, meshopt_full, meshopt_lod)\n"
                "                   into FILE, keeping the other codecs' rows\n"
                "  --plot FILE      PNG of RMS error against bytes, log-log, one panel per mesh\n"
-               "  --plot-meshes L  the meshes to plot (default: all)\n";
+               "  --plot-meshes L  the meshes to plot (default: all)\n"
+               "  --contraction-order, --removal-order, --error-quantile, --base-triangles, --preserve-topology:\n"
+               "                   Strata's encoder options, as for strata encode (defaults: the encoder's)\n"
+               "  --only L         run only these meshes of DIR (names without .off)\n";
   return 2;
 }
 
@@ -572,7 +579,7 @@ bool write_text(const std::string& path, const std::string& text) {
 
 int main(int argc, char** argv) {
   std::string dir, md_path, csv_path, plot_path;
-  std::vector<std::string> plot_meshes;
+  std::vector<std::string> plot_meshes, only;
   Config cfg;
   cfg.threads = (int)std::min(8u, std::max(1u, std::thread::hardware_concurrency()));
   for (int i = 1; i < argc; ++i) {
@@ -585,7 +592,31 @@ int main(int argc, char** argv) {
     else if (a == "--md" && (v = value())) md_path = v;
     else if (a == "--rd-csv" && (v = value())) csv_path = v;
     else if (a == "--plot" && (v = value())) plot_path = v;
-    else if (a == "--plot-meshes" && (v = value())) {
+    else if (a == "--contraction-order" && (v = value())) {
+      if (std::string(v) == "paper") cfg.encode.contraction_order = strata::EncodeOptions::ContractionOrder::paper;
+      else if (std::string(v) == "quadric") cfg.encode.contraction_order = strata::EncodeOptions::ContractionOrder::quadric;
+      else return usage();
+    } else if (a == "--removal-order" && (v = value())) {
+      if (std::string(v) == "error") cfg.encode.removal_order = strata::EncodeOptions::RemovalOrder::error;
+      else if (std::string(v) == "topology") cfg.encode.removal_order = strata::EncodeOptions::RemovalOrder::topology;
+      else return usage();
+    } else if (a == "--error-quantile" && (v = value())) {
+      cfg.encode.error_quantile = std::atof(v);
+      if (!(cfg.encode.error_quantile > 0 && cfg.encode.error_quantile <= 1)) return usage();
+    } else if (a == "--base-triangles" && (v = value())) {
+      cfg.encode.base_triangles = (uint32_t)std::max(1L, std::atol(v));
+    } else if (a == "--layering-stop" && (v = value())) {
+      cfg.encode.layering_stop = std::atof(v);
+    } else if (a == "--error-cap" && (v = value())) {
+      cfg.encode.error_cap = std::atof(v);
+    } else if (a == "--preserve-topology") {
+      cfg.encode.preserve_topology = true;
+    } else if (a == "--only" && (v = value())) {
+      std::stringstream ss(v);
+      std::string item;
+      while (std::getline(ss, item, ','))
+        if (!item.empty()) only.push_back(item);
+    } else if (a == "--plot-meshes" && (v = value())) {
       std::stringstream ss(v);
       std::string item;
       while (std::getline(ss, item, ','))
@@ -600,7 +631,9 @@ int main(int argc, char** argv) {
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
     std::string ext = e.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return (char)std::tolower(c); });
-    if (e.is_regular_file() && ext == ".off") files.push_back(e.path().string());
+    if (e.is_regular_file() && ext == ".off" &&
+        (only.empty() || std::find(only.begin(), only.end(), e.path().stem().string()) != only.end()))
+      files.push_back(e.path().string());
   }
   if (ec) {
     std::cerr << "strata_bench_rd: " << dir << ": " << ec.message() << "\n";

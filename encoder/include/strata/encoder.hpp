@@ -23,6 +23,19 @@ struct EncodeOptions {
   // triangle first (the default: coarse levels closer to the surface), or the paper's
   // smallest area x sliver factor.
   enum class ContractionOrder { quadric, paper } contraction_order = ContractionOrder::quadric;
+  // Which contour vertices the intra-layer rounds remove: error (the default) takes, in each
+  // round, only the candidates whose geometric error is at most the error_quantile of that
+  // round's candidates (and at least the last round's threshold), so that the finer levels
+  // hold the small errors and the coarse levels stay closer to the surface; topology takes
+  // every candidate the paper's rules allow (every other vertex).
+  enum class RemovalOrder { error, topology } removal_order = RemovalOrder::error;
+  double error_quantile = 1;  // 0 < q <= 1 (1: no per-round threshold)
+  // The layering rounds stop once at most this share of the vertices is left (0: when they
+  // stall); the contraction phase makes the coarser levels. Ignored with preserve_topology.
+  double layering_stop = 0;
+  // With removal_order error: no intra-layer removal whose error exceeds this share of the
+  // bounding-box diagonal (0: no cap); the contraction phase makes the coarser levels.
+  double error_cap = 0.02;
   // Vertex attributes (colors, normals, texture coordinates), coded when the mesh has them.
   bool attributes = true;
   int color_bits = 8;    // per color component, 1..16
