@@ -27,7 +27,7 @@ int usage(FILE* f) {
                "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--single] [--no-verify]\n"
                "                [--preserve-topology] [--base-triangles N] [--contraction-order quadric|paper]\n"
                "                [--removal-order error|topology] [--error-quantile Q]\n"
-               "                [--error-cap E] [--layering-stop F]\n"
+               "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
                "                [--intra-predictor 0..3|auto] [--attribute-predictor 0..3|auto]\n"
                "                [--zstd] [--zstd-level N]\n"
@@ -70,6 +70,7 @@ struct Args {
   bool paper_order = false;  // encode: --contraction-order paper
   bool topology_removal = false;  // encode: --removal-order topology
   double error_quantile = strata::EncodeOptions{}.error_quantile;
+  bool error_accumulate = false;  // encode: --error-accumulate
   double error_cap = strata::EncodeOptions{}.error_cap, layering_stop = strata::EncodeOptions{}.layering_stop;
   int color_bits = strata::EncodeOptions{}.color_bits, normal_bits = strata::EncodeOptions{}.normal_bits,
       uv_bits = strata::EncodeOptions{}.uv_bits;
@@ -156,6 +157,7 @@ Args parse(int argc, char** argv) {
       if (v.empty() || *end || !(x >= 0 && x <= 1)) throw std::runtime_error(s + " takes a number in [0, 1], got '" + v + "'");
       (s == "--error-cap" ? a.error_cap : a.layering_stop) = x;
     }
+    else if (s == "--error-accumulate") a.error_accumulate = true;
     else if (s == "--zstd") a.zstd = true;
     else if (s == "--zstd-level") { a.zstd = true; a.zstd_level = (int)parse_number(s, value(), 1, 22); }
     else if (s == "--intra-predictor") { const std::string v = value(); a.intra_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 3); }
@@ -271,6 +273,7 @@ int cmd_encode(const Args& a) {
   if (a.topology_removal) opt.removal_order = strata::EncodeOptions::RemovalOrder::topology;
   opt.error_quantile = a.error_quantile;
   opt.error_cap = a.error_cap;
+  opt.error_accumulate = a.error_accumulate;
   opt.layering_stop = a.layering_stop;
   opt.attribute_predictor = a.attribute_predictor;
   if (a.zstd) opt.entropy = strata::EncodeOptions::Entropy::zstd;

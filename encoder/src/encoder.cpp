@@ -761,6 +761,12 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   EncodeStats st;
   if (opt.position_bits < kMinPositionBits || opt.position_bits > kMaxPositionBits)
     throw EncodeError("--bits must be between 8 and 16 (got " + std::to_string(opt.position_bits) + ")");
+  if (!(opt.error_quantile > 0 && opt.error_quantile <= 1))
+    throw EncodeError("--error-quantile must be in (0, 1] (got " + std::to_string(opt.error_quantile) + ")");
+  if (!(opt.error_cap >= 0 && opt.error_cap <= 1))
+    throw EncodeError("--error-cap must be in [0, 1] (got " + std::to_string(opt.error_cap) + ")");
+  if (!(opt.layering_stop >= 0 && opt.layering_stop <= 1))
+    throw EncodeError("--layering-stop must be in [0, 1] (got " + std::to_string(opt.layering_stop) + ")");
   if (opt.intra_predictor < -1 || opt.intra_predictor >= (int)kPredCount)
     throw EncodeError("--intra-predictor must be between 0 and " + std::to_string(kPredCount - 1) + ", or auto");
   if (opt.attribute_predictor < -1 || opt.attribute_predictor >= (int)kAttrPredCount)
@@ -842,6 +848,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   so.error_driven = opt.removal_order == EncodeOptions::RemovalOrder::error;
   so.error_quantile = opt.error_quantile;
   if (!opt.preserve_topology) so.error_cap = opt.error_cap;
+  so.error_accumulate = opt.error_accumulate;
   so.uncap_vertices = 4 * opt.base_triangles;  // about 8 x base_triangles triangles
   if (!opt.preserve_topology) so.stop_vertices = (uint32_t)(opt.layering_stop * V);
   // Error-driven rounds each remove fewer vertices: they get more rounds to reach the same base.

@@ -84,6 +84,8 @@ struct Work : MeshStore {
   bool guard = false;  // the threshold applies (until the rounds stall with it)
   double tau = kInf;   // removals measured above this wait for a later round
   std::vector<std::vector<uint32_t>> rep;
+  bool accumulate = false;  // SimplifyOptions::error_accumulate
+  std::vector<double> acc;  // per vertex: the error bound of the triangles around it so far
 
   V3 pos(uint32_t v) const { return {(double)q[3 * (size_t)v], (double)q[3 * (size_t)v + 1], (double)q[3 * (size_t)v + 2]}; }
   // The error of replacing v's star (fine, as wound) by `coarse`.
@@ -92,16 +94,25 @@ struct Work : MeshStore {
     double e = 0;
     for (const TriT& t : coarse) {
       V3 a = pos(t[0]), b = pos(t[1]), c = pos(t[2]);
-      V3 g = (1.0 / 3) * (a + b + c);
+      const V3 samples[4] = {(1.0 / 3) * (a + b + c), 0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a)};
+      for (int k = 0; k < 4; ++k) {
+        double best = kInf;
+        for (const TriT& f : fine) best = std::min(best, point_tri_d2(samples[k], pos(f[0]), pos(f[1]), pos(f[2])));
+        e = std::max(e, best);
+      }
+    }
+    {
+      // v itself lies under the patch; past the threshold already, the rest does not matter.
+      V3 p = pos(v);
       double best = kInf;
-      for (const TriT& f : fine) best = std::min(best, point_tri_d2(g, pos(f[0]), pos(f[1]), pos(f[2])));
+      for (const TriT& t : coarse) best = std::min(best, point_tri_d2(p, pos(t[0]), pos(t[1]), pos(t[2])));
       e = std::max(e, best);
+      if (!accumulate && tau < 1e299 && e > tau * tau) return std::sqrt(e);
     }
     // The fine vertices v stands for may lie under the triangles around the new patch as well
     // as under it: the patch and the triangles of its vertices that are not v's.
     std::vector<std::array<uint32_t, 3>> near;
     for (const TriT& t : coarse) near.push_back({t[0], t[1], t[2]});
-    const size_t patch = near.size();
     if (!rep[v].empty()) {
       std::vector<uint32_t> slots;
       for (const TriT& t : coarse)
@@ -120,8 +131,13 @@ struct Work : MeshStore {
       for (size_t i = 0; i < count; ++i) best = std::min(best, point_tri_d2(p, pos(near[i][0]), pos(near[i][1]), pos(near[i][2])));
       e = std::max(e, best);
     };
-    fine_pt(v, patch);
     for (uint32_t u : rep[v]) fine_pt(u, near.size());
+    if (accumulate) {
+      double a = acc[v];
+      for (const TriT& t : fine)
+        for (int k = 0; k < 3; ++k) a = std::max(a, acc[t[k]]);
+      return std::sqrt(e) + a;
+    }
     return std::sqrt(e);
   }
   // v is gone: the vertices it stood for, and itself, go to the nearest of `to`.
@@ -323,7 +339,9 @@ bool try_decimate(Work& w, uint32_t vL, uint32_t v, uint32_t vR, IntraOp* op) {
   std::vector<Tri> fine = w.star_tris(v);
   std::vector<Tri> fine_raw;
   for (uint32_t s : st) fine_raw.push_back({m.tri[3 * s], m.tri[3 * s + 1], m.tri[3 * s + 2]});
-  if (w.guard && w.removal_error(v, coarse, fine_raw) > w.tau) REJECT(3);
+  double err = 0;
+  if (w.guard || w.accumulate) err = w.removal_error(v, coarse, fine_raw);
+  if (w.guard && err > w.tau) REJECT(3);
 
   // Decimate, then rebuild with the shared refinement and compare.
   w.remove_slots(st);
@@ -358,6 +376,9 @@ bool try_decimate(Work& w, uint32_t vL, uint32_t v, uint32_t vR, IntraOp* op) {
     m.cnext[v] = vR;
     return false;
   }
+  if (w.accumulate)
+    for (const Tri& t : coarse)
+      for (int k = 0; k < 3; ++k) w.acc[t[k]] = std::max(w.acc[t[k]], err);
   if (w.measure) {
     std::vector<uint32_t> to{vL, vR};
     to.insert(to.end(), pp.begin(), pp.end());
@@ -647,8 +668,11 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
   uint32_t alive = V;
   std::vector<uint32_t> seq;
   std::vector<uint8_t> gone_now(V, 0);
-  w.measure = w.guard = opt.error_driven;
+  // Nothing to measure without a cap or a per-round threshold.
+  w.measure = w.guard = opt.error_driven && (opt.error_cap > 0 || opt.error_quantile < 1);
   if (w.measure) w.rep.assign(V, {});
+  w.accumulate = opt.error_accumulate && w.measure;
+  if (w.accumulate) w.acc.assign(V, 0.0);
   double tau = 0, cap = 1e299;
   if (opt.error_cap > 0) {
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
@@ -665,7 +689,10 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
   for (int round = 0; round < opt.max_rounds; ++round) {
     if (alive <= opt.stop_vertices) break;
     Round rd;
-    if (w.guard) {
+    static const bool trace_errors = std::getenv("STRATA_TRACE_ERRORS") != nullptr;
+    if (w.guard && opt.error_quantile >= 1 && !trace_errors) {
+      w.tau = cap;  // no per-round threshold: the cap alone
+    } else if (w.guard) {
       // This round's threshold: the error_quantile of its candidates' errors, never below the
       // last round's, so that the finer levels are the ones that removed the smaller errors.
       errs.clear();
@@ -681,14 +708,14 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
         }
       }
       if (errs.empty() || opt.error_quantile >= 1) {
-        tau = 1e299;  // every finite error: only the removals that fold a triangle over wait
+        tau = 1e299;  // no per-round threshold
       } else {
         const size_t k = std::min(errs.size() - 1, (size_t)(opt.error_quantile * (double)errs.size()));
         std::nth_element(errs.begin(), errs.begin() + k, errs.end());
         tau = std::max(tau, errs[k]);
       }
       w.tau = std::min(tau, cap);
-      if (std::getenv("STRATA_TRACE_ERRORS") && !errs.empty()) {
+      if (trace_errors && !errs.empty()) {
         std::sort(errs.begin(), errs.end());
         std::fprintf(stderr, "round %d: %zu candidates, error / cap at 10/50/90/99%%: %.3g %.3g %.3g %.3g\n", round,
                      errs.size(), errs[errs.size() / 10] / cap, errs[errs.size() / 2] / cap, errs[errs.size() * 9 / 10] / cap,

@@ -55,6 +55,9 @@ struct SimplifyOptions {
   // With error_driven: no removal above this error (relative to the bounding-box diagonal;
   // 0: none), even when the rounds stall; the contraction phase takes the rest.
   double error_cap = 0;
+  // With error_cap: a removal's error also counts the largest error already made around it
+  // (a bound for the error against the input rather than against the level before).
+  bool error_accumulate = false;
   uint32_t uncap_vertices = 0;  // stalled under the cap with at most this many vertices: lift it
 };
 

@@ -357,6 +357,36 @@ std::string markdown(const std::vector<MeshResult>& rows, const Config& cfg, con
       << fmt("%.2f", median(ra)) << " |\n";
   }
   {
+    // The target: at every byte budget, Strata's error at most the chain's. The error at
+    // a budget is that of the finest level (LOD) the budget completes; none yet: infinite.
+    o << "\nError at a byte budget (bits per input triangle; the finest Strata level, the finest LOD of the chain "
+         "whose cumulative bytes fit), median over the meshes (inf: the budget completes nothing on most):\n\n";
+    o << "| budget b/t | Strata RMS | meshopt chain RMS | meshes where Strata ≤ chain |\n|--:|--:|--:|--:|\n";
+    const double budgets[] = {0.25, 0.5, 1, 2, 4, 8, 16, 32};
+    auto at = [](const std::vector<const Point*>& curve, double bytes) {
+      double e = INFINITY;
+      for (const Point* p : curve)
+        if ((double)p->bytes <= bytes) e = std::min(e, p->dist.rms);
+      return e;
+    };
+    for (double bt : budgets) {
+      std::vector<double> se, ce;
+      size_t wins = 0;
+      for (const MeshResult& r : rows) {
+        if (!r.error.empty()) continue;
+        auto s = of(r, "strata_progressive"), c = of(r, "meshopt_lod");
+        if (s.empty() || c.empty()) continue;
+        const double bytes = bt * r.triangles / 8.0;
+        se.push_back(at(s, bytes));
+        ce.push_back(at(c, bytes));
+        wins += se.back() <= ce.back();
+      }
+      auto f = [&](double x) { return std::isinf(x) ? std::string("inf") : fmt("%.2e", x); };
+      o << "| " << fmt("%g", bt) << " | " << f(median(se)) << " | " << f(median(ce)) << " | " << wins << " of "
+        << se.size() << " |\n";
+    }
+  }
+  {
     std::vector<double> sb, cb, se, ce;
     for (const MeshResult& r : rows) {
       if (!r.error.empty()) continue;
@@ -554,6 +584,7 @@ int usage() {
   std::cerr << "usage: strata_bench_rd DIR [--bits N] [--samples N] [--threads N] [--md FILE] [--rd-csv FILE]\n"
                "                       [--plot FILE] [--plot-meshes a,b,...] [--contraction-order quadric|paper]\n"
                "                       [--removal-order error|topology] [--error-quantile Q] [--base-triangles N]\n"
+               "                       [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                       [--preserve-topology] [--only a,b,...]\n"
                "  --bits N         position quantization bits, 8..16 (default 12), the grid for both codecs\n"
                "  --samples N      surface samples per side for the distance (default 20000)\n"
@@ -563,7 +594,8 @@ int usage() {
                "                   into FILE, keeping the other codecs' rows\n"
                "  --plot FILE      PNG of RMS error against bytes, log-log, one panel per mesh\n"
                "  --plot-meshes L  the meshes to plot (default: all)\n"
-               "  --contraction-order, --removal-order, --error-quantile, --base-triangles, --preserve-topology:\n"
+               "  --contraction-order, --removal-order, --error-quantile, --error-cap, --error-accumulate,\n"
+               "  --layering-stop, --base-triangles, --preserve-topology:\n"
                "                   Strata's encoder options, as for strata encode (defaults: the encoder's)\n"
                "  --only L         run only these meshes of DIR (names without .off)\n";
   return 2;
@@ -609,6 +641,8 @@ int main(int argc, char** argv) {
       cfg.encode.layering_stop = std::atof(v);
     } else if (a == "--error-cap" && (v = value())) {
       cfg.encode.error_cap = std::atof(v);
+    } else if (a == "--error-accumulate") {
+      cfg.encode.error_accumulate = true;
     } else if (a == "--preserve-topology") {
       cfg.encode.preserve_topology = true;
     } else if (a == "--only" && (v = value())) {

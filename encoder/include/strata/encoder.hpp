@@ -36,6 +36,10 @@ struct EncodeOptions {
   // With removal_order error: no intra-layer removal whose error exceeds this share of the
   // bounding-box diagonal (0: no cap); the contraction phase makes the coarser levels.
   double error_cap = 0.02;
+  // The cap bounds the error accumulated over the rounds, not each round's own: the coarse
+  // levels much closer to the input, at the price of a much longer contraction phase (about
+  // 30% larger streams on the corpus).
+  bool error_accumulate = false;
   // Vertex attributes (colors, normals, texture coordinates), coded when the mesh has them.
   bool attributes = true;
   int color_bits = 8;    // per color component, 1..16
