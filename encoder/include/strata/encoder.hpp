@@ -35,7 +35,7 @@ struct EncodeOptions {
   double layering_stop = 0;
   // With removal_order error: no intra-layer removal whose error exceeds this share of the
   // bounding-box diagonal (0: no cap); the contraction phase makes the coarser levels.
-  double error_cap = 0.02;
+  double error_cap = 0.025;
   // The cap bounds the error accumulated over the rounds, not each round's own: the coarse
   // levels much closer to the input, at the price of a much longer contraction phase (about
   // 30% larger streams on the corpus).
