@@ -849,7 +849,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   so.error_quantile = opt.error_quantile;
   if (!opt.preserve_topology) so.error_cap = opt.error_cap;
   so.error_accumulate = opt.error_accumulate;
-  so.uncap_vertices = 4 * opt.base_triangles;  // about 8 x base_triangles triangles
+  so.uncap_vertices = 8 * opt.base_triangles;  // about 16 x base_triangles triangles
   if (!opt.preserve_topology) so.stop_vertices = (uint32_t)(opt.layering_stop * V);
   // Error-driven rounds each remove fewer vertices: they get more rounds to reach the same base.
   so.max_rounds = opt.progressive ? (so.error_driven ? 4 * opt.max_rounds : opt.max_rounds) : 0;

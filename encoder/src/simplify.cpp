@@ -748,9 +748,9 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
       }
     }
     for (const IntraOp& op : rd.intra) gone_now[op.v] = 0;
-    if (w.guard && cap >= 1e299 && rd.intra.size() < opt.min_gain * alive) {
-      // The rounds stall under the threshold: from here on the paper's rules alone, to the
-      // same base.
+    if (w.guard && (cap >= 1e299 || alive <= opt.uncap_vertices) && rd.intra.size() < opt.min_gain * alive) {
+      // The rounds stall under the threshold (and no cap, or few vertices are left: not worth
+      // a contraction phase): from here on the paper's rules alone, to the same base.
       w.guard = false;
       if (!rd.intra.empty()) {
         std::reverse(rd.intra.begin(), rd.intra.end());
