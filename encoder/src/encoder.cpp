@@ -769,6 +769,12 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                       ") and 16 (got " + std::to_string(opt.coarse_bits) +
                       "): the coarse levels' vertices get at least the bits of the finer ones");
   const uint32_t shift = (uint32_t)(grid_bits - opt.position_bits);
+  if (!(opt.error_quantile > 0 && opt.error_quantile <= 1))
+    throw EncodeError("--error-quantile must be in (0, 1] (got " + std::to_string(opt.error_quantile) + ")");
+  if (!(opt.error_cap >= 0 && opt.error_cap <= 1))
+    throw EncodeError("--error-cap must be in [0, 1] (got " + std::to_string(opt.error_cap) + ")");
+  if (!(opt.layering_stop >= 0 && opt.layering_stop <= 1))
+    throw EncodeError("--layering-stop must be in [0, 1] (got " + std::to_string(opt.layering_stop) + ")");
   if (opt.intra_predictor < -1 || opt.intra_predictor >= (int)kPredCount)
     throw EncodeError("--intra-predictor must be between 0 and " + std::to_string(kPredCount - 1) + ", or auto");
   if (opt.attribute_predictor < -1 || opt.attribute_predictor >= (int)kAttrPredCount)
@@ -847,7 +853,14 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
 
   // 4. Intra-layer simplification rounds (none for a single-resolution stream).
   SimplifyOptions so;
-  so.max_rounds = opt.progressive ? opt.max_rounds : 0;
+  so.error_driven = opt.removal_order == EncodeOptions::RemovalOrder::error;
+  so.error_quantile = opt.error_quantile;
+  if (!opt.preserve_topology) so.error_cap = opt.error_cap;
+  so.error_accumulate = opt.error_accumulate;
+  so.uncap_vertices = 8 * opt.base_triangles;  // about 16 x base_triangles triangles
+  if (!opt.preserve_topology) so.stop_vertices = (uint32_t)(opt.layering_stop * V);
+  // Error-driven rounds each remove fewer vertices: they get more rounds to reach the same base.
+  so.max_rounds = opt.progressive ? (so.error_driven ? 4 * opt.max_rounds : opt.max_rounds) : 0;
   SimplifyResult sr = simplify_intra(L, ft, so, qf);
   const uint32_t R = (uint32_t)sr.rounds.size();
   if (std::getenv("STRATA_TRACE_SIMPLIFY")) {

@@ -163,6 +163,8 @@ struct Config {
   int bits = 12;
   size_t samples = 20000;
   int threads = 1;
+  strata::EncodeOptions encode;  // Strata's options (position_bits and verify are set from here)
+  bool no_meshopt = false;       // Strata's curve alone (for quick comparisons of encoder options)
 };
 
 MeshResult run_mesh(const std::string& path, const Config& cfg) {
@@ -190,7 +192,7 @@ MeshResult run_mesh(const std::string& path, const Config& cfg) {
   const Reference ref = make_reference(input, cfg.samples);
 
   // Strata: the progressive stream, every level through the decoder API.
-  strata::EncodeOptions eo;
+  strata::EncodeOptions eo = cfg.encode;
   eo.position_bits = cfg.bits;
   eo.verify = false;
   std::vector<uint8_t> stream;
@@ -353,6 +355,36 @@ std::string markdown(const std::vector<MeshResult>& rows, const Config& cfg, con
     o << "| " << fmt("%.0e", e) << " | " << sb.size() << " | " << fmt("%.2f", median(sb)) << " | "
       << fmt("%.2f", median(cb)) << " | " << fmt("%.2f", median(ab)) << " | " << fmt("%.2f", median(rc)) << " | "
       << fmt("%.2f", median(ra)) << " |\n";
+  }
+  {
+    // The target: at every byte budget, Strata's error at most the chain's. The error at
+    // a budget is that of the finest level (LOD) the budget completes; none yet: infinite.
+    o << "\nError at a byte budget (bits per input triangle; the finest Strata level, the finest LOD of the chain "
+         "whose cumulative bytes fit), median over the meshes (inf: the budget completes nothing on most):\n\n";
+    o << "| budget b/t | Strata RMS | meshopt chain RMS | meshes where Strata ≤ chain |\n|--:|--:|--:|--:|\n";
+    const double budgets[] = {0.25, 0.5, 1, 2, 4, 8, 16, 32};
+    auto at = [](const std::vector<const Point*>& curve, double bytes) {
+      double e = INFINITY;
+      for (const Point* p : curve)
+        if ((double)p->bytes <= bytes) e = std::min(e, p->dist.rms);
+      return e;
+    };
+    for (double bt : budgets) {
+      std::vector<double> se, ce;
+      size_t wins = 0;
+      for (const MeshResult& r : rows) {
+        if (!r.error.empty()) continue;
+        auto s = of(r, "strata_progressive"), c = of(r, "meshopt_lod");
+        if (s.empty() || c.empty()) continue;
+        const double bytes = bt * r.triangles / 8.0;
+        se.push_back(at(s, bytes));
+        ce.push_back(at(c, bytes));
+        wins += se.back() <= ce.back();
+      }
+      auto f = [&](double x) { return std::isinf(x) ? std::string("inf") : fmt("%.2e", x); };
+      o << "| " << fmt("%g", bt) << " | " << f(median(se)) << " | " << f(median(ce)) << " | " << wins << " of "
+        << se.size() << " |\n";
+    }
   }
   {
     std::vector<double> sb, cb, se, ce;
@@ -550,7 +582,10 @@ rd::Image plot(const std::vector<const MeshResult*>& meshes) {
 
 int usage() {
   std::cerr << "usage: strata_bench_rd DIR [--bits N] [--samples N] [--threads N] [--md FILE] [--rd-csv FILE]\n"
-               "                       [--plot FILE] [--plot-meshes a,b,...]\n"
+               "                       [--plot FILE] [--plot-meshes a,b,...] [--contraction-order quadric|paper]\n"
+               "                       [--removal-order error|topology] [--error-quantile Q] [--base-triangles N]\n"
+               "                       [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
+               "                       [--preserve-topology] [--only a,b,...]\n"
                "  --bits N         position quantization bits, 8..16 (default 12), the grid for both codecs\n"
                "  --samples N      surface samples per side for the distance (default 20000)\n"
                "  --threads N      threads for the distance queries (default: hardware, at most 8)\n"
@@ -558,7 +593,11 @@ int usage() {
                "  --rd-csv FILE    merge this run's rows (strata_progressive, meshopt_full, meshopt_lod)\n"
                "                   into FILE, keeping the other codecs' rows\n"
                "  --plot FILE      PNG of RMS error against bytes, log-log, one panel per mesh\n"
-               "  --plot-meshes L  the meshes to plot (default: all)\n";
+               "  --plot-meshes L  the meshes to plot (default: all)\n"
+               "  --contraction-order, --removal-order, --error-quantile, --error-cap, --error-accumulate,\n"
+               "  --layering-stop, --base-triangles, --preserve-topology:\n"
+               "                   Strata's encoder options, as for strata encode (defaults: the encoder's)\n"
+               "  --only L         run only these meshes of DIR (names without .off)\n";
   return 2;
 }
 
@@ -572,7 +611,7 @@ bool write_text(const std::string& path, const std::string& text) {
 
 int main(int argc, char** argv) {
   std::string dir, md_path, csv_path, plot_path;
-  std::vector<std::string> plot_meshes;
+  std::vector<std::string> plot_meshes, only;
   Config cfg;
   cfg.threads = (int)std::min(8u, std::max(1u, std::thread::hardware_concurrency()));
   for (int i = 1; i < argc; ++i) {
@@ -585,7 +624,33 @@ int main(int argc, char** argv) {
     else if (a == "--md" && (v = value())) md_path = v;
     else if (a == "--rd-csv" && (v = value())) csv_path = v;
     else if (a == "--plot" && (v = value())) plot_path = v;
-    else if (a == "--plot-meshes" && (v = value())) {
+    else if (a == "--contraction-order" && (v = value())) {
+      if (std::string(v) == "paper") cfg.encode.contraction_order = strata::EncodeOptions::ContractionOrder::paper;
+      else if (std::string(v) == "quadric") cfg.encode.contraction_order = strata::EncodeOptions::ContractionOrder::quadric;
+      else return usage();
+    } else if (a == "--removal-order" && (v = value())) {
+      if (std::string(v) == "error") cfg.encode.removal_order = strata::EncodeOptions::RemovalOrder::error;
+      else if (std::string(v) == "topology") cfg.encode.removal_order = strata::EncodeOptions::RemovalOrder::topology;
+      else return usage();
+    } else if (a == "--error-quantile" && (v = value())) {
+      cfg.encode.error_quantile = std::atof(v);
+      if (!(cfg.encode.error_quantile > 0 && cfg.encode.error_quantile <= 1)) return usage();
+    } else if (a == "--base-triangles" && (v = value())) {
+      cfg.encode.base_triangles = (uint32_t)std::max(1L, std::atol(v));
+    } else if (a == "--layering-stop" && (v = value())) {
+      cfg.encode.layering_stop = std::atof(v);
+    } else if (a == "--error-cap" && (v = value())) {
+      cfg.encode.error_cap = std::atof(v);
+    } else if (a == "--error-accumulate") {
+      cfg.encode.error_accumulate = true;
+    } else if (a == "--preserve-topology") {
+      cfg.encode.preserve_topology = true;
+    } else if (a == "--only" && (v = value())) {
+      std::stringstream ss(v);
+      std::string item;
+      while (std::getline(ss, item, ','))
+        if (!item.empty()) only.push_back(item);
+    } else if (a == "--plot-meshes" && (v = value())) {
       std::stringstream ss(v);
       std::string item;
       while (std::getline(ss, item, ','))
@@ -600,7 +665,9 @@ int main(int argc, char** argv) {
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
     std::string ext = e.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return (char)std::tolower(c); });
-    if (e.is_regular_file() && ext == ".off") files.push_back(e.path().string());
+    if (e.is_regular_file() && ext == ".off" &&
+        (only.empty() || std::find(only.begin(), only.end(), e.path().stem().string()) != only.end()))
+      files.push_back(e.path().string());
   }
   if (ec) {
     std::cerr << "strata_bench_rd: " << dir << ": " << ec.message() << "\n";
