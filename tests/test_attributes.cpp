@@ -249,7 +249,7 @@ TEST_CASE("per-corner attributes without a seam stay one value per vertex", "[at
   const testutil::Decoded d = testutil::decode(s);
   CHECK(!(d.h.flags & STRATA_FLAG_WEDGES));
   CHECK(d.h.output_vertex_count == d.h.vertex_count);
-  CHECK(d.h.version_minor == 0);
+  CHECK((d.h.version_minor == 0 || d.h.version_minor == 2));  // 2.2 only for the distance predictor
   // A corner index out of range is refused, naming the triangle.
   pc.normals.corners[4] = 1000000;
   CHECK_THROWS_WITH(strata::encode(pc, strata::EncodeOptions{}), Catch::Contains("triangle 1 corner 1"));
@@ -375,6 +375,18 @@ TEST_CASE("attribute seams: per-corner uvs and normals (and per-vertex colors) s
       CHECK(bad == 0);
     }
   }
+}
+
+TEST_CASE("the distance predictor is format 2.2; streams without it stay 2.0", "[attributes]") {
+  strata::Mesh m = meshgen::sphere(24, 32);
+  meshgen::with_attributes(m);
+  strata::EncodeOptions o;
+  o.attribute_predictor = 4;
+  const testutil::Decoded d4 = testutil::decode(testutil::check_round_trip(m, o));
+  CHECK(d4.h.version_minor == 2);
+  o.attribute_predictor = 1;
+  const testutil::Decoded d1 = testutil::decode(testutil::check_round_trip(m, o));
+  CHECK(d1.h.version_minor == 0);
 }
 
 TEST_CASE("attributes are predicted: smooth attributes cost well below their raw bits", "[attributes]") {

@@ -22,7 +22,8 @@ enum AttrPredictor : uint32_t {
   kAttrPredPara = 1,       // mean of the parallelograms over the known triangles across the star
   kAttrPredNormal = 2,     // normals: the octahedral code of the star's geometric normal
   kAttrPredNormalNeg = 3,  // normals: the same, reversed (the winding is opposite to the normals)
-  kAttrPredCount = 4
+  kAttrPredDistance = 4,   // the known neighbours weighted by 1 / squared distance (format 2.2)
+  kAttrPredCount = 5
 };
 
 struct AttrChannel {
@@ -177,6 +178,17 @@ struct DynStar {
   }
 };
 
+// The weight of neighbour a in the distance predictor: 2^36 / (1 + its squared grid distance
+// to v), in integers (every build agrees).
+static inline uint64_t attr_distance_weight(const uint16_t* q, uint32_t v, uint32_t a) {
+  uint64_t d2 = 1;
+  for (int k = 0; k < 3; ++k) {
+    const int64_t d = (int64_t)q[3 * (size_t)a + k] - q[3 * (size_t)v + k];
+    d2 += (uint64_t)(d * d);
+  }
+  return ((uint64_t)1 << 36) / d2;
+}
+
 // Predicts channel ch of vertex v from vertices < v. val: the attribute records (L.comps per
 // vertex), q: the level's positions. *work counts the triangles visited.
 template <class Star>
@@ -187,6 +199,7 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const uint16_t
   const uint32_t n = ch.comps, o = ch.offset;
   int64_t sum[4] = {0, 0, 0, 0}, psum[4] = {0, 0, 0, 0};
   uint64_t nx = 0, ny = 0, nz = 0;  // wrapping sums; used only for stars below 2^24 triangles
+  uint64_t wsum[4] = {0, 0, 0, 0}, wtot = 0;  // distance weights (wrapping: only the prediction suffers)
   uint32_t cnt = 0, np = 0, star = 0;
   uint64_t w = 0;
   s.each(v, [&](uint32_t t) {
@@ -194,6 +207,15 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const uint16_t
     const uint32_t* tv = tri + 3 * (size_t)t;
     const uint32_t j = tv[0] == v ? 0 : tv[1] == v ? 1 : 2;
     const uint32_t a = tv[(j + 1) % 3], b = tv[(j + 2) % 3];
+    if (pred == kAttrPredDistance) {
+      const uint32_t nbs[2] = {a, b};
+      for (uint32_t nb : nbs) {
+        if (nb >= v) continue;
+        const uint64_t wt = attr_distance_weight(q, v, nb);
+        for (uint32_t k = 0; k < n; ++k) wsum[k] += wt * val[(size_t)nb * stride + o + k];
+        wtot += wt;
+      }
+    }
     if (pred == kAttrPredNormal || pred == kAttrPredNormalNeg) {
       const int64_t ex = (int64_t)q[3 * (size_t)a] - q[3 * (size_t)v], ey = (int64_t)q[3 * (size_t)a + 1] - q[3 * (size_t)v + 1],
                     ez = (int64_t)q[3 * (size_t)a + 2] - q[3 * (size_t)v + 2];
@@ -236,7 +258,8 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const uint16_t
   }
   for (uint32_t k = 0; k < n; ++k) {
     int64_t x;
-    if (np) x = floor_div(2 * psum[k] + np, 2 * (int64_t)np);
+    if (pred == kAttrPredDistance && 2 * wtot != 0) x = (int64_t)((2 * wsum[k] + wtot) / (2 * wtot));
+    else if (np) x = floor_div(2 * psum[k] + np, 2 * (int64_t)np);
     else if (cnt) x = floor_div(2 * sum[k] + cnt, 2 * (int64_t)cnt);
     else if (v > 0) x = val[(size_t)(v - 1) * stride + o + k];
     else x = (maxv + 1) / 2;
@@ -266,7 +289,7 @@ strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLa
     const AttrChannel& ch = L.ch[ci];
     uint32_t p = Coder::kEnc ? preds[ci] : 0;
     if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
-    if (ch.kind != kAttrNormal && p >= kAttrPredNormal) return STRATA_E_CORRUPT;
+    if (ch.kind != kAttrNormal && (p == kAttrPredNormal || p == kAttrPredNormalNeg)) return STRATA_E_CORRUPT;
     preds[ci] = p;
     const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
     int prev[4] = {0, 0, 0, 0};
@@ -347,6 +370,7 @@ static inline void attr_predict_wedge(const Star& s, const uint16_t* q, const We
   const uint32_t n = ch.comps, o = ch.offset;
   int64_t sum[4] = {0, 0, 0, 0}, psum[4] = {0, 0, 0, 0};
   uint64_t nx = 0, ny = 0, nz = 0;
+  uint64_t wsum[4] = {0, 0, 0, 0}, wtot = 0;
   uint32_t cnt = 0, np = 0, star = 0;
   uint64_t w = 0;
   s.each(v, [&](uint32_t t) {
@@ -356,6 +380,16 @@ static inline void attr_predict_wedge(const Star& s, const uint16_t* q, const We
     if (W.at(tri, t, j) != x) return;
     const uint32_t ja = (j + 1) % 3, jb = (j + 2) % 3, a = tv[ja], b = tv[jb];
     const uint32_t wa = W.at(tri, t, ja), wb = W.at(tri, t, jb);
+    if (pred == kAttrPredDistance) {
+      const uint32_t nbs[2] = {a, b}, nws[2] = {wa, wb};
+      for (int i = 0; i < 2; ++i) {
+        if (nbs[i] >= v) continue;
+        const uint64_t wt = attr_distance_weight(q, v, nbs[i]);
+        const uint16_t* r = W.rec(nbs[i], nws[i]);
+        for (uint32_t k = 0; k < n; ++k) wsum[k] += wt * r[o + k];
+        wtot += wt;
+      }
+    }
     if (pred == kAttrPredNormal || pred == kAttrPredNormalNeg) {
       const int64_t ex = (int64_t)q[3 * (size_t)a] - q[3 * (size_t)v], ey = (int64_t)q[3 * (size_t)a + 1] - q[3 * (size_t)v + 1],
                     ez = (int64_t)q[3 * (size_t)a + 2] - q[3 * (size_t)v + 2];
@@ -402,7 +436,8 @@ static inline void attr_predict_wedge(const Star& s, const uint16_t* q, const We
   }
   for (uint32_t k = 0; k < n; ++k) {
     int64_t y;
-    if (np) y = floor_div(2 * psum[k] + np, 2 * (int64_t)np);
+    if (pred == kAttrPredDistance && 2 * wtot != 0) y = (int64_t)((2 * wsum[k] + wtot) / (2 * wtot));
+    else if (np) y = floor_div(2 * psum[k] + np, 2 * (int64_t)np);
     else if (cnt) y = floor_div(2 * sum[k] + cnt, 2 * (int64_t)cnt);
     else if (x > 0) y = W.rec(v, 0)[o + k];
     else if (v > 0) y = W.rec(v - 1, 0)[o + k];
@@ -485,7 +520,7 @@ strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint1
     const AttrChannel& ch = L.ch[ci];
     uint32_t p = Coder::kEnc ? preds[ci] : 0;
     if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
-    if (ch.kind != kAttrNormal && p >= kAttrPredNormal) return STRATA_E_CORRUPT;
+    if (ch.kind != kAttrNormal && (p == kAttrPredNormal || p == kAttrPredNormalNeg)) return STRATA_E_CORRUPT;
     preds[ci] = p;
     const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
     int prev[4] = {0, 0, 0, 0};

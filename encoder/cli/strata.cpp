@@ -30,7 +30,7 @@ int usage(FILE* f) {
                "                [--removal-order error|topology] [--error-quantile Q]\n"
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
-               "                [--intra-predictor 0..3|auto] [--attribute-predictor 0..3|auto]\n"
+               "                [--intra-predictor 0..3|auto] [--attribute-predictor 0..4|auto]\n"
                "                [--zstd] [--zstd-level N]\n"
                "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--chunk N] [--ascii]\n"
                "  strata info IN.strata [--json]\n"
@@ -164,7 +164,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--zstd") a.zstd = true;
     else if (s == "--zstd-level") { a.zstd = true; a.zstd_level = (int)parse_number(s, value(), 1, 22); }
     else if (s == "--intra-predictor") { const std::string v = value(); a.intra_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 3); }
-    else if (s == "--attribute-predictor") { const std::string v = value(); a.attribute_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 3); }
+    else if (s == "--attribute-predictor") { const std::string v = value(); a.attribute_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 4); }
     else if (s == "--levels") a.render.levels = value();
     else if (s == "--size") parse_size(value(), &a.render.width, &a.render.height);
     else if (s == "--view") parse_view(value(), &a.render.azimuth, &a.render.elevation);

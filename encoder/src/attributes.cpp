@@ -298,7 +298,8 @@ struct WedgeChooser {
 
 std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
                                                         int predictor, std::vector<std::vector<uint8_t>>* bytes,
-                                                        const WedgeSource* wsrc) {
+                                                        const WedgeSource* wsrc, uint32_t* max_predictor) {
+  if (max_predictor) *max_predictor = 0;
   strata_header h;
   size_t need = 0, wsz = 0;
   if (strata_peek_header(stream.data(), stream.size(), &h, &need) != STRATA_OK ||
@@ -365,9 +366,11 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       one.ch[0] = a.L.ch[ci];
       double best = INFINITY;
       for (uint32_t p = 0; p < kAttrPredCount; ++p) {
-        if (p >= kAttrPredNormal && a.L.ch[ci].kind != kAttrNormal) break;
+        const bool normal_only = p == kAttrPredNormal || p == kAttrPredNormalNeg;
+        if (normal_only && a.L.ch[ci].kind != kAttrNormal) continue;
+        const bool wants_normal = predictor == (int)kAttrPredNormal || predictor == (int)kAttrPredNormalNeg;
         if (predictor >= 0 && p != (uint32_t)predictor &&
-            !(p == kAttrPredMean && predictor >= (int)kAttrPredNormal && a.L.ch[ci].kind != kAttrNormal))
+            !(p == kAttrPredMean && wants_normal && a.L.ch[ci].kind != kAttrNormal))
           continue;
         AttrModels trial = md;
         WedgeModels wtrial = wm;
@@ -406,6 +409,8 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       sec.resize(n);
       md = m2;
       wm = w2;
+      if (max_predictor)
+        for (uint32_t ci = 0; ci < a.L.count; ++ci) *max_predictor = std::max(*max_predictor, preds[ci]);
       if (bytes) bytes->push_back(form.take());
       break;
     }

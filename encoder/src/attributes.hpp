@@ -43,7 +43,8 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
 // The attribute section of every level of a stream coded without attributes (the levels'
 // meshes come from decoding it): a.val in the stream's vertex order. Throws EncodeError.
 // predictor: -1 picks the cheapest per level and channel, else that one (normal-only
-// predictors fall back to the mean on the other channels).
+// predictors fall back to the mean on the other channels). *max_predictor: the largest one
+// the sections use (kAttrPredDistance needs format 2.2).
 // bytes (optional): each section's byte form (the zstd profile), from the same symbols.
 // With seams (a.wedges()) ws gives the finest level's corners, a.xoff and a.xval are in the
 // stream's vertex order too, and each level's corners take the wedge of the input corner they
@@ -52,6 +53,7 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
 std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
                                                         int predictor = -1,
                                                         std::vector<std::vector<uint8_t>>* bytes = nullptr,
-                                                        const WedgeSource* ws = nullptr);
+                                                        const WedgeSource* ws = nullptr,
+                                                        uint32_t* max_predictor = nullptr);
 
 }  // namespace strata

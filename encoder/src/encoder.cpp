@@ -1052,6 +1052,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   size_t zlayering = 0;
   // attr: the attribute sections (range coded), or null for a stream without them. z: the zstd
   // profile, from the byte forms (attr_b: the attribute sections').
+  uint32_t attr_max_predictor = 0;  // the largest attribute predictor the sections use (step 7b)
   auto assemble = [&](const std::vector<std::vector<uint8_t>>* attr, bool z,
                       const std::vector<std::vector<uint8_t>>* attr_b) {
     std::vector<std::vector<uint8_t>> pk;  // every packet after the header, in order
@@ -1155,7 +1156,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     h = Header{};
     h.version_major = kVersionMajor;
     const bool seams = attr && attrs.wedges();
-    h.version_minor = seams ? 2 : z ? 1 : 0;  // the oldest minor version that has what the stream uses
+    // (the distance predictor of the attributes is 2.2's too)
+    h.version_minor = seams || (attr && attr_max_predictor >= kAttrPredDistance) ? 2 : z ? 1 : 0;  // the oldest minor version that has what the stream uses
     h.flags = (contracted ? kFlagContraction : 0) | (attr ? attrs.flags : 0) | (z ? kFlagZstd : 0);
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;
     if (unpacked > 0xFFFFFFFFu) throw EncodeError("a packet's byte form exceeds 4 GiB: too large for the zstd profile");
@@ -1238,7 +1240,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
         for (int k = 0; k < 3; ++k) wsrc.q[3 * (size_t)d + k] = qf[3 * (size_t)dec_to_fine[d] + k];
     }
     attr_sections = code_attribute_levels(out, in_order, opt.attribute_predictor, zstd ? &attr_bytes : nullptr,
-                                          attrs.wedges() ? &wsrc : nullptr);
+                                          attrs.wedges() ? &wsrc : nullptr, &attr_max_predictor);
     const std::vector<std::vector<uint8_t>>& sections = attr_sections;
     out = assemble(&sections, false, nullptr);
     st.attribute_flags = attrs.flags;

@@ -91,7 +91,7 @@ def main():
     md = sys.argv[sys.argv.index("--md") + 1] if "--md" in sys.argv else None
     meshes = sorted(f for f in os.listdir(corpus) if f.endswith(".off"))
     intra = ["auto", "0", "1", "2", "3"]
-    attr = ["auto", "0", "1", "2", "3"]
+    attr = ["auto", "0", "1", "2", "3", "4"]
     rows_p, rows_a = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for name in meshes:
@@ -121,8 +121,8 @@ def main():
     lines += ["", "## Attributes (`--attribute-predictor`)", "",
               "Normals (10-bit octahedral) computed from each mesh, colors (8 bits) from the normals. "
               "0: neighbour mean; 1: parallelograms; 2: the star's geometric normal (normals; colors "
-              "then use 0); 3: the same, reversed. Attribute bytes, and bits per vertex for `auto`.", "",
-              "| mesh | vertices | auto | auto bits/vertex | 0 | 1 | 2 | 3 |", "|---|--:|--:|--:|--:|--:|--:|--:|"]
+              "then use 0); 3: the same, reversed; 4: the neighbours weighted by 1 / squared distance. Attribute bytes, and bits per vertex for `auto`.", "",
+              "| mesh | vertices | auto | auto bits/vertex | 0 | 1 | 2 | 3 | 4 |", "|---|--:|--:|--:|--:|--:|--:|--:|--:|"]
     for name, nv, b in rows_a:
         lines.append("| %s | %d | %d | %.2f | %s |" % (name, nv, b[0], 8.0 * b[0] / nv,
                                                         " | ".join("%d (%.3f)" % (x, x / b[0]) for x in b[1:])))
