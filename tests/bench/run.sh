@@ -2,14 +2,16 @@
 # Builds the corpus benchmarks in Release and runs them on the corpus.
 #   tests/bench/run.sh [CORPUS_DIR] [extra strata_bench_corpus options...]
 # CORPUS_DIR defaults to ../shared/corpus (relative to the repo root); BUILD_DIR (environment)
-# defaults to build-bench in the repo root. BENCH (environment): "corpus", "rd", "attributes" or
-# "all" (the default) picks the programs:
+# defaults to build-bench in the repo root. BENCH (environment): "corpus", "rd", "attributes",
+# "seams" or "all" (the default) picks the programs:
 #   strata_bench_corpus (Strata vs Draco) writes tests/bench/results.md, results.csv and rd.csv
 #     (rate-distortion, one row per level; not rewritten with --no-rd);
 #   strata_bench_rd (Strata's levels vs meshoptimizer) writes tests/bench/rd.md and rd.png and
 #     merges its rows (strata_progressive, meshopt_full, meshopt_lod) into rd.csv;
 #   strata_bench_attributes (normals and colors, Strata vs Draco at 10/12/14 position bits) writes
-#     tests/bench/attributes.md and attributes.csv.
+#     tests/bench/attributes.md and attributes.csv;
+#   strata_bench_seams (per-corner normals and uvs in OBJ files, Strata vs Draco) writes
+#     tests/bench/seams.md and seams.csv.
 # The extra options go to strata_bench_corpus, or to strata_bench_attributes with BENCH=attributes.
 set -euo pipefail
 
@@ -21,7 +23,7 @@ corpus="${1:-../shared/corpus}"
 [ $# -gt 0 ] && shift
 build="${BUILD_DIR:-build-bench}"
 which="${BENCH:-all}"
-case "$which" in corpus|rd|attributes|all) ;; *) echo "run.sh: BENCH must be corpus, rd, attributes or all, not '$which'" >&2; exit 2;; esac
+case "$which" in corpus|rd|attributes|seams|all) ;; *) echo "run.sh: BENCH must be corpus, rd, attributes, seams or all, not '$which'" >&2; exit 2;; esac
 
 generator=()
 if [ ! -f "$build/CMakeCache.txt" ] && command -v ninja >/dev/null 2>&1; then generator=(-G Ninja); fi
@@ -31,6 +33,7 @@ targets=()
 case "$which" in corpus|all) targets+=(strata_bench_corpus);; esac
 case "$which" in rd|all) targets+=(strata_bench_rd);; esac
 case "$which" in attributes|all) targets+=(strata_bench_attributes);; esac
+case "$which" in seams|all) targets+=(strata_bench_seams);; esac
 cmake --build "$build" --target "${targets[@]}"
 
 status=0
@@ -50,6 +53,11 @@ if [ "$which" = attributes ] || [ "$which" = all ]; then
   "$build/tests/bench/strata_bench_attributes" "$corpus" --md "$here/attributes.md" --csv "$here/attributes.csv" \
     "${extra[@]}" >/dev/null || { s=$?; [ $status -eq 0 ] && status=$s; }
   echo "wrote $here/attributes.md and $here/attributes.csv" >&2
+fi
+if [ "$which" = seams ] || [ "$which" = all ]; then
+  "$build/tests/bench/strata_bench_seams" "$corpus" --obj "$root/tests/data/example/uv_sphere.obj" --md "$here/seams.md" \
+    --csv "$here/seams.csv" >/dev/null || { s=$?; [ $status -eq 0 ] && status=$s; }
+  echo "wrote $here/seams.md and $here/seams.csv" >&2
 fi
 # 3: a mesh failed or a round trip was not exact (the results are still written).
 exit $status
