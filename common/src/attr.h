@@ -189,156 +189,16 @@ static inline uint64_t attr_distance_weight(const uint16_t* q, uint32_t v, uint3
   return ((uint64_t)1 << 36) / d2;
 }
 
-// Predicts channel ch of vertex v from vertices < v. val: the attribute records (L.comps per
-// vertex), q: the level's positions. *work counts the triangles visited.
-template <class Star>
-static inline void attr_predict(const Star& s, const uint16_t* q, const uint16_t* val, uint32_t stride,
-                                const AttrChannel& ch, uint32_t pred, uint32_t v, int32_t* out, uint64_t* work) {
-  const uint32_t* tri = s.tri;
-  const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
-  const uint32_t n = ch.comps, o = ch.offset;
-  int64_t sum[4] = {0, 0, 0, 0}, psum[4] = {0, 0, 0, 0};
-  uint64_t nx = 0, ny = 0, nz = 0;  // wrapping sums; used only for stars below 2^24 triangles
-  uint64_t wsum[4] = {0, 0, 0, 0}, wtot = 0;  // distance weights (wrapping: only the prediction suffers)
-  uint32_t cnt = 0, np = 0, star = 0;
-  uint64_t w = 0;
-  s.each(v, [&](uint32_t t) {
-    ++w;
-    const uint32_t* tv = tri + 3 * (size_t)t;
-    const uint32_t j = tv[0] == v ? 0 : tv[1] == v ? 1 : 2;
-    const uint32_t a = tv[(j + 1) % 3], b = tv[(j + 2) % 3];
-    if (pred == kAttrPredDistance) {
-      const uint32_t nbs[2] = {a, b};
-      for (uint32_t nb : nbs) {
-        if (nb >= v) continue;
-        const uint64_t wt = attr_distance_weight(q, v, nb);
-        for (uint32_t k = 0; k < n; ++k) wsum[k] += wt * val[(size_t)nb * stride + o + k];
-        wtot += wt;
-      }
-    }
-    if (pred == kAttrPredNormal || pred == kAttrPredNormalNeg) {
-      const int64_t ex = (int64_t)q[3 * (size_t)a] - q[3 * (size_t)v], ey = (int64_t)q[3 * (size_t)a + 1] - q[3 * (size_t)v + 1],
-                    ez = (int64_t)q[3 * (size_t)a + 2] - q[3 * (size_t)v + 2];
-      const int64_t fx = (int64_t)q[3 * (size_t)b] - q[3 * (size_t)v], fy = (int64_t)q[3 * (size_t)b + 1] - q[3 * (size_t)v + 1],
-                    fz = (int64_t)q[3 * (size_t)b + 2] - q[3 * (size_t)v + 2];
-      nx += (uint64_t)(ey * fz - ez * fy);
-      ny += (uint64_t)(ez * fx - ex * fz);
-      nz += (uint64_t)(ex * fy - ey * fx);
-      ++star;
-    }
-    if (a < v) {
-      for (uint32_t k = 0; k < n; ++k) sum[k] += val[(size_t)a * stride + o + k];
-      ++cnt;
-    }
-    if (b < v) {
-      for (uint32_t k = 0; k < n; ++k) sum[k] += val[(size_t)b * stride + o + k];
-      ++cnt;
-    }
-    if (pred != kAttrPredPara || a >= v || b >= v) return;
-    // Across edge (a, b): the known third vertex with the smallest index (order-free).
-    uint32_t z = kNone;
-    s.each(a, [&](uint32_t t2) {
-      ++w;
-      if (t2 == t) return;
-      const uint32_t* sv = tri + 3 * (size_t)t2;
-      const uint32_t x = tri_third(sv, a, b);
-      if (x != kNone && x < v && x < z) z = x;
-    });
-    if (z == kNone) return;
-    for (uint32_t k = 0; k < n; ++k)
-      psum[k] += (int64_t)val[(size_t)a * stride + o + k] + val[(size_t)b * stride + o + k] - val[(size_t)z * stride + o + k];
-    ++np;
-  });
-  *work += w;
-  // Each term is below 2^35 in magnitude: below 2^24 of them the sums are exact.
-  if ((pred == kAttrPredNormal || pred == kAttrPredNormalNeg) && star < (1u << 24) && (nx | ny | nz) != 0) {
-    const int64_t sg = pred == kAttrPredNormalNeg ? -1 : 1;
-    attr_oct_quantize_int(sg * (int64_t)nx, sg * (int64_t)ny, sg * (int64_t)nz, ch.bits, out);
-    return;
-  }
-  for (uint32_t k = 0; k < n; ++k) {
-    int64_t x;
-    if (pred == kAttrPredDistance && 2 * wtot != 0) x = (int64_t)((2 * wsum[k] + wtot) / (2 * wtot));
-    else if (np) x = floor_div(2 * psum[k] + np, 2 * (int64_t)np);
-    else if (cnt) x = floor_div(2 * sum[k] + cnt, 2 * (int64_t)cnt);
-    else if (v > 0) x = val[(size_t)(v - 1) * stride + o + k];
-    else x = (maxv + 1) / 2;
-    out[k] = (int32_t)(x < 0 ? 0 : x > maxv ? maxv : x);
-  }
-}
-
-// Triangle visits one attribute section may spend (a hostile stream meets E_LIMIT; the encoder
-// refuses a mesh that would need more).
-static inline uint64_t attr_work_limit(uint64_t V, uint64_t T) { return 4096 * (V + T) + (1u << 20); }
-
-// The adaptive models of the attribute sections, kept from level to level.
-struct AttrModels {
-  UintModel pred;
-  SintModel res[kMaxAttrComponents][4];  // [component][magnitude class of the previous residual]
-  void init() { prob_fill(*this); }
+// The values of a stream without seams: one record per vertex, every corner uses it.
+struct VertexValues {
+  const uint16_t* val;
+  uint32_t S;
+  const uint16_t* rec(uint32_t v, uint32_t) const { return val + (size_t)v * S; }
+  uint32_t at(const uint32_t*, uint32_t, uint32_t) const { return 0; }
 };
 
-// Codes the attributes of vertices [first, last): per channel its predictor, then every
-// vertex's components. preds: per channel, the encoder's choice in, the decoder's out.
-// The encoder's val holds every vertex; the decoder writes [first, last).
-template <class Coder, class Star>
-strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md, uint16_t* val,
-                        uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit) {
-  const uint32_t stride = L.comps;
-  for (uint32_t ci = 0; ci < L.count; ++ci) {
-    const AttrChannel& ch = L.ch[ci];
-    uint32_t p = Coder::kEnc ? preds[ci] : 0;
-    if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
-    if (ch.kind != kAttrNormal && (p == kAttrPredNormal || p == kAttrPredNormalNeg)) return STRATA_E_CORRUPT;
-    preds[ci] = p;
-    const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
-    int prev[4] = {0, 0, 0, 0};
-    for (uint32_t v = first; v < last; ++v) {
-      int32_t pr[4];
-      attr_predict(s, q, val, stride, ch, p, v, pr, work);
-      if (*work > work_limit) return STRATA_E_LIMIT;
-      for (uint32_t k = 0; k < ch.comps; ++k) {
-        uint16_t* x = val + (size_t)v * stride + ch.offset + k;
-        int32_t r = Coder::kEnc ? (int32_t)*x - pr[k] : 0;
-        if (!c.s(md.res[ch.offset + k][prev[k]], r)) return STRATA_E_CORRUPT;
-        if (!Coder::kEnc) {
-          const int64_t y = (int64_t)pr[k] + r;
-          if (y < 0 || y > maxv) return STRATA_E_CORRUPT;
-          *x = (uint16_t)y;
-        }
-        prev[k] = mag_class(r);
-      }
-    }
-  }
-  return STRATA_OK;
-}
-
-// ---- Attribute seams (kFlagWedges) -----------------------------------------------------------
-// A vertex carries 1 + e wedges, each a full attribute record: wedge 0 in val, the e extra ones
-// in xval at xoff[v] .. xoff[v] + e - 1 (xoff: prefix sums over the vertices, xoff[0] = 0).
-// Every corner of a vertex with extra wedges names the one it uses in cw (one byte per corner,
-// at 3t + j). With seams a section replaces attr_code's part with (attr_code_wedges):
-//   1. per vertex of [first, last): its extra count e (UintModel);
-//   2. per corner of the level's triangles, in triangle order, whose vertex has extra wedges:
-//      its wedge, predicted from the same vertex's corners already coded (smaller triangle
-//      index) in the triangles across the corner's two edges (the smallest-indexed such
-//      triangle each), so the prediction depends on sets of triangles only;
-//   3. per channel its predictor, then per vertex of [first, last) and per wedge of it, the
-//      components, each predicted from the triangles whose corner at the vertex uses that
-//      wedge, with each neighbour's value the wedge its corner in that triangle uses: a seam
-//      splits the star, and a chart's values are predicted from that chart only.
-// Every level codes the wedges of all its corners again: levels retriangulate, and a corner's
-// wedge follows from the triangle it is in.
-struct WedgeModels {
-  UintModel count;
-  Prob same[3];     // the corner uses the predicted wedge; [one neighbour, two that agree, two that differ]
-  Prob other;       // two neighbours differ and the first is wrong: the second
-  UintModel index;  // else its rank among the wedges not ruled out
-  void init() { prob_fill(*this); }
-};
-
-constexpr uint32_t kNoWedge = 0xFFFFFFFFu;
-
+// The values of a stream with seams (attr_code_wedges): wedge 0 of every vertex in val, the
+// others in xval.
 struct WedgeView {
   uint16_t* val;   // wedge 0 of every vertex (stride S)
   uint16_t* xval;  // the extra wedges
@@ -358,13 +218,15 @@ struct WedgeView {
 
 static inline uint32_t tri_corner(const uint32_t* tv, uint32_t v) { return tv[0] == v ? 0 : tv[1] == v ? 1 : 2; }
 
-// attr_predict for wedge x of vertex v: the star triangles whose corner at v uses x, each
-// neighbour's value its corner's wedge there. A parallelogram across edge (a, b) counts only
-// when a and b use the same wedges in both triangles (one chart). No such triangle: wedge 0's
-// value for an extra wedge, else as attr_predict.
-template <class Star>
-static inline void attr_predict_wedge(const Star& s, const uint16_t* q, const WedgeView& W, const AttrChannel& ch,
-                                      uint32_t pred, uint32_t v, uint32_t x, int32_t* out, uint64_t* work) {
+// Predicts channel ch of wedge x of vertex v from vertices < v, over the star triangles whose
+// corner at v uses x (every triangle without seams), each neighbour's value the wedge its corner
+// in that triangle uses. A parallelogram across edge (a, b) counts only when a and b use the
+// same wedges in both triangles (one chart). Without neighbours: wedge 0's value for an extra
+// wedge, else the previous vertex's (the grid centre for vertex 0). q: the level's positions.
+// Vals: VertexValues (one record per vertex) or WedgeView. *work counts the triangles visited.
+template <class Star, class Vals>
+static inline void attr_predict(const Star& s, const uint16_t* q, const Vals& W, const AttrChannel& ch, uint32_t pred,
+                                uint32_t v, uint32_t x, int32_t* out, uint64_t* work) {
   const uint32_t* tri = s.tri;
   const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
   const uint32_t n = ch.comps, o = ch.offset;
@@ -445,6 +307,79 @@ static inline void attr_predict_wedge(const Star& s, const uint16_t* q, const We
     out[k] = (int32_t)(y < 0 ? 0 : y > maxv ? maxv : y);
   }
 }
+
+// Triangle visits one attribute section may spend (a hostile stream meets E_LIMIT; the encoder
+// refuses a mesh that would need more).
+static inline uint64_t attr_work_limit(uint64_t V, uint64_t T) { return 4096 * (V + T) + (1u << 20); }
+
+// The adaptive models of the attribute sections, kept from level to level.
+struct AttrModels {
+  UintModel pred;
+  SintModel res[kMaxAttrComponents][4];  // [component][magnitude class of the previous residual]
+  void init() { prob_fill(*this); }
+};
+
+// Codes the attributes of vertices [first, last): per channel its predictor, then every
+// vertex's components. preds: per channel, the encoder's choice in, the decoder's out.
+// The encoder's val holds every vertex; the decoder writes [first, last).
+template <class Coder, class Star>
+strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md, uint16_t* val,
+                        uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit) {
+  const uint32_t stride = L.comps;
+  for (uint32_t ci = 0; ci < L.count; ++ci) {
+    const AttrChannel& ch = L.ch[ci];
+    uint32_t p = Coder::kEnc ? preds[ci] : 0;
+    if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
+    if (ch.kind != kAttrNormal && (p == kAttrPredNormal || p == kAttrPredNormalNeg)) return STRATA_E_CORRUPT;
+    preds[ci] = p;
+    const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
+    int prev[4] = {0, 0, 0, 0};
+    for (uint32_t v = first; v < last; ++v) {
+      int32_t pr[4];
+      attr_predict(s, q, VertexValues{val, stride}, ch, p, v, 0, pr, work);
+      if (*work > work_limit) return STRATA_E_LIMIT;
+      for (uint32_t k = 0; k < ch.comps; ++k) {
+        uint16_t* x = val + (size_t)v * stride + ch.offset + k;
+        int32_t r = Coder::kEnc ? (int32_t)*x - pr[k] : 0;
+        if (!c.s(md.res[ch.offset + k][prev[k]], r)) return STRATA_E_CORRUPT;
+        if (!Coder::kEnc) {
+          const int64_t y = (int64_t)pr[k] + r;
+          if (y < 0 || y > maxv) return STRATA_E_CORRUPT;
+          *x = (uint16_t)y;
+        }
+        prev[k] = mag_class(r);
+      }
+    }
+  }
+  return STRATA_OK;
+}
+
+// ---- Attribute seams (kFlagWedges) -----------------------------------------------------------
+// A vertex carries 1 + e wedges, each a full attribute record: wedge 0 in val, the e extra ones
+// in xval at xoff[v] .. xoff[v] + e - 1 (xoff: prefix sums over the vertices, xoff[0] = 0).
+// Every corner of a vertex with extra wedges names the one it uses in cw (one byte per corner,
+// at 3t + j). With seams a section replaces attr_code's part with (attr_code_wedges):
+//   1. per vertex of [first, last): its extra count e (UintModel);
+//   2. per corner of the level's triangles, in triangle order, whose vertex has extra wedges:
+//      its wedge, predicted from the same vertex's corners already coded (smaller triangle
+//      index) in the triangles across the corner's two edges (the smallest-indexed such
+//      triangle each), so the prediction depends on sets of triangles only;
+//   3. per channel its predictor, then per vertex of [first, last) and per wedge of it, the
+//      components, each predicted from the triangles whose corner at the vertex uses that
+//      wedge, with each neighbour's value the wedge its corner in that triangle uses: a seam
+//      splits the star, and a chart's values are predicted from that chart only.
+// Every level codes the wedges of all its corners again: levels retriangulate, and a corner's
+// wedge follows from the triangle it is in.
+struct WedgeModels {
+  UintModel count;
+  Prob same[3];     // the corner uses the predicted wedge; [one neighbour, two that agree, two that differ]
+  Prob other;       // two neighbours differ and the first is wrong: the second
+  UintModel index;  // else its rank among the wedges not ruled out
+  void init() { prob_fill(*this); }
+};
+
+constexpr uint32_t kNoWedge = 0xFFFFFFFFu;
+
 
 // The section of vertices [first, last) with seams (see above). xcap: the extra wedges the
 // stream may hold (wedge_count - V). The decoder sets xoff[first + 1 .. last], the records and
@@ -527,7 +462,7 @@ strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint1
     for (uint32_t v = first; v < last; ++v) {
       for (uint32_t x = 0; x < W.wedges(v); ++x) {
         int32_t pr[4];
-        attr_predict_wedge(s, q, W, ch, p, v, x, pr, work);
+        attr_predict(s, q, W, ch, p, v, x, pr, work);
         if (*work > work_limit) return STRATA_E_LIMIT;
         uint16_t* rec = W.rec(v, x);
         for (uint32_t k = 0; k < ch.comps; ++k) {
