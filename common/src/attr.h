@@ -191,9 +191,10 @@ static inline uint64_t attr_distance_weight(const uint16_t* q, uint32_t v, uint3
 
 // The values of a stream without seams: one record per vertex, every corner uses it.
 struct VertexValues {
-  const uint16_t* val;
+  uint16_t* val;
   uint32_t S;
-  const uint16_t* rec(uint32_t v, uint32_t) const { return val + (size_t)v * S; }
+  uint16_t* rec(uint32_t v, uint32_t) const { return val + (size_t)v * S; }
+  uint32_t wedges(uint32_t) const { return 1; }
   uint32_t at(const uint32_t*, uint32_t, uint32_t) const { return 0; }
 };
 
@@ -319,13 +320,14 @@ struct AttrModels {
   void init() { prob_fill(*this); }
 };
 
-// Codes the attributes of vertices [first, last): per channel its predictor, then every
-// vertex's components. preds: per channel, the encoder's choice in, the decoder's out.
-// The encoder's val holds every vertex; the decoder writes [first, last).
-template <class Coder, class Star>
-strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md, uint16_t* val,
-                        uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit) {
-  const uint32_t stride = L.comps;
+// Codes the values of vertices [first, last): per channel its predictor, then every vertex's
+// components (with seams: of each of its wedges, in order). preds: per channel, the encoder's
+// choice in, the decoder's out. The encoder's records hold every vertex; the decoder writes
+// [first, last).
+template <class Coder, class Star, class Vals>
+strata_status attr_code_values(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md,
+                               const Vals& W, uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work,
+                               uint64_t work_limit) {
   for (uint32_t ci = 0; ci < L.count; ++ci) {
     const AttrChannel& ch = L.ch[ci];
     uint32_t p = Coder::kEnc ? preds[ci] : 0;
@@ -335,23 +337,33 @@ strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLa
     const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
     int prev[4] = {0, 0, 0, 0};
     for (uint32_t v = first; v < last; ++v) {
-      int32_t pr[4];
-      attr_predict(s, q, VertexValues{val, stride}, ch, p, v, 0, pr, work);
-      if (*work > work_limit) return STRATA_E_LIMIT;
-      for (uint32_t k = 0; k < ch.comps; ++k) {
-        uint16_t* x = val + (size_t)v * stride + ch.offset + k;
-        int32_t r = Coder::kEnc ? (int32_t)*x - pr[k] : 0;
-        if (!c.s(md.res[ch.offset + k][prev[k]], r)) return STRATA_E_CORRUPT;
-        if (!Coder::kEnc) {
-          const int64_t y = (int64_t)pr[k] + r;
-          if (y < 0 || y > maxv) return STRATA_E_CORRUPT;
-          *x = (uint16_t)y;
+      for (uint32_t x = 0; x < W.wedges(v); ++x) {
+        int32_t pr[4];
+        attr_predict(s, q, W, ch, p, v, x, pr, work);
+        if (*work > work_limit) return STRATA_E_LIMIT;
+        uint16_t* rec = W.rec(v, x);
+        for (uint32_t k = 0; k < ch.comps; ++k) {
+          uint16_t* y = rec + ch.offset + k;
+          int32_t r = Coder::kEnc ? (int32_t)*y - pr[k] : 0;
+          if (!c.s(md.res[ch.offset + k][prev[k]], r)) return STRATA_E_CORRUPT;
+          if (!Coder::kEnc) {
+            const int64_t z = (int64_t)pr[k] + r;
+            if (z < 0 || z > maxv) return STRATA_E_CORRUPT;
+            *y = (uint16_t)z;
+          }
+          prev[k] = mag_class(r);
         }
-        prev[k] = mag_class(r);
       }
     }
   }
   return STRATA_OK;
+}
+
+// The attribute section of vertices [first, last) of a stream without seams.
+template <class Coder, class Star>
+strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md, uint16_t* val,
+                        uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit) {
+  return attr_code_values(c, s, q, L, md, VertexValues{val, L.comps}, first, last, preds, work, work_limit);
 }
 
 // ---- Attribute seams (kFlagWedges) -----------------------------------------------------------
@@ -451,35 +463,7 @@ strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint1
       if (!Coder::kEnc) *o = (uint8_t)x;
     }
   }
-  for (uint32_t ci = 0; ci < L.count; ++ci) {
-    const AttrChannel& ch = L.ch[ci];
-    uint32_t p = Coder::kEnc ? preds[ci] : 0;
-    if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
-    if (ch.kind != kAttrNormal && (p == kAttrPredNormal || p == kAttrPredNormalNeg)) return STRATA_E_CORRUPT;
-    preds[ci] = p;
-    const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
-    int prev[4] = {0, 0, 0, 0};
-    for (uint32_t v = first; v < last; ++v) {
-      for (uint32_t x = 0; x < W.wedges(v); ++x) {
-        int32_t pr[4];
-        attr_predict(s, q, W, ch, p, v, x, pr, work);
-        if (*work > work_limit) return STRATA_E_LIMIT;
-        uint16_t* rec = W.rec(v, x);
-        for (uint32_t k = 0; k < ch.comps; ++k) {
-          uint16_t* y = rec + ch.offset + k;
-          int32_t r = Coder::kEnc ? (int32_t)*y - pr[k] : 0;
-          if (!c.s(md.res[ch.offset + k][prev[k]], r)) return STRATA_E_CORRUPT;
-          if (!Coder::kEnc) {
-            const int64_t z = (int64_t)pr[k] + r;
-            if (z < 0 || z > maxv) return STRATA_E_CORRUPT;
-            *y = (uint16_t)z;
-          }
-          prev[k] = mag_class(r);
-        }
-      }
-    }
-  }
-  return STRATA_OK;
+  return attr_code_values(c, s, q, L, md, W, first, last, preds, work, work_limit);
 }
 
 // The output vertex of wedge x of vertex v (a vertex's wedges are consecutive, vertices in order).
