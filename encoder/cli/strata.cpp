@@ -449,13 +449,82 @@ int cmd_bench(const Args& a) {
   std::sort(ms.begin(), ms.end());
   const double med = ms[ms.size() / 2];
   const double mtris = h.triangle_count / (med * 1000.0);
-  if (a.json)
+  // Per level: the streaming decoder, the whole stream fed, each step (one packet) timed; a
+  // packet that completes no level (the layering packet) counts towards the next level. The
+  // export of the finest level is timed apart. Medians over the repeats.
+  size_t dws = 0;
+  if (strata_decoder_workspace_size(&h, &dws) != STRATA_OK) throw std::runtime_error(a.pos[0] + ": decoder workspace");
+  std::unique_ptr<uint8_t, decltype(&std::free)> dmem(
+      (uint8_t*)std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (dws + 15) & ~(size_t)15), &std::free);
+  std::vector<std::vector<double>> level_ms(h.level_count);
+  std::vector<uint32_t> level_tris(h.level_count, 0);
+  std::vector<double> export_ms;
+  for (int i = 0; i < reps; ++i) {
+    strata_decoder* dec = nullptr;
+    if (strata_decoder_init(dmem.get(), dws, &h, &dec) != STRATA_OK) throw std::runtime_error(a.pos[0] + ": decoder init");
+    size_t at = 0;
+    double pending = 0;
+    std::vector<double> t(h.level_count, 0.0);
+    for (;;) {
+      auto t0 = std::chrono::steady_clock::now();
+      const strata_status st = strata_decoder_step(dec);
+      auto t1 = std::chrono::steady_clock::now();
+      pending += std::chrono::duration<double, std::milli>(t1 - t0).count();
+      if (st == STRATA_LEVEL_READY) {
+        strata_progress p;
+        strata_decoder_progress(dec, &p);
+        if (p.level < h.level_count) t[p.level] += pending;
+        pending = 0;
+        continue;
+      }
+      if (st == STRATA_END) break;
+      if (st != STRATA_NEED_INPUT) throw std::runtime_error(a.pos[0] + ": " + strata_status_name(st));
+      size_t used = 0;
+      const strata_status fs = strata_decoder_feed(dec, d.data() + at, d.size() - at, &used);
+      if (strata_is_error(fs) || (used == 0 && at == d.size())) throw std::runtime_error(a.pos[0] + ": streaming decode");
+      at += used;
+    }
+    strata_mesh_view v = view_of(r);
+    auto e0 = std::chrono::steady_clock::now();
+    if (strata_decoder_export(dec, &v, nullptr) != STRATA_OK) throw std::runtime_error(a.pos[0] + ": export");
+    auto e1 = std::chrono::steady_clock::now();
+    export_ms.push_back(std::chrono::duration<double, std::milli>(e1 - e0).count());
+    for (uint32_t k = 0; k < h.level_count; ++k) level_ms[k].push_back(t[k]);
+  }
+  {
+    std::vector<strata_level_info> li(h.level_count);
+    uint32_t n = 0;
+    if (strata_stream_levels(d.data(), d.size(), li.data(), h.level_count, &n) == STRATA_OK)
+      for (uint32_t k = 0; k < n && k < h.level_count; ++k) level_tris[k] = li[k].triangle_count;
+  }
+  auto median_of = [](std::vector<double> x) {
+    std::sort(x.begin(), x.end());
+    return x.empty() ? 0.0 : x[x.size() / 2];
+  };
+  const double exp_med = median_of(export_ms);
+  if (a.json) {
     std::printf("{\n  \"file\": \"%s\",\n  \"triangles\": %u,\n  \"levels\": %u,\n  \"repeats\": %d,\n"
-                "  \"decode_ms\": %.4f,\n  \"mtris_per_s\": %.3f,\n  \"workspace_bytes\": %zu\n}\n",
-                a.pos[0].c_str(), h.triangle_count, h.level_count, reps, med, mtris, wsz);
-  else
+                "  \"decode_ms\": %.4f,\n  \"mtris_per_s\": %.3f,\n  \"workspace_bytes\": %zu,\n"
+                "  \"export_ms\": %.4f,\n  \"per_level\": [\n",
+                a.pos[0].c_str(), h.triangle_count, h.level_count, reps, med, mtris, wsz, exp_med);
+    for (uint32_t k = 0; k < h.level_count; ++k) {
+      const uint32_t dt = level_tris[k] - (k ? level_tris[k - 1] : 0);
+      const double lm = median_of(level_ms[k]);
+      std::printf("    {\"level\": %u, \"triangles\": %u, \"ms\": %.4f, \"added_mtris_per_s\": %.3f}%s\n", k,
+                  level_tris[k], lm, lm > 0 ? dt / (lm * 1000.0) : 0.0, k + 1 < h.level_count ? "," : "");
+    }
+    std::printf("  ]\n}\n");
+  } else {
     std::printf("%s: %u triangles, %u levels: decode %.3f ms (median of %d), %.2f Mtriangles/s, workspace %zu bytes\n",
                 a.pos[0].c_str(), h.triangle_count, h.level_count, med, reps, mtris, wsz);
+    std::printf("  per level (streaming decoder, median ms; export of the finest level %.3f ms):\n", exp_med);
+    std::printf("    %5s %10s %10s %16s\n", "level", "triangles", "ms", "added Mtris/s");
+    for (uint32_t k = 0; k < h.level_count; ++k) {
+      const uint32_t dt = level_tris[k] - (k ? level_tris[k - 1] : 0);
+      const double lm = median_of(level_ms[k]);
+      std::printf("    %5u %10u %10.3f %16.2f\n", k, level_tris[k], lm, lm > 0 ? dt / (lm * 1000.0) : 0.0);
+    }
+  }
   return 0;
 }
 
