@@ -54,13 +54,15 @@ static inline void dm_link(DynMesh& m, uint32_t t) {
 }
 
 static inline void dm_unlink_corner(DynMesh& m, uint32_t c) {
-  uint32_t v = m.tri[c];
-  uint32_t* p = &m.vfirst[v];
-  while (*p != kNone) {
-    ++m.work;
-    if (*p == c) { *p = m.corner_next[c]; return; }
-    p = &m.corner_next[*p];
+  uint32_t* const next = m.corner_next;
+  uint32_t* p = &m.vfirst[m.tri[c]];
+  uint64_t steps = 0;  // corners visited, c included (m.work), counted in a register
+  for (uint32_t x = *p; x != kNone; x = *p) {
+    ++steps;
+    if (x == c) { *p = next[c]; break; }
+    p = &next[x];
   }
+  m.work += steps;
 }
 
 static inline void dm_unlink(DynMesh& m, uint32_t t) {
@@ -117,20 +119,24 @@ static inline void dm_remove(DynMesh& m, uint32_t t) {
   m.tcount--;
 }
 
-static inline int tri_has(const uint32_t* t, uint32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
+// These three are written without branches (selects): their outcomes are data the walks
+// cannot predict.
+static inline int tri_has(const uint32_t* t, uint32_t v) { return (t[0] == v) | (t[1] == v) | (t[2] == v); }
 
-// The vertex of t that is neither a nor b.
+// The vertex of t that is neither a nor b (the first such one), kNone when there is none.
 static inline uint32_t tri_third(const uint32_t* t, uint32_t a, uint32_t b) {
-  for (int j = 0; j < 3; ++j)
-    if (t[j] != a && t[j] != b) return t[j];
-  return kNone;
+  const uint32_t t0 = t[0], t1 = t[1], t2 = t[2];
+  const uint32_t r2 = (t2 != a) & (t2 != b) ? t2 : kNone;
+  const uint32_t r1 = (t1 != a) & (t1 != b) ? t1 : r2;
+  return (t0 != a) & (t0 != b) ? t0 : r1;
 }
 
-// Is the cyclic triangle t wound (a, b, ...)?
+// Is the cyclic triangle t wound (a, b, ...)? (Decided at the first corner holding a.)
 static inline int tri_wound(const uint32_t* t, uint32_t a, uint32_t b) {
-  for (int j = 0; j < 3; ++j)
-    if (t[j] == a) return t[(j + 1) % 3] == b;
-  return 0;
+  const uint32_t t0 = t[0], t1 = t[1], t2 = t[2];
+  const int w2 = (t2 == a) & (t0 == b);
+  const int w1 = t1 == a ? (t2 == b) : w2;
+  return t0 == a ? (t1 == b) : w1;
 }
 
 }  // namespace strata

@@ -5,6 +5,10 @@
 #pragma once
 #include "deps.h"
 
+// The decoder's per-bit paths are forced inline: a call would keep the coder's state in
+// memory (its callers copy it into locals so that it stays in registers).
+#define STRATA_RC_INLINE inline __attribute__((always_inline))
+
 namespace strata {
 
 constexpr int kProbBits = 15;
@@ -118,7 +122,7 @@ struct RangeDecoder {
   uint32_t range, code;
   uint32_t overrun;  // bytes requested past the end (read as zero)
 
-  uint8_t next() {
+  STRATA_RC_INLINE uint8_t next() {
     if (STRATA_LIKELY(pos < size)) return in[pos++];
     ++overrun;
     return 0;
@@ -129,7 +133,7 @@ struct RangeDecoder {
   }
   // Branch-free in the decoded bit (it is data the caller usually only stores): the same
   // arithmetic as the encoder's, selected rather than branched.
-  int bit(Prob& p) {
+  STRATA_RC_INLINE int bit(Prob& p) {
     const uint32_t bound = (range >> kProbBits) * prob_p0(p);
     const uint32_t b = code >= bound ? 1u : 0u;
     const uint32_t mask = 0u - b;
@@ -143,7 +147,7 @@ struct RangeDecoder {
     while (range < (1u << 24)) { range <<= 8; code = (code << 8) | next(); }
     return (int)b;
   }
-  uint32_t direct(int nbits) {
+  STRATA_RC_INLINE uint32_t direct(int nbits) {
     uint32_t v = 0;
     while (nbits-- > 0) {
       range >>= 1;
