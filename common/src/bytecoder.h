@@ -106,8 +106,10 @@ struct ByteDecCoder {
     *out = 0;
     return false;
   }
-  bool u(UintModel&, uint32_t& v) { return get_u(&v); }
-  bool s(SintModel&, int32_t& v) {
+  template <class M>
+  bool u(M&, uint32_t& v) { return get_u(&v); }
+  template <class M>
+  bool s(M&, int32_t& v) {
     uint32_t z;
     if (!get_u(&z)) { v = 0; return false; }
     v = (int32_t)((z >> 1) ^ (0u - (z & 1)));

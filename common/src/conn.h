@@ -86,12 +86,14 @@ struct ConnEncCoder {
   // Optional recorder (the zstd profile): every symbol coded is also written in its byte form
   // (bytecoder.h), so that form holds exactly the symbols of the range-coded section.
   ByteEncoder* bytes = nullptr;
-  bool u(UintModel& m, uint32_t& v) {
+  template <class M>
+  bool u(M& m, uint32_t& v) {
     double c0 = cost; put_uint(rc, m, v); if (trace) trace(trace_ctx, &m, cost - c0);
     if (bytes) bytes->u(v);
     return true;
   }
-  bool s(SintModel& m, int32_t& v) {
+  template <class M>
+  bool s(M& m, int32_t& v) {
     double c0 = cost; put_sint(rc, m, v); if (trace) trace(trace_ctx, &m, cost - c0);
     if (bytes) bytes->s(v);
     return true;
@@ -108,8 +110,10 @@ struct ConnDecCoder {
   RangeDecoder rc;
   void init(const uint8_t* data, size_t n) { rc.init(data, n); }
   bool failed() const { return rc.overran(); }  // the section was malformed
-  bool u(UintModel& m, uint32_t& v) { return get_uint(rc, m, &v); }
-  bool s(SintModel& m, int32_t& v) { return get_sint(rc, m, &v); }
+  template <class M>
+  bool u(M& m, uint32_t& v) { return get_uint(rc, m, &v); }
+  template <class M>
+  bool s(M& m, int32_t& v) { return get_sint(rc, m, &v); }
   void b(Prob& p, int& bit) { bit = rc.bit(p); }
   uint32_t direct(int nbits) { return rc.direct(nbits); }
   bool exhausted() const { return rc.overran(); }  // read well past the end of its section

@@ -33,8 +33,9 @@ namespace strata {
 
 struct ContractModels {
   Prob exists, hole, t3_orient, t2_orient, t1_moved[3], t1_second[3], rem[3][2];
-  UintModel n3, n_iso, n2, x_class, x_slot, x_iso, edge;
-  SintModel res[3][4], p_res[3];
+  UintModel n3, n_iso, n2, x_slot, x_iso;
+  UintModelN<2> x_class, edge;  // 0, 1 or 2: longer prefixes (values above 2) are refused
+  ResidualModel res[3][4], p_res[3];
   void init() { prob_fill(*this); }
 };
 

@@ -23,7 +23,7 @@ static inline void build_incidence(const uint32_t* tris, uint32_t tri_count, uin
 }
 
 struct GeomModels {
-  SintModel res[3][3][4];  // [axis][predictor kind][magnitude class of the previous residual]
+  ResidualModel res[3][3][4];  // [axis][predictor kind][magnitude class of the previous residual]
   void init() { prob_fill(*this); }
 };
 

@@ -10,13 +10,19 @@
 
 namespace strata {
 
-struct LevelModels {
+// R: the model of the position residuals, SintModel, or ResidualModel where every residual of
+// the stream has |r| < 2^16 (LevelStateT below).
+template <class R>
+struct LevelModelsT {
   Prob removed[2][2];      // [previous bit][first edge of the contour]
-  UintModel n_prev[3], n_next[3];  // by the class of the other side's count / previous
+  // by the class of the other side's count / previous; counts above kMaxIntraFan = 64 are
+  // refused (intra_apply), so only lengths below 7 matter (values up to 126)
+  UintModelN<7> n_prev[3], n_next[3];
   Prob dent[2];                    // an empty side is a dent triangle [previous side empty]
-  SintModel res[3][8][4];  // [axis][scale of the split edge][previous magnitude class]
+  R res[3][8][4];  // [axis][scale of the split edge][previous magnitude class]
   void init() { prob_fill(*this); }
 };
+using LevelModels = LevelModelsT<SintModel>;
 
 struct NullLevelOracle {
   int removed_after(uint32_t, uint32_t*, uint32_t*, int*) { return 0; }
@@ -125,8 +131,8 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
 // steps of 2^shift grid units (m.refine_shift). The encoder rounds (want: the exact grid
 // position); with a shift the result is clamped to the grid, without one a position off the
 // grid is corrupt. *x: the position both sides keep; the coded residual returns for contexts.
-template <class Coder>
-static inline bool level_residual(Coder& g, SintModel& md, int32_t pred, uint16_t want, uint32_t shift, int32_t maxq,
+template <class Coder, class M>
+static inline bool level_residual(Coder& g, M& md, int32_t pred, uint16_t want, uint32_t shift, int32_t maxq,
                                   uint16_t* x, int32_t* coded) {
   int32_t r = 0;
   if (Coder::kEnc) {
@@ -142,8 +148,8 @@ static inline bool level_residual(Coder& g, SintModel& md, int32_t pred, uint16_
   return true;
 }
 
-template <class Coder, class Oracle>
-strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels& md, const uint32_t* contour_starts,
+template <class Coder, class Oracle, class Models>
+strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md, const uint32_t* contour_starts,
                          uint32_t n_contours, int bits, uint32_t predictor, uint32_t* inserted_out) {
   const int32_t maxq = (int32_t)((1u << bits) - 1);
   int prev_mag[3] = {0, 0, 0};
@@ -239,12 +245,14 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelModels&
 namespace strata {
 
 // One inter-layer level: contours that come back between two closed contours (refine_inter.h).
-struct InterModels {
+template <class R>
+struct InterModelsT {
   UintModel count, c_rank, a_rank, n, first, run, start_gap, layer;
   Prob reversed;
-  SintModel res[3][4];  // [axis][previous magnitude class]
+  R res[3][4];  // [axis][previous magnitude class]
   void init() { prob_fill(*this); }
 };
+using InterModels = InterModelsT<SintModel>;
 
 struct InterRecord {
   uint32_t c_rank, a_rank, n, first, start_gap, layer_delta;
@@ -260,8 +268,8 @@ struct NullInterOracle {
 };
 
 // run_buf: scratch of run_cap entries (the decoder's workspace); a contour of n vertices needs n - 1.
-template <class Coder, class Oracle>
-strata_status inter_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, InterModels& md, uint32_t* starts,
+template <class Coder, class Oracle, class Models>
+strata_status inter_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md, uint32_t* starts,
                                uint32_t n_ranks, int bits, uint32_t* run_buf, uint32_t run_cap, uint32_t* inserted_out) {
   const int32_t maxq = (int32_t)((1u << bits) - 1);
   uint32_t nops = Coder::kEnc ? o.count() : 0;
@@ -354,13 +362,22 @@ namespace strata {
 // levels about twice as large as each other while each round still has its own traversal.
 constexpr uint32_t kMaxRoundsPerLevel = 255;
 
-struct LevelState {
-  LevelModels intra;
-  InterModels inter;
-  UintModel rounds, predictor;
+template <class R>
+struct LevelStateT {
+  LevelModelsT<R> intra;
+  InterModelsT<R> inter;
+  UintModelN<8> rounds;     // below kMaxRoundsPerLevel = 255 (values up to 254 fit)
+  UintModelN<3> predictor;  // below kPredCount = 4 (values up to 6 fit)
   Prob kind;
   void init() { prob_fill(*this); }
 };
+// Good for every stream (the encoder's mirror keeps this one).
+using LevelState = LevelStateT<SintModel>;
+// Half the bytes, for streams whose level residuals are whole grid steps (no separate bit
+// budgets, refine_shift 0): a position off the grid is corrupt there, so every residual has
+// |r| < 2^16 and a longer prefix is corrupt either way (ResidualModel). The coded bits are the
+// same with either model.
+using LevelStateCompact = LevelStateT<ResidualModel>;
 
 struct NullPacketOracle {
   NullLevelOracle intra_o;
@@ -372,8 +389,8 @@ struct NullPacketOracle {
   NullInterOracle& inter() { return inter_o; }
 };
 
-template <class Coder, class Oracle>
-strata_status level_packet_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, LevelState& st, uint32_t* starts,
+template <class Coder, class Oracle, class State>
+strata_status level_packet_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, State& st, uint32_t* starts,
                                 uint32_t n_ranks, int bits, uint32_t* run_buf, uint32_t run_cap, uint32_t* inserted) {
   uint32_t nr = Coder::kEnc ? o.rounds() - 1 : 0;
   if (!c.u(st.rounds, nr) || nr >= kMaxRoundsPerLevel) return STRATA_E_CORRUPT;

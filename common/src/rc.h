@@ -6,8 +6,13 @@
 #include "deps.h"
 
 // The decoder's per-bit paths are forced inline: a call would keep the coder's state in
-// memory (its callers copy it into locals so that it stays in registers).
+// memory (its callers copy it into locals so that it stays in registers). Not in builds for
+// size (-Os: the microcontroller images), where the compiler's choice is kept.
+#if defined(__OPTIMIZE_SIZE__)
+#define STRATA_RC_INLINE inline
+#else
 #define STRATA_RC_INLINE inline __attribute__((always_inline))
+#endif
 
 namespace strata {
 
@@ -167,16 +172,33 @@ struct RangeDecoder {
 // length), the rest equiprobable. Values up to 2^32-2.
 constexpr int kUintMaxLen = 32;
 struct UintModel {
+  static constexpr int kLen = kUintMaxLen;  // the unary prefix is refused at this length
   Prob len[kUintMaxLen + 1];
   Prob hi[kUintMaxLen + 1][3];
   void init() { prob_fill(*this); }
 };
+// The same binarization for values known to lie below 2^L - 1 (a longer prefix is refused
+// where it would reach length L): only the contexts such values use. The coded bits are
+// those of a UintModel (whose contexts of lengths L and more such values never touch), so a
+// stream does not tell the two apart; a value that needs the longer prefix is malformed at
+// every use of this model anyway.
+template <int L>
+struct UintModelN {
+  static constexpr int kLen = L;
+  Prob len[L];
+  Prob hi[L][3];  // hi[0] unused, as in UintModel
+  void init() { prob_fill(*this); }
+};
 
-static inline void put_uint(RangeEncoder& rc, UintModel& m, uint32_t v) {
+template <class M>
+static inline void put_uint(RangeEncoder& rc, M& m, uint32_t v) {
   uint64_t x = (uint64_t)v + 1;
   int n = 63 - __builtin_clzll(x);  // x in [2^n, 2^(n+1))
+  // A bounded model's callers code only values it holds (coordinate residuals: |r| < 2^16);
+  // one that does not fit is not written rather than written past the model.
+  if (M::kLen < kUintMaxLen && n >= M::kLen) return;
   for (int i = 0; i < n; ++i) rc.bit(m.len[i], 1);
-  if (n < kUintMaxLen) rc.bit(m.len[n], 0);
+  if (n < M::kLen) rc.bit(m.len[n], 0);
   if (n == 0) return;
   int b1 = (int)((x >> (n - 1)) & 1);
   rc.bit(m.hi[n][0], b1);
@@ -186,12 +208,13 @@ static inline void put_uint(RangeEncoder& rc, UintModel& m, uint32_t v) {
   if (n > 2) rc.direct((uint32_t)(x & ((1ull << (n - 2)) - 1)), n - 2);
 }
 
-// Returns false on a malformed prefix (longer than 32).
-static inline bool get_uint(RangeDecoder& rc_ref, UintModel& m, uint32_t* out) {
+// Returns false on a malformed prefix (M::kLen long: for UintModel, longer than 32).
+template <class M>
+static inline bool get_uint(RangeDecoder& rc_ref, M& m, uint32_t* out) {
   RangeDecoder rc = rc_ref;  // a local copy: its state stays in registers
   int n = 0;
-  while (n < kUintMaxLen && rc.bit(m.len[n])) ++n;
-  if (n == kUintMaxLen) {  // 2^32 <= x: only x == 2^32 ... 2^33-1, v >= 2^32-1: out of range
+  while (n < M::kLen && rc.bit(m.len[n])) ++n;
+  if (n == M::kLen) {  // UintModel: 2^32 <= x, v >= 2^32-1: out of range
     rc_ref = rc;
     *out = 0;
     return false;
@@ -212,17 +235,26 @@ static inline bool get_uint(RangeDecoder& rc_ref, UintModel& m, uint32_t* out) {
 }
 
 // Signed integers: magnitude with a UintModel, then an adaptive sign bit.
-struct SintModel {
-  UintModel mag;
+template <class U>
+struct SintModelT {
+  U mag;
   Prob sign;
   void init() { prob_fill(*this); }
 };
-static inline void put_sint(RangeEncoder& rc, SintModel& m, int32_t v) {
+using SintModel = SintModelT<UintModel>;
+// Residuals of quantized coordinates (at most kMaxPositionBits = 16 bits): magnitudes up to
+// 2^16 - 1, so lengths up to 16; a 17-long prefix is refused (the residual would be out of
+// range). A quarter of a SintModel's contexts, half its bytes.
+using ResidualModel = SintModelT<UintModelN<17>>;
+
+template <class M>
+static inline void put_sint(RangeEncoder& rc, M& m, int32_t v) {
   uint32_t a = v < 0 ? (uint32_t)(-(int64_t)v) : (uint32_t)v;
   put_uint(rc, m.mag, a);
   if (a) rc.bit(m.sign, v < 0);
 }
-static inline bool get_sint(RangeDecoder& rc, SintModel& m, int32_t* out) {
+template <class M>
+static inline bool get_sint(RangeDecoder& rc, M& m, int32_t* out) {
   uint32_t a;
   if (!get_uint(rc, m.mag, &a) || a > 0x7FFFFFFFu) { *out = 0; return false; }
   if (a == 0) { *out = 0; return true; }

@@ -97,7 +97,8 @@ struct Layout {
   uint32_t* starts;       // contour_count: first vertex per contour rank
   uint32_t* runs;         // V: an inter-layer record's run lengths
   uint32_t* parent;       // 2V: geomorph parents
-  LevelState* lstate;     // the levels' adaptive models, kept from level to level
+  void* lstate;           // the levels' adaptive models, kept from level to level: a LevelState
+                          // with separate bit budgets (kFlagRefineBits), else a LevelStateCompact
   ContractModels* cmodels;   // kFlagContraction: the expansions' models
   LayeringModels* laymodels;
   uint16_t* attr;         // attribute components * V (attr.h), when the stream has attributes
@@ -133,7 +134,8 @@ void layout(Arena& a, const Header& h, Layout* l) {
   l->starts = a.array<uint32_t>(start_entries(h));
   l->runs = levels ? a.array<uint32_t>(V) : nullptr;
   l->parent = levels ? a.array<uint32_t>(2 * V) : nullptr;
-  l->lstate = levels ? (LevelState*)a.take(1, sizeof(LevelState)) : nullptr;
+  const uint64_t lstate_bytes = (h.flags & kFlagRefineBits) ? sizeof(LevelState) : sizeof(LevelStateCompact);
+  l->lstate = levels ? a.take(1, lstate_bytes) : nullptr;
   const bool contracted = levels && (h.flags & kFlagContraction);
   l->cmodels = contracted ? (ContractModels*)a.take(1, sizeof(ContractModels)) : nullptr;
   l->laymodels = contracted ? (LayeringModels*)a.take(1, sizeof(LayeringModels)) : nullptr;
@@ -365,7 +367,8 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
     if (h.level_count > 1) {  // a single-level stream has no level mesh
       if (!contracted) level_setup(m, l.vflag, Vb);  // else the layering packet sets it
       dm_relink_all(m);
-      l.lstate->init();
+      if (h.flags & kFlagRefineBits) ((LevelState*)l.lstate)->init();
+      else ((LevelStateCompact*)l.lstate)->init();
       if (contracted) {
         l.cmodels->init();
         l.laymodels->init();
@@ -403,7 +406,12 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
     } else {
       uint32_t inserted = 0;
       NullPacketOracle none;
-      s = level_packet_code(cd, gd, none, m, *l.lstate, l.starts, h.contour_count, h.position_bits, l.runs, V, &inserted);
+      if (h.flags & kFlagRefineBits)
+        s = level_packet_code(cd, gd, none, m, *(LevelState*)l.lstate, l.starts, h.contour_count, h.position_bits, l.runs,
+                              V, &inserted);
+      else
+        s = level_packet_code(cd, gd, none, m, *(LevelStateCompact*)l.lstate, l.starts, h.contour_count, h.position_bits,
+                              l.runs, V, &inserted);
     }
     if (s == STRATA_OK && (cd.failed() || gd.failed() || m.vcount != v_after || m.tcount != t_after))
       s = STRATA_E_CORRUPT;
@@ -927,7 +935,7 @@ extern "C" strata_status strata_workspace_bound(const strata_limits* limits, siz
   h.extra_edges = 3 * limits->max_triangles;
   h.level_count = 3;
   h.flags = STRATA_FLAG_CONTRACTION | STRATA_FLAG_COLORS | STRATA_FLAG_COLOR_ALPHA | STRATA_FLAG_NORMALS | STRATA_FLAG_UVS |
-            STRATA_FLAG_WEDGES;
+            STRATA_FLAG_WEDGES | STRATA_FLAG_REFINE_BITS;  // separate bit budgets: the larger level models
   // Seams: the output vertices (every wedge) are within max_vertices too (strata_check_limits).
   h.output_vertex_count = limits->max_vertices;
   h.base_contour_count = limits->max_vertices;
