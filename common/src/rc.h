@@ -94,11 +94,11 @@ struct RangeEncoder {
     prob_update(p, b);
     while (range < (1u << 24)) { range <<= 8; shift_low(); }
   }
-  void direct(uint32_t value, int nbits) {  // equiprobable bits, most significant first (nbits <= 32)
+  void direct(uint32_t value, int nbits) {  // equiprobable bits, most significant first
     if (cost_acc) *cost_acc += nbits;
     while (nbits-- > 0) {
       range >>= 1;
-      if ((value >> (nbits & 31)) & 1) low += range;  // (the mask only tells the compiler nbits < 32)
+      if ((value >> nbits) & 1) low += range;
       while (range < (1u << 24)) { range <<= 8; shift_low(); }
     }
   }
