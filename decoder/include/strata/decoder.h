@@ -244,7 +244,8 @@ strata_status strata_decoder_reset(strata_decoder* d);
 /* ---- Static buffers ------------------------------------------------------------------------
  * A device that sizes its buffers at build time states the largest stream it accepts. */
 typedef struct strata_limits {
-  uint32_t max_vertices;      /* of the finest level */
+  uint32_t max_vertices;      /* of the finest level, as exported (output_vertex_count: with
+                               * STRATA_FLAG_WEDGES one per wedge) */
   uint32_t max_triangles;
   uint32_t max_packet_bytes;  /* largest packet payload */
 } strata_limits;
