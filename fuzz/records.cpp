@@ -33,6 +33,8 @@
 //   over incidence lists built from its triangles (CsrStar). Both must give the same status
 //   and the same values (the predictors may not depend on list order: the encoder predicts
 //   over incidence lists, the decoder over corner lists); after OK every value is on its grid.
+//   The same bytes once more as a section with seams (attr_code_wedges), over both adjacencies:
+//   wedge counts, corner wedges and every wedge's record must agree.
 //
 // Fixed bug (fuzz/README.md): intra_apply validates both sides before it applies either, and
 // a hostile record's fans could share triangles, leaving degenerate triangles (v, v, x);
@@ -93,6 +95,45 @@ void fuzz_attributes(const DynMesh& m, uint8_t kb, const uint8_t* p, size_t n, u
     for (uint32_t c = 0; c < L.count; ++c)
       for (uint32_t k = 0; k < L.ch[c].comps; ++k)
         FUZZ_CHECK(val_dyn[(size_t)v * L.comps + L.ch[c].offset + k] < (1u << L.ch[c].bits));
+  // The same bytes as a section with seams (attr_code_wedges): the vertices before first have
+  // one wedge each, the new ones what the bytes say; both adjacencies again, and their wedge
+  // counts, corner wedges and records must agree.
+  const uint64_t xcap = 3ull * m.tcap;
+  std::vector<uint32_t> xo_d((size_t)m.vcap + 1, 0), xo_c((size_t)m.vcap + 1, 0);
+  std::vector<uint16_t> xv_d((size_t)xcap * L.comps + 1, 0), xv_c((size_t)xcap * L.comps + 1, 0);
+  std::vector<uint8_t> cw_d(3 * (size_t)m.tcap + 1, 0), cw_c(3 * (size_t)m.tcap + 1, 0);
+  std::vector<uint16_t> v_d = val_dyn, v_c = val_csr;
+  const WedgeView Wd{v_d.data(), xv_d.data(), xo_d.data(), cw_d.data(), L.comps};
+  const WedgeView Wc{v_c.data(), xv_c.data(), xo_c.data(), cw_c.data(), L.comps};
+  WedgeModels wmd, wmc;
+  wmd.init();
+  wmc.init();
+  AttrModels m2d = md_dyn, m2c = md_csr;
+  Bytes a2(p, n), b2(p, n);
+  ConnDecCoder c2a, c2b;
+  c2a.rc.init(a2.p, a2.n);
+  c2b.rc.init(b2.p, b2.n);
+  uint64_t w2a = 0, w2b = 0;
+  const strata_status s2a = attr_code_wedges(c2a, dyn, m.tcount, m.q, L, m2d, wmd, Wd, xcap, first, last, pa, &w2a, limit);
+  const strata_status s2b = attr_code_wedges(c2b, csr, m.tcount, m.q, L, m2c, wmc, Wc, xcap, first, last, pb, &w2b, limit);
+  FUZZ_CHECK(s2a == s2b && w2a == w2b);
+  FUZZ_CHECK(s2a == STRATA_OK || s2a == STRATA_E_CORRUPT || s2a == STRATA_E_LIMIT);
+  if (s2a != STRATA_OK) return;
+  FUZZ_CHECK(xo_d == xo_c);
+  FUZZ_CHECK(xo_d[last] <= xcap);
+  for (uint32_t t = 0; t < m.tcount; ++t)
+    for (uint32_t j = 0; j < 3; ++j) {
+      const uint32_t v = m.tri[3 * (size_t)t + j];
+      if (xo_d[v + 1] == xo_d[v]) continue;
+      FUZZ_CHECK(cw_d[3 * (size_t)t + j] == cw_c[3 * (size_t)t + j]);
+      FUZZ_CHECK(cw_d[3 * (size_t)t + j] <= xo_d[v + 1] - xo_d[v]);
+    }
+  FUZZ_CHECK(v_d == v_c);
+  FUZZ_CHECK(std::memcmp(xv_d.data(), xv_c.data(), (size_t)xo_d[last] * L.comps * sizeof(uint16_t)) == 0);
+  for (uint32_t x = 0; x < xo_d[last]; ++x)
+    for (uint32_t c = 0; c < L.count; ++c)
+      for (uint32_t k = 0; k < L.ch[c].comps; ++k)
+        FUZZ_CHECK(xv_d[(size_t)x * L.comps + L.ch[c].offset + k] < (1u << L.ch[c].bits));
 }
 
 // rc.h on its own: a sequence of symbols drawn from the input, encoded then decoded.

@@ -126,9 +126,9 @@ static inline int tri_has(const uint32_t* t, uint32_t v) { return (t[0] == v) | 
 // The vertex of t that is neither a nor b (the first such one), kNone when there is none.
 static inline uint32_t tri_third(const uint32_t* t, uint32_t a, uint32_t b) {
   const uint32_t t0 = t[0], t1 = t[1], t2 = t[2];
-  const uint32_t r2 = (t2 != a) & (t2 != b) ? t2 : kNone;
-  const uint32_t r1 = (t1 != a) & (t1 != b) ? t1 : r2;
-  return (t0 != a) & (t0 != b) ? t0 : r1;
+  const uint32_t r2 = ((t2 != a) & (t2 != b)) ? t2 : kNone;
+  const uint32_t r1 = ((t1 != a) & (t1 != b)) ? t1 : r2;
+  return ((t0 != a) & (t0 != b)) ? t0 : r1;
 }
 
 // Is the cyclic triangle t wound (a, b, ...)? (Decided at the first corner holding a.)
