@@ -256,7 +256,7 @@ int main(int argc, char** argv) {
           opt.position_bits = bits;
           opt.progressive = progressive;
           if (mode == 2 || mode == 7 || mode == 9) opt.base_triangles = 2;  // the small seeds reach the contraction phase too
-          if (mode >= 5) opt.entropy = strata::EncodeOptions::Entropy::zstd;
+          if (mode >= 5 && mode <= 7) opt.entropy = strata::EncodeOptions::Entropy::zstd;
           strata::Mesh ma = m;
           if (mode == 3 || mode == 4 || mode == 5) meshgen::with_attributes(ma, true, true, true, bits == 16);
           if (mode >= 8) meshgen::with_seams(ma);
