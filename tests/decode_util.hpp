@@ -26,6 +26,7 @@ struct Decoded {
   uint32_t first_new = 0;   // the view's first_new_vertex
   std::vector<float> colors, normals, uvs;  // when the stream has them
   std::vector<float> parent_colors, parent_normals, parent_uvs;
+  std::vector<float> parent_positions;  // the geomorph starts
   std::vector<uint32_t> sources;  // per output vertex, its stream vertex (seams duplicate vertices)
 };
 
@@ -51,6 +52,8 @@ inline Decoded decode(const std::vector<uint8_t>& data, size_t size, uint32_t ma
   v.triangle_capacity = d.h.triangle_count;
   d.sources.resize(d.h.output_vertex_count);
   v.source_vertices = d.sources.data();
+  d.parent_positions.assign(3 * (size_t)d.h.output_vertex_count, -9.0f);
+  v.parent_positions = d.parent_positions.data();
   const size_t cc = (d.h.flags & STRATA_FLAG_COLOR_ALPHA) ? 4 : 3, V = d.h.output_vertex_count;
   auto want = [&](uint32_t flag, size_t per, std::vector<float>& a, std::vector<float>& pa, float** pv, float** ppv) {
     if (!(d.h.flags & flag)) return;
@@ -69,6 +72,7 @@ inline Decoded decode(const std::vector<uint8_t>& data, size_t size, uint32_t ma
   d.indices.resize(3 * (size_t)v.triangle_count);
   d.q.resize(3 * (size_t)v.vertex_count);
   d.sources.resize(v.vertex_count);
+  d.parent_positions.resize(3 * (size_t)v.vertex_count);
   for (auto* a : {&d.colors, &d.parent_colors}) if (!a->empty()) a->resize(cc * v.vertex_count);
   for (auto* a : {&d.normals, &d.parent_normals}) if (!a->empty()) a->resize(3 * (size_t)v.vertex_count);
   for (auto* a : {&d.uvs, &d.parent_uvs}) if (!a->empty()) a->resize(2 * (size_t)v.vertex_count);

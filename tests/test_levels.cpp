@@ -283,36 +283,14 @@ TEST_CASE("geomorph parents through contraction levels: every vertex starts at i
       INFO("level " << k);
       const testutil::Decoded d = testutil::decode(s, s.size(), k);
       REQUIRE(d.status == STRATA_OK);
-      std::vector<float> par(d.positions.size());
-      {
-        // decode_util does not ask for parent positions: decode again with them.
-        strata_header h;
-        size_t need = 0, ws = 0;
-        REQUIRE(strata_peek_header(s.data(), s.size(), &h, &need) == STRATA_OK);
-        REQUIRE(strata_workspace_size(&h, &ws) == STRATA_OK);
-        testutil::AlignedBuf buf(ws);
-        std::vector<float> pos(3 * (size_t)h.output_vertex_count);
-        std::vector<uint32_t> idx(3 * (size_t)h.triangle_count);
-        par.assign(pos.size(), -1e9f);
-        strata_mesh_view v{};
-        v.positions = pos.data();
-        v.vertex_capacity = h.output_vertex_count;
-        v.indices = idx.data();
-        v.index_size = 4;
-        v.triangle_capacity = h.triangle_count;
-        v.parent_positions = par.data();
-        strata_decode_options o{k, 0};
-        REQUIRE(strata_decode_ex(s.data(), s.size(), buf.p, ws, &o, &v, nullptr, nullptr) == STRATA_OK);
-        par.resize(3 * (size_t)v.vertex_count);
-        REQUIRE(std::equal(pos.begin(), pos.begin() + 3 * (size_t)v.vertex_count, d.positions.begin()));
-      }
+      const std::vector<float>& par = d.parent_positions;
       if (k > 0) {
         const size_t old = prev.size() / 3;
         for (size_t i = 0; i < old; ++i) {
           for (int c = 0; c < 3; ++c) REQUIRE(par[3 * i + c] == prev[3 * i + c]);
           moved += !std::equal(&prev[3 * i], &prev[3 * i] + 3, &d.positions[3 * i]);
         }
-        std::set<std::array<float, 3>> prev_points, mids;
+        std::set<std::array<float, 3>> prev_points;
         for (size_t i = 0; i < old; ++i) prev_points.insert({prev[3 * i], prev[3 * i + 1], prev[3 * i + 2]});
         for (size_t i = old; i < par.size() / 3; ++i) {
           const std::array<float, 3> p = {par[3 * i], par[3 * i + 1], par[3 * i + 2]};
