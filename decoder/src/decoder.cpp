@@ -454,6 +454,7 @@ strata_status session_packet(Session& S, const PacketView& pk) {
 // wedges. Geomorph starts are computed per stream vertex, on its first wedge, then repeated.
 strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* qout) {
   const DynMesh& m = S.m;
+  const Header& h = S.h;
   const uint32_t* xoff = S.l.xoff;
   const uint32_t nv = m.vcount, nt = m.tcount;
   const uint32_t nout = xoff ? nv + xoff[nv] : nv;
@@ -468,9 +469,8 @@ strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* 
   auto first = [&](uint32_t v) { return xoff ? v + xoff[v] : v; };
   auto wedges = [&](uint32_t v) { return xoff ? xoff[v + 1] - xoff[v] + 1 : 1u; };
   if (!xoff) {
-    export_mesh(S.h, S.l.q, S.l.tri, nv, nt, out, qout);
+    export_mesh(h, S.l.q, S.l.tri, nv, nt, out, qout);
   } else {
-    const Header& h = S.h;
     const uint16_t* q = S.l.q;
     for (uint32_t v = 0; v < nv; ++v) {
       const uint32_t o = first(v), n = wedges(v);
@@ -500,12 +500,11 @@ strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* 
     float* pp = out->parent_positions;
     // An older vertex keeps its place, unless the level's expansions moved it (a contraction
     // survivor): then it starts where it was.
-    const Header& hh = S.h;
     for (uint32_t v = 0; v < first_new; ++v) {
       const uint32_t o = first(v);
       uint16_t qb[3];
       if (S.packets_done > 2 && v >= S.first_changed && dm_moved_in(S.l.parent, v, S.level, qb)) {
-        for (int k = 0; k < 3; ++k) pp[3 * (size_t)o + k] = hh.position_min[k] + (float)qb[k] * hh.position_step;
+        for (int k = 0; k < 3; ++k) pp[3 * (size_t)o + k] = h.position_min[k] + (float)qb[k] * h.position_step;
       } else {
         for (int k = 0; k < 3; ++k) pp[3 * (size_t)o + k] = out->positions[3 * (size_t)o + k];
       }
