@@ -1,8 +1,10 @@
 // Vertex attributes (colors, normals, texture coordinates) through every level: each level's
 // attributes are the finest level's values of the vertices it has (a vertex's attributes
-// never change once it exists), the finest level is within half a step of the input, the
-// geomorph parents are the previous level's values, streaming equals one-shot, and the
-// mesh files carry them through the command line's reader and writer.
+// never change once it exists; with STRATA_FLAG_NORMALS_LAST, the default for normals, the
+// levels before the last show the normals of their own surface instead), the finest level is
+// within half a step of the input, the geomorph parents are the previous level's values,
+// streaming equals one-shot, and the mesh files carry them through the command line's reader
+// and writer.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -75,9 +77,44 @@ double worst_cos(const strata::Attribute& in, const std::vector<float>& out, con
   return worst;
 }
 
+// STRATA_FLAG_NORMALS_LAST: a level before the last shows, at each vertex, the normal of its
+// star in that level (the sum of its triangles' cross products), octahedral-quantized, one
+// orientation for the whole level. Checked against the same sum in doubles over the exported
+// level; stars whose cross products nearly cancel are skipped (returns how many were checked).
+size_t check_computed_normals(const testutil::Decoded& d) {
+  const size_t nv = d.positions.size() / 3;
+  std::vector<double> sum(3 * nv, 0.0), mag(nv, 0.0);
+  for (size_t t = 0; t < d.indices.size() / 3; ++t)
+    for (int j = 0; j < 3; ++j) {
+      const uint32_t v = d.indices[3 * t + j], a = d.indices[3 * t + (j + 1) % 3], b = d.indices[3 * t + (j + 2) % 3];
+      double e[3], f[3];
+      for (int k = 0; k < 3; ++k) {
+        e[k] = (double)d.positions[3 * a + k] - d.positions[3 * v + k];
+        f[k] = (double)d.positions[3 * b + k] - d.positions[3 * v + k];
+      }
+      const double c[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
+      for (int k = 0; k < 3; ++k) sum[3 * v + k] += c[k];
+      mag[v] += std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    }
+  size_t checked = 0, agree = 0, oppose = 0;
+  for (size_t v = 0; v < nv; ++v) {
+    const double* n = &sum[3 * v];
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0.05 * mag[v])) continue;
+    const double dot = (n[0] * d.normals[3 * v] + n[1] * d.normals[3 * v + 1] + n[2] * d.normals[3 * v + 2]) / len;
+    ++checked;
+    // 10-bit octahedral codes: within about 0.2 degrees.
+    if (dot > std::cos(0.5 * 3.14159265358979 / 180)) ++agree;
+    if (dot < -std::cos(0.5 * 3.14159265358979 / 180)) ++oppose;
+  }
+  CHECK((agree == checked || oppose == checked));
+  return checked;
+}
+
 void check_levels(const std::vector<uint8_t>& s, const testutil::Decoded& fin) {
   const size_t cc = (fin.h.flags & STRATA_FLAG_COLOR_ALPHA) ? 4 : 3;
-  std::vector<float> prev_c, prev_n, prev_u;
+  const bool computed = (fin.h.flags & STRATA_FLAG_NORMALS_LAST) != 0;
+  std::vector<float> prev_n;  // the level before's normals
   for (uint32_t k = 0; k < fin.h.level_count; ++k) {
     INFO("level " << k);
     testutil::Decoded d = testutil::decode(s, s.size(), k);
@@ -88,14 +125,18 @@ void check_levels(const std::vector<uint8_t>& s, const testutil::Decoded& fin) {
       REQUIRE(a.size() == per * nv);
       CHECK(std::equal(a.begin(), a.end(), f.begin()));
     };
+    const bool last = k + 1 == fin.h.level_count;
     if (!fin.colors.empty()) same_prefix(d.colors, fin.colors, cc);
-    if (!fin.normals.empty()) same_prefix(d.normals, fin.normals, 3);
-    if (!fin.uvs.empty()) same_prefix(d.uvs, fin.uvs, 2);
-    // Parents: the older vertices keep their values; a new vertex starts between its parents.
+    if (!fin.normals.empty() && (!computed || last)) same_prefix(d.normals, fin.normals, 3);
+    if (!fin.normals.empty() && computed && !last) CHECK(check_computed_normals(d) > nv / 2);
+    // Parents: the older vertices keep their values (computed normals: start at the level
+    // before's); a new vertex starts between its parents.
     auto parents = [&](const std::vector<float>& own, const std::vector<float>& par, size_t per, bool normal) {
       REQUIRE(par.size() == own.size());
       const size_t fresh = k == 0 ? nv : d.first_new;
-      for (size_t i = 0; i < per * std::min(fresh, nv); ++i) CHECK(par[i] == own[i]);
+      const std::vector<float>& old = normal && computed && k > 0 ? prev_n : own;
+      REQUIRE(old.size() >= per * std::min(fresh, nv));
+      for (size_t i = 0; i < per * std::min(fresh, nv); ++i) CHECK(par[i] == old[i]);
       for (size_t v = fresh; v < nv; ++v) {
         double len2 = 0;
         for (size_t j = 0; j < per; ++j) {
@@ -110,6 +151,7 @@ void check_levels(const std::vector<uint8_t>& s, const testutil::Decoded& fin) {
     if (!d.colors.empty()) parents(d.colors, d.parent_colors, cc, false);
     if (!d.normals.empty()) parents(d.normals, d.parent_normals, 3, true);
     if (!d.uvs.empty()) parents(d.uvs, d.parent_uvs, 2, false);
+    prev_n = d.normals;
   }
 }
 
@@ -155,11 +197,17 @@ void check_streaming(const std::vector<uint8_t>& s, const testutil::Decoded& fin
 
 TEST_CASE("attributes come through every level, exact to their grid", "[attributes]") {
   for (const Case& c : cases()) {
-    for (int mode = 0; mode < 3; ++mode) {
-      INFO(c.name << ", " << (mode == 0 ? "progressive" : mode == 1 ? "--preserve-topology" : "single-rate"));
+    for (int mode = 0; mode < 4; ++mode) {
+      if (mode == 3 && !c.mesh.normals.present()) continue;
+      INFO(c.name << ", "
+                  << (mode == 0   ? "progressive"
+                      : mode == 1 ? "--preserve-topology"
+                      : mode == 2 ? "single-rate"
+                                  : "--coarse-normals coded"));
       strata::EncodeOptions opt;
       opt.preserve_topology = mode == 1;
       opt.progressive = mode != 2;
+      opt.coarse_normals_coded = mode == 3;
       strata::EncodeStats st;
       const std::vector<uint8_t> s = testutil::check_round_trip(c.mesh, opt, &st);
       testutil::Decoded fin = testutil::decode(s);
@@ -185,6 +233,8 @@ TEST_CASE("attributes come through every level, exact to their grid", "[attribut
       }
       if (m.normals.present()) {
         REQUIRE((fin.h.flags & STRATA_FLAG_NORMALS) != 0);
+        CHECK(((fin.h.flags & STRATA_FLAG_NORMALS_LAST) != 0) == (mode != 3));
+        CHECK((fin.h.version_minor == 3) == (mode != 3));
         // 10-bit octahedral: about 0.2 degrees at worst.
         CHECK(worst_cos(m.normals, fin.normals, st) >= std::cos(0.5 * 3.14159265358979 / 180));
       }
@@ -249,7 +299,8 @@ TEST_CASE("per-corner attributes without a seam stay one value per vertex", "[at
   const testutil::Decoded d = testutil::decode(s);
   CHECK(!(d.h.flags & STRATA_FLAG_WEDGES));
   CHECK(d.h.output_vertex_count == d.h.vertex_count);
-  CHECK((d.h.version_minor == 0 || d.h.version_minor == 2));  // 2.2 only for the distance predictor
+  CHECK(d.h.version_minor == 3);  // normals at the finest level (2.3)
+  CHECK((d.h.flags & STRATA_FLAG_NORMALS_LAST));
   // A corner index out of range is refused, naming the triangle.
   pc.normals.corners[4] = 1000000;
   CHECK_THROWS_WITH(strata::encode(pc, strata::EncodeOptions{}), Catch::Contains("triangle 1 corner 1"));
@@ -381,6 +432,7 @@ TEST_CASE("the distance predictor is format 2.2; streams without it stay 2.0", "
   strata::Mesh m = meshgen::sphere(24, 32);
   meshgen::with_attributes(m);
   strata::EncodeOptions o;
+  o.coarse_normals_coded = true;  // (normals at the finest level are 2.3)
   o.attribute_predictor = 4;
   const testutil::Decoded d4 = testutil::decode(testutil::check_round_trip(m, o));
   CHECK(d4.h.version_minor == 2);

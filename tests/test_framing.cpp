@@ -121,7 +121,7 @@ TEST_CASE("the header's length is its byte 6, and peek asks for exactly that", "
   }
 }
 
-TEST_CASE("a later minor version may append header fields, 2.0 to 2.2 may not", "[framing]") {
+TEST_CASE("a later minor version may append header fields, 2.0 to 2.3 may not", "[framing]") {
   const std::vector<uint8_t> s = encode(progressive_mesh());
   strata::Header h;
   REQUIRE(strata::header_read(s.data(), s.size(), &h) == STRATA_OK);
@@ -140,16 +140,17 @@ TEST_CASE("a later minor version may append header fields, 2.0 to 2.2 may not", 
     reseal_header(f);
     return f;
   };
-  const testutil::Decoded later = decode(with_extra(3));
+  const testutil::Decoded later = decode(with_extra(4));
   REQUIRE(later.status == STRATA_OK);
-  CHECK(later.h.version_minor == 3);
+  CHECK(later.h.version_minor == 4);
   CHECK(later.indices == decode(s).indices);
   uint32_t levels = 0;
-  CHECK(stream(with_extra(3), 1, &levels) == STRATA_END);
+  CHECK(stream(with_extra(4), 1, &levels) == STRATA_END);
   CHECK(levels == h.level_count);
   CHECK(decode(with_extra(0)).status == STRATA_E_CORRUPT);
   CHECK(decode(with_extra(1)).status == STRATA_E_CORRUPT);  // 2.1's fields fill its header too
   CHECK(decode(with_extra(2)).status == STRATA_E_CORRUPT);  // and 2.2's
+  CHECK(decode(with_extra(3)).status == STRATA_E_CORRUPT);  // and 2.3's
 }
 
 TEST_CASE("packet headers: one type/flags byte, the shortest LEB128 length, a CRC", "[framing]") {

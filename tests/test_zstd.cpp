@@ -59,10 +59,12 @@ std::vector<uint8_t> compare_profiles(const strata::Mesh& m, const strata::Encod
   CHECK(zs.levels.size() == rs.levels.size());
   const Decoded rd = decode(r), zd = decode(z);
   // A range stream stays 2.0, the zstd one is 2.1, unless the attributes use 2.2's distance
-  // predictor; both then say 2.2.
-  CHECK((rd.h.version_minor == 0 || (rd.h.version_minor == 2 && (rd.h.flags & (STRATA_FLAG_NORMALS | STRATA_FLAG_COLORS | STRATA_FLAG_UVS)))));
+  // predictor or 2.3's normals at the finest level; both then say so.
+  const uint32_t attrs = STRATA_FLAG_NORMALS | STRATA_FLAG_COLORS | STRATA_FLAG_UVS;
+  CHECK((rd.h.version_minor == 0 || (rd.h.version_minor == 2 && (rd.h.flags & attrs)) ||
+         (rd.h.version_minor == 3 && (rd.h.flags & STRATA_FLAG_NORMALS_LAST))));
   CHECK(!(rd.h.flags & STRATA_FLAG_ZSTD));
-  CHECK(zd.h.version_minor == (rd.h.version_minor == 2 ? 2 : 1));
+  CHECK(zd.h.version_minor == (rd.h.version_minor >= 2 ? rd.h.version_minor : 1));
   CHECK(zd.h.flags == (rd.h.flags | STRATA_FLAG_ZSTD));
   CHECK(zd.h.unpacked_bytes == zs.unpacked_bytes);
   CHECK(zd.h.level_count == rd.h.level_count);

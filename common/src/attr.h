@@ -320,23 +320,37 @@ struct AttrModels {
   void init() { prob_fill(*this); }
 };
 
+// How a section codes the normal channel (kFlagNormalsLast, format.h).
+enum AttrNormalMode : uint32_t {
+  kNormalsCoded = 0,    // like the other channels: the values of vertices [first, last)
+  kNormalsPreview = 1,  // a level before the last: only the predictor, 2 or 3, which orients the
+                        // computed normals (attr_normal_previews); no values
+  kNormalsAll = 2       // the last level: the values of every vertex, [0, last)
+};
+
 // Codes the values of vertices [first, last): per channel its predictor, then every vertex's
 // components (with seams: of each of its wedges, in order). preds: per channel, the encoder's
 // choice in, the decoder's out. The encoder's records hold every vertex; the decoder writes
-// [first, last).
+// [first, last) (the normals of [0, last) with kNormalsAll, none with kNormalsPreview).
 template <class Coder, class Star, class Vals>
 strata_status attr_code_values(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md,
                                const Vals& W, uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work,
-                               uint64_t work_limit) {
+                               uint64_t work_limit, uint32_t nmode = kNormalsCoded) {
   for (uint32_t ci = 0; ci < L.count; ++ci) {
     const AttrChannel& ch = L.ch[ci];
     uint32_t p = Coder::kEnc ? preds[ci] : 0;
     if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
-    if (ch.kind != kAttrNormal && (p == kAttrPredNormal || p == kAttrPredNormalNeg)) return STRATA_E_CORRUPT;
+    const bool geometric = p == kAttrPredNormal || p == kAttrPredNormalNeg;
+    if (ch.kind != kAttrNormal && geometric) return STRATA_E_CORRUPT;
     preds[ci] = p;
+    const uint32_t mode = ch.kind == kAttrNormal ? nmode : kNormalsCoded;
+    if (mode == kNormalsPreview) {
+      if (!geometric) return STRATA_E_CORRUPT;
+      continue;
+    }
     const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
     int prev[4] = {0, 0, 0, 0};
-    for (uint32_t v = first; v < last; ++v) {
+    for (uint32_t v = mode == kNormalsAll ? 0 : first; v < last; ++v) {
       for (uint32_t x = 0; x < W.wedges(v); ++x) {
         int32_t pr[4];
         attr_predict(s, q, W, ch, p, v, x, pr, work);
@@ -362,8 +376,31 @@ strata_status attr_code_values(Coder& c, const Star& s, const uint16_t* q, const
 // The attribute section of vertices [first, last) of a stream without seams.
 template <class Coder, class Star>
 strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md, uint16_t* val,
-                        uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit) {
-  return attr_code_values(c, s, q, L, md, VertexValues{val, L.comps}, first, last, preds, work, work_limit);
+                        uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit,
+                        uint32_t nmode = kNormalsCoded) {
+  return attr_code_values(c, s, q, L, md, VertexValues{val, L.comps}, first, last, preds, work, work_limit, nmode);
+}
+
+// The normals a level before the last shows with kFlagNormalsLast: for every vertex of [0, n),
+// in order, the octahedral code of its star's area-weighted normal in that level (predictor
+// pred, 2 or 3: the orientation the section names), the very value attr_predict gives, written
+// into the normal channel of val. A star without area gets attr_predict's fallback: the mean of
+// its neighbours' values of this pass (smaller indices), so nothing older is read.
+template <class Star>
+static inline void attr_normal_previews(const Star& s, const uint16_t* q, const AttrLayout& L, uint16_t* val, uint32_t n,
+                                        uint32_t pred, uint64_t* work) {
+  for (uint32_t i = 0; i < L.count; ++i) {
+    const AttrChannel& ch = L.ch[i];
+    if (ch.kind != kAttrNormal) continue;
+    const VertexValues W{val, L.comps};
+    for (uint32_t v = 0; v < n; ++v) {
+      int32_t out[2];
+      attr_predict(s, q, W, ch, pred, v, 0, out, work);
+      uint16_t* r = val + (size_t)v * L.comps + ch.offset;
+      r[0] = (uint16_t)out[0];
+      r[1] = (uint16_t)out[1];
+    }
+  }
 }
 
 // ---- Attribute seams (kFlagWedges) -----------------------------------------------------------

@@ -9,9 +9,10 @@ constexpr uint8_t kMagic[4] = {'S', 'T', 'R', 'A'};
 constexpr uint8_t kVersionMajor = 2;
 // The newest minor version this code reads. 2.1 adds the zstd profile (flag bit 5 and the
 // unpacked_bytes field), 2.2 attribute seams (flag bit 6 and the wedge_count field) and the
-// separate bit budgets (flag bit 7 and the refine_bits field); the encoder
+// separate bit budgets (flag bit 7 and the refine_bits field), 2.3 normals coded at the finest
+// level (flag bit 8); the encoder
 // writes the oldest minor version that has what a stream uses, so older decoders read the rest.
-constexpr uint8_t kVersionMinor = 2;
+constexpr uint8_t kVersionMinor = 3;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
 constexpr size_t kHeaderPrefixBytes = 7;
@@ -55,6 +56,10 @@ constexpr uint32_t kFlagWedges = 64;
 // refine_bits (below position_bits, the grid of the base and the contraction levels); the
 // header then carries refine_bits.
 constexpr uint32_t kFlagRefineBits = 128;
+// Normals at the finest level (2.3): the levels before the last code no normal; each shows the
+// normals of its own geometry (attr_normal_previews), and the last level codes every vertex's
+// normal over the finest mesh. Only with kFlagNormals, never with kFlagWedges.
+constexpr uint32_t kFlagNormalsLast = 256;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

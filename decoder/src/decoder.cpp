@@ -48,7 +48,7 @@ void to_public(const Header& h, strata_header* o) {
 }
 
 // The header flags this build decodes.
-constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges | kFlagRefineBits
+constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges | kFlagRefineBits | kFlagNormalsLast
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -103,6 +103,7 @@ struct Layout {
   LayeringModels* laymodels;
   uint16_t* attr;         // attribute components * V (attr.h), when the stream has attributes
   AttrModels* amodels;
+  uint16_t* pnorm;        // kFlagNormalsLast: 2V, the normals of the level before (geomorph starts)
   // kFlagWedges: the extra wedges (attr.h): per-vertex prefix sums, their records, the corners'
   // wedges and the models.
   uint32_t* xoff;         // V + 1
@@ -142,6 +143,7 @@ void layout(Arena& a, const Header& h, Layout* l) {
   const uint32_t ac = attr_components(h.flags);
   l->attr = ac ? a.array<uint16_t>((uint64_t)ac * V) : nullptr;
   l->amodels = ac ? (AttrModels*)a.take(1, sizeof(AttrModels)) : nullptr;
+  l->pnorm = levels && (h.flags & kFlagNormalsLast) ? a.array<uint16_t>(2 * V) : nullptr;
   const bool wedges = ac && (h.flags & kFlagWedges);
   const uint64_t extra = wedges && h.wedge_count > V ? h.wedge_count - V : 0;
   l->xoff = wedges ? a.array<uint32_t>(V + 1) : nullptr;
@@ -281,6 +283,46 @@ bool open_section(Session& S, ByteDecCoder& c, const uint8_t* p, uint32_t n) {
 }
 #endif
 
+// kFlagNormalsLast: how the section of the level the mesh reaches next codes the normals.
+uint32_t normal_mode(const Session& S, uint32_t next_level) {
+  if (!(S.h.flags & kFlagNormalsLast)) return kNormalsCoded;
+  return next_level + 1 == S.h.level_count ? kNormalsAll : kNormalsPreview;
+}
+
+// The normal channel's predictor among a section's (kNormalsPreview: it orients the previews).
+uint32_t normal_pred(const AttrLayout& L, const uint32_t* preds) {
+  for (uint32_t i = 0; i < L.count; ++i)
+    if (L.ch[i].kind == kAttrNormal) return preds[i];
+  return kAttrPredNormal;
+}
+
+// kFlagNormalsLast: keeps the normals of vertices [0, n) before a level replaces them.
+void save_normals(Session& S, uint32_t n) {
+  if (!S.l.pnorm) return;
+  for (uint32_t i = 0; i < S.al.count; ++i) {
+    const AttrChannel& ch = S.al.ch[i];
+    if (ch.kind != kAttrNormal) continue;
+    for (uint32_t v = 0; v < n; ++v) {
+      S.l.pnorm[2 * (size_t)v] = S.l.attr[(size_t)v * S.al.comps + ch.offset];
+      S.l.pnorm[2 * (size_t)v + 1] = S.l.attr[(size_t)v * S.al.comps + ch.offset + 1];
+    }
+  }
+}
+
+// The first of vertices [0, n) whose normal differs from the saved one (else first).
+uint32_t first_normal_changed(const Session& S, uint32_t n, uint32_t first) {
+  if (!S.l.pnorm) return first;
+  for (uint32_t i = 0; i < S.al.count; ++i) {
+    const AttrChannel& ch = S.al.ch[i];
+    if (ch.kind != kAttrNormal) continue;
+    for (uint32_t v = 0; v < n && v < first; ++v)
+      if (S.l.pnorm[2 * (size_t)v] != S.l.attr[(size_t)v * S.al.comps + ch.offset] ||
+          S.l.pnorm[2 * (size_t)v + 1] != S.l.attr[(size_t)v * S.al.comps + ch.offset + 1])
+        return v;
+  }
+  return first;
+}
+
 // Processes the next packet of the stream (its type is checked against its place). Dec is the
 // sections' coder: ConnDecCoder (range profile) or ByteDecCoder (zstd profile).
 template <class Dec>
@@ -344,7 +386,9 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
         s = attr_code_wedges(ad, star, Tb, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V, 0, Vb, preds,
                              &work, attr_work_limit(V, T));
       } else {
-        s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, 0, Vb, preds, &work, attr_work_limit(V, T));
+        const uint32_t nm = normal_mode(S, 0);
+        s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, 0, Vb, preds, &work, attr_work_limit(V, T), nm);
+        if (s == STRATA_OK && nm == kNormalsPreview) attr_normal_previews(star, l.q, S.al, l.attr, Vb, normal_pred(S.al, preds), &work);
       }
       if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
@@ -427,7 +471,13 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
         s = attr_code_wedges(ad, star, m.tcount, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V,
                              S.prev_vcount, m.vcount, preds, &work, attr_work_limit(V, T));
       } else {
-        s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, S.prev_vcount, m.vcount, preds, &work, attr_work_limit(V, T));
+        const uint32_t nm = normal_mode(S, S.level + 1);
+        save_normals(S, S.prev_vcount);
+        s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, S.prev_vcount, m.vcount, preds, &work, attr_work_limit(V, T),
+                      nm);
+        if (s == STRATA_OK && nm == kNormalsPreview)
+          attr_normal_previews(star, l.q, S.al, l.attr, m.vcount, normal_pred(S.al, preds), &work);
+        if (s == STRATA_OK) S.first_changed = first_normal_changed(S, S.prev_vcount, S.first_changed);
       }
       if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
@@ -549,6 +599,11 @@ strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* 
       // A new vertex's value starts at its parents' mean, unless a seam makes that ambiguous (a
       // vertex or parent with several wedges): then at its own value.
       const bool blend = a < v && b < v && wedges(v) == 1 && wedges(a) == 1 && wedges(b) == 1;
+      // kFlagNormalsLast: an older vertex's normal starts where the level before had it.
+      if (ch.kind == kAttrNormal && S.l.pnorm && v < first_new && S.packets_done > 2) {
+        attr_oct_dequantize(S.l.pnorm + 2 * (size_t)v, ch.bits, par + (size_t)n * o);
+        continue;
+      }
       for (uint32_t x = 0; x < wedges(v); ++x) {
         float* p = par + (size_t)n * (o + x);
         if (!blend) {

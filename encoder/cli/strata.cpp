@@ -30,6 +30,7 @@ int usage(FILE* f) {
                "                [--removal-order error|topology] [--error-quantile Q]\n"
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
+               "                [--coarse-normals computed|coded]\n"
                "                [--intra-predictor 0..3|auto] [--attribute-predictor 0..4|auto]\n"
                "                [--zstd] [--zstd-level N]\n"
                "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--chunk N] [--ascii]\n"
@@ -66,6 +67,7 @@ struct Args {
   bool json = false, ascii = false, verify = true, single = false, preserve_topology = false;
   long base_triangles = 32;  // encode: the contracted base's size at most
   bool attributes = true;    // encode: code colors, normals and uvs when the mesh has them
+  bool coarse_normals_coded = false;  // encode: --coarse-normals coded
   bool zstd = false;         // encode: the zstd entropy profile
   int zstd_level = 19;
   int intra_predictor = -1, attribute_predictor = -1;  // encode: -1 = auto
@@ -136,6 +138,11 @@ Args parse(int argc, char** argv) {
     else if (s == "--normal-bits") a.normal_bits = (int)parse_number(s, value(), 2, 16);
     else if (s == "--uv-bits") a.uv_bits = (int)parse_number(s, value(), 1, 16);
     else if (s == "--no-attributes") a.attributes = false;
+    else if (s == "--coarse-normals") {
+      const std::string v = value();
+      if (v != "computed" && v != "coded") throw std::runtime_error("--coarse-normals takes computed or coded, got '" + v + "'");
+      a.coarse_normals_coded = v == "coded";
+    }
     else if (s == "--contraction-order") {
       const std::string v = value();
       if (v != "quadric" && v != "paper") throw std::runtime_error("--contraction-order takes quadric or paper, got '" + v + "'");
@@ -275,6 +282,7 @@ int cmd_encode(const Args& a) {
   opt.preserve_topology = a.preserve_topology;
   opt.base_triangles = (uint32_t)a.base_triangles;
   opt.attributes = a.attributes;
+  opt.coarse_normals_coded = a.coarse_normals_coded;
   opt.color_bits = a.color_bits;
   opt.normal_bits = a.normal_bits;
   opt.uv_bits = a.uv_bits;
@@ -644,6 +652,9 @@ int cmd_info(const Args& a) {
                 (r.h.flags & STRATA_FLAG_COLORS) ? ((r.h.flags & STRATA_FLAG_COLOR_ALPHA) ? " RGBA colors" : " RGB colors") : "",
                 (r.h.flags & STRATA_FLAG_NORMALS) ? " normals" : "", (r.h.flags & STRATA_FLAG_UVS) ? " uvs" : "");
     std::printf("  vertices       %u\n", r.h.vertex_count);
+    if (r.h.flags & STRATA_FLAG_NORMALS_LAST)
+      std::printf("  normals        coded in the last level, for every vertex; the levels before show the normals of\n"
+                  "                 their own surface, computed by the decoder\n");
     if (r.h.flags & STRATA_FLAG_WEDGES)
       std::printf("  seams          %u output vertices: %u wedges more than one per vertex (attribute seams)\n",
                   r.h.output_vertex_count, r.h.output_vertex_count - r.h.vertex_count);

@@ -194,6 +194,7 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
                     " more value(s) than one per vertex (wedges; exports duplicate them)");
   } else {
     a.corner_wedge.clear();
+    if (normals && !opt.coarse_normals_coded) a.flags |= kFlagNormalsLast;
   }
   for (uint32_t ci = 0; ci < a.L.count; ++ci) {
     const AttrChannel& ch = a.L.ch[ci];
@@ -349,11 +350,17 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
     build_incidence(idx.data(), nt, nv, off.data(), list.data());
     const CsrStar star{idx.data(), off.data(), list.data()};
     if (seams) chooser->choose(idx.data(), nt, level, cw);
+    // kFlagNormalsLast: the levels before the last code only the normals' orientation, the last
+    // one every vertex's normal.
+    const uint32_t nmode =
+        !(a.flags & kFlagNormalsLast) ? kNormalsCoded : level + 1 == h.level_count ? kNormalsAll : kNormalsPreview;
+    const uint32_t coded_first = nmode == kNormalsAll ? 0 : prev;  // the values coded start here (at most)
     ++level;
     // One section (or a trial of one channel): with seams the wedges' code, else attr_code.
     auto code = [&](ConnEncCoder& c, const AttrLayout& lay, AttrModels& am, WedgeModels& wmod, uint32_t* pp,
-                    uint64_t* work) {
-      if (!seams) return attr_code(c, star, q.data(), lay, am, const_cast<uint16_t*>(a.val.data()), prev, nv, pp, work, work_limit);
+                    uint64_t* work, uint32_t mode) {
+      if (!seams)
+        return attr_code(c, star, q.data(), lay, am, const_cast<uint16_t*>(a.val.data()), prev, nv, pp, work, work_limit, mode);
       const WedgeView W{const_cast<uint16_t*>(a.val.data()), const_cast<uint16_t*>(a.xval.data()),
                         const_cast<uint32_t*>(a.xoff.data()), cw.data(), a.L.comps};
       return attr_code_wedges(c, star, nt, q.data(), lay, am, wmod, W, a.xoff[V], prev, nv, pp, work, work_limit);
@@ -365,22 +372,25 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       one.count = 1;
       one.ch[0] = a.L.ch[ci];
       double best = INFINITY;
+      // A preview's orientation: the one whose predictions are nearer the input's normals.
+      const bool preview = nmode == kNormalsPreview && a.L.ch[ci].kind == kAttrNormal;
       for (uint32_t p = 0; p < kAttrPredCount; ++p) {
         const bool normal_only = p == kAttrPredNormal || p == kAttrPredNormalNeg;
         if (normal_only && a.L.ch[ci].kind != kAttrNormal) continue;
+        if (preview && !normal_only) continue;
         const bool wants_normal = predictor == (int)kAttrPredNormal || predictor == (int)kAttrPredNormalNeg;
-        if (predictor >= 0 && p != (uint32_t)predictor &&
+        if (predictor >= 0 && p != (uint32_t)predictor && !preview &&
             !(p == kAttrPredMean && wants_normal && a.L.ch[ci].kind != kAttrNormal))
           continue;
         AttrModels trial = md;
         WedgeModels wtrial = wm;
-        std::vector<uint8_t> buf(64 + 4 * (size_t)(nv - prev) * a.L.comps);
+        std::vector<uint8_t> buf(64 + 4 * (size_t)(nv - coded_first) * a.L.comps);
         ConnEncCoder c;
         c.rc.init(buf.data(), buf.size());
         c.rc.cost_acc = &c.cost;
         uint64_t work = 0;
         uint32_t pp[1] = {p};
-        if (code(c, one, trial, wtrial, pp, &work) != STRATA_OK) continue;
+        if (code(c, one, trial, wtrial, pp, &work, preview ? kNormalsCoded : nmode) != STRATA_OK) continue;
         if (c.cost < best) {
           best = c.cost;
           preds[ci] = p;
@@ -388,7 +398,7 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       }
     }
     std::vector<uint8_t> sec;
-    for (size_t cap = 64 + 4 * (size_t)(nv - prev) * a.L.comps + (seams ? 3 * (size_t)nt : 0);;) {
+    for (size_t cap = 64 + 4 * (size_t)(nv - coded_first) * a.L.comps + (seams ? 3 * (size_t)nt : 0);;) {
       sec.assign(cap, 0);
       ConnEncCoder c;
       c.rc.init(sec.data(), sec.size());
@@ -398,7 +408,7 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       WedgeModels w2 = wm;
       uint32_t pp[kAttrKinds] = {preds[0], preds[1], preds[2]};
       uint64_t work = 0;
-      const strata_status cs = code(c, a.L, m2, w2, pp, &work);
+      const strata_status cs = code(c, a.L, m2, w2, pp, &work, nmode);
       if (cs == STRATA_E_LIMIT) throw EncodeError("the mesh's attribute seams need more work per level than a decoder allows");
       if (cs != STRATA_OK) throw EncodeError(std::string("internal error: attributes: ") + strata_status_name(cs));
       const size_t n = c.rc.finish();

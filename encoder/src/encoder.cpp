@@ -1157,7 +1157,11 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     h.version_major = kVersionMajor;
     const bool seams = attr && attrs.wedges();
     // (the distance predictor of the attributes is 2.2's too)
-    h.version_minor = seams || (attr && attr_max_predictor >= kAttrPredDistance) ? 2 : z ? 1 : 0;  // the oldest minor version that has what the stream uses
+    // (normals at the finest level are 2.3's)
+    h.version_minor = attr && (attrs.flags & kFlagNormalsLast)                        ? 3
+                      : seams || (attr && attr_max_predictor >= kAttrPredDistance) ? 2
+                      : z                                                            ? 1
+                                                                                     : 0;  // the oldest minor version that has what the stream uses
     h.flags = (contracted ? kFlagContraction : 0) | (attr ? attrs.flags : 0) | (z ? kFlagZstd : 0);
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;
     if (unpacked > 0xFFFFFFFFu) throw EncodeError("a packet's byte form exceeds 4 GiB: too large for the zstd profile");
