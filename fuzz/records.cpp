@@ -33,6 +33,9 @@
 //   over incidence lists built from its triangles (CsrStar). Both must give the same status
 //   and the same values (the predictors may not depend on list order: the encoder predicts
 //   over incidence lists, the decoder over corner lists); after OK every value is on its grid.
+//   The kind byte also picks the normal channel's mode (STRATA_FLAG_NORMALS_LAST): coded for
+//   the new vertices, preview (the predictor only, then attr_normal_previews over [0, last)) or
+//   all (values for [0, last)); both adjacencies must agree on every vertex's values.
 //   The same bytes once more as a section with seams (attr_code_wedges), over both adjacencies:
 //   wedge counts, corner wedges and every wedge's record must agree.
 //
@@ -83,18 +86,34 @@ void fuzz_attributes(const DynMesh& m, uint8_t kb, const uint8_t* p, size_t n, u
   uint32_t pa[kAttrKinds], pb[kAttrKinds];
   uint64_t wa = 0, wb = 0;
   const uint64_t limit = attr_work_limit(m.vcap, m.tcap);
-  const strata_status sa = attr_code(ca, dyn, m.q, L, md_dyn, val_dyn.data(), first, last, pa, &wa, limit);
-  const strata_status sb = attr_code(cb, csr, m.q, L, md_csr, val_csr.data(), first, last, pb, &wb, limit);
+  const uint32_t nmode = (uint32_t)(kb >> 6) % 3;  // kNormalsCoded, kNormalsPreview, kNormalsAll
+  const strata_status sa = attr_code(ca, dyn, m.q, L, md_dyn, val_dyn.data(), first, last, pa, &wa, limit, nmode);
+  const strata_status sb = attr_code(cb, csr, m.q, L, md_csr, val_csr.data(), first, last, pb, &wb, limit, nmode);
   FUZZ_CHECK(sa == sb && wa == wb);
   FUZZ_CHECK(sa == STRATA_OK || sa == STRATA_E_CORRUPT || sa == STRATA_E_LIMIT);
   FUZZ_CHECK(wa <= limit + 64ull * (m.vcap + m.tcap) + 4096);
   if (sa != STRATA_OK) return;
+  if (nmode == kNormalsPreview) {
+    FUZZ_CHECK(pa[1] == pb[1] && (pa[1] == kAttrPredNormal || pa[1] == kAttrPredNormalNeg));
+    uint64_t pwa = 0, pwb = 0;
+    attr_normal_previews(dyn, m.q, L, val_dyn.data(), last, pa[1], &pwa);
+    attr_normal_previews(csr, m.q, L, val_csr.data(), last, pb[1], &pwb);
+    FUZZ_CHECK(pwa == pwb && pwa <= 3ull * m.tcount + 64);  // one visit per corner (parallelograms off)
+  }
+  // The records of [first, last); the normal channel (index 1) of [0, first) too, unless coded
+  // (the other channels there hold earlier segments' values, on their grids).
+  const uint32_t from = nmode == kNormalsCoded ? first : 0;
   FUZZ_CHECK(std::memcmp(val_dyn.data() + (size_t)first * L.comps, val_csr.data() + (size_t)first * L.comps,
                          (size_t)(last - first) * L.comps * sizeof(uint16_t)) == 0);
-  for (uint32_t v = first; v < last; ++v)
-    for (uint32_t c = 0; c < L.count; ++c)
-      for (uint32_t k = 0; k < L.ch[c].comps; ++k)
-        FUZZ_CHECK(val_dyn[(size_t)v * L.comps + L.ch[c].offset + k] < (1u << L.ch[c].bits));
+  for (uint32_t v = from; v < last; ++v)
+    for (uint32_t c = 0; c < L.count; ++c) {
+      if (v < first && c != 1) continue;
+      for (uint32_t k = 0; k < L.ch[c].comps; ++k) {
+        const size_t i = (size_t)v * L.comps + L.ch[c].offset + k;
+        FUZZ_CHECK(val_dyn[i] == val_csr[i]);
+        FUZZ_CHECK(val_dyn[i] < (1u << L.ch[c].bits));
+      }
+    }
   // The same bytes as a section with seams (attr_code_wedges): the vertices before first have
   // one wedge each, the new ones what the bytes say; both adjacencies again, and their wedge
   // counts, corner wedges and records must agree.

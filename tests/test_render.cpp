@@ -136,6 +136,39 @@ TEST_CASE("render: a chosen list of levels, flat and smooth, and the default siz
   CHECK(strata::render::render_stream(s.data(), s.size(), o).rgb != flat.rgb);
 }
 
+TEST_CASE("render: --stream-normals shades with the decoded normals; a coarse level's are its own surface's", "[render]") {
+  // Normals at the finest level (the default): a coarse level's normals are its stars'
+  // area-weighted normals, what --smooth computes itself; the finest level's are the input's.
+  strata::Mesh m = meshgen::genus3();
+  meshgen::with_attributes(m, false, true, false);
+  const std::vector<uint8_t> s = stream_of(m);
+  strata_header h;
+  size_t need = 0;
+  REQUIRE(strata_peek_header(s.data(), s.size(), &h, &need) == STRATA_OK);
+  REQUIRE((h.flags & STRATA_FLAG_NORMALS_LAST));
+  RenderOptions o;
+  o.levels = "1";
+  const Image flat = strata::render::render_stream(s.data(), s.size(), o);
+  o.smooth = true;
+  const Image smooth = strata::render::render_stream(s.data(), s.size(), o);
+  o.smooth = false;
+  o.stream_normals = true;
+  std::vector<strata::render::LevelMesh> lv;
+  const Image given = strata::render::render_stream(s.data(), s.size(), o, &lv);
+  REQUIRE(lv.size() == 1);
+  REQUIRE(lv[0].normals.size() == lv[0].positions.size());
+  REQUIRE(given.rgb.size() == smooth.rgb.size());
+  // Pixel by pixel: within a few levels of --smooth (10-bit octahedral codes), far from flat.
+  double d_smooth = 0, d_flat = 0;
+  for (size_t i = 0; i < given.rgb.size(); ++i) {
+    d_smooth += std::abs((int)given.rgb[i] - (int)smooth.rgb[i]);
+    d_flat += std::abs((int)given.rgb[i] - (int)flat.rgb[i]);
+  }
+  INFO("mean differences: from smooth " << d_smooth / given.rgb.size() << ", from flat " << d_flat / given.rgb.size());
+  CHECK(d_smooth < 0.25 * d_flat);
+  CHECK(d_smooth / given.rgb.size() < 0.5);
+}
+
 TEST_CASE("render: level lists", "[render]") {
   using strata::render::parse_levels;
   CHECK(parse_levels("all", 3) == std::vector<uint32_t>{0, 1, 2});

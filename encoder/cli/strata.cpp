@@ -37,7 +37,8 @@ int usage(FILE* f) {
                "  strata info IN.strata [--json]\n"
                "  strata bench IN.strata [--json] [--repeat R]\n"
                "  strata render IN.strata -o OUT.png [--levels 0,2,last|all] [--size WxH] [--edges] [--smooth]\n"
-               "                [--view AZ,EL] [--uv-checker N]  (N squares per uv unit: the texture mapping and its seams)\n");
+               "                [--view AZ,EL] [--uv-checker N]  (N squares per uv unit: the texture mapping and its seams)\n"
+               "                [--stream-normals]  (shade with the stream's decoded normals)\n");
   return f == stderr ? 2 : 0;
 }
 
@@ -178,6 +179,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--edges") a.render.edges = true;
     else if (s == "--smooth") a.render.smooth = true;
     else if (s == "--uv-checker") a.render.uv_checker = (int)std::stol(value());
+    else if (s == "--stream-normals") a.render.stream_normals = true;
     else if (!s.empty() && s[0] == '-') throw std::runtime_error("unknown option " + s);
     else a.pos.push_back(s);
   }

@@ -71,6 +71,10 @@ std::vector<LevelMesh> decode_levels(const uint8_t* data, size_t size, const std
       m.uvs.resize(2 * (size_t)h.output_vertex_count);
       v.uvs = m.uvs.data();
     }
+    if (h.flags & STRATA_FLAG_NORMALS) {
+      m.normals.resize(3 * (size_t)h.output_vertex_count);
+      v.normals = m.normals.data();
+    }
     strata_decode_options o{k, 0};
     strata_decode_result r{};
     s = strata_decode_ex(data, size, ws.get(), ws_size, &o, &v, nullptr, &r);
@@ -86,6 +90,7 @@ std::vector<LevelMesh> decode_levels(const uint8_t* data, size_t size, const std
     m.positions.resize(3 * (size_t)v.vertex_count);
     m.indices.resize(3 * (size_t)v.triangle_count);
     if (!m.uvs.empty()) m.uvs.resize(2 * (size_t)v.vertex_count);
+    if (!m.normals.empty()) m.normals.resize(3 * (size_t)v.vertex_count);
     out.push_back(std::move(m));
   }
   return out;
@@ -182,7 +187,15 @@ Image rasterize(const LevelMesh& m, const Camera& cam, const RenderOptions& o, i
              (int64_t)std::llround((cam.oy - cam.scale * vv[i].y) * 16)};
   }
   std::vector<double> vshade;
-  if (o.smooth) {
+  const bool given = o.stream_normals && m.normals.size() == 3 * V;
+  if (given) {
+    // The stream's normals, turned into view space like the positions.
+    vshade.resize(V);
+    for (size_t i = 0; i < V; ++i) {
+      const float* n = &m.normals[3 * i];
+      vshade[i] = lambert({dot({n[0], n[1], n[2]}, cam.right), dot({n[0], n[1], n[2]}, cam.up), dot({n[0], n[1], n[2]}, cam.back)});
+    }
+  } else if (o.smooth) {
     std::vector<V3> vn(V, V3{0, 0, 0});
     for (size_t t = 0; t < T; ++t) {
       const uint32_t* f = &m.indices[3 * t];
@@ -236,7 +249,7 @@ Image rasterize(const LevelMesh& m, const Camera& cam, const RenderOptions& o, i
         float& zb = zbuf[(size_t)py * w + px];
         if (!(depth > zb)) continue;
         zb = depth;
-        double in = o.smooth ? b0 * vshade[f[0]] + b1 * vshade[f[1]] + b2 * vshade[f[2]] : flat;
+        double in = o.smooth || given ? b0 * vshade[f[0]] + b1 * vshade[f[1]] + b2 * vshade[f[2]] : flat;
         if (checker) {
           // The uv at this pixel (affine across the triangle), dark and light squares.
           const float* u0 = &m.uvs[2 * (size_t)f[0]];

@@ -61,6 +61,8 @@ struct RenderOptions {
   int width = 0, height = 0;  // the whole image; 0: 320 per panel by 360
   bool edges = false;         // overlay the triangle edges
   bool smooth = false;        // Gouraud (vertex normals) instead of flat shading
+  bool stream_normals = false;  // Gouraud with the stream's decoded normals (streams with normals;
+                                // with STRATA_FLAG_NORMALS_LAST a coarse level's are computed)
   int uv_checker = 0;         // > 0: modulate by a checkerboard of this many squares per uv unit
                               // (streams with uvs; shows the texture mapping and its seams)
   double azimuth = 30, elevation = 20;  // degrees: camera direction around the vertical (y) axis
@@ -74,7 +76,8 @@ struct LevelMesh {
   uint64_t stream_bytes = 0;  // the whole stream
   std::vector<float> positions;
   std::vector<uint32_t> indices;
-  std::vector<float> uvs;  // 2 per vertex, when the stream has them
+  std::vector<float> uvs;      // 2 per vertex, when the stream has them
+  std::vector<float> normals;  // 3 per vertex, when the stream has them
 };
 
 // Parses a level list against a stream with `level_count` levels. Throws on a bad list.

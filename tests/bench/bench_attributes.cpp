@@ -177,6 +177,9 @@ struct StrataResult {
   size_t bytes[kVariants] = {};
   size_t attr_bytes[kVariants] = {};
   size_t last_added[kVariants] = {}, last_attr_bytes[kVariants] = {};  // the finest level
+  // The normals variant again with --coarse-normals coded (every level codes its new vertices'
+  // input normals; the default codes them all in the last level): stream bytes, finest level.
+  size_t coded_bytes = 0, coded_last_added = 0, coded_last_attr_bytes = 0;
   size_t vertices = 0;  // coded vertices: the b/v divisor of both codecs
   uint32_t levels = 0;
   // The check of the "+ both" stream.
@@ -279,8 +282,10 @@ void check_strata(const strata::Mesh& mesh, const std::vector<uint8_t>& stream, 
 
 StrataResult run_strata(const strata::Mesh* meshes, int bits, const Config& cfg) {
   StrataResult r;
-  for (int v = 0; v < kVariants; ++v) {
+  for (int v = 0; v <= kVariants; ++v) {
+    const bool coded = v == kVariants;  // the normals variant, --coarse-normals coded
     strata::EncodeOptions opt;
+    opt.coarse_normals_coded = coded;
     opt.position_bits = bits;
     opt.verify = false;  // one decode is checked below
     opt.normal_bits = cfg.normal_bits;
@@ -288,10 +293,19 @@ StrataResult run_strata(const strata::Mesh* meshes, int bits, const Config& cfg)
     strata::EncodeStats st;
     std::vector<uint8_t> stream;
     try {
-      stream = strata::encode(meshes[v], opt, &st);
+      stream = strata::encode(meshes[coded ? kNormals : v], opt, &st);
     } catch (const std::exception& e) {
-      r.error = std::string("strata encode (") + kVariantName[v] + "): " + e.what();
+      r.error = std::string("strata encode (") + (coded ? "n, coarse normals coded" : kVariantName[v]) + "): " + e.what();
       return r;
+    }
+    if (coded) {
+      r.coded_bytes = stream.size();
+      if (st.levels.size() >= 2) {
+        r.coded_last_added = st.levels.back().vertices - st.levels[st.levels.size() - 2].vertices;
+        r.coded_last_attr_bytes = st.levels.back().attribute_bytes;
+      }
+      if (st.vertices != r.vertices) r.error = "strata: vertex counts differ between variants";
+      break;
     }
     r.bytes[v] = stream.size();
     r.attr_bytes[v] = st.attribute_bytes;
@@ -527,6 +541,7 @@ double ratio(double a, double b) { return b > 0 && std::isfinite(a) ? a / b : NA
 
 struct Costs {
   double normals = NAN, colors = NAN, both = NAN, total = NAN;  // b/v; total: whole stream
+  double normals_coded = NAN;  // Strata with --coarse-normals coded (Draco: its normals again)
 };
 Costs strata_costs(const BitsRow& b) {
   const auto& s = b.strata;
@@ -535,6 +550,7 @@ Costs strata_costs(const BitsRow& b) {
   c.colors = cost_bpv(s.bytes[kColors], s.bytes[kPos], s.vertices);
   c.both = cost_bpv(s.bytes[kBoth], s.bytes[kPos], s.vertices);
   c.total = cost_bpv(s.bytes[kBoth], 0, s.vertices);
+  c.normals_coded = cost_bpv(s.coded_bytes, s.bytes[kPos], s.vertices);
   return c;
 }
 Costs draco_costs(const BitsRow& b, size_t d) {
@@ -545,6 +561,7 @@ Costs draco_costs(const BitsRow& b, size_t d) {
   c.colors = cost_bpv(x.bytes[kColors], x.bytes[kPos], V);
   c.both = cost_bpv(x.bytes[kBoth], x.bytes[kPos], V);
   c.total = cost_bpv(x.bytes[kBoth], 0, V);
+  c.normals_coded = c.normals;
   return c;
 }
 bool bits_ok(const BitsRow& b) {
@@ -593,9 +610,13 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg) {
        "`attribute_bytes` is Strata's own count of its attribute sections and descriptor (the marginal "
        "cost also holds the 4-byte `geom_bytes` field every level packet gains). One decode per mesh and "
        "bit count (+ both) is checked: triangles, positions, colors and normals (in octahedral "
-       "coordinates) within half a quantization step of the input. \"Finest level\": the last level packet's "
-       "attribute section per vertex it brings (about half the vertices; they are predicted from the full "
-       "mesh's stars, like a single-rate coder's, the others from coarser levels).\n";
+       "coordinates) within half a quantization step of the input. Normals are coded in the last level, for "
+       "every vertex (format 2.3, the default); the coarser levels show normals the decoder computes from "
+       "their own surface. **`--coarse-normals coded`** codes each vertex's input normal in the level "
+       "that brings it instead, so coarse levels show the input's normals: its cost is the row and column "
+       "of that name. \"Finest level\": the last level packet's attribute section per vertex it brings "
+       "(about half the vertices; they are predicted from the full mesh's stars, like a single-rate "
+       "coder's, the others from coarser levels); for normals, of the `--coarse-normals coded` stream.\n";
   o << "- **Draco** 1.5.5, `draco::Encoder`: `SetAttributeQuantization` for POSITION and NORMAL, the "
        "explicit quantization above for COLOR, `SetSpeedOptions(s, s)` for s = ";
   for (size_t i = 0; i < sp.size(); ++i) o << (i ? ", " : "") << sp[i];
@@ -617,8 +638,9 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg) {
   for (size_t i = 0; i < 2 * sp.size(); ++i) o << "--:|";
   o << "\n";
   for (int bits : cfg.bits) {
-    const char* names[] = {"normals b/v", "colors b/v", "normals + colors b/v", "total b/v (positions + both)"};
-    for (int q = 0; q < 4; ++q) {
+    const char* names[] = {"normals b/v", "colors b/v", "normals + colors b/v", "total b/v (positions + both)",
+                           "normals b/v, Strata `--coarse-normals coded`"};
+    for (int q = 0; q < 5; ++q) {
       std::vector<double> sv;
       std::vector<std::vector<double>> dv(sp.size()), rv(sp.size());
       for (const auto& r : rows) {
@@ -626,11 +648,11 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg) {
         const BitsRow* b = r.at(bits);
         if (!b || !bits_ok(*b)) continue;
         Costs s = strata_costs(*b);
-        double sq[] = {s.normals, s.colors, s.both, s.total};
+        double sq[] = {s.normals, s.colors, s.both, s.total, s.normals_coded};
         sv.push_back(sq[q]);
         for (size_t d = 0; d < sp.size(); ++d) {
           Costs c = draco_costs(*b, d);
-          double dq[] = {c.normals, c.colors, c.both, c.total};
+          double dq[] = {c.normals, c.colors, c.both, c.total, c.normals_coded};
           dv[d].push_back(dq[q]);
           rv[d].push_back(ratio(sq[q], dq[q]));
         }
@@ -656,9 +678,12 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg) {
       for (const auto& r : rows) {
         if (!r.in_medians || !r.error.empty()) continue;
         const BitsRow* b = r.at(bits);
-        if (b && bits_ok(*b)) lv.push_back(cost_bpv(b->strata.last_attr_bytes[var], 0, b->strata.last_added[var]));
+        if (b && bits_ok(*b))
+          lv.push_back(q == 0 ? cost_bpv(b->strata.coded_last_attr_bytes, 0, b->strata.coded_last_added)
+                              : cost_bpv(b->strata.last_attr_bytes[var], 0, b->strata.last_added[var]));
       }
-      o << "| " << bits << " | Strata " << (q == 0 ? "normals" : "colors") << " b/v in the finest level | "
+      o << "| " << bits << " | Strata " << (q == 0 ? "normals (`--coarse-normals coded`)" : "colors")
+        << " b/v in the finest level | "
         << fmt("%.2f", median(lv)) << " |";
       for (size_t i = 0; i < 2 * sp.size(); ++i) o << " |";
       o << "\n";
@@ -703,10 +728,11 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg) {
       const Variant var = q == 0 ? kNormals : kColors;
       o << "\n### " << (q == 0 ? "Normals" : "Colors") << ", b/v ((bytes with " << (q == 0 ? "normals" : "colors")
         << " − positions only) · 8 / vertices)\n\n";
-      o << "| mesh | Strata | Strata `attribute_bytes` b/v | Strata finest level: its new vertices % | b/v there |";
+      o << "| mesh | Strata | Strata `attribute_bytes` b/v |"
+        << (q == 0 ? " Strata `--coarse-normals coded` | its" : " Strata") << " finest level: its new vertices % | b/v there |";
       for (int s : sp) o << " Draco s" << s << " |";
       for (int s : sp) o << " Strata / s" << s << " |";
-      o << "\n|---|--:|--:|--:|--:|";
+      o << (q == 0 ? "\n|---|--:|--:|--:|--:|--:|" : "\n|---|--:|--:|--:|--:|");
       for (size_t i = 0; i < 2 * sp.size(); ++i) o << "--:|";
       o << "\n";
       for (const auto& r : rows) {
@@ -715,9 +741,15 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg) {
         Costs s = strata_costs(*b);
         double sv = q == 0 ? s.normals : s.colors;
         const auto& st = b->strata;
+        // Normals: the finest level of the --coarse-normals coded stream (the default's last
+        // level holds every vertex's normal).
+        const size_t added = q == 0 ? st.coded_last_added : st.last_added[var];
+        const size_t last_bytes = q == 0 ? st.coded_last_attr_bytes : st.last_attr_bytes[var];
         o << "| " << r.name << " | " << fmt("%.2f", sv) << " | " << fmt("%.2f", cost_bpv(st.attr_bytes[var], 0, st.vertices))
-          << " | " << fmt("%.1f", st.vertices ? 100.0 * (double)st.last_added[var] / (double)st.vertices : NAN) << " | "
-          << fmt("%.2f", cost_bpv(st.last_attr_bytes[var], 0, st.last_added[var])) << " |";
+          << " | ";
+        if (q == 0) o << fmt("%.2f", s.normals_coded) << " | ";
+        o << fmt("%.1f", st.vertices ? 100.0 * (double)added / (double)st.vertices : NAN) << " | "
+          << fmt("%.2f", cost_bpv(last_bytes, 0, added)) << " |";
         std::vector<double> dv;
         for (size_t d = 0; d < sp.size(); ++d) {
           Costs c = draco_costs(*b, d);
