@@ -148,23 +148,60 @@ static inline bool level_residual(Coder& g, M& md, int32_t pred, uint16_t want, 
   return true;
 }
 
+// Resumable decoding (strata_decoder_step_budget): the record loops below keep their state in a
+// cursor and, given a budget of work units (one per contour vertex visited, one per vertex an
+// inter-layer record or an attribute section codes), return kSuspended when it runs out, to go
+// on from the same place at the next call with the same coders. The encoder and the one-shot
+// decoder call them with an unlimited budget; the coded bits do not depend on where a decode
+// pauses.
+constexpr strata_status kSuspended = (strata_status)0x5375;  // internal only, never returned by the API
+constexpr uint64_t kUnlimited = ~(uint64_t)0;
+
+// Where an intra-layer round is: the contour, the vertex on it, and the contexts so far.
+struct IntraCursor {
+  uint32_t ci, u, before, start, inserted, last_np;
+  int prev_bit, first, in_contour;
+  int prev_mag[3];
+  uint64_t steps;
+  void init() {
+    ci = u = before = start = inserted = 0;
+    last_np = 1;
+    prev_bit = first = in_contour = 0;
+    prev_mag[0] = prev_mag[1] = prev_mag[2] = 0;
+    steps = 0;
+  }
+};
+
 template <class Coder, class Oracle, class Models>
-strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md, const uint32_t* contour_starts,
-                         uint32_t n_contours, int bits, uint32_t predictor, uint32_t* inserted_out) {
+strata_status level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md, const uint32_t* contour_starts,
+                           uint32_t n_contours, int bits, uint32_t predictor, IntraCursor& k, uint64_t* budget) {
   const int32_t maxq = (int32_t)((1u << bits) - 1);
-  int prev_mag[3] = {0, 0, 0};
-  uint32_t inserted = 0;
-  uint64_t steps = 0;
+  int* const prev_mag = k.prev_mag;
   const uint64_t max_steps = 2ull * m.vcap + n_contours;
-  uint32_t last_np = 1;
-  for (uint32_t ci = 0; ci < n_contours; ++ci) {
-    const uint32_t start = contour_starts[ci];
-    if (start == kNone) continue;
-    if (start >= m.vcount) return STRATA_E_CORRUPT;
-    uint32_t u = start, before = kNone;
-    int prev_bit = 0, first = 1;
+  for (; k.ci < n_contours; ++k.ci) {
+    if (!k.in_contour) {
+      const uint32_t start = contour_starts[k.ci];
+      if (start == kNone) continue;
+      if (start >= m.vcount) return STRATA_E_CORRUPT;
+      k.start = k.u = start;
+      k.before = kNone;
+      k.prev_bit = 0;
+      k.first = 1;
+      k.in_contour = 1;
+    }
+    const uint32_t start = k.start;
+    uint32_t u = k.u, before = k.before;
+    int prev_bit = k.prev_bit, first = k.first;
     while (true) {
-      if (++steps > max_steps) return STRATA_E_CORRUPT;
+      if (*budget == 0) {  // pause before this vertex: nothing of it is coded yet
+        k.u = u;
+        k.before = before;
+        k.prev_bit = prev_bit;
+        k.first = first;
+        return kSuspended;
+      }
+      --*budget;
+      if (++k.steps > max_steps) return STRATA_E_CORRUPT;
       const uint32_t w = m.cnext[u];
       if (w == kNone) break;
       if (w >= m.vcount) return STRATA_E_CORRUPT;
@@ -175,16 +212,16 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md, 
       prev_bit = bit;
       first = 0;
       if (bit) {
-        if (!c.u(md.n_prev[lv_class(last_np)], np)) return STRATA_E_CORRUPT;
+        if (!c.u(md.n_prev[lv_class(k.last_np)], np)) return STRATA_E_CORRUPT;
         if (!c.u(md.n_next[lv_class(np)], nn)) return STRATA_E_CORRUPT;
-        last_np = np;
+        k.last_np = np;
         if (np == 0 || nn == 0) c.b(md.dent[np == 0], dent);
         else dent = 0;
         uint32_t v;
         strata_status s = intra_refine(m, u, np, nn, dent, &v);
         if (s != STRATA_OK) return s;
         if (Coder::kEnc) o.inserted(u, v);
-        ++inserted;
+        ++k.inserted;
         // Geometry: predicted along the contour (w's successor is still the coarse one).
         int32_t pred[3];
         const uint32_t after = w == start ? kNone : m.cnext[w];
@@ -233,9 +270,21 @@ strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md, 
       u = w;
       if (u == start) break;
     }
+    k.in_contour = 0;
   }
-  *inserted_out = inserted;
   return STRATA_OK;
+}
+
+// One intra-layer round in one call.
+template <class Coder, class Oracle, class Models>
+strata_status level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md, const uint32_t* contour_starts,
+                         uint32_t n_contours, int bits, uint32_t predictor, uint32_t* inserted_out) {
+  IntraCursor k;
+  k.init();
+  uint64_t budget = kUnlimited;
+  const strata_status s = level_code_k(c, g, o, m, md, contour_starts, n_contours, bits, predictor, k, &budget);
+  *inserted_out = k.inserted;
+  return s;
 }
 
 }  // namespace strata
@@ -267,16 +316,36 @@ struct NullInterOracle {
   void position(uint32_t, uint16_t*) {}
 };
 
+// Where an inter-layer round is: its record count, the next record, the contexts so far.
+struct InterCursor {
+  uint32_t nops, i, prev_rank, inserted;
+  int started;
+  int prev_mag[3];
+  void init() {
+    nops = i = prev_rank = inserted = 0;
+    started = 0;
+    prev_mag[0] = prev_mag[1] = prev_mag[2] = 0;
+  }
+};
+
 // run_buf: scratch of run_cap entries (the decoder's workspace); a contour of n vertices needs n - 1.
+// A record costs the budget its vertex count; the round pauses between records.
 template <class Coder, class Oracle, class Models>
-strata_status inter_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md, uint32_t* starts,
-                               uint32_t n_ranks, int bits, uint32_t* run_buf, uint32_t run_cap, uint32_t* inserted_out) {
+strata_status inter_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md, uint32_t* starts,
+                                 uint32_t n_ranks, int bits, uint32_t* run_buf, uint32_t run_cap, InterCursor& k,
+                                 uint64_t* budget) {
   const int32_t maxq = (int32_t)((1u << bits) - 1);
-  uint32_t nops = Coder::kEnc ? o.count() : 0;
-  if (!c.u(md.count, nops) || nops > n_ranks) return STRATA_E_CORRUPT;
-  uint32_t prev_rank = 0, inserted = 0;
-  int prev_mag[3] = {0, 0, 0};
-  for (uint32_t i = 0; i < nops; ++i) {
+  if (!k.started) {
+    uint32_t nops = Coder::kEnc ? o.count() : 0;
+    if (!c.u(md.count, nops) || nops > n_ranks) return STRATA_E_CORRUPT;
+    k.nops = nops;
+    k.started = 1;
+  }
+  const uint32_t nops = k.nops;
+  int* const prev_mag = k.prev_mag;
+  for (; k.i < nops; ++k.i) {
+    if (*budget == 0) return kSuspended;
+    const uint32_t i = k.i, prev_rank = k.prev_rank;
     InterRecord r{};
     if (Coder::kEnc) o.record(i, &r);
     // c: how many absent contours it skips after the previous record's; A: how many present
@@ -345,12 +414,24 @@ strata_status inter_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models
         prev_mag[k] = lv_mag(res);
       }
     }
-    inserted += (uint32_t)n;
-    prev_rank = (uint32_t)crank + 1;
+    k.inserted += (uint32_t)n;
+    k.prev_rank = (uint32_t)crank + 1;
+    *budget -= *budget < n ? *budget : n;
     if (m.work > m.work_limit) return STRATA_E_LIMIT;
   }
-  *inserted_out = inserted;
   return STRATA_OK;
+}
+
+// One inter-layer round in one call.
+template <class Coder, class Oracle, class Models>
+strata_status inter_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md, uint32_t* starts,
+                               uint32_t n_ranks, int bits, uint32_t* run_buf, uint32_t run_cap, uint32_t* inserted_out) {
+  InterCursor k;
+  k.init();
+  uint64_t budget = kUnlimited;
+  const strata_status s = inter_level_code_k(c, g, o, m, md, starts, n_ranks, bits, run_buf, run_cap, k, &budget);
+  *inserted_out = k.inserted;
+  return s;
 }
 
 }  // namespace strata
@@ -389,25 +470,60 @@ struct NullPacketOracle {
   NullInterOracle& inter() { return inter_o; }
 };
 
+// Where a level packet's rounds are.
+struct PacketCursor {
+  uint32_t nr, pred, i, inserted;
+  int started, round_open, inter;
+  IntraCursor intra;
+  InterCursor inter_k;
+  void init() {
+    nr = pred = i = inserted = 0;
+    started = round_open = inter = 0;
+  }
+};
+
+template <class Coder, class Oracle, class State>
+strata_status level_packet_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, State& st, uint32_t* starts,
+                                  uint32_t n_ranks, int bits, uint32_t* run_buf, uint32_t run_cap, PacketCursor& k,
+                                  uint64_t* budget) {
+  if (!k.started) {
+    uint32_t nr = Coder::kEnc ? o.rounds() - 1 : 0;
+    if (!c.u(st.rounds, nr) || nr >= kMaxRoundsPerLevel) return STRATA_E_CORRUPT;
+    // The intra-layer position predictor of this packet (two equiprobable bits).
+    uint32_t pred = Coder::kEnc ? o.predictor() : 0;
+    if (!c.u(st.predictor, pred) || pred >= kPredCount) return STRATA_E_CORRUPT;
+    k.nr = nr;
+    k.pred = pred;
+    k.started = 1;
+  }
+  for (; k.i <= k.nr; ++k.i) {
+    if (!k.round_open) {
+      int inter = Coder::kEnc ? o.select(k.i) : 0;
+      c.b(st.kind, inter);
+      k.inter = inter;
+      k.intra.init();
+      k.inter_k.init();
+      k.round_open = 1;
+    }
+    strata_status s =
+        k.inter ? inter_level_code_k(c, g, o.inter(), m, st.inter, starts, n_ranks, bits, run_buf, run_cap, k.inter_k, budget)
+                : level_code_k(c, g, o.intra(), m, st.intra, starts, n_ranks, bits, k.pred, k.intra, budget);
+    if (s != STRATA_OK) return s;  // kSuspended too: the round stays open
+    k.inserted += k.inter ? k.inter_k.inserted : k.intra.inserted;
+    k.round_open = 0;
+  }
+  return STRATA_OK;
+}
+
 template <class Coder, class Oracle, class State>
 strata_status level_packet_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, State& st, uint32_t* starts,
                                 uint32_t n_ranks, int bits, uint32_t* run_buf, uint32_t run_cap, uint32_t* inserted) {
-  uint32_t nr = Coder::kEnc ? o.rounds() - 1 : 0;
-  if (!c.u(st.rounds, nr) || nr >= kMaxRoundsPerLevel) return STRATA_E_CORRUPT;
-  // The intra-layer position predictor of this packet (two equiprobable bits).
-  uint32_t pred = Coder::kEnc ? o.predictor() : 0;
-  if (!c.u(st.predictor, pred) || pred >= kPredCount) return STRATA_E_CORRUPT;
-  *inserted = 0;
-  for (uint32_t i = 0; i <= nr; ++i) {
-    int inter = Coder::kEnc ? o.select(i) : 0;
-    c.b(st.kind, inter);
-    uint32_t n = 0;
-    strata_status s = inter ? inter_level_code(c, g, o.inter(), m, st.inter, starts, n_ranks, bits, run_buf, run_cap, &n)
-                            : level_code(c, g, o.intra(), m, st.intra, starts, n_ranks, bits, pred, &n);
-    if (s != STRATA_OK) return s;
-    *inserted += n;
-  }
-  return STRATA_OK;
+  PacketCursor k;
+  k.init();
+  uint64_t budget = kUnlimited;
+  const strata_status s = level_packet_code_k(c, g, o, m, st, starts, n_ranks, bits, run_buf, run_cap, k, &budget);
+  *inserted = k.inserted;
+  return s;
 }
 
 }  // namespace strata
