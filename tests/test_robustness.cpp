@@ -343,16 +343,32 @@ TEST_CASE("every status code is reached by some input", "[robustness]") {
       while ((st = strata_decoder_step(d)) == STRATA_LEVEL_READY) got(st, "strata_decoder_step after a whole packet");
       if (st == STRATA_END) got(st, "strata_decoder_step after the whole stream");
     }
+    // A budget of one unit leaves a level packet half decoded.
+    REQUIRE(strata_decoder_reset(d) == STRATA_OK);
+    got(strata_decoder_step_budget(d, 0), "strata_decoder_step_budget with no budget");
+    REQUIRE(!strata_is_error(strata_decoder_feed(d, b.data(), b.size(), &used)));
+    for (size_t at2 = used;;) {
+      const strata_status st = strata_decoder_step_budget(d, 1);
+      REQUIRE(!strata_is_error(st));
+      if (st == STRATA_IN_PROGRESS) {
+        got(st, "strata_decoder_step_budget(1) inside a level packet");
+        got(strata_decoder_export(d, &v, nullptr), "strata_decoder_export while a packet is half decoded");
+        break;
+      }
+      REQUIRE(!strata_is_error(strata_decoder_feed(d, b.data() + at2, b.size() - at2, &used)));
+      at2 += used;
+      REQUIRE(st != STRATA_END);
+    }
   }
 
   // Every code common.h names, with the input that reached it. -11 is retired (it was
   // E_NO_PROGRESS, returned by no function): no function may return it.
   const int retired = -11;
   std::string table;
-  for (int c = STRATA_E_UNSUPPORTED; c <= STRATA_END; ++c)
+  for (int c = STRATA_E_UNSUPPORTED; c <= STRATA_IN_PROGRESS; ++c)
     table += std::string(strata_status_name((strata_status)c)) + ": " + (reached.count(c) ? reached[c] : "(not reached)") + "\n";
   INFO(table);
-  for (int c = STRATA_E_UNSUPPORTED; c <= STRATA_END; ++c) {
+  for (int c = STRATA_E_UNSUPPORTED; c <= STRATA_IN_PROGRESS; ++c) {
     INFO("status " << c);
     if (c == retired) {
       CHECK(std::string(strata_status_name((strata_status)c)) == "STRATA_E_UNKNOWN");
@@ -362,5 +378,5 @@ TEST_CASE("every status code is reached by some input", "[robustness]") {
     REQUIRE(std::string(strata_status_name((strata_status)c)) != "STRATA_E_UNKNOWN");  // every other number in the range is a code
     CHECK(reached.count(c) == 1);
   }
-  CHECK(reached.size() + 1 == (size_t)(STRATA_END - STRATA_E_UNSUPPORTED + 1));
+  CHECK(reached.size() + 1 == (size_t)(STRATA_IN_PROGRESS - STRATA_E_UNSUPPORTED + 1));
 }

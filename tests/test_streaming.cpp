@@ -2,8 +2,11 @@
 // levels its packets complete, sizes are exact, errors are sticky until reset.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <random>
+#include <string>
+#include <utility>
 
 #include "decode_util.hpp"
 #include "meshgen.hpp"
@@ -120,6 +123,111 @@ TEST_CASE("any chunking gives every level and the one-shot result", "[streaming]
       CHECK(seen[k].pos == ref.positions);
     }
   }
+}
+
+namespace {
+
+// Decodes the whole stream with strata_decoder_step_budget(budget), fed in 4 KiB chunks, and
+// checks every level (mesh, attributes, geomorph starts) against the one-shot decode of that
+// level. Returns the calls that left a packet half decoded.
+size_t run_budget(const std::vector<uint8_t>& bytes, uint32_t budget) {
+  strata_header h;
+  size_t need = 0;
+  REQUIRE(strata_peek_header(bytes.data(), bytes.size(), &h, &need) == STRATA_OK);
+  Decoder dec(h);
+  REQUIRE(strata_decoder_init(dec.mem, dec.size, &h, &dec.d) == STRATA_OK);
+  const uint32_t W = h.output_vertex_count;
+  std::vector<float> pos(3 * (size_t)W), col(4 * (size_t)W), nor(3 * (size_t)W), uv(2 * (size_t)W), pp(3 * (size_t)W),
+      pn(3 * (size_t)W);
+  std::vector<uint32_t> idx(3 * (size_t)h.triangle_count);
+  strata_mesh_view v{};
+  v.positions = pos.data();
+  v.vertex_capacity = W;
+  v.indices = idx.data();
+  v.index_size = 4;
+  v.triangle_capacity = h.triangle_count;
+  v.parent_positions = pp.data();
+  if (h.flags & STRATA_FLAG_COLORS) v.colors = col.data();
+  if (h.flags & STRATA_FLAG_NORMALS) v.normals = nor.data(), v.parent_normals = pn.data();
+  if (h.flags & STRATA_FLAG_UVS) v.uvs = uv.data();
+  size_t at = 0, paused = 0;
+  uint32_t level = 0;
+  strata_status st;
+  for (int guard = 0;; ++guard) {
+    REQUIRE(guard < 10000000);
+    st = strata_decoder_step_budget(dec.d, budget);
+    REQUIRE(!strata_is_error(st));
+    if (st == STRATA_END) break;
+    if (st == STRATA_IN_PROGRESS) {
+      ++paused;
+      if (paused % 97 == 1) CHECK(strata_decoder_export(dec.d, &v, nullptr) == STRATA_E_STATE);
+      continue;
+    }
+    if (st == STRATA_NEED_INPUT) {
+      size_t used = 0;
+      REQUIRE(at < bytes.size());
+      REQUIRE(!strata_is_error(strata_decoder_feed(dec.d, bytes.data() + at, std::min<size_t>(4096, bytes.size() - at), &used)));
+      at += used;
+      continue;
+    }
+    REQUIRE(st == STRATA_LEVEL_READY);
+    INFO("level " << level);
+    REQUIRE(strata_decoder_export(dec.d, &v, nullptr) == STRATA_OK);
+    const testutil::Decoded ref = testutil::decode(bytes, bytes.size(), level);
+    REQUIRE(ref.status == STRATA_OK);
+    const size_t nv = v.vertex_count;
+    REQUIRE(nv * 3 == ref.positions.size());
+    CHECK(std::equal(ref.positions.begin(), ref.positions.end(), pos.begin()));
+    CHECK(std::equal(ref.indices.begin(), ref.indices.end(), idx.begin()));
+    CHECK(std::equal(ref.parent_positions.begin(), ref.parent_positions.end(), pp.begin()));
+    if (v.colors) CHECK(std::equal(ref.colors.begin(), ref.colors.end(), col.begin()));
+    if (v.normals) CHECK(std::equal(ref.normals.begin(), ref.normals.end(), nor.begin()));
+    if (v.normals) CHECK(std::equal(ref.parent_normals.begin(), ref.parent_normals.end(), pn.begin()));
+    if (v.uvs) CHECK(std::equal(ref.uvs.begin(), ref.uvs.end(), uv.begin()));
+    CHECK(v.first_new_vertex == ref.first_new);
+    ++level;
+  }
+  CHECK(level == h.level_count);
+  return paused;
+}
+
+}  // namespace
+
+TEST_CASE("any work budget per step gives every level and the one-shot result", "[streaming]") {
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> streams;
+  streams.push_back({"positions", make_stream().bytes});
+  {
+    strata::Mesh m = meshgen::sphere(16, 24);
+    meshgen::with_attributes(m);  // colors, normals (at the finest level), uvs
+    streams.push_back({"attributes", strata::encode(m, strata::EncodeOptions{})});
+    strata::EncodeOptions coded;
+    coded.coarse_normals_coded = true;
+    streams.push_back({"attributes, coarse normals coded", strata::encode(m, coded)});
+    if (strata::encoder_has_zstd()) {
+      strata::EncodeOptions z;
+      z.entropy = strata::EncodeOptions::Entropy::zstd;
+      streams.push_back({"attributes, zstd", strata::encode(m, z)});
+    }
+  }
+  {
+    strata::Mesh m = meshgen::sphere(12, 16);
+    meshgen::with_seams(m);
+    streams.push_back({"seams", strata::encode(m, strata::EncodeOptions{})});
+  }
+  for (const auto& st : streams) {
+    INFO(st.first);
+    size_t last_paused = SIZE_MAX;
+    for (uint32_t budget : {1u, 3u, 50u, 1000u, 1u << 30}) {
+      INFO("budget " << budget);
+      const size_t paused = run_budget(st.second, budget);
+      if (budget == 1) CHECK(paused > 100);  // the level packets really pause
+      if (budget == (1u << 30)) CHECK(paused == 0);
+      CHECK(paused <= last_paused);  // more budget, fewer pauses
+      last_paused = paused;
+    }
+  }
+  strata_decoder* none = nullptr;
+  CHECK(strata_decoder_step_budget(none, 10) == STRATA_E_ARG);
 }
 
 TEST_CASE("every prefix gives the levels its packets complete", "[streaming]") {

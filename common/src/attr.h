@@ -332,25 +332,49 @@ enum AttrNormalMode : uint32_t {
 // components (with seams: of each of its wedges, in order). preds: per channel, the encoder's
 // choice in, the decoder's out. The encoder's records hold every vertex; the decoder writes
 // [first, last) (the normals of [0, last) with kNormalsAll, none with kNormalsPreview).
+// Where an attribute section is (resumable decoding, format.h): the channel, the next vertex,
+// the residual contexts of the channel so far.
+struct AttrCursor {
+  uint32_t ci, v;
+  int open;
+  int prev[4];
+  void init() {
+    ci = v = 0;
+    open = 0;
+    prev[0] = prev[1] = prev[2] = prev[3] = 0;
+  }
+};
+
+// The same, resumable: one budget unit per vertex; it pauses between vertices.
 template <class Coder, class Star, class Vals>
-strata_status attr_code_values(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md,
-                               const Vals& W, uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work,
-                               uint64_t work_limit, uint32_t nmode = kNormalsCoded) {
-  for (uint32_t ci = 0; ci < L.count; ++ci) {
+strata_status attr_code_values_k(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md,
+                                 const Vals& W, uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work,
+                                 uint64_t work_limit, uint32_t nmode, AttrCursor& K, uint64_t* budget) {
+  for (; K.ci < L.count; ++K.ci) {
+    const uint32_t ci = K.ci;
     const AttrChannel& ch = L.ch[ci];
-    uint32_t p = Coder::kEnc ? preds[ci] : 0;
-    if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
-    const bool geometric = p == kAttrPredNormal || p == kAttrPredNormalNeg;
-    if (ch.kind != kAttrNormal && geometric) return STRATA_E_CORRUPT;
-    preds[ci] = p;
     const uint32_t mode = ch.kind == kAttrNormal ? nmode : kNormalsCoded;
-    if (mode == kNormalsPreview) {
-      if (!geometric) return STRATA_E_CORRUPT;
-      continue;
+    if (!K.open) {
+      uint32_t p = Coder::kEnc ? preds[ci] : 0;
+      if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
+      const bool geometric = p == kAttrPredNormal || p == kAttrPredNormalNeg;
+      if (ch.kind != kAttrNormal && geometric) return STRATA_E_CORRUPT;
+      preds[ci] = p;
+      if (mode == kNormalsPreview) {
+        if (!geometric) return STRATA_E_CORRUPT;
+        continue;
+      }
+      K.open = 1;
+      K.v = mode == kNormalsAll ? 0 : first;
+      K.prev[0] = K.prev[1] = K.prev[2] = K.prev[3] = 0;
     }
+    const uint32_t p = preds[ci];
     const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
-    int prev[4] = {0, 0, 0, 0};
-    for (uint32_t v = mode == kNormalsAll ? 0 : first; v < last; ++v) {
+    int* const prev = K.prev;
+    for (; K.v < last; ++K.v) {
+      if (*budget == 0) return kSuspended;
+      --*budget;
+      const uint32_t v = K.v;
       for (uint32_t x = 0; x < W.wedges(v); ++x) {
         int32_t pr[4];
         attr_predict(s, q, W, ch, p, v, x, pr, work);
@@ -369,8 +393,19 @@ strata_status attr_code_values(Coder& c, const Star& s, const uint16_t* q, const
         }
       }
     }
+    K.open = 0;
   }
   return STRATA_OK;
+}
+
+template <class Coder, class Star, class Vals>
+strata_status attr_code_values(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md,
+                               const Vals& W, uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work,
+                               uint64_t work_limit, uint32_t nmode = kNormalsCoded) {
+  AttrCursor K;
+  K.init();
+  uint64_t budget = kUnlimited;
+  return attr_code_values_k(c, s, q, L, md, W, first, last, preds, work, work_limit, nmode, K, &budget);
 }
 
 // The attribute section of vertices [first, last) of a stream without seams.
@@ -386,14 +421,16 @@ strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLa
 // pred, 2 or 3: the orientation the section names), the very value attr_predict gives, written
 // into the normal channel of val. A star without area gets attr_predict's fallback: the mean of
 // its neighbours' values of this pass (smaller indices), so nothing older is read.
+// attr_normal_previews_range: the same for [from, to), after [0, from) (the decoder computes
+// [0, n) in pieces when its work budget runs out).
 template <class Star>
-static inline void attr_normal_previews(const Star& s, const uint16_t* q, const AttrLayout& L, uint16_t* val, uint32_t n,
-                                        uint32_t pred, uint64_t* work) {
+static inline void attr_normal_previews_range(const Star& s, const uint16_t* q, const AttrLayout& L, uint16_t* val,
+                                              uint32_t from, uint32_t to, uint32_t pred, uint64_t* work) {
   for (uint32_t i = 0; i < L.count; ++i) {
     const AttrChannel& ch = L.ch[i];
     if (ch.kind != kAttrNormal) continue;
     const VertexValues W{val, L.comps};
-    for (uint32_t v = 0; v < n; ++v) {
+    for (uint32_t v = from; v < to; ++v) {
       int32_t out[2];
       attr_predict(s, q, W, ch, pred, v, 0, out, work);
       uint16_t* r = val + (size_t)v * L.comps + ch.offset;
@@ -401,6 +438,12 @@ static inline void attr_normal_previews(const Star& s, const uint16_t* q, const 
       r[1] = (uint16_t)out[1];
     }
   }
+}
+
+template <class Star>
+static inline void attr_normal_previews(const Star& s, const uint16_t* q, const AttrLayout& L, uint16_t* val, uint32_t n,
+                                        uint32_t pred, uint64_t* work) {
+  attr_normal_previews_range(s, q, L, val, 0, n, pred, work);
 }
 
 // ---- Attribute seams (kFlagWedges) -----------------------------------------------------------

@@ -64,6 +64,14 @@ constexpr uint32_t kFlagNormalsLast = 256;
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;
 
+// Resumable decoding (strata_decoder_step_budget): the record loops of a level packet
+// (levels.h) and of an attribute section (attr.h) keep their state in a cursor and, given a
+// budget of work units, return kSuspended when it runs out, to go on from the same place at the
+// next call with the same coders. The encoder and the one-shot decoder call them with an
+// unlimited budget; the coded bits do not depend on where a decode pauses.
+constexpr strata_status kSuspended = (strata_status)0x5375;  // internal only, never returned by the API
+constexpr uint64_t kUnlimited = ~(uint64_t)0;
+
 struct Header {
   uint8_t version_major, version_minor;
   uint8_t header_bytes;  // this header's length, CRC included (set by header_write and header_read)

@@ -5,6 +5,7 @@
 // encoder runs the very same code on its own copy of the decoder's mesh, answering from an
 // oracle, so the stream is verified as it is written.
 #pragma once
+#include "format.h"
 #include "geom.h"
 #include "refine.h"
 
@@ -148,14 +149,9 @@ static inline bool level_residual(Coder& g, M& md, int32_t pred, uint16_t want, 
   return true;
 }
 
-// Resumable decoding (strata_decoder_step_budget): the record loops below keep their state in a
-// cursor and, given a budget of work units (one per contour vertex visited, one per vertex an
-// inter-layer record or an attribute section codes), return kSuspended when it runs out, to go
-// on from the same place at the next call with the same coders. The encoder and the one-shot
-// decoder call them with an unlimited budget; the coded bits do not depend on where a decode
-// pauses.
-constexpr strata_status kSuspended = (strata_status)0x5375;  // internal only, never returned by the API
-constexpr uint64_t kUnlimited = ~(uint64_t)0;
+// Resumable decoding (kSuspended, format.h): the record loops below keep their state in a
+// cursor and pause when the work budget runs out (one unit per contour vertex visited, one per
+// vertex an inter-layer record adds).
 
 // Where an intra-layer round is: the contour, the vertex on it, and the contexts so far.
 struct IntraCursor {

@@ -9,6 +9,7 @@ extern "C" const char* strata_status_name(strata_status s) {
     case STRATA_NEED_INPUT: return "STRATA_NEED_INPUT";
     case STRATA_LEVEL_READY: return "STRATA_LEVEL_READY";
     case STRATA_END: return "STRATA_END";
+    case STRATA_IN_PROGRESS: return "STRATA_IN_PROGRESS";
     case STRATA_E_ARG: return "STRATA_E_ARG";
     case STRATA_E_STATE: return "STRATA_E_STATE";
     case STRATA_E_MAGIC: return "STRATA_E_MAGIC";

@@ -232,7 +232,32 @@ struct Session {
   AttrLayout al;          // the attribute channels (from the flags, then the descriptor)
   void* dctx;             // kFlagZstd: the static ZSTD_DCtx in the workspace
   uint32_t zused;         // bytes of zbuf the current packet's sections fill
+  // A level packet in progress (strata_decoder_step_budget pauses inside one): the phase, its
+  // sections' coders, where each loop is.
+  uint32_t phase;         // kPhase*
+  bool expansion;         // a contraction level
+  uint32_t v_after, t_after, nmode, preview_at;
+  uint64_t awork;         // the attribute section's triangle visits so far
+  PacketCursor pc;
+  AttrCursor ac;
+  uint32_t preds[kAttrKinds];
+  ConnDecCoder rcoders[3];  // connectivity, geometry, attributes
+#if STRATA_HAVE_ZSTD
+  ByteDecCoder zcoders[3];
+#endif
 };
+
+// The phases of a level packet.
+enum : uint32_t { kPhaseStart = 0, kPhaseRecords = 1, kPhaseAttributes = 2, kPhasePreviews = 3 };
+
+template <class Dec>
+Dec* pending_coders(Session& S);
+template <>
+ConnDecCoder* pending_coders<ConnDecCoder>(Session& S) { return S.rcoders; }
+#if STRATA_HAVE_ZSTD
+template <>
+ByteDecCoder* pending_coders<ByteDecCoder>(Session& S) { return S.zcoders; }
+#endif
 
 bool session_start(Session& S, const Header& h, void* ws, size_t ws_size, Arena& arena) {
   S.h = h;
@@ -247,6 +272,7 @@ bool session_start(Session& S, const Header& h, void* ws, size_t ws_size, Arena&
   attr_layout_from_flags(h.flags, &S.al);
   S.dctx = nullptr;
   S.zused = 0;
+  S.phase = kPhaseStart;
 #if STRATA_HAVE_ZSTD
   if (h.flags & kFlagZstd) {
     S.dctx = ZSTD_initStaticDCtx(S.l.zctx, zstd_context_bytes());
@@ -324,9 +350,12 @@ uint32_t first_normal_changed(const Session& S, uint32_t n, uint32_t first) {
 }
 
 // Processes the next packet of the stream (its type is checked against its place). Dec is the
-// sections' coder: ConnDecCoder (range profile) or ByteDecCoder (zstd profile).
+// sections' coder: ConnDecCoder (range profile) or ByteDecCoder (zstd profile). A layering
+// level packet spends at most *budget work units (levels.h, attr.h) and returns kSuspended when
+// they run out: the next call, with the same packet, goes on from there. The base, contraction
+// and layering packets are decoded in one call.
 template <class Dec>
-strata_status session_packet_with(Session& S, const PacketView& pk) {
+strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* budget) {
   const Header& h = S.h;
   Layout& l = S.l;
   const uint32_t V = h.vertex_count, T = h.triangle_count, Vb = h.base_vertex_count, Tb = h.base_triangle_count;
@@ -335,7 +364,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
   const bool contracted = (h.flags & kFlagContraction) != 0;
   const uint32_t layering_packet = 2 + h.contraction_levels;  // contracted streams only
   S.level_reached = 0;
-  S.zused = 0;
+  if (S.phase == kPhaseStart) S.zused = 0;
   if (S.packets_done == 0) {
     if (pk.type != kPacketBaseConnectivity) return STRATA_E_CORRUPT;
     ConnWork w{};
@@ -431,57 +460,81 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
   } else {
     // A level: contraction levels first in a contracted stream, then the layering levels. Both
     // payloads are the counts after the level, the connectivity section's size, the sections.
-    const bool expansion = contracted && S.packets_done < layering_packet;
-    if (pk.type != (expansion ? kPacketContraction : kPacketLevel)) return STRATA_E_CORRUPT;
     DynMesh& m = S.m;
-    Sections sec;
-    if (!split_level(pk, S.al.count != 0, m.vcount, m.tcount, V, T, &sec)) return STRATA_E_CORRUPT;
-    const uint32_t v_after = sec.v_after, t_after = sec.t_after;
-    Dec cd, gd;
-    if (!open_section(S, cd, sec.conn, sec.conn_bytes) || !open_section(S, gd, sec.geom, sec.geom_bytes))
-      return STRATA_E_CORRUPT;
-    S.prev_vcount = m.vcount;
-    S.first_changed = m.vcount;
-    strata_status s;
-    if (expansion) {
-      NullContractOracle none;
-      m.level = S.level + 1;
-      s = contract_level_code(cd, gd, none, m, *l.cmodels, h.position_bits, &S.first_changed);
-    } else {
-      uint32_t inserted = 0;
-      NullPacketOracle none;
-      if (h.flags & kFlagRefineBits)
-        s = level_packet_code(cd, gd, none, m, *(LevelState*)l.lstate, l.starts, h.contour_count, h.position_bits, l.runs,
-                              V, &inserted);
-      else
-        s = level_packet_code(cd, gd, none, m, *(LevelStateCompact*)l.lstate, l.starts, h.contour_count, h.position_bits,
-                              l.runs, V, &inserted);
+    Dec* const dc = pending_coders<Dec>(S);
+    Dec &cd = dc[0], &gd = dc[1], &ad = dc[2];
+    strata_status s = STRATA_OK;
+    if (S.phase == kPhaseStart) {
+      const bool expansion = contracted && S.packets_done < layering_packet;
+      if (pk.type != (expansion ? kPacketContraction : kPacketLevel)) return STRATA_E_CORRUPT;
+      Sections sec;
+      if (!split_level(pk, S.al.count != 0, m.vcount, m.tcount, V, T, &sec)) return STRATA_E_CORRUPT;
+      if (!open_section(S, cd, sec.conn, sec.conn_bytes) || !open_section(S, gd, sec.geom, sec.geom_bytes) ||
+          (S.al.count && !open_section(S, ad, sec.attr, sec.attr_bytes)))
+        return STRATA_E_CORRUPT;
+      S.expansion = expansion;
+      S.v_after = sec.v_after;
+      S.t_after = sec.t_after;
+      S.prev_vcount = m.vcount;
+      S.first_changed = m.vcount;
+      S.pc.init();
+      S.phase = kPhaseRecords;
     }
-    if (s == STRATA_OK && (cd.failed() || gd.failed() || m.vcount != v_after || m.tcount != t_after))
-      s = STRATA_E_CORRUPT;
-    if (s != STRATA_OK) return s;
-    if (S.al.count) {  // the attributes of the vertices the level added, over its corner lists
-      Dec ad;
-      if (!open_section(S, ad, sec.attr, sec.attr_bytes)) return STRATA_E_CORRUPT;
+    if (S.phase == kPhaseRecords) {
+      if (S.expansion) {
+        NullContractOracle none;
+        m.level = S.level + 1;
+        s = contract_level_code(cd, gd, none, m, *l.cmodels, h.position_bits, &S.first_changed);
+      } else {
+        NullPacketOracle none;
+        if (h.flags & kFlagRefineBits)
+          s = level_packet_code_k(cd, gd, none, m, *(LevelState*)l.lstate, l.starts, h.contour_count, h.position_bits,
+                                  l.runs, V, S.pc, budget);
+        else
+          s = level_packet_code_k(cd, gd, none, m, *(LevelStateCompact*)l.lstate, l.starts, h.contour_count,
+                                  h.position_bits, l.runs, V, S.pc, budget);
+        if (s == kSuspended) return s;
+      }
+      if (s == STRATA_OK && (cd.failed() || gd.failed() || m.vcount != S.v_after || m.tcount != S.t_after))
+        s = STRATA_E_CORRUPT;
+      if (s != STRATA_OK) return s;
+      if (S.al.count) {
+        S.nmode = l.xoff ? kNormalsCoded : normal_mode(S, S.level + 1);
+        save_normals(S, S.prev_vcount);
+        S.ac.init();
+        S.awork = 0;
+        S.phase = kPhaseAttributes;
+      }
+    }
+    if (S.phase == kPhaseAttributes) {  // the attributes of the vertices the level added, over its corner lists
       const DynStar star{l.tri, &m};
-      uint32_t preds[kAttrKinds];
-      uint64_t work = 0;
-      if (l.xoff) {
+      if (l.xoff) {  // (seams: in one call)
         const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps};
         s = attr_code_wedges(ad, star, m.tcount, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V,
-                             S.prev_vcount, m.vcount, preds, &work, attr_work_limit(V, T));
+                             S.prev_vcount, m.vcount, S.preds, &S.awork, attr_work_limit(V, T));
       } else {
-        const uint32_t nm = normal_mode(S, S.level + 1);
-        save_normals(S, S.prev_vcount);
-        s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, S.prev_vcount, m.vcount, preds, &work, attr_work_limit(V, T),
-                      nm);
-        if (s == STRATA_OK && nm == kNormalsPreview)
-          attr_normal_previews(star, l.q, S.al, l.attr, m.vcount, normal_pred(S.al, preds), &work);
-        if (s == STRATA_OK) S.first_changed = first_normal_changed(S, S.prev_vcount, S.first_changed);
+        s = attr_code_values_k(ad, star, l.q, S.al, *l.amodels, VertexValues{l.attr, S.al.comps}, S.prev_vcount, m.vcount,
+                               S.preds, &S.awork, attr_work_limit(V, T), S.nmode, S.ac, budget);
+        if (s == kSuspended) return s;
       }
       if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
+      S.preview_at = 0;
+      S.phase = S.nmode == kNormalsPreview ? kPhasePreviews : kPhaseStart;
     }
+    if (S.phase == kPhasePreviews) {  // the coarse level's own normals, a budget unit per vertex
+      const DynStar star{l.tri, &m};
+      while (S.preview_at < m.vcount) {
+        if (*budget == 0) return kSuspended;
+        const uint64_t n = *budget < (uint64_t)(m.vcount - S.preview_at) ? *budget : (uint64_t)(m.vcount - S.preview_at);
+        attr_normal_previews_range(star, l.q, S.al, l.attr, S.preview_at, S.preview_at + (uint32_t)n,
+                                   normal_pred(S.al, S.preds), &S.awork);
+        S.preview_at += (uint32_t)n;
+        *budget -= n;
+      }
+    }
+    if (S.al.count) S.first_changed = first_normal_changed(S, S.prev_vcount, S.first_changed);
+    S.phase = kPhaseStart;
     S.level++;
     S.level_reached = 1;
   }
@@ -492,11 +545,16 @@ strata_status session_packet_with(Session& S, const PacketView& pk) {
   return STRATA_OK;
 }
 
-strata_status session_packet(Session& S, const PacketView& pk) {
+strata_status session_packet(Session& S, const PacketView& pk, uint64_t* budget) {
 #if STRATA_HAVE_ZSTD
-  if (S.h.flags & kFlagZstd) return session_packet_with<ByteDecCoder>(S, pk);
+  if (S.h.flags & kFlagZstd) return session_packet_with<ByteDecCoder>(S, pk, budget);
 #endif
-  return session_packet_with<ConnDecCoder>(S, pk);
+  return session_packet_with<ConnDecCoder>(S, pk, budget);
+}
+
+strata_status session_packet(Session& S, const PacketView& pk) {
+  uint64_t budget = kUnlimited;
+  return session_packet(S, pk, &budget);
 }
 
 // With seams (kFlagWedges) the output has one vertex per wedge: vertex v's wedges are output
@@ -797,6 +855,8 @@ struct strata_decoder {
   uint64_t consumed;
   int have_header;
   int level_pending;    // a level was completed and not yet reported
+  int in_packet;        // the staged packet is partly decoded (step_budget): pk is its view
+  PacketView pk;
 };
 
 namespace {
@@ -820,6 +880,7 @@ strata_status decoder_begin(strata_decoder* d) {
   d->consumed = 0;
   d->have_header = 0;
   d->level_pending = 0;
+  d->in_packet = 0;
   return STRATA_OK;
 }
 
@@ -910,8 +971,8 @@ extern "C" strata_status strata_decoder_feed(strata_decoder* d, const void* data
   return d->error;
 }
 
-extern "C" strata_status strata_decoder_step(strata_decoder* d) {
-  if (!d || d->magic != kDecoderMagic) return STRATA_E_ARG;
+namespace {
+strata_status decoder_step(strata_decoder* d, uint64_t budget) {
   if (d->error != STRATA_OK) return d->error;
   if (d->level_pending) {
     d->level_pending = 0;
@@ -935,10 +996,18 @@ extern "C" strata_status strata_decoder_step(strata_decoder* d) {
       s = STRATA_E_ARG;
     if (s == STRATA_OK) d->have_header = 1;
   } else {
-    PacketView pk;
-    size_t used = 0;
-    s = packet_read(d->stage, d->stage_len, h.max_packet_bytes, &pk, &used);
-    if (s == STRATA_OK) s = session_packet(d->S, pk);
+    // A packet is checked (length, CRC) once, when it is complete; a packet in progress goes on.
+    s = STRATA_OK;
+    if (!d->in_packet) {
+      size_t used = 0;
+      s = packet_read(d->stage, d->stage_len, h.max_packet_bytes, &d->pk, &used);
+    }
+    if (s == STRATA_OK) s = session_packet(d->S, d->pk, &budget);
+    if (s == kSuspended) {
+      d->in_packet = 1;
+      return STRATA_IN_PROGRESS;
+    }
+    d->in_packet = 0;
     if (s == STRATA_OK && d->S.level_reached) d->level_pending = 1;
   }
   if (s != STRATA_OK) {
@@ -954,11 +1023,22 @@ extern "C" strata_status strata_decoder_step(strata_decoder* d) {
   }
   return d->S.packets_done >= h.packet_count ? STRATA_END : STRATA_NEED_INPUT;
 }
+}  // namespace
+
+extern "C" strata_status strata_decoder_step(strata_decoder* d) {
+  if (!d || d->magic != kDecoderMagic) return STRATA_E_ARG;
+  return decoder_step(d, kUnlimited);
+}
+
+extern "C" strata_status strata_decoder_step_budget(strata_decoder* d, uint32_t max_ops) {
+  if (!d || d->magic != kDecoderMagic || max_ops == 0) return STRATA_E_ARG;
+  return decoder_step(d, max_ops);
+}
 
 extern "C" strata_status strata_decoder_export(strata_decoder* d, strata_mesh_view* out, uint16_t* q) {
   if (!d || d->magic != kDecoderMagic || !out) return STRATA_E_ARG;
   if (d->error != STRATA_OK) return d->error;
-  if (d->S.packets_done < 2) return STRATA_E_STATE;  // no level yet
+  if (d->S.packets_done < 2 || d->in_packet) return STRATA_E_STATE;  // no level yet, or one half-decoded
   return session_export(d->S, out, q);
 }
 

@@ -22,6 +22,8 @@ typedef enum strata_status {
   STRATA_NEED_INPUT = 1,   /* more bytes are needed to make progress */
   STRATA_LEVEL_READY = 2,  /* a level is complete and can be exported */
   STRATA_END = 3,          /* the whole stream has been decoded */
+  STRATA_IN_PROGRESS = 4,  /* strata_decoder_step_budget spent its budget inside a packet: call
+                            * step again (with any budget) to go on */
 
   STRATA_E_ARG = -1,         /* invalid argument (null pointer, bad size) */
   STRATA_E_STATE = -2,       /* call not valid in the decoder's current state */

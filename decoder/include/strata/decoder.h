@@ -239,6 +239,16 @@ strata_status strata_decoder_feed(strata_decoder* d, const void* data, size_t si
  * level is decoded, or an error (sticky until strata_decoder_reset). */
 strata_status strata_decoder_step(strata_decoder* d);
 
+/* strata_decoder_step with a work budget, for a frame budget: spends about max_ops units of
+ * work (>= 1) and returns STRATA_IN_PROGRESS when they ran out inside a packet; call step again
+ * to go on (the stream's bytes and the results do not depend on the budgets). A unit is one
+ * vertex visited along a contour, added by an inter-layer record, given its attributes or its
+ * computed normal: about 0.1 to 0.5 microseconds on a desktop core. The layering levels (the
+ * finest and largest ones) pause anywhere; the base, contraction and layering packets, and the
+ * attribute section of a stream with seams, are decoded in one call each.
+ * While a packet is in progress there is no level to export (STRATA_E_STATE). */
+strata_status strata_decoder_step_budget(strata_decoder* d, uint32_t max_ops);
+
 /* Writes the level reached into the caller's buffers (as strata_decode does). */
 strata_status strata_decoder_export(strata_decoder* d, strata_mesh_view* out, uint16_t* quantized_positions);
 

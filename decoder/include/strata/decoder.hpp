@@ -26,6 +26,7 @@ enum class Status : int32_t {
   need_input = STRATA_NEED_INPUT,
   level_ready = STRATA_LEVEL_READY,
   end = STRATA_END,
+  in_progress = STRATA_IN_PROGRESS,
 
   e_arg = STRATA_E_ARG,
   e_state = STRATA_E_STATE,
@@ -178,6 +179,9 @@ class StreamDecoder {
   }
   // level_ready (export now), need_input, end, or an error.
   [[nodiscard]] Status step() noexcept { return to_status(strata_decoder_step(d_)); }
+  // At most about max_ops units of work (>= 1): Status::in_progress when a packet is left half
+  // decoded (strata_decoder_step_budget).
+  [[nodiscard]] Status step(uint32_t max_ops) noexcept { return to_status(strata_decoder_step_budget(d_, max_ops)); }
   template <class Index>
   [[nodiscard]] Status export_level(MeshView<Index>& out, uint16_t* quantized = nullptr) noexcept {
     strata_mesh_view v = detail::to_c(out);
