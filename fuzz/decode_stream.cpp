@@ -3,9 +3,10 @@
 // strata_decoder_nocrc, so mutations get past the checksums.
 //
 // Input: 4 bytes that seed a small PRNG, then the stream. The PRNG draws the chunk sizes fed
-// (1 byte to the whole rest, skewed small), how many step calls follow each feed (0 to 3: the
-// step budget; the API decodes a whole staged packet per step, so the budget is in calls), and
-// when to call progress and export in between.
+// (1 byte to the whole rest, skewed small), how many step calls follow each feed (0 to 3), and
+// for each call strata_decoder_step or strata_decoder_step_budget with a work budget of 1 to
+// 2^15 units (a level packet then pauses: STRATA_IN_PROGRESS, and the calls go on until the
+// packet is done; export in between must say E_STATE).
 //
 // Invariants checked (abort on violation):
 // - a header peek refuses: the one-shot decode refuses too;
@@ -159,7 +160,16 @@ Run stream(strata_decoder* dec, const strata_header& h, const uint8_t* data, siz
     uint32_t budget = rng ? rng->next() % 4 : 1000000;
     if (budget == 0 && stalled) budget = 1;  // a waiting packet gets its step
     for (uint32_t k = 0; k < budget || pos >= n; ++k) {
-      st = strata_decoder_step(dec);
+      const uint32_t x = rng ? rng->next() : 0;
+      st = (x & 1) ? strata_decoder_step_budget(dec, 1u << ((x >> 1) % 16)) : strata_decoder_step(dec);
+      if (st == STRATA_IN_PROGRESS) {  // a packet half decoded: no level to export, go on
+        FUZZ_CHECK(x & 1);
+        if ((x >> 8) % 16 == 0) FUZZ_CHECK(do_export(dec, h).status == STRATA_E_STATE);
+        strata_progress p;
+        FUZZ_CHECK(strata_decoder_progress(dec, &p) == STRATA_OK && p.bytes_needed == 0);
+        --k;  // not a call of the budget: the packet is finished first
+        continue;
+      }
       strata_progress p;
       const strata_status ps = strata_decoder_progress(dec, &p);
       FUZZ_CHECK(ps == (strata_is_error(st) ? st : STRATA_OK));

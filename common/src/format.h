@@ -69,7 +69,10 @@ constexpr uint32_t kMaxLevels = 255;
 // budget of work units, return kSuspended when it runs out, to go on from the same place at the
 // next call with the same coders. The encoder and the one-shot decoder call them with an
 // unlimited budget; the coded bits do not depend on where a decode pauses.
-constexpr strata_status kSuspended = (strata_status)0x5375;  // internal only, never returned by the API
+// Internal only, never returned by the API: 15, inside the enum's value range (-16 .. 15, the
+// smallest bit-field that holds every code) and above every public code.
+constexpr strata_status kSuspended = (strata_status)15;
+static_assert((int)kSuspended > (int)STRATA_IN_PROGRESS, "kSuspended must not be a public status code");
 constexpr uint64_t kUnlimited = ~(uint64_t)0;
 
 struct Header {
