@@ -312,20 +312,24 @@ struct NullInterOracle {
   void position(uint32_t, uint16_t*) {}
 };
 
-// Where an inter-layer round is: its record count, the next record, the contexts so far.
+// Where an inter-layer round is: its record count, the next record, the contexts so far, and
+// within a record whose contour is applied, the next vertex whose position comes.
 struct InterCursor {
   uint32_t nops, i, prev_rank, inserted;
-  int started;
+  uint32_t base, n, j, crank;  // the record in progress (in_record)
+  int started, in_record;
   int prev_mag[3];
   void init() {
     nops = i = prev_rank = inserted = 0;
-    started = 0;
+    base = n = j = crank = 0;
+    started = in_record = 0;
     prev_mag[0] = prev_mag[1] = prev_mag[2] = 0;
   }
 };
 
 // run_buf: scratch of run_cap entries (the decoder's workspace); a contour of n vertices needs n - 1.
-// A record costs the budget its vertex count; the round pauses between records.
+// A record's fields and contour cost the budget 1 + n / 4 units, each of its positions one; the
+// round pauses between records and between positions.
 template <class Coder, class Oracle, class Models>
 strata_status inter_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md, uint32_t* starts,
                                  uint32_t n_ranks, int bits, uint32_t* run_buf, uint32_t run_cap, InterCursor& k,
@@ -341,59 +345,70 @@ strata_status inter_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Mode
   int* const prev_mag = k.prev_mag;
   for (; k.i < nops; ++k.i) {
     if (*budget == 0) return kSuspended;
-    const uint32_t i = k.i, prev_rank = k.prev_rank;
-    InterRecord r{};
-    if (Coder::kEnc) o.record(i, &r);
-    // c: how many absent contours it skips after the previous record's; A: how many present
-    // contours lie between it and c. Both are counted on the decoder's own contour table.
-    uint32_t dc = 0, da = 0, n3 = r.n - 3;
-    if (Coder::kEnc) {
-      for (uint32_t x = prev_rank; x < r.c_rank; ++x) dc += starts[x] == kNone;
-      for (uint32_t x = r.a_rank + 1; x < r.c_rank; ++x) da += starts[x] != kNone;
+    if (!k.in_record) {
+      const uint32_t i = k.i, prev_rank = k.prev_rank;
+      InterRecord r{};
+      if (Coder::kEnc) o.record(i, &r);
+      // c: how many absent contours it skips after the previous record's; A: how many present
+      // contours lie between it and c. Both are counted on the decoder's own contour table.
+      uint32_t dc = 0, da = 0, n3 = r.n - 3;
+      if (Coder::kEnc) {
+        for (uint32_t x = prev_rank; x < r.c_rank; ++x) dc += starts[x] == kNone;
+        for (uint32_t x = r.a_rank + 1; x < r.c_rank; ++x) da += starts[x] != kNone;
+      }
+      if (!c.u(md.c_rank, dc) || !c.u(md.a_rank, da) || !c.u(md.n, n3) || !c.u(md.first, r.first) ||
+          !c.u(md.start_gap, r.start_gap) || !c.u(md.layer, r.layer_delta))
+        return STRATA_E_CORRUPT;
+      c.b(md.reversed, r.reversed);
+      uint64_t crank = prev_rank;
+      for (uint32_t skipped = 0;; ++crank) {  // the (dc+1)-th absent contour from prev_rank on
+        if (crank >= n_ranks || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
+        if (starts[crank] == kNone && skipped++ == dc) break;
+      }
+      const uint64_t n = (uint64_t)n3 + 3;
+      if (n - 1 > run_cap || n > (uint64_t)m.vcap - m.vcount || r.start_gap >= n) return STRATA_E_CORRUPT;
+      uint64_t arank = crank;
+      for (uint32_t seen = 0;;) {  // the (da+1)-th present contour below c
+        if (arank == 0 || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
+        --arank;
+        if (starts[arank] != kNone && seen++ == da) break;
+      }
+      const uint32_t a_start = starts[arank];
+      if (a_start == kNone || a_start >= m.vcount) return STRATA_E_CORRUPT;
+      for (uint32_t j = 0; j + 1 < n; ++j) {
+        uint32_t run = Coder::kEnc ? r.run[j] - 1 : 0;
+        if (!c.u(md.run, run) || run >= m.tcap) return STRATA_E_CORRUPT;
+        run_buf[j] = run + 1;
+      }
+      const uint32_t base = m.vcount;
+      for (uint32_t j = 0; j < n; ++j) m.vfirst[base + j] = kNone;
+      InterDetail d{a_start, (uint32_t)n, r.first, run_buf, m.layer[a_start] + 1 + r.layer_delta, r.reversed};
+      if (d.layer <= m.layer[a_start]) return STRATA_E_CORRUPT;
+      strata_status s = inter_apply(m, d, nullptr, base);
+      if (s != STRATA_OK) return s;
+      m.vcount += (uint32_t)n;
+      starts[crank] = base + r.start_gap;
+      if (Coder::kEnc) o.inserted(i, base);
+      k.in_record = 1;
+      k.base = base;
+      k.n = (uint32_t)n;
+      k.j = 0;
+      k.crank = (uint32_t)crank;
+      const uint64_t cost = 1 + n / 4;
+      *budget -= *budget < cost ? *budget : cost;
     }
-    if (!c.u(md.c_rank, dc) || !c.u(md.a_rank, da) || !c.u(md.n, n3) || !c.u(md.first, r.first) ||
-        !c.u(md.start_gap, r.start_gap) || !c.u(md.layer, r.layer_delta))
-      return STRATA_E_CORRUPT;
-    c.b(md.reversed, r.reversed);
-    uint64_t crank = prev_rank;
-    for (uint32_t skipped = 0;; ++crank) {  // the (dc+1)-th absent contour from prev_rank on
-      if (crank >= n_ranks || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
-      if (starts[crank] == kNone && skipped++ == dc) break;
-    }
-    const uint64_t n = (uint64_t)n3 + 3;
-    if (n - 1 > run_cap || n > (uint64_t)m.vcap - m.vcount || r.start_gap >= n) return STRATA_E_CORRUPT;
-    uint64_t arank = crank;
-    for (uint32_t seen = 0;;) {  // the (da+1)-th present contour below c
-      if (arank == 0 || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
-      --arank;
-      if (starts[arank] != kNone && seen++ == da) break;
-    }
-    const uint32_t a_start = starts[arank];
-    if (a_start == kNone || a_start >= m.vcount) return STRATA_E_CORRUPT;
-    for (uint32_t j = 0; j + 1 < n; ++j) {
-      uint32_t run = Coder::kEnc ? r.run[j] - 1 : 0;
-      if (!c.u(md.run, run) || run >= m.tcap) return STRATA_E_CORRUPT;
-      run_buf[j] = run + 1;
-    }
-    const uint32_t base = m.vcount;
-    for (uint32_t j = 0; j < n; ++j) m.vfirst[base + j] = kNone;
-    InterDetail d{a_start, (uint32_t)n, r.first, run_buf, m.layer[a_start] + 1 + r.layer_delta, r.reversed};
-    if (d.layer <= m.layer[a_start]) return STRATA_E_CORRUPT;
-    strata_status s = inter_apply(m, d, nullptr, base);
-    if (s != STRATA_OK) return s;
-    m.vcount += (uint32_t)n;
-    starts[crank] = base + r.start_gap;
-    if (Coder::kEnc) o.inserted(i, base);
     // Positions, in band order: the mean of the neighbours already known.
-    for (uint32_t j = 0; j < n; ++j) {
-      const uint32_t v = base + j;
+    for (; k.j < k.n; ++k.j) {
+      if (*budget == 0) return kSuspended;
+      --*budget;
+      const uint32_t v = k.base + k.j;
       int64_t sum[3] = {0, 0, 0};
       uint32_t cnt = 0;
       for (uint32_t cc = m.vfirst[v]; cc != kNone; cc = m.corner_next[cc]) {
         ++m.work;
         const uint32_t t = cc / 3;
-        for (int k = 0; k < 3; ++k) {
-          const uint32_t x = m.tri[3 * t + k];
+        for (int e = 0; e < 3; ++e) {
+          const uint32_t x = m.tri[3 * t + e];
           if (x == v || x >= v) continue;
           for (int a = 0; a < 3; ++a) sum[a] += m.q[3 * (size_t)x + a];
           ++cnt;
@@ -401,18 +416,18 @@ strata_status inter_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Mode
       }
       uint16_t qv[3] = {0, 0, 0};
       if (Coder::kEnc) o.position(v, qv);
-      for (int k = 0; k < 3; ++k) {
-        int64_t p = cnt ? floor_div(2 * sum[k] + cnt, 2 * (int64_t)cnt) : (maxq + 1) / 2;
+      for (int a = 0; a < 3; ++a) {
+        int64_t p = cnt ? floor_div(2 * sum[a] + cnt, 2 * (int64_t)cnt) : (maxq + 1) / 2;
         p = p < 0 ? 0 : p > maxq ? maxq : p;
         int32_t res;
-        if (!level_residual(g, md.res[k][prev_mag[k]], (int32_t)p, qv[k], m.refine_shift, maxq, &m.q[3 * (size_t)v + k], &res))
+        if (!level_residual(g, md.res[a][prev_mag[a]], (int32_t)p, qv[a], m.refine_shift, maxq, &m.q[3 * (size_t)v + a], &res))
           return STRATA_E_CORRUPT;
-        prev_mag[k] = lv_mag(res);
+        prev_mag[a] = lv_mag(res);
       }
     }
-    k.inserted += (uint32_t)n;
-    k.prev_rank = (uint32_t)crank + 1;
-    *budget -= *budget < n ? *budget : n;
+    k.in_record = 0;
+    k.inserted += k.n;
+    k.prev_rank = k.crank + 1;
     if (m.work > m.work_limit) return STRATA_E_LIMIT;
   }
   return STRATA_OK;

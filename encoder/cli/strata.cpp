@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -35,7 +36,7 @@ int usage(FILE* f) {
                "                [--zstd] [--zstd-level N]\n"
                "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--chunk N] [--ascii]\n"
                "  strata info IN.strata [--json]\n"
-               "  strata bench IN.strata [--json] [--repeat R]\n"
+               "  strata bench IN.strata [--json] [--repeat R] [--budget UNITS]\n"
                "  strata render IN.strata -o OUT.png [--levels 0,2,last|all] [--size WxH] [--edges] [--smooth]\n"
                "                [--view AZ,EL] [--uv-checker N]  (N squares per uv unit: the texture mapping and its seams)\n"
                "                [--stream-normals]  (shade with the stream's decoded normals)\n");
@@ -65,6 +66,7 @@ struct Args {
   long long bytes = -1;      // decode: -1 = whole stream
   size_t chunk = 0;          // decode: feed the streaming decoder this many bytes at a time
   int repeat = 0;            // bench: decodes to time (0: about a second's worth)
+  uint32_t budget = 0;       // bench: also time strata_decoder_step_budget with this many units a call
   bool json = false, ascii = false, verify = true, single = false, preserve_topology = false;
   long base_triangles = 32;  // encode: the contracted base's size at most
   bool attributes = true;    // encode: code colors, normals and uvs when the mesh has them
@@ -129,6 +131,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--bytes") a.bytes = parse_number(s, value(), 0, (long long)1 << 50);
     else if (s == "--chunk") a.chunk = (size_t)parse_number(s, value(), 1, (long long)1 << 40);
     else if (s == "--repeat") a.repeat = (int)parse_number(s, value(), 1, 100000);
+    else if (s == "--budget") a.budget = (uint32_t)parse_number(s, value(), 1, 0xFFFFFFFFll);
     else if (s == "--json") a.json = true;
     else if (s == "--ascii") a.ascii = true;
     else if (s == "--no-verify") a.verify = false;
@@ -431,6 +434,16 @@ int cmd_decode(const Args& a) {
   return 0;
 }
 
+// The calling thread's CPU time in ms: a step call's own work, without the time the machine
+// gives other processes (wall time where the clock is missing).
+double thread_ms() {
+#if defined(CLOCK_THREAD_CPUTIME_ID)
+  timespec t;
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) == 0) return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
+#endif
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 // Decodes the whole stream in process, repeatedly, into buffers allocated once.
 int cmd_bench(const Args& a) {
   if (a.pos.size() != 1) return usage(stderr);
@@ -468,18 +481,21 @@ int cmd_bench(const Args& a) {
       (uint8_t*)std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (dws + 15) & ~(size_t)15), &std::free);
   std::vector<std::vector<double>> level_ms(h.level_count);
   std::vector<uint32_t> level_tris(h.level_count, 0);
-  std::vector<double> export_ms;
+  std::vector<double> export_ms, longest_step;
   for (int i = 0; i < reps; ++i) {
     strata_decoder* dec = nullptr;
     if (strata_decoder_init(dmem.get(), dws, &h, &dec) != STRATA_OK) throw std::runtime_error(a.pos[0] + ": decoder init");
     size_t at = 0;
-    double pending = 0;
+    double pending = 0, longest = 0;
     std::vector<double> t(h.level_count, 0.0);
     for (;;) {
       auto t0 = std::chrono::steady_clock::now();
+      const double c0 = thread_ms();
       const strata_status st = strata_decoder_step(dec);
+      const double c1 = thread_ms();
       auto t1 = std::chrono::steady_clock::now();
       pending += std::chrono::duration<double, std::milli>(t1 - t0).count();
+      longest = std::max(longest, c1 - c0);
       if (st == STRATA_LEVEL_READY) {
         strata_progress p;
         strata_decoder_progress(dec, &p);
@@ -499,7 +515,39 @@ int cmd_bench(const Args& a) {
     if (strata_decoder_export(dec, &v, nullptr) != STRATA_OK) throw std::runtime_error(a.pos[0] + ": export");
     auto e1 = std::chrono::steady_clock::now();
     export_ms.push_back(std::chrono::duration<double, std::milli>(e1 - e0).count());
+    longest_step.push_back(longest);
     for (uint32_t k = 0; k < h.level_count; ++k) level_ms[k].push_back(t[k]);
+  }
+  // --budget: the same streaming decode with strata_decoder_step_budget, every call timed: the
+  // longest call (a frame's share) and the whole decode, medians over the repeats.
+  std::vector<double> budget_total, budget_longest;
+  uint64_t budget_calls = 0;
+  for (int i = 0; a.budget && i < reps; ++i) {
+    strata_decoder* dec = nullptr;
+    if (strata_decoder_init(dmem.get(), dws, &h, &dec) != STRATA_OK) throw std::runtime_error(a.pos[0] + ": decoder init");
+    size_t at = 0;
+    double total = 0, longest = 0;
+    uint64_t calls = 0;
+    for (;;) {
+      auto t0 = std::chrono::steady_clock::now();
+      const double c0 = thread_ms();
+      const strata_status st = strata_decoder_step_budget(dec, a.budget);
+      const double c1 = thread_ms();
+      auto t1 = std::chrono::steady_clock::now();
+      total += std::chrono::duration<double, std::milli>(t1 - t0).count();
+      longest = std::max(longest, c1 - c0);
+      ++calls;
+      if (st == STRATA_END) break;
+      if (st == STRATA_LEVEL_READY || st == STRATA_IN_PROGRESS) continue;
+      if (st != STRATA_NEED_INPUT) throw std::runtime_error(a.pos[0] + ": " + strata_status_name(st));
+      size_t used = 0;
+      const strata_status fs = strata_decoder_feed(dec, d.data() + at, d.size() - at, &used);
+      if (strata_is_error(fs) || (used == 0 && at == d.size())) throw std::runtime_error(a.pos[0] + ": streaming decode");
+      at += used;
+    }
+    budget_total.push_back(total);
+    budget_longest.push_back(longest);
+    budget_calls = calls;
   }
   {
     std::vector<strata_level_info> li(h.level_count);
@@ -511,12 +559,17 @@ int cmd_bench(const Args& a) {
     std::sort(x.begin(), x.end());
     return x.empty() ? 0.0 : x[x.size() / 2];
   };
-  const double exp_med = median_of(export_ms);
+  const double exp_med = median_of(export_ms), step_max = median_of(longest_step);
+  const double b_total = median_of(budget_total), b_max = median_of(budget_longest);
   if (a.json) {
     std::printf("{\n  \"file\": \"%s\",\n  \"triangles\": %u,\n  \"levels\": %u,\n  \"repeats\": %d,\n"
                 "  \"decode_ms\": %.4f,\n  \"mtris_per_s\": %.3f,\n  \"workspace_bytes\": %zu,\n"
-                "  \"export_ms\": %.4f,\n  \"per_level\": [\n",
-                a.pos[0].c_str(), h.triangle_count, h.level_count, reps, med, mtris, wsz, exp_med);
+                "  \"export_ms\": %.4f,\n  \"step_max_call_ms\": %.4f,\n",
+                a.pos[0].c_str(), h.triangle_count, h.level_count, reps, med, mtris, wsz, exp_med, step_max);
+    if (a.budget)
+      std::printf("  \"budget\": %u,\n  \"budget_calls\": %llu,\n  \"budget_max_call_ms\": %.4f,\n  \"budget_decode_ms\": %.4f,\n",
+                  a.budget, (unsigned long long)budget_calls, b_max, b_total);
+    std::printf("  \"per_level\": [\n");
     for (uint32_t k = 0; k < h.level_count; ++k) {
       const uint32_t dt = level_tris[k] - (k ? level_tris[k - 1] : 0);
       const double lm = median_of(level_ms[k]);
@@ -527,6 +580,10 @@ int cmd_bench(const Args& a) {
   } else {
     std::printf("%s: %u triangles, %u levels: decode %.3f ms (median of %d), %.2f Mtriangles/s, workspace %zu bytes\n",
                 a.pos[0].c_str(), h.triangle_count, h.level_count, med, reps, mtris, wsz);
+    std::printf("  streaming decoder: longest strata_decoder_step call %.3f ms of thread CPU time (one packet)\n", step_max);
+    if (a.budget)
+      std::printf("  with strata_decoder_step_budget(%u): %llu calls, the longest %.3f ms of thread CPU time, all of them %.3f ms\n",
+                  a.budget, (unsigned long long)budget_calls, b_max, b_total);
     std::printf("  per level (streaming decoder, median ms; export of the finest level %.3f ms):\n", exp_med);
     std::printf("    %5s %10s %10s %16s\n", "level", "triangles", "ms", "added Mtris/s");
     for (uint32_t k = 0; k < h.level_count; ++k) {
