@@ -2,9 +2,16 @@
 
 namespace strata {
 namespace {
+// Slicing-by-8 (8 KiB of tables) for speed; a build for size (-Os: __OPTIMIZE_SIZE__, e.g. the
+// Cortex-M images) or with STRATA_CRC_SMALL keeps the one 1 KiB table and goes byte by byte.
+#if defined(__OPTIMIZE_SIZE__) || defined(STRATA_CRC_SMALL)
+constexpr int kSlices = 1;
+#else
+constexpr int kSlices = 8;
+#endif
 // Table generated at compile time (no static constructor, no function-local static).
 struct Crc32cTable {
-  uint32_t t[8][256];
+  uint32_t t[kSlices][256];
 };
 constexpr Crc32cTable make_table() {
   Crc32cTable tab{};
@@ -14,7 +21,7 @@ constexpr Crc32cTable make_table() {
     tab.t[0][i] = c;
   }
   for (uint32_t i = 0; i < 256; ++i)
-    for (int s = 1; s < 8; ++s) tab.t[s][i] = (tab.t[s - 1][i] >> 8) ^ tab.t[0][tab.t[s - 1][i] & 0xFF];
+    for (int s = 1; s < kSlices; ++s) tab.t[s][i] = (tab.t[s - 1][i] >> 8) ^ tab.t[0][tab.t[s - 1][i] & 0xFF];
   return tab;
 }
 constexpr Crc32cTable kTable = make_table();
@@ -23,6 +30,7 @@ constexpr Crc32cTable kTable = make_table();
 uint32_t crc32c(const void* data, size_t size, uint32_t crc) {
   const uint8_t* p = (const uint8_t*)data;
   crc = ~crc;
+#if !(defined(__OPTIMIZE_SIZE__) || defined(STRATA_CRC_SMALL))
   while (size >= 8) {
     uint32_t lo = load_le32(p) ^ crc, hi = load_le32(p + 4);
     crc = kTable.t[7][lo & 0xFF] ^ kTable.t[6][(lo >> 8) & 0xFF] ^ kTable.t[5][(lo >> 16) & 0xFF] ^
@@ -31,6 +39,7 @@ uint32_t crc32c(const void* data, size_t size, uint32_t crc) {
     p += 8;
     size -= 8;
   }
+#endif
   while (size--) crc = (crc >> 8) ^ kTable.t[0][(crc ^ *p++) & 0xFF];
   return ~crc;
 }

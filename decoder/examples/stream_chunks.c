@@ -1,16 +1,24 @@
 /* Streaming example: feeds a .strata file to the decoder 4 KiB at a time, as if it arrived
- * over a slow link, and prints every level as soon as it is complete.
- *   strata_example_stream_chunks FILE.strata */
+ * over a slow link, and prints every level as soon as it is complete. Each call to step is
+ * one "frame" with a work budget (strata_decoder_step_budget), as a render loop would make it:
+ * a large level takes several frames instead of one long stall.
+ *   strata_example_stream_chunks FILE.strata [UNITS_PER_FRAME]   (default 20000, ~5-10 ms) */
 #include <stdio.h>
 #include <stdlib.h>
 
 #include "strata/decoder.h"
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    fprintf(stderr, "usage: %s FILE.strata\n", argv[0]);
+  if (argc != 2 && argc != 3) {
+    fprintf(stderr, "usage: %s FILE.strata [UNITS_PER_FRAME]\n", argv[0]);
     return 2;
   }
+  const long units = argc == 3 ? atol(argv[2]) : 20000;
+  if (units < 1 || units > 0x7FFFFFFFL) {
+    fprintf(stderr, "%s: the budget must be 1 .. 2^31 - 1 units\n", argv[0]);
+    return 2;
+  }
+  unsigned long frames = 0; /* step calls since the last level */
   FILE* f = fopen(argv[1], "rb");
   if (!f) {
     perror(argv[1]);
@@ -38,8 +46,10 @@ int main(int argc, char** argv) {
   /* The header bytes already read are the stream's first bytes: feed them too. */
   const unsigned char* p = head;
   size_t n = have;
-  while (s == STRATA_OK || s == STRATA_NEED_INPUT || s == STRATA_LEVEL_READY) {
-    s = strata_decoder_step(d);
+  while (s == STRATA_OK || s == STRATA_NEED_INPUT || s == STRATA_LEVEL_READY || s == STRATA_IN_PROGRESS) {
+    s = strata_decoder_step_budget(d, (uint32_t)units);
+    ++frames;
+    if (s == STRATA_IN_PROGRESS) continue; /* the frame's budget is spent: draw, then go on */
     if (s == STRATA_LEVEL_READY) {
       strata_mesh_view v = {0};
       v.positions = pos;
@@ -50,8 +60,9 @@ int main(int argc, char** argv) {
       strata_progress pr;
       strata_decoder_export(d, &v, NULL);
       strata_decoder_progress(d, &pr);
-      printf("level %u: %u triangles, %u vertices after %llu bytes\n", pr.level, v.triangle_count, v.vertex_count,
-             (unsigned long long)pr.bytes_consumed);
+      printf("level %u: %u triangles, %u vertices after %llu bytes, in %lu frame(s)\n", pr.level, v.triangle_count,
+             v.vertex_count, (unsigned long long)pr.bytes_consumed, frames);
+      frames = 0;
       continue;
     }
     if (s != STRATA_NEED_INPUT) break;
