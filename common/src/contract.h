@@ -68,15 +68,37 @@ constexpr uint32_t kMaxContractStar = 1024;
 
 static inline int bit_length(uint32_t n) { return n <= 1 ? 0 : 32 - __builtin_clz(n - 1); }
 
+// Where a contraction level is (resumable decoding, format.h): its record count, the next
+// record, the vertices older than the level, the residual contexts so far.
+struct ContractCursor {
+  uint32_t nops, i, level_first;
+  int started;
+  int prev_mag[3];
+  void init() {
+    nops = i = level_first = 0;
+    started = 0;
+    prev_mag[0] = prev_mag[1] = prev_mag[2] = 0;
+  }
+};
+
+// A record costs the budget 2 units and one more per 8 corners of its survivor's star; the
+// level pauses between records.
 template <class Coder, class Oracle>
-strata_status contract_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, ContractModels& md, int bits,
-                                  uint32_t* first_changed) {
+strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, ContractModels& md, int bits,
+                                    uint32_t* first_changed, ContractCursor& K, uint64_t* budget) {
   const int32_t maxq = (int32_t)((1u << bits) - 1);
-  uint32_t nops = Coder::kEnc ? o.count() : 0;
-  if (!c.u(md.n2, nops) || nops > m.vcap) return STRATA_E_CORRUPT;  // n2's model: the count is rare
-  const uint32_t level_first = m.vcount;  // the vertices older than the level
-  int prev_mag[3] = {0, 0, 0};
-  for (uint32_t i = 0; i < nops; ++i) {
+  if (!K.started) {
+    uint32_t nops = Coder::kEnc ? o.count() : 0;
+    if (!c.u(md.n2, nops) || nops > m.vcap) return STRATA_E_CORRUPT;  // n2's model: the count is rare
+    K.nops = nops;
+    K.level_first = m.vcount;  // the vertices older than the level
+    K.started = 1;
+  }
+  const uint32_t nops = K.nops, level_first = K.level_first;
+  int* const prev_mag = K.prev_mag;
+  for (; K.i < nops; ++K.i) {
+    if (*budget == 0) return kSuspended;
+    const uint32_t i = K.i;
     if (c.exhausted() || g.exhausted()) return STRATA_E_CORRUPT;  // records past the end of the data
     ContractRecord r{};
     if (Coder::kEnc) o.record(i, &r);
@@ -96,7 +118,10 @@ strata_status contract_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Con
       for (uint32_t cc = m.vfirst[s]; cc != kNone; cc = m.corner_next[cc])
         if (++deg > kMaxContractStar) return STRATA_E_CORRUPT;
       m.work += deg;
+      const uint64_t cost = deg / 8;
+      *budget -= *budget < cost ? *budget : cost;
     }
+    *budget -= *budget < 2 ? *budget : 2;
     int hole = r.hole;
     c.b(md.hole, hole);
     uint32_t n3 = r.n3, n_iso = r.n_iso;
@@ -230,6 +255,16 @@ strata_status contract_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, Con
     if (m.work > m.work_limit) return STRATA_E_LIMIT;
   }
   return STRATA_OK;
+}
+
+// One contraction level in one call.
+template <class Coder, class Oracle>
+strata_status contract_level_code(Coder& c, Coder& g, Oracle& o, DynMesh& m, ContractModels& md, int bits,
+                                  uint32_t* first_changed) {
+  ContractCursor K;
+  K.init();
+  uint64_t budget = kUnlimited;
+  return contract_level_code_k(c, g, o, m, md, bits, first_changed, K, &budget);
 }
 
 // The layering state the topology-preserving levels need, for the mesh the contractions

@@ -239,6 +239,7 @@ struct Session {
   uint32_t v_after, t_after, nmode, preview_at;
   uint64_t awork;         // the attribute section's triangle visits so far
   PacketCursor pc;
+  ContractCursor cc;
   AttrCursor ac;
   uint32_t preds[kAttrKinds];
   ConnDecCoder rcoders[3];  // connectivity, geometry, attributes
@@ -478,13 +479,14 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       S.prev_vcount = m.vcount;
       S.first_changed = m.vcount;
       S.pc.init();
+      S.cc.init();
       S.phase = kPhaseRecords;
     }
     if (S.phase == kPhaseRecords) {
       if (S.expansion) {
         NullContractOracle none;
         m.level = S.level + 1;
-        s = contract_level_code(cd, gd, none, m, *l.cmodels, h.position_bits, &S.first_changed);
+        s = contract_level_code_k(cd, gd, none, m, *l.cmodels, h.position_bits, &S.first_changed, S.cc, budget);
       } else {
         NullPacketOracle none;
         if (h.flags & kFlagRefineBits)
@@ -493,8 +495,8 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
         else
           s = level_packet_code_k(cd, gd, none, m, *(LevelStateCompact*)l.lstate, l.starts, h.contour_count,
                                   h.position_bits, l.runs, V, S.pc, budget);
-        if (s == kSuspended) return s;
       }
+      if (s == kSuspended) return s;
       if (s == STRATA_OK && (cd.failed() || gd.failed() || m.vcount != S.v_after || m.tcount != S.t_after))
         s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;

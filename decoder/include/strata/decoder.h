@@ -243,9 +243,9 @@ strata_status strata_decoder_step(strata_decoder* d);
  * work (>= 1) and returns STRATA_IN_PROGRESS when they ran out inside a packet; call step again
  * to go on (the stream's bytes and the results do not depend on the budgets). A unit is one
  * vertex visited along a contour, added by an inter-layer record, given its attributes or its
- * computed normal: about 0.1 to 0.5 microseconds on a desktop core. The layering levels (the
- * finest and largest ones) pause anywhere; the base, contraction and layering packets, and the
- * attribute section of a stream with seams, are decoded in one call each.
+ * computed normal, or half a triangle expansion: about 0.1 to 0.6 microseconds on a desktop
+ * core. The level packets pause between any two of those; the base packets and the layering
+ * packet, and the attribute section of a stream with seams, are decoded in one call each.
  * While a packet is in progress there is no level to export (STRATA_E_STATE). */
 strata_status strata_decoder_step_budget(strata_decoder* d, uint32_t max_ops);
 
