@@ -8,7 +8,10 @@
 //               keeps geomorph parents; bit 3 closes the mesh with an apex; bits 4-7 the
 //               position bits (8 + x % 9)
 //   byte 1      rings 1..6 (x % 6 + 1), spare vertices (x >> 3) * 4
-//   bytes 2-7   ring sizes, 3 + x % 14
+//   bytes 2-7   ring sizes, 3 + x % 14; bit 7 of byte 7 also runs every segment a second time,
+//               on a copy of the mesh and models, through the resumable functions (level_code_k,
+//               inter_level_code_k, level_packet_code_k) with budgets of 1 to 64 units a call:
+//               the same status, and after OK the same mesh, models and insertions
 //   then segments until the input ends: [kind/predictor byte][c length byte][c bytes][g length
 //   byte][g bytes]; each section is copied into an exact-size buffer (a read past it trips ASan).
 //
@@ -228,6 +231,24 @@ struct Mesh {
   uint32_t n_ranks = 0;
 };
 
+// A copy whose DynMesh points into its own arrays.
+void clone(const Mesh& a, Mesh& b) {
+  b = a;
+  b.m.tri = b.tri.data();
+  b.m.corner_next = b.corner_next.data();
+  b.m.vfirst = b.vfirst.data();
+  b.m.layer = b.layer.data();
+  b.m.cnext = b.cnext.data();
+  b.m.q = b.q.data();
+  b.m.parent = a.m.parent ? b.parent.data() : nullptr;
+}
+
+bool same_mesh(const Mesh& a, const Mesh& b) {
+  return a.m.vcount == b.m.vcount && a.m.tcount == b.m.tcount && a.m.work == b.m.work && a.tri == b.tri &&
+         a.corner_next == b.corner_next && a.vfirst == b.vfirst && a.layer == b.layer && a.cnext == b.cnext &&
+         a.parent == b.parent && a.starts == b.starts && a.q == b.q;
+}
+
 // A disk of rings (sizes[0..rings)) around vertex 0, optionally capped by an apex.
 void build(Mesh& M, const uint32_t* sizes, uint32_t rings, bool cap, uint32_t spare, int bits) {
   std::vector<uint32_t> first(rings + 1);
@@ -380,6 +401,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if ((int)M.m.refine_shift > bits - 8) M.m.refine_shift = (uint32_t)(bits - 8);
     uint32_t inserted = 0;
     strata_status s;
+    // Resumable decoding (format.h): the same segment on a copy, through the cursor functions
+    // with budgets of 1 to 64 units a call, must end in the same status, mesh and models.
+    const bool resume = (data[7] & 0x80) != 0;
+    Mesh R;
+    LevelState rst;
+    if (resume) {
+      clone(M, R);
+      rst = st;
+    }
     if (kind == 0) {
       NullLevelOracle o;
       s = level_code(cd, gd, o, M.m, st.intra, M.starts.data(), M.n_ranks, bits, (uint32_t)(kb >> 2) % kPredCount, &inserted);
@@ -393,6 +423,44 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                             (uint32_t)M.runs.size(), &inserted);
     }
     FUZZ_CHECK(s == STRATA_OK || s == STRATA_E_CORRUPT || s == STRATA_E_LIMIT);
+    if (resume) {
+      ConnDecCoder rc, rg;
+      rc.rc.init(c.p, c.n);
+      rg.rc.init(g.p, g.n);
+      uint32_t lcg = 0x9E3779B9u ^ kb ^ (uint32_t)seg << 8;
+      IntraCursor ik;
+      InterCursor jk;
+      PacketCursor pk;
+      ik.init();
+      jk.init();
+      pk.init();
+      strata_status rs;
+      uint64_t calls = 0;
+      do {
+        lcg = lcg * 1664525u + 1013904223u;
+        uint64_t budget = 1 + (lcg >> 26);
+        FUZZ_CHECK(++calls <= 8ull * (R.m.vcap + R.m.tcap) * 256 + 1024);  // progress every call
+        if (kind == 0) {
+          NullLevelOracle o;
+          rs = level_code_k(rc, rg, o, R.m, rst.intra, R.starts.data(), R.n_ranks, bits, (uint32_t)(kb >> 2) % kPredCount, ik,
+                            &budget);
+        } else if (kind == 1) {
+          NullInterOracle o;
+          rs = inter_level_code_k(rc, rg, o, R.m, rst.inter, R.starts.data(), R.n_ranks, bits, R.runs.data(),
+                                  (uint32_t)R.runs.size(), jk, &budget);
+        } else {
+          NullPacketOracle o;
+          rs = level_packet_code_k(rc, rg, o, R.m, rst, R.starts.data(), R.n_ranks, bits, R.runs.data(),
+                                   (uint32_t)R.runs.size(), pk, &budget);
+        }
+      } while (rs == kSuspended);
+      FUZZ_CHECK(rs == s);
+      if (s == STRATA_OK) {
+        FUZZ_CHECK(same_mesh(M, R));
+        FUZZ_CHECK(std::memcmp(&st, &rst, sizeof st) == 0);
+        FUZZ_CHECK((kind == 0 ? ik.inserted : kind == 1 ? jk.inserted : pk.inserted) == inserted);
+      }
+    }
     // The walks are bounded: the budget, plus what one refinement may spend past the last check.
     FUZZ_CHECK(M.m.work - work_before <= M.m.work_limit + 64ull * (M.m.vcap + M.m.tcap) + 4096);
     if (s != STRATA_OK) break;  // the decoder stops at the first error
