@@ -351,10 +351,10 @@ uint32_t first_normal_changed(const Session& S, uint32_t n, uint32_t first) {
 }
 
 // Processes the next packet of the stream (its type is checked against its place). Dec is the
-// sections' coder: ConnDecCoder (range profile) or ByteDecCoder (zstd profile). A layering
-// level packet spends at most *budget work units (levels.h, attr.h) and returns kSuspended when
-// they run out: the next call, with the same packet, goes on from there. The base, contraction
-// and layering packets are decoded in one call.
+// sections' coder: ConnDecCoder (range profile) or ByteDecCoder (zstd profile). A level packet
+// (layering or contraction) spends at most about *budget work units (levels.h, contract.h,
+// attr.h) and returns kSuspended when they run out: the next call, with the same packet, goes
+// on from there. The two base packets and the layering packet are decoded in one call.
 template <class Dec>
 strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* budget) {
   const Header& h = S.h;
