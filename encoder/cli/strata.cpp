@@ -685,13 +685,14 @@ int cmd_info(const Args& a) {
     prev_g = gg;
   }
   if (a.json) {
-    std::printf("{\n  \"file\": \"%s\",\n  \"version\": \"%u.%u\",\n  \"profile\": \"%s\",\n  \"vertices\": %u,\n  \"triangles\": %u,\n"
+    std::printf("{\n  \"file\": \"%s\",\n  \"version\": \"%u.%u\",\n  \"profile\": \"%s\",\n  \"flags\": %u,\n  \"vertices\": %u,\n  \"triangles\": %u,\n"
                 "  \"output_vertices\": %u,\n  \"bytes\": %zu,\n  \"header_bytes\": %zu,\n  \"connectivity_bytes\": %zu,\n  \"geometry_bytes\": %zu,\n"
                 "  \"attribute_bytes\": %zu,\n"
                 "  \"bits_per_triangle\": %.4f,\n  \"connectivity_bits\": %.4f,\n  \"geometry_bits\": %.4f,\n"
                 "  \"position_bits\": %u,\n  \"refine_bits\": %u,\n  \"packets\": %u,\n  \"max_packet_bytes\": %u,\n"
                 "  \"workspace_bytes\": %zu,\n  \"workspace_bytes_per_triangle\": %.2f,\n  \"levels\": [\n",
-                a.pos[0].c_str(), r.h.version_major, r.h.version_minor, (r.h.flags & STRATA_FLAG_ZSTD) ? "zstd" : "range", r.h.vertex_count, r.h.triangle_count,
+                a.pos[0].c_str(), r.h.version_major, r.h.version_minor, (r.h.flags & STRATA_FLAG_ZSTD) ? "zstd" : "range", r.h.flags,
+                r.h.vertex_count, r.h.triangle_count,
                 r.h.output_vertex_count, d.size(),
                 header, csum, gsum, asum, 8.0 * d.size() / T, 8.0 * csum / T, 8.0 * gsum / T, r.h.position_bits,
                 r.h.refine_bits, r.h.packet_count, r.h.max_packet_bytes, r.workspace, r.workspace / T);
