@@ -56,6 +56,23 @@ for (const chunk of [1, 13, 1000, stream.length]) {
   dec.finish();
   check(same(got, expected), `node, ${chunk}-byte chunks: levels, counts and byte offsets are strata info's`);
 }
+// A work budget per step (dec.budget): the levels are the same, and the large ones come in slices.
+for (const budget of [1, 200, 20000]) {
+  const dec = await StrataStreamDecoder.load(readFileSync(opt.wasm), 512);
+  dec.budget = budget;
+  const got = [];
+  let slices = 0;
+  for (let o = 0; o < stream.length; o += 1000)
+    for (const lv of dec.push(stream.subarray(o, o + 1000))) {
+      if (lv === null) { slices++; continue; }
+      got.push({ level: lv.level, triangles: lv.triangles, vertices: lv.vertices, bytes: lv.bytesConsumed });
+    }
+  dec.finish();
+  // (this stream is small: 20,000 units hold any of its packets, 200 do not, 1 makes thousands of slices)
+  const least = budget === 1 ? 1000 : budget === 200 ? 1 : 0;
+  check(same(got, expected) && slices >= least,
+    `node, budget ${budget}: the same levels, decoded in ${slices} slices besides them (at least ${least})`);
+}
 
 // ---- 2. the page in chromium ------------------------------------------------------------
 const require = createRequire(path.join(webDir, 'package.json'));
@@ -82,7 +99,7 @@ try {
         bytes: Number(document.getElementById('bytes').textContent) });
     }).observe(document, { subtree: true, childList: true, characterData: true });
   });
-  const url = `${server.url}?throttle=${opt.throttle}`;
+  const url = `${server.url}?throttle=${opt.throttle}&budget=500`;  // a budget small enough to slice this stream's levels
   await page.goto(url);
   // A picture mid-stream (not checked: the level it catches depends on timing).
   const midShot = shot.replace(/\.png$/, '') + '-mid.png';
@@ -125,6 +142,7 @@ try {
     'no level was shown before the bytes it needs had arrived');
   check(same(ui.demo.levels.map((l) => l.bytesConsumed), expected.map((l) => l.bytes)),
     "the decoder reached each level at strata info's byte offset");
+  check(ui.demo.slices > 0, `the page decoded the large levels in slices, a frame each (${ui.demo.slices} slices)`);
 
   // Is the mesh drawn? Count the canvas pixels that are not the background.
   const px = await page.evaluate(() => {

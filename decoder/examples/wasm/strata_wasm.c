@@ -213,6 +213,12 @@ int32_t EXPORT(strata_wasm_stream_step)(void) {
   return stream_done(stream_decoder ? strata_decoder_step(stream_decoder) : STRATA_E_STATE);
 }
 
+/* strata_decoder_step_budget: the same, at most about `units` units of work, or
+ * STRATA_IN_PROGRESS (4) when they ran out inside a packet (call again, after a frame). */
+int32_t EXPORT(strata_wasm_stream_step_budget)(uint32_t units) {
+  return stream_done(stream_decoder ? strata_decoder_step_budget(stream_decoder, units) : STRATA_E_STATE);
+}
+
 /* strata_decoder_export into the buffers at ST_POSITIONS and ST_INDICES. */
 int32_t EXPORT(strata_wasm_stream_export)(void) {
   if (!stream_decoder) return stream_done(STRATA_E_STATE);

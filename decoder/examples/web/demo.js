@@ -1,6 +1,8 @@
 // The browser demo: fetch the .strata stream, push each chunk the ReadableStream reader
 // gives into the wasm32 streaming decoder, and draw every level with three.js as it arrives.
-// Query: ?throttle=N (bytes per second, passed on to the server), ?stream=URL, ?edges=0.
+// Query: ?throttle=N (bytes per second, passed on to the server), ?stream=URL, ?edges=0,
+// ?budget=N (work units decoded per frame, strata_decoder_step_budget; default 20000, 0: a whole
+// packet per frame).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { StrataStreamDecoder } from './strata.js';
@@ -11,7 +13,7 @@ const fmt = (n) => n.toLocaleString('en-US');
 const status = (text, cls = '') => { $('status').textContent = text; $('status').className = cls; };
 
 // What the page showed, for tests and for the console.
-const demo = { levels: [], bytes: 0, done: false, error: null };
+const demo = { levels: [], bytes: 0, done: false, error: null, slices: 0 };
 window.strataDemo = demo;
 
 // ---- three.js scene --------------------------------------------------------------------
@@ -119,6 +121,7 @@ function show(lv, header) {
 
 async function main() {
   const dec = await StrataStreamDecoder.load(fetch('strata_wasm.wasm'));
+  dec.budget = Number(params.get('budget') ?? 20000);
   const throttle = params.get('throttle');
   const streamUrl = new URL(params.get('stream') || 'mesh.strata', location.href);
   if (throttle !== null && !streamUrl.searchParams.has('throttle')) streamUrl.searchParams.set('throttle', throttle);
@@ -134,6 +137,11 @@ async function main() {
     demo.bytes += value.length;
     $('bytes').textContent = String(demo.bytes);
     for (const lv of dec.push(value)) {
+      if (lv === null) {  // a slice of a large level: keep the page responsive
+        demo.slices++;
+        await frame();
+        continue;
+      }
       show(lv, dec.header);
       await frame();  // let the browser paint this level before decoding the next
     }

@@ -6,11 +6,15 @@
 //   for await-free loop:  for (const level of dec.push(chunk)) draw(level);
 //   dec.finish();        // throws if the stream ended before its finest level
 //
+// With dec.budget = N (work units, strata_decoder_step_budget), a large level is decoded in
+// slices: push then also yields null after each slice, so a render loop can give the browser a
+// frame (await one) before it asks for more. 0, the default: whole packets.
+//
 // A level's positions (Float32Array, 3 per vertex) and indices (Uint32Array, 3 per triangle)
 // are views into the module's memory, valid until the generator resumes: copy what you keep.
 
 // strata_status values (common/include/strata/common.h).
-export const STATUS = { OK: 0, NEED_INPUT: 1, LEVEL_READY: 2, END: 3 };
+export const STATUS = { OK: 0, NEED_INPUT: 1, LEVEL_READY: 2, END: 3, IN_PROGRESS: 4 };
 
 // Word order of strata_wasm_stream_result (strata_wasm.c, ST_*).
 const ST = { STATUS: 0, NEED: 1, CONSUMED: 2, BYTES_CONSUMED: 3, LEVEL: 4, LEVEL_COUNT: 5, VERTICES: 6,
@@ -55,6 +59,12 @@ export class StrataStreamDecoder {
     this.header = null;             // { vertices, triangles, levels, workspaceBytes, streamBytes }
     this.received = 0;
     this.done = false;
+    this.budget = 0;  // work units per step (0: a whole packet per step)
+  }
+
+  step() {
+    return this.check(this.budget > 0 ? this.x.strata_wasm_stream_step_budget(this.budget) : this.x.strata_wasm_stream_step(),
+      'decoding');
   }
 
   // Fresh views each time: memory.grow detaches the old buffer.
@@ -98,11 +108,15 @@ export class StrataStreamDecoder {
     }
     let off = 0, stalls = 0;
     for (;;) {
-      let s = this.check(this.x.strata_wasm_stream_step(), 'decoding');
-      while (s === STATUS.LEVEL_READY) {
-        this.check(this.x.strata_wasm_stream_export(), 'exporting a level');
-        yield this.level();
-        s = this.check(this.x.strata_wasm_stream_step(), 'decoding');
+      let s = this.step();
+      while (s === STATUS.LEVEL_READY || s === STATUS.IN_PROGRESS) {
+        if (s === STATUS.IN_PROGRESS) {
+          yield null;  // a slice of a packet: the consumer may take a frame
+        } else {
+          this.check(this.x.strata_wasm_stream_export(), 'exporting a level');
+          yield this.level();
+        }
+        s = this.step();
       }
       if (s === STATUS.END) { this.done = true; return; }
       if (off >= bytes.length) return;
