@@ -12,7 +12,8 @@
 //               on a copy of the mesh and models, through the resumable functions (level_code_k,
 //               inter_level_code_k, level_packet_code_k) with budgets of 1 to 64 units a call:
 //               the same status, and after OK the same mesh, models and insertions
-//   then segments until the input ends: [kind/predictor byte][c length byte][c bytes][g length
+//   then segments until the input ends: [kind/predictor byte: bit 6 the plane residuals, bit 7
+//   the refine shift][c length byte][c bytes][g length
 //   byte][g bytes]; each section is copied into an exact-size buffer (a read past it trips ASan).
 //
 // The mesh: a disk of concentric closed rings around a centre vertex (optionally capped), the
@@ -399,6 +400,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     // The top bit: the layering residuals in steps of 2^1..2^3 (the separate bit budgets).
     M.m.refine_shift = (kb & 0x80) ? (uint32_t)(1 + (kb >> 4) % 3) : 0u;
     if ((int)M.m.refine_shift > bits - 8) M.m.refine_shift = (uint32_t)(bits - 8);
+    // Bit 6: residuals against the star's plane (header bit 9): level_code's predictor has
+    // kPredPlane, and a packet codes its plane bit.
+    M.m.plane_residuals = (kb & 0x40) ? 1u : 0u;
+    const uint32_t intra_pred = (uint32_t)(kb >> 2) % kPredCount | ((kb & 0x40) ? (uint32_t)kPredPlane : 0u);
     uint32_t inserted = 0;
     strata_status s;
     // Resumable decoding (format.h): the same segment on a copy, through the cursor functions
@@ -412,7 +417,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     if (kind == 0) {
       NullLevelOracle o;
-      s = level_code(cd, gd, o, M.m, st.intra, M.starts.data(), M.n_ranks, bits, (uint32_t)(kb >> 2) % kPredCount, &inserted);
+      s = level_code(cd, gd, o, M.m, st.intra, M.starts.data(), M.n_ranks, bits, intra_pred, &inserted);
     } else if (kind == 1) {
       NullInterOracle o;
       s = inter_level_code(cd, gd, o, M.m, st.inter, M.starts.data(), M.n_ranks, bits, M.runs.data(),
@@ -442,7 +447,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         FUZZ_CHECK(++calls <= 8ull * (R.m.vcap + R.m.tcap) * 256 + 1024);  // progress every call
         if (kind == 0) {
           NullLevelOracle o;
-          rs = level_code_k(rc, rg, o, R.m, rst.intra, R.starts.data(), R.n_ranks, bits, (uint32_t)(kb >> 2) % kPredCount, ik,
+          rs = level_code_k(rc, rg, o, R.m, rst.intra, R.starts.data(), R.n_ranks, bits, intra_pred, ik,
                             &budget);
         } else if (kind == 1) {
           NullInterOracle o;

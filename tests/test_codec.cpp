@@ -125,7 +125,7 @@ TEST_CASE("separate bit budgets (bits-coarse): the coarse levels on a finer grid
   CHECK((d.h.flags & STRATA_FLAG_REFINE_BITS));
   CHECK(d.h.position_bits == 12);
   CHECK(d.h.refine_bits == 10);
-  CHECK(d.h.version_minor == 2);
+  CHECK(d.h.version_minor == ((d.h.flags & STRATA_FLAG_PLANE_RESIDUALS) ? 4 : 2));
   // The vertices of the topology-preserving base (the last contraction level's) are within
   // half a 12-bit step; the layering levels' within half a 10-bit step plus half a 12-bit one
   // (the grid, then the coarser residual).

@@ -94,8 +94,11 @@ TEST_CASE("the header's length is its byte 6, and peek asks for exactly that", "
     const size_t hb = s[6];
     CHECK(hb >= strata::kMinHeaderBytes);
     CHECK(hb <= STRATA_HEADER_BYTES);
-    CHECK(s[4] == 2);  // version 2.0
-    CHECK(s[5] == 0);
+    strata::Header hd;
+    REQUIRE(strata::header_read(s.data(), s.size(), &hd) == STRATA_OK);
+    CHECK(s[4] == 2);  // version 2.0, or 2.4 with the plane residuals of level packets
+    CHECK(s[5] == ((hd.flags & strata::kFlagPlaneResiduals) ? 4 : 0));
+    CHECK(((hd.flags & strata::kFlagPlaneResiduals) != 0) == (hd.level_count > 1));
     for (size_t n = 0; n < hb; ++n) {
       INFO("prefix " << n);
       strata_header h;
@@ -121,7 +124,7 @@ TEST_CASE("the header's length is its byte 6, and peek asks for exactly that", "
   }
 }
 
-TEST_CASE("a later minor version may append header fields, 2.0 to 2.3 may not", "[framing]") {
+TEST_CASE("a later minor version may append header fields, 2.0 to 2.4 may not", "[framing]") {
   const std::vector<uint8_t> s = encode(progressive_mesh());
   strata::Header h;
   REQUIRE(strata::header_read(s.data(), s.size(), &h) == STRATA_OK);
@@ -140,17 +143,18 @@ TEST_CASE("a later minor version may append header fields, 2.0 to 2.3 may not", 
     reseal_header(f);
     return f;
   };
-  const testutil::Decoded later = decode(with_extra(4));
+  const testutil::Decoded later = decode(with_extra(5));
   REQUIRE(later.status == STRATA_OK);
-  CHECK(later.h.version_minor == 4);
+  CHECK(later.h.version_minor == 5);
   CHECK(later.indices == decode(s).indices);
   uint32_t levels = 0;
-  CHECK(stream(with_extra(4), 1, &levels) == STRATA_END);
+  CHECK(stream(with_extra(5), 1, &levels) == STRATA_END);
   CHECK(levels == h.level_count);
   CHECK(decode(with_extra(0)).status == STRATA_E_CORRUPT);
   CHECK(decode(with_extra(1)).status == STRATA_E_CORRUPT);  // 2.1's fields fill its header too
   CHECK(decode(with_extra(2)).status == STRATA_E_CORRUPT);  // and 2.2's
   CHECK(decode(with_extra(3)).status == STRATA_E_CORRUPT);  // and 2.3's
+  CHECK(decode(with_extra(4)).status == STRATA_E_CORRUPT);  // and 2.4's
 }
 
 TEST_CASE("packet headers: one type/flags byte, the shortest LEB128 length, a CRC", "[framing]") {

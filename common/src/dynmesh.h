@@ -26,6 +26,9 @@ struct DynMesh {
   // separate bit budgets, --bits below --bits-coarse); 0: every grid point. Whoever sets up
   // a mesh sets it (value-initialization gives 0).
   uint32_t refine_shift;
+  // Header bit 9 (kFlagPlaneResiduals): every level packet says whether its intra-layer rounds
+  // code positions against the tangent plane (levels.h, level_plane_code). Set like refine_shift.
+  uint32_t plane_residuals;
   // The level being decoded, for the geomorph marks of contraction survivors (contract.h;
   // read only with parent).
   uint32_t level;

@@ -12,7 +12,7 @@ constexpr uint8_t kVersionMajor = 2;
 // separate bit budgets (flag bit 7 and the refine_bits field), 2.3 normals coded at the finest
 // level (flag bit 8); the encoder
 // writes the oldest minor version that has what a stream uses, so older decoders read the rest.
-constexpr uint8_t kVersionMinor = 3;
+constexpr uint8_t kVersionMinor = 4;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
 constexpr size_t kHeaderPrefixBytes = 7;
@@ -60,6 +60,9 @@ constexpr uint32_t kFlagRefineBits = 128;
 // normals of its own geometry (attr_normal_previews), and the last level codes every vertex's
 // normal over the finest mesh. Only with kFlagNormals, never with kFlagWedges.
 constexpr uint32_t kFlagNormalsLast = 256;
+// 2.4: each level packet codes one more bit after its predictor: whether its intra-layer rounds
+// code each new vertex's position in the frame of its star's plane (levels.h).
+constexpr uint32_t kFlagPlaneResiduals = 512;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

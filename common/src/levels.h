@@ -74,7 +74,10 @@ enum LevelPredictor : uint32_t {
   kPredPara = 1,      // the parallelograms
   kPredParaFour = 2,  // mean of the parallelograms and the 4-point rule
   kPredParaUmb = 3,   // mean of the parallelograms and the neighbours
-  kPredCount = 4
+  kPredCount = 4,
+  // Or'ed in (header bit 9, the packet's plane bit): positions coded against the star's plane
+  // (level_plane_code).
+  kPredPlane = 4
 };
 
 // Multi-parallelogram prediction of a vertex v whose star is complete (every other vertex of
@@ -132,20 +135,117 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
 // steps of 2^shift grid units (m.refine_shift). The encoder rounds (want: the exact grid
 // position); with a shift the result is clamped to the grid, without one a position off the
 // grid is corrupt. *x: the position both sides keep; the coded residual returns for contexts.
+// off: a prediction of the residual itself (level_plane_code); what is coded is r - off, and
+// *coded returns that.
 template <class Coder, class M>
 static inline bool level_residual(Coder& g, M& md, int32_t pred, uint16_t want, uint32_t shift, int32_t maxq,
-                                  uint16_t* x, int32_t* coded) {
+                                  uint16_t* x, int32_t* coded, int32_t off = 0) {
   int32_t r = 0;
   if (Coder::kEnc) {
     const int32_t d = (int32_t)want - pred;
     r = shift ? (int32_t)floor_div(2 * (int64_t)d + ((int64_t)1 << shift), (int64_t)2 << shift) : d;
+    r -= off;
   }
   if (!g.s(md, r)) return false;
+  r += off;
   int64_t y = (int64_t)pred + (int64_t)r * ((int64_t)1 << shift);
   if (shift) y = y < 0 ? 0 : y > maxq ? maxq : y;
   else if (y < 0 || y > maxq) return false;
   *x = (uint16_t)y;
-  *coded = r;
+  *coded = r - off;
+  return true;
+}
+
+static inline int bit_length64(uint64_t x) { return x ? 64 - __builtin_clzll(x) : 0; }
+static inline uint64_t abs64(int64_t x) { return x < 0 ? 0 - (uint64_t)x : (uint64_t)x; }
+
+// The area vector of v's star about the point P: the sum of (a - P) x (b - P) over the star's
+// triangles (v, a, b) as wound. A triangle whose vector points against the first one's (a
+// non-orientable or inconsistently wound star) is turned around, so the sum still gives the
+// star's plane. Components stay below 2^43 (coordinates below 2^16, at most 2^8 triangles:
+// kMaxIntraFan on either side).
+static inline void star_normal(DynMesh& m, uint32_t v, const int32_t P[3], int64_t n[3]) {
+  int64_t s0 = 0, s1 = 0, s2 = 0, f0 = 0, f1 = 0, f2 = 0;
+  int have = 0;
+  uint64_t steps = 0;
+  for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) {
+    ++steps;
+    const uint32_t t = c / 3, j = c - 3 * t;
+    const uint32_t* tt = m.tri + 3 * (size_t)t;
+    const uint16_t* qa = m.q + 3 * (size_t)tt[(0x09u >> (2 * j)) & 3];
+    const uint16_t* qb = m.q + 3 * (size_t)tt[(0x12u >> (2 * j)) & 3];
+    const int64_t a0 = (int64_t)qa[0] - P[0], a1 = (int64_t)qa[1] - P[1], a2 = (int64_t)qa[2] - P[2];
+    const int64_t b0 = (int64_t)qb[0] - P[0], b1 = (int64_t)qb[1] - P[1], b2 = (int64_t)qb[2] - P[2];
+    int64_t x0 = a1 * b2 - a2 * b1, x1 = a2 * b0 - a0 * b2, x2 = a0 * b1 - a1 * b0;
+    // Signs are compared on the top 15 bits, so the dot product cannot overflow.
+    const uint64_t mx = abs64(x0) | abs64(x1) | abs64(x2);
+    if (mx == 0) continue;
+    const int sh = bit_length64(mx) > 15 ? bit_length64(mx) - 15 : 0;
+    const int64_t y0 = x0 / ((int64_t)1 << sh), y1 = x1 / ((int64_t)1 << sh), y2 = x2 / ((int64_t)1 << sh);
+    if (!have) {
+      f0 = y0;
+      f1 = y1;
+      f2 = y2;
+      have = 1;
+    } else if (f0 * y0 + f1 * y1 + f2 * y2 < 0) {
+      x0 = -x0;
+      x1 = -x1;
+      x2 = -x2;
+    }
+    s0 += x0;
+    s1 += x1;
+    s2 += x2;
+  }
+  m.work += steps;
+  n[0] = s0;
+  n[1] = s1;
+  n[2] = s2;
+}
+
+// A new vertex's three residuals in the frame of its star's plane (header bit 9, a level
+// packet's plane bit). The prediction misses mostly within the surface: across it, the error
+// is several times smaller. So the two axes the plane's normal leans on least are coded first
+// (contexts 0 and 1 of the axis slot), and the residual along the third, the normal's largest
+// component, is predicted from them by the plane through the prediction: r_d = -(n_i r_i +
+// n_j r_j) / n_d, rounded and clamped to the grid's range; the difference is coded (context 2).
+// Integer arithmetic throughout: the decoder inverts it exactly. A degenerate star (zero area
+// vector) codes the three axes in order. R: the models [slot][scale][previous magnitude].
+template <class Coder, class R>
+static inline bool level_plane_code(Coder& g, DynMesh& m, R (&res)[3][8][4], int scale, int* prev_mag, uint32_t v,
+                                    const int32_t pred[3], const uint16_t qv[3], int32_t maxq) {
+  int64_t n[3];
+  star_normal(m, v, pred, n);
+  const uint64_t mx = abs64(n[0]) | abs64(n[1]) | abs64(n[2]);
+  uint16_t* const x = m.q + 3 * (size_t)v;
+  int32_t r;
+  if (mx == 0) {
+    for (int k = 0; k < 3; ++k) {
+      if (!level_residual(g, res[k][scale][prev_mag[k]], pred[k], qv[k], m.refine_shift, maxq, &x[k], &r)) return false;
+      prev_mag[k] = lv_mag(r);
+    }
+    return true;
+  }
+  // At most 24 significant bits, so n_i r_i stays far inside 64 bits.
+  const int sh = bit_length64(mx) > 24 ? bit_length64(mx) - 24 : 0;
+  for (int k = 0; k < 3; ++k) n[k] /= ((int64_t)1 << sh);
+  const uint64_t n0 = abs64(n[0]), n1 = abs64(n[1]), n2 = abs64(n[2]);
+  const int d = n0 >= n1 ? (n0 >= n2 ? 0 : 2) : (n1 >= n2 ? 1 : 2);
+  const int i = d == 0 ? 1 : 0, j = d == 2 ? 1 : 2;
+  int32_t ri, rj;
+  if (!level_residual(g, res[0][scale][prev_mag[0]], pred[i], qv[i], m.refine_shift, maxq, &x[i], &ri)) return false;
+  prev_mag[0] = lv_mag(ri);
+  if (!level_residual(g, res[1][scale][prev_mag[1]], pred[j], qv[j], m.refine_shift, maxq, &x[j], &rj)) return false;
+  prev_mag[1] = lv_mag(rj);
+  int64_t num = -(n[i] * ri + n[j] * rj), den = n[d];  // den != 0: the largest component
+  if (den < 0) {
+    num = -num;
+    den = -den;
+  }
+  int64_t off = floor_div(2 * num + den, 2 * den);
+  off = off < -maxq ? -maxq : off > maxq ? maxq : off;
+  if (!level_residual(g, res[2][scale][prev_mag[2]], pred[d], qv[d], m.refine_shift, maxq, &x[d], &r, (int32_t)off))
+    return false;
+  prev_mag[2] = lv_mag(r);
   return true;
 }
 
@@ -174,6 +274,8 @@ strata_status level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md
   const int32_t maxq = (int32_t)((1u << bits) - 1);
   int* const prev_mag = k.prev_mag;
   const uint64_t max_steps = 2ull * m.vcap + n_contours;
+  const bool plane = (predictor & kPredPlane) != 0;
+  predictor &= ~kPredPlane;
   for (; k.ci < n_contours; ++k.ci) {
     if (!k.in_contour) {
       const uint32_t start = contour_starts[k.ci];
@@ -252,12 +354,16 @@ strata_status level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md
         scale = scale > 7 ? 7 : scale;
         uint16_t qv[3] = {0, 0, 0};
         if (Coder::kEnc) o.position(v, qv);
-        for (int k = 0; k < 3; ++k) {
-          int32_t r;
-          if (!level_residual(g, md.res[k][scale][prev_mag[k]], pred[k], qv[k], m.refine_shift, maxq,
-                              &m.q[3 * (size_t)v + k], &r))
-            return STRATA_E_CORRUPT;
-          prev_mag[k] = lv_mag(r);
+        if (plane) {
+          if (!level_plane_code(g, m, md.res, scale, prev_mag, v, pred, qv, maxq)) return STRATA_E_CORRUPT;
+        } else {
+          for (int k = 0; k < 3; ++k) {
+            int32_t r;
+            if (!level_residual(g, md.res[k][scale][prev_mag[k]], pred[k], qv[k], m.refine_shift, maxq,
+                                &m.q[3 * (size_t)v + k], &r))
+              return STRATA_E_CORRUPT;
+            prev_mag[k] = lv_mag(r);
+          }
         }
         before = v;
       } else {
@@ -461,6 +567,7 @@ struct LevelStateT {
   UintModelN<8> rounds;     // below kMaxRoundsPerLevel = 255 (values up to 254 fit)
   UintModelN<3> predictor;  // below kPredCount = 4 (values up to 6 fit)
   Prob kind;
+  Prob plane;  // header bit 9: the packet's intra-layer rounds code against the star's plane
   void init() { prob_fill(*this); }
 };
 // Good for every stream (the encoder's mirror keeps this one).
@@ -501,8 +608,14 @@ strata_status level_packet_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Sta
     uint32_t nr = Coder::kEnc ? o.rounds() - 1 : 0;
     if (!c.u(st.rounds, nr) || nr >= kMaxRoundsPerLevel) return STRATA_E_CORRUPT;
     // The intra-layer position predictor of this packet (two equiprobable bits).
-    uint32_t pred = Coder::kEnc ? o.predictor() : 0;
+    const uint32_t want = Coder::kEnc ? o.predictor() : 0;
+    uint32_t pred = want & ~kPredPlane;
     if (!c.u(st.predictor, pred) || pred >= kPredCount) return STRATA_E_CORRUPT;
+    if (m.plane_residuals) {
+      int plane = (want & kPredPlane) != 0;
+      c.b(st.plane, plane);
+      if (plane) pred |= kPredPlane;
+    }
     k.nr = nr;
     k.pred = pred;
     k.started = 1;

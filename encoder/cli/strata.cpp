@@ -32,7 +32,7 @@ int usage(FILE* f) {
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
                "                [--coarse-normals computed|coded]\n"
-               "                [--intra-predictor 0..3|auto] [--attribute-predictor 0..4|auto]\n"
+               "                [--intra-predictor 0..3|auto] [--plane-residuals auto|on|off] [--attribute-predictor 0..4|auto]\n"
                "                [--zstd] [--zstd-level N]\n"
                "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--chunk N] [--ascii]\n"
                "  strata info IN.strata [--json]\n"
@@ -74,6 +74,7 @@ struct Args {
   bool zstd = false;         // encode: the zstd entropy profile
   int zstd_level = 19;
   int intra_predictor = -1, attribute_predictor = -1;  // encode: -1 = auto
+  int plane_residuals = -1;                             // encode: -1 = auto, 0 off, 1 on
   bool paper_order = false;  // encode: --contraction-order paper
   bool topology_removal = false;  // encode: --removal-order topology
   double error_quantile = strata::EncodeOptions{}.error_quantile;
@@ -175,6 +176,11 @@ Args parse(int argc, char** argv) {
     else if (s == "--zstd") a.zstd = true;
     else if (s == "--zstd-level") { a.zstd = true; a.zstd_level = (int)parse_number(s, value(), 1, 22); }
     else if (s == "--intra-predictor") { const std::string v = value(); a.intra_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 3); }
+    else if (s == "--plane-residuals") {
+      const std::string v = value();
+      if (v != "auto" && v != "on" && v != "off") throw std::runtime_error("--plane-residuals takes auto, on or off, got '" + v + "'");
+      a.plane_residuals = v == "auto" ? -1 : v == "on" ? 1 : 0;
+    }
     else if (s == "--attribute-predictor") { const std::string v = value(); a.attribute_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 4); }
     else if (s == "--levels") a.render.levels = value();
     else if (s == "--size") parse_size(value(), &a.render.width, &a.render.height);
@@ -292,6 +298,7 @@ int cmd_encode(const Args& a) {
   opt.normal_bits = a.normal_bits;
   opt.uv_bits = a.uv_bits;
   opt.intra_predictor = a.intra_predictor;
+  opt.plane_residuals = a.plane_residuals;
   if (a.paper_order) opt.contraction_order = strata::EncodeOptions::ContractionOrder::paper;
   if (a.topology_removal) opt.removal_order = strata::EncodeOptions::RemovalOrder::topology;
   opt.error_quantile = a.error_quantile;

@@ -928,6 +928,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   // The layering levels code their vertices in steps of 2^shift: the mirror keeps what the
   // decoder will have (the later predictions start from it).
   lm.m.refine_shift = shift;
+  lm.m.plane_residuals = opt.plane_residuals != 0;  // header bit 9 (set below when levels exist)
   const uint32_t layering_first_vertex = lm.m.vcount;
   std::vector<std::vector<uint8_t>> level_packets;
   std::vector<std::vector<uint8_t>> level_conn_b, level_geom_b;  // their sections' byte forms
@@ -963,9 +964,11 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     std::vector<uint32_t> best_d2f;
     std::vector<double> best_starts;
     std::vector<uint8_t> best_c, best_g, best_cb, best_gb;
-    for (uint32_t pk = 0; pk < kPredCount; ++pk) {
+    for (uint32_t pw = 0; pw < 2 * kPredCount; ++pw) {
+      const uint32_t pk = pw % kPredCount, plane = pw / kPredCount;
       if (opt.intra_predictor >= 0 && pk != (uint32_t)opt.intra_predictor) continue;
-      po.pred = pk;
+      if (plane ? opt.plane_residuals == 0 : opt.plane_residuals == 1) continue;
+      po.pred = pk | (plane ? kPredPlane : 0);
       while (true) {
         LevelMesh trial = lm;  // the pass refines the mesh: retry from the same state
         std::vector<uint32_t> d2f = dec_to_fine;
@@ -1163,6 +1166,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                       : z                                                            ? 1
                                                                                      : 0;  // the oldest minor version that has what the stream uses
     h.flags = (contracted ? kFlagContraction : 0) | (attr ? attrs.flags : 0) | (z ? kFlagZstd : 0);
+    if (lm.m.plane_residuals && NL > 0) {  // every level packet codes its plane bit
+      h.flags |= kFlagPlaneResiduals;
+      h.version_minor = 4;
+    }
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;
     if (unpacked > 0xFFFFFFFFu) throw EncodeError("a packet's byte form exceeds 4 GiB: too large for the zstd profile");
     h.vertex_count = V;
@@ -1182,7 +1189,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     h.position_bits = (uint8_t)grid_bits;
     if (shift) {
       h.flags |= kFlagRefineBits;
-      h.version_minor = 2;
+      h.version_minor = std::max<uint8_t>(h.version_minor, 2);
     }
     h.refine_bits = (uint8_t)opt.position_bits;
     for (int k = 0; k < 3; ++k) h.position_min[k] = mn[k];

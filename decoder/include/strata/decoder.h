@@ -85,6 +85,10 @@ typedef struct strata_header {
  * (the area-weighted normal of each vertex's star, octahedral-quantized like a coded one),
  * so the coarse levels cost no normal bits. Never with STRATA_FLAG_WEDGES. */
 #define STRATA_FLAG_NORMALS_LAST 256u
+/* Plane residuals (format 2.4, the encoder's default): each level packet says whether its
+ * intra-layer rounds code a new vertex's position against the plane of its star, the residual
+ * along the normal's largest axis predicted from the two others. */
+#define STRATA_FLAG_PLANE_RESIDUALS 512u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */
