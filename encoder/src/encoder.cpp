@@ -964,10 +964,14 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     std::vector<uint32_t> best_d2f;
     std::vector<double> best_starts;
     std::vector<uint8_t> best_c, best_g, best_cb, best_gb;
+    // With plane residuals on auto, each predictor with them, then the best one without (the
+    // plane almost always wins: the other three are seldom worth their encode time).
+    uint32_t best_pk = kPredCount;
     for (uint32_t pw = 0; pw < 2 * kPredCount; ++pw) {
-      const uint32_t pk = pw % kPredCount, plane = pw / kPredCount;
+      const uint32_t pk = pw % kPredCount, plane = pw < kPredCount;
       if (opt.intra_predictor >= 0 && pk != (uint32_t)opt.intra_predictor) continue;
       if (plane ? opt.plane_residuals == 0 : opt.plane_residuals == 1) continue;
+      if (!plane && opt.plane_residuals < 0 && pk != best_pk) continue;
       po.pred = pk | (plane ? kPredPlane : 0);
       while (true) {
         LevelMesh trial = lm;  // the pass refines the mesh: retry from the same state
@@ -996,6 +1000,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
         po.round_start.push_back(cc.cost);
         if (nc + ng < best) {
           best = nc + ng;
+          if (plane) best_pk = pk;
           cbuf.resize(nc);
           gbuf.resize(ng);
           best_c = cbuf;
