@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <random>
@@ -287,4 +288,55 @@ TEST_CASE("output and workspace sizes are checked exactly", "[codec][robustness]
   std::vector<uint8_t> future = s;
   future[4] = 9;
   CHECK(decode(future).status == STRATA_E_VERSION);
+}
+
+TEST_CASE("plane residuals (format 2.4): on, off and auto give the same exact levels; they cost less on a surface", "[codec][plane]") {
+  // A sphere whose vertices are jittered along the surface and pushed back onto it: the
+  // predictions then miss within the surface, as on scanned meshes, not across it.
+  strata::Mesh jit = meshgen::sphere(40, 56);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.02, 0.02);
+  for (size_t v = 0; v < jit.positions.size() / 3; ++v) {
+    double p[3];
+    for (int k = 0; k < 3; ++k) p[k] = jit.positions[3 * v + k] + u(rng);
+    const double n = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    for (int k = 0; k < 3; ++k) jit.positions[3 * v + k] = (float)(p[k] / n);
+  }
+  struct Case {
+    const char* name;
+    strata::Mesh m;
+    int bits, coarse;
+    bool surface;  // the plane residuals must save 3%
+  };
+  const Case cases[] = {{"jittered sphere, 12 bits", jit, 12, 0, true},
+                        {"jittered sphere, 16 bits", jit, 16, 0, true},
+                        {"jittered sphere, 10 bits, --bits-coarse 12", jit, 10, 12, true},
+                        {"Moebius strip (stars wound both ways)", meshgen::moebius(80, 6), 12, 0, false},
+                        {"genus 3", meshgen::genus3(), 12, 0, false}};
+  for (const Case& c : cases) {
+    INFO(c.name);
+    std::vector<uint8_t> s[3];  // off, on, auto
+    Decoded d[3];
+    for (int mode = 0; mode < 3; ++mode) {
+      strata::EncodeOptions o;
+      o.position_bits = c.bits;
+      o.coarse_bits = c.coarse;
+      o.plane_residuals = mode == 2 ? -1 : mode;
+      s[mode] = testutil::check_round_trip(c.m, o);
+      d[mode] = decode(s[mode]);
+      REQUIRE(d[mode].status == STRATA_OK);
+      REQUIRE(d[mode].h.level_count > 1);
+      CHECK(((d[mode].h.flags & STRATA_FLAG_PLANE_RESIDUALS) != 0) == (mode != 0));
+      if (mode != 0) CHECK(d[mode].h.version_minor == 4);
+      else CHECK(d[mode].h.version_minor < 4);
+    }
+    // The same levels: the residuals are coded differently, the positions are the same.
+    for (int mode = 1; mode < 3; ++mode) {
+      CHECK(d[mode].indices == d[0].indices);
+      CHECK(d[mode].q == d[0].q);
+    }
+    // Auto tries every packet the forced mode writes, and keeps the smallest.
+    CHECK(s[2].size() <= s[1].size());
+    if (c.surface) CHECK(s[1].size() * 100 < s[0].size() * 97);
+  }
 }

@@ -83,11 +83,13 @@ enum LevelPredictor : uint32_t {
 // Multi-parallelogram prediction of a vertex v whose star is complete (every other vertex of
 // the star is decoded): the mean of a + b - c over the triangles (v, a, b) of the star and the
 // triangles (a, b, c) across their outer edges. Returns how many parallelograms were found.
-// Also sums the star's corners' next vertices into usum (*nu of them: the neighbour mean), in
-// the same walk.
-static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3], int64_t usum[3], uint32_t* nu) {
+// Also sums the star's corners' next vertices into usum (*nu of them: the neighbour mean), and
+// for the star's plane (level_plane_code) a x b into sx and a - b into sd, in the same walk.
+static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3], int64_t usum[3], uint32_t* nu,
+                                           int64_t sx[3], int64_t sd[3]) {
   uint32_t n = 0, cnt = 0;
   int64_t s0 = 0, s1 = 0, s2 = 0, u0 = 0, u1 = 0, u2 = 0;
+  int64_t x0 = 0, x1 = 0, x2 = 0, d0 = 0, d1 = 0, d2 = 0;
   uint64_t steps = 0;
   for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) {
     ++steps;
@@ -95,10 +97,20 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
     const uint32_t* tt = m.tri + 3 * (size_t)t;
     const uint32_t a = tt[(0x09u >> (2 * j)) & 3], b = tt[(0x12u >> (2 * j)) & 3];  // (j + 1) % 3, (j + 2) % 3
     const uint16_t* qa = m.q + 3 * (size_t)a;
+    const uint16_t* qb = m.q + 3 * (size_t)b;
     u0 += qa[0];
     u1 += qa[1];
     u2 += qa[2];
     ++cnt;
+    {
+      const int64_t a0 = qa[0], a1 = qa[1], a2 = qa[2], b0 = qb[0], b1 = qb[1], b2 = qb[2];
+      x0 += a1 * b2 - a2 * b1;
+      x1 += a2 * b0 - a0 * b2;
+      x2 += a0 * b1 - a1 * b0;
+      d0 += a0 - b0;
+      d1 += a1 - b1;
+      d2 += a2 - b2;
+    }
     // The first triangle other than t on (a, b) in a's corner list (dm_edge_others' first
     // one; the count is not needed).
     uint32_t s = kNone;
@@ -114,7 +126,7 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
     if (s == kNone) continue;
     const uint32_t z = tri_third(m.tri + 3 * (size_t)s, a, b);
     if (z == kNone || z == v) continue;
-    const uint16_t *qb = m.q + 3 * (size_t)b, *qz = m.q + 3 * (size_t)z;
+    const uint16_t* qz = m.q + 3 * (size_t)z;
     s0 += (int64_t)qa[0] + qb[0] - qz[0];
     s1 += (int64_t)qa[1] + qb[1] - qz[1];
     s2 += (int64_t)qa[2] + qb[2] - qz[2];
@@ -128,6 +140,12 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
   usum[1] = u1;
   usum[2] = u2;
   *nu = cnt;
+  sx[0] = x0;
+  sx[1] = x1;
+  sx[2] = x2;
+  sd[0] = d0;
+  sd[1] = d1;
+  sd[2] = d2;
   return n;
 }
 
@@ -158,63 +176,26 @@ static inline bool level_residual(Coder& g, M& md, int32_t pred, uint16_t want, 
 
 static inline int bit_length64(uint64_t x) { return x ? 64 - __builtin_clzll(x) : 0; }
 static inline uint64_t abs64(int64_t x) { return x < 0 ? 0 - (uint64_t)x : (uint64_t)x; }
-
-// The area vector of v's star about the point P: the sum of (a - P) x (b - P) over the star's
-// triangles (v, a, b) as wound. A triangle whose vector points against the first one's (a
-// non-orientable or inconsistently wound star) is turned around, so the sum still gives the
-// star's plane. Components stay below 2^43 (coordinates below 2^16, at most 2^8 triangles:
-// kMaxIntraFan on either side).
-static inline void star_normal(DynMesh& m, uint32_t v, const int32_t P[3], int64_t n[3]) {
-  int64_t s0 = 0, s1 = 0, s2 = 0, f0 = 0, f1 = 0, f2 = 0;
-  int have = 0;
-  uint64_t steps = 0;
-  for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) {
-    ++steps;
-    const uint32_t t = c / 3, j = c - 3 * t;
-    const uint32_t* tt = m.tri + 3 * (size_t)t;
-    const uint16_t* qa = m.q + 3 * (size_t)tt[(0x09u >> (2 * j)) & 3];
-    const uint16_t* qb = m.q + 3 * (size_t)tt[(0x12u >> (2 * j)) & 3];
-    const int64_t a0 = (int64_t)qa[0] - P[0], a1 = (int64_t)qa[1] - P[1], a2 = (int64_t)qa[2] - P[2];
-    const int64_t b0 = (int64_t)qb[0] - P[0], b1 = (int64_t)qb[1] - P[1], b2 = (int64_t)qb[2] - P[2];
-    int64_t x0 = a1 * b2 - a2 * b1, x1 = a2 * b0 - a0 * b2, x2 = a0 * b1 - a1 * b0;
-    // Signs are compared on the top 15 bits, so the dot product cannot overflow.
-    const uint64_t mx = abs64(x0) | abs64(x1) | abs64(x2);
-    if (mx == 0) continue;
-    const int sh = bit_length64(mx) > 15 ? bit_length64(mx) - 15 : 0;
-    const int64_t y0 = x0 / ((int64_t)1 << sh), y1 = x1 / ((int64_t)1 << sh), y2 = x2 / ((int64_t)1 << sh);
-    if (!have) {
-      f0 = y0;
-      f1 = y1;
-      f2 = y2;
-      have = 1;
-    } else if (f0 * y0 + f1 * y1 + f2 * y2 < 0) {
-      x0 = -x0;
-      x1 = -x1;
-      x2 = -x2;
-    }
-    s0 += x0;
-    s1 += x1;
-    s2 += x2;
-  }
-  m.work += steps;
-  n[0] = s0;
-  n[1] = s1;
-  n[2] = s2;
-}
+// floor(x / 2^s) without shifting a negative number (implementation-defined before C++20).
+static inline int64_t floor_shift(int64_t x, int s) { return x >= 0 ? x >> s : ~((~x) >> s); }
 
 // A new vertex's three residuals in the frame of its star's plane (header bit 9, a level
 // packet's plane bit). The prediction misses mostly within the surface: across it, the error
-// is several times smaller. So the two axes the plane's normal leans on least are coded first
-// (contexts 0 and 1 of the axis slot), and the residual along the third, the normal's largest
-// component, is predicted from them by the plane through the prediction: r_d = -(n_i r_i +
-// n_j r_j) / n_d, rounded and clamped to the grid's range; the difference is coded (context 2).
-// Integer arithmetic throughout: the decoder inverts it exactly. A degenerate star (zero area
-// vector) codes the three axes in order. R: the models [slot][scale][previous magnitude].
+// is several times smaller. The plane's normal n is the star's area vector about the
+// prediction p, the sum of (a - p) x (b - p) over its triangles (v, a, b) as wound, which is
+// sx + p x sd with sx = sum a x b and sd = sum (a - b) (level_parallelogram; components below
+// 2^42: coordinates below 2^16, at most 2 * kMaxIntraFan + 1 triangles). The two axes n leans
+// on least are coded first (contexts 0 and 1 of the axis slot), and the residual along the
+// third, n's largest component, is predicted from them by the plane through the prediction:
+// r_d = -(n_i r_i + n_j r_j) / n_d, rounded and clamped to the grid's range; the difference is
+// coded (context 2). Integer arithmetic throughout: the decoder inverts it exactly. A zero n
+// codes the three axes in order. R: the models [slot][scale][previous magnitude].
 template <class Coder, class R>
 static inline bool level_plane_code(Coder& g, DynMesh& m, R (&res)[3][8][4], int scale, int* prev_mag, uint32_t v,
-                                    const int32_t pred[3], const uint16_t qv[3], int32_t maxq) {
-  int64_t n[3];
-  star_normal(m, v, pred, n);
+                                    const int32_t pred[3], const uint16_t qv[3], int32_t maxq, const int64_t sx[3],
+                                    const int64_t sd[3]) {
+  const int64_t p0 = pred[0], p1 = pred[1], p2 = pred[2];
+  int64_t n[3] = {sx[0] + p1 * sd[2] - p2 * sd[1], sx[1] + p2 * sd[0] - p0 * sd[2], sx[2] + p0 * sd[1] - p1 * sd[0]};
   const uint64_t mx = abs64(n[0]) | abs64(n[1]) | abs64(n[2]);
   uint16_t* const x = m.q + 3 * (size_t)v;
   int32_t r;
@@ -227,7 +208,7 @@ static inline bool level_plane_code(Coder& g, DynMesh& m, R (&res)[3][8][4], int
   }
   // At most 24 significant bits, so n_i r_i stays far inside 64 bits.
   const int sh = bit_length64(mx) > 24 ? bit_length64(mx) - 24 : 0;
-  for (int k = 0; k < 3; ++k) n[k] /= ((int64_t)1 << sh);
+  for (int k = 0; k < 3; ++k) n[k] = floor_shift(n[k], sh);
   const uint64_t n0 = abs64(n[0]), n1 = abs64(n[1]), n2 = abs64(n[2]);
   const int d = n0 >= n1 ? (n0 >= n2 ? 0 : 2) : (n1 >= n2 ? 1 : 2);
   const int i = d == 0 ? 1 : 0, j = d == 2 ? 1 : 2;
@@ -324,10 +305,11 @@ strata_status level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md
         int32_t pred[3];
         const uint32_t after = w == start ? kNone : m.cnext[w];
         level_predict(m, before, u, w, after, maxq, pred);
+        int64_t sx[3], sd[3];  // for the plane (level_plane_code)
         {
           int64_t ps[3], us[3];
           uint32_t nu = 0;
-          const uint32_t np2 = level_parallelogram(m, v, ps, us, &nu);
+          const uint32_t np2 = level_parallelogram(m, v, ps, us, &nu, sx, sd);
           if (np2) {
             for (int k = 0; k < 3; ++k) {
               int64_t para = floor_div(2 * ps[k] + np2, 2 * (int64_t)np2);
@@ -355,7 +337,7 @@ strata_status level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md
         uint16_t qv[3] = {0, 0, 0};
         if (Coder::kEnc) o.position(v, qv);
         if (plane) {
-          if (!level_plane_code(g, m, md.res, scale, prev_mag, v, pred, qv, maxq)) return STRATA_E_CORRUPT;
+          if (!level_plane_code(g, m, md.res, scale, prev_mag, v, pred, qv, maxq, sx, sd)) return STRATA_E_CORRUPT;
         } else {
           for (int k = 0; k < 3; ++k) {
             int32_t r;

@@ -972,7 +972,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       if (opt.intra_predictor >= 0 && pk != (uint32_t)opt.intra_predictor) continue;
       if (plane ? opt.plane_residuals == 0 : opt.plane_residuals == 1) continue;
       if (!plane && opt.plane_residuals < 0 && pk != best_pk) continue;
-      po.pred = pk | (plane ? kPredPlane : 0);
+      po.pred = pk | (plane ? (uint32_t)kPredPlane : 0u);
       while (true) {
         LevelMesh trial = lm;  // the pass refines the mesh: retry from the same state
         std::vector<uint32_t> d2f = dec_to_fine;
