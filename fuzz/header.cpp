@@ -121,8 +121,10 @@ bool reference_accepts(const uint8_t* d) {
   // Bits 1..4: colors, their alpha (only with colors), normals, uvs. Bit 5: the zstd profile,
   // which a decoder built without zstd refuses (E_UNSUPPORTED).
   const bool contracted = (flags & 1) != 0;
-  // Bit 9: plane residuals (2.4), no fields, no rule.
-  if (flags > 1023 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
+  // Bit 9: plane residuals (2.4), no fields, no rule. Bit 10: vertex placement (2.4), only
+  // with bit 0.
+  if ((flags & 1024) && !(flags & 1)) return false;
+  if (flags > 2047 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
   // Bit 8 (2.3): normals coded at the finest level; only with normals (bit 3), never with seams.
   if ((flags & 256) && (!(flags & 8) || (flags & 64))) return false;
   if ((flags & 128) && (RB < 8 || RB >= bits)) return false;
@@ -182,7 +184,7 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
 }
 
 void check_accepted(const strata_header& h) {
-  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 1023 && h.level_count >= 1 &&
+  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 2047 && h.level_count >= 1 &&
              h.packet_count == h.level_count + 1 +
                                    ((h.flags & STRATA_FLAG_CONTRACTION) && h.contraction_levels + 1 < h.level_count));
   FUZZ_CHECK(h.vertex_count >= 3 && h.vertex_count <= kMaxCount);

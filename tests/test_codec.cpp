@@ -126,7 +126,7 @@ TEST_CASE("separate bit budgets (bits-coarse): the coarse levels on a finer grid
   CHECK((d.h.flags & STRATA_FLAG_REFINE_BITS));
   CHECK(d.h.position_bits == 12);
   CHECK(d.h.refine_bits == 10);
-  CHECK(d.h.version_minor == ((d.h.flags & STRATA_FLAG_PLANE_RESIDUALS) ? 4 : 2));
+  CHECK(d.h.version_minor == ((d.h.flags & (STRATA_FLAG_PLANE_RESIDUALS | STRATA_FLAG_VERTEX_PLACEMENT)) ? 4 : 2));
   // The vertices of the topology-preserving base (the last contraction level's) are within
   // half a 12-bit step; the layering levels' within half a 10-bit step plus half a 12-bit one
   // (the grid, then the coarser residual).
@@ -322,13 +322,17 @@ TEST_CASE("plane residuals (format 2.4): on, off and auto give the same exact le
       o.position_bits = c.bits;
       o.coarse_bits = c.coarse;
       o.plane_residuals = mode == 2 ? -1 : mode;
-      s[mode] = testutil::check_round_trip(c.m, o);
+      // One predictor: with --bits-coarse the positions depend on it (rounded to the coarse
+      // step around the prediction), and auto may pick another one per mode.
+      o.intra_predictor = 0;
+      // (check_round_trip's bound is the grid's half step; --bits-coarse has its own test)
+      s[mode] = c.coarse ? strata::encode(c.m, o) : testutil::check_round_trip(c.m, o);
       d[mode] = decode(s[mode]);
       REQUIRE(d[mode].status == STRATA_OK);
       REQUIRE(d[mode].h.level_count > 1);
       CHECK(((d[mode].h.flags & STRATA_FLAG_PLANE_RESIDUALS) != 0) == (mode != 0));
       if (mode != 0) CHECK(d[mode].h.version_minor == 4);
-      else CHECK(d[mode].h.version_minor < 4);
+      else CHECK((d[mode].h.version_minor == 4) == ((d[mode].h.flags & STRATA_FLAG_VERTEX_PLACEMENT) != 0));
     }
     // The same levels: the residuals are coded differently, the positions are the same.
     for (int mode = 1; mode < 3; ++mode) {

@@ -5,6 +5,8 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
+#include <set>
 #include <vector>
 
 #include "contract.h"
@@ -185,89 +187,101 @@ struct SmallMesh {
 }  // namespace
 
 TEST_CASE("contraction: the inverse rebuilds a hole, type II/III triangles and isolated vertices", "[contraction]") {
-  // Coarse mesh: survivor 0 with a fan of three triangles over 1, 2, 3; vertex 4 elsewhere.
-  const std::vector<uint32_t> coarse = {0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 4};
-  HandOracle o;
-  o.rec.exists = 1;
-  o.rec.s = 0;
-  o.rec.hole = 1;
-  o.rec.n3 = 1;
-  o.rec.t3_orient = o.t3;
-  o.rec.n_iso = 1;
-  o.rec.n2 = 3;
-  const uint16_t pos[3][3] = {{90, 100, 110}, {120, 80, 95}, {85, 125, 100}};
-  for (int j = 0; j < 3; ++j)
-    for (int k = 0; k < 3; ++k) o.rec.pos[j][k] = pos[j][k];
-  o.rec.iso_pos = o.iso_pos;
-  // New vertices: v1 = 5, v2 = 6, isolated = 7. Type II: (0, 5, x = slot 1 of 0's list),
-  // (6, 5, 7) reversed on edge (v1, v2) with the isolated vertex, (6, 0, 4) on edge (v2, s)
-  // with any vertex.
-  o.t2 = {{0, 1, 0, 0}, {1, 0, 1, 1}, {2, 4, 2, 0}};
-  o.t1_by_slot = {0, 1, 2, 0};  // slot 0 stays at 0, slot 1 goes to v1, slot 2 to v2
-  SmallMesh enc(8, 12, coarse, 5), dec(8, 12, coarse, 5);
-  for (int k = 0; k < 3; ++k) enc.q[k] = dec.q[k] = (uint16_t)((pos[0][k] + pos[1][k] + pos[2][k] + 1) / 3);
-  // The slot the type II record names: the second "other vertex" in 0's corner list.
-  uint32_t slot_x;
-  {
-    const uint32_t c = enc.m.vfirst[0], t = c / 3, j = c % 3;
-    slot_x = enc.tri[3 * t + (j + 2) % 3];
-  }
-  std::vector<uint8_t> cb(256), gb(256);
-  strata::ConnEncCoder cc, gc;
-  cc.rc.init(cb.data(), cb.size());
-  gc.rc.init(gb.data(), gb.size());
-  strata::ContractModels me;
-  me.init();
-  REQUIRE(strata::contract_level_code(cc, gc, o, enc.m, me, 12, nullptr) == STRATA_OK);
-  cb.resize(cc.rc.finish());
-  gb.resize(gc.rc.finish());
-  strata::ConnDecCoder cd, gd;
-  cd.rc.init(cb.data(), cb.size());
-  gd.rc.init(gb.data(), gb.size());
-  strata::ContractModels md;
-  md.init();
-  strata::NullContractOracle none;
-  uint32_t first_changed = 8;
-  REQUIRE(strata::contract_level_code(cd, gd, none, dec.m, md, 12, &first_changed) == STRATA_OK);
-  CHECK(first_changed == 0);
-  CHECK(dec.m.vcount == 8);
-  CHECK(dec.sorted() == enc.sorted());
-  CHECK(dec.q == enc.q);
-  // Expected: the hole stays open (no (0, 5, 6)), its type III copy reversed (0, 6, 5).
-  std::vector<std::array<uint32_t, 3>> want;
-  auto add = [&](uint32_t a, uint32_t b, uint32_t c) { want.push_back(testutil::canonical(a, b, c)); };
-  add(0, 6, 5);
-  add(0, 5, slot_x);
-  add(6, 5, 7);
-  add(6, 0, 4);
-  add(1, 3, 4);
-  // Type I: slot 0 keeps 0, slot 1 meets v1 = 5, slot 2 meets v2 = 6 (slots in the coarse order).
-  {
-    const uint32_t tris[3][3] = {{0, 1, 2}, {0, 2, 3}, {0, 3, 1}};
-    for (uint32_t t = 0; t < 3; ++t) {
-      const uint32_t to = o.t1_by_slot[t] == 0 ? 0 : o.t1_by_slot[t] == 1 ? 5 : 6;
-      add(to, tris[t][1], tris[t][2]);
+  // Without vertex placement (the barycentre), and with it at each of t's three vertices.
+  for (int variant = 0; variant < 4; ++variant) {
+    const uint32_t placement = variant > 0, at = variant > 0 ? (uint32_t)variant - 1 : 0;
+    INFO("vertex placement " << placement << ", at " << at);
+    // Coarse mesh: survivor 0 with a fan of three triangles over 1, 2, 3; vertex 4 elsewhere.
+    const std::vector<uint32_t> coarse = {0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 4};
+    HandOracle o;
+    o.rec.exists = 1;
+    o.rec.s = 0;
+    o.rec.hole = 1;
+    o.rec.n3 = 1;
+    o.rec.t3_orient = o.t3;
+    o.rec.n_iso = 1;
+    o.rec.n2 = 3;
+    o.rec.at = at;
+    const uint16_t pos[3][3] = {{90, 100, 110}, {120, 80, 95}, {85, 125, 100}};
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) o.rec.pos[j][k] = pos[j][k];
+    o.rec.iso_pos = o.iso_pos;
+    // New vertices: v1 = 5, v2 = 6, isolated = 7. Type II: (0, 5, x = slot 1 of 0's list),
+    // (6, 5, 7) reversed on edge (v1, v2) with the isolated vertex, (6, 0, 4) on edge (v2, s)
+    // with any vertex.
+    o.t2 = {{0, 1, 0, 0}, {1, 0, 1, 1}, {2, 4, 2, 0}};
+    o.t1_by_slot = {0, 1, 2, 0};  // slot 0 stays at 0, slot 1 goes to v1, slot 2 to v2
+    SmallMesh enc(8, 12, coarse, 5), dec(8, 12, coarse, 5);
+    // The survivor's coarse position: the barycentre, or with vertex placement t's vertex `at`.
+    enc.m.vertex_placement = dec.m.vertex_placement = placement;
+    for (int k = 0; k < 3; ++k)
+      enc.q[k] = dec.q[k] = placement ? pos[at][k] : (uint16_t)((pos[0][k] + pos[1][k] + pos[2][k] + 1) / 3);
+    // The slot the type II record names: the second "other vertex" in 0's corner list.
+    uint32_t slot_x;
+    {
+      const uint32_t c = enc.m.vfirst[0], t = c / 3, j = c % 3;
+      slot_x = enc.tri[3 * t + (j + 2) % 3];
     }
+    const uint16_t enc0[3] = {enc.q[0], enc.q[1], enc.q[2]};
+    std::vector<uint8_t> cb(256), gb(256);
+    strata::ConnEncCoder cc, gc;
+    cc.rc.init(cb.data(), cb.size());
+    gc.rc.init(gb.data(), gb.size());
+    strata::ContractModels me;
+    me.init();
+    REQUIRE(strata::contract_level_code(cc, gc, o, enc.m, me, 12, nullptr) == STRATA_OK);
+    cb.resize(cc.rc.finish());
+    gb.resize(gc.rc.finish());
+    strata::ConnDecCoder cd, gd;
+    cd.rc.init(cb.data(), cb.size());
+    gd.rc.init(gb.data(), gb.size());
+    strata::ContractModels md;
+    md.init();
+    strata::NullContractOracle none;
+    uint32_t first_changed = 8;
+    REQUIRE(strata::contract_level_code(cd, gd, none, dec.m, md, 12, &first_changed) == STRATA_OK);
+    CHECK(first_changed == 0);
+    CHECK(dec.m.vcount == 8);
+    CHECK(dec.sorted() == enc.sorted());
+    CHECK(dec.q == enc.q);
+    // Expected: the hole stays open (no (0, 5, 6)), its type III copy reversed (0, 6, 5).
+    std::vector<std::array<uint32_t, 3>> want;
+    auto add = [&](uint32_t a, uint32_t b, uint32_t c) { want.push_back(testutil::canonical(a, b, c)); };
+    add(0, 6, 5);
+    add(0, 5, slot_x);
+    add(6, 5, 7);
+    add(6, 0, 4);
+    add(1, 3, 4);
+    // Type I: slot 0 keeps 0, slot 1 meets v1 = 5, slot 2 meets v2 = 6 (slots in the coarse order).
+    {
+      const uint32_t tris[3][3] = {{0, 1, 2}, {0, 2, 3}, {0, 3, 1}};
+      for (uint32_t t = 0; t < 3; ++t) {
+        const uint32_t to = o.t1_by_slot[t] == 0 ? 0 : o.t1_by_slot[t] == 1 ? 5 : 6;
+        add(to, tris[t][1], tris[t][2]);
+      }
+    }
+    std::sort(want.begin(), want.end());
+    CHECK(dec.sorted() == want);
+    // Positions: the partners and the isolated vertex as recorded, the survivor recovered from the
+    // barycentre (or, with vertex placement, the one at p taken from it).
+    for (int k = 0; k < 3; ++k) {
+      CHECK(dec.q[k] == pos[0][k]);
+      CHECK(dec.q[3 * 5 + k] == pos[1][k]);
+      CHECK(dec.q[3 * 6 + k] == pos[2][k]);
+      CHECK(dec.q[3 * 7 + k] == o.iso_pos[k]);
+    }
+    // A truncated record is refused, never read past.
+    strata::ConnDecCoder cd2, gd2;
+    cd2.rc.init(cb.data(), cb.size() / 2);
+    gd2.rc.init(gb.data(), gb.size());
+    SmallMesh dec2(8, 12, coarse, 5);
+    dec2.m.vertex_placement = placement;
+    for (int k = 0; k < 3; ++k) dec2.q[k] = enc0[k];
+    strata::ContractModels md2;
+    md2.init();
+    strata_status s2 = strata::contract_level_code(cd2, gd2, none, dec2.m, md2, 12, nullptr);
+    CHECK((s2 != STRATA_OK || cd2.rc.overran() || dec2.sorted() != want));
   }
-  std::sort(want.begin(), want.end());
-  CHECK(dec.sorted() == want);
-  // Positions: the partners and the isolated vertex as recorded, the survivor recovered from the
-  // barycentre.
-  for (int k = 0; k < 3; ++k) {
-    CHECK(dec.q[k] == pos[0][k]);
-    CHECK(dec.q[3 * 5 + k] == pos[1][k]);
-    CHECK(dec.q[3 * 6 + k] == pos[2][k]);
-    CHECK(dec.q[3 * 7 + k] == o.iso_pos[k]);
-  }
-  // A truncated record is refused, never read past.
-  strata::ConnDecCoder cd2, gd2;
-  cd2.rc.init(cb.data(), cb.size() / 2);
-  gd2.rc.init(gb.data(), gb.size());
-  SmallMesh dec2(8, 12, coarse, 5);
-  strata::ContractModels md2;
-  md2.init();
-  strata_status s2 = strata::contract_level_code(cd2, gd2, none, dec2.m, md2, 12, nullptr);
-  CHECK((s2 != STRATA_OK || cd2.rc.overran() || dec2.sorted() != want));
 }
 
 TEST_CASE("contraction: topology-keeping contractions come first", "[contraction]") {
@@ -298,4 +312,33 @@ TEST_CASE("contraction order: the paper's and the quadric order both round-trip"
   CHECK(sq.base_triangles <= 32);
   CHECK(sp.base_triangles <= 32);
   CHECK(a != b);  // the orders differ, so the streams do
+}
+
+TEST_CASE("contraction placement: survivors at a vertex keep input positions on every level; centroids do not", "[contraction]") {
+  strata::Mesh m = meshgen::genus3();
+  meshgen::append(m, meshgen::sphere(24, 32), 10, 0, 0);
+  for (int placement = 0; placement < 2; ++placement) {
+    INFO((placement ? "centroid" : "vertex"));
+    strata::EncodeOptions o;
+    o.contraction_placement = placement ? strata::EncodeOptions::ContractionPlacement::centroid
+                                        : strata::EncodeOptions::ContractionPlacement::vertex;
+    strata::EncodeStats st;
+    const std::vector<uint8_t> s = testutil::check_round_trip(m, o, &st);
+    REQUIRE(st.contraction_levels > 0);
+    const testutil::Decoded fin = testutil::decode(s);
+    REQUIRE(fin.status == STRATA_OK);
+    CHECK(((fin.h.flags & STRATA_FLAG_VERTEX_PLACEMENT) != 0) == (placement == 0));
+    std::set<std::array<uint16_t, 3>> input;
+    for (size_t v = 0; v < fin.q.size() / 3; ++v) input.insert({fin.q[3 * v], fin.q[3 * v + 1], fin.q[3 * v + 2]});
+    size_t off_input = 0, seen = 0;
+    for (uint32_t level = 0; level <= st.contraction_levels; ++level) {
+      const testutil::Decoded d = testutil::decode(s, s.size(), level);
+      REQUIRE(d.status == STRATA_OK);
+      for (size_t v = 0; v < d.q.size() / 3; ++v, ++seen)
+        off_input += !input.count({d.q[3 * v], d.q[3 * v + 1], d.q[3 * v + 2]});
+    }
+    INFO(off_input << " of " << seen << " coarse vertices are not at an input position");
+    if (placement == 0) CHECK(off_input == 0);
+    else CHECK(off_input > seen / 4);
+  }
 }

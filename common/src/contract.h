@@ -24,6 +24,10 @@
 // holds the remainder (v0 + v1 + v2) - 3p in {-1, 0, 1}, the partners v1, v2 relative to p,
 // and the isolated vertices relative to p; v0 follows. A survivor that was isolated has p
 // coded relative to the grid's centre.
+// With vertex placement (header bit 10, DynMesh::vertex_placement) p is instead one of the
+// three: the record holds which one (at: 0 v0, 1 v1, 2 v2), then the other two relative to p
+// in the order v0, v1, v2, then the isolated vertices; no remainder. The coarse levels then
+// keep input positions, on the surface, where a centroid cuts inside it.
 //
 // The partners take the indices vcount and vcount + 1; t is wound (s, v1, v2).
 #pragma once
@@ -36,6 +40,7 @@ struct ContractModels {
   UintModel n3, n_iso, n2, x_slot, x_iso;
   UintModelN<2> x_class, edge;  // 0, 1 or 2: longer prefixes (values above 2) are refused
   ResidualModel res[3][4], p_res[3];
+  UintModelN<2> at;  // vertex placement: which of t's vertices sits at p (0..2)
   void init() { prob_fill(*this); }
 };
 
@@ -49,6 +54,7 @@ struct ContractRecord {
   uint32_t n_iso;
   uint32_t n2;
   uint16_t pos[3][3];  // v0 (s's true position), v1, v2
+  uint32_t at;         // vertex placement: which of them s's coarse position is
   const uint16_t* iso_pos;  // 3 * n_iso
 };
 
@@ -146,7 +152,10 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
         if (exists) {
           p[k] = m.q[3 * (size_t)s + k];
         } else {
-          int32_t d = Coder::kEnc ? (int32_t)((int64_t)(r.pos[0][k] + r.pos[1][k] + r.pos[2][k] + 1) / 3) - (maxq + 1) / 2 : 0;
+          const int32_t want = !Coder::kEnc ? 0
+                               : m.vertex_placement ? (int32_t)r.pos[r.at < 3 ? r.at : 0][k]
+                                                    : (int32_t)((int64_t)(r.pos[0][k] + r.pos[1][k] + r.pos[2][k] + 1) / 3);
+          int32_t d = Coder::kEnc ? want - (maxq + 1) / 2 : 0;
           if (!g.s(md.p_res[k], d)) return STRATA_E_CORRUPT;
           const int64_t x = (int64_t)(maxq + 1) / 2 + d;
           if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
@@ -160,7 +169,39 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
         m.parent[2 * (size_t)s] = kMovedMark | (m.level & 0x7FFFu) << 16 | m.q[3 * (size_t)s + 2];
         m.parent[2 * (size_t)s + 1] = (uint32_t)m.q[3 * (size_t)s] | (uint32_t)m.q[3 * (size_t)s + 1] << 16;
       }
-      for (int k = 0; k < 3; ++k) {
+      // The isolated vertices' axis k, relative to p.
+      auto iso_axis = [&](int k) {
+        for (uint32_t j = 0; j < n_iso; ++j) {
+          int32_t d = Coder::kEnc ? (int32_t)r.iso_pos[3 * (size_t)j + k] - p[k] : 0;
+          if (!g.s(md.res[k][3], d)) return false;
+          const int64_t x = (int64_t)p[k] + d;
+          if (x < 0 || x > maxq) return false;
+          m.q[3 * (size_t)(iso0 + j) + k] = (uint16_t)x;
+        }
+        return true;
+      };
+      if (m.vertex_placement) {
+        uint32_t at = Coder::kEnc ? r.at : 0;
+        if (!g.u(md.at, at) || at > 2) return STRATA_E_CORRUPT;
+        const uint32_t ids[3] = {s, v1, v2};
+        for (uint32_t j = 0; j < 3; ++j) {
+          if (j == at) {
+            for (int k = 0; k < 3; ++k) m.q[3 * (size_t)ids[j] + k] = (uint16_t)p[k];
+            continue;
+          }
+          // (Tried: against the plane of s's coarse star, as level_plane_code does; 1-2% more
+          // contraction bytes on most of the corpus: coarse stars are poor planes.)
+          for (int k = 0; k < 3; ++k) {
+            int32_t d = Coder::kEnc ? (int32_t)r.pos[j][k] - p[k] : 0;
+            if (!g.s(md.res[k][prev_mag[k]], d)) return STRATA_E_CORRUPT;
+            prev_mag[k] = lv_mag(d);
+            const int64_t x = (int64_t)p[k] + d;
+            if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
+            m.q[3 * (size_t)ids[j] + k] = (uint16_t)x;
+          }
+        }
+      }
+      for (int k = 0; k < 3 && !m.vertex_placement; ++k) {
         const int64_t sum = Coder::kEnc ? (int64_t)r.pos[0][k] + r.pos[1][k] + r.pos[2][k] : 0;
         int rem = Coder::kEnc ? (int)(sum - 3 * (int64_t)p[k]) : 0;  // -1, 0 or 1
         int nz = rem != 0, neg = rem < 0;
@@ -178,14 +219,10 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
         m.q[3 * (size_t)s + k] = (uint16_t)x0;
         m.q[3 * (size_t)v1 + k] = (uint16_t)x1;
         m.q[3 * (size_t)v2 + k] = (uint16_t)x2;
-        for (uint32_t j = 0; j < n_iso; ++j) {
-          int32_t d = Coder::kEnc ? (int32_t)r.iso_pos[3 * (size_t)j + k] - p[k] : 0;
-          if (!g.s(md.res[k][3], d)) return STRATA_E_CORRUPT;
-          const int64_t x = (int64_t)p[k] + d;
-          if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
-          m.q[3 * (size_t)(iso0 + j) + k] = (uint16_t)x;
-        }
+        if (!iso_axis(k)) return STRATA_E_CORRUPT;  // (axis by axis, after the partners')
       }
+      for (int k = 0; k < 3 && m.vertex_placement; ++k)  // vertex placement: after all of t's
+        if (!iso_axis(k)) return STRATA_E_CORRUPT;
     }
     if (m.parent) {
       for (uint32_t v = first_new; v < m.vcount; ++v) m.parent[2 * (size_t)v] = m.parent[2 * (size_t)v + 1] = s;

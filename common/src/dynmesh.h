@@ -29,6 +29,9 @@ struct DynMesh {
   // Header bit 9 (kFlagPlaneResiduals): every level packet says whether its intra-layer rounds
   // code positions against the tangent plane (levels.h, level_plane_code). Set like refine_shift.
   uint32_t plane_residuals;
+  // Header bit 10 (kFlagVertexPlacement): a contraction's survivor sits at one of its
+  // triangle's vertices, not at their centroid (contract.h).
+  uint32_t vertex_placement;
   // The level being decoded, for the geomorph marks of contraction survivors (contract.h;
   // read only with parent).
   uint32_t level;

@@ -63,6 +63,8 @@ constexpr uint32_t kFlagNormalsLast = 256;
 // 2.4: each level packet codes one more bit after its predictor: whether its intra-layer rounds
 // code each new vertex's position in the frame of its star's plane (levels.h).
 constexpr uint32_t kFlagPlaneResiduals = 512;
+// 2.4: contraction records place the survivor at one of its triangle's vertices (contract.h).
+constexpr uint32_t kFlagVertexPlacement = 1024;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

@@ -188,7 +188,8 @@ static inline int64_t floor_shift(int64_t x, int s) { return x >= 0 ? x >> s : ~
 // component, is predicted from them by the plane through the prediction: r_d = -(n_i r_i +
 // n_j r_j) / n_d, rounded and clamped to the grid's range; the difference is coded (slot 2).
 // Integer arithmetic throughout: the decoder inverts it exactly. A zero n codes the three axes
-// in order. slot[k]: the models of slot k by the previous magnitude class (prev_mag[k]).
+// in order. slot[k]: the models of slot k by the previous magnitude class (prev_mag[k]). n is
+// scaled in place.
 static inline void plane_normal(const int32_t pred[3], const int64_t sx[3], const int64_t sd[3], int64_t n[3]) {
   const int64_t p0 = pred[0], p1 = pred[1], p2 = pred[2];
   n[0] = sx[0] + p1 * sd[2] - p2 * sd[1];

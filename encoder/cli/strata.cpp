@@ -28,6 +28,7 @@ int usage(FILE* f) {
                "usage:\n"
                "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--bits-coarse N] [--single] [--no-verify]\n"
                "                [--preserve-topology] [--base-triangles N] [--contraction-order quadric|paper]\n"
+               "                [--contraction-placement vertex|centroid]\n"
                "                [--removal-order error|topology] [--error-quantile Q]\n"
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
@@ -76,6 +77,7 @@ struct Args {
   int intra_predictor = -1, attribute_predictor = -1;  // encode: -1 = auto
   int plane_residuals = -1;                             // encode: -1 = auto, 0 off, 1 on
   bool paper_order = false;  // encode: --contraction-order paper
+  bool centroid_placement = false;  // encode: --contraction-placement centroid
   bool topology_removal = false;  // encode: --removal-order topology
   double error_quantile = strata::EncodeOptions{}.error_quantile;
   bool error_accumulate = false;  // encode: --error-accumulate
@@ -147,6 +149,12 @@ Args parse(int argc, char** argv) {
       const std::string v = value();
       if (v != "computed" && v != "coded") throw std::runtime_error("--coarse-normals takes computed or coded, got '" + v + "'");
       a.coarse_normals_coded = v == "coded";
+    }
+    else if (s == "--contraction-placement") {
+      const std::string v = value();
+      if (v != "vertex" && v != "centroid")
+        throw std::runtime_error("--contraction-placement takes vertex or centroid, got '" + v + "'");
+      a.centroid_placement = v == "centroid";
     }
     else if (s == "--contraction-order") {
       const std::string v = value();
@@ -300,6 +308,7 @@ int cmd_encode(const Args& a) {
   opt.intra_predictor = a.intra_predictor;
   opt.plane_residuals = a.plane_residuals;
   if (a.paper_order) opt.contraction_order = strata::EncodeOptions::ContractionOrder::paper;
+  if (a.centroid_placement) opt.contraction_placement = strata::EncodeOptions::ContractionPlacement::centroid;
   if (a.topology_removal) opt.removal_order = strata::EncodeOptions::RemovalOrder::topology;
   opt.error_quantile = a.error_quantile;
   opt.error_cap = a.error_cap;

@@ -54,15 +54,29 @@ struct Work {
     return k[0] * x * x + 2 * k[1] * x * y + 2 * k[2] * x * z + 2 * k[3] * x + k[4] * y * y + 2 * k[5] * y * z +
            2 * k[6] * y + k[7] * z * z + 2 * k[8] * z + k[9];
   }
-  // The quadric error of merging tr's vertices at their barycentre.
-  double quadric_key(const std::array<uint32_t, 3>& tv) const {
+  bool vertex_placement = true;
+  // The quadric error of merging tv's vertices at their barycentre, or with vertex placement
+  // at the best of the three (*at: which; 0 at the barycentre).
+  double quadric_key(const std::array<uint32_t, 3>& tv, int* at = nullptr) const {
     std::array<double, 10> k{};
     double p[3] = {0, 0, 0};
     for (uint32_t v : tv) {
       for (int j = 0; j < 10; ++j) k[j] += Q[v][j];
       for (int a = 0; a < 3; ++a) p[a] += q[3 * (size_t)v + a] / 3.0;
     }
-    return std::max(0.0, eval(k, p));
+    if (at) *at = 0;
+    if (!vertex_placement) return std::max(0.0, eval(k, p));
+    double best = 0;
+    for (int j = 0; j < 3; ++j) {
+      double x[3];
+      for (int a = 0; a < 3; ++a) x[a] = q[3 * (size_t)tv[j] + a];
+      const double e = std::max(0.0, eval(k, x));
+      if (j == 0 || e < best) {
+        best = e;
+        if (at) *at = j;
+      }
+    }
+    return best;
   }
 
   void unlink(uint32_t tr, uint32_t v) {
@@ -280,9 +294,10 @@ bool link_ok(uint32_t v, const std::vector<std::array<uint32_t, 3>>& tris) {
 }  // namespace
 
 ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
-                             uint32_t target_triangles, ContractOrder order) {
+                             uint32_t target_triangles, ContractOrder order, bool vertex_placement) {
   Work w;
   w.order = order;
+  w.vertex_placement = vertex_placement;
   const uint32_t T = (uint32_t)(tris.size() / 3);
   w.t.resize(T);
   w.alive.assign(T, 1);
@@ -373,9 +388,18 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
     const uint32_t ids[3] = {s, b, c};
     for (int j = 0; j < 3; ++j)
       for (int a = 0; a < 3; ++a) op.pos[j][a] = w.q[3 * (size_t)ids[j] + a];
-    for (int a = 0; a < 3; ++a) {
-      const int64_t sum = (int64_t)op.pos[0][a] + op.pos[1][a] + op.pos[2][a];
-      op.p[a] = (uint16_t)((sum + 1) / 3);  // sum >= 0: floor((sum + 1) / 3)
+    if (vertex_placement) {
+      // At the vertex of t (in (s, b, c) order) with the smallest merged quadric; the paper's
+      // order has no quadrics and keeps s where it is.
+      int at = 0;
+      if (order == kContractQuadric) w.quadric_key({s, b, c}, &at);
+      op.at = (uint8_t)at;
+      op.p = op.pos[at];
+    } else {
+      for (int a = 0; a < 3; ++a) {
+        const int64_t sum = (int64_t)op.pos[0][a] + op.pos[1][a] + op.pos[2][a];
+        op.p[a] = (uint16_t)((sum + 1) / 3);  // sum >= 0: floor((sum + 1) / 3)
+      }
     }
     std::vector<uint32_t> xs;
     bool t_seen = false;

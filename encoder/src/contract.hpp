@@ -16,6 +16,7 @@ struct ContractOp {
   bool s_isolated = false;  // s had no triangle left
   std::array<uint16_t, 3> pos[3];  // true positions of s, b, c when t was contracted
   std::array<uint16_t, 3> p;       // s's position after
+  uint8_t at = 0;                  // vertex placement: p is pos[at]
   std::vector<uint8_t> t3_orient;  // type III triangles other than t: 1 = wound (s, c, b)
   std::vector<uint32_t> iso;       // vertices left isolated (not s)
   std::vector<uint16_t> iso_pos;   // 3 per isolated vertex
@@ -50,7 +51,11 @@ struct ContractResult {
 // contraction removes, so the coarse levels stay closer to the surface and meshes where few
 // vertices carry many triangles still reach the target.
 enum ContractOrder { kContractPaper = 0, kContractQuadric = 1 };
+// vertex_placement: s goes to the one of its triangle's vertices where the merged quadric is
+// smallest (kContractQuadric; the paper's order takes s's own), else to the centroid; the
+// quadric order then measures the error there.
 ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
-                             uint32_t target_triangles, ContractOrder order = kContractQuadric);
+                             uint32_t target_triangles, ContractOrder order = kContractQuadric,
+                             bool vertex_placement = true);
 
 }  // namespace strata

@@ -462,6 +462,7 @@ struct ContractOracle {
     r->n2 = (uint32_t)op.t2.size();
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 3; ++k) r->pos[j][k] = op.pos[j][k];
+    r->at = op.at;
     r->iso_pos = op.iso_pos.data();
     t1.clear();
     for (const auto& e : op.t1) t1.insert(e);
@@ -593,9 +594,9 @@ struct ContractionCoded {
 // to at most `target` triangles, and the packets that rebuild it. False when nothing contracts.
 bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const std::vector<uint16_t>& qb,
                       const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out,
-                      ContractOrder contract_order) {
+                      ContractOrder contract_order, bool vertex_placement) {
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
-  ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order);
+  ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order, vertex_placement);
   if (cr.ops.empty()) return false;
   for (const ContractOp& op : cr.ops) {
     out.type1 += op.t1.size();
@@ -628,6 +629,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
   ms.q.assign(3 * (size_t)V, 0);
   std::copy(out.qc.begin(), out.qc.end(), ms.q.begin());
   ms.init(V, T, Vc, out.base.ctris);
+  ms.m.vertex_placement = vertex_placement;  // header bit 10
   std::vector<uint32_t> e2m(Vb, kUnset), m2e(Vc, kUnset);
   for (uint32_t n = 0; n < Vc; ++n) {
     e2m[b_of_c[Lc.old_of_new[n]]] = n;
@@ -908,7 +910,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                           code_contraction(Lb, bt, qb, base, V, T, opt.base_triangles, grid_bits, ctr,
                                            opt.contraction_order == EncodeOptions::ContractionOrder::paper
                                                ? kContractPaper
-                                               : kContractQuadric);
+                                               : kContractQuadric,
+                                           opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex);
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
   LevelMesh lm;
@@ -1173,6 +1176,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     h.flags = (contracted ? kFlagContraction : 0) | (attr ? attrs.flags : 0) | (z ? kFlagZstd : 0);
     if (lm.m.plane_residuals && NL > 0) {  // every level packet codes its plane bit
       h.flags |= kFlagPlaneResiduals;
+      h.version_minor = 4;
+    }
+    if (contracted && opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex) {
+      h.flags |= kFlagVertexPlacement;
       h.version_minor = 4;
     }
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;

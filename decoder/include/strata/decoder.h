@@ -89,6 +89,10 @@ typedef struct strata_header {
  * intra-layer rounds code a new vertex's position against the plane of its star, the residual
  * along the normal's largest axis predicted from the two others. */
 #define STRATA_FLAG_PLANE_RESIDUALS 512u
+/* Vertex placement (format 2.4, the encoder's default): a contraction level's survivor sits at
+ * one of its triangle's vertices (which one is coded), not at their centroid, so the coarse
+ * levels keep input positions, on the surface. Only with STRATA_FLAG_CONTRACTION. */
+#define STRATA_FLAG_VERTEX_PLACEMENT 1024u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */

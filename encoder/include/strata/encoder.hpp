@@ -27,6 +27,11 @@ struct EncodeOptions {
   // triangle first (the default: coarse levels closer to the surface), or the paper's
   // smallest area x sliver factor.
   enum class ContractionOrder { quadric, paper } contraction_order = ContractionOrder::quadric;
+  // Where a contracted triangle's survivor goes: to the one of its three vertices with the
+  // smallest quadric error (the default, format 2.4, STRATA_FLAG_VERTEX_PLACEMENT: the coarse
+  // levels keep input positions, on the surface), or to the centroid (the paper's; 2.3
+  // decoders read such streams).
+  enum class ContractionPlacement { vertex, centroid } contraction_placement = ContractionPlacement::vertex;
   // Which contour vertices the intra-layer rounds remove: error (the default) takes, in each
   // round, only the candidates whose geometric error is at most the error_quantile of that
   // round's candidates (and at least the last round's threshold), so that the finer levels
