@@ -291,6 +291,7 @@ TEST_CASE("output and workspace sizes are checked exactly", "[codec][robustness]
 }
 
 TEST_CASE("plane residuals (format 2.4): on, off and auto give the same exact levels; they cost less on a surface", "[codec][plane]") {
+  // (Level packets and the base geometry: the single-rate case has only the latter.)
   // A sphere whose vertices are jittered along the surface and pushed back onto it: the
   // predictions then miss within the surface, as on scanned meshes, not across it.
   strata::Mesh jit = meshgen::sphere(40, 56);
@@ -307,12 +308,14 @@ TEST_CASE("plane residuals (format 2.4): on, off and auto give the same exact le
     strata::Mesh m;
     int bits, coarse;
     bool surface;  // the plane residuals must save 3%
+    bool single;   // single-rate: only the base geometry has them
   };
-  const Case cases[] = {{"jittered sphere, 12 bits", jit, 12, 0, true},
-                        {"jittered sphere, 16 bits", jit, 16, 0, true},
-                        {"jittered sphere, 10 bits, --bits-coarse 12", jit, 10, 12, true},
-                        {"Moebius strip (stars wound both ways)", meshgen::moebius(80, 6), 12, 0, false},
-                        {"genus 3", meshgen::genus3(), 12, 0, false}};
+  const Case cases[] = {{"jittered sphere, 12 bits", jit, 12, 0, true, false},
+                        {"jittered sphere, 16 bits", jit, 16, 0, true, false},
+                        {"jittered sphere, 10 bits, --bits-coarse 12", jit, 10, 12, true, false},
+                        {"jittered sphere, single-rate", jit, 12, 0, true, true},
+                        {"Moebius strip (stars wound both ways)", meshgen::moebius(80, 6), 12, 0, false, false},
+                        {"genus 3", meshgen::genus3(), 12, 0, false, false}};
   for (const Case& c : cases) {
     INFO(c.name);
     std::vector<uint8_t> s[3];  // off, on, auto
@@ -321,6 +324,7 @@ TEST_CASE("plane residuals (format 2.4): on, off and auto give the same exact le
       strata::EncodeOptions o;
       o.position_bits = c.bits;
       o.coarse_bits = c.coarse;
+      o.progressive = !c.single;
       o.plane_residuals = mode == 2 ? -1 : mode;
       // One predictor: with --bits-coarse the positions depend on it (rounded to the coarse
       // step around the prediction), and auto may pick another one per mode.
@@ -329,7 +333,7 @@ TEST_CASE("plane residuals (format 2.4): on, off and auto give the same exact le
       s[mode] = c.coarse ? strata::encode(c.m, o) : testutil::check_round_trip(c.m, o);
       d[mode] = decode(s[mode]);
       REQUIRE(d[mode].status == STRATA_OK);
-      REQUIRE(d[mode].h.level_count > 1);
+      REQUIRE((d[mode].h.level_count > 1) == !c.single);
       CHECK(((d[mode].h.flags & STRATA_FLAG_PLANE_RESIDUALS) != 0) == (mode != 0));
       if (mode != 0) CHECK(d[mode].h.version_minor == 4);
       else CHECK((d[mode].h.version_minor == 4) == ((d[mode].h.flags & STRATA_FLAG_VERTEX_PLACEMENT) != 0));

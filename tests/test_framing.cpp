@@ -96,9 +96,9 @@ TEST_CASE("the header's length is its byte 6, and peek asks for exactly that", "
     CHECK(hb <= STRATA_HEADER_BYTES);
     strata::Header hd;
     REQUIRE(strata::header_read(s.data(), s.size(), &hd) == STRATA_OK);
-    CHECK(s[4] == 2);  // version 2.0, or 2.4 with the plane residuals of level packets
-    CHECK(s[5] == ((hd.flags & (strata::kFlagPlaneResiduals | strata::kFlagVertexPlacement)) ? 4 : 0));
-    CHECK(((hd.flags & strata::kFlagPlaneResiduals) != 0) == (hd.level_count > 1));
+    CHECK(s[4] == 2);  // version 2.0, or 2.4 with plane residuals (the encoder's default)
+    CHECK((hd.flags & strata::kFlagPlaneResiduals));
+    CHECK(s[5] == 4);
     for (size_t n = 0; n < hb; ++n) {
       INFO("prefix " << n);
       strata_header h;

@@ -22,23 +22,94 @@ static inline void build_incidence(const uint32_t* tris, uint32_t tri_count, uin
   off[0] = 0;
 }
 
-struct GeomModels {
-  ResidualModel res[3][3][4];  // [axis][predictor kind][magnitude class of the previous residual]
-  void init() { prob_fill(*this); }
-};
-
 static inline int32_t floor_div(int64_t a, int64_t b) {
   int64_t q = a / b;
   if ((a % b != 0) && ((a < 0) != (b < 0))) --q;
   return (int32_t)q;
 }
 
+static inline int bit_length64(uint64_t x) { return x ? 64 - __builtin_clzll(x) : 0; }
+static inline uint64_t abs64(int64_t x) { return x < 0 ? 0 - (uint64_t)x : (uint64_t)x; }
+// floor(x / 2^s) without shifting a negative number (implementation-defined before C++20).
+static inline int64_t floor_shift(int64_t x, int s) { return x >= 0 ? x >> s : ~((~x) >> s); }
+
+// Plane residuals (header bit 9): a prediction misses mostly within the surface; across it,
+// the error is several times smaller. So a vertex's residual is coded in the frame of its
+// star's plane: n, the star's area vector about the prediction p (the sum of (a - p) x (b - p)
+// over its triangles (v, a, b) as wound, which is sx + p x sd with sx = sum a x b and sd =
+// sum (a - b): plane_add, plane_normal). The two axes n leans on least are coded first (slots
+// 0 and 1), and the residual along the third, n's largest component d, is predicted from them
+// by the plane through p: r_d = -(n_i r_i + n_j r_j) / n_d, rounded and clamped to the grid's
+// range (plane_offset); the difference is coded (slot 2). Integer arithmetic throughout: the
+// decoder inverts it exactly. A zero n codes the three axes in order.
+static inline void plane_add(const uint16_t* qa, const uint16_t* qb, int64_t sx[3], int64_t sd[3]) {
+  const int64_t a0 = qa[0], a1 = qa[1], a2 = qa[2], b0 = qb[0], b1 = qb[1], b2 = qb[2];
+  sx[0] += a1 * b2 - a2 * b1;
+  sx[1] += a2 * b0 - a0 * b2;
+  sx[2] += a0 * b1 - a1 * b0;
+  sd[0] += a0 - b0;
+  sd[1] += a1 - b1;
+  sd[2] += a2 - b2;
+}
+static inline void plane_normal(const int32_t p[3], const int64_t sx[3], const int64_t sd[3], int64_t n[3]) {
+  const int64_t p0 = p[0], p1 = p[1], p2 = p[2];
+  n[0] = sx[0] + p1 * sd[2] - p2 * sd[1];
+  n[1] = sx[1] + p2 * sd[0] - p0 * sd[2];
+  n[2] = sx[2] + p0 * sd[1] - p1 * sd[0];
+}
+// axis[0], axis[1], axis[2]: the coding order of the axes (i, j, d, or 0, 1, 2 when n = 0);
+// n: scaled to at most 24 significant bits, so n_i r_i stays far inside 64 bits (|n| < 2^62
+// in, residuals below 2^17).
+struct PlaneFrame {
+  int axis[3];
+  int64_t n[3];
+  bool flat;  // n = 0: no plane, no offset
+};
+static inline PlaneFrame plane_frame(const int64_t n_in[3]) {
+  PlaneFrame f;
+  const uint64_t mx = abs64(n_in[0]) | abs64(n_in[1]) | abs64(n_in[2]);
+  f.flat = mx == 0;
+  const int sh = bit_length64(mx) > 24 ? bit_length64(mx) - 24 : 0;
+  for (int k = 0; k < 3; ++k) f.n[k] = floor_shift(n_in[k], sh);
+  const uint64_t n0 = abs64(f.n[0]), n1 = abs64(f.n[1]), n2 = abs64(f.n[2]);
+  const int d = f.flat ? 2 : n0 >= n1 ? (n0 >= n2 ? 0 : 2) : (n1 >= n2 ? 1 : 2);
+  f.axis[0] = d == 0 ? 1 : 0;
+  f.axis[1] = d == 2 ? 1 : 2;
+  f.axis[2] = d;
+  return f;
+}
+// The prediction of the residual along axis[2] from the two coded first.
+static inline int32_t plane_offset(const PlaneFrame& f, int32_t ri, int32_t rj, int32_t maxq) {
+  if (f.flat) return 0;
+  int64_t num = -(f.n[f.axis[0]] * ri + f.n[f.axis[1]] * rj), den = f.n[f.axis[2]];  // den != 0: the largest
+  if (den < 0) {
+    num = -num;
+    den = -den;
+  }
+  int64_t off = floor_div(2 * num + den, 2 * den);
+  return (int32_t)(off < -maxq ? -maxq : off > maxq ? maxq : off);
+}
+
+struct GeomModels {
+  ResidualModel res[3][3][4];  // [axis or plane slot][predictor kind][magnitude class of the previous residual]
+  Prob plane;                  // header bit 9: plane residuals
+  void init() { prob_fill(*this); }
+};
+
+
+// At most this many of a base vertex's decoded triangles go into its plane (the sums stay
+// below 2^50 for any stream).
+constexpr uint32_t kMaxPlaneTriangles = 1u << 16;
+
 // Predicts vertex v from vertices < v. Returns the predictor kind (0: none, 1: neighbour
-// mean, 2: parallelograms).
+// mean, 2: parallelograms). With sx and sd (plane residuals), also sums the first
+// kMaxPlaneTriangles triangles (v, a, b) with a, b < v into them (plane_add).
 static inline int geom_predict(uint32_t v, const uint32_t* tris, const uint32_t* off, const uint32_t* list,
-                               const uint16_t* q, int32_t maxq, int32_t out[3]) {
+                               const uint16_t* q, int32_t maxq, int32_t out[3], int64_t* sx = nullptr,
+                               int64_t* sd = nullptr) {
   int64_t ps[3] = {0, 0, 0}, ns[3] = {0, 0, 0};
   int64_t np = 0, nn = 0;
+  uint32_t in_plane = 0;
   for (uint32_t i = off[v]; i < off[v + 1]; ++i) {
     uint32_t t = list[i];
     const uint32_t* tv = tris + 3 * (size_t)t;
@@ -49,6 +120,10 @@ static inline int geom_predict(uint32_t v, const uint32_t* tris, const uint32_t*
     if (a < v) { for (int k = 0; k < 3; ++k) ns[k] += q[3 * a + k]; ++nn; }
     if (b < v) { for (int k = 0; k < 3; ++k) ns[k] += q[3 * b + k]; ++nn; }
     if (a >= v || b >= v) continue;
+    if (sx && in_plane < kMaxPlaneTriangles) {
+      plane_add(q + 3 * (size_t)a, q + 3 * (size_t)b, sx, sd);
+      ++in_plane;
+    }
     // The triangle across edge (a, b) with its third vertex decoded.
     for (uint32_t j = off[a]; j < off[a + 1]; ++j) {
       uint32_t t2 = list[j];
@@ -88,26 +163,41 @@ static inline int mag_class(int32_t r) {
   return a == 0 ? 0 : a < 4 ? 1 : a < 32 ? 2 : 3;
 }
 
-// Codes the quantized positions q (3 per vertex). off/list: incidence of tris.
+// Codes the quantized positions q (3 per vertex). off/list: incidence of tris. plane_bit
+// (header bit 9): the section starts with one bit, plane residuals for every vertex (the
+// encoder's plane_want), over the plane of its decoded triangles; the contexts' axis index is
+// then the slot (PlaneFrame).
 template <class Coder>
 strata_status geom_code(Coder& c, uint32_t vertex_count, const uint32_t* tris, const uint32_t* off,
-                        const uint32_t* list, int bits, uint16_t* q) {
+                        const uint32_t* list, int bits, uint16_t* q, bool plane_bit = false, int plane_want = 0) {
   GeomModels m;
   m.init();
   const int32_t maxq = (int32_t)((1u << bits) - 1);
+  int plane = 0;
+  if (plane_bit) {
+    plane = Coder::kEnc ? plane_want : 0;
+    c.b(m.plane, plane);
+  }
   int prev_class[3] = {0, 0, 0};
   for (uint32_t v = 0; v < vertex_count; ++v) {
     int32_t pred[3];
-    int kind = geom_predict(v, tris, off, list, q, maxq, pred);
+    int64_t sx[3] = {0, 0, 0}, sd[3] = {0, 0, 0}, n[3] = {0, 0, 0};
+    int kind = geom_predict(v, tris, off, list, q, maxq, pred, plane ? sx : nullptr, plane ? sd : nullptr);
+    if (plane) plane_normal(pred, sx, sd, n);
+    const PlaneFrame f = plane_frame(n);  // n = 0 without planes: the axes in order
+    int32_t r[3] = {0, 0, 0};
     for (int k = 0; k < 3; ++k) {
-      int32_t r = Coder::kEnc ? (int32_t)q[3 * v + k] - pred[k] : 0;
-      if (!c.s(m.res[k][kind][prev_class[k]], r)) return STRATA_E_CORRUPT;
+      const int a = f.axis[k];
+      const int32_t o = k == 2 ? plane_offset(f, r[0], r[1], maxq) : 0;
+      int32_t coded = Coder::kEnc ? (int32_t)q[3 * v + a] - pred[a] - o : 0;
+      if (!c.s(m.res[k][kind][prev_class[k]], coded)) return STRATA_E_CORRUPT;
+      r[k] = coded;
       if (!Coder::kEnc) {
-        int64_t x = (int64_t)pred[k] + r;
+        int64_t x = (int64_t)pred[a] + coded + o;
         if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
-        q[3 * v + k] = (uint16_t)x;
+        q[3 * v + a] = (uint16_t)x;
       }
-      prev_class[k] = mag_class(r);
+      prev_class[k] = mag_class(coded);
     }
   }
   return STRATA_OK;

@@ -174,75 +174,24 @@ static inline bool level_residual(Coder& g, M& md, int32_t pred, uint16_t want, 
   return true;
 }
 
-static inline int bit_length64(uint64_t x) { return x ? 64 - __builtin_clzll(x) : 0; }
-static inline uint64_t abs64(int64_t x) { return x < 0 ? 0 - (uint64_t)x : (uint64_t)x; }
-// floor(x / 2^s) without shifting a negative number (implementation-defined before C++20).
-static inline int64_t floor_shift(int64_t x, int s) { return x >= 0 ? x >> s : ~((~x) >> s); }
-
 // A new vertex's three residuals in the frame of its star's plane (header bit 9, a level
-// packet's plane bit). The prediction misses mostly within the surface: across it, the error
-// is several times smaller. The plane's normal n is the star's area vector about the
-// prediction p, the sum of (a - p) x (b - p) over its triangles (v, a, b) as wound, which is
-// sx + p x sd with sx = sum a x b and sd = sum (a - b) (plane_normal). The two axes n leans on
-// least are coded first (slots 0 and 1), and the residual along the third, n's largest
-// component, is predicted from them by the plane through the prediction: r_d = -(n_i r_i +
-// n_j r_j) / n_d, rounded and clamped to the grid's range; the difference is coded (slot 2).
-// Integer arithmetic throughout: the decoder inverts it exactly. A zero n codes the three axes
-// in order. slot[k]: the models of slot k by the previous magnitude class (prev_mag[k]). n is
-// scaled in place.
-static inline void plane_normal(const int32_t pred[3], const int64_t sx[3], const int64_t sd[3], int64_t n[3]) {
-  const int64_t p0 = pred[0], p1 = pred[1], p2 = pred[2];
-  n[0] = sx[0] + p1 * sd[2] - p2 * sd[1];
-  n[1] = sx[1] + p2 * sd[0] - p0 * sd[2];
-  n[2] = sx[2] + p0 * sd[1] - p1 * sd[0];
-}
-// Accumulates a triangle (v, a, b) of v's star into sx and sd (see above).
-static inline void plane_add(const uint16_t* qa, const uint16_t* qb, int64_t sx[3], int64_t sd[3]) {
-  const int64_t a0 = qa[0], a1 = qa[1], a2 = qa[2], b0 = qb[0], b1 = qb[1], b2 = qb[2];
-  sx[0] += a1 * b2 - a2 * b1;
-  sx[1] += a2 * b0 - a0 * b2;
-  sx[2] += a0 * b1 - a1 * b0;
-  sd[0] += a0 - b0;
-  sd[1] += a1 - b1;
-  sd[2] += a2 - b2;
-}
-// n's components stay below 2^42 (coordinates below 2^16, at most 2 * kMaxIntraFan + 2
-// triangles in the star of an intra-layer round's vertex). (Tried for inter-layer contours'
-// vertices too, over their decoded triangles: no gain, 0.1% either way.)
+// packet's plane bit; PlaneFrame, geom.h). slot[k]: the models of slot k by the previous
+// magnitude class (prev_mag[k]). n: the star's area vector about the prediction; its
+// components stay below 2^42 (coordinates below 2^16, at most 2 * kMaxIntraFan + 2 triangles
+// in the star of an intra-layer round's vertex). (Tried for inter-layer contours' vertices
+// too, over their decoded triangles: no gain, 0.1% either way.)
 template <class Coder, class R>
 static inline bool level_plane_code(Coder& g, DynMesh& m, R* const slot[3], int* prev_mag, uint32_t v,
-                                    const int32_t pred[3], const uint16_t qv[3], int32_t maxq, int64_t n[3]) {
-  const uint64_t mx = abs64(n[0]) | abs64(n[1]) | abs64(n[2]);
+                                    const int32_t pred[3], const uint16_t qv[3], int32_t maxq, const int64_t n[3]) {
+  const PlaneFrame f = plane_frame(n);
   uint16_t* const x = m.q + 3 * (size_t)v;
-  int32_t r;
-  if (mx == 0) {
-    for (int k = 0; k < 3; ++k) {
-      if (!level_residual(g, slot[k][prev_mag[k]], pred[k], qv[k], m.refine_shift, maxq, &x[k], &r)) return false;
-      prev_mag[k] = lv_mag(r);
-    }
-    return true;
+  int32_t r[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k) {
+    const int a = f.axis[k];
+    const int32_t off = k == 2 ? plane_offset(f, r[0], r[1], maxq) : 0;
+    if (!level_residual(g, slot[k][prev_mag[k]], pred[a], qv[a], m.refine_shift, maxq, &x[a], &r[k], off)) return false;
+    prev_mag[k] = lv_mag(r[k]);
   }
-  // At most 24 significant bits, so n_i r_i stays far inside 64 bits.
-  const int sh = bit_length64(mx) > 24 ? bit_length64(mx) - 24 : 0;
-  for (int k = 0; k < 3; ++k) n[k] = floor_shift(n[k], sh);
-  const uint64_t n0 = abs64(n[0]), n1 = abs64(n[1]), n2 = abs64(n[2]);
-  const int d = n0 >= n1 ? (n0 >= n2 ? 0 : 2) : (n1 >= n2 ? 1 : 2);
-  const int i = d == 0 ? 1 : 0, j = d == 2 ? 1 : 2;
-  int32_t ri, rj;
-  if (!level_residual(g, slot[0][prev_mag[0]], pred[i], qv[i], m.refine_shift, maxq, &x[i], &ri)) return false;
-  prev_mag[0] = lv_mag(ri);
-  if (!level_residual(g, slot[1][prev_mag[1]], pred[j], qv[j], m.refine_shift, maxq, &x[j], &rj)) return false;
-  prev_mag[1] = lv_mag(rj);
-  int64_t num = -(n[i] * ri + n[j] * rj), den = n[d];  // den != 0: the largest component
-  if (den < 0) {
-    num = -num;
-    den = -den;
-  }
-  int64_t off = floor_div(2 * num + den, 2 * den);
-  off = off < -maxq ? -maxq : off > maxq ? maxq : off;
-  if (!level_residual(g, slot[2][prev_mag[2]], pred[d], qv[d], m.refine_shift, maxq, &x[d], &r, (int32_t)off))
-    return false;
-  prev_mag[2] = lv_mag(r);
   return true;
 }
 

@@ -397,7 +397,8 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     build_incidence(l.tri, Tb, Vb, off, l.corner_next);
     Dec gd;
     if (!open_section(S, gd, sec.geom, sec.geom_bytes)) return STRATA_E_CORRUPT;
-    strata_status s = geom_code(gd, Vb, l.tri, off, l.corner_next, h.position_bits, l.q);
+    strata_status s =
+        geom_code(gd, Vb, l.tri, off, l.corner_next, h.position_bits, l.q, (h.flags & kFlagPlaneResiduals) != 0);
     if (s == STRATA_OK && gd.failed()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
     if (S.al.count) {

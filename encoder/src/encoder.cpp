@@ -157,8 +157,10 @@ struct BaseCoded {
   uint32_t n_extra = 0;
 };
 
+// plane: header bit 9 (the geometry section's plane bit) with -1 (try both, keep the smaller)
+// or 1 (plane residuals); 0: no bit 9.
 BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const std::vector<uint16_t>& q, int bits,
-                    EncodeStats& st) {
+                    EncodeStats& st, int plane) {
   const uint32_t V = (uint32_t)L.old_of_new.size(), T = (uint32_t)(nt.size() / 3);
   // Classify every triangle: A-edge strip, B-edge strip or fan.
   MeshOracle o;
@@ -300,13 +302,20 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
   // Geometry, in the new vertex order, over the triangles exactly as the decoder has them.
   std::vector<uint32_t> off(V + 1), list(3 * (size_t)T);
   build_incidence(ctris.data(), T, V, off.data(), list.data());
-  strata_status gs = STRATA_OK;
   std::vector<uint16_t> qm = q;  // the coder's interface is the decoder's: it takes a mutable array
-  std::vector<uint8_t> geom_b;
-  std::vector<uint8_t> geom = run_coder(64 + 6 * (size_t)V, [&](ConnEncCoder& c) {
-    gs = geom_code(c, V, ctris.data(), off.data(), list.data(), bits, qm.data());
-  }, &geom_b);
-  if (gs != STRATA_OK) throw EncodeError(std::string("internal error: geometry coder: ") + strata_status_name(gs));
+  std::vector<uint8_t> geom_b, geom;
+  for (int want = plane < 0 ? 0 : plane; want <= (plane < 0 ? 1 : plane); ++want) {
+    strata_status gs = STRATA_OK;
+    std::vector<uint8_t> bytes;
+    std::vector<uint8_t> g = run_coder(64 + 6 * (size_t)V, [&](ConnEncCoder& c) {
+      gs = geom_code(c, V, ctris.data(), off.data(), list.data(), bits, qm.data(), plane != 0, want);
+    }, &bytes);
+    if (gs != STRATA_OK) throw EncodeError(std::string("internal error: geometry coder: ") + strata_status_name(gs));
+    if (geom.empty() || g.size() < geom.size()) {
+      geom = std::move(g);
+      geom_b = std::move(bytes);
+    }
+  }
 
   BaseCoded b;
   b.conn = std::move(conn);
@@ -594,7 +603,7 @@ struct ContractionCoded {
 // to at most `target` triangles, and the packets that rebuild it. False when nothing contracts.
 bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const std::vector<uint16_t>& qb,
                       const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out,
-                      ContractOrder contract_order, bool vertex_placement) {
+                      ContractOrder contract_order, bool vertex_placement, int plane) {
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
   ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order, vertex_placement);
   if (cr.ops.empty()) return false;
@@ -620,7 +629,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
   for (uint32_t n = 0; n < Vc; ++n)
     for (int k = 0; k < 3; ++k) out.qc[3 * (size_t)n + k] = cr.q[3 * (size_t)b_of_c[Lc.old_of_new[n]] + k];
   EncodeStats scratch;
-  out.base = code_base(Lc, ntc, out.qc, bits, scratch);
+  out.base = code_base(Lc, ntc, out.qc, bits, scratch, plane);
   out.vc = Vc;
   out.tc = Tc;
   out.contour_count = Lc.contour_count;
@@ -899,7 +908,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   std::vector<uint16_t> qb(3 * (size_t)Vb);
   for (uint32_t b = 0; b < Vb; ++b)
     for (int k = 0; k < 3; ++k) qb[3 * (size_t)b + k] = qf[3 * (size_t)Lb.old_of_new[b] + k];
-  BaseCoded base = code_base(Lb, bt, qb, grid_bits, st);
+  const int plane = opt.plane_residuals < 0 ? -1 : opt.plane_residuals;  // header bit 9 unless 0
+  BaseCoded base = code_base(Lb, bt, qb, grid_bits, st, plane);
   st.preserving_base_vertices = Vb;
   st.preserving_base_triangles = Tb;
 
@@ -911,7 +921,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                                            opt.contraction_order == EncodeOptions::ContractionOrder::paper
                                                ? kContractPaper
                                                : kContractQuadric,
-                                           opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex);
+                                           opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex,
+                                           plane);
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
   LevelMesh lm;
@@ -1174,7 +1185,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                       : z                                                            ? 1
                                                                                      : 0;  // the oldest minor version that has what the stream uses
     h.flags = (contracted ? kFlagContraction : 0) | (attr ? attrs.flags : 0) | (z ? kFlagZstd : 0);
-    if (lm.m.plane_residuals && NL > 0) {  // every level packet codes its plane bit
+    if (plane != 0) {  // the base geometry and every level packet code a plane bit
       h.flags |= kFlagPlaneResiduals;
       h.version_minor = 4;
     }

@@ -85,9 +85,9 @@ typedef struct strata_header {
  * (the area-weighted normal of each vertex's star, octahedral-quantized like a coded one),
  * so the coarse levels cost no normal bits. Never with STRATA_FLAG_WEDGES. */
 #define STRATA_FLAG_NORMALS_LAST 256u
-/* Plane residuals (format 2.4, the encoder's default): each level packet says whether its
- * intra-layer rounds code a new vertex's position against the plane of its star, the residual
- * along the normal's largest axis predicted from the two others. */
+/* Plane residuals (format 2.4, the encoder's default): the base geometry and each level packet
+ * say whether they code a vertex's position against the plane of its star, the residual along
+ * the normal's largest axis predicted from the two others. */
 #define STRATA_FLAG_PLANE_RESIDUALS 512u
 /* Vertex placement (format 2.4, the encoder's default): a contraction level's survivor sits at
  * one of its triangle's vertices (which one is coded), not at their centroid, so the coarse

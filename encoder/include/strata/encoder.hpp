@@ -63,9 +63,10 @@ struct EncodeOptions {
   // level, and per channel for attributes, and keeps the cheapest).
   int intra_predictor = -1;      // intra-layer positions: 0 mean of three, 1 parallelograms,
                                  // 2 parallelograms + 4-point rule, 3 parallelograms + neighbours
-  // Intra-layer positions against the tangent plane of the new vertex's star (format 2.4,
-  // STRATA_FLAG_PLANE_RESIDUALS): -1 (the default) lets the encoder try both per level; 0
-  // never (the stream stays readable by 2.3 decoders); 1 on every level.
+  // Positions against the tangent plane of the vertex's star, in the base geometry and the
+  // intra-layer rounds (format 2.4, STRATA_FLAG_PLANE_RESIDUALS): -1 (the default) lets the
+  // encoder try both for the base and per level; 0 never (the stream stays readable by 2.3
+  // decoders); 1 everywhere.
   int plane_residuals = -1;
   int attribute_predictor = -1;  // 0 neighbour mean, 1 parallelograms, 2 / 3 geometric normal
                                  // (normals only; other channels fall back to the mean)
