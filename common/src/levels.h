@@ -89,7 +89,7 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
                                            int64_t sx[3], int64_t sd[3]) {
   uint32_t n = 0, cnt = 0;
   int64_t s0 = 0, s1 = 0, s2 = 0, u0 = 0, u1 = 0, u2 = 0;
-  int64_t x0 = 0, x1 = 0, x2 = 0, d0 = 0, d1 = 0, d2 = 0;
+  int64_t px[3] = {0, 0, 0}, pd[3] = {0, 0, 0};
   uint64_t steps = 0;
   for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) {
     ++steps;
@@ -102,15 +102,7 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
     u1 += qa[1];
     u2 += qa[2];
     ++cnt;
-    {
-      const int64_t a0 = qa[0], a1 = qa[1], a2 = qa[2], b0 = qb[0], b1 = qb[1], b2 = qb[2];
-      x0 += a1 * b2 - a2 * b1;
-      x1 += a2 * b0 - a0 * b2;
-      x2 += a0 * b1 - a1 * b0;
-      d0 += a0 - b0;
-      d1 += a1 - b1;
-      d2 += a2 - b2;
-    }
+    plane_add(qa, qb, px, pd);
     // The first triangle other than t on (a, b) in a's corner list (dm_edge_others' first
     // one; the count is not needed).
     uint32_t s = kNone;
@@ -140,12 +132,10 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
   usum[1] = u1;
   usum[2] = u2;
   *nu = cnt;
-  sx[0] = x0;
-  sx[1] = x1;
-  sx[2] = x2;
-  sd[0] = d0;
-  sd[1] = d1;
-  sd[2] = d2;
+  for (int k = 0; k < 3; ++k) {
+    sx[k] = px[k];
+    sd[k] = pd[k];
+  }
   return n;
 }
 
