@@ -11,6 +11,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <vector>
@@ -87,6 +88,18 @@ struct Args {
   strata::render::RenderOptions render;  // render
 };
 
+// The index of v among the option's names; anything else is an error naming them.
+size_t parse_choice(const std::string& opt, const std::string& v, std::initializer_list<const char*> names) {
+  std::string list;
+  size_t i = 0;
+  for (const char* n : names) {
+    if (v == n) return i;
+    list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + std::string(n);
+    ++i;
+  }
+  throw std::runtime_error(opt + " takes " + list + ", got '" + v + "'");
+}
+
 long long parse_number(const std::string& opt, const std::string& v, long long lo, long long hi) {
   char* end = nullptr;
   long long x = std::strtoll(v.c_str(), &end, 10);
@@ -145,27 +158,10 @@ Args parse(int argc, char** argv) {
     else if (s == "--normal-bits") a.normal_bits = (int)parse_number(s, value(), 2, 16);
     else if (s == "--uv-bits") a.uv_bits = (int)parse_number(s, value(), 1, 16);
     else if (s == "--no-attributes") a.attributes = false;
-    else if (s == "--coarse-normals") {
-      const std::string v = value();
-      if (v != "computed" && v != "coded") throw std::runtime_error("--coarse-normals takes computed or coded, got '" + v + "'");
-      a.coarse_normals_coded = v == "coded";
-    }
-    else if (s == "--contraction-placement") {
-      const std::string v = value();
-      if (v != "vertex" && v != "centroid")
-        throw std::runtime_error("--contraction-placement takes vertex or centroid, got '" + v + "'");
-      a.centroid_placement = v == "centroid";
-    }
-    else if (s == "--contraction-order") {
-      const std::string v = value();
-      if (v != "quadric" && v != "paper") throw std::runtime_error("--contraction-order takes quadric or paper, got '" + v + "'");
-      a.paper_order = v == "paper";
-    }
-    else if (s == "--removal-order") {
-      const std::string v = value();
-      if (v != "error" && v != "topology") throw std::runtime_error("--removal-order takes error or topology, got '" + v + "'");
-      a.topology_removal = v == "topology";
-    }
+    else if (s == "--coarse-normals") a.coarse_normals_coded = parse_choice(s, value(), {"computed", "coded"}) == 1;
+    else if (s == "--contraction-placement") a.centroid_placement = parse_choice(s, value(), {"vertex", "centroid"}) == 1;
+    else if (s == "--contraction-order") a.paper_order = parse_choice(s, value(), {"quadric", "paper"}) == 1;
+    else if (s == "--removal-order") a.topology_removal = parse_choice(s, value(), {"error", "topology"}) == 1;
     else if (s == "--error-quantile") {
       const std::string v = value();
       char* end = nullptr;
@@ -185,9 +181,8 @@ Args parse(int argc, char** argv) {
     else if (s == "--zstd-level") { a.zstd = true; a.zstd_level = (int)parse_number(s, value(), 1, 22); }
     else if (s == "--intra-predictor") { const std::string v = value(); a.intra_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 3); }
     else if (s == "--plane-residuals") {
-      const std::string v = value();
-      if (v != "auto" && v != "on" && v != "off") throw std::runtime_error("--plane-residuals takes auto, on or off, got '" + v + "'");
-      a.plane_residuals = v == "auto" ? -1 : v == "on" ? 1 : 0;
+      const int mode[] = {-1, 1, 0};
+      a.plane_residuals = mode[parse_choice(s, value(), {"auto", "on", "off"})];
     }
     else if (s == "--attribute-predictor") { const std::string v = value(); a.attribute_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 4); }
     else if (s == "--levels") a.render.levels = value();
