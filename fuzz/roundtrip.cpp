@@ -122,7 +122,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FUZZ_CHECK(h.position_bits == (uint32_t)in.position_bits);
   FUZZ_CHECK(h.level_count == st.levels.size() && h.level_count >= 1);
   FUZZ_CHECK(h.base_vertex_count == st.base_vertices && h.base_triangle_count == st.base_triangles);
-  if (!in.progressive || in.max_rounds == 0) FUZZ_CHECK(h.level_count == 1);
+  // No rounds and no contraction (a base of at most base_triangles, or --preserve-topology):
+  // one level. (Without rounds a larger base is still contracted into levels.)
+  if (!in.progressive || (in.max_rounds == 0 && st.contractions == 0)) FUZZ_CHECK(h.level_count == 1);
   FUZZ_CHECK(strata_workspace_size(&h, &ws_size) == STRATA_OK);
   std::unique_ptr<void, Free> ws(std::malloc(ws_size));
   std::unique_ptr<float, Free> pos((float*)std::malloc(sizeof(float) * 3 * V));
