@@ -12,6 +12,7 @@
 #include <set>
 
 #include "decode_util.hpp"
+#include "levels.h"
 #include "meshgen.hpp"
 #include "strata/decoder.h"
 #include "strata/encoder.hpp"
@@ -300,5 +301,47 @@ TEST_CASE("geomorph parents through contraction levels: every vertex starts at i
       prev = d.positions;
     }
     CHECK(moved > 0);  // the contraction levels did move survivors
+  }
+}
+
+TEST_CASE("plane residuals: hostile residuals at the full models' range decode to clamped positions", "[levels][plane]") {
+  // With separate bit budgets (bit 7) the level residuals use the full 32-bit models and the
+  // positions are clamped, so a stream may carry residuals near 2^31: the plane's offset and
+  // the residual plus offset must stay defined (64-bit) and the positions on the grid.
+  const int32_t hostile[3][3] = {{0x7FFFFFFF, -0x7FFFFFFF, 0x7FFFFFFF},
+                                 {-0x7FFFFFFF, -0x7FFFFFFF, 0x7FFFFFFF},
+                                 {0x7FFFFFFF, 0x7FFFFFFF, -0x7FFFFFFF}};
+  const int64_t normals[3][3] = {{1, 2, 3}, {-5, 1, 1}, {2, -7, 1}};
+  for (int t = 0; t < 3; ++t) {
+    INFO("case " << t);
+    strata::SintModel enc_m[3][4], dec_m[3][4];
+    for (auto* set : {&enc_m, &dec_m})
+      for (auto& slot : *set)
+        for (auto& md : slot) md.init();
+    std::vector<uint8_t> buf(256);
+    strata::ConnEncCoder enc;
+    enc.rc.init(buf.data(), buf.size());
+    for (int k = 0; k < 3; ++k) {
+      int32_t v = hostile[t][k];
+      enc.s(enc_m[k][0], v);  // every slot's first use is at magnitude class 0
+    }
+    buf.resize(enc.rc.finish());
+    strata::ConnDecCoder dec;
+    dec.rc.init(buf.data(), buf.size());
+    uint16_t q[3] = {0, 0, 0};
+    strata::DynMesh m{};
+    m.q = q;
+    m.refine_shift = 2;
+    const int32_t pred[3] = {100, 2000, 4000};
+    const uint16_t unused[3] = {0, 0, 0};
+    int prev_mag[3] = {0, 0, 0};
+    decltype(&dec_m[0][0]) const slots[3] = {dec_m[0], dec_m[1], dec_m[2]};
+    REQUIRE(strata::level_plane_code(dec, m, slots, prev_mag, 0, pred, unused, 4095, normals[t]));
+    const strata::PlaneFrame f = strata::plane_frame(normals[t]);
+    // Slots 0 and 1 are the axes n leans on least: their residuals are the hostile values, so
+    // the positions clamp to the grid's ends by the sign; the third is on the grid too.
+    CHECK(q[f.axis[0]] == (hostile[t][0] > 0 ? 4095 : 0));
+    CHECK(q[f.axis[1]] == (hostile[t][1] > 0 ? 4095 : 0));
+    CHECK(q[f.axis[2]] <= 4095);
   }
 }

@@ -86,7 +86,11 @@ static inline int32_t plane_offset(const PlaneFrame& f, int32_t ri, int32_t rj, 
     num = -num;
     den = -den;
   }
-  int64_t off = floor_div(2 * num + den, 2 * den);
+  // The quotient rounded, in 64 bits: a hostile stream's residuals (up to 2^31 with the full
+  // models) make it exceed 32 bits before the clamp.
+  const int64_t a = 2 * num + den, b = 2 * den;
+  int64_t off = a / b;
+  if (a % b != 0 && a < 0) --off;  // b > 0: floor
   return (int32_t)(off < -maxq ? -maxq : off > maxq ? maxq : off);
 }
 

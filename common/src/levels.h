@@ -148,19 +148,19 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
 template <class Coder, class M>
 static inline bool level_residual(Coder& g, M& md, int32_t pred, uint16_t want, uint32_t shift, int32_t maxq,
                                   uint16_t* x, int32_t* coded, int32_t off = 0) {
-  int32_t r = 0;
+  int32_t c = 0;  // what is coded: r - off
   if (Coder::kEnc) {
     const int32_t d = (int32_t)want - pred;
-    r = shift ? (int32_t)floor_div(2 * (int64_t)d + ((int64_t)1 << shift), (int64_t)2 << shift) : d;
-    r -= off;
+    c = (shift ? (int32_t)floor_div(2 * (int64_t)d + ((int64_t)1 << shift), (int64_t)2 << shift) : d) - off;
   }
-  if (!g.s(md, r)) return false;
-  r += off;
-  int64_t y = (int64_t)pred + (int64_t)r * ((int64_t)1 << shift);
+  if (!g.s(md, c)) return false;
+  // In 64 bits: with full models (bit 7) a hostile c reaches 2^31 - 1, and |off| <= maxq.
+  const int64_t r = (int64_t)c + off;
+  int64_t y = (int64_t)pred + r * ((int64_t)1 << shift);
   if (shift) y = y < 0 ? 0 : y > maxq ? maxq : y;
   else if (y < 0 || y > maxq) return false;
   *x = (uint16_t)y;
-  *coded = r - off;
+  *coded = c;
   return true;
 }
 
