@@ -59,13 +59,15 @@ struct Work {
   // at the best of the three (*at: which; 0 at the barycentre).
   double quadric_key(const std::array<uint32_t, 3>& tv, int* at = nullptr) const {
     std::array<double, 10> k{};
-    double p[3] = {0, 0, 0};
-    for (uint32_t v : tv) {
+    for (uint32_t v : tv)
       for (int j = 0; j < 10; ++j) k[j] += Q[v][j];
-      for (int a = 0; a < 3; ++a) p[a] += q[3 * (size_t)v + a] / 3.0;
-    }
     if (at) *at = 0;
-    if (!vertex_placement) return std::max(0.0, eval(k, p));
+    if (!vertex_placement) {
+      double p[3] = {0, 0, 0};
+      for (uint32_t v : tv)
+        for (int a = 0; a < 3; ++a) p[a] += q[3 * (size_t)v + a] / 3.0;
+      return std::max(0.0, eval(k, p));
+    }
     double best = 0;
     for (int j = 0; j < 3; ++j) {
       double x[3];

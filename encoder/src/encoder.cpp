@@ -942,7 +942,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   // The layering levels code their vertices in steps of 2^shift: the mirror keeps what the
   // decoder will have (the later predictions start from it).
   lm.m.refine_shift = shift;
-  lm.m.plane_residuals = opt.plane_residuals != 0;  // header bit 9 (set below when levels exist)
+  lm.m.plane_residuals = plane != 0;  // header bit 9
   const uint32_t layering_first_vertex = lm.m.vcount;
   std::vector<std::vector<uint8_t>> level_packets;
   std::vector<std::vector<uint8_t>> level_conn_b, level_geom_b;  // their sections' byte forms
@@ -982,11 +982,12 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     // plane almost always wins: the other three are seldom worth their encode time).
     uint32_t best_pk = kPredCount;
     for (uint32_t pw = 0; pw < 2 * kPredCount; ++pw) {
-      const uint32_t pk = pw % kPredCount, plane = pw < kPredCount;
+      const uint32_t pk = pw % kPredCount;
+      const bool with_plane = pw < kPredCount;
       if (opt.intra_predictor >= 0 && pk != (uint32_t)opt.intra_predictor) continue;
-      if (plane ? opt.plane_residuals == 0 : opt.plane_residuals == 1) continue;
-      if (!plane && opt.plane_residuals < 0 && pk != best_pk) continue;
-      po.pred = pk | (plane ? (uint32_t)kPredPlane : 0u);
+      if (with_plane ? plane == 0 : plane == 1) continue;
+      if (!with_plane && plane < 0 && pk != best_pk) continue;
+      po.pred = pk | (with_plane ? (uint32_t)kPredPlane : 0u);
       while (true) {
         LevelMesh trial = lm;  // the pass refines the mesh: retry from the same state
         std::vector<uint32_t> d2f = dec_to_fine;
@@ -1014,7 +1015,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
         po.round_start.push_back(cc.cost);
         if (nc + ng < best) {
           best = nc + ng;
-          if (plane) best_pk = pk;
+          if (with_plane) best_pk = pk;
           cbuf.resize(nc);
           gbuf.resize(ng);
           best_c = cbuf;
