@@ -757,8 +757,14 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
       }
       continue;
     }
-    if (rd.intra.size() < opt.min_gain * alive && opt.inter) {
-      // The intra-layer rounds stall: remove whole contours (one inter-layer round), then go on.
+    if (opt.inter) {
+      // After every intra-layer round, remove whole contours (one inter-layer round), then go
+      // on; the rounds end when neither removes anything. Interleaved, the layers thin out
+      // with the contours, so the coarse levels' triangles stay closer to isotropic (waiting
+      // for the intra-layer rounds to stall left a stack of 3-vertex rings: on the corpus,
+      // interleaving lowers the error of the 4 to 8 bits per triangle prefixes, camel 6e-3 to
+      // 2e-3 at 4, and the streams 0.6% (median)).
+      const bool stalled = rd.intra.size() < opt.min_gain * alive;
       cs.touched.assign(L.contour_count, 0);
       Round ir;
       ir.inter = true;
@@ -775,6 +781,7 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
         std::reverse(rd.intra.begin(), rd.intra.end());
         r.rounds.push_back(std::move(rd));
       }
+      if (ir.ops.empty() && !stalled) continue;
       if (ir.ops.empty()) {
         if (w.guard && alive <= opt.uncap_vertices) {
           // Stalled under the cap with few vertices left: not worth a contraction phase.
