@@ -234,9 +234,9 @@ TEST_CASE("attributes come through every level, exact to their grid", "[attribut
       if (m.normals.present()) {
         REQUIRE((fin.h.flags & STRATA_FLAG_NORMALS) != 0);
         CHECK(((fin.h.flags & STRATA_FLAG_NORMALS_LAST) != 0) == (mode != 3));
-        // 2.3 for normals at the finest level, 2.4 when level packets code plane residuals
-        if (fin.h.flags & (STRATA_FLAG_PLANE_RESIDUALS | STRATA_FLAG_VERTEX_PLACEMENT)) CHECK(fin.h.version_minor == 4);
-        else CHECK((fin.h.version_minor == 3) == (mode != 3));
+        // 2.3 for normals at the finest level (2.4 and 2.5 for their features)
+        CHECK(fin.h.version_minor == testutil::minor_for(fin.h.flags, mode != 3 ? 3 : fin.h.version_minor));
+        if (testutil::minor_for(fin.h.flags, 0) == 0) CHECK((fin.h.version_minor == 3) == (mode != 3));
         // 10-bit octahedral: about 0.2 degrees at worst.
         CHECK(worst_cos(m.normals, fin.normals, st) >= std::cos(0.5 * 3.14159265358979 / 180));
       }
@@ -301,7 +301,7 @@ TEST_CASE("per-corner attributes without a seam stay one value per vertex", "[at
   const testutil::Decoded d = testutil::decode(s);
   CHECK(!(d.h.flags & STRATA_FLAG_WEDGES));
   CHECK(d.h.output_vertex_count == d.h.vertex_count);
-  CHECK(d.h.version_minor == ((d.h.flags & (STRATA_FLAG_PLANE_RESIDUALS | STRATA_FLAG_VERTEX_PLACEMENT)) ? 4 : 3));  // normals at the finest level (2.3)
+  CHECK(d.h.version_minor == testutil::minor_for(d.h.flags, 3));  // normals at the finest level (2.3)
   CHECK((d.h.flags & STRATA_FLAG_NORMALS_LAST));
   // A corner index out of range is refused, naming the triangle.
   pc.normals.corners[4] = 1000000;
@@ -346,7 +346,7 @@ TEST_CASE("attribute seams: per-corner uvs and normals (and per-vertex colors) s
     const testutil::Decoded d = testutil::decode(s);
     REQUIRE(d.status == STRATA_OK);
     REQUIRE((d.h.flags & STRATA_FLAG_WEDGES));
-    CHECK(d.h.version_minor == ((d.h.flags & (STRATA_FLAG_PLANE_RESIDUALS | STRATA_FLAG_VERTEX_PLACEMENT)) ? 4 : 2));
+    CHECK(d.h.version_minor == testutil::minor_for(d.h.flags, 2));
     // Vertices are duplicated at the seams only: more than one per vertex, far fewer than one
     // per corner (the flat lower half has a wedge per triangle around each of its vertices).
     CHECK(d.h.output_vertex_count > d.h.vertex_count);

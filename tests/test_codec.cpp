@@ -126,7 +126,7 @@ TEST_CASE("separate bit budgets (bits-coarse): the coarse levels on a finer grid
   CHECK((d.h.flags & STRATA_FLAG_REFINE_BITS));
   CHECK(d.h.position_bits == 12);
   CHECK(d.h.refine_bits == 10);
-  CHECK(d.h.version_minor == ((d.h.flags & (STRATA_FLAG_PLANE_RESIDUALS | STRATA_FLAG_VERTEX_PLACEMENT)) ? 4 : 2));
+  CHECK(d.h.version_minor == testutil::minor_for(d.h.flags, 2));
   // The vertices of the topology-preserving base (the last contraction level's) are within
   // half a 12-bit step; the layering levels' within half a 10-bit step plus half a 12-bit one
   // (the grid, then the coarser residual).
@@ -335,8 +335,8 @@ TEST_CASE("plane residuals (format 2.4): on, off and auto give the same exact le
       REQUIRE(d[mode].status == STRATA_OK);
       REQUIRE((d[mode].h.level_count > 1) == !c.single);
       CHECK(((d[mode].h.flags & STRATA_FLAG_PLANE_RESIDUALS) != 0) == (mode != 0));
-      if (mode != 0) CHECK(d[mode].h.version_minor == 4);
-      else CHECK((d[mode].h.version_minor == 4) == ((d[mode].h.flags & STRATA_FLAG_VERTEX_PLACEMENT) != 0));
+      CHECK(d[mode].h.version_minor == testutil::minor_for(d[mode].h.flags, 0));
+      if (mode != 0) CHECK(d[mode].h.version_minor >= 4);
     }
     // The same levels: the residuals are coded differently, the positions are the same.
     for (int mode = 1; mode < 3; ++mode) {
@@ -347,4 +347,53 @@ TEST_CASE("plane residuals (format 2.4): on, off and auto give the same exact le
     CHECK(s[2].size() <= s[1].size());
     if (c.surface) CHECK(s[1].size() * 100 < s[0].size() * 97);
   }
+}
+
+TEST_CASE("compact inter-layer records (format 2.5): the same levels as 2.4's records, in fewer bits", "[codec][inter]") {
+  // Meshes whose rounds remove whole contours; with and without the contraction phase.
+  struct Case {
+    const char* name;
+    strata::Mesh m;
+  };
+  const Case cases[] = {{"sphere 40 x 56", meshgen::sphere(40, 56)},
+                        {"sphere 24 x 32", meshgen::sphere(24, 32)},
+                        {"three spheres joined", meshgen::spheres_joined(3)},
+                        {"voxel box", meshgen::voxel_surface(6, 6, 6, {})}};
+  for (const Case& c : cases)
+    for (int keep = 0; keep < 2; ++keep) {
+      INFO(c.name << (keep ? ", --preserve-topology" : ""));
+      std::vector<uint8_t> s[2];
+      strata::EncodeStats st[2];
+      for (int compact = 0; compact < 2; ++compact) {
+        strata::EncodeOptions o;
+        o.preserve_topology = keep != 0;
+        o.compact_inter = compact != 0;
+        s[compact] = testutil::check_round_trip(c.m, o, &st[compact]);
+      }
+      size_t records = 0;
+      double bits[2] = {0, 0};
+      for (int compact = 0; compact < 2; ++compact)
+        for (const strata::LevelStats& l : st[compact].levels) {
+          bits[compact] += l.inter_bits;
+          if (compact) records += l.inter_records;
+        }
+      REQUIRE(records > 0);
+      CHECK(bits[1] < bits[0]);
+      const Decoded full = decode(s[0]), comp = decode(s[1]);
+      REQUIRE(full.status == STRATA_OK);
+      REQUIRE(comp.status == STRATA_OK);
+      CHECK(!(full.h.flags & STRATA_FLAG_COMPACT_INTER));
+      CHECK(full.h.version_minor == 4);
+      CHECK((comp.h.flags & STRATA_FLAG_COMPACT_INTER));
+      CHECK(comp.h.version_minor == 5);
+      // Every level the same: only the records' bits differ.
+      REQUIRE(full.h.level_count == comp.h.level_count);
+      for (uint32_t k = 0; k < comp.h.level_count; ++k) {
+        const Decoded a = decode(s[0], s[0].size(), k), b = decode(s[1], s[1].size(), k);
+        REQUIRE(a.status == STRATA_OK);
+        REQUIRE(b.status == STRATA_OK);
+        CHECK(a.indices == b.indices);
+        CHECK(a.q == b.q);
+      }
+    }
 }

@@ -12,7 +12,7 @@ constexpr uint8_t kVersionMajor = 2;
 // separate bit budgets (flag bit 7 and the refine_bits field), 2.3 normals coded at the finest
 // level (flag bit 8); the encoder
 // writes the oldest minor version that has what a stream uses, so older decoders read the rest.
-constexpr uint8_t kVersionMinor = 4;
+constexpr uint8_t kVersionMinor = 5;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
 constexpr size_t kHeaderPrefixBytes = 7;
@@ -65,6 +65,9 @@ constexpr uint32_t kFlagNormalsLast = 256;
 constexpr uint32_t kFlagPlaneResiduals = 512;
 // 2.4: contraction records place the survivor at one of its triangle's vertices (contract.h).
 constexpr uint32_t kFlagVertexPlacement = 1024;
+// 2.5: compact inter-layer records: the vertex count coded against A's, the start against its
+// most likely place (levels.h, inter_level_code_k).
+constexpr uint32_t kFlagCompactInter = 2048;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

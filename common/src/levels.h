@@ -340,6 +340,7 @@ template <class R>
 struct InterModelsT {
   UintModel count, c_rank, a_rank, n, first, run, start_gap, layer;
   Prob reversed;
+  SintModel n_rel, sg_rel;  // header bit 11: n minus A's vertex count, the start (below)
   R res[3][4];  // [axis][previous magnitude class]
   void init() { prob_fill(*this); }
 };
@@ -397,22 +398,17 @@ strata_status inter_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Mode
       if (Coder::kEnc) o.record(i, &r);
       // c: how many absent contours it skips after the previous record's; A: how many present
       // contours lie between it and c. Both are counted on the decoder's own contour table.
-      uint32_t dc = 0, da = 0, n3 = r.n - 3;
+      uint32_t dc = 0, da = 0;
       if (Coder::kEnc) {
         for (uint32_t x = prev_rank; x < r.c_rank; ++x) dc += starts[x] == kNone;
         for (uint32_t x = r.a_rank + 1; x < r.c_rank; ++x) da += starts[x] != kNone;
       }
-      if (!c.u(md.c_rank, dc) || !c.u(md.a_rank, da) || !c.u(md.n, n3) || !c.u(md.first, r.first) ||
-          !c.u(md.start_gap, r.start_gap) || !c.u(md.layer, r.layer_delta))
-        return STRATA_E_CORRUPT;
-      c.b(md.reversed, r.reversed);
+      if (!c.u(md.c_rank, dc) || !c.u(md.a_rank, da)) return STRATA_E_CORRUPT;
       uint64_t crank = prev_rank;
       for (uint32_t skipped = 0;; ++crank) {  // the (dc+1)-th absent contour from prev_rank on
         if (crank >= n_ranks || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
         if (starts[crank] == kNone && skipped++ == dc) break;
       }
-      const uint64_t n = (uint64_t)n3 + 3;
-      if (n - 1 > run_cap || n > (uint64_t)m.vcap - m.vcount || r.start_gap >= n) return STRATA_E_CORRUPT;
       uint64_t arank = crank;
       for (uint32_t seen = 0;;) {  // the (da+1)-th present contour below c
         if (arank == 0 || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
@@ -421,6 +417,47 @@ strata_status inter_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Mode
       }
       const uint32_t a_start = starts[arank];
       if (a_start == kNone || a_start >= m.vcount) return STRATA_E_CORRUPT;
+      // n: as n - 3, or (bit 11) against A's vertex count, which it equals three times in four.
+      uint64_t n;
+      if (m.compact_inter) {
+        uint32_t a_len = 0;
+        for (uint32_t x = a_start;;) {  // A is closed: back to its start within vcount steps
+          if (++a_len > m.vcount || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
+          x = m.cnext[x];
+          if (x >= m.vcount) return STRATA_E_CORRUPT;
+          if (x == a_start) break;
+        }
+        int32_t d = Coder::kEnc ? (int32_t)((int64_t)r.n - a_len) : 0;
+        if (!c.s(md.n_rel, d)) return STRATA_E_CORRUPT;
+        const int64_t nn = (int64_t)a_len + d;
+        if (nn < 3) return STRATA_E_CORRUPT;
+        n = (uint64_t)nn;
+      } else {
+        uint32_t n3 = r.n - 3;
+        if (!c.u(md.n, n3)) return STRATA_E_CORRUPT;
+        n = (uint64_t)n3 + 3;
+      }
+      if (n - 1 > run_cap || n > (uint64_t)m.vcap - m.vcount) return STRATA_E_CORRUPT;
+      if (!c.u(md.first, r.first)) return STRATA_E_CORRUPT;
+      uint32_t start_gap = r.start_gap;
+      if (m.compact_inter) {
+        // Bit 11: c's start is most often the last of its vertices in band order (five times in
+        // six on the corpus): g = start_gap + 1 (mod n), coded as a sint in (-n/2, n/2].
+        const uint32_t nn = (uint32_t)n;
+        int32_t w = 0;
+        if (Coder::kEnc) {
+          const uint32_t g = (start_gap + 1) % nn;
+          w = g <= nn / 2 ? (int32_t)g : (int32_t)g - (int32_t)nn;
+        }
+        if (!c.s(md.sg_rel, w)) return STRATA_E_CORRUPT;
+        const int64_t g = w < 0 ? (int64_t)w + nn : (int64_t)w;
+        if (g < 0 || g >= (int64_t)nn) return STRATA_E_CORRUPT;
+        start_gap = (uint32_t)((g + nn - 1) % nn);
+      } else if (!c.u(md.start_gap, start_gap) || start_gap >= n) {
+        return STRATA_E_CORRUPT;
+      }
+      if (!c.u(md.layer, r.layer_delta)) return STRATA_E_CORRUPT;
+      c.b(md.reversed, r.reversed);
       for (uint32_t j = 0; j + 1 < n; ++j) {
         uint32_t run = Coder::kEnc ? r.run[j] - 1 : 0;
         if (!c.u(md.run, run) || run >= m.tcap) return STRATA_E_CORRUPT;
@@ -433,7 +470,7 @@ strata_status inter_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Mode
       strata_status s = inter_apply(m, d, nullptr, base);
       if (s != STRATA_OK) return s;
       m.vcount += (uint32_t)n;
-      starts[crank] = base + r.start_gap;
+      starts[crank] = base + start_gap;
       if (Coder::kEnc) o.inserted(i, base);
       k.in_record = 1;
       k.base = base;

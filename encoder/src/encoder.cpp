@@ -943,6 +943,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   // decoder will have (the later predictions start from it).
   lm.m.refine_shift = shift;
   lm.m.plane_residuals = plane != 0;  // header bit 9
+  lm.m.compact_inter = opt.compact_inter ? 1u : 0u;  // header bit 11
   const uint32_t layering_first_vertex = lm.m.vcount;
   std::vector<std::vector<uint8_t>> level_packets;
   std::vector<std::vector<uint8_t>> level_conn_b, level_geom_b;  // their sections' byte forms
@@ -1193,6 +1194,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     if (contracted && opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex) {
       h.flags |= kFlagVertexPlacement;
       h.version_minor = 4;
+    }
+    if (opt.compact_inter && NL > 0) {  // the layering levels' inter-layer records (none without levels)
+      h.flags |= kFlagCompactInter;
+      h.version_minor = 5;
     }
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;
     if (unpacked > 0xFFFFFFFFu) throw EncodeError("a packet's byte form exceeds 4 GiB: too large for the zstd profile");

@@ -93,6 +93,10 @@ typedef struct strata_header {
  * one of its triangle's vertices (which one is coded), not at their centroid, so the coarse
  * levels keep input positions, on the surface. Only with STRATA_FLAG_CONTRACTION. */
 #define STRATA_FLAG_VERTEX_PLACEMENT 1024u
+/* Compact inter-layer records (format 2.5, the encoder's default): a contour that comes back
+ * between two others has its vertex count coded against the count of the contour below it, and
+ * its start against the place where it most often is. */
+#define STRATA_FLAG_COMPACT_INTER 2048u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */
