@@ -374,7 +374,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   check_mesh(M, M.m.vcount, bits);  // the generator itself
 
   LevelState st;
-  st.init();
+  st.init(M.m.compact_inter);
   AttrModels amd, amc;
   amd.init();
   amc.init();

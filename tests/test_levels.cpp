@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <numeric>
 #include <set>
@@ -344,4 +345,37 @@ TEST_CASE("plane residuals: hostile residuals at the full models' range decode t
     CHECK(q[f.axis[1]] == (hostile[t][1] > 0 ? 4095 : 0));
     CHECK(q[f.axis[2]] <= 4095);
   }
+}
+
+TEST_CASE("primed models: train_uint and train_sint leave a model as coding the value does", "[levels][inter]") {
+  // The compact inter-layer records' models start primed (format 2.5): the decoder trains them
+  // without a coder; the result must be the state coding the same values leaves.
+  const int32_t values[] = {0, 1, -1, 2, 3, -7, 40, 0, 1000, -65535, 5, 0, 0, 1};
+  strata::SintModel coded, trained;
+  coded.init();
+  trained.init();
+  std::vector<uint8_t> buf(1024);
+  strata::RangeEncoder rc;
+  rc.init(buf.data(), buf.size());
+  for (int32_t v : values) {
+    strata::put_sint(rc, coded, v);
+    strata::train_sint(trained, v);
+    CHECK(std::memcmp(&coded, &trained, sizeof coded) == 0);
+  }
+  strata::UintModelN<7> cu, tu;
+  cu.init();
+  tu.init();
+  for (uint32_t v : {0u, 1u, 2u, 5u, 62u, 126u, 127u, 3u}) {  // 127 does not fit: neither changes
+    strata::put_uint(rc, cu, v);
+    strata::train_uint(tu, v);
+    CHECK(std::memcmp(&cu, &tu, sizeof cu) == 0);
+  }
+  // A primed state differs from the fresh one only in the compact records' models.
+  strata::LevelState fresh, primed;
+  fresh.init(0);
+  primed.init(1);
+  CHECK(std::memcmp(&fresh.intra, &primed.intra, sizeof fresh.intra) == 0);
+  CHECK(std::memcmp(&fresh.inter.run, &primed.inter.run, sizeof fresh.inter.run) == 0);
+  CHECK(std::memcmp(&fresh.inter.n_rel, &primed.inter.n_rel, sizeof fresh.inter.n_rel) != 0);
+  CHECK(std::memcmp(&fresh.inter.run_rel, &primed.inter.run_rel, sizeof fresh.inter.run_rel) != 0);
 }

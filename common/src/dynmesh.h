@@ -32,8 +32,8 @@ struct DynMesh {
   // Header bit 10 (kFlagVertexPlacement): a contraction's survivor sits at one of its
   // triangle's vertices, not at their centroid (contract.h).
   uint32_t vertex_placement;
-  // Header bit 11 (kFlagCompactInter): inter-layer records code their vertex count against
-  // A's and their start against its most likely place (levels.h, inter_level_code_k).
+  // Header bit 11 (kFlagCompactInter): compact inter-layer records (levels.h,
+  // inter_level_code_k).
   uint32_t compact_inter;
   // The level being decoded, for the geomorph marks of contraction survivors (contract.h;
   // read only with parent).

@@ -65,8 +65,9 @@ constexpr uint32_t kFlagNormalsLast = 256;
 constexpr uint32_t kFlagPlaneResiduals = 512;
 // 2.4: contraction records place the survivor at one of its triangle's vertices (contract.h).
 constexpr uint32_t kFlagVertexPlacement = 1024;
-// 2.5: compact inter-layer records: the vertex count coded against A's, the start against its
-// most likely place (levels.h, inter_level_code_k).
+// 2.5: compact inter-layer records: their fields coded against what the band around A tells
+// (its vertex count, B's layer, the band's triangles), in primed models (levels.h,
+// inter_level_code_k).
 constexpr uint32_t kFlagCompactInter = 2048;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;

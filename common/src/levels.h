@@ -340,11 +340,69 @@ template <class R>
 struct InterModelsT {
   UintModel count, c_rank, a_rank, n, first, run, start_gap, layer;
   Prob reversed;
-  SintModel n_rel, sg_rel;  // header bit 11: n minus A's vertex count, the start (below)
+  // Header bit 11 (compact records): n minus A's vertex count, the start, the layer by the gap
+  // between A's and B's layers, the runs against the mean run left (inter_level_code_k). They
+  // start primed (prime_compact).
+  SintModel n_rel, sg_rel, run_rel;
+  UintModel layer_by_gap[2];
   R res[3][4];  // [axis][previous magnitude class]
   void init() { prob_fill(*this); }
+  // The compact records' models start as if they had coded a few typical records: most of a
+  // stream's inter-layer records are in its first levels, few enough that models starting at
+  // one half would pay much of their cost learning (FORMAT.md lists the values).
+  void prime_compact() {
+    for (int i = 0; i < 6; ++i) {
+      train_sint(n_rel, 0);
+      train_sint(sg_rel, 0);
+    }
+    static const uint8_t first_seq[6] = {0, 1, 1, 0, 1, 2};
+    for (uint8_t v : first_seq) train_uint(first, v);
+    for (int i = 0; i < 8; ++i) prob_update(reversed, 0);
+    static const int8_t run_seq[8] = {0, 0, 0, 1, 0, -1, 0, 0};
+    for (int8_t v : run_seq) train_sint(run_rel, v);
+  }
 };
 using InterModels = InterModelsT<SintModel>;
+
+// The band around a closed contour A at its start (an inter-layer record's A, before c comes
+// back): A's vertex count, the band's triangles (one on each edge of A and of a closed B; a cap
+// B, one vertex, adds none), and the layer gap from A to B, B being the contour of the apex
+// above A's first edge. A walks of A and B, bounded by vcount and counted as work.
+struct InterBand {
+  uint32_t a_len;
+  uint64_t triangles;
+  uint32_t gap;
+};
+static inline strata_status inter_band(DynMesh& m, uint32_t a_start, InterBand* b) {
+  uint32_t a_len = 0;
+  for (uint32_t x = a_start;;) {  // A is closed: back to its start within vcount steps
+    if (++a_len > m.vcount || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
+    x = m.cnext[x];
+    if (x >= m.vcount) return STRATA_E_CORRUPT;
+    if (x == a_start) break;
+  }
+  const uint32_t a2 = m.cnext[a_start], la = m.layer[a_start];
+  uint32_t b0 = kNone;
+  for (uint32_t cc = m.vfirst[a_start]; cc != kNone && b0 == kNone; cc = m.corner_next[cc]) {
+    if (++m.work > m.work_limit) return STRATA_E_LIMIT;
+    const uint32_t* tv = m.tri + 3 * (size_t)(cc / 3);
+    const uint32_t z = tri_has(tv, a2) ? tri_third(tv, a_start, a2) : kNone;
+    if (z != kNone && m.layer[z] > la) b0 = z;
+  }
+  if (b0 == kNone) return STRATA_E_CORRUPT;
+  uint64_t b_len = 0;
+  if (m.cnext[b0] != kNone)
+    for (uint32_t x = b0;;) {  // B is closed
+      if (++b_len > m.vcount || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
+      x = m.cnext[x];
+      if (x >= m.vcount) return STRATA_E_CORRUPT;
+      if (x == b0) break;
+    }
+  b->a_len = a_len;
+  b->triangles = a_len + b_len;
+  b->gap = m.layer[b0] - la;
+  return STRATA_OK;
+}
 
 struct InterRecord {
   uint32_t c_rank, a_rank, n, first, start_gap, layer_delta;
@@ -417,55 +475,73 @@ strata_status inter_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Mode
       }
       const uint32_t a_start = starts[arank];
       if (a_start == kNone || a_start >= m.vcount) return STRATA_E_CORRUPT;
-      // n: as n - 3, or (bit 11) against A's vertex count, which it equals three times in four.
+      // The rest of the record: 2.4's fields, or (bit 11) compact ones, which use the band
+      // around A (inter_band).
       uint64_t n;
+      uint32_t start_gap = r.start_gap, layer_delta = r.layer_delta;
       if (m.compact_inter) {
-        uint32_t a_len = 0;
-        for (uint32_t x = a_start;;) {  // A is closed: back to its start within vcount steps
-          if (++a_len > m.vcount || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
-          x = m.cnext[x];
-          if (x >= m.vcount) return STRATA_E_CORRUPT;
-          if (x == a_start) break;
-        }
-        int32_t d = Coder::kEnc ? (int32_t)((int64_t)r.n - a_len) : 0;
+        InterBand band;
+        const strata_status bs = inter_band(m, a_start, &band);
+        if (bs != STRATA_OK) return bs;
+        // n against A's vertex count, which it equals three times in four.
+        int32_t d = Coder::kEnc ? (int32_t)((int64_t)r.n - band.a_len) : 0;
         if (!c.s(md.n_rel, d)) return STRATA_E_CORRUPT;
-        const int64_t nn = (int64_t)a_len + d;
-        if (nn < 3) return STRATA_E_CORRUPT;
+        const int64_t nn = (int64_t)band.a_len + d;
+        if (nn < 3 || (uint64_t)nn - 1 > run_cap || (uint64_t)nn > (uint64_t)m.vcap - m.vcount) return STRATA_E_CORRUPT;
         n = (uint64_t)nn;
+        if (!c.u(md.first, r.first)) return STRATA_E_CORRUPT;
+        // c's start is most often the last of its vertices in band order (five times in six on
+        // the corpus): g = start + 1 (mod n), as a sint in (-n/2, n/2].
+        const uint32_t n32 = (uint32_t)n;
+        int32_t w = 0;
+        if (Coder::kEnc) {
+          const uint32_t g = (start_gap + 1) % n32;
+          w = g <= n32 / 2 ? (int32_t)g : (int32_t)g - (int32_t)n32;
+        }
+        if (!c.s(md.sg_rel, w)) return STRATA_E_CORRUPT;
+        const int64_t g = w < 0 ? (int64_t)w + n32 : (int64_t)w;
+        if (g < 0 || g >= (int64_t)n32) return STRATA_E_CORRUPT;
+        start_gap = (uint32_t)((g + n32 - 1) % n32);
+        // c's layer lies strictly between A's and B's: nothing to code when they are two apart
+        // (half the records), else a uint below gap - 1 (contexts: gap 3, larger).
+        if (band.gap < 2) return STRATA_E_CORRUPT;
+        if (band.gap > 2) {
+          if (!c.u(md.layer_by_gap[band.gap > 3], layer_delta) || layer_delta > band.gap - 2) return STRATA_E_CORRUPT;
+        } else {
+          layer_delta = 0;
+        }
+        c.b(md.reversed, r.reversed);
+        // The runs against the mean run left: the n runs (the last one implied) sum to the
+        // band's triangles.
+        uint64_t used = 0;
+        for (uint32_t j = 0; j + 1 < n; ++j) {
+          const uint64_t left = band.triangles > used ? band.triangles - used : 0, k = n - j;
+          const int64_t e = (int64_t)((2 * left + k) / (2 * k)) > 1 ? (int64_t)((2 * left + k) / (2 * k)) : 1;
+          int32_t dr = Coder::kEnc ? (int32_t)((int64_t)r.run[j] - e) : 0;
+          if (!c.s(md.run_rel, dr)) return STRATA_E_CORRUPT;
+          const int64_t run = e + dr;
+          if (run < 1 || run > (int64_t)m.tcap) return STRATA_E_CORRUPT;
+          run_buf[j] = (uint32_t)run;
+          used += (uint64_t)run;
+        }
       } else {
         uint32_t n3 = r.n - 3;
         if (!c.u(md.n, n3)) return STRATA_E_CORRUPT;
         n = (uint64_t)n3 + 3;
-      }
-      if (n - 1 > run_cap || n > (uint64_t)m.vcap - m.vcount) return STRATA_E_CORRUPT;
-      if (!c.u(md.first, r.first)) return STRATA_E_CORRUPT;
-      uint32_t start_gap = r.start_gap;
-      if (m.compact_inter) {
-        // Bit 11: c's start is most often the last of its vertices in band order (five times in
-        // six on the corpus): g = start_gap + 1 (mod n), coded as a sint in (-n/2, n/2].
-        const uint32_t nn = (uint32_t)n;
-        int32_t w = 0;
-        if (Coder::kEnc) {
-          const uint32_t g = (start_gap + 1) % nn;
-          w = g <= nn / 2 ? (int32_t)g : (int32_t)g - (int32_t)nn;
+        if (n - 1 > run_cap || n > (uint64_t)m.vcap - m.vcount) return STRATA_E_CORRUPT;
+        if (!c.u(md.first, r.first) || !c.u(md.start_gap, start_gap) || start_gap >= n ||
+            !c.u(md.layer, layer_delta))
+          return STRATA_E_CORRUPT;
+        c.b(md.reversed, r.reversed);
+        for (uint32_t j = 0; j + 1 < n; ++j) {
+          uint32_t run = Coder::kEnc ? r.run[j] - 1 : 0;
+          if (!c.u(md.run, run) || run >= m.tcap) return STRATA_E_CORRUPT;
+          run_buf[j] = run + 1;
         }
-        if (!c.s(md.sg_rel, w)) return STRATA_E_CORRUPT;
-        const int64_t g = w < 0 ? (int64_t)w + nn : (int64_t)w;
-        if (g < 0 || g >= (int64_t)nn) return STRATA_E_CORRUPT;
-        start_gap = (uint32_t)((g + nn - 1) % nn);
-      } else if (!c.u(md.start_gap, start_gap) || start_gap >= n) {
-        return STRATA_E_CORRUPT;
-      }
-      if (!c.u(md.layer, r.layer_delta)) return STRATA_E_CORRUPT;
-      c.b(md.reversed, r.reversed);
-      for (uint32_t j = 0; j + 1 < n; ++j) {
-        uint32_t run = Coder::kEnc ? r.run[j] - 1 : 0;
-        if (!c.u(md.run, run) || run >= m.tcap) return STRATA_E_CORRUPT;
-        run_buf[j] = run + 1;
       }
       const uint32_t base = m.vcount;
       for (uint32_t j = 0; j < n; ++j) m.vfirst[base + j] = kNone;
-      InterDetail d{a_start, (uint32_t)n, r.first, run_buf, m.layer[a_start] + 1 + r.layer_delta, r.reversed};
+      InterDetail d{a_start, (uint32_t)n, r.first, run_buf, m.layer[a_start] + 1 + layer_delta, r.reversed};
       if (d.layer <= m.layer[a_start]) return STRATA_E_CORRUPT;
       strata_status s = inter_apply(m, d, nullptr, base);
       if (s != STRATA_OK) return s;
@@ -545,7 +621,10 @@ struct LevelStateT {
   UintModelN<3> predictor;  // below kPredCount = 4 (values up to 6 fit)
   Prob kind;
   Prob plane;  // header bit 9: the packet's intra-layer rounds code against the star's plane
-  void init() { prob_fill(*this); }
+  void init(uint32_t compact_inter) {  // header bit 11
+    prob_fill(*this);
+    if (compact_inter) inter.prime_compact();
+  }
 };
 // Good for every stream (the encoder's mirror keeps this one).
 using LevelState = LevelStateT<SintModel>;

@@ -234,6 +234,21 @@ static inline bool get_uint(RangeDecoder& rc_ref, M& m, uint32_t* out) {
   return true;
 }
 
+// A model's probabilities after coding v, without a coder: the updates put_uint makes (the
+// equiprobable bits have no state). For models that start primed (levels.h).
+template <class M>
+static inline void train_uint(M& m, uint32_t v) {
+  const uint64_t x = (uint64_t)v + 1;
+  const int n = 63 - __builtin_clzll(x);
+  if (M::kLen < kUintMaxLen && n >= M::kLen) return;
+  for (int i = 0; i < n; ++i) prob_update(m.len[i], 1);
+  if (n < M::kLen) prob_update(m.len[n], 0);
+  if (n == 0) return;
+  const int b1 = (int)((x >> (n - 1)) & 1);
+  prob_update(m.hi[n][0], b1);
+  if (n > 1) prob_update(m.hi[n][1 + b1], (int)((x >> (n - 2)) & 1));
+}
+
 // Signed integers: magnitude with a UintModel, then an adaptive sign bit.
 template <class U>
 struct SintModelT {
@@ -252,6 +267,12 @@ static inline void put_sint(RangeEncoder& rc, M& m, int32_t v) {
   uint32_t a = v < 0 ? (uint32_t)(-(int64_t)v) : (uint32_t)v;
   put_uint(rc, m.mag, a);
   if (a) rc.bit(m.sign, v < 0);
+}
+template <class M>
+static inline void train_sint(M& m, int32_t v) {
+  const uint32_t a = v < 0 ? (uint32_t)(-(int64_t)v) : (uint32_t)v;
+  train_uint(m.mag, a);
+  if (a) prob_update(m.sign, v < 0);
 }
 template <class M>
 static inline bool get_sint(RangeDecoder& rc, M& m, int32_t* out) {

@@ -446,8 +446,8 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     if (h.level_count > 1) {  // a single-level stream has no level mesh
       if (!contracted) level_setup(m, l.vflag, Vb);  // else the layering packet sets it
       dm_relink_all(m);
-      if (h.flags & kFlagRefineBits) ((LevelState*)l.lstate)->init();
-      else ((LevelStateCompact*)l.lstate)->init();
+      if (h.flags & kFlagRefineBits) ((LevelState*)l.lstate)->init(m.compact_inter);
+      else ((LevelStateCompact*)l.lstate)->init(m.compact_inter);
       if (contracted) {
         l.cmodels->init();
         l.laymodels->init();

@@ -94,8 +94,8 @@ typedef struct strata_header {
  * levels keep input positions, on the surface. Only with STRATA_FLAG_CONTRACTION. */
 #define STRATA_FLAG_VERTEX_PLACEMENT 1024u
 /* Compact inter-layer records (format 2.5, the encoder's default): a contour that comes back
- * between two others has its vertex count coded against the count of the contour below it, and
- * its start against the place where it most often is. */
+ * between two others has its vertex count, layer and run lengths coded against what the band
+ * it returns into tells, in models that start primed. */
 #define STRATA_FLAG_COMPACT_INTER 2048u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was

@@ -32,9 +32,8 @@ struct EncodeOptions {
   // levels keep input positions, on the surface), or to the centroid (the paper's; 2.3
   // decoders read such streams).
   enum class ContractionPlacement { vertex, centroid } contraction_placement = ContractionPlacement::vertex;
-  // Compact inter-layer records (format 2.5, STRATA_FLAG_COMPACT_INTER, the default): the
-  // vertex count against the contour below's, the start against its likeliest place. false
-  // writes 2.4's records.
+  // Compact inter-layer records (format 2.5, STRATA_FLAG_COMPACT_INTER, the default): their
+  // fields coded against what the band they return into tells. false writes 2.4's records.
   bool compact_inter = true;
   // Which contour vertices the intra-layer rounds remove: error (the default) takes, in each
   // round, only the candidates whose geometric error is at most the error_quantile of that
