@@ -360,6 +360,13 @@ struct InterModelsT {
     for (int i = 0; i < 8; ++i) prob_update(reversed, 0);
     static const int8_t run_seq[8] = {0, 0, 0, 1, 0, -1, 0, 0};
     for (int8_t v : run_seq) train_sint(run_rel, v);
+    static const uint8_t loc_seq[4] = {0, 0, 1, 0}, gap3_seq[4] = {0, 0, 1, 0}, gap4_seq[4] = {1, 0, 2, 1};
+    for (int i = 0; i < 4; ++i) {
+      train_uint(c_rank, loc_seq[i]);
+      train_uint(a_rank, loc_seq[i]);
+      train_uint(layer_by_gap[0], gap3_seq[i]);
+      train_uint(layer_by_gap[1], gap4_seq[i]);
+    }
   }
 };
 using InterModels = InterModelsT<SintModel>;

@@ -43,8 +43,11 @@ void Reset_Handler(void) {
 #endif
   for (uint32_t *s = __data_load, *d = __data_start; d < __data_end;) *d++ = *s++;
   for (uint32_t* d = __bss_start; d < __bss_end;) *d++ = 0;
-  uint32_t here;
-  for (uint32_t* d = __bss_end; d < &here - 64;) *d++ = STACK_PAINT;
+  /* Up to 256 bytes below the current stack pointer (read as a number: pointer arithmetic
+   * past a local object is undefined, and GCC warns about it). */
+  uintptr_t sp;
+  __asm__ volatile("mov %0, sp" : "=r"(sp));
+  for (uint32_t* d = __bss_end; (uintptr_t)d + 256u < sp;) *d++ = STACK_PAINT;
   semihost_exit(main());
 }
 
