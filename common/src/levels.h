@@ -374,7 +374,7 @@ using InterModels = InterModelsT<SintModel>;
 // The band around a closed contour A at its start (an inter-layer record's A, before c comes
 // back): A's vertex count, the band's triangles (one on each edge of A and of a closed B; a cap
 // B, one vertex, adds none), and the layer gap from A to B, B being the contour of the apex
-// above A's first edge. A walks of A and B, bounded by vcount and counted as work.
+// above A's first edge. The walks along A and B are bounded by vcount and counted as work.
 struct InterBand {
   uint32_t a_len;
   uint64_t triangles;
@@ -523,7 +523,8 @@ strata_status inter_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Mode
         uint64_t used = 0;
         for (uint32_t j = 0; j + 1 < n; ++j) {
           const uint64_t left = band.triangles > used ? band.triangles - used : 0, k = n - j;
-          const int64_t e = (int64_t)((2 * left + k) / (2 * k)) > 1 ? (int64_t)((2 * left + k) / (2 * k)) : 1;
+          const uint64_t mean = (2 * left + k) / (2 * k);  // rounded
+          const int64_t e = mean > 1 ? (int64_t)mean : 1;
           int32_t dr = Coder::kEnc ? (int32_t)((int64_t)r.run[j] - e) : 0;
           if (!c.s(md.run_rel, dr)) return STRATA_E_CORRUPT;
           const int64_t run = e + dr;
