@@ -340,9 +340,9 @@ template <class R>
 struct InterModelsT {
   UintModel count, c_rank, a_rank, n, first, run, start_gap, layer;
   Prob reversed;
-  // Header bit 11 (compact records): n minus A's vertex count, the start, the layer by the gap
-  // between A's and B's layers, the runs against the mean run left (inter_level_code_k). They
-  // start primed (prime_compact).
+  // Header bit 11 (compact records): n against A's and B's vertex counts, the start, the layer
+  // by the gap between A's and B's layers, the runs against the mean run left
+  // (inter_level_code_k). They start primed (prime_compact).
   SintModel n_rel, sg_rel, run_rel;
   UintModel layer_by_gap[2];
   R res[3][4];  // [axis][previous magnitude class]
@@ -490,10 +490,14 @@ strata_status inter_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Mode
         InterBand band;
         const strata_status bs = inter_band(m, a_start, &band);
         if (bs != STRATA_OK) return bs;
-        // n against A's vertex count, which it equals three times in four.
-        int32_t d = Coder::kEnc ? (int32_t)((int64_t)r.n - band.a_len) : 0;
+        // n against the mean of A's and B's vertex counts (B's taken at most 2|A|; A's alone
+        // for a cap): c lies between them.
+        const uint64_t b_len = band.triangles - band.a_len;
+        const int64_t n_pred = b_len ? (int64_t)((band.a_len + (b_len < 2ull * band.a_len ? b_len : 2ull * band.a_len)) / 2)
+                                     : (int64_t)band.a_len;
+        int32_t d = Coder::kEnc ? (int32_t)((int64_t)r.n - n_pred) : 0;
         if (!c.s(md.n_rel, d)) return STRATA_E_CORRUPT;
-        const int64_t nn = (int64_t)band.a_len + d;
+        const int64_t nn = n_pred + d;
         if (nn < 3 || (uint64_t)nn - 1 > run_cap || (uint64_t)nn > (uint64_t)m.vcap - m.vcount) return STRATA_E_CORRUPT;
         n = (uint64_t)nn;
         if (!c.u(md.first, r.first)) return STRATA_E_CORRUPT;
