@@ -344,7 +344,6 @@ struct LevelMesh : MeshStore {
     starts = base.starts;
     MeshStore::init(V, T, Vb, base.ctris);
     level_setup(m, base.vflag.data(), Vb);
-    state.init(0);  // (encode sets it up again once the flags are known)
   }
 };
 
@@ -930,7 +929,6 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   if (contracted) {
     static_cast<MeshStore&>(lm) = std::move(ctr.mirror);
     lm.starts = ctr.starts;
-    lm.state.init(0);
     for (uint32_t d = 0; d < Vb; ++d) dec_to_fine[d] = Lb.old_of_new[ctr.m2b[d]];
     st.levels.push_back({ctr.vc, ctr.tc, 0, ctr.base.conn.size(), ctr.base.geom.size(), false});
     for (const LevelStats& ls : ctr.levels) st.levels.push_back(ls);
@@ -944,7 +942,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   lm.m.refine_shift = shift;
   lm.m.plane_residuals = plane != 0;  // header bit 9
   lm.m.compact_inter = opt.compact_inter ? 1u : 0u;  // header bit 11
-  lm.state.init(lm.m.compact_inter);  // (nothing has used the level models yet)
+  lm.state.init(lm.m.compact_inter);  // the level models, as the decoder sets them up after the base
   const uint32_t layering_first_vertex = lm.m.vcount;
   std::vector<std::vector<uint8_t>> level_packets;
   std::vector<std::vector<uint8_t>> level_conn_b, level_geom_b;  // their sections' byte forms
