@@ -234,9 +234,9 @@ TEST_CASE("attributes come through every level, exact to their grid", "[attribut
       if (m.normals.present()) {
         REQUIRE((fin.h.flags & STRATA_FLAG_NORMALS) != 0);
         CHECK(((fin.h.flags & STRATA_FLAG_NORMALS_LAST) != 0) == (mode != 3));
-        // 2.3 for normals at the finest level (2.4 and 2.5 for their features)
-        CHECK(fin.h.version_minor == testutil::minor_for(fin.h.flags, mode != 3 ? 3 : fin.h.version_minor));
-        if (testutil::minor_for(fin.h.flags, 0) == 0) CHECK((fin.h.version_minor == 3) == (mode != 3));
+        // 2.3 for normals at the finest level, unless 2.4's or 2.5's features need more
+        if (testutil::minor_for(fin.h.flags, 0)) CHECK(fin.h.version_minor == testutil::minor_for(fin.h.flags, 0));
+        else CHECK((fin.h.version_minor == 3) == (mode != 3));
         // 10-bit octahedral: about 0.2 degrees at worst.
         CHECK(worst_cos(m.normals, fin.normals, st) >= std::cos(0.5 * 3.14159265358979 / 180));
       }
