@@ -380,14 +380,22 @@ struct InterBand {
   uint64_t triangles;
   uint32_t gap;
 };
-static inline strata_status inter_band(DynMesh& m, uint32_t a_start, InterBand* b) {
-  uint32_t a_len = 0;
-  for (uint32_t x = a_start;;) {  // A is closed: back to its start within vcount steps
-    if (++a_len > m.vcount || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
+// The vertex count of the closed contour through s (false: it is not closed within vcount
+// steps, or leaves the mesh); each step counts as work.
+static inline bool inter_ring_length(DynMesh& m, uint32_t s, uint32_t* len) {
+  uint32_t n = 0;
+  for (uint32_t x = s;;) {
+    if (++n > m.vcount || ++m.work > m.work_limit) return false;
     x = m.cnext[x];
-    if (x >= m.vcount) return STRATA_E_CORRUPT;
-    if (x == a_start) break;
+    if (x >= m.vcount) return false;
+    if (x == s) break;
   }
+  *len = n;
+  return true;
+}
+static inline strata_status inter_band(DynMesh& m, uint32_t a_start, InterBand* b) {
+  uint32_t a_len;
+  if (!inter_ring_length(m, a_start, &a_len)) return STRATA_E_CORRUPT;  // A is closed
   const uint32_t a2 = m.cnext[a_start], la = m.layer[a_start];
   uint32_t b0 = kNone;
   for (uint32_t cc = m.vfirst[a_start]; cc != kNone && b0 == kNone; cc = m.corner_next[cc]) {
@@ -397,16 +405,10 @@ static inline strata_status inter_band(DynMesh& m, uint32_t a_start, InterBand* 
     if (z != kNone && m.layer[z] > la) b0 = z;
   }
   if (b0 == kNone) return STRATA_E_CORRUPT;
-  uint64_t b_len = 0;
-  if (m.cnext[b0] != kNone)
-    for (uint32_t x = b0;;) {  // B is closed
-      if (++b_len > m.vcount || ++m.work > m.work_limit) return STRATA_E_CORRUPT;
-      x = m.cnext[x];
-      if (x >= m.vcount) return STRATA_E_CORRUPT;
-      if (x == b0) break;
-    }
+  uint32_t b_len = 0;
+  if (m.cnext[b0] != kNone && !inter_ring_length(m, b0, &b_len)) return STRATA_E_CORRUPT;  // B is closed
   b->a_len = a_len;
-  b->triangles = a_len + b_len;
+  b->triangles = (uint64_t)a_len + b_len;
   b->gap = m.layer[b0] - la;
   return STRATA_OK;
 }
