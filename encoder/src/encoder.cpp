@@ -878,8 +878,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     size_t nc = 0;
     for (const auto& comp : L.components)
       for (const auto& lay : comp.layers)
-        for (const auto& ct : lay.contours) { hist[std::min<uint32_t>(ct.length, 10)]++; ++nc; }
-    std::fprintf(stderr, "layering: %zu contours; by length:", nc);
+        for (const auto& ct : lay.contours) { hist[std::min<uint32_t>(ct.length, 10) + (ct.closed ? 100 : 0)]++; ++nc; }
+    std::fprintf(stderr, "layering: %zu contours; by length (+100 closed):", nc);
     for (auto& kv : hist) std::fprintf(stderr, " %u:%zu", kv.first, kv.second);
     std::fprintf(stderr, "\n");
     std::fprintf(stderr, "simplify: %u rounds, rejected by reason:", R);
