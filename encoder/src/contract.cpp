@@ -293,6 +293,35 @@ bool link_ok(uint32_t v, const std::vector<std::array<uint32_t, 3>>& tris) {
   return seen.size() == nv;
 }
 
+// Would contracting (s, b, c) leave an edge at s under more triangles than any edge of the
+// star carries now (and more than two)? The survivors of the star are the triangles with one
+// vertex in t, which all hold s afterwards; an edge (s, y) then carries those that hold y.
+bool book_grows(const Work& w, uint32_t s, uint32_t b, uint32_t c, const std::vector<uint32_t>& star) {
+  std::vector<std::pair<uint32_t, uint32_t>> before;  // (edge, count), edges as (min, max)
+  std::vector<uint32_t> after;                        // the far vertices of survivors' edges at s
+  for (uint32_t x : star) {
+    const auto& t = w.t[x];
+    for (int j = 0; j < 3; ++j) {
+      const uint32_t u = std::min(t[j], t[(j + 1) % 3]), v = std::max(t[j], t[(j + 1) % 3]);
+      before.push_back({u, v});
+    }
+    if (count_in(t, s, b, c) != 1) continue;
+    for (uint32_t y : t)
+      if (y != s && y != b && y != c) after.push_back(y);
+  }
+  auto max_run = [](auto& v) {
+    std::sort(v.begin(), v.end());
+    uint32_t best = 0;
+    for (size_t i = 0, j; i < v.size(); i = j) {
+      for (j = i; j < v.size() && v[j] == v[i]; ++j) {}
+      best = std::max<uint32_t>(best, (uint32_t)(j - i));
+    }
+    return best;
+  };
+  const uint32_t now = max_run(before), then = max_run(after);
+  return then > std::max<uint32_t>(now, 2);
+}
+
 }  // namespace
 
 ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
@@ -321,17 +350,29 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
   ContractResult res;
   const uint32_t target = std::max<uint32_t>(target_triangles, 1);
   std::vector<uint32_t> star;
-  bool preserving = true;
+  bool preserving = true, deferred = false;
   std::vector<std::array<uint32_t, 3>> holes;
+  // The unguarded stage: contractions that pile triangles onto one edge are allowed again
+  // (book_grows). Until then they wait, so that the mesh is not pinched into a book of
+  // triangles on one edge, which no contraction can shrink without emptying it.
+  bool unguarded = false;
+  auto refill = [&]() {
+    for (uint32_t i = 0; i < T; ++i)
+      if (w.alive[i]) pq.push({w.key(i), i, ++w.version[i]});
+  };
   while (w.n_alive > target) {
     if (pq.empty()) {
+      if (!preserving && !unguarded && deferred) {
+        unguarded = true;
+        refill();
+        continue;
+      }
       if (!preserving) break;
       // The topology-preserving phase is over: every triangle is a candidate again, and every
       // hole (ids from T on).
       preserving = false;
       res.preserving = res.ops.size();
-      for (uint32_t i = 0; i < T; ++i)
-        if (w.alive[i]) pq.push({w.key(i), i, ++w.version[i]});
+      refill();
       for (uint32_t a = 0; a < vertex_count; ++a) {
         std::vector<uint32_t> nb;
         for (uint32_t x : w.inc[a])
@@ -382,6 +423,10 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
     for (uint32_t x : star) removed += count_in(w.t[x], s, b, c) >= 2;
     if (removed >= w.n_alive) continue;  // it would empty the mesh
     if (preserving && !w.keeps_topology(s, b, c, star)) continue;
+    if (!preserving && !unguarded && book_grows(w, s, b, c, star)) {
+      deferred = true;
+      continue;
+    }
     ContractOp op;
     op.s = s;
     op.b = b;

@@ -853,8 +853,11 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       qold[3 * (size_t)i + k] = (uint16_t)std::min<long>(std::max<long>(q, 0), maxq);
     }
 
-  // 3. Layering of the input, in its own numbering (layering ids).
-  Layering L = build_layering(V, tris);
+  // 3. Layering of the input, in its own numbering (layering ids). Progressive streams lower
+  // the bumps (LayeringOptions): more closed contours for the inter-layer rounds.
+  LayeringOptions lopt;
+  lopt.lower_bumps = opt.progressive;
+  Layering L = build_layering(V, tris, lopt);
   std::vector<uint32_t> ft(tris.size());
   for (size_t i = 0; i < tris.size(); ++i) ft[i] = L.new_of_old[tris[i]];
   std::vector<uint16_t> qf(3 * (size_t)V);

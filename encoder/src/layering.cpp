@@ -13,6 +13,8 @@ namespace {
 // contours); seeds are far from each component's first vertex. Both are measured choices.
 constexpr bool kWarnsdorff = true;
 constexpr bool kPeripheralSeed = true;
+// Rotations tried to close a contour (close_by_rotation); more find no more on the corpus.
+constexpr uint32_t kRotationPaths = 64, kRotationDepth = 4;
 
 // Unique vertex neighbours in CSR form.
 struct Adjacency {
@@ -50,7 +52,7 @@ Adjacency build_adjacency(uint32_t n, const std::vector<uint32_t>& tris) {
 
 }  // namespace
 
-Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
+Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris, const LayeringOptions& opt) {
   Adjacency adj = build_adjacency(n, tris);
   const uint32_t tcount = (uint32_t)(tris.size() / 3);
   std::vector<uint32_t> tri_off(n + 1), tri_list(tris.size());
@@ -88,8 +90,52 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
     return less_key(w, best);
   };
 
+  // Closes an open chain that covers its vertices by Posa rotations: a path v0 .. vk whose
+  // end vk neighbours vj also runs v0 .. vj vk vk-1 .. vj+1, with the new end vj+1. Depth
+  // first over rotations at either end (at most kRotationPaths paths, kRotationDepth deep),
+  // until the two ends are neighbours. Most open contours of a closed surface's layering end
+  // next to a short detour (a triangle of the layer walked the wrong way round); one
+  // rotation closes them.
+  std::vector<uint32_t> cpos(n, kUnset);
+  auto neighbours = [&](uint32_t a, uint32_t b) {
+    return std::binary_search(adj.nb.begin() + adj.begin(a), adj.nb.begin() + adj.end(a), b);
+  };
+  auto close_by_rotation = [&](std::vector<uint32_t>& path) {
+    const uint32_t lay = layer[path[0]];
+    std::vector<std::pair<std::vector<uint32_t>, uint32_t>> stack{{path, 0u}};
+    for (uint32_t budget = kRotationPaths; !stack.empty() && budget > 0; --budget) {
+      std::vector<uint32_t> p = std::move(stack.back().first);
+      const uint32_t depth = stack.back().second;
+      stack.pop_back();
+      if (depth >= kRotationDepth) continue;
+      const size_t m = p.size();
+      for (int side = 0; side < 2; ++side) {
+        if (side) std::reverse(p.begin(), p.end());
+        for (size_t j = 0; j < m; ++j) cpos[p[j]] = (uint32_t)j;
+        bool found = false;
+        const uint32_t e = p.back();
+        for (uint32_t i = adj.begin(e); i < adj.end(e) && !found; ++i) {
+          const uint32_t x = adj.nb[i];
+          if (layer[x] != lay || cpos[x] == kUnset || cpos[x] + 2 >= m) continue;
+          std::vector<uint32_t> q = p;
+          std::reverse(q.begin() + cpos[x] + 1, q.end());
+          if (neighbours(q.back(), q.front())) {
+            path = std::move(q);
+            found = true;
+          } else {
+            stack.push_back({std::move(q), depth + 1});
+          }
+        }
+        for (size_t j = 0; j < m; ++j) cpos[p[j]] = kUnset;
+        if (found) return true;
+      }
+    }
+    return false;
+  };
+
   uint32_t layer_base = 0;
-  std::vector<uint32_t> bfs_dist(n, kUnset), bfs_queue;
+  std::vector<uint32_t> bfs_dist(n, kUnset), bfs_queue, dist(n, kUnset), bfs2;
+  std::vector<std::vector<uint32_t>> buckets;
   for (uint32_t first = 0; first < n; ++first) {
     if (layer[first] != kUnset) continue;
     uint32_t seed = first;
@@ -108,6 +154,44 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
       seed = bfs_queue.back();
     }
     Component comp;
+    // The layers: breadth-first distances from the seed; then, with lower_bumps, a vertex
+    // whose neighbours all lie one layer down but at most one, in its own layer, moves down a
+    // layer (again until none does; layer 0 stays the seed alone). In its own layer it
+    // would be a dead end of the contour (it has one neighbour there), so the contour could
+    // not close around it; one layer down it lies among its neighbours. Every edge still
+    // joins a layer to itself or to the next.
+    bfs2.assign(1, seed);
+    dist[seed] = 0;
+    for (size_t qi = 0; qi < bfs2.size(); ++qi) {
+      const uint32_t x = bfs2[qi];
+      for (uint32_t i = adj.begin(x); i < adj.end(x); ++i)
+        if (dist[adj.nb[i]] == kUnset) {
+          dist[adj.nb[i]] = dist[x] + 1;
+          bfs2.push_back(adj.nb[i]);
+        }
+    }
+    if (opt.lower_bumps) {
+      std::vector<uint32_t> work = bfs2;
+      for (size_t wi = 0; wi < work.size(); ++wi) {
+        const uint32_t x = work[wi], d = dist[x];
+        if (d <= 1) continue;
+        uint32_t same = 0, up = 0, down = 0;
+        for (uint32_t i = adj.begin(x); i < adj.end(x); ++i) {
+          const uint32_t y = dist[adj.nb[i]];
+          same += y == d;
+          up += y == d + 1;
+          down += y + 1 == d;
+        }
+        if (up != 0 || same > 1 || down == 0) continue;
+        dist[x] = d - 1;
+        for (uint32_t i = adj.begin(x); i < adj.end(x); ++i) work.push_back(adj.nb[i]);
+      }
+    }
+    buckets.clear();
+    for (uint32_t x : bfs2) {
+      if (dist[x] >= buckets.size()) buckets.resize(dist[x] + 1);
+      buckets[dist[x]].push_back(x);
+    }
     layer[seed] = 0;
     key[seed] = 0;
     cur_layer.assign(1, seed);
@@ -146,12 +230,13 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
             cur = best;
           }
         };
-        const bool closed = extend();
+        bool closed = extend();
         if (!closed) {
           // On from s's other side: reverse, extend, reverse back.
           std::reverse(chain.begin(), chain.end());
           extend();
           std::reverse(chain.begin(), chain.end());
+          if (opt.close_rings && chain.size() >= 3) closed = close_by_rotation(chain);
         }
         // Direction: the one along which keys mostly grow, so the strips to the previous
         // layer march forwards on both sides.
@@ -207,15 +292,17 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris) {
       // triangle standing on the contour edge that leaves u, else 2x for a neighbour x.
       next_layer.clear();
       const uint32_t lay_first = comp.layers.back().first, lay_end = (uint32_t)L.old_of_new.size();
+      if (k + 1 < buckets.size())
+        for (uint32_t w : buckets[k + 1]) {
+          layer[w] = k + 1;
+          key[w] = kUnset - 1;  // a lowered vertex may have no neighbour here: keyed last
+          next_layer.push_back(w);
+        }
       for (uint32_t nv = lay_first; nv < lay_end; ++nv) {
         uint32_t v = L.old_of_new[nv];
         for (uint32_t i = adj.begin(v); i < adj.end(v); ++i) {
           uint32_t w = adj.nb[i];
-          if (layer[w] == kUnset) {
-            layer[w] = k + 1;
-            key[w] = 2 * nv;
-            next_layer.push_back(w);
-          }
+          if (layer[w] == k + 1) key[w] = std::min(key[w], 2 * nv);
         }
       }
       for (uint32_t nv = lay_first; nv < lay_end; ++nv) {

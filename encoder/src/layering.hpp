@@ -36,9 +36,23 @@ struct Layering {
   uint32_t contour_count = 0;        // contours of the input's layering (ranks are below it)
 };
 
+// How the layers and contours are built (build_layering). Both keep every edge within a
+// layer or between adjacent ones; neither changes what a decoder reads.
+struct LayeringOptions {
+  // Vertices that would be one-vertex dead ends of their layer (every neighbour one layer
+  // down but one) go down a layer. The layers are then no longer the breadth-first
+  // distances, but more contours close: on bunny00, 54 of the 350 contours of 10 or more
+  // vertices are closed without it, 166 of 196 with it (with close_rings). Worth it for
+  // the progressive levels (inter-layer rounds remove closed contours only), not for
+  // single-rate streams, whose connectivity costs about 1% more.
+  bool lower_bumps = false;
+  // An open contour that could be closed by rotating its path (close_by_rotation) is.
+  bool close_rings = true;
+};
+
 // tris: 3 indices per triangle over vertex_count vertices, no repeated index in a triangle,
 // every vertex referenced.
-Layering build_layering(uint32_t vertex_count, const std::vector<uint32_t>& tris);
+Layering build_layering(uint32_t vertex_count, const std::vector<uint32_t>& tris, const LayeringOptions& opt = {});
 
 }  // namespace strata
 
