@@ -133,6 +133,20 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris, const Lay
     return false;
   };
 
+  // Is x on a boundary (an edge of x in one triangle only)?
+  auto on_boundary = [&](uint32_t x) {
+    for (uint32_t i = adj.begin(x); i < adj.end(x); ++i) {
+      const uint32_t y = adj.nb[i];
+      uint32_t cnt = 0;
+      for (uint32_t j = tri_off[x]; j < tri_off[x + 1]; ++j) {
+        const uint32_t* t = &tris[3 * (size_t)tri_list[j]];
+        cnt += t[0] == y || t[1] == y || t[2] == y;
+      }
+      if (cnt == 1) return true;
+    }
+    return false;
+  };
+
   uint32_t layer_base = 0;
   std::vector<uint32_t> bfs_dist(n, kUnset), bfs_queue, dist(n, kUnset), bfs2;
   std::vector<std::vector<uint32_t>> buckets;
@@ -154,9 +168,9 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris, const Lay
       seed = bfs_queue.back();
     }
     Component comp;
-    // The layers: breadth-first distances from the seed; then, with lower_bumps, a vertex
-    // whose neighbours all lie one layer down but at most one, in its own layer, moves down a
-    // layer (again until none does; layer 0 stays the seed alone). In its own layer it
+    // The layers: breadth-first distances from the seed; then, with lower_bumps, a vertex off
+    // the boundary whose neighbours all lie one layer down but at most one, in its own layer,
+    // moves down a layer (again until none does; layer 0 stays the seed alone). In its own layer it
     // would be a dead end of the contour (it has one neighbour there), so the contour could
     // not close around it; one layer down it lies among its neighbours. Every edge still
     // joins a layer to itself or to the next.
@@ -183,6 +197,7 @@ Layering build_layering(uint32_t n, const std::vector<uint32_t>& tris, const Lay
           down += y + 1 == d;
         }
         if (up != 0 || same > 1 || down == 0) continue;
+        if (on_boundary(x)) continue;  // a contour ends there anyway
         dist[x] = d - 1;
         for (uint32_t i = adj.begin(x); i < adj.end(x); ++i) work.push_back(adj.nb[i]);
       }
