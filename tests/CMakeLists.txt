@@ -5,7 +5,9 @@ include(Catch)
 file(GLOB STRATA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(strata_tests main.cpp ${STRATA_TEST_SOURCES})
 target_link_libraries(strata_tests PRIVATE strata_encoder strata_render strata_decoder strata_common Catch2::Catch2 PNG::PNG)
-target_include_directories(strata_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/common/src)
+# encoder/src: test_layering.cpp tests the encoder's layering directly.
+target_include_directories(strata_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/common/src
+                                                ${PROJECT_SOURCE_DIR}/encoder/src)
 target_compile_definitions(strata_tests PRIVATE STRATA_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 if(STRATA_WITH_ZSTD)  # test_zstd.cpp recompresses corrupted byte forms
   target_compile_definitions(strata_tests PRIVATE STRATA_TEST_ZSTD=1)
