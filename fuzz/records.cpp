@@ -369,12 +369,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   Mesh M;
   build(M, sizes, rings, (mode & 8) != 0, spare, bits);
   if (mode & 4) M.m.parent = M.parent.data();
-  // Header bit 11 (compact inter-layer records) for the whole input: data[6]'s top bit.
+  // Header bit 11 (compact inter-layer records) for the whole input: data[6]'s top bit; bit 12
+  // (count contexts): data[5]'s.
   M.m.compact_inter = (data[6] & 0x80) ? 1u : 0u;
+  M.m.count_contexts = (data[5] & 0x80) ? 1u : 0u;
   check_mesh(M, M.m.vcount, bits);  // the generator itself
 
   LevelState st;
-  st.init(M.m.compact_inter);
+  st.init(M.m.compact_inter, M.m.count_contexts);
   AttrModels amd, amc;
   amd.init();
   amc.init();

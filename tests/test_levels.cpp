@@ -347,7 +347,7 @@ TEST_CASE("plane residuals: hostile residuals at the full models' range decode t
   }
 }
 
-TEST_CASE("primed models: train_uint and train_sint leave a model as coding the value does", "[levels][inter]") {
+TEST_CASE("primed models: train_uint and train_sint leave a model as coding the value does", "[levels][inter][counts]") {
   // The compact inter-layer records' models start primed (format 2.5): the decoder trains them
   // without a coder; the result must be the state coding the same values leaves.
   const int32_t values[] = {0, 1, -1, 2, 3, -7, 40, 0, 1000, -65535, 5, 0, 0, 1};
@@ -370,12 +370,32 @@ TEST_CASE("primed models: train_uint and train_sint leave a model as coding the 
     strata::train_uint(tu, v);
     CHECK(std::memcmp(&cu, &tu, sizeof cu) == 0);
   }
-  // A primed state differs from the fresh one only in the compact records' models.
-  strata::LevelState fresh, primed;
-  fresh.init(0);
-  primed.init(1);
+  // A primed state differs from the fresh one only in the compact records' models (bit 11)
+  // and in the count contexts' models (bit 12, format 2.6).
+  strata::LevelState fresh, primed, counts;
+  fresh.init(0, 0);
+  primed.init(1, 0);
+  counts.init(0, 1);
   CHECK(std::memcmp(&fresh.intra, &primed.intra, sizeof fresh.intra) == 0);
   CHECK(std::memcmp(&fresh.inter.run, &primed.inter.run, sizeof fresh.inter.run) == 0);
   CHECK(std::memcmp(&fresh.inter.n_rel, &primed.inter.n_rel, sizeof fresh.inter.n_rel) != 0);
   CHECK(std::memcmp(&fresh.inter.run_rel, &primed.inter.run_rel, sizeof fresh.inter.run_rel) != 0);
+  CHECK(std::memcmp(&fresh.inter, &counts.inter, sizeof fresh.inter) == 0);
+  CHECK(std::memcmp(&fresh.intra.n_prev, &counts.intra.n_prev, sizeof fresh.intra.n_prev) == 0);
+  CHECK(std::memcmp(&fresh.intra.res, &counts.intra.res, sizeof fresh.intra.res) == 0);
+  CHECK(std::memcmp(&fresh.intra.n_prev_sides, &counts.intra.n_prev_sides, sizeof fresh.intra.n_prev_sides) != 0);
+  CHECK(std::memcmp(&fresh.intra.n_next_sides, &counts.intra.n_next_sides, sizeof fresh.intra.n_next_sides) != 0);
+  // Primed to a count of 1 where w has at most one neighbour on the side, 2 above that.
+  std::vector<uint8_t> b1(64), b2(64);
+  strata::RangeEncoder r1, r2;
+  r1.init(b1.data(), b1.size());
+  r2.init(b2.data(), b2.size());
+  double c1 = 0, c2 = 0;
+  r1.cost_acc = &c1;
+  r2.cost_acc = &c2;
+  strata::UintModelN<7> m1 = counts.intra.n_prev_sides[2][1], m2 = counts.intra.n_prev_sides[2][1];
+  strata::put_uint(r1, m1, 1);
+  strata::put_uint(r2, m2, 2);
+  CHECK(c1 < 0.5);
+  CHECK(c2 > 2);
 }

@@ -35,6 +35,9 @@ struct DynMesh {
   // Header bit 11 (kFlagCompactInter): compact inter-layer records (levels.h,
   // inter_level_code_k).
   uint32_t compact_inter;
+  // Header bit 12 (kFlagCountContexts): intra-layer counts in the contexts of lv_sides
+  // (levels.h).
+  uint32_t count_contexts;
   // The level being decoded, for the geomorph marks of contraction survivors (contract.h;
   // read only with parent).
   uint32_t level;

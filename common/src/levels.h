@@ -19,9 +19,23 @@ struct LevelModelsT {
   // by the class of the other side's count / previous; counts above kMaxIntraFan = 64 are
   // refused (intra_apply), so only lengths below 7 matter (values up to 126)
   UintModelN<7> n_prev[3], n_next[3];
+  // Header bit 12: by the classes of u's and w's neighbours below the layer (n_prev) and above
+  // it (n_next), lv_sides
+  UintModelN<7> n_prev_sides[4][4], n_next_sides[4][4];
   Prob dent[2];                    // an empty side is a dent triangle [previous side empty]
   R res[3][8][4];  // [axis][scale of the split edge][previous magnitude class]
   void init() { prob_fill(*this); }
+  // Header bit 12: the count contexts' models start as if each had coded its typical count
+  // 64 times (2 when w's class is 2 or 3, else 1): 24 to 86 bytes less per corpus stream
+  // (tripod's, 44 triangles, 2) than starting at one half.
+  void prime_counts() {
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j)
+        for (int k = 0; k < 64; ++k) {
+          train_uint(n_prev_sides[i][j], j <= 1 ? 1u : 2u);
+          train_uint(n_next_sides[i][j], j <= 1 ? 1u : 2u);
+        }
+  }
 };
 using LevelModels = LevelModelsT<SintModel>;
 
@@ -32,6 +46,28 @@ struct NullLevelOracle {
 };
 
 static inline int lv_class(uint32_t n) { return n < 2 ? 0 : n < 4 ? 1 : 2; }
+
+// Header bit 12 (kFlagCountContexts): how many neighbours vertex x has below its layer and
+// above it, in classes 0..3 of (corners + 1) / 2, where each of x's triangles counts its two
+// other vertices (an edge of an inner vertex of a manifold is in two triangles). The fixed
+// rule of Figure 7 gives u = vL the first half of the removed vertex's previous-layer
+// neighbours and w = vR the second, so their counts tell much of n_prev and n_next: on the
+// corpus these contexts take 12 to 23% off the counts' bits (bunny00: 2% of the stream).
+static inline void lv_sides(DynMesh& m, uint32_t x, int* below, int* above) {
+  const uint32_t L = m.layer[x];
+  uint32_t b = 0, a = 0, steps = 0;
+  for (uint32_t c = m.vfirst[x]; c != kNone; c = m.corner_next[c]) {
+    ++steps;
+    const uint32_t t = c / 3, j = c - 3 * t;
+    const uint32_t y = m.tri[3 * (size_t)t + ((0x09u >> (2 * j)) & 3)], z = m.tri[3 * (size_t)t + ((0x12u >> (2 * j)) & 3)];
+    const uint32_t ly = m.layer[y], lz = m.layer[z];
+    b += (uint32_t)(ly < L) + (uint32_t)(lz < L);
+    a += (uint32_t)(ly > L) + (uint32_t)(lz > L);
+  }
+  m.work += steps;
+  *below = b >= 5 ? 3 : (int)((b + 1) / 2);
+  *above = a >= 5 ? 3 : (int)((a + 1) / 2);
+}
 static inline int lv_mag(int32_t r) {
   uint32_t a = r < 0 ? (uint32_t)-r : (uint32_t)r;
   return a == 0 ? 0 : a < 4 ? 1 : a < 32 ? 2 : 3;
@@ -246,8 +282,16 @@ strata_status level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md
       prev_bit = bit;
       first = 0;
       if (bit) {
-        if (!c.u(md.n_prev[lv_class(k.last_np)], np)) return STRATA_E_CORRUPT;
-        if (!c.u(md.n_next[lv_class(np)], nn)) return STRATA_E_CORRUPT;
+        if (m.count_contexts) {
+          int bu, au, bw, aw;
+          lv_sides(m, u, &bu, &au);
+          lv_sides(m, w, &bw, &aw);
+          if (!c.u(md.n_prev_sides[bu][bw], np)) return STRATA_E_CORRUPT;
+          if (!c.u(md.n_next_sides[au][aw], nn)) return STRATA_E_CORRUPT;
+        } else {
+          if (!c.u(md.n_prev[lv_class(k.last_np)], np)) return STRATA_E_CORRUPT;
+          if (!c.u(md.n_next[lv_class(np)], nn)) return STRATA_E_CORRUPT;
+        }
         k.last_np = np;
         if (np == 0 || nn == 0) c.b(md.dent[np == 0], dent);
         else dent = 0;
@@ -635,9 +679,10 @@ struct LevelStateT {
   UintModelN<3> predictor;  // below kPredCount = 4 (values up to 6 fit)
   Prob kind;
   Prob plane;  // header bit 9: the packet's intra-layer rounds code against the star's plane
-  void init(uint32_t compact_inter) {  // header bit 11
+  void init(uint32_t compact_inter, uint32_t count_contexts) {  // header bits 11 and 12
     prob_fill(*this);
     if (compact_inter) inter.prime_compact();
+    if (count_contexts) intra.prime_counts();
   }
 };
 // Good for every stream (the encoder's mirror keeps this one).

@@ -49,7 +49,8 @@ void to_public(const Header& h, strata_header* o) {
 
 // The header flags this build decodes.
 constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
-                                     kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter
+                                     kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter |
+                                     kFlagCountContexts
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -443,11 +444,12 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     m.plane_residuals = (h.flags & kFlagPlaneResiduals) != 0;
     m.vertex_placement = (h.flags & kFlagVertexPlacement) != 0;
     m.compact_inter = (h.flags & kFlagCompactInter) != 0;
+    m.count_contexts = (h.flags & kFlagCountContexts) != 0;
     if (h.level_count > 1) {  // a single-level stream has no level mesh
       if (!contracted) level_setup(m, l.vflag, Vb);  // else the layering packet sets it
       dm_relink_all(m);
-      if (h.flags & kFlagRefineBits) ((LevelState*)l.lstate)->init(m.compact_inter);
-      else ((LevelStateCompact*)l.lstate)->init(m.compact_inter);
+      if (h.flags & kFlagRefineBits) ((LevelState*)l.lstate)->init(m.compact_inter, m.count_contexts);
+      else ((LevelStateCompact*)l.lstate)->init(m.compact_inter, m.count_contexts);
       if (contracted) {
         l.cmodels->init();
         l.laymodels->init();

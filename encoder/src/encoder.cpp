@@ -945,7 +945,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   lm.m.refine_shift = shift;
   lm.m.plane_residuals = plane != 0;  // header bit 9
   lm.m.compact_inter = opt.compact_inter ? 1u : 0u;  // header bit 11
-  lm.state.init(lm.m.compact_inter);  // the level models, as the decoder sets them up after the base
+  lm.m.count_contexts = opt.count_contexts ? 1u : 0u;  // header bit 12
+  lm.state.init(lm.m.compact_inter, lm.m.count_contexts);  // the level models, as the decoder sets them up after the base
   const uint32_t layering_first_vertex = lm.m.vcount;
   std::vector<std::vector<uint8_t>> level_packets;
   std::vector<std::vector<uint8_t>> level_conn_b, level_geom_b;  // their sections' byte forms
@@ -1200,6 +1201,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     if (opt.compact_inter && NL > 0) {  // the layering levels' inter-layer records (none without levels)
       h.flags |= kFlagCompactInter;
       h.version_minor = 5;
+    }
+    if (opt.count_contexts && NL > 0) {  // the layering levels' intra-layer records
+      h.flags |= kFlagCountContexts;
+      h.version_minor = 6;
     }
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;
     if (unpacked > 0xFFFFFFFFu) throw EncodeError("a packet's byte form exceeds 4 GiB: too large for the zstd profile");

@@ -97,6 +97,10 @@ typedef struct strata_header {
  * between two others has its vertex count, layer and run lengths coded against what the band
  * it returns into tells, in models that start primed. */
 #define STRATA_FLAG_COMPACT_INTER 2048u
+/* Count contexts (format 2.6, the encoder's default): an intra-layer record's two counts (the
+ * removed vertex's neighbours in the layers below and above) are coded in contexts of how many
+ * neighbours below and above the layer the ends of its contour edge have. */
+#define STRATA_FLAG_COUNT_CONTEXTS 4096u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */

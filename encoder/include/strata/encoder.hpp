@@ -35,6 +35,10 @@ struct EncodeOptions {
   // Compact inter-layer records (format 2.5, STRATA_FLAG_COMPACT_INTER, the default): their
   // fields coded against what the band they return into tells. false writes 2.4's records.
   bool compact_inter = true;
+  // Count contexts (format 2.6, STRATA_FLAG_COUNT_CONTEXTS, the default): an intra-layer
+  // record's counts coded in contexts of the neighbours below and above the layer that the
+  // ends of its contour edge have. false writes 2.5's contexts.
+  bool count_contexts = true;
   // Which contour vertices the intra-layer rounds remove: error (the default) takes, in each
   // round, only the candidates whose geometric error is at most the error_quantile of that
   // round's candidates (and at least the last round's threshold), so that the finer levels
