@@ -376,7 +376,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   check_mesh(M, M.m.vcount, bits);  // the generator itself
 
   LevelState st;
-  st.init(M.m.compact_inter, M.m.count_contexts);
+  // Bit 13 (primed residuals): data[4]'s top bit.
+  st.init((M.m.compact_inter ? kFlagCompactInter : 0u) | (M.m.count_contexts ? kFlagCountContexts : 0u) |
+          ((data[4] & 0x80) ? kFlagPrimedResiduals : 0u));
   AttrModels amd, amc;
   amd.init();
   amc.init();

@@ -368,7 +368,8 @@ TEST_CASE("compact inter-layer records (format 2.5): the same levels as 2.4's re
         strata::EncodeOptions o;
         o.preserve_topology = keep != 0;
         o.compact_inter = compact != 0;
-        o.count_contexts = false;  // 2.5's count contexts: the versions below are 2.4 and 2.5
+        o.count_contexts = false;  // 2.5's count contexts, 2.6's residual models: the versions
+        o.primed_residuals = false;  // below are 2.4 and 2.5
         s[compact] = testutil::check_round_trip(c.m, o, &st[compact]);
       }
       size_t records = 0;
@@ -435,6 +436,7 @@ TEST_CASE("count contexts (format 2.6): the same levels as 2.5's contexts, in fe
         strata::EncodeOptions o;
         o.preserve_topology = keep != 0;
         o.count_contexts = sides != 0;
+        o.primed_residuals = false;  // 2.6's residual models: the versions below are 2.5 and 2.6
         s[sides] = testutil::check_round_trip(c.m, o, &st[sides]);
       }
       // The same rounds: the same records, coded in other contexts.
@@ -455,6 +457,70 @@ TEST_CASE("count contexts (format 2.6): the same levels as 2.5's contexts, in fe
       CHECK(prev.h.version_minor == 5);
       CHECK((side.h.flags & STRATA_FLAG_COUNT_CONTEXTS));
       CHECK(side.h.version_minor == 6);
+      REQUIRE(prev.h.level_count == side.h.level_count);
+      for (uint32_t k = 0; k < side.h.level_count; ++k) {
+        const Decoded a = decode(s[0], s[0].size(), k), b = decode(s[1], s[1].size(), k);
+        REQUIRE(a.status == STRATA_OK);
+        REQUIRE(b.status == STRATA_OK);
+        CHECK(a.indices == b.indices);
+        CHECK(a.q == b.q);
+      }
+    }
+}
+
+TEST_CASE("primed residuals (format 2.7): the same levels as 2.6's models, in fewer bytes", "[codec][levels]") {
+  struct Case {
+    const char* name;
+    strata::Mesh m;
+  };
+  // Irregular meshes (a regular sphere's counts are nearly all 1: no context helps there).
+  strata::Mesh split = meshgen::sphere(40, 56);  // every fifth triangle split at its centre
+  {
+    std::vector<uint32_t> tris;
+    for (size_t t = 0; t < split.triangle_count(); ++t) {
+      const uint32_t* v = &split.triangles[3 * t];
+      if (t % 5 != 2) {
+        tris.insert(tris.end(), v, v + 3);
+        continue;
+      }
+      double p[3];
+      for (int k = 0; k < 3; ++k)
+        p[k] = (split.positions[3 * v[0] + k] + split.positions[3 * v[1] + k] + split.positions[3 * v[2] + k]) / 3;
+      const uint32_t x = meshgen::add_vertex(split, p[0], p[1], p[2]);
+      tris.insert(tris.end(), {v[0], v[1], x, v[1], v[2], x, v[2], v[0], x});
+    }
+    split.triangles = tris;
+  }
+  const Case cases[] = {{"sphere with split triangles", split},
+                        {"bumpy torus", strata::load_mesh(std::string(STRATA_TEST_DATA_DIR) + "/example/bumpy_torus.off")},
+                        {"grid with holes", meshgen::grid_with_holes(32, {{5, 5}, {20, 12}, {12, 24}})},
+                        {"Moebius strip", meshgen::moebius(120, 8)}};
+  for (const Case& c : cases)
+    for (int keep = 0; keep < 2; ++keep) {
+      INFO(c.name << (keep ? ", --preserve-topology" : ""));
+      std::vector<uint8_t> s[2];
+      strata::EncodeStats st[2];
+      for (int sides = 0; sides < 2; ++sides) {
+        strata::EncodeOptions o;
+        o.preserve_topology = keep != 0;
+        o.primed_residuals = sides != 0;
+        s[sides] = testutil::check_round_trip(c.m, o, &st[sides]);
+      }
+      // The same rounds and records; the geometry sections are smaller primed (the packets'
+      // predictor choices may differ).
+      REQUIRE(st[0].levels.size() == st[1].levels.size());
+      size_t geom[2] = {0, 0};
+      for (int sides = 0; sides < 2; ++sides)
+        for (const strata::LevelStats& l : st[sides].levels) geom[sides] += l.geometry_bytes;
+      CHECK(geom[1] < geom[0]);
+      CHECK(s[1].size() < s[0].size());
+      const Decoded prev = decode(s[0]), side = decode(s[1]);
+      REQUIRE(prev.status == STRATA_OK);
+      REQUIRE(side.status == STRATA_OK);
+      CHECK(!(prev.h.flags & STRATA_FLAG_PRIMED_RESIDUALS));
+      CHECK(prev.h.version_minor == 6);
+      CHECK((side.h.flags & STRATA_FLAG_PRIMED_RESIDUALS));
+      CHECK(side.h.version_minor == 7);
       REQUIRE(prev.h.level_count == side.h.level_count);
       for (uint32_t k = 0; k < side.h.level_count; ++k) {
         const Decoded a = decode(s[0], s[0].size(), k), b = decode(s[1], s[1].size(), k);

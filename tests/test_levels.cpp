@@ -373,9 +373,9 @@ TEST_CASE("primed models: train_uint and train_sint leave a model as coding the 
   // A primed state differs from the fresh one only in the compact records' models (bit 11)
   // and in the count contexts' models (bit 12, format 2.6).
   strata::LevelState fresh, primed, counts;
-  fresh.init(0, 0);
-  primed.init(1, 0);
-  counts.init(0, 1);
+  fresh.init(0);
+  primed.init(strata::kFlagCompactInter);
+  counts.init(strata::kFlagCountContexts);
   CHECK(std::memcmp(&fresh.intra, &primed.intra, sizeof fresh.intra) == 0);
   CHECK(std::memcmp(&fresh.inter.run, &primed.inter.run, sizeof fresh.inter.run) == 0);
   CHECK(std::memcmp(&fresh.inter.n_rel, &primed.inter.n_rel, sizeof fresh.inter.n_rel) != 0);
@@ -385,6 +385,33 @@ TEST_CASE("primed models: train_uint and train_sint leave a model as coding the 
   CHECK(std::memcmp(&fresh.intra.res, &counts.intra.res, sizeof fresh.intra.res) == 0);
   CHECK(std::memcmp(&fresh.intra.n_prev_sides, &counts.intra.n_prev_sides, sizeof fresh.intra.n_prev_sides) != 0);
   CHECK(std::memcmp(&fresh.intra.n_next_sides, &counts.intra.n_next_sides, sizeof fresh.intra.n_next_sides) != 0);
+  // Primed residuals (bit 13) touch the intra-layer residual models only; a residual typical of
+  // its context (1 across the plane at scale 5, 300 along it at scale 7 after a large one) costs
+  // less there than in a fresh model.
+  strata::LevelState res;
+  res.init(strata::kFlagPrimedResiduals);
+  CHECK(std::memcmp(&fresh.inter, &res.inter, sizeof fresh.inter) == 0);
+  CHECK(std::memcmp(&fresh.intra.n_prev_sides, &res.intra.n_prev_sides, sizeof fresh.intra.n_prev_sides) == 0);
+  CHECK(std::memcmp(&fresh.intra.res, &res.intra.res, sizeof fresh.intra.res) != 0);
+  {
+    std::vector<uint8_t> b(64);
+    strata::RangeEncoder r;
+    r.init(b.data(), b.size());
+    double cf = 0, cp = 0;
+    r.cost_acc = &cf;
+    strata::SintModel f = fresh.intra.res[2][5][1], q = res.intra.res[2][5][1];
+    strata::put_sint(r, f, 1);
+    r.cost_acc = &cp;
+    strata::put_sint(r, q, 1);
+    CHECK(cp < cf);
+    strata::SintModel f2 = fresh.intra.res[0][7][3], q2 = res.intra.res[0][7][3];
+    cf = cp = 0;
+    r.cost_acc = &cf;
+    strata::put_sint(r, f2, 300);
+    r.cost_acc = &cp;
+    strata::put_sint(r, q2, 300);
+    CHECK(cp < cf);
+  }
   // Primed to a count of 1 where w has at most one neighbour on the side, 2 above that.
   std::vector<uint8_t> b1(64), b2(64);
   strata::RangeEncoder r1, r2;

@@ -167,7 +167,8 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if (h->contour_count < 1 || h->contour_count > h->vertex_count) return STRATA_E_CORRUPT;
   // Field ranges and cross-checks, before anyone sizes anything from these numbers.
   if (h->flags & ~(kFlagContraction | kFlagAttributes | kFlagZstd | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
-                   kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter | kFlagCountContexts))
+                   kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter | kFlagCountContexts |
+                   kFlagPrimedResiduals))
     return STRATA_E_UNSUPPORTED;  // features this version lacks
   // (a decoder built without zstd refuses kFlagZstd itself: decoder.cpp)
   if ((h->flags & kFlagZstd) && h->unpacked_bytes == 0) return STRATA_E_CORRUPT;

@@ -13,7 +13,7 @@ constexpr uint8_t kVersionMajor = 2;
 // level (flag bit 8), 2.4 plane residuals and vertex placement (flag bits 9 and 10), 2.5
 // compact inter-layer records (flag bit 11); the encoder writes the oldest minor version that
 // has what a stream uses, so older decoders read the rest.
-constexpr uint8_t kVersionMinor = 6;
+constexpr uint8_t kVersionMinor = 7;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
 constexpr size_t kHeaderPrefixBytes = 7;
@@ -73,6 +73,9 @@ constexpr uint32_t kFlagCompactInter = 2048;
 // 2.6: a removed vertex's counts (n_prev, n_next) are coded in contexts of how many neighbours
 // below and above the layer the two ends of its contour edge have (levels.h, lv_sides).
 constexpr uint32_t kFlagCountContexts = 4096;
+// 2.7: the intra-layer rounds' residual models start primed with the typical residuals of
+// their contexts (levels.h, LevelModelsT::prime_residuals).
+constexpr uint32_t kFlagPrimedResiduals = 8192;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

@@ -50,7 +50,7 @@ void to_public(const Header& h, strata_header* o) {
 // The header flags this build decodes.
 constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
                                      kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter |
-                                     kFlagCountContexts
+                                     kFlagCountContexts | kFlagPrimedResiduals
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -448,8 +448,8 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     if (h.level_count > 1) {  // a single-level stream has no level mesh
       if (!contracted) level_setup(m, l.vflag, Vb);  // else the layering packet sets it
       dm_relink_all(m);
-      if (h.flags & kFlagRefineBits) ((LevelState*)l.lstate)->init(m.compact_inter, m.count_contexts);
-      else ((LevelStateCompact*)l.lstate)->init(m.compact_inter, m.count_contexts);
+      if (h.flags & kFlagRefineBits) ((LevelState*)l.lstate)->init(h.flags);
+      else ((LevelStateCompact*)l.lstate)->init(h.flags);
       if (contracted) {
         l.cmodels->init();
         l.laymodels->init();

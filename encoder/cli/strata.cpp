@@ -30,7 +30,7 @@ int usage(FILE* f) {
                "  strata encode IN.{off,ply,obj,stl} -o OUT.strata [--bits N] [--bits-coarse N] [--single] [--no-verify]\n"
                "                [--preserve-topology] [--base-triangles N] [--contraction-order quadric|paper]\n"
                "                [--contraction-placement vertex|centroid] [--inter-records compact|full]\n"
-               "                [--count-contexts sides|previous]\n"
+               "                [--count-contexts sides|previous] [--residual-priming on|off]\n"
                "                [--removal-order error|topology] [--error-quantile Q]\n"
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
@@ -82,6 +82,7 @@ struct Args {
   bool centroid_placement = false;  // encode: --contraction-placement centroid
   bool full_inter = false;          // encode: --inter-records full (2.4's records)
   bool previous_counts = false;     // encode: --count-contexts previous (2.5's count contexts)
+  bool unprimed = false;            // encode: --residual-priming off (2.6's residual models)
   bool topology_removal = false;  // encode: --removal-order topology
   double error_quantile = strata::EncodeOptions{}.error_quantile;
   bool error_accumulate = false;  // encode: --error-accumulate
@@ -165,6 +166,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--contraction-placement") a.centroid_placement = parse_choice(s, value(), {"vertex", "centroid"}) == 1;
     else if (s == "--inter-records") a.full_inter = parse_choice(s, value(), {"compact", "full"}) == 1;
     else if (s == "--count-contexts") a.previous_counts = parse_choice(s, value(), {"sides", "previous"}) == 1;
+    else if (s == "--residual-priming") a.unprimed = parse_choice(s, value(), {"on", "off"}) == 1;
     else if (s == "--contraction-order") a.paper_order = parse_choice(s, value(), {"quadric", "paper"}) == 1;
     else if (s == "--removal-order") a.topology_removal = parse_choice(s, value(), {"error", "topology"}) == 1;
     else if (s == "--error-quantile") {
@@ -311,6 +313,7 @@ int cmd_encode(const Args& a) {
   if (a.centroid_placement) opt.contraction_placement = strata::EncodeOptions::ContractionPlacement::centroid;
   opt.compact_inter = !a.full_inter;
   opt.count_contexts = !a.previous_counts;
+  opt.primed_residuals = !a.unprimed;
   if (a.topology_removal) opt.removal_order = strata::EncodeOptions::RemovalOrder::topology;
   opt.error_quantile = a.error_quantile;
   opt.error_cap = a.error_cap;

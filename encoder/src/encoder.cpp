@@ -946,7 +946,9 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   lm.m.plane_residuals = plane != 0;  // header bit 9
   lm.m.compact_inter = opt.compact_inter ? 1u : 0u;  // header bit 11
   lm.m.count_contexts = opt.count_contexts ? 1u : 0u;  // header bit 12
-  lm.state.init(lm.m.compact_inter, lm.m.count_contexts);  // the level models, as the decoder sets them up after the base
+  // The level models, as the decoder sets them up after the base (from the header flags).
+  lm.state.init((opt.compact_inter ? kFlagCompactInter : 0u) | (opt.count_contexts ? kFlagCountContexts : 0u) |
+                (opt.primed_residuals ? kFlagPrimedResiduals : 0u));
   const uint32_t layering_first_vertex = lm.m.vcount;
   std::vector<std::vector<uint8_t>> level_packets;
   std::vector<std::vector<uint8_t>> level_conn_b, level_geom_b;  // their sections' byte forms
@@ -1205,6 +1207,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     if (opt.count_contexts && NL > 0) {  // the layering levels' intra-layer records
       h.flags |= kFlagCountContexts;
       h.version_minor = 6;
+    }
+    if (opt.primed_residuals && NL > 0) {  // the layering levels' residual models
+      h.flags |= kFlagPrimedResiduals;
+      h.version_minor = 7;
     }
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;
     if (unpacked > 0xFFFFFFFFu) throw EncodeError("a packet's byte form exceeds 4 GiB: too large for the zstd profile");

@@ -101,6 +101,10 @@ typedef struct strata_header {
  * removed vertex's neighbours in the layers below and above) are coded in contexts of how many
  * neighbours below and above the layer the ends of its contour edge have. */
 #define STRATA_FLAG_COUNT_CONTEXTS 4096u
+/* Primed residuals (format 2.7, the encoder's default): the models of the intra-layer rounds'
+ * position residuals start as if they had coded the typical residuals of their contexts, so
+ * small meshes pay less for the models' learning. */
+#define STRATA_FLAG_PRIMED_RESIDUALS 8192u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */

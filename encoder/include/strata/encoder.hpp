@@ -39,6 +39,9 @@ struct EncodeOptions {
   // record's counts coded in contexts of the neighbours below and above the layer that the
   // ends of its contour edge have. false writes 2.5's contexts.
   bool count_contexts = true;
+  // Primed residual models (format 2.7, STRATA_FLAG_PRIMED_RESIDUALS, the default): the
+  // intra-layer rounds' residual models start with the typical residuals of their contexts.
+  bool primed_residuals = true;
   // Which contour vertices the intra-layer rounds remove: error (the default) takes, in each
   // round, only the candidates whose geometric error is at most the error_quantile of that
   // round's candidates (and at least the last round's threshold), so that the finer levels
