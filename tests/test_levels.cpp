@@ -13,6 +13,7 @@
 #include <set>
 
 #include "decode_util.hpp"
+#include "contract.h"
 #include "levels.h"
 #include "meshgen.hpp"
 #include "strata/decoder.h"
@@ -411,6 +412,16 @@ TEST_CASE("primed models: train_uint and train_sint leave a model as coding the 
     r.cost_acc = &cp;
     strata::put_sint(r, q2, 300);
     CHECK(cp < cf);
+  }
+  // The contraction levels' residual models (bit 13 too): only res changes.
+  {
+    strata::ContractModels cf, cp;
+    cf.init();
+    cp.init();
+    cp.prime_residuals();
+    CHECK(std::memcmp(&cf.res, &cp.res, sizeof cf.res) != 0);
+    CHECK(std::memcmp(&cf.p_res, &cp.p_res, sizeof cf.p_res) == 0);
+    CHECK(std::memcmp(&cf.n3, &cp.n3, sizeof cf.n3) == 0);
   }
   // Primed to a count of 1 where w has at most one neighbour on the side, 2 above that.
   std::vector<uint8_t> b1(64), b2(64);

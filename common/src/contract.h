@@ -42,6 +42,14 @@ struct ContractModels {
   ResidualModel res[3][4], p_res[3];
   UintModelN<2> at;  // vertex placement: which of t's vertices sits at p (0..2)
   void init() { prob_fill(*this); }
+  // Header bit 13: the partners' residual models res[k][p] start primed (prime_exponential)
+  // with typical magnitudes of 200, 80, 90 and 220 grid steps by the previous magnitude class
+  // p (a coarse level's edges are long): 30 to 100 bytes less per corpus stream.
+  void prime_residuals() {
+    static const uint16_t kMean[4] = {200, 80, 90, 220};
+    for (int k = 0; k < 3; ++k)
+      for (int p = 0; p < 4; ++p) prime_exponential(res[k][p], 16u * kMean[p]);
+  }
 };
 
 // What the encoder knows about one contraction, in the mirror's indices where they exist.

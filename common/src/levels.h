@@ -11,6 +11,21 @@
 
 namespace strata {
 
+// Header bit 13 (kFlagPrimedResiduals): trains a residual model as if it had coded 64 residuals
+// +e_0, -e_1, +e_2, ..., -e_63 with e_i = (m * kPrimeQuantiles[i] + 128) >> 8: the 64
+// quantiles of an exponential law of mean m / 16 grid steps (m: sixteenths of a step).
+constexpr uint8_t kPrimeQuantiles[64] = {0,  0,  1,  1,  1,  1,  2,  2,  2,  3,  3,  3,  3,  4,  4,  4,
+                                         5,  5,  5,  6,  6,  7,  7,  7,  8,  8,  9,  9,  9,  10, 10, 11,
+                                         11, 12, 12, 13, 14, 14, 15, 15, 16, 17, 17, 18, 19, 20, 21, 22,
+                                         23, 24, 25, 26, 27, 29, 31, 32, 34, 37, 39, 42, 46, 52, 60, 78};
+template <class M>
+static inline void prime_exponential(M& model, uint32_t m) {
+  for (int i = 0; i < 64; ++i) {
+    const int32_t e = (int32_t)((m * kPrimeQuantiles[i] + 128) >> 8);
+    train_sint(model, (i & 1) ? -e : e);
+  }
+}
+
 // R: the model of the position residuals, SintModel, or ResidualModel where every residual of
 // the stream has |r| < 2^16 (LevelStateT below).
 template <class R>
@@ -37,31 +52,22 @@ struct LevelModelsT {
         }
   }
   // Header bit 13: each residual model res[k][s][p] starts as if it had coded 64 residuals
-  // spread like the corpus's in that context: +e_0, -e_1, +e_2, ... with
-  // e_i = (m * E[i] + 128) >> 8, E[i] = round(16 * -ln(1 - (i + 0.5) / 64)) (64 quantiles of
-  // an exponential law of mean 1, in sixteenths) and m the context's typical magnitude in
-  // sixteenths of a grid step, S[s] * P[p] / 4 (tables below: slot 2, the axis across the
+  // spread like the corpus's in that context (prime_exponential, m = S[s] * P[p] / 4, the
+  // context's typical magnitude in sixteenths of a grid step: slot 2, the axis across the
   // star's plane, has smaller residuals than the two along it, and both grow with the split
-  // edge's scale s and the previous magnitude class p). 40 to 200 bytes less per corpus
-  // stream, most on the small ones (mobius: 4%).
+  // edge's scale s and the previous magnitude class p). 40 to 210 bytes less per corpus
+  // stream, most on the small ones (mobius: 3.6%).
   void prime_residuals() {
-    static const uint8_t kE[64] = {0,  0,  1,  1,  1,  1,  2,  2,  2,  3,  3,  3,  3,  4,  4,  4,
-                                   5,  5,  5,  6,  6,  7,  7,  7,  8,  8,  9,  9,  9,  10, 10, 11,
-                                   11, 12, 12, 13, 14, 14, 15, 15, 16, 17, 17, 18, 19, 20, 21, 22,
-                                   23, 24, 25, 26, 27, 29, 31, 32, 34, 37, 39, 42, 46, 52, 60, 78};
     static const uint16_t kS[2][8] = {{16, 16, 21, 32, 48, 80, 128, 320}, {11, 13, 13, 14, 16, 18, 29, 128}};
     static const uint8_t kP[2][4] = {{4, 4, 5, 12}, {4, 5, 14, 48}};
     for (int k = 0; k < 3; ++k)
       for (int s = 0; s < 8; ++s)
         for (int p = 0; p < 4; ++p) {
           const int c = k == 2 ? 1 : 0;
-          const uint32_t m = (uint32_t)kS[c][s] * kP[c][p] / 4;
-          for (int i = 0; i < 64; ++i) {
-            const int32_t e = (int32_t)((m * kE[i] + 128) >> 8);
-            train_sint(res[k][s][p], (i & 1) ? -e : e);
-          }
+          prime_exponential(res[k][s][p], (uint32_t)kS[c][s] * kP[c][p] / 4);
         }
   }
+
 };
 using LevelModels = LevelModelsT<SintModel>;
 

@@ -452,6 +452,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       else ((LevelStateCompact*)l.lstate)->init(h.flags);
       if (contracted) {
         l.cmodels->init();
+        if (h.flags & kFlagPrimedResiduals) l.cmodels->prime_residuals();
         l.laymodels->init();
       }
     }

@@ -602,7 +602,7 @@ struct ContractionCoded {
 // to at most `target` triangles, and the packets that rebuild it. False when nothing contracts.
 bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const std::vector<uint16_t>& qb,
                       const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out,
-                      ContractOrder contract_order, bool vertex_placement, int plane) {
+                      ContractOrder contract_order, bool vertex_placement, int plane, bool primed) {
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
   ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order, vertex_placement);
   if (cr.ops.empty()) return false;
@@ -648,6 +648,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
   for (size_t i = cr.ops.size(); i-- > 0;) order.push_back(&cr.ops[i]);
   ContractModels models;
   models.init();
+  if (primed) models.prime_residuals();  // header bit 13
   size_t i0 = 0;
   uint32_t tcount = Tc;
   // Decode order: the topology-changing expansions first, then the preserving ones; a level
@@ -924,7 +925,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                                                ? kContractPaper
                                                : kContractQuadric,
                                            opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex,
-                                           plane);
+                                           plane, opt.primed_residuals);
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
   LevelMesh lm;
@@ -1208,7 +1209,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       h.flags |= kFlagCountContexts;
       h.version_minor = 6;
     }
-    if (opt.primed_residuals && NL > 0) {  // the layering levels' residual models
+    if (opt.primed_residuals && (NL > 0 || contracted)) {  // the levels' residual models
       h.flags |= kFlagPrimedResiduals;
       h.version_minor = 7;
     }
