@@ -47,8 +47,9 @@ struct ContractModels {
   // p (a coarse level's edges are long): 30 to 100 bytes less per corpus stream.
   void prime_residuals() {
     static const uint16_t kMean[4] = {200, 80, 90, 220};
-    for (int k = 0; k < 3; ++k)
-      for (int p = 0; p < 4; ++p) prime_exponential(res[k][p], 16u * kMean[p]);
+    for (int p = 0; p < 4; ++p) prime_exponential(res[0][p], 16u * kMean[p]);
+    STRATA_MEMCPY(&res[1], &res[0], sizeof res[0]);  // every axis primes alike
+    STRATA_MEMCPY(&res[2], &res[0], sizeof res[0]);
   }
 };
 

@@ -60,12 +60,13 @@ struct LevelModelsT {
   void prime_residuals() {
     static const uint16_t kS[2][8] = {{16, 16, 21, 32, 48, 80, 128, 320}, {11, 13, 13, 14, 16, 18, 29, 128}};
     static const uint8_t kP[2][4] = {{4, 4, 5, 12}, {4, 5, 14, 48}};
-    for (int k = 0; k < 3; ++k)
+    for (int k = 0; k < 3; k += 2)  // slot 1 primes as slot 0 does: a copy
       for (int s = 0; s < 8; ++s)
         for (int p = 0; p < 4; ++p) {
           const int c = k == 2 ? 1 : 0;
           prime_exponential(res[k][s][p], (uint32_t)kS[c][s] * kP[c][p] / 4);
         }
+    STRATA_MEMCPY(&res[1], &res[0], sizeof res[0]);
   }
 
 };
