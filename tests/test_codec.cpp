@@ -349,185 +349,143 @@ TEST_CASE("plane residuals (format 2.4): on, off and auto give the same exact le
   }
 }
 
+namespace {
+
+// A format feature's two streams of one mesh: encoded without it (0) and with it (1), both
+// round trips checked, every level of the two decoding to the same indices and positions.
+struct FeaturePair {
+  std::vector<uint8_t> s[2];
+  strata::EncodeStats st[2];
+  Decoded d[2];  // the finest levels
+};
+template <class Set>
+FeaturePair encode_both_ways(const strata::Mesh& m, bool preserve_topology, Set set) {
+  FeaturePair f;
+  for (int on = 0; on < 2; ++on) {
+    strata::EncodeOptions o;
+    o.preserve_topology = preserve_topology;
+    set(o, on != 0);
+    f.s[on] = testutil::check_round_trip(m, o, &f.st[on]);
+    f.d[on] = decode(f.s[on]);
+    REQUIRE(f.d[on].status == STRATA_OK);
+  }
+  REQUIRE(f.d[0].h.level_count == f.d[1].h.level_count);
+  for (uint32_t k = 0; k < f.d[1].h.level_count; ++k) {
+    const Decoded a = decode(f.s[0], f.s[0].size(), k), b = decode(f.s[1], f.s[1].size(), k);
+    REQUIRE(a.status == STRATA_OK);
+    REQUIRE(b.status == STRATA_OK);
+    CHECK(a.indices == b.indices);
+    CHECK(a.q == b.q);
+  }
+  return f;
+}
+
+// Irregular meshes (a regular sphere's counts are nearly all 1), with boundaries and without.
+struct NamedMesh {
+  const char* name;
+  strata::Mesh m;
+};
+std::vector<NamedMesh> irregular_meshes() {
+  strata::Mesh split = meshgen::sphere(40, 56);  // every fifth triangle split at its centre
+  std::vector<uint32_t> tris;
+  for (size_t t = 0; t < split.triangle_count(); ++t) {
+    const uint32_t* v = &split.triangles[3 * t];
+    if (t % 5 != 2) {
+      tris.insert(tris.end(), v, v + 3);
+      continue;
+    }
+    double p[3];
+    for (int k = 0; k < 3; ++k)
+      p[k] = (split.positions[3 * v[0] + k] + split.positions[3 * v[1] + k] + split.positions[3 * v[2] + k]) / 3;
+    const uint32_t x = meshgen::add_vertex(split, p[0], p[1], p[2]);
+    tris.insert(tris.end(), {v[0], v[1], x, v[1], v[2], x, v[2], v[0], x});
+  }
+  split.triangles = tris;
+  std::vector<NamedMesh> out;
+  out.push_back({"sphere with split triangles", split});
+  out.push_back({"bumpy torus", strata::load_mesh(std::string(STRATA_TEST_DATA_DIR) + "/example/bumpy_torus.off")});
+  out.push_back({"grid with holes", meshgen::grid_with_holes(32, {{5, 5}, {20, 12}, {12, 24}})});
+  out.push_back({"Moebius strip", meshgen::moebius(120, 8)});
+  return out;
+}
+
+}  // namespace
+
 TEST_CASE("compact inter-layer records (format 2.5): the same levels as 2.4's records, in fewer bits", "[codec][inter]") {
   // Meshes whose rounds remove whole contours; with and without the contraction phase.
-  struct Case {
-    const char* name;
-    strata::Mesh m;
-  };
-  const Case cases[] = {{"sphere 40 x 56", meshgen::sphere(40, 56)},
-                        {"sphere 24 x 32", meshgen::sphere(24, 32)},
-                        {"three spheres joined", meshgen::spheres_joined(3)},
-                        {"voxel box", meshgen::voxel_surface(6, 6, 6, {})}};
-  for (const Case& c : cases)
+  const NamedMesh cases[] = {{"sphere 40 x 56", meshgen::sphere(40, 56)},
+                             {"sphere 24 x 32", meshgen::sphere(24, 32)},
+                             {"three spheres joined", meshgen::spheres_joined(3)},
+                             {"voxel box", meshgen::voxel_surface(6, 6, 6, {})}};
+  for (const NamedMesh& c : cases)
     for (int keep = 0; keep < 2; ++keep) {
       INFO(c.name << (keep ? ", --preserve-topology" : ""));
-      std::vector<uint8_t> s[2];
-      strata::EncodeStats st[2];
-      for (int compact = 0; compact < 2; ++compact) {
-        strata::EncodeOptions o;
-        o.preserve_topology = keep != 0;
-        o.compact_inter = compact != 0;
-        o.count_contexts = false;  // 2.5's count contexts, 2.6's residual models: the versions
-        o.primed_residuals = false;  // below are 2.4 and 2.5
-        s[compact] = testutil::check_round_trip(c.m, o, &st[compact]);
-      }
+      // 2.5's count contexts and 2.6's residual models: the versions below are 2.4 and 2.5.
+      const FeaturePair f = encode_both_ways(c.m, keep != 0, [](strata::EncodeOptions& o, bool on) {
+        o.compact_inter = on;
+        o.count_contexts = false;
+        o.primed_residuals = false;
+      });
       size_t records = 0;
       double bits[2] = {0, 0};
-      for (int compact = 0; compact < 2; ++compact)
-        for (const strata::LevelStats& l : st[compact].levels) {
-          bits[compact] += l.inter_bits;
-          if (compact) records += l.inter_records;
+      for (int on = 0; on < 2; ++on)
+        for (const strata::LevelStats& l : f.st[on].levels) {
+          bits[on] += l.inter_bits;
+          if (on) records += l.inter_records;
         }
       REQUIRE(records > 0);
       CHECK(bits[1] < bits[0]);
-      const Decoded full = decode(s[0]), comp = decode(s[1]);
-      REQUIRE(full.status == STRATA_OK);
-      REQUIRE(comp.status == STRATA_OK);
-      CHECK(!(full.h.flags & STRATA_FLAG_COMPACT_INTER));
-      CHECK(full.h.version_minor == 4);
-      CHECK((comp.h.flags & STRATA_FLAG_COMPACT_INTER));
-      CHECK(comp.h.version_minor == 5);
-      // Every level the same: only the records' bits differ.
-      REQUIRE(full.h.level_count == comp.h.level_count);
-      for (uint32_t k = 0; k < comp.h.level_count; ++k) {
-        const Decoded a = decode(s[0], s[0].size(), k), b = decode(s[1], s[1].size(), k);
-        REQUIRE(a.status == STRATA_OK);
-        REQUIRE(b.status == STRATA_OK);
-        CHECK(a.indices == b.indices);
-        CHECK(a.q == b.q);
-      }
+      CHECK(!(f.d[0].h.flags & STRATA_FLAG_COMPACT_INTER));
+      CHECK(f.d[0].h.version_minor == 4);
+      CHECK((f.d[1].h.flags & STRATA_FLAG_COMPACT_INTER));
+      CHECK(f.d[1].h.version_minor == 5);
     }
 }
 
 TEST_CASE("count contexts (format 2.6): the same levels as 2.5's contexts, in fewer bits", "[codec][levels]") {
-  struct Case {
-    const char* name;
-    strata::Mesh m;
-  };
-  // Irregular meshes (a regular sphere's counts are nearly all 1: no context helps there).
-  strata::Mesh split = meshgen::sphere(40, 56);  // every fifth triangle split at its centre
-  {
-    std::vector<uint32_t> tris;
-    for (size_t t = 0; t < split.triangle_count(); ++t) {
-      const uint32_t* v = &split.triangles[3 * t];
-      if (t % 5 != 2) {
-        tris.insert(tris.end(), v, v + 3);
-        continue;
-      }
-      double p[3];
-      for (int k = 0; k < 3; ++k)
-        p[k] = (split.positions[3 * v[0] + k] + split.positions[3 * v[1] + k] + split.positions[3 * v[2] + k]) / 3;
-      const uint32_t x = meshgen::add_vertex(split, p[0], p[1], p[2]);
-      tris.insert(tris.end(), {v[0], v[1], x, v[1], v[2], x, v[2], v[0], x});
-    }
-    split.triangles = tris;
-  }
-  const Case cases[] = {{"sphere with split triangles", split},
-                        {"bumpy torus", strata::load_mesh(std::string(STRATA_TEST_DATA_DIR) + "/example/bumpy_torus.off")},
-                        {"grid with holes", meshgen::grid_with_holes(32, {{5, 5}, {20, 12}, {12, 24}})},
-                        {"Moebius strip", meshgen::moebius(120, 8)}};
-  for (const Case& c : cases)
+  for (const NamedMesh& c : irregular_meshes())
     for (int keep = 0; keep < 2; ++keep) {
       INFO(c.name << (keep ? ", --preserve-topology" : ""));
-      std::vector<uint8_t> s[2];
-      strata::EncodeStats st[2];
-      for (int sides = 0; sides < 2; ++sides) {
-        strata::EncodeOptions o;
-        o.preserve_topology = keep != 0;
-        o.count_contexts = sides != 0;
-        o.primed_residuals = false;  // 2.6's residual models: the versions below are 2.5 and 2.6
-        s[sides] = testutil::check_round_trip(c.m, o, &st[sides]);
-      }
+      // 2.6's residual models: the versions below are 2.5 and 2.6.
+      const FeaturePair f = encode_both_ways(c.m, keep != 0, [](strata::EncodeOptions& o, bool on) {
+        o.count_contexts = on;
+        o.primed_residuals = false;
+      });
       // The same rounds: the same records, coded in other contexts.
-      REQUIRE(st[0].levels.size() == st[1].levels.size());
+      REQUIRE(f.st[0].levels.size() == f.st[1].levels.size());
       double bits[2] = {0, 0};
       size_t removed = 0;
-      for (int sides = 0; sides < 2; ++sides)
-        for (const strata::LevelStats& l : st[sides].levels) {
-          bits[sides] += l.intra_bits;
-          if (sides) removed += l.intra_removed;
+      for (int on = 0; on < 2; ++on)
+        for (const strata::LevelStats& l : f.st[on].levels) {
+          bits[on] += l.intra_bits;
+          if (on) removed += l.intra_removed;
         }
       REQUIRE(removed > 100);
       CHECK(bits[1] < bits[0]);
-      const Decoded prev = decode(s[0]), side = decode(s[1]);
-      REQUIRE(prev.status == STRATA_OK);
-      REQUIRE(side.status == STRATA_OK);
-      CHECK(!(prev.h.flags & STRATA_FLAG_COUNT_CONTEXTS));
-      CHECK(prev.h.version_minor == 5);
-      CHECK((side.h.flags & STRATA_FLAG_COUNT_CONTEXTS));
-      CHECK(side.h.version_minor == 6);
-      REQUIRE(prev.h.level_count == side.h.level_count);
-      for (uint32_t k = 0; k < side.h.level_count; ++k) {
-        const Decoded a = decode(s[0], s[0].size(), k), b = decode(s[1], s[1].size(), k);
-        REQUIRE(a.status == STRATA_OK);
-        REQUIRE(b.status == STRATA_OK);
-        CHECK(a.indices == b.indices);
-        CHECK(a.q == b.q);
-      }
+      CHECK(!(f.d[0].h.flags & STRATA_FLAG_COUNT_CONTEXTS));
+      CHECK(f.d[0].h.version_minor == 5);
+      CHECK((f.d[1].h.flags & STRATA_FLAG_COUNT_CONTEXTS));
+      CHECK(f.d[1].h.version_minor == 6);
     }
 }
 
 TEST_CASE("primed residuals (format 2.7): the same levels as 2.6's models, in fewer bytes", "[codec][levels]") {
-  struct Case {
-    const char* name;
-    strata::Mesh m;
-  };
-  // Irregular meshes (a regular sphere's counts are nearly all 1: no context helps there).
-  strata::Mesh split = meshgen::sphere(40, 56);  // every fifth triangle split at its centre
-  {
-    std::vector<uint32_t> tris;
-    for (size_t t = 0; t < split.triangle_count(); ++t) {
-      const uint32_t* v = &split.triangles[3 * t];
-      if (t % 5 != 2) {
-        tris.insert(tris.end(), v, v + 3);
-        continue;
-      }
-      double p[3];
-      for (int k = 0; k < 3; ++k)
-        p[k] = (split.positions[3 * v[0] + k] + split.positions[3 * v[1] + k] + split.positions[3 * v[2] + k]) / 3;
-      const uint32_t x = meshgen::add_vertex(split, p[0], p[1], p[2]);
-      tris.insert(tris.end(), {v[0], v[1], x, v[1], v[2], x, v[2], v[0], x});
-    }
-    split.triangles = tris;
-  }
-  const Case cases[] = {{"sphere with split triangles", split},
-                        {"bumpy torus", strata::load_mesh(std::string(STRATA_TEST_DATA_DIR) + "/example/bumpy_torus.off")},
-                        {"grid with holes", meshgen::grid_with_holes(32, {{5, 5}, {20, 12}, {12, 24}})},
-                        {"Moebius strip", meshgen::moebius(120, 8)}};
-  for (const Case& c : cases)
+  for (const NamedMesh& c : irregular_meshes())
     for (int keep = 0; keep < 2; ++keep) {
       INFO(c.name << (keep ? ", --preserve-topology" : ""));
-      std::vector<uint8_t> s[2];
-      strata::EncodeStats st[2];
-      for (int sides = 0; sides < 2; ++sides) {
-        strata::EncodeOptions o;
-        o.preserve_topology = keep != 0;
-        o.primed_residuals = sides != 0;
-        s[sides] = testutil::check_round_trip(c.m, o, &st[sides]);
-      }
+      const FeaturePair f =
+          encode_both_ways(c.m, keep != 0, [](strata::EncodeOptions& o, bool on) { o.primed_residuals = on; });
       // The same rounds and records; the geometry sections are smaller primed (the packets'
       // predictor choices may differ).
-      REQUIRE(st[0].levels.size() == st[1].levels.size());
+      REQUIRE(f.st[0].levels.size() == f.st[1].levels.size());
       size_t geom[2] = {0, 0};
-      for (int sides = 0; sides < 2; ++sides)
-        for (const strata::LevelStats& l : st[sides].levels) geom[sides] += l.geometry_bytes;
+      for (int on = 0; on < 2; ++on)
+        for (const strata::LevelStats& l : f.st[on].levels) geom[on] += l.geometry_bytes;
       CHECK(geom[1] < geom[0]);
-      CHECK(s[1].size() < s[0].size());
-      const Decoded prev = decode(s[0]), side = decode(s[1]);
-      REQUIRE(prev.status == STRATA_OK);
-      REQUIRE(side.status == STRATA_OK);
-      CHECK(!(prev.h.flags & STRATA_FLAG_PRIMED_RESIDUALS));
-      CHECK(prev.h.version_minor == 6);
-      CHECK((side.h.flags & STRATA_FLAG_PRIMED_RESIDUALS));
-      CHECK(side.h.version_minor == 7);
-      REQUIRE(prev.h.level_count == side.h.level_count);
-      for (uint32_t k = 0; k < side.h.level_count; ++k) {
-        const Decoded a = decode(s[0], s[0].size(), k), b = decode(s[1], s[1].size(), k);
-        REQUIRE(a.status == STRATA_OK);
-        REQUIRE(b.status == STRATA_OK);
-        CHECK(a.indices == b.indices);
-        CHECK(a.q == b.q);
-      }
+      CHECK(f.s[1].size() < f.s[0].size());
+      CHECK(!(f.d[0].h.flags & STRATA_FLAG_PRIMED_RESIDUALS));
+      CHECK(f.d[0].h.version_minor == 6);
+      CHECK((f.d[1].h.flags & STRATA_FLAG_PRIMED_RESIDUALS));
+      CHECK(f.d[1].h.version_minor == 7);
     }
 }
