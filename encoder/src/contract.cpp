@@ -297,7 +297,7 @@ bool link_ok(uint32_t v, const std::vector<std::array<uint32_t, 3>>& tris) {
 // star carries now (and more than two)? The survivors of the star are the triangles with one
 // vertex in t, which all hold s afterwards; an edge (s, y) then carries those that hold y.
 bool book_grows(const Work& w, uint32_t s, uint32_t b, uint32_t c, const std::vector<uint32_t>& star) {
-  std::vector<std::pair<uint32_t, uint32_t>> before;  // (edge, count), edges as (min, max)
+  std::vector<std::pair<uint32_t, uint32_t>> before;  // the star's edges, as (min, max)
   std::vector<uint32_t> after;                        // the far vertices of survivors' edges at s
   for (uint32_t x : star) {
     const auto& t = w.t[x];
@@ -365,6 +365,8 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
       if (!preserving && !unguarded && deferred) {
         unguarded = true;
         refill();
+        for (size_t h = 0; h < holes.size(); ++h)  // the holes too (a popped one checks it still is one)
+          pq.push({w.hole_key(holes[h]), T + (uint32_t)h, 0});
         continue;
       }
       if (!preserving) break;
