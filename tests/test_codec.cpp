@@ -290,7 +290,7 @@ TEST_CASE("output and workspace sizes are checked exactly", "[codec][robustness]
   CHECK(decode(future).status == STRATA_E_VERSION);
 }
 
-TEST_CASE("plane residuals (format 2.4): on, off and auto give the same exact levels; they cost less on a surface", "[codec][plane]") {
+TEST_CASE("plane residuals (format 2.4): on, off and auto give the same exact levels, they cost less on a surface", "[codec][plane]") {
   // (Level packets and the base geometry: the single-rate case has only the latter.)
   // A sphere whose vertices are jittered along the surface and pushed back onto it: the
   // predictions then miss within the surface, as on scanned meshes, not across it.

@@ -314,7 +314,7 @@ TEST_CASE("contraction order: the paper's and the quadric order both round-trip"
   CHECK(a != b);  // the orders differ, so the streams do
 }
 
-TEST_CASE("contraction placement: survivors at a vertex keep input positions on every level; centroids do not", "[contraction]") {
+TEST_CASE("contraction placement: survivors at a vertex keep input positions on every level, centroids do not", "[contraction]") {
   strata::Mesh m = meshgen::genus3();
   meshgen::append(m, meshgen::sphere(24, 32), 10, 0, 0);
   for (int placement = 0; placement < 2; ++placement) {
@@ -330,15 +330,22 @@ TEST_CASE("contraction placement: survivors at a vertex keep input positions on 
     CHECK(((fin.h.flags & STRATA_FLAG_VERTEX_PLACEMENT) != 0) == (placement == 0));
     std::set<std::array<uint16_t, 3>> input;
     for (size_t v = 0; v < fin.q.size() / 3; ++v) input.insert({fin.q[3 * v], fin.q[3 * v + 1], fin.q[3 * v + 2]});
-    size_t off_input = 0, seen = 0;
+    size_t off_input = 0, seen = 0, off_base = 0, base = 0;
     for (uint32_t level = 0; level <= st.contraction_levels; ++level) {
       const testutil::Decoded d = testutil::decode(s, s.size(), level);
       REQUIRE(d.status == STRATA_OK);
-      for (size_t v = 0; v < d.q.size() / 3; ++v, ++seen)
-        off_input += !input.count({d.q[3 * v], d.q[3 * v + 1], d.q[3 * v + 2]});
+      for (size_t v = 0; v < d.q.size() / 3; ++v, ++seen) {
+        const bool off = !input.count({d.q[3 * v], d.q[3 * v + 1], d.q[3 * v + 2]});
+        off_input += off;
+        if (level == 0) {
+          off_base += off;
+          ++base;
+        }
+      }
     }
-    INFO(off_input << " of " << seen << " coarse vertices are not at an input position");
+    INFO(off_input << " of " << seen << " coarse vertices are not at an input position; " << off_base << " of the base's "
+                   << base);
     if (placement == 0) CHECK(off_input == 0);
-    else CHECK(off_input > seen / 4);
+    else CHECK(off_base * 4 >= base);  // a quarter of the base at least: survivors at centroids
   }
 }

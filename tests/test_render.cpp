@@ -136,7 +136,7 @@ TEST_CASE("render: a chosen list of levels, flat and smooth, and the default siz
   CHECK(strata::render::render_stream(s.data(), s.size(), o).rgb != flat.rgb);
 }
 
-TEST_CASE("render: --stream-normals shades with the decoded normals; a coarse level's are its own surface's", "[render]") {
+TEST_CASE("render: --stream-normals shades with the decoded normals, a coarse level's are its own surface's", "[render]") {
   // Normals at the finest level (the default): a coarse level's normals are its stars'
   // area-weighted normals, what --smooth computes itself; the finest level's are the input's.
   strata::Mesh m = meshgen::genus3();
