@@ -68,7 +68,6 @@ struct LevelModelsT {
         }
     STRATA_MEMCPY(&res[1], &res[0], sizeof res[0]);
   }
-
 };
 using LevelModels = LevelModelsT<SintModel>;
 
