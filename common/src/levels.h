@@ -55,7 +55,7 @@ struct LevelModelsT {
   // spread like the corpus's in that context (prime_exponential, m = S[s] * P[p] / 4, the
   // context's typical magnitude in sixteenths of a grid step: slot 2, the axis across the
   // star's plane, has smaller residuals than the two along it, and both grow with the split
-  // edge's scale s and the previous magnitude class p). 40 to 210 bytes less per corpus
+  // edge's scale s and the previous magnitude class p). 9 to 210 bytes less per corpus
   // stream, most on the small ones (mobius: 3.6%).
   void prime_residuals() {
     static const uint16_t kS[2][8] = {{16, 16, 21, 32, 48, 80, 128, 320}, {11, 13, 13, 14, 16, 18, 29, 128}};
