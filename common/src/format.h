@@ -11,8 +11,9 @@ constexpr uint8_t kVersionMajor = 2;
 // unpacked_bytes field), 2.2 attribute seams (flag bit 6 and the wedge_count field) and the
 // separate bit budgets (flag bit 7 and the refine_bits field), 2.3 normals coded at the finest
 // level (flag bit 8), 2.4 plane residuals and vertex placement (flag bits 9 and 10), 2.5
-// compact inter-layer records (flag bit 11); the encoder writes the oldest minor version that
-// has what a stream uses, so older decoders read the rest.
+// compact inter-layer records (flag bit 11), 2.6 count contexts (flag bit 12), 2.7 primed
+// residuals (flag bit 13); the encoder writes the oldest minor version that has what a stream
+// uses, so older decoders read the rest.
 constexpr uint8_t kVersionMinor = 7;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.

@@ -42,7 +42,7 @@ struct LayeringOptions {
   // Vertices that would be one-vertex dead ends of their layer (every neighbour one layer
   // down but one) go down a layer, unless they lie on a boundary. The layers are then no longer the breadth-first
   // distances, but more contours close: on bunny00, 54 of the 350 contours of 10 or more
-  // vertices are closed without it, 165 of 196 with it (with close_rings). Worth it for
+  // vertices are closed without it (at 044a8bc), 165 of 196 with it (with close_rings). Worth it for
   // the progressive levels (inter-layer rounds remove closed contours only), not for
   // single-rate streams, whose connectivity costs about 1% more.
   bool lower_bumps = false;
