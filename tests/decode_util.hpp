@@ -42,9 +42,10 @@ struct Decoded {
 };
 
 // Decodes data[0, size) up to max_level; with partial, a cut stream gives its last level.
-// The output vectors are cut to the decoded counts.
+// The output vectors are cut to the decoded counts. fill: when not null, every 32-bit word of
+// the workspace holds *fill before the decode (what a caller's buffer held must not matter).
 inline Decoded decode(const std::vector<uint8_t>& data, size_t size, uint32_t max_level = STRATA_ALL_LEVELS,
-                      bool partial = false) {
+                      bool partial = false, const uint32_t* fill = nullptr) {
   Decoded d;
   size_t need = 0, ws = 0;
   d.status = strata_peek_header(data.data(), size, &d.h, &need);
@@ -52,6 +53,8 @@ inline Decoded decode(const std::vector<uint8_t>& data, size_t size, uint32_t ma
   d.status = strata_workspace_size(&d.h, &ws);
   if (d.status != STRATA_OK) return d;
   AlignedBuf buf(ws);
+  if (fill)
+    for (size_t i = 0; i < ws / 4; ++i) static_cast<uint32_t*>(buf.p)[i] = *fill;
   d.positions.resize(3 * (size_t)d.h.output_vertex_count);
   d.indices.resize(3 * (size_t)d.h.triangle_count);
   d.q.resize(3 * (size_t)d.h.output_vertex_count);

@@ -306,6 +306,32 @@ TEST_CASE("geomorph parents through contraction levels: every vertex starts at i
   }
 }
 
+TEST_CASE("geomorph parents do not depend on what the workspace held before the decode", "[levels]") {
+  // The base vertices have no parents; an export once read their parent words unset, so a
+  // workspace holding a contraction survivor's mark for the exported level (left there by an
+  // earlier decode) moved a base vertex's geomorph start. Every level is decoded into
+  // workspaces filled with such marks and with zeros, and must come out the same.
+  strata::Mesh attr = meshgen::sphere(16, 24);
+  meshgen::with_attributes(attr);
+  for (const strata::Mesh& m : {attr, meshgen::genus3()}) {
+    const std::vector<uint8_t> s = strata::encode(m, strata::EncodeOptions{});
+    const testutil::Decoded all = testutil::decode(s);
+    REQUIRE(all.status == STRATA_OK);
+    for (uint32_t k = 0; k < all.h.level_count; ++k) {
+      INFO("level " << k);
+      const uint32_t zero = 0, mark = 0x80000000u | k << 16 | 0x0123u;
+      const testutil::Decoded a = testutil::decode(s, s.size(), k, false, &zero);
+      const testutil::Decoded b = testutil::decode(s, s.size(), k, false, &mark);
+      REQUIRE(a.status == STRATA_OK);
+      REQUIRE(b.status == STRATA_OK);
+      CHECK(a.positions == b.positions);
+      CHECK(a.parent_positions == b.parent_positions);
+      CHECK(a.parent_normals == b.parent_normals);
+      CHECK(a.parent_colors == b.parent_colors);
+    }
+  }
+}
+
 TEST_CASE("plane residuals: hostile residuals at the full models' range decode to clamped positions", "[levels][plane]") {
   // With separate bit budgets (bit 7) the level residuals use the full 32-bit models and the
   // positions are clamped, so a stream may carry residuals near 2^31: the plane's offset and

@@ -448,6 +448,9 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     if (h.level_count > 1) {  // a single-level stream has no level mesh
       if (!contracted) level_setup(m, l.vflag, Vb);  // else the layering packet sets it
       dm_relink_all(m);
+      // The base vertices have no geomorph parents: an export reads theirs (dm_moved_in) and
+      // must not find whatever the caller's workspace held there.
+      for (uint32_t v = 0; v < Vb; ++v) l.parent[2 * (size_t)v] = l.parent[2 * (size_t)v + 1] = kNone;
       if (h.flags & kFlagRefineBits) ((LevelState*)l.lstate)->init(h.flags);
       else ((LevelStateCompact*)l.lstate)->init(h.flags);
       if (contracted) {
