@@ -489,3 +489,38 @@ TEST_CASE("primed residuals (format 2.7): the same levels as 2.6's models, in fe
       CHECK(f.d[1].h.version_minor == 7);
     }
 }
+
+TEST_CASE("split rounds (level_growth): more levels, the same finest mesh, each fine level growing the mesh less", "[codec][levels]") {
+  for (const NamedMesh& c : irregular_meshes())
+    for (int keep = 0; keep < 2; ++keep) {
+      INFO(c.name << (keep ? ", preserve topology" : ""));
+      std::vector<uint8_t> s[2];
+      Decoded d[2];
+      for (int split = 0; split < 2; ++split) {
+        strata::EncodeOptions o;
+        o.preserve_topology = keep != 0;
+        o.split_rounds = split != 0;
+        if (!split) o.level_growth = 1.5;  // the grouping before the split
+        s[split] = testutil::check_round_trip(c.m, o);
+        d[split] = decode(s[split]);
+        REQUIRE(d[split].status == STRATA_OK);
+      }
+      // The same refinements, so the same finest mesh, numbered alike.
+      CHECK(d[1].indices == d[0].indices);
+      CHECK(d[1].q == d[0].q);
+      const uint32_t L0 = d[0].h.level_count, L1 = d[1].h.level_count;
+      CHECK(L1 >= L0);
+      // The finest round (about doubling the mesh) now makes levels that grow it by about
+      // sqrt(2) each, on meshes large enough for parts of 64 records.
+      auto tris = [&](int k, uint32_t level) { return decode(s[k], s[k].size(), level).indices.size() / 3; };
+      const double g0 = (double)tris(0, L0 - 1) / (double)tris(0, L0 - 2);
+      const double g1 = (double)tris(1, L1 - 1) / (double)tris(1, L1 - 2);
+      if (c.m.triangle_count() >= 2000) {
+        CHECK(L1 > L0);
+        CHECK(g0 > 1.7);
+        CHECK(g1 < 1.6);
+      }
+      // Zero-flag passes over the contours cost little.
+      CHECK(s[1].size() * 100 <= s[0].size() * 102);
+    }
+}

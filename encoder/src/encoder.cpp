@@ -428,6 +428,41 @@ struct PacketOracle {
   InterOracle& inter() { return inter_o; }
 };
 
+// Splits every intra-layer round that alone grows the mesh by more than `growth` (the fine
+// rounds about double it) into parts of consecutive records, in decoder order (contour rank),
+// so that each part makes a level of its own (EncodeOptions::level_growth). The refinements
+// keep their order: part k is decoded after part k - 1 with nothing in between, so every
+// record meets the mesh it met in the unsplit round, and the finest mesh is the same. Parts
+// hold at least 64 records. T: the input's triangles; every removal took about two.
+void split_large_rounds(SimplifyResult& sr, size_t T, double growth) {
+  if (!(growth > 1.0)) return;
+  std::vector<Round> out;
+  out.reserve(sr.rounds.size());
+  size_t tris = T;  // before the round (the finer mesh)
+  for (Round& rd : sr.rounds) {
+    const size_t removed = rd.removed();
+    const size_t coarse = tris > 2 * removed ? tris - 2 * removed : 1;
+    size_t parts = 1;
+    if (!rd.inter && coarse > 0) {
+      const double g = (double)tris / (double)coarse;
+      parts = (size_t)std::floor(std::log(g) / std::log(growth) + 0.5);
+      parts = std::min(parts, rd.intra.size() / 64);
+      parts = std::max<size_t>(parts, 1);
+    }
+    tris = coarse;
+    if (parts == 1) {
+      out.push_back(std::move(rd));
+      continue;
+    }
+    // Decoder order: part 0 first, so it is the last in the decimation order.
+    std::vector<Round> sub(parts);
+    const size_t n = rd.intra.size();
+    for (size_t j = 0; j < n; ++j) sub[j * parts / n].intra.push_back(rd.intra[j]);
+    for (size_t k = parts; k-- > 0;) out.push_back(std::move(sub[k]));
+  }
+  sr.rounds = std::move(out);
+}
+
 // ---- The topology non-preserving phase ------------------------------------------------------
 
 // Answers contract_level_code from the contraction records, in the mirror's numbering (e2m:
@@ -876,6 +911,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   // Error-driven rounds each remove fewer vertices: they get more rounds to reach the same base.
   so.max_rounds = opt.progressive ? (so.error_driven ? 4 * opt.max_rounds : opt.max_rounds) : 0;
   SimplifyResult sr = simplify_intra(L, ft, so, qf);
+  if (opt.split_rounds) split_large_rounds(sr, (size_t)T, opt.level_growth);
   const uint32_t R = (uint32_t)sr.rounds.size();
   if (std::getenv("STRATA_TRACE_SIMPLIFY")) {
     std::map<uint32_t, size_t> hist;
@@ -960,7 +996,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   {
     size_t start = Tb, now = Tb;
     for (uint32_t r = R; r-- > 0;) {
-      if (groups.empty() || 2 * now >= 3 * start || groups.back().size() >= kMaxRoundsPerLevel) {
+      if (groups.empty() || (double)now >= opt.level_growth * (double)start ||
+          groups.back().size() >= kMaxRoundsPerLevel) {
         groups.emplace_back();
         start = now;
       }

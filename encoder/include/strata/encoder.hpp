@@ -59,6 +59,16 @@ struct EncodeOptions {
   // levels much closer to the input, at the price of a much longer contraction phase (about
   // 30% larger streams on the corpus).
   bool error_accumulate = false;
+  // How much a layering level may grow the mesh (triangles after / before), at most: rounds
+  // are grouped into levels up to this factor, and a round that alone grows the mesh more
+  // (the fine rounds about double it) is split, by contour rank, into parts that each make a
+  // level. The refinements keep their order, so the finest mesh and the order of the
+  // refinements are the same for every value; only the level boundaries move. More levels
+  // give a progressive decode more points to stop at (tests/bench/rd.md) for about 0.5% more
+  // bytes at the default. 1.5 with no split is the older grouping (format 2.7 streams read
+  // alike either way). At least 1.05.
+  double level_growth = 1.41;
+  bool split_rounds = true;
   // Vertex attributes (colors, normals, texture coordinates), coded when the mesh has them.
   bool attributes = true;
   int color_bits = 8;    // per color component, 1..16
