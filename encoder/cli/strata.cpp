@@ -33,6 +33,7 @@ int usage(FILE* f) {
                "                [--count-contexts sides|previous] [--residual-priming on|off]\n"
                "                [--removal-order error|topology] [--error-quantile Q]\n"
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
+               "                [--level-growth G] [--split-rounds on|off]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
                "                [--coarse-normals computed|coded]\n"
                "                [--intra-predictor 0..3|auto] [--plane-residuals auto|on|off] [--attribute-predictor 0..4|auto]\n"
@@ -87,6 +88,8 @@ struct Args {
   double error_quantile = strata::EncodeOptions{}.error_quantile;
   bool error_accumulate = false;  // encode: --error-accumulate
   double error_cap = strata::EncodeOptions{}.error_cap, layering_stop = strata::EncodeOptions{}.layering_stop;
+  double level_growth = strata::EncodeOptions{}.level_growth;  // encode: --level-growth
+  bool no_split = false;                                       // encode: --split-rounds off
   int color_bits = strata::EncodeOptions{}.color_bits, normal_bits = strata::EncodeOptions{}.normal_bits,
       uv_bits = strata::EncodeOptions{}.uv_bits;
   strata::render::RenderOptions render;  // render
@@ -183,6 +186,14 @@ Args parse(int argc, char** argv) {
       if (v.empty() || *end || !(x >= 0 && x <= 1)) throw std::runtime_error(s + " takes a number in [0, 1], got '" + v + "'");
       (s == "--error-cap" ? a.error_cap : a.layering_stop) = x;
     }
+    else if (s == "--level-growth") {
+      const std::string v = value();
+      char* end = nullptr;
+      a.level_growth = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !(a.level_growth >= 1.05 && a.level_growth <= 16))
+        throw std::runtime_error("--level-growth takes a number in [1.05, 16], got '" + v + "'");
+    }
+    else if (s == "--split-rounds") a.no_split = parse_choice(s, value(), {"on", "off"}) == 1;
     else if (s == "--error-accumulate") a.error_accumulate = true;
     else if (s == "--zstd") a.zstd = true;
     else if (s == "--zstd-level") { a.zstd = true; a.zstd_level = (int)parse_number(s, value(), 1, 22); }
@@ -319,6 +330,8 @@ int cmd_encode(const Args& a) {
   opt.error_cap = a.error_cap;
   opt.error_accumulate = a.error_accumulate;
   opt.layering_stop = a.layering_stop;
+  opt.level_growth = a.level_growth;
+  opt.split_rounds = !a.no_split;
   opt.attribute_predictor = a.attribute_predictor;
   if (a.zstd) opt.entropy = strata::EncodeOptions::Entropy::zstd;
   opt.zstd_level = a.zstd_level;

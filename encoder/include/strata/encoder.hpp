@@ -65,8 +65,8 @@ struct EncodeOptions {
   // level. The refinements keep their order, so the finest mesh and the order of the
   // refinements are the same for every value; only the level boundaries move. More levels
   // give a progressive decode more points to stop at (tests/bench/rd.md) for about 0.5% more
-  // bytes at the default. 1.5 with no split is the older grouping (format 2.7 streams read
-  // alike either way). At least 1.05.
+  // bytes at the default. 1.5 with split_rounds off is the older grouping (the format is the
+  // same either way). At least 1.05 (`strata encode --level-growth G --split-rounds on|off`).
   double level_growth = 1.41;
   bool split_rounds = true;
   // Vertex attributes (colors, normals, texture coordinates), coded when the mesh has them.
