@@ -306,28 +306,49 @@ TEST_CASE("geomorph parents through contraction levels: every vertex starts at i
   }
 }
 
-TEST_CASE("geomorph parents do not depend on what the workspace held before the decode", "[levels]") {
-  // The base vertices have no parents; an export once read their parent words unset, so a
-  // workspace holding a contraction survivor's mark for the exported level (left there by an
-  // earlier decode) moved a base vertex's geomorph start. Every level is decoded into
-  // workspaces filled with such marks and with zeros, and must come out the same.
+TEST_CASE("no output depends on what the workspace held before the decode", "[levels][robustness]") {
+  // The base vertices have no geomorph parents; an export once read their parent words unset,
+  // so a workspace holding a contraction survivor's mark for the exported level (left there by
+  // an earlier decode) moved a base vertex's geomorph start. Every level of several streams is
+  // decoded into workspaces filled with such marks, zeros, ones and a byte pattern, and every
+  // output must come out the same.
   strata::Mesh attr = meshgen::sphere(16, 24);
   meshgen::with_attributes(attr);
-  for (const strata::Mesh& m : {attr, meshgen::genus3()}) {
-    const std::vector<uint8_t> s = strata::encode(m, strata::EncodeOptions{});
+  strata::Mesh seams = meshgen::sphere(12, 16);
+  meshgen::with_seams(seams);
+  std::vector<std::vector<uint8_t>> streams;
+  for (const strata::Mesh& m : {attr, seams, meshgen::genus3(), meshgen::grid_with_holes(16, {{4, 4}, {9, 10}})})
+    streams.push_back(strata::encode(m, strata::EncodeOptions{}));
+  if (strata::encoder_has_zstd()) {
+    strata::EncodeOptions z;
+    z.entropy = strata::EncodeOptions::Entropy::zstd;
+    streams.push_back(strata::encode(attr, z));
+  }
+  for (size_t si = 0; si < streams.size(); ++si) {
+    const std::vector<uint8_t>& s = streams[si];
     const testutil::Decoded all = testutil::decode(s);
     REQUIRE(all.status == STRATA_OK);
     for (uint32_t k = 0; k < all.h.level_count; ++k) {
-      INFO("level " << k);
-      const uint32_t zero = 0, mark = 0x80000000u | k << 16 | 0x0123u;
-      const testutil::Decoded a = testutil::decode(s, s.size(), k, false, &zero);
-      const testutil::Decoded b = testutil::decode(s, s.size(), k, false, &mark);
+      INFO("stream " << si << ", level " << k);
+      const uint32_t fills[] = {0u, 0xFFFFFFFFu, 0xA5A5A5A5u, 0x80000000u | k << 16 | 0x0123u, 0x80000000u | k << 16};
+      const testutil::Decoded a = testutil::decode(s, s.size(), k, false, &fills[0]);
       REQUIRE(a.status == STRATA_OK);
-      REQUIRE(b.status == STRATA_OK);
-      CHECK(a.positions == b.positions);
-      CHECK(a.parent_positions == b.parent_positions);
-      CHECK(a.parent_normals == b.parent_normals);
-      CHECK(a.parent_colors == b.parent_colors);
+      for (uint32_t f : fills) {
+        INFO("fill " << std::hex << f);
+        const testutil::Decoded b = testutil::decode(s, s.size(), k, false, &f);
+        REQUIRE(b.status == STRATA_OK);
+        CHECK(a.positions == b.positions);
+        CHECK(a.indices == b.indices);
+        CHECK(a.first_new == b.first_new);
+        CHECK(a.parent_positions == b.parent_positions);
+        CHECK(a.colors == b.colors);
+        CHECK(a.normals == b.normals);
+        CHECK(a.uvs == b.uvs);
+        CHECK(a.parent_colors == b.parent_colors);
+        CHECK(a.parent_normals == b.parent_normals);
+        CHECK(a.parent_uvs == b.parent_uvs);
+        CHECK(a.sources == b.sources);
+      }
     }
   }
 }
