@@ -272,6 +272,7 @@ struct LevelRD {
 struct StrataRun {
   bool progressive = false;
   bool preserve = false;  // progressive with --preserve-topology (no contraction phase)
+  bool zstd = false;      // the zstd entropy profile (EncodeOptions::Entropy::zstd)
   std::string error;  // non-empty: this encoding failed
   strata::EncodeStats st;
   double enc_ms = NAN, dec_ms = NAN;
@@ -298,6 +299,7 @@ struct Row {
   size_t in_vertices = 0, in_triangles = 0;
   size_t triangles = 0;  // coded triangles (no repeated index): the b/t divisor
   StrataRun single, prog, tp;  // single-rate, progressive (default: contraction), --preserve-topology
+  StrataRun single_z, prog_z;  // the first two in the zstd profile (builds with zstd)
   std::vector<DracoResult> draco;
   double diagonal = NAN;
 
@@ -466,6 +468,7 @@ void run_strata(const strata::Mesh& mesh, StrataRun& run, int bits, int repeat, 
   opt.verify = false;  // timed like Draco's encoder; the round trip is checked below
   opt.progressive = run.progressive;
   opt.preserve_topology = run.preserve;
+  if (run.zstd) opt.entropy = strata::EncodeOptions::Entropy::zstd;
   try {
     run.enc_ms = time_ms(enc_repeat, [&] { run.stream = strata::encode(mesh, opt, &run.st); });
   } catch (const std::exception& e) {
@@ -620,6 +623,11 @@ Row run_mesh(const std::string& path, const Config& cfg) {
   run_strata(mesh, row.single, cfg.bits, cfg.repeat, cfg.enc_repeat, cfg.rd);
   run_strata(mesh, row.prog, cfg.bits, cfg.repeat, cfg.enc_repeat, false);
   run_strata(mesh, row.tp, cfg.bits, cfg.repeat, cfg.enc_repeat, false);
+  if (strata::encoder_has_zstd()) {
+    row.single_z.zstd = row.prog_z.zstd = row.prog_z.progressive = true;
+    run_strata(mesh, row.single_z, cfg.bits, cfg.repeat, cfg.enc_repeat, false);
+    run_strata(mesh, row.prog_z, cfg.bits, cfg.repeat, cfg.enc_repeat, false);
+  }
 
   std::unique_ptr<draco::Mesh> dm = to_draco(mesh);
   for (int sp : cfg.speeds) row.draco.push_back(run_draco(*dm, cfg.bits, sp, cfg.repeat, cfg.enc_repeat, cfg.rd));
@@ -637,7 +645,7 @@ Row run_mesh(const std::string& path, const Config& cfg) {
         row.prog.dist = row.prog.rd.back().dist;
     }
   }
-  for (StrataRun* r : {&row.single, &row.prog, &row.tp}) {
+  for (StrataRun* r : {&row.single, &row.prog, &row.tp, &row.single_z, &row.prog_z}) {
     r->stream = {};
     r->decoded = {};
     r->st.new_index = {};
@@ -802,6 +810,46 @@ std::string markdown(const std::vector<Row>& rows, const Config& cfg, const std:
         << (x.vertices_out != V ? " (split)" : "") << " | " << x.faces_out << (x.faces_out != r.triangles ? " (!)" : "")
         << " | " << x.peak_heap << " | " << fmt("%.1f", (double)x.peak_heap / T) << " | " << size_ratio(r.single)
         << " | " << size_ratio(r.prog) << " | " << time_ratio(r.single) << " | " << time_ratio(r.prog) << " |\n";
+    }
+  }
+
+  if (strata::encoder_has_zstd()) {
+    // The two entropy profiles side by side, with Draco's decode of the same run.
+    o << "\n## Entropy profiles: range (the default) and zstd (`--zstd`, level 19)\n\n";
+    o << "Whole-stream decode times (median of " << cfg.repeat
+      << "), as above. `zstd / range`: bytes. `Draco sS / zstd`: Draco's decode time at speed S over the zstd "
+         "stream's (> 1: Strata's zstd stream decodes faster).\n\n";
+    for (int prog = 0; prog < 2; ++prog) {
+      o << (prog ? "\n### Progressive (default options)\n\n" : "### Single-rate\n\n");
+      o << "| mesh | triangles | range bytes | zstd bytes | zstd / range | range dec ms | zstd dec ms | range / zstd time";
+      for (int sp : speeds) o << " | Draco s" << sp << " / zstd time";
+      o << " | zstd workspace B |\n|---|--:|--:|--:|--:|--:|--:|--:";
+      for (size_t d = 0; d < speeds.size(); ++d) o << "|--:";
+      o << "|--:|\n";
+      std::vector<double> size_r, time_r;
+      std::vector<std::vector<double>> draco_r(speeds.size());
+      for (const Row& r : rows) {
+        const StrataRun& a = prog ? r.prog : r.single;
+        const StrataRun& z = prog ? r.prog_z : r.single_z;
+        if (!r.error.empty() || !a.ok() || !z.ok()) {
+          o << "| " << r.name << " | - |\n";
+          continue;
+        }
+        size_r.push_back((double)z.st.total_bytes / (double)a.st.total_bytes);
+        time_r.push_back(a.dec_ms / z.dec_ms);
+        o << "| " << r.name << " | " << r.triangles << " | " << a.st.total_bytes << " | " << z.st.total_bytes << " | "
+          << fmt("%.3f", size_r.back()) << " | " << fmt("%.3f", a.dec_ms) << " | " << fmt("%.3f", z.dec_ms) << " | "
+          << fmt("%.2f", time_r.back());
+        for (size_t d = 0; d < speeds.size(); ++d) {
+          const DracoResult* x = r.draco_at(d);
+          if (x) draco_r[d].push_back(x->dec_ms / z.dec_ms);
+          o << " | " << (x ? fmt("%.2f", x->dec_ms / z.dec_ms) : std::string("-"));
+        }
+        o << " | " << z.workspace << " |\n";
+      }
+      o << "| **median** | | | | " << fmt("%.3f", median(size_r)) << " | | | " << fmt("%.2f", median(time_r));
+      for (size_t d = 0; d < speeds.size(); ++d) o << " | " << fmt("%.2f", median(draco_r[d]));
+      o << " | |\n";
     }
   }
 
