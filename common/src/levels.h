@@ -85,16 +85,20 @@ static inline int lv_class(uint32_t n) { return n < 2 ? 0 : n < 4 ? 1 : 2; }
 // rule of Figure 7 gives u = vL the first half of the removed vertex's previous-layer
 // neighbours and w = vR the second, so their counts tell much of n_prev and n_next: on the
 // corpus these contexts take 12 to 23% off the counts' bits (bunny00: 2% of the stream).
+// Each corner's triangle is summed whole: the corner's own vertex is x (a corner list holds
+// its vertex's corners), of layer L, which counts neither below nor above; so the corner's
+// position in its triangle is not needed.
 static inline void lv_sides(DynMesh& m, uint32_t x, int* below, int* above) {
   const uint32_t L = m.layer[x];
+  const uint32_t* const tri = m.tri;
+  const uint32_t* const layer = m.layer;
   uint32_t b = 0, a = 0, steps = 0;
   for (uint32_t c = m.vfirst[x]; c != kNone; c = m.corner_next[c]) {
     ++steps;
-    const uint32_t t = c / 3, j = c - 3 * t;
-    const uint32_t y = m.tri[3 * (size_t)t + ((0x09u >> (2 * j)) & 3)], z = m.tri[3 * (size_t)t + ((0x12u >> (2 * j)) & 3)];
-    const uint32_t ly = m.layer[y], lz = m.layer[z];
-    b += (uint32_t)(ly < L) + (uint32_t)(lz < L);
-    a += (uint32_t)(ly > L) + (uint32_t)(lz > L);
+    const uint32_t* tv = tri + 3 * (size_t)(c / 3);
+    const uint32_t l0 = layer[tv[0]], l1 = layer[tv[1]], l2 = layer[tv[2]];
+    b += (uint32_t)(l0 < L) + (uint32_t)(l1 < L) + (uint32_t)(l2 < L);
+    a += (uint32_t)(l0 > L) + (uint32_t)(l1 > L) + (uint32_t)(l2 > L);
   }
   m.work += steps;
   *below = b >= 5 ? 3 : (int)((b + 1) / 2);
@@ -159,11 +163,12 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
   int64_t s0 = 0, s1 = 0, s2 = 0, u0 = 0, u1 = 0, u2 = 0;
   int64_t px[3] = {0, 0, 0}, pd[3] = {0, 0, 0};
   uint64_t steps = 0;
-  for (uint32_t c = m.vfirst[v]; c != kNone; c = m.corner_next[c]) {
+  const uint32_t* const tri = m.tri;
+  const uint32_t* const next = m.corner_next;
+  for (uint32_t c = m.vfirst[v]; c != kNone; c = next[c]) {
     ++steps;
     const uint32_t t = c / 3, j = c - 3 * t;
-    const uint32_t* tt = m.tri + 3 * (size_t)t;
-    const uint32_t a = tt[(0x09u >> (2 * j)) & 3], b = tt[(0x12u >> (2 * j)) & 3];  // (j + 1) % 3, (j + 2) % 3
+    const uint32_t a = tri[j == 2 ? c - 2 : c + 1], b = tri[j == 0 ? c + 2 : c - 1];  // corners (j + 1) % 3, (j + 2) % 3
     const uint16_t* qa = m.q + 3 * (size_t)a;
     const uint16_t* qb = m.q + 3 * (size_t)b;
     u0 += qa[0];
@@ -174,10 +179,10 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
     // The first triangle other than t on (a, b) in a's corner list (dm_edge_others' first
     // one; the count is not needed).
     uint32_t s = kNone;
-    for (uint32_t cc = m.vfirst[a]; cc != kNone; cc = m.corner_next[cc]) {
+    for (uint32_t cc = m.vfirst[a]; cc != kNone; cc = next[cc]) {
       ++steps;
       const uint32_t st = cc / 3;
-      const uint32_t* tv = m.tri + 3 * (size_t)st;
+      const uint32_t* tv = tri + 3 * (size_t)st;
       if ((st != t) & ((tv[0] == b) | (tv[1] == b) | (tv[2] == b))) {
         s = st;
         break;
