@@ -117,11 +117,11 @@ static inline int level_predict(const DynMesh& m, uint32_t p, uint32_t a, uint32
   for (int k = 0; k < 3; ++k) {
     int64_t x;
     if (four)
-      x = floor_div(-(int64_t)m.q[3 * (size_t)p + k] + 9 * (int64_t)m.q[3 * (size_t)a + k] +
-                        9 * (int64_t)m.q[3 * (size_t)b + k] - m.q[3 * (size_t)n + k] + 8,
-                    16);
+      x = floor_shift(-(int64_t)m.q[3 * (size_t)p + k] + 9 * (int64_t)m.q[3 * (size_t)a + k] +
+                          9 * (int64_t)m.q[3 * (size_t)b + k] - m.q[3 * (size_t)n + k] + 8,
+                      4);  // floor of / 16
     else
-      x = floor_div((int64_t)m.q[3 * (size_t)a + k] + m.q[3 * (size_t)b + k] + 1, 2);
+      x = ((int64_t)m.q[3 * (size_t)a + k] + m.q[3 * (size_t)b + k] + 1) >> 1;  // >= 0: floor of / 2
     out[k] = (int32_t)(x < 0 ? 0 : x > maxq ? maxq : x);
   }
   return four;
@@ -349,12 +349,12 @@ strata_status level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, Models& md
           if (np2) {
             for (int k = 0; k < 3; ++k) {
               int64_t para = floor_div(2 * ps[k] + np2, 2 * (int64_t)np2);
-              int64_t umb = floor_div(2 * us[k] + nu, 2 * (int64_t)nu);
+              const int64_t umb = (2 * us[k] + nu) / (2 * (int64_t)nu);  // >= 0: the floor
               int64_t x;
               switch (predictor) {
                 case kPredPara: x = para; break;
-                case kPredParaFour: x = floor_div(para + pred[k] + 1, 2); break;
-                case kPredParaUmb: x = floor_div(para + umb + 1, 2); break;
+                case kPredParaFour: x = floor_shift(para + pred[k] + 1, 1); break;
+                case kPredParaUmb: x = floor_shift(para + umb + 1, 1); break;
                 default: x = floor_div(para + umb + pred[k] + 1, 3); break;
               }
               pred[k] = (int32_t)(x < 0 ? 0 : x > maxq ? maxq : x);
