@@ -524,3 +524,14 @@ TEST_CASE("split rounds (level_growth): more levels, the same finest mesh, each 
       CHECK(s[1].size() * 100 <= s[0].size() * 102);
     }
 }
+
+TEST_CASE("split rounds: not on a mesh with attribute seams (its levels code every corner's wedge again)", "[codec][levels]") {
+  strata::Mesh m = meshgen::sphere(32, 48);
+  meshgen::with_seams(m);
+  strata::EncodeOptions on, off;
+  off.split_rounds = false;
+  const std::vector<uint8_t> a = testutil::check_round_trip(m, on), b = testutil::check_round_trip(m, off);
+  CHECK(a == b);  // the same levels: nothing split
+  strata::Mesh plain = meshgen::sphere(32, 48);
+  CHECK(decode(testutil::check_round_trip(plain, on)).h.level_count > decode(testutil::check_round_trip(plain, off)).h.level_count);
+}

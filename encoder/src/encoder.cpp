@@ -911,7 +911,11 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   // Error-driven rounds each remove fewer vertices: they get more rounds to reach the same base.
   so.max_rounds = opt.progressive ? (so.error_driven ? 4 * opt.max_rounds : opt.max_rounds) : 0;
   SimplifyResult sr = simplify_intra(L, ft, so, qf);
-  if (opt.split_rounds) split_large_rounds(sr, (size_t)T, opt.level_growth);
+  // Not with seams: every level codes the wedges of all its corners again (attr.h), so two
+  // levels where there was one cost about 10% more attribute bytes on a seamed mesh; their
+  // levels keep the grouping of before the split (the triangles grow by half).
+  const double level_growth = attrs.wedges() ? std::max(1.5, opt.level_growth) : opt.level_growth;
+  if (opt.split_rounds && !attrs.wedges()) split_large_rounds(sr, (size_t)T, level_growth);
   const uint32_t R = (uint32_t)sr.rounds.size();
   if (std::getenv("STRATA_TRACE_SIMPLIFY")) {
     std::map<uint32_t, size_t> hist;
@@ -996,7 +1000,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   {
     size_t start = Tb, now = Tb;
     for (uint32_t r = R; r-- > 0;) {
-      if (groups.empty() || (double)now >= opt.level_growth * (double)start ||
+      if (groups.empty() || (double)now >= level_growth * (double)start ||
           groups.back().size() >= kMaxRoundsPerLevel) {
         groups.emplace_back();
         start = now;
