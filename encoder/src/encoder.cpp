@@ -443,7 +443,7 @@ void split_large_rounds(SimplifyResult& sr, size_t T, double growth) {
     const size_t removed = rd.removed();
     const size_t coarse = tris > 2 * removed ? tris - 2 * removed : 1;
     size_t parts = 1;
-    if (!rd.inter && coarse > 0) {
+    if (!rd.inter) {
       const double g = (double)tris / (double)coarse;
       parts = (size_t)std::floor(std::log(g) / std::log(growth) + 0.5);
       parts = std::min(parts, rd.intra.size() / 64);

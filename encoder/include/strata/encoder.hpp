@@ -62,14 +62,14 @@ struct EncodeOptions {
   // How much a layering level may grow the mesh (triangles after / before), at most: rounds
   // are grouped into levels up to this factor, and a round that alone grows the mesh more
   // (the fine rounds about double it) is split, by contour rank, into parts that each make a
-  // level (not on meshes with attribute seams: each level codes the wedges of all its corners
-  // again, so a split would cost about 10% of their attribute bytes; they are grouped by at
-  // least 1.5 and never split). The refinements keep
-  // their order, so the finest mesh and the order of the refinements are the same for every
-  // value; only the level boundaries move. More levels
-  // give a progressive decode more points to stop at (tests/bench/rd.md) for about 0.5% more
-  // bytes at the default. 1.5 with split_rounds off is the older grouping (the format is the
-  // same either way). At least 1.05 (`strata encode --level-growth G --split-rounds on|off`).
+  // level. The refinements keep their order, so the finest mesh and the order of the
+  // refinements are the same for every value; only the level boundaries move. More levels
+  // give a progressive decode more points to stop at (tests/bench/rd.md) for about 0.3% more
+  // bytes at the default. Not on meshes with attribute seams: each level codes the wedges of
+  // all its corners again, so a split would cost about 10% of their attribute bytes; their
+  // rounds are grouped by at least 1.5 and never split. 1.5 with split_rounds off is the older
+  // grouping (the format is the same either way). At least 1.05 (`strata encode --level-growth
+  // G --split-rounds on|off`).
   double level_growth = 1.41;
   bool split_rounds = true;
   // Vertex attributes (colors, normals, texture coordinates), coded when the mesh has them.
