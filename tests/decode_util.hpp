@@ -95,4 +95,26 @@ inline Decoded decode(const std::vector<uint8_t>& data, size_t size, uint32_t ma
 
 inline Decoded decode(const std::vector<uint8_t>& data) { return decode(data, data.size()); }
 
+// Two decodes that must agree on every output (both OK, the same level, mesh, attributes,
+// geomorph starts and wedge sources). Needs Catch (the tests that include this have it).
+#ifdef CHECK
+inline void same_decode(const Decoded& a, const Decoded& b) {
+  REQUIRE(a.status == STRATA_OK);
+  REQUIRE(b.status == STRATA_OK);
+  CHECK(a.res.level == b.res.level);
+  CHECK(a.indices == b.indices);
+  CHECK(a.q == b.q);
+  CHECK(a.positions == b.positions);
+  CHECK(a.first_new == b.first_new);
+  CHECK(a.parent_positions == b.parent_positions);
+  CHECK(a.colors == b.colors);
+  CHECK(a.normals == b.normals);
+  CHECK(a.uvs == b.uvs);
+  CHECK(a.parent_colors == b.parent_colors);
+  CHECK(a.parent_normals == b.parent_normals);
+  CHECK(a.parent_uvs == b.parent_uvs);
+  CHECK(a.sources == b.sources);
+}
+#endif
+
 }  // namespace testutil

@@ -332,22 +332,9 @@ TEST_CASE("no output depends on what the workspace held before the decode", "[le
       INFO("stream " << si << ", level " << k);
       const uint32_t fills[] = {0u, 0xFFFFFFFFu, 0xA5A5A5A5u, 0x80000000u | k << 16 | 0x0123u, 0x80000000u | k << 16};
       const testutil::Decoded a = testutil::decode(s, s.size(), k, false, &fills[0]);
-      REQUIRE(a.status == STRATA_OK);
       for (uint32_t f : fills) {
         INFO("fill " << std::hex << f);
-        const testutil::Decoded b = testutil::decode(s, s.size(), k, false, &f);
-        REQUIRE(b.status == STRATA_OK);
-        CHECK(a.positions == b.positions);
-        CHECK(a.indices == b.indices);
-        CHECK(a.first_new == b.first_new);
-        CHECK(a.parent_positions == b.parent_positions);
-        CHECK(a.colors == b.colors);
-        CHECK(a.normals == b.normals);
-        CHECK(a.uvs == b.uvs);
-        CHECK(a.parent_colors == b.parent_colors);
-        CHECK(a.parent_normals == b.parent_normals);
-        CHECK(a.parent_uvs == b.parent_uvs);
-        CHECK(a.sources == b.sources);
+        testutil::same_decode(a, testutil::decode(s, s.size(), k, false, &f));
       }
     }
   }

@@ -23,6 +23,7 @@ namespace {
 
 using testutil::decode;
 using testutil::Decoded;
+using testutil::same_decode;
 
 bool have_zstd() { return strata::encoder_has_zstd() && (strata_supported_flags() & STRATA_FLAG_ZSTD); }
 
@@ -31,21 +32,6 @@ strata::EncodeOptions zopt(strata::EncodeOptions o) {
   return o;
 }
 
-void same_decode(const Decoded& a, const Decoded& b) {
-  REQUIRE(a.status == STRATA_OK);
-  REQUIRE(b.status == STRATA_OK);
-  CHECK(a.res.level == b.res.level);
-  CHECK(a.indices == b.indices);
-  CHECK(a.q == b.q);
-  CHECK(a.positions == b.positions);
-  CHECK(a.first_new == b.first_new);
-  CHECK(a.colors == b.colors);
-  CHECK(a.normals == b.normals);
-  CHECK(a.uvs == b.uvs);
-  CHECK(a.parent_colors == b.parent_colors);
-  CHECK(a.parent_normals == b.parent_normals);
-  CHECK(a.parent_uvs == b.parent_uvs);
-}
 
 // Both profiles of one mesh: the zstd stream round-trips and every level of it decodes to the
 // range stream's. Returns the zstd stream.
