@@ -73,8 +73,28 @@ double point_tri_d2(V3 p, V3 a, V3 b, V3 c) {
 
 constexpr double kInf = 1e300;
 
+// Why an inter-layer round refuses a contour (STRATA_TRACE_SIMPLIFY prints them per round, by
+// the contour's length): open; a vertex whose star is not two fans with a side each (its
+// neighbours in the contour form a triangle with it, or it lies on the boundary); a chord (a
+// vertex of the contour itself, not next to it, on a vertex's side: the layer is two vertices
+// thick there); a vertex of another contour of the same layer on a side; neighbours in two
+// contours below, or above (and of those, when one of the two is a closed 3-vertex contour, a
+// cap where the breadth-first front closes); the contour below or above already changed in
+// this round; anything else (the band's own checks).
+enum InterReject { kRejOpen, kRejStar, kRejChord, kRejSameLayer, kRejTwoBelow, kRejTwoAbove, kRejTwoAboveCap,
+                   kRejTouched, kRejOther, kRejKinds };
+struct InterTrace {
+  size_t candidates = 0, removed = 0;
+  size_t why[kRejKinds][4] = {};  // by length: 3, 4-9, 10-29, 30 and more
+};
+
 struct Work : MeshStore {
   size_t* reasons = nullptr;  // SimplifyResult::reject_reasons
+  InterTrace* itrace = nullptr;  // STRATA_TRACE_SIMPLIFY: this inter-layer round's refusals
+  bool inter_reject(int kind, size_t n) {
+    if (itrace) ++itrace->why[kind][n <= 3 ? 0 : n < 10 ? 1 : n < 30 ? 2 : 3];
+    return false;
+  }
   // Error-driven removal (SimplifyOptions::error_driven): every removed vertex is represented
   // by a surviving one (rep: the removed vertices each survivor stands for), and a removal is
   // measured by the distance of those fine vertices to the coarse triangles that replace the
@@ -438,47 +458,59 @@ std::vector<uint32_t> contour_vertices(const Work& w, uint32_t s) {
 }
 
 // Removes the closed contour of rank cr if it sits in a tube between two closed contours.
+// The vertices of the contour of rank r now (tracing only).
+size_t len_of(const Work& w, const ContourState& cs, uint32_t r) { return contour_vertices(w, cs.start[r]).size(); }
+
 bool try_remove_contour(Work& w, ContourState& cs, uint32_t cr, InterOp* op) {
   DynMesh& m = w.m;
   const uint32_t s = cs.start[cr];
-  if (!cs.closed[cr]) return false;
   std::vector<uint32_t> c = contour_vertices(w, s);
   const size_t n = c.size();
-  if (n < 3 || m.cnext[c.back()] != s) return false;
+  if (!cs.closed[cr]) return w.inter_reject(kRejOpen, n);
+  if (n < 3 || m.cnext[c.back()] != s) return w.inter_reject(kRejOther, n);
   const uint32_t lc = m.layer[s];
   std::vector<std::vector<uint32_t>> pp(n), pn(n);
   uint32_t ar = kNone, br = kNone;
   for (size_t j = 0; j < n; ++j) {
     int sp = 1, sn = 1;
-    if (!star_sides(w, c[j], c[(j + n - 1) % n], c[(j + 1) % n], pp[j], sp, pn[j], sn)) return false;
-    if (pp[j].empty() || pn[j].empty()) return false;
+    if (!star_sides(w, c[j], c[(j + n - 1) % n], c[(j + 1) % n], pp[j], sp, pn[j], sn)) return w.inter_reject(kRejStar, n);
+    if (pp[j].empty() || pn[j].empty()) return w.inter_reject(kRejStar, n);
+    // A side's vertex in c's own layer: c itself (a chord) or another contour of the layer.
+    auto same_layer = [&](uint32_t x) { return w.inter_reject(cs.crank[x] == cr ? kRejChord : kRejSameLayer, n); };
+    auto cap = [&](uint32_t r) { return cs.closed[r] && len_of(w, cs, r) == 3; };
     for (uint32_t x : pp[j]) {
       if (ar == kNone) ar = cs.crank[x];
-      if (cs.crank[x] != ar || m.layer[x] >= lc) return false;
+      if (m.layer[x] == lc) return same_layer(x);
+      if (m.layer[x] > lc) return w.inter_reject(kRejOther, n);
+      if (cs.crank[x] != ar) return w.inter_reject(kRejTwoBelow, n);
     }
     for (uint32_t x : pn[j]) {
       if (br == kNone) br = cs.crank[x];
-      if (cs.crank[x] != br || m.layer[x] <= lc) return false;
+      if (m.layer[x] == lc) return same_layer(x);
+      if (m.layer[x] < lc) return w.inter_reject(kRejOther, n);
+      if (cs.crank[x] != br)
+        return w.inter_reject(w.itrace && (cap(br) || cap(cs.crank[x])) ? kRejTwoAboveCap : kRejTwoAbove, n);
     }
   }
-  if (ar == br || !cs.closed[ar] || cs.touched[ar] || cs.touched[br]) return false;
+  if (ar == br || !cs.closed[ar]) return w.inter_reject(kRejOther, n);
+  if (cs.touched[ar] || cs.touched[br]) return w.inter_reject(kRejTouched, n);
   const uint32_t la = m.layer[cs.start[ar]], lb = m.layer[cs.start[br]];
   // A's upper side and B's lower side are c alone. B is closed, or a single vertex (a cap:
   // the band becomes a fan).
   std::vector<uint32_t> av = contour_vertices(w, cs.start[ar]), bv = contour_vertices(w, cs.start[br]);
-  if (!cs.closed[br] && bv.size() != 1) return false;
+  if (!cs.closed[br] && bv.size() != 1) return w.inter_reject(kRejOther, n);
   const size_t b_edges = cs.closed[br] ? bv.size() : 0;
   for (uint32_t a : av)
     for (uint32_t cc = m.vfirst[a]; cc != kNone; cc = m.corner_next[cc])
       for (int j = 0; j < 3; ++j) {
         uint32_t x = m.tri[3 * (cc / 3) + j];
-        if (m.layer[x] > la && cs.crank[x] != cr) return false;
+        if (m.layer[x] > la && cs.crank[x] != cr) return w.inter_reject(kRejOther, n);
       }
   for (uint32_t b : bv)
     for (uint32_t cc = m.vfirst[b]; cc != kNone; cc = m.corner_next[cc])
       for (int j = 0; j < 3; ++j) {
         uint32_t x = m.tri[3 * (cc / 3) + j];
-        if (m.layer[x] < lb && cs.crank[x] != cr) return false;
+        if (m.layer[x] < lb && cs.crank[x] != cr) return w.inter_reject(kRejOther, n);
       }
   // Band direction: A's. Does c run with it?
   int aligned = -1;
@@ -486,9 +518,9 @@ bool try_remove_contour(Work& w, ContourState& cs, uint32_t cr, InterOp* op) {
     if (pp[j].size() >= 2) {
       if (m.cnext[pp[j][0]] == pp[j][1]) aligned = 1;
       else if (m.cnext[pp[j][1]] == pp[j][0]) aligned = 0;
-      else return false;
+      else return w.inter_reject(kRejOther, n);
     }
-  if (aligned < 0) return false;
+  if (aligned < 0) return w.inter_reject(kRejOther, n);
   std::vector<size_t> order(n);
   for (size_t j = 0; j < n; ++j) order[j] = aligned ? j : n - 1 - j;
   if (!aligned)
@@ -504,7 +536,7 @@ bool try_remove_contour(Work& w, ContourState& cs, uint32_t cr, InterOp* op) {
         const uint32_t* t = m.tri + 3 * (size_t)(cc / 3);
         if (tri_has(t, pp[j][0]) && tri_has(t, pp[j][1])) { sigma = tri_wound(t, pp[j][0], pp[j][1]); break; }
       }
-  if (sigma < 0) return false;
+  if (sigma < 0) return w.inter_reject(kRejOther, n);
   // Coarse band: each gap (in band order) triangulated as a strip, shorter diagonal first.
   auto dist2 = [&](uint32_t x, uint32_t y) {
     int64_t d = 0;
@@ -533,10 +565,10 @@ bool try_remove_contour(Work& w, ContourState& cs, uint32_t cr, InterOp* op) {
       }
     }
   }
-  if (coarse.size() != av.size() + b_edges) return false;
+  if (coarse.size() != av.size() + b_edges) return w.inter_reject(kRejOther, n);
   // Chords between gaps must be new edges.
   for (size_t oj = 0; oj < n; ++oj)
-    if (w.edge_exists(pp[order[oj]][0], pn[order[oj]][0])) return false;
+    if (w.edge_exists(pp[order[oj]][0], pn[order[oj]][0])) return w.inter_reject(kRejOther, n);
   // The fine star of c, to compare.
   std::vector<uint32_t> fine_slots;
   for (uint32_t v : c)
@@ -570,13 +602,13 @@ bool try_remove_contour(Work& w, ContourState& cs, uint32_t cr, InterOp* op) {
   };
   // The detail, as the decoder will read the band.
   std::vector<std::pair<uint32_t, uint32_t>> chords;
-  if (!band_chords(m, cs.start[ar], lc, chords)) { restore(); return false; }
+  if (!band_chords(m, cs.start[ar], lc, chords)) { restore(); return w.inter_reject(kRejOther, n); }
   std::vector<std::pair<uint32_t, uint32_t>> cons;  // (chord index, vertex of the gap after it)
   for (size_t oj = 0; oj < n; ++oj) {
     const size_t j = order[oj];
     std::pair<uint32_t, uint32_t> ch{pp[j][0], pn[j][0]};
     auto it = std::find(chords.begin(), chords.end(), ch);
-    if (it == chords.end()) { restore(); return false; }
+    if (it == chords.end()) { restore(); return w.inter_reject(kRejOther, n); }
     cons.push_back({(uint32_t)(it - chords.begin()), c[j]});
   }
   std::sort(cons.begin(), cons.end());
@@ -618,7 +650,7 @@ bool try_remove_contour(Work& w, ContourState& cs, uint32_t cr, InterOp* op) {
   if (!ok) {
     ++w.reasons[8];
     restore();
-    return false;
+    return w.inter_reject(kRejOther, n);
   }
   cs.removed[cr] = 1;
   cs.touched[ar] = cs.touched[br] = 1;
@@ -685,6 +717,7 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
     cap = std::max(0.5, opt.error_cap * std::sqrt(d2));
   }
   std::vector<double> errs;
+  static const bool trace_inter = std::getenv("STRATA_TRACE_SIMPLIFY") != nullptr;
   for (int round = 0; round < opt.max_rounds; ++round) {
     if (alive <= opt.stop_vertices) break;
     Round rd;
@@ -768,10 +801,14 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
       cs.touched.assign(L.contour_count, 0);
       Round ir;
       ir.inter = true;
+      InterTrace trace;
+      if (trace_inter) w.itrace = &trace;
       for (size_t ci = r.contour_starts.size(); ci-- > 0;) {
         if (cs.removed[ci] || cs.touched[ci] || len[ci] < 3 || alive <= opt.stop_vertices) continue;
+        ++trace.candidates;
         InterOp op;
         if (try_remove_contour(w, cs, (uint32_t)ci, &op)) {
+          ++trace.removed;
           for (uint32_t v : op.ids) r.removed[v] = 1;
           alive -= (uint32_t)op.ids.size();
           ir.ops.push_back(std::move(op));
@@ -780,6 +817,19 @@ SimplifyResult simplify_intra(const Layering& L, const std::vector<uint32_t>& tr
       if (!rd.intra.empty()) {
         std::reverse(rd.intra.begin(), rd.intra.end());
         r.rounds.push_back(std::move(rd));
+      }
+      w.itrace = nullptr;
+      if (trace_inter) {
+        static const char* const kName[kRejKinds] = {"open", "star", "chord", "same layer", "two below", "two above",
+                                                     "two above, one a 3-cap", "touched", "other"};
+        std::fprintf(stderr, "inter round after intra round %d: %zu of %zu contours removed; refused (contours of 3 / 4-9 / 10-29 / 30+ vertices):",
+                     round, trace.removed, trace.candidates);
+        for (int k = 0; k < kRejKinds; ++k) {
+          const size_t* x = trace.why[k];
+          if (x[0] + x[1] + x[2] + x[3])
+            std::fprintf(stderr, " %s %zu/%zu/%zu/%zu;", kName[k], x[0], x[1], x[2], x[3]);
+        }
+        std::fprintf(stderr, "\n");
       }
       if (ir.ops.empty() && !stalled) continue;
       if (ir.ops.empty()) {
