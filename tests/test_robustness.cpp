@@ -82,11 +82,7 @@ void check_partial(const Stream& s, const Decoded& d, uint32_t bad) {
   REQUIRE(d.res.level < bad);
   const Decoded& ref = s.level_decodes[d.res.level];
   CHECK(d.res.bytes_used == ref.res.bytes_used);
-  CHECK(d.indices == ref.indices);
-  CHECK(d.positions == ref.positions);
-  CHECK(d.colors == ref.colors);
-  CHECK(d.normals == ref.normals);
-  CHECK(d.uvs == ref.uvs);
+  testutil::same_decode(d, ref);
 }
 
 // strata_decode alone, with a workspace that fits any of these small streams.
