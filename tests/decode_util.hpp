@@ -1,6 +1,8 @@
 // Test helper: decode a stream (or a prefix of it) into vectors, through strata_decode_ex.
 #pragma once
 
+#include <catch2/catch.hpp>
+
 #include <cstdlib>
 #include <vector>
 
@@ -96,8 +98,7 @@ inline Decoded decode(const std::vector<uint8_t>& data, size_t size, uint32_t ma
 inline Decoded decode(const std::vector<uint8_t>& data) { return decode(data, data.size()); }
 
 // Two decodes that must agree on every output (both OK, the same level, mesh, attributes,
-// geomorph starts and wedge sources). Needs Catch (the tests that include this have it).
-#ifdef CHECK
+// geomorph starts and wedge sources).
 inline void same_decode(const Decoded& a, const Decoded& b) {
   REQUIRE(a.status == STRATA_OK);
   REQUIRE(b.status == STRATA_OK);
@@ -115,6 +116,5 @@ inline void same_decode(const Decoded& a, const Decoded& b) {
   CHECK(a.parent_uvs == b.parent_uvs);
   CHECK(a.sources == b.sources);
 }
-#endif
 
 }  // namespace testutil
