@@ -912,7 +912,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   so.max_rounds = opt.progressive ? (so.error_driven ? 4 * opt.max_rounds : opt.max_rounds) : 0;
   SimplifyResult sr = simplify_intra(L, ft, so, qf);
   // Not with seams: every level codes the wedges of all its corners again (attr.h), so two
-  // levels where there was one cost about 10% more attribute bytes on a seamed mesh; their
+  // levels where there was one cost more attribute bytes on a seamed mesh (uv_sphere.obj, split
+  // when this was written: 5,093 against 4,634); their
   // levels keep the grouping of before the split (the triangles grow by half).
   const double level_growth = attrs.wedges() ? std::max(1.5, opt.level_growth) : opt.level_growth;
   if (opt.split_rounds && !attrs.wedges()) split_large_rounds(sr, (size_t)T, level_growth);

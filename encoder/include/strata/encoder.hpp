@@ -66,7 +66,7 @@ struct EncodeOptions {
   // refinements are the same for every value; only the level boundaries move. More levels
   // give a progressive decode more points to stop at (tests/bench/rd.md) for about 0.3% more
   // bytes at the default. Not on meshes with attribute seams: each level codes the wedges of
-  // all its corners again, so a split would cost about 10% of their attribute bytes; their
+  // all its corners again, so a split costs them attribute bytes (uv_sphere.obj: 10%, measured when it split); their
   // rounds are grouped by at least 1.5 and never split. 1.5 with split_rounds off is the older
   // grouping (the format is the same either way). At least 1.05 (`strata encode --level-growth
   // G --split-rounds on|off`).
