@@ -438,8 +438,9 @@ TEST_CASE("the distance predictor is format 2.2, streams without it stay 2.0", "
   o.plane_residuals = 0;          // (plane residuals 2.4,
   o.contraction_placement = strata::EncodeOptions::ContractionPlacement::centroid;  // vertex placement 2.4,
   o.compact_inter = false;                                                          // compact records 2.5,
-  o.count_contexts = false;                                                         // count contexts 2.6
-  o.primed_residuals = false;                                                       // and primed residuals 2.7)
+  o.count_contexts = false;                                                         // count contexts 2.6,
+  o.primed_residuals = false;                                                       // primed residuals 2.7
+  o.ring_records = false;                                                           // and ring records 2.8)
   o.attribute_predictor = 4;
   const testutil::Decoded d4 = testutil::decode(testutil::check_round_trip(m, o));
   CHECK(d4.h.version_minor == 2);

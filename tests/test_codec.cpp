@@ -420,11 +420,12 @@ TEST_CASE("compact inter-layer records (format 2.5): the same levels as 2.4's re
   for (const NamedMesh& c : cases)
     for (int keep = 0; keep < 2; ++keep) {
       INFO(c.name << (keep ? ", --preserve-topology" : ""));
-      // 2.5's count contexts and 2.6's residual models: the versions below are 2.4 and 2.5.
+      // 2.5's count contexts, 2.6's residual models and 2.8's ring records: the versions below are 2.4 and 2.5.
       const FeaturePair f = encode_both_ways(c.m, keep != 0, [](strata::EncodeOptions& o, bool on) {
         o.compact_inter = on;
         o.count_contexts = false;
         o.primed_residuals = false;
+        o.ring_records = false;
       });
       size_t records = 0;
       double bits[2] = {0, 0};
@@ -446,10 +447,11 @@ TEST_CASE("count contexts (format 2.6): the same levels as 2.5's contexts, in fe
   for (const NamedMesh& c : irregular_meshes())
     for (int keep = 0; keep < 2; ++keep) {
       INFO(c.name << (keep ? ", --preserve-topology" : ""));
-      // 2.6's residual models: the versions below are 2.5 and 2.6.
+      // 2.6's residual models and 2.8's ring records: the versions below are 2.5 and 2.6.
       const FeaturePair f = encode_both_ways(c.m, keep != 0, [](strata::EncodeOptions& o, bool on) {
         o.count_contexts = on;
         o.primed_residuals = false;
+        o.ring_records = false;
       });
       // The same rounds: the same records, coded in other contexts.
       REQUIRE(f.st[0].levels.size() == f.st[1].levels.size());
@@ -474,7 +476,10 @@ TEST_CASE("primed residuals (format 2.7): the same levels as 2.6's models, in fe
     for (int keep = 0; keep < 2; ++keep) {
       INFO(c.name << (keep ? ", --preserve-topology" : ""));
       const FeaturePair f =
-          encode_both_ways(c.m, keep != 0, [](strata::EncodeOptions& o, bool on) { o.primed_residuals = on; });
+          encode_both_ways(c.m, keep != 0, [](strata::EncodeOptions& o, bool on) {
+            o.primed_residuals = on;
+            o.ring_records = false;
+          });
       // The same rounds and records; the geometry sections are smaller primed (the packets'
       // predictor choices may differ).
       REQUIRE(f.st[0].levels.size() == f.st[1].levels.size());

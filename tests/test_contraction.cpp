@@ -148,6 +148,7 @@ struct HandOracle {
     *rev = (int)t2[j][3];
   }
   uint32_t type1(uint32_t, uint32_t t) { return t1_by_slot[t]; }
+  bool ring(uint32_t, const uint32_t*, const uint32_t*, uint32_t, uint32_t*, uint32_t*, uint32_t*) { return false; }
   void expanded(uint32_t, uint32_t, uint32_t) {}
 };
 

@@ -125,7 +125,7 @@ TEST_CASE("the header's length is its byte 6, and peek asks for exactly that", "
   }
 }
 
-TEST_CASE("a later minor version may append header fields, 2.0 to 2.7 may not", "[framing]") {
+TEST_CASE("a later minor version may append header fields, 2.0 to 2.8 may not", "[framing]") {
   const std::vector<uint8_t> s = encode(progressive_mesh());
   strata::Header h;
   REQUIRE(strata::header_read(s.data(), s.size(), &h) == STRATA_OK);
@@ -144,12 +144,12 @@ TEST_CASE("a later minor version may append header fields, 2.0 to 2.7 may not", 
     reseal_header(f);
     return f;
   };
-  const testutil::Decoded later = decode(with_extra(8));
+  const testutil::Decoded later = decode(with_extra(9));
   REQUIRE(later.status == STRATA_OK);
-  CHECK(later.h.version_minor == 8);
+  CHECK(later.h.version_minor == 9);
   CHECK(later.indices == decode(s).indices);
   uint32_t levels = 0;
-  CHECK(stream(with_extra(8), 1, &levels) == STRATA_END);
+  CHECK(stream(with_extra(9), 1, &levels) == STRATA_END);
   CHECK(levels == h.level_count);
   CHECK(decode(with_extra(0)).status == STRATA_E_CORRUPT);
   CHECK(decode(with_extra(1)).status == STRATA_E_CORRUPT);  // 2.1's fields fill its header too
@@ -158,6 +158,8 @@ TEST_CASE("a later minor version may append header fields, 2.0 to 2.7 may not", 
   CHECK(decode(with_extra(4)).status == STRATA_E_CORRUPT);  // and 2.4's
   CHECK(decode(with_extra(5)).status == STRATA_E_CORRUPT);  // and 2.5's
   CHECK(decode(with_extra(6)).status == STRATA_E_CORRUPT);  // and 2.6's
+  CHECK(decode(with_extra(7)).status == STRATA_E_CORRUPT);  // and 2.7's
+  CHECK(decode(with_extra(8)).status == STRATA_E_CORRUPT);  // and 2.8's
   CHECK(decode(with_extra(7)).status == STRATA_E_CORRUPT);  // and 2.7's
 }
 

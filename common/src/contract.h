@@ -29,6 +29,13 @@
 // in the order v0, v1, v2, then the isolated vertices; no remainder. The coarse levels then
 // keep input positions, on the surface, where a centroid cuts inside it.
 //
+// With ring records (header bit 14, DynMesh::ring_records) a survivor whose coarse star is one
+// cycle of triangles (contract_ring) codes a bit after s; a ring record then holds only where
+// the type II triangles' third vertices cut the cycle (ka, l1, l2) and none of the fields from
+// hole on. The positions come after the record's triangles, and t's vertices other than the
+// one at p are predicted from their stars (contract_predict) and coded in the frame of the
+// star's plane.
+//
 // The partners take the indices vcount and vcount + 1; t is wound (s, v1, v2).
 #pragma once
 #include "levels.h"
@@ -41,6 +48,9 @@ struct ContractModels {
   UintModelN<2> x_class, edge;  // 0, 1 or 2: longer prefixes (values above 2) are refused
   ResidualModel res[3][4], p_res[3];
   UintModelN<2> at;  // vertex placement: which of t's vertices sits at p (0..2)
+  // Header bit 14 (ring records): whether a record is a ring record, and its arcs.
+  Prob ring;
+  UintModel arc[2];
   void init() { prob_fill(*this); }
   // Header bit 13: the partners' residual models res[k][p] start primed (prime_exponential)
   // with typical magnitudes of 200, 80, 90 and 220 grid steps by the previous magnitude class
@@ -75,6 +85,9 @@ struct NullContractOracle {
   void type2(uint32_t, uint32_t, uint32_t*, uint32_t*, uint32_t*, int*) {}
   // Type I: the corner of s in slot t: 0 stays with s, 1 goes to v1, 2 to v2.
   uint32_t type1(uint32_t, uint32_t) { return 0; }
+  // Header bit 14: whether record i is a ring record over s's cycle (contract_ring: d
+  // triangles and vertices), and then its first arc's start ka and the arcs' lengths l1, l2.
+  bool ring(uint32_t, const uint32_t*, const uint32_t*, uint32_t, uint32_t*, uint32_t*, uint32_t*) { return false; }
   void expanded(uint32_t, uint32_t, uint32_t) {}  // record i: s, first new index
 };
 
@@ -82,6 +95,44 @@ struct NullContractOracle {
 constexpr uint32_t kMaxContractStar = 1024;
 
 static inline int bit_length(uint32_t n) { return n <= 1 ? 0 : 32 - __builtin_clz(n - 1); }
+
+// Ring records (header bit 14) name a survivor star of at most this many triangles.
+constexpr uint32_t kMaxRing = 64;
+
+// The coarse star of s as one cycle, for a ring record (header bit 14): tris[k] is the
+// triangle (s, verts[k], verts[k + 1 mod d]) as wound, every triangle around s once, the
+// verts distinct and none of them s, 3 <= d <= kMaxRing; the walk starts at s's first
+// corner. False for any other star (more triangles, a boundary, an edge of s with more than
+// two triangles or two wound alike, s twice in a triangle). At most kMaxRing^2 steps (m.work).
+static inline bool contract_ring(DynMesh& m, uint32_t s, uint32_t* tris, uint32_t* verts, uint32_t* d_out) {
+  uint32_t t_of[kMaxRing], a_of[kMaxRing], b_of[kMaxRing], d = 0;
+  for (uint32_t cc = m.vfirst[s]; cc != kNone; cc = m.corner_next[cc]) {
+    if (d == kMaxRing) return false;
+    const uint32_t t = cc / 3, j = cc % 3;
+    t_of[d] = t;
+    a_of[d] = m.tri[3 * t + (j + 1) % 3];
+    b_of[d] = m.tri[3 * t + (j + 2) % 3];
+    if (a_of[d] == s || b_of[d] == s || a_of[d] == b_of[d]) return false;
+    ++d;
+  }
+  m.work += (uint64_t)d * d;
+  if (d < 3) return false;
+  for (uint32_t i = 0; i < d; ++i)
+    for (uint32_t j = i + 1; j < d; ++j)
+      if (a_of[i] == a_of[j]) return false;  // (then the b are distinct too, when the walk closes)
+  uint32_t cur = 0;
+  for (uint32_t k = 0; k < d; ++k) {
+    tris[k] = t_of[cur];
+    verts[k] = a_of[cur];
+    uint32_t nxt = kNone;
+    for (uint32_t j = 0; j < d; ++j)
+      if (a_of[j] == b_of[cur]) nxt = j;
+    if (nxt == kNone || (nxt == 0) != (k + 1 == d)) return false;  // open, or a shorter cycle
+    cur = nxt;
+  }
+  *d_out = d;
+  return true;
+}
 
 // Where a contraction level is (resumable decoding, format.h): its record count, the next
 // record, the vertices older than the level, the residual contexts so far.
@@ -95,6 +146,60 @@ struct ContractCursor {
     prev_mag[0] = prev_mag[1] = prev_mag[2] = 0;
   }
 };
+
+// Header bit 14: the prediction of t's vertex ids[j] (known: the bit mask of ids placed so far,
+// the one at p among them) once the record's triangles are in place. If t's third vertex is
+// not placed yet, it first goes to the mean of its placed neighbours (p when it has none), and
+// the record's isolated vertices wait at p: then every vertex of ids[j]'s star has a position
+// both sides agree on. The prediction is then the intra-layer rounds' (kPredParaUmb): the mean
+// of the parallelogram prediction and of the neighbours (level_parallelogram), or the
+// neighbours' mean alone without a parallelogram; sx, sd: the star's plane sums.
+static inline void contract_predict(DynMesh& m, const uint32_t ids[3], uint32_t j, uint32_t known, uint32_t first_new,
+                                    const int32_t p[3], int32_t maxq, int32_t pred[3], int64_t sx[3], int64_t sd[3]) {
+  uint32_t o = 3;
+  for (uint32_t i = 0; i < 3; ++i)
+    if (i != j && !(known & (1u << i))) o = i;
+  if (o < 3) {
+    int64_t sum[3] = {0, 0, 0};
+    uint32_t n = 0;
+    for (uint32_t cc = m.vfirst[ids[o]]; cc != kNone; cc = m.corner_next[cc]) {
+      ++m.work;
+      const uint32_t t = cc / 3, jj = cc % 3;
+      for (uint32_t e = 1; e <= 2; ++e) {
+        const uint32_t w = m.tri[3 * t + (jj + e) % 3];
+        const bool placed = w < first_new || (w == ids[0] && (known & 1)) || (w == ids[1] && (known & 2)) ||
+                            (w == ids[2] && (known & 4));
+        if (!placed) continue;
+        ++n;
+        for (int k = 0; k < 3; ++k) sum[k] += m.q[3 * (size_t)w + k];
+      }
+    }
+    for (int k = 0; k < 3; ++k)
+      m.q[3 * (size_t)ids[o] + k] = n ? (uint16_t)((2 * sum[k] + n) / (2 * (int64_t)n)) : (uint16_t)p[k];
+  }
+  int64_t ps[3], us[3] = {0, 0, 0};
+  uint32_t nu = 0, np = 0, deg = 0;
+  for (uint32_t cc = m.vfirst[ids[j]]; cc != kNone && deg <= kMaxRing; cc = m.corner_next[cc]) ++deg;
+  if (deg <= kMaxRing) {  // (each corner walks a neighbour's corner list: at most kMaxRing of them)
+    np = level_parallelogram(m, ids[j], ps, us, &nu, sx, sd);
+  } else {
+    for (int k = 0; k < 3; ++k) sx[k] = sd[k] = 0;
+    for (uint32_t cc = m.vfirst[ids[j]]; cc != kNone; cc = m.corner_next[cc]) {
+      ++m.work;
+      const uint32_t t = cc / 3, jj = cc % 3;
+      const uint16_t* qa = m.q + 3 * (size_t)m.tri[3 * t + (jj + 1) % 3];
+      const uint16_t* qb = m.q + 3 * (size_t)m.tri[3 * t + (jj + 2) % 3];
+      for (int k = 0; k < 3; ++k) us[k] += qa[k];
+      ++nu;
+      plane_add(qa, qb, sx, sd);
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    const int64_t umb = nu ? (2 * us[k] + nu) / (2 * (int64_t)nu) : p[k];  // >= 0: the floor
+    const int64_t x = np ? floor_shift(floor_div(2 * ps[k] + np, 2 * (int64_t)np) + umb + 1, 1) : umb;
+    pred[k] = (int32_t)(x < 0 ? 0 : x > maxq ? maxq : x);
+  }
+}
 
 // A record costs the budget 2 units and one more per 8 corners of its survivor's star; the
 // level pauses between records.
@@ -138,9 +243,27 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
     }
     *budget -= *budget < 2 ? *budget : 2;
     int hole = r.hole;
-    c.b(md.hole, hole);
     uint32_t n3 = r.n3, n_iso = r.n_iso;
-    if (!c.u(md.n3, n3) || !c.u(md.n_iso, n_iso)) return STRATA_E_CORRUPT;
+    // Header bit 14: a survivor whose coarse star is one cycle (contract_ring) says whether the
+    // record is a ring record: t's three type II triangles have their third vertices on the
+    // cycle and split it into three arcs, the triangles of each arc going to s, v1, v2.
+    uint32_t ring_t[kMaxRing], ring_v[kMaxRing], rd = 0, ka = 0, l1 = 0, l2 = 0;
+    int ring = 0;
+    if (m.ring_records && exists && contract_ring(m, s, ring_t, ring_v, &rd)) {
+      if (Coder::kEnc) ring = o.ring(i, ring_t, ring_v, rd, &ka, &l1, &l2) ? 1 : 0;
+      c.b(md.ring, ring);
+    }
+    if (ring) {
+      hole = 0;
+      n3 = n_iso = 0;
+      const int nb = bit_length(rd);
+      if constexpr (Coder::kEnc) c.direct(ka, nb);
+      else ka = c.direct(nb);
+      if (ka >= rd || !c.u(md.arc[0], l1) || l1 > rd || !c.u(md.arc[1], l2) || l2 > rd - l1) return STRATA_E_CORRUPT;
+    } else {
+      c.b(md.hole, hole);
+      if (!c.u(md.n3, n3) || !c.u(md.n_iso, n_iso)) return STRATA_E_CORRUPT;
+    }
     const uint64_t new_v = (uint64_t)(exists ? 0 : 1) + 2 + n_iso;
     if (new_v > (uint64_t)m.vcap - m.vcount) return STRATA_E_CORRUPT;
     const uint32_t orig_head = exists ? m.vfirst[s] : kNone;
@@ -154,6 +277,82 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
     const uint32_t iso0 = m.vcount;
     for (uint32_t k = 0; k < n_iso; ++k) m.vfirst[m.vcount++] = kNone;
     if (first_changed && s < *first_changed) *first_changed = s;
+    if (m.parent) {
+      for (uint32_t v = first_new; v < m.vcount; ++v) m.parent[2 * (size_t)v] = m.parent[2 * (size_t)v + 1] = s;
+      if (!exists) m.parent[2 * (size_t)s] = m.parent[2 * (size_t)s + 1] = kNone;
+    }
+    if (ring) {
+      // t, its type II triangles (wound as the general record's with the reversed bit), the
+      // arcs of v1 and v2 (from ka on, in cycle order); the rest stays with s.
+      if (4 > m.tcap - m.tcount) return STRATA_E_CORRUPT;
+      const uint32_t kb = (ka + l1) % rd, kc = (ka + l1 + l2) % rd;
+      dm_append(m, s, v1, v2);
+      dm_append(m, v1, s, ring_v[ka]);
+      dm_append(m, v2, v1, ring_v[kb]);
+      dm_append(m, s, v2, ring_v[kc]);
+      for (uint32_t j = 0; j < l1 + l2; ++j) dm_replace(m, ring_t[(ka + j) % rd], s, j < l1 ? v1 : v2);
+    } else {
+      // Type III: t itself unless it was a hole, and its duplicates.
+      if ((uint64_t)(hole ? 0 : 1) + n3 > (uint64_t)m.tcap - m.tcount) return STRATA_E_CORRUPT;
+      if (!hole) dm_append(m, s, v1, v2);
+      for (uint32_t j = 0; j < n3; ++j) {
+        int rev = Coder::kEnc ? r.t3_orient[j] : 0;
+        c.b(md.t3_orient, rev);
+        if (rev) dm_append(m, s, v2, v1);
+        else dm_append(m, s, v1, v2);
+      }
+      // Type II: the third vertex x, the edge of t, the orientation.
+      uint32_t n2 = r.n2;
+      if (!c.u(md.n2, n2) || n2 > m.tcap - m.tcount) return STRATA_E_CORRUPT;
+      for (uint32_t j = 0; j < n2; ++j) {
+        uint32_t cls = 0, idx = 0, e = 0;
+        int rev = 0;
+        if (Coder::kEnc) o.type2(i, j, &cls, &idx, &e, &rev);
+        if (!c.u(md.x_class, cls) || cls > 2) return STRATA_E_CORRUPT;
+        uint32_t x = kNone;
+        if (cls == 0) {
+          if (!c.u(md.x_slot, idx)) return STRATA_E_CORRUPT;
+          uint32_t k = 0;
+          for (uint32_t cc = orig_head; cc != kNone && x == kNone; cc = m.corner_next[cc]) {
+            if (++m.work > m.work_limit) return STRATA_E_LIMIT;
+            const uint32_t t = cc / 3, jj = cc % 3;
+            if (k++ == idx) x = m.tri[3 * t + (jj + 1) % 3];
+            else if (k++ == idx) x = m.tri[3 * t + (jj + 2) % 3];
+          }
+        } else if (cls == 1) {
+          if (!c.u(md.x_iso, idx) || idx >= n_iso) return STRATA_E_CORRUPT;
+          x = iso0 + idx;
+        } else {
+          const int nb = bit_length(first_new);
+          if constexpr (Coder::kEnc) c.direct(idx, nb);
+          else idx = c.direct(nb);
+          if (idx < first_new) x = idx;
+        }
+        if (x == kNone || x == s) return STRATA_E_CORRUPT;
+        if (!c.u(md.edge, e) || e > 2) return STRATA_E_CORRUPT;
+        c.b(md.t2_orient, rev);
+        const uint32_t tv[3] = {s, v1, v2};
+        const uint32_t a = tv[e], b = tv[(e + 1) % 3];
+        if (rev) dm_append(m, b, a, x);
+        else dm_append(m, a, b, x);
+      }
+      // Type I: every triangle around s in the coarse mesh (its corners in corner-list order, those
+      // the record added skipped) meets s, v1 or v2.
+      int prev = 0;
+      for (uint32_t cc = orig_head; cc != kNone;) {
+        if (++m.work > m.work_limit) return STRATA_E_LIMIT;
+        const uint32_t nxt = m.corner_next[cc], t = cc / 3;
+        uint32_t to = Coder::kEnc ? o.type1(i, t) : 0;
+        int moved = to != 0, second = to == 2;
+        c.b(md.t1_moved[prev], moved);
+        if (moved) {
+          c.b(md.t1_second[prev], second);
+          dm_replace(m, t, s, second ? v2 : v1);
+        }
+        prev = moved ? 1 + second : 0;
+        cc = nxt;
+      }
+    }
     // Positions.
     {
       int32_t p[3];
@@ -193,13 +392,37 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
         uint32_t at = Coder::kEnc ? r.at : 0;
         if (!g.u(md.at, at) || at > 2) return STRATA_E_CORRUPT;
         const uint32_t ids[3] = {s, v1, v2};
+        for (int k = 0; k < 3; ++k) m.q[3 * (size_t)ids[at] + k] = (uint16_t)p[k];
+        uint32_t known = 1u << at;  // of ids: those placed so far
+        if (m.ring_records)  // the isolated vertices, coded last, wait at p (contract_predict reads them)
+          for (uint32_t v = iso0; v < iso0 + n_iso; ++v)
+            for (int k = 0; k < 3; ++k) m.q[3 * (size_t)v + k] = (uint16_t)p[k];
         for (uint32_t j = 0; j < 3; ++j) {
-          if (j == at) {
-            for (int k = 0; k < 3; ++k) m.q[3 * (size_t)ids[j] + k] = (uint16_t)p[k];
-            continue;
-          }
+          if (j == at) continue;
           // (Tried: against the plane of s's coarse star, as level_plane_code does; 1-2% more
           // contraction bytes on most of the corpus: coarse stars are poor planes.)
+          if (m.ring_records) {
+            // Header bit 14: predicted from its star, coded in the frame of the star's plane.
+            int32_t pred[3];
+            int64_t sx[3], sd[3], nn[3];
+            contract_predict(m, ids, j, known, first_new, p, maxq, pred, sx, sd);
+            plane_normal(pred, sx, sd, nn);
+            const PlaneFrame f = plane_frame(nn);
+            int32_t rr[2] = {0, 0};
+            for (int k = 0; k < 3; ++k) {
+              const int a = f.axis[k];
+              const int32_t off = k == 2 ? plane_offset(f, rr[0], rr[1], maxq) : 0;
+              int32_t d = Coder::kEnc ? (int32_t)r.pos[j][a] - pred[a] - off : 0;
+              if (!g.s(md.res[k][prev_mag[k]], d)) return STRATA_E_CORRUPT;
+              prev_mag[k] = lv_mag(d);
+              const int64_t x = (int64_t)pred[a] + off + d;
+              if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
+              if (k < 2) rr[k] = (int32_t)(x - pred[a]);
+              m.q[3 * (size_t)ids[j] + a] = (uint16_t)x;
+            }
+            known |= 1u << j;
+            continue;
+          }
           for (int k = 0; k < 3; ++k) {
             int32_t d = Coder::kEnc ? (int32_t)r.pos[j][k] - p[k] : 0;
             if (!g.s(md.res[k][prev_mag[k]], d)) return STRATA_E_CORRUPT;
@@ -208,6 +431,7 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
             if (x < 0 || x > maxq) return STRATA_E_CORRUPT;
             m.q[3 * (size_t)ids[j] + k] = (uint16_t)x;
           }
+          known |= 1u << j;
         }
       }
       for (int k = 0; k < 3 && !m.vertex_placement; ++k) {
@@ -232,70 +456,6 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
       }
       for (int k = 0; k < 3 && m.vertex_placement; ++k)  // vertex placement: after all of t's
         if (!iso_axis(k)) return STRATA_E_CORRUPT;
-    }
-    if (m.parent) {
-      for (uint32_t v = first_new; v < m.vcount; ++v) m.parent[2 * (size_t)v] = m.parent[2 * (size_t)v + 1] = s;
-      if (!exists) m.parent[2 * (size_t)s] = m.parent[2 * (size_t)s + 1] = kNone;
-    }
-    // Type III: t itself unless it was a hole, and its duplicates.
-    if ((uint64_t)(hole ? 0 : 1) + n3 > (uint64_t)m.tcap - m.tcount) return STRATA_E_CORRUPT;
-    if (!hole) dm_append(m, s, v1, v2);
-    for (uint32_t j = 0; j < n3; ++j) {
-      int rev = Coder::kEnc ? r.t3_orient[j] : 0;
-      c.b(md.t3_orient, rev);
-      if (rev) dm_append(m, s, v2, v1);
-      else dm_append(m, s, v1, v2);
-    }
-    // Type II: the third vertex x, the edge of t, the orientation.
-    uint32_t n2 = r.n2;
-    if (!c.u(md.n2, n2) || n2 > m.tcap - m.tcount) return STRATA_E_CORRUPT;
-    for (uint32_t j = 0; j < n2; ++j) {
-      uint32_t cls = 0, idx = 0, e = 0;
-      int rev = 0;
-      if (Coder::kEnc) o.type2(i, j, &cls, &idx, &e, &rev);
-      if (!c.u(md.x_class, cls) || cls > 2) return STRATA_E_CORRUPT;
-      uint32_t x = kNone;
-      if (cls == 0) {
-        if (!c.u(md.x_slot, idx)) return STRATA_E_CORRUPT;
-        uint32_t k = 0;
-        for (uint32_t cc = orig_head; cc != kNone && x == kNone; cc = m.corner_next[cc]) {
-          if (++m.work > m.work_limit) return STRATA_E_LIMIT;
-          const uint32_t t = cc / 3, jj = cc % 3;
-          if (k++ == idx) x = m.tri[3 * t + (jj + 1) % 3];
-          else if (k++ == idx) x = m.tri[3 * t + (jj + 2) % 3];
-        }
-      } else if (cls == 1) {
-        if (!c.u(md.x_iso, idx) || idx >= n_iso) return STRATA_E_CORRUPT;
-        x = iso0 + idx;
-      } else {
-        const int nb = bit_length(first_new);
-        if constexpr (Coder::kEnc) c.direct(idx, nb);
-        else idx = c.direct(nb);
-        if (idx < first_new) x = idx;
-      }
-      if (x == kNone || x == s) return STRATA_E_CORRUPT;
-      if (!c.u(md.edge, e) || e > 2) return STRATA_E_CORRUPT;
-      c.b(md.t2_orient, rev);
-      const uint32_t tv[3] = {s, v1, v2};
-      const uint32_t a = tv[e], b = tv[(e + 1) % 3];
-      if (rev) dm_append(m, b, a, x);
-      else dm_append(m, a, b, x);
-    }
-    // Type I: every triangle around s in the coarse mesh (its corners in corner-list order, those
-    // the record added skipped) meets s, v1 or v2.
-    int prev = 0;
-    for (uint32_t cc = orig_head; cc != kNone;) {
-      if (++m.work > m.work_limit) return STRATA_E_LIMIT;
-      const uint32_t nxt = m.corner_next[cc], t = cc / 3;
-      uint32_t to = Coder::kEnc ? o.type1(i, t) : 0;
-      int moved = to != 0, second = to == 2;
-      c.b(md.t1_moved[prev], moved);
-      if (moved) {
-        c.b(md.t1_second[prev], second);
-        dm_replace(m, t, s, second ? v2 : v1);
-      }
-      prev = moved ? 1 + second : 0;
-      cc = nxt;
     }
     if (Coder::kEnc) o.expanded(i, s, first_new);
     if (m.work > m.work_limit) return STRATA_E_LIMIT;

@@ -14,7 +14,7 @@ constexpr uint8_t kVersionMajor = 2;
 // compact inter-layer records (flag bit 11), 2.6 count contexts (flag bit 12), 2.7 primed
 // residuals (flag bit 13); the encoder writes the oldest minor version that has what a stream
 // uses, so older decoders read the rest.
-constexpr uint8_t kVersionMinor = 7;
+constexpr uint8_t kVersionMinor = 8;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
 constexpr size_t kHeaderPrefixBytes = 7;
@@ -77,6 +77,10 @@ constexpr uint32_t kFlagCountContexts = 4096;
 // 2.7: the intra-layer rounds' residual models start primed with the typical residuals of
 // their contexts (levels.h, LevelModelsT::prime_residuals).
 constexpr uint32_t kFlagPrimedResiduals = 8192;
+// 2.8: ring records: a contraction whose survivor's coarse star is one cycle and whose type II
+// triangles split it into three arcs is coded by the arcs; the partners' positions are
+// predicted from their neighbours (contract.h). Only with kFlagContraction.
+constexpr uint32_t kFlagRingRecords = 16384;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

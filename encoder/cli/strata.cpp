@@ -31,6 +31,7 @@ int usage(FILE* f) {
                "                [--preserve-topology] [--base-triangles N] [--contraction-order quadric|paper]\n"
                "                [--contraction-placement vertex|centroid] [--inter-records compact|full]\n"
                "                [--count-contexts sides|previous] [--residual-priming on|off]\n"
+               "                [--contraction-records ring|full]\n"
                "                [--removal-order error|topology] [--error-quantile Q]\n"
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                [--level-growth G] [--split-rounds on|off]\n"
@@ -84,6 +85,7 @@ struct Args {
   bool full_inter = false;          // encode: --inter-records full (2.4's records)
   bool previous_counts = false;     // encode: --count-contexts previous (2.5's count contexts)
   bool unprimed = false;            // encode: --residual-priming off (2.6's residual models)
+  bool full_contract = false;       // encode: --contraction-records full (2.7's records)
   bool topology_removal = false;  // encode: --removal-order topology
   double error_quantile = strata::EncodeOptions{}.error_quantile;
   bool error_accumulate = false;  // encode: --error-accumulate
@@ -170,6 +172,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--inter-records") a.full_inter = parse_choice(s, value(), {"compact", "full"}) == 1;
     else if (s == "--count-contexts") a.previous_counts = parse_choice(s, value(), {"sides", "previous"}) == 1;
     else if (s == "--residual-priming") a.unprimed = parse_choice(s, value(), {"on", "off"}) == 1;
+    else if (s == "--contraction-records") a.full_contract = parse_choice(s, value(), {"ring", "full"}) == 1;
     else if (s == "--contraction-order") a.paper_order = parse_choice(s, value(), {"quadric", "paper"}) == 1;
     else if (s == "--removal-order") a.topology_removal = parse_choice(s, value(), {"error", "topology"}) == 1;
     else if (s == "--error-quantile") {
@@ -325,6 +328,7 @@ int cmd_encode(const Args& a) {
   opt.compact_inter = !a.full_inter;
   opt.count_contexts = !a.previous_counts;
   opt.primed_residuals = !a.unprimed;
+  opt.ring_records = !a.full_contract;
   if (a.topology_removal) opt.removal_order = strata::EncodeOptions::RemovalOrder::topology;
   opt.error_quantile = a.error_quantile;
   opt.error_cap = a.error_cap;

@@ -548,6 +548,41 @@ struct ContractOracle {
     t1.erase(it);
     return to;
   }
+  // Header bit 14: record i is a ring record when its contraction has exactly the shape one
+  // describes: a triangle (no hole, no duplicate, no isolated vertex), three type II triangles
+  // wound as the ring's, one per edge of t, their third vertices on the cycle in the order
+  // x_a, x_b, x_c, and the cycle's triangles from x_a to x_b going to v1, from x_b to x_c to
+  // v2, the rest staying with s.
+  bool ring(uint32_t i, const uint32_t*, const uint32_t* verts, uint32_t d, uint32_t* ka, uint32_t* l1,
+            uint32_t* l2) {
+    const ContractOp& op = *ops[i];
+    if (op.s_isolated || op.hole || !op.t3_orient.empty() || !op.iso.empty() || op.t2.size() != 3 ||
+        op.t1.size() != d)
+      return false;
+    uint32_t k_of[3] = {kNone, kNone, kNone};
+    for (const ContractOp::TypeII& t2 : op.t2) {
+      if (!t2.rev || k_of[t2.edge] != kNone) return false;
+      const uint32_t mx = (*e2m)[t2.x];
+      for (uint32_t k = 0; k < d; ++k)
+        if (verts[k] == mx) k_of[t2.edge] = k;
+      if (k_of[t2.edge] == kNone) return false;
+    }
+    const uint32_t a = (k_of[1] + d - k_of[0]) % d, b = (k_of[2] + d - k_of[1]) % d, c = (k_of[0] + d - k_of[2]) % d;
+    if (a + b + c != d) return false;
+    for (uint32_t k = 0; k < d; ++k) {
+      const std::array<uint32_t, 2> key{(*m2e)[verts[k]], (*m2e)[verts[(k + 1) % d]]};
+      auto it = t1.find(key);
+      if (it == t1.end() || t1.count(key) != 1) return false;
+      const uint32_t off = (k + d - k_of[0]) % d;
+      const uint32_t want = off < a ? 1 : off < a + b ? 2 : 0;
+      if (it->second != want) return false;
+    }
+    *ka = k_of[0];
+    *l1 = a;
+    *l2 = b;
+    t1.clear();
+    return true;
+  }
   void assign(uint32_t enc, uint32_t mi) {
     (*e2m)[enc] = mi;
     if (m2e->size() <= mi) m2e->resize(mi + 1, kUnset);
@@ -637,7 +672,8 @@ struct ContractionCoded {
 // to at most `target` triangles, and the packets that rebuild it. False when nothing contracts.
 bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const std::vector<uint16_t>& qb,
                       const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out,
-                      ContractOrder contract_order, bool vertex_placement, int plane, bool primed) {
+                      ContractOrder contract_order, bool vertex_placement, int plane, bool primed,
+                      bool ring_records) {
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
   ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order, vertex_placement);
   if (cr.ops.empty()) return false;
@@ -673,6 +709,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
   std::copy(out.qc.begin(), out.qc.end(), ms.q.begin());
   ms.init(V, T, Vc, out.base.ctris);
   ms.m.vertex_placement = vertex_placement;  // header bit 10
+  ms.m.ring_records = ring_records;          // header bit 14
   std::vector<uint32_t> e2m(Vb, kUnset), m2e(Vc, kUnset);
   for (uint32_t n = 0; n < Vc; ++n) {
     e2m[b_of_c[Lc.old_of_new[n]]] = n;
@@ -966,7 +1003,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                                                ? kContractPaper
                                                : kContractQuadric,
                                            opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex,
-                                           plane, opt.primed_residuals);
+                                           plane, opt.primed_residuals, opt.ring_records);
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
   LevelMesh lm;
@@ -1254,6 +1291,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     if (opt.primed_residuals && (NL > 0 || contracted)) {  // the levels' residual models
       h.flags |= kFlagPrimedResiduals;
       h.version_minor = 7;
+    }
+    if (opt.ring_records && contracted) {  // the contraction records
+      h.flags |= kFlagRingRecords;
+      h.version_minor = 8;
     }
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;
     if (unpacked > 0xFFFFFFFFu) throw EncodeError("a packet's byte form exceeds 4 GiB: too large for the zstd profile");

@@ -42,6 +42,10 @@ struct EncodeOptions {
   // Primed residual models (format 2.7, STRATA_FLAG_PRIMED_RESIDUALS, the default): the
   // intra-layer rounds' residual models start with the typical residuals of their contexts.
   bool primed_residuals = true;
+  // Ring records (format 2.8, STRATA_FLAG_RING_RECORDS, the default): a contraction whose
+  // survivor's coarse star is one cycle is coded by the three arcs t's neighbours cut it into,
+  // and the partners' positions are predicted from their neighbours. false writes 2.7's records.
+  bool ring_records = true;
   // Which contour vertices the intra-layer rounds remove: error (the default) takes, in each
   // round, only the candidates whose geometric error is at most the error_quantile of that
   // round's candidates (and at least the last round's threshold), so that the finer levels
