@@ -350,3 +350,75 @@ TEST_CASE("contraction placement: survivors at a vertex keep input positions on 
     else CHECK(off_base * 4 >= base);  // a quarter of the base at least: survivors at centroids
   }
 }
+
+namespace {
+
+// A level's triangles as a set (each rotated to start at its smallest index, winding kept).
+std::vector<std::array<uint32_t, 3>> triangle_set(const std::vector<uint32_t>& idx) {
+  std::vector<std::array<uint32_t, 3>> t;
+  for (size_t i = 0; i + 2 < idx.size(); i += 3) {
+    const uint32_t a = idx[i], b = idx[i + 1], c = idx[i + 2];
+    if (a < b && a < c) t.push_back({a, b, c});
+    else if (b < c) t.push_back({b, c, a});
+    else t.push_back({c, a, b});
+  }
+  std::sort(t.begin(), t.end());
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("ring records (format 2.8): the same levels as 2.7's records, most closed-surface records rings, fewer bits", "[contraction]") {
+  struct Case {
+    const char* name;
+    strata::Mesh m;
+    double layering_stop;
+    double rings;  // at least this share of the records are ring records
+    bool boundary;  // a boundary or a non-orientable surface: not every record is one
+  };
+  strata::Mesh genus = meshgen::genus3();
+  meshgen::append(genus, meshgen::sphere(24, 32), 10, 0, 0);
+  // The closed sphere's contractions keep its topology: all but the last few are rings. The
+  // other closed meshes contract to a few triangles, through stars that are no cycles
+  // (tetrahedra, isolated vertices) once their spheres and handles are small.
+  const Case cases[] = {{"sphere 40 x 56, contraction from a quarter of the vertices", meshgen::sphere(40, 56), 0.25, 0.9, false},
+                        {"necklace of 16 spheres", necklace(16), 0, 0.5, false},
+                        {"genus 3 and a sphere", genus, 0, 0.25, false},
+                        {"grid with holes", meshgen::grid_with_holes(16, {{4, 4}, {10, 9}}), 0.25, 0, true},
+                        {"moebius strip", meshgen::moebius(), 0, 0, true}};
+  for (const Case& c : cases) {
+    INFO(c.name);
+    std::vector<uint8_t> s[2];
+    strata::EncodeStats st[2];
+    for (int on = 0; on < 2; ++on) {
+      strata::EncodeOptions o;
+      o.layering_stop = c.layering_stop;
+      o.ring_records = on != 0;
+      s[on] = testutil::check_round_trip(c.m, o, &st[on]);
+    }
+    REQUIRE(st[1].contractions > 0);
+    // The same contractions in the same levels: every level has the same triangles and
+    // positions (ring records only append the triangles in another order).
+    REQUIRE(st[0].contractions == st[1].contractions);
+    REQUIRE(st[0].levels.size() == st[1].levels.size());
+    for (uint32_t k = 0; k < st[1].levels.size(); ++k) {
+      const testutil::Decoded a = testutil::decode(s[0], s[0].size(), k), b = testutil::decode(s[1], s[1].size(), k);
+      REQUIRE(a.status == STRATA_OK);
+      REQUIRE(b.status == STRATA_OK);
+      CHECK(triangle_set(a.indices) == triangle_set(b.indices));
+      CHECK(a.q == b.q);
+    }
+    const testutil::Decoded d0 = testutil::decode(s[0]), d1 = testutil::decode(s[1]);
+    CHECK(!(d0.h.flags & STRATA_FLAG_RING_RECORDS));
+    CHECK(d0.h.version_minor == 7);
+    CHECK((d1.h.flags & STRATA_FLAG_RING_RECORDS));
+    CHECK(d1.h.version_minor == 8);
+    CHECK(st[0].contraction_ring_records == 0);
+    INFO(st[1].contraction_ring_records << " ring records of " << st[1].contractions << "; connectivity "
+                                        << st[0].contraction_bits << " -> " << st[1].contraction_bits << " bits");
+    CHECK((double)st[1].contraction_ring_records >= c.rings * (double)st[1].contractions);
+    if (c.boundary) CHECK(st[1].contraction_ring_records < st[1].contractions);
+    // A ring record costs less than the general one it replaces (about half).
+    CHECK(st[1].contraction_bits <= st[0].contraction_bits - 8.0 * (double)st[1].contraction_ring_records);
+  }
+}

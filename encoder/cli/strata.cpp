@@ -365,10 +365,12 @@ int cmd_encode(const Args& a) {
   if (st.contractions) {
     // The paper's estimate for a contraction's connectivity: log2 of the vertex count (the
     // survivor's index) plus a few bits per incident triangle.
-    std::printf("  contraction phase: %zu contractions (%zu of holes; %zu keep the topology) in %zu levels (from %zu "
-                "triangles to %zu; the input's topology from level %zu, %zu triangles): connectivity %.1f bits and "
-                "geometry %.1f bits per contraction (the paper's estimate: %.1f), layering packet %zu bytes\n",
-                st.contractions, st.contraction_holes, st.preserving_contractions, st.contraction_levels,
+    std::printf("  contraction phase: %zu contractions (%zu of holes; %zu keep the topology; %zu ring records) in %zu "
+                "levels (from %zu triangles to %zu; the input's topology from level %zu, %zu triangles): connectivity "
+                "%.1f bits and geometry %.1f bits per contraction (the paper's estimate: %.1f), layering packet %zu "
+                "bytes\n",
+                st.contractions, st.contraction_holes, st.preserving_contractions, st.contraction_ring_records,
+                st.contraction_levels,
                 st.preserving_base_triangles,
                 st.base_triangles, st.topology_level, st.levels[st.topology_level].triangles,
                 st.contraction_bits / st.contractions, 8.0 * st.contraction_geometry_bytes / st.contractions,

@@ -481,6 +481,7 @@ struct ContractOracle {
   // other vertex (log2 n) and 3 bits for the edge; per type III triangle an orientation bit;
   // the indices of the survivor and of the isolated vertices (log2 n each), n the vertex count.
   double paper_bits = 0;
+  size_t ring_records = 0;  // header bit 14: the records coded as ring records
 
   uint32_t count() { return (uint32_t)ops.size(); }
   void record(uint32_t i, ContractRecord* r) {
@@ -581,6 +582,7 @@ struct ContractOracle {
     *l1 = a;
     *l2 = b;
     t1.clear();
+    ++ring_records;
     return true;
   }
   void assign(uint32_t enc, uint32_t mi) {
@@ -666,6 +668,7 @@ struct ContractionCoded {
   size_t type1 = 0, type2 = 0, type3 = 0, isolated = 0, vanished = 0, holes = 0;
   size_t preserving = 0;  // contractions of the topology-preserving first phase
   double paper_bits = 0;  // the paper's estimate of the same records
+  size_t ring_records = 0;
 };
 
 // The coarsest topology-preserving mesh (Lb numbering: bt, qb, and its base coding) contracted
@@ -776,6 +779,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
       out.levels.push_back(ls);
       out.bits += cc.cost;
       out.paper_bits += o.paper_bits;
+      out.ring_records += o.ring_records;
       out.geometry_bytes += ng;
       break;
     }
@@ -1417,6 +1421,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   for (uint32_t i = 0; i < CL; ++i) st.contractions += ctr.levels[i].records;
   st.contraction_bits = ctr.bits;
   st.contraction_paper_bits = ctr.paper_bits;
+  st.contraction_ring_records = ctr.ring_records;
   st.preserving_contractions = contracted ? ctr.preserving : 0;
   st.topology_level = 0;
   for (size_t i = 1; i < st.levels.size(); ++i)

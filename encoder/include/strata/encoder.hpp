@@ -150,6 +150,7 @@ struct EncodeStats {
          contraction_vanished = 0, contraction_holes = 0;
   double contraction_bits = 0;               // their connectivity cost (ideal bits)
   double contraction_paper_bits = 0;         // the paper's log-factor estimate of the same records
+  size_t contraction_ring_records = 0;       // of the contractions, those coded as ring records (2.8)
   size_t contraction_geometry_bytes = 0;
   size_t layering_bytes = 0;                 // the layering packet of a contracted stream
   size_t preserving_base_vertices = 0, preserving_base_triangles = 0;  // coarsest topology-preserving level
