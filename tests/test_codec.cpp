@@ -425,7 +425,7 @@ TEST_CASE("compact inter-layer records (format 2.5): the same levels as 2.4's re
         o.compact_inter = on;
         o.count_contexts = false;
         o.primed_residuals = false;
-        o.ring_records = false;
+        o.compact_contraction = false;
       });
       size_t records = 0;
       double bits[2] = {0, 0};
@@ -451,7 +451,7 @@ TEST_CASE("count contexts (format 2.6): the same levels as 2.5's contexts, in fe
       const FeaturePair f = encode_both_ways(c.m, keep != 0, [](strata::EncodeOptions& o, bool on) {
         o.count_contexts = on;
         o.primed_residuals = false;
-        o.ring_records = false;
+        o.compact_contraction = false;
       });
       // The same rounds: the same records, coded in other contexts.
       REQUIRE(f.st[0].levels.size() == f.st[1].levels.size());
@@ -478,7 +478,7 @@ TEST_CASE("primed residuals (format 2.7): the same levels as 2.6's models, in fe
       const FeaturePair f =
           encode_both_ways(c.m, keep != 0, [](strata::EncodeOptions& o, bool on) {
             o.primed_residuals = on;
-            o.ring_records = false;
+            o.compact_contraction = false;
           });
       // The same rounds and records; the geometry sections are smaller primed (the packets'
       // predictor choices may differ).

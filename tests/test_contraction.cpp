@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <set>
 #include <vector>
@@ -369,6 +370,7 @@ std::vector<std::array<uint32_t, 3>> triangle_set(const std::vector<uint32_t>& i
 }  // namespace
 
 TEST_CASE("ring records (format 2.8): the same levels as 2.7's records, most closed-surface records rings, fewer bits", "[contraction]") {
+  // (Without batches, so that both streams hold the same contractions in the same order.)
   struct Case {
     const char* name;
     strata::Mesh m;
@@ -393,7 +395,8 @@ TEST_CASE("ring records (format 2.8): the same levels as 2.7's records, most clo
     for (int on = 0; on < 2; ++on) {
       strata::EncodeOptions o;
       o.layering_stop = c.layering_stop;
-      o.ring_records = on != 0;
+      o.compact_contraction = on != 0;
+      o.contraction_batch = 0;
       s[on] = testutil::check_round_trip(c.m, o, &st[on]);
     }
     REQUIRE(st[1].contractions > 0);
@@ -409,16 +412,59 @@ TEST_CASE("ring records (format 2.8): the same levels as 2.7's records, most clo
       CHECK(a.q == b.q);
     }
     const testutil::Decoded d0 = testutil::decode(s[0]), d1 = testutil::decode(s[1]);
-    CHECK(!(d0.h.flags & STRATA_FLAG_RING_RECORDS));
+    CHECK(!(d0.h.flags & STRATA_FLAG_COMPACT_CONTRACTION));
     CHECK(d0.h.version_minor == 7);
-    CHECK((d1.h.flags & STRATA_FLAG_RING_RECORDS));
+    CHECK((d1.h.flags & STRATA_FLAG_COMPACT_CONTRACTION));
     CHECK(d1.h.version_minor == 8);
     CHECK(st[0].contraction_ring_records == 0);
     INFO(st[1].contraction_ring_records << " ring records of " << st[1].contractions << "; connectivity "
                                         << st[0].contraction_bits << " -> " << st[1].contraction_bits << " bits");
     CHECK((double)st[1].contraction_ring_records >= c.rings * (double)st[1].contractions);
     if (c.boundary) CHECK(st[1].contraction_ring_records < st[1].contractions);
-    // A ring record costs less than the general one it replaces (about half).
-    CHECK(st[1].contraction_bits <= st[0].contraction_bits - 8.0 * (double)st[1].contraction_ring_records);
+    // A ring record costs less than the general one it replaces (about half); without batches
+    // the survivors' gaps cost about a bit more than their indices.
+    CHECK(st[1].contraction_bits <= st[0].contraction_bits - 8.0 * (double)st[1].contraction_ring_records +
+                                        2.0 * (double)st[1].contractions);
+  }
+}
+
+TEST_CASE("contraction batches: the same finest mesh, shorter survivor gaps, the coarse levels as close", "[contraction]") {
+  // A sphere contracted from a quarter of its vertices: long contraction levels.
+  const strata::Mesh m = meshgen::sphere(40, 56);
+  std::vector<uint8_t> s[2];
+  strata::EncodeStats st[2];
+  for (int on = 0; on < 2; ++on) {
+    strata::EncodeOptions o;
+    o.layering_stop = 0.25;
+    o.contraction_batch = on ? 0.01 : 0;
+    s[on] = testutil::check_round_trip(m, o, &st[on]);  // (exact finest level either way)
+    REQUIRE(st[on].contractions > 200);
+  }
+  // The survivors' gaps: several bits less per record.
+  const double per[2] = {st[0].contraction_bits / (double)st[0].contractions,
+                         st[1].contraction_bits / (double)st[1].contractions};
+  INFO("connectivity per contraction: " << per[0] << " -> " << per[1] << " bits");
+  CHECK(per[1] < per[0] - 1);
+  // The coarse levels are as close to the sphere: the mean distance of their triangles'
+  // centroids from it, per level (the levels of both streams hold about as many triangles).
+  REQUIRE(st[0].contraction_levels == st[1].contraction_levels);
+  for (uint32_t level = 0; level <= st[1].contraction_levels; ++level) {
+    double err[2];
+    size_t tris[2];
+    for (int on = 0; on < 2; ++on) {
+      const testutil::Decoded d = testutil::decode(s[on], s[on].size(), level);
+      REQUIRE(d.status == STRATA_OK);
+      double sum = 0;
+      for (size_t t = 0; 3 * t + 2 < d.indices.size(); ++t) {
+        double c[3] = {0, 0, 0};
+        for (int j = 0; j < 3; ++j)
+          for (int k = 0; k < 3; ++k) c[k] += d.positions[3 * (size_t)d.indices[3 * t + j] + k] / 3;
+        sum += 1.0 - std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+      }
+      tris[on] = d.indices.size() / 3;
+      err[on] = sum / (double)tris[on];
+    }
+    INFO("level " << level << ": " << tris[0] << " triangles, " << err[0] << "; with batches " << tris[1] << ", " << err[1]);
+    CHECK(err[1] <= 1.25 * err[0] * (double)tris[0] / (double)tris[1]);
   }
 }

@@ -29,7 +29,8 @@
 // in the order v0, v1, v2, then the isolated vertices; no remainder. The coarse levels then
 // keep input positions, on the surface, where a centroid cuts inside it.
 //
-// With ring records (header bit 14, DynMesh::ring_records) a survivor whose coarse star is one
+// With compact records (header bit 14, DynMesh::compact_contraction) a survivor after the level's
+// first is coded as its gap from the last one, and a survivor whose coarse star is one
 // cycle of triangles (contract_ring) codes a bit after s; a ring record then holds only where
 // the type II triangles' third vertices cut the cycle (ka, l1, l2) and none of the fields from
 // hole on. The positions come after the record's triangles, and t's vertices other than the
@@ -49,8 +50,8 @@ struct ContractModels {
   ResidualModel res[3][4], p_res[3];
   UintModelN<2> at;  // vertex placement: which of t's vertices sits at p (0..2)
   // Header bit 14 (ring records): whether a record is a ring record, and its arcs.
-  Prob ring;
-  UintModel arc[2];
+  Prob ring, s_up;
+  UintModel arc[2], s_gap;
   void init() { prob_fill(*this); }
   // Header bit 13: the partners' residual models res[k][p] start primed (prime_exponential)
   // with typical magnitudes of 200, 80, 90 and 220 grid steps by the previous magnitude class
@@ -138,10 +139,12 @@ static inline bool contract_ring(DynMesh& m, uint32_t s, uint32_t* tris, uint32_
 // record, the vertices older than the level, the residual contexts so far.
 struct ContractCursor {
   uint32_t nops, i, level_first;
+  uint32_t prev_s;  // header bit 14: the last record's survivor in this level (kNone: none yet)
   int started;
   int prev_mag[3];
   void init() {
     nops = i = level_first = 0;
+    prev_s = kNone;
     started = 0;
     prev_mag[0] = prev_mag[1] = prev_mag[2] = 0;
   }
@@ -228,10 +231,24 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
     if (exists) {
       const int nb = bit_length(m.vcount);
       uint32_t sv = Coder::kEnc ? r.s : 0;
-      if constexpr (Coder::kEnc) c.direct(sv, nb);
-      else sv = c.direct(nb);
+      // Header bit 14: after the level's first survivor, a bit for "above the last one", then
+      // the gap to it (the encoder sorts the records of a batch by survivor).
+      int up = 0;
+      if (m.compact_contraction && K.prev_s != kNone) {
+        up = Coder::kEnc ? sv > K.prev_s : 0;
+        c.b(md.s_up, up);
+      }
+      if (up) {
+        uint32_t gap = Coder::kEnc ? sv - K.prev_s - 1 : 0;
+        if (!c.u(md.s_gap, gap) || gap >= m.vcount - K.prev_s - 1) return STRATA_E_CORRUPT;
+        sv = K.prev_s + 1 + gap;
+      } else {
+        if constexpr (Coder::kEnc) c.direct(sv, nb);
+        else sv = c.direct(nb);
+      }
       if (sv >= m.vcount) return STRATA_E_CORRUPT;
       s = sv;
+      K.prev_s = s;
       // A survivor meets at most kMaxContractStar triangles (the encoder never contracts a larger
       // star), so no record walks more than that many corners.
       uint32_t deg = 0;
@@ -249,7 +266,7 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
     // cycle and split it into three arcs, the triangles of each arc going to s, v1, v2.
     uint32_t ring_t[kMaxRing], ring_v[kMaxRing], rd = 0, ka = 0, l1 = 0, l2 = 0;
     int ring = 0;
-    if (m.ring_records && exists && contract_ring(m, s, ring_t, ring_v, &rd)) {
+    if (m.compact_contraction && exists && contract_ring(m, s, ring_t, ring_v, &rd)) {
       if (Coder::kEnc) ring = o.ring(i, ring_t, ring_v, rd, &ka, &l1, &l2) ? 1 : 0;
       c.b(md.ring, ring);
     }
@@ -394,14 +411,14 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
         const uint32_t ids[3] = {s, v1, v2};
         for (int k = 0; k < 3; ++k) m.q[3 * (size_t)ids[at] + k] = (uint16_t)p[k];
         uint32_t known = 1u << at;  // of ids: those placed so far
-        if (m.ring_records)  // the isolated vertices, coded last, wait at p (contract_predict reads them)
+        if (m.compact_contraction)  // the isolated vertices, coded last, wait at p (contract_predict reads them)
           for (uint32_t v = iso0; v < iso0 + n_iso; ++v)
             for (int k = 0; k < 3; ++k) m.q[3 * (size_t)v + k] = (uint16_t)p[k];
         for (uint32_t j = 0; j < 3; ++j) {
           if (j == at) continue;
           // (Tried: against the plane of s's coarse star, as level_plane_code does; 1-2% more
           // contraction bytes on most of the corpus: coarse stars are poor planes.)
-          if (m.ring_records) {
+          if (m.compact_contraction) {
             // Header bit 14: predicted from its star, coded in the frame of the star's plane.
             int32_t pred[3];
             int64_t sx[3], sd[3], nn[3];

@@ -38,9 +38,9 @@ struct DynMesh {
   // Header bit 12 (kFlagCountContexts): intra-layer counts in the contexts of lv_sides
   // (levels.h).
   uint32_t count_contexts;
-  // Header bit 14 (kFlagRingRecords): ring records, and contraction partners predicted from
-  // their neighbours (contract.h).
-  uint32_t ring_records;
+  // Header bit 14 (kFlagCompactContraction): compact contraction records: survivor gaps, ring
+  // records, partners predicted from their stars (contract.h).
+  uint32_t compact_contraction;
   // The level being decoded, for the geomorph marks of contraction survivors (contract.h;
   // read only with parent).
   uint32_t level;

@@ -77,10 +77,11 @@ constexpr uint32_t kFlagCountContexts = 4096;
 // 2.7: the intra-layer rounds' residual models start primed with the typical residuals of
 // their contexts (levels.h, LevelModelsT::prime_residuals).
 constexpr uint32_t kFlagPrimedResiduals = 8192;
-// 2.8: ring records: a contraction whose survivor's coarse star is one cycle and whose type II
-// triangles split it into three arcs is coded by the arcs; the partners' positions are
-// predicted from their neighbours (contract.h). Only with kFlagContraction.
-constexpr uint32_t kFlagRingRecords = 16384;
+// 2.8: compact contraction records: survivors as gaps, ring records (a contraction whose
+// survivor's coarse star is one cycle and whose type II triangles split it into three arcs is
+// coded by the arcs), partners predicted from their stars (contract.h). Only with
+// kFlagContraction.
+constexpr uint32_t kFlagCompactContraction = 16384;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

@@ -50,7 +50,7 @@ void to_public(const Header& h, strata_header* o) {
 // The header flags this build decodes.
 constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
                                      kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter |
-                                     kFlagCountContexts | kFlagPrimedResiduals | kFlagRingRecords
+                                     kFlagCountContexts | kFlagPrimedResiduals | kFlagCompactContraction
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -445,7 +445,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     m.vertex_placement = (h.flags & kFlagVertexPlacement) != 0;
     m.compact_inter = (h.flags & kFlagCompactInter) != 0;
     m.count_contexts = (h.flags & kFlagCountContexts) != 0;
-    m.ring_records = (h.flags & kFlagRingRecords) != 0;
+    m.compact_contraction = (h.flags & kFlagCompactContraction) != 0;
     if (h.level_count > 1) {  // a single-level stream has no level mesh
       if (!contracted) level_setup(m, l.vflag, Vb);  // else the layering packet sets it
       dm_relink_all(m);

@@ -31,7 +31,7 @@ int usage(FILE* f) {
                "                [--preserve-topology] [--base-triangles N] [--contraction-order quadric|paper]\n"
                "                [--contraction-placement vertex|centroid] [--inter-records compact|full]\n"
                "                [--count-contexts sides|previous] [--residual-priming on|off]\n"
-               "                [--contraction-records ring|full]\n"
+               "                [--contraction-records compact|full] [--contraction-batch F]\n"
                "                [--removal-order error|topology] [--error-quantile Q]\n"
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                [--level-growth G] [--split-rounds on|off]\n"
@@ -91,6 +91,7 @@ struct Args {
   bool error_accumulate = false;  // encode: --error-accumulate
   double error_cap = strata::EncodeOptions{}.error_cap, layering_stop = strata::EncodeOptions{}.layering_stop;
   double level_growth = strata::EncodeOptions{}.level_growth;  // encode: --level-growth
+  double contraction_batch = strata::EncodeOptions{}.contraction_batch;  // encode: --contraction-batch
   bool no_split = false;                                       // encode: --split-rounds off
   int color_bits = strata::EncodeOptions{}.color_bits, normal_bits = strata::EncodeOptions{}.normal_bits,
       uv_bits = strata::EncodeOptions{}.uv_bits;
@@ -172,7 +173,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--inter-records") a.full_inter = parse_choice(s, value(), {"compact", "full"}) == 1;
     else if (s == "--count-contexts") a.previous_counts = parse_choice(s, value(), {"sides", "previous"}) == 1;
     else if (s == "--residual-priming") a.unprimed = parse_choice(s, value(), {"on", "off"}) == 1;
-    else if (s == "--contraction-records") a.full_contract = parse_choice(s, value(), {"ring", "full"}) == 1;
+    else if (s == "--contraction-records") a.full_contract = parse_choice(s, value(), {"compact", "full"}) == 1;
     else if (s == "--contraction-order") a.paper_order = parse_choice(s, value(), {"quadric", "paper"}) == 1;
     else if (s == "--removal-order") a.topology_removal = parse_choice(s, value(), {"error", "topology"}) == 1;
     else if (s == "--error-quantile") {
@@ -195,6 +196,13 @@ Args parse(int argc, char** argv) {
       a.level_growth = std::strtod(v.c_str(), &end);
       if (v.empty() || *end || !(a.level_growth >= 1.05 && a.level_growth <= 16))
         throw std::runtime_error("--level-growth takes a number in [1.05, 16], got '" + v + "'");
+    }
+    else if (s == "--contraction-batch") {
+      const std::string v = value();
+      char* end = nullptr;
+      a.contraction_batch = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !(a.contraction_batch >= 0 && a.contraction_batch <= 1))
+        throw std::runtime_error("--contraction-batch takes a number in [0, 1], got '" + v + "'");
     }
     else if (s == "--split-rounds") a.no_split = parse_choice(s, value(), {"on", "off"}) == 1;
     else if (s == "--error-accumulate") a.error_accumulate = true;
@@ -328,7 +336,8 @@ int cmd_encode(const Args& a) {
   opt.compact_inter = !a.full_inter;
   opt.count_contexts = !a.previous_counts;
   opt.primed_residuals = !a.unprimed;
-  opt.ring_records = !a.full_contract;
+  opt.compact_contraction = !a.full_contract;
+  opt.contraction_batch = a.contraction_batch;
   if (a.topology_removal) opt.removal_order = strata::EncodeOptions::RemovalOrder::topology;
   opt.error_quantile = a.error_quantile;
   opt.error_cap = a.error_cap;

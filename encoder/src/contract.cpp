@@ -325,7 +325,8 @@ bool book_grows(const Work& w, uint32_t s, uint32_t b, uint32_t c, const std::ve
 }  // namespace
 
 ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
-                             uint32_t target_triangles, ContractOrder order, bool vertex_placement) {
+                             uint32_t target_triangles, ContractOrder order, bool vertex_placement,
+                             double batch_fraction) {
   Work w;
   w.order = order;
   w.vertex_placement = vertex_placement;
@@ -360,13 +361,31 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
     for (uint32_t i = 0; i < T; ++i)
       if (w.alive[i]) pq.push({w.key(i), i, ++w.version[i]});
   };
+  // Batches: the vertices of the stars taken in the current batch (mark == batch + 1), the
+  // candidates that met them, and how many the batch may still take.
+  uint32_t batch = 0;
+  std::vector<uint32_t> mark(vertex_count, 0);
+  std::vector<Item> waiting;
+  size_t batch_left = 0;
+  auto new_batch = [&]() {
+    ++batch;
+    batch_left = batch_fraction > 0 ? std::max<size_t>(1, (size_t)(batch_fraction * w.n_alive)) : 1;
+    for (const Item& it : waiting) pq.push(it);
+    waiting.clear();
+  };
+  new_batch();
   while (w.n_alive > target) {
+    if (batch_left == 0 || (pq.empty() && !waiting.empty())) {
+      new_batch();
+      continue;
+    }
     if (pq.empty()) {
       if (!preserving && !unguarded && deferred) {
         unguarded = true;
         refill();
         for (size_t h = 0; h < holes.size(); ++h)  // the holes too (a popped one checks it still is one)
           pq.push({w.hole_key(holes[h]), T + (uint32_t)h, 0});
+        new_batch();
         continue;
       }
       if (!preserving) break;
@@ -389,6 +408,7 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
               pq.push({w.hole_key(holes.back()), T + (uint32_t)(holes.size() - 1), 0});
             }
       }
+      new_batch();
       continue;
     }
     auto [k, tr, ver] = pq.top();
@@ -421,6 +441,15 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
     std::sort(star.begin(), star.end());
     star.erase(std::unique(star.begin(), star.end()), star.end());
     if (star.size() > kMaxContractStar) continue;  // the decoder refuses larger stars
+    {
+      bool met = false;
+      for (uint32_t x : star)
+        for (uint32_t v : w.t[x]) met = met || mark[v] == batch;
+      if (met) {  // another star of this batch: the next batch
+        waiting.push_back({k, tr, ver});
+        continue;
+      }
+    }
     uint32_t removed = 0;
     for (uint32_t x : star) removed += count_in(w.t[x], s, b, c) >= 2;
     if (removed >= w.n_alive) continue;  // it would empty the mesh
@@ -434,6 +463,10 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
     op.b = b;
     op.c = c;
     op.hole = hole;
+    op.batch = batch;
+    for (uint32_t x : star)
+      for (uint32_t v : w.t[x]) mark[v] = batch;
+    --batch_left;
     const uint32_t ids[3] = {s, b, c};
     for (int j = 0; j < 3; ++j)
       for (int a = 0; a < 3; ++a) op.pos[j][a] = w.q[3 * (size_t)ids[j] + a];

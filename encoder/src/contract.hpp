@@ -30,6 +30,9 @@ struct ContractOp {
   // order, which vertex of t: 0 s, 1 b, 2 c).
   std::vector<std::pair<std::array<uint32_t, 2>, uint8_t>> t1;
   std::vector<std::array<uint32_t, 3>> star;  // every triangle around s, b, c before (verification)
+  // The batch (batch_fraction): the contractions of one batch have stars without a common
+  // vertex, so their expansions commute and the stream may hold them in any order.
+  uint32_t batch = 0;
 };
 
 struct ContractResult {
@@ -54,8 +57,11 @@ enum ContractOrder { kContractPaper = 0, kContractQuadric = 1 };
 // vertex_placement: s goes to the one of its triangle's vertices where the merged quadric is
 // smallest (kContractQuadric; the paper's order takes s's own), else to the centroid; the
 // quadric order then measures the error there.
+// batch_fraction > 0: the contractions come in batches of at most that share of the triangles
+// left (at least one); within a batch, a candidate whose star shares a vertex with the star of
+// one taken waits for the next batch. 0: one contraction per batch (the plain greedy order).
 ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
                              uint32_t target_triangles, ContractOrder order = kContractQuadric,
-                             bool vertex_placement = true);
+                             bool vertex_placement = true, double batch_fraction = 0);
 
 }  // namespace strata

@@ -482,9 +482,20 @@ struct ContractOracle {
   // the indices of the survivor and of the isolated vertices (log2 n each), n the vertex count.
   double paper_bits = 0;
   size_t ring_records = 0;  // header bit 14: the records coded as ring records
+  bool sort_batches = false;  // header bit 14: each batch's records by survivor
 
   uint32_t count() { return (uint32_t)ops.size(); }
   void record(uint32_t i, ContractRecord* r) {
+    if (sort_batches && (i == 0 || ops[i]->batch != ops[i - 1]->batch)) {
+      // The first record of a batch (or of its part in this level): its records commute, so
+      // they go by survivor, in the mirror's numbering (the survivors that were isolated last),
+      // for the survivors' gaps (header bit 14).
+      size_t j = i;
+      while (j < ops.size() && ops[j]->batch == ops[i]->batch) ++j;
+      auto key = [&](const ContractOp* op) { return op->s_isolated ? kUnset : (*e2m)[op->s]; };
+      std::stable_sort(ops.begin() + i, ops.begin() + j,
+                       [&](const ContractOp* a, const ContractOp* b) { return key(a) < key(b); });
+    }
     const ContractOp& op = *ops[i];
     r->exists = !op.s_isolated;
     slots.clear();
@@ -676,9 +687,9 @@ struct ContractionCoded {
 bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const std::vector<uint16_t>& qb,
                       const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out,
                       ContractOrder contract_order, bool vertex_placement, int plane, bool primed,
-                      bool ring_records) {
+                      bool compact_contraction, double batch_fraction) {
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
-  ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order, vertex_placement);
+  ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order, vertex_placement, batch_fraction);
   if (cr.ops.empty()) return false;
   for (const ContractOp& op : cr.ops) {
     out.type1 += op.t1.size();
@@ -712,7 +723,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
   std::copy(out.qc.begin(), out.qc.end(), ms.q.begin());
   ms.init(V, T, Vc, out.base.ctris);
   ms.m.vertex_placement = vertex_placement;  // header bit 10
-  ms.m.ring_records = ring_records;          // header bit 14
+  ms.m.compact_contraction = compact_contraction;  // header bit 14
   std::vector<uint32_t> e2m(Vb, kUnset), m2e(Vc, kUnset);
   for (uint32_t n = 0; n < Vc; ++n) {
     e2m[b_of_c[Lc.old_of_new[n]]] = n;
@@ -745,6 +756,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
       ContractModels tmodels = models;
       ContractOracle o;
       o.ops.assign(order.begin() + i0, order.begin() + i1);
+      o.sort_batches = compact_contraction;
       o.m = &trial.m;
       o.e2m = &te2m;
       o.m2e = &tm2e;
@@ -860,6 +872,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     throw EncodeError("--error-quantile must be in (0, 1] (got " + std::to_string(opt.error_quantile) + ")");
   if (!(opt.error_cap >= 0 && opt.error_cap <= 1))
     throw EncodeError("--error-cap must be in [0, 1] (got " + std::to_string(opt.error_cap) + ")");
+  if (!(opt.contraction_batch >= 0 && opt.contraction_batch <= 1))
+    throw EncodeError("--contraction-batch must be in [0, 1] (got " + std::to_string(opt.contraction_batch) + ")");
   if (!(opt.layering_stop >= 0 && opt.layering_stop <= 1))
     throw EncodeError("--layering-stop must be in [0, 1] (got " + std::to_string(opt.layering_stop) + ")");
   if (opt.intra_predictor < -1 || opt.intra_predictor >= (int)kPredCount)
@@ -1007,7 +1021,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                                                ? kContractPaper
                                                : kContractQuadric,
                                            opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex,
-                                           plane, opt.primed_residuals, opt.ring_records);
+                                           plane, opt.primed_residuals, opt.compact_contraction,
+                                           opt.compact_contraction ? opt.contraction_batch : 0.0);
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
   LevelMesh lm;
@@ -1296,8 +1311,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       h.flags |= kFlagPrimedResiduals;
       h.version_minor = 7;
     }
-    if (opt.ring_records && contracted) {  // the contraction records
-      h.flags |= kFlagRingRecords;
+    if (opt.compact_contraction && contracted) {  // the contraction records
+      h.flags |= kFlagCompactContraction;
       h.version_minor = 8;
     }
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;

@@ -585,7 +585,7 @@ int usage() {
                "                       [--plot FILE] [--plot-meshes a,b,...] [--contraction-order quadric|paper]\n"
                "                       [--removal-order error|topology] [--error-quantile Q] [--base-triangles N]\n"
                "                       [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
-               "                       [--level-growth G] [--split-rounds on|off]\n"
+               "                       [--level-growth G] [--split-rounds on|off] [--contraction-batch F]\n"
                "                       [--preserve-topology] [--only a,b,...]\n"
                "  --bits N         position quantization bits, 8..16 (default 12), the grid for both codecs\n"
                "  --samples N      surface samples per side for the distance (default 20000)\n"
@@ -596,7 +596,8 @@ int usage() {
                "  --plot FILE      PNG of RMS error against bytes, log-log, one panel per mesh\n"
                "  --plot-meshes L  the meshes to plot (default: all)\n"
                "  --contraction-order, --removal-order, --error-quantile, --error-cap, --error-accumulate,\n"
-               "  --layering-stop, --level-growth, --split-rounds, --base-triangles, --preserve-topology:\n"
+               "  --layering-stop, --level-growth, --split-rounds, --contraction-batch, --base-triangles,\n"
+               "  --preserve-topology:\n"
                "                   Strata's encoder options, as for strata encode (defaults: the encoder's)\n"
                "  --only L         run only these meshes of DIR (names without .off)\n";
   return 2;
@@ -642,6 +643,8 @@ int main(int argc, char** argv) {
       cfg.encode.layering_stop = std::atof(v);
     } else if (a == "--level-growth" && (v = value())) {
       cfg.encode.level_growth = std::atof(v);
+    } else if (a == "--contraction-batch" && (v = value())) {
+      cfg.encode.contraction_batch = std::atof(v);
     } else if (a == "--split-rounds" && (v = value())) {
       cfg.encode.split_rounds = std::string(v) != "off";
     } else if (a == "--error-cap" && (v = value())) {

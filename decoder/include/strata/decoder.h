@@ -105,10 +105,11 @@ typedef struct strata_header {
  * position residuals start as if they had coded the typical residuals of their contexts, so
  * small meshes pay less for the models' learning. */
 #define STRATA_FLAG_PRIMED_RESIDUALS 8192u
-/* Ring records (format 2.8, the encoder's default): a contraction whose survivor's star is one
- * cycle of triangles is coded by where t's neighbours cut that cycle, and its partners'
- * positions are predicted from their neighbours. */
-#define STRATA_FLAG_RING_RECORDS 16384u
+/* Compact contraction records (format 2.8, the encoder's default): each survivor coded as its
+ * gap from the last one, a contraction whose survivor's star is one cycle of triangles coded by
+ * where t's neighbours cut that cycle (a ring record), its partners' positions predicted from
+ * their stars. */
+#define STRATA_FLAG_COMPACT_CONTRACTION 16384u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */

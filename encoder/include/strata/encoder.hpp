@@ -42,10 +42,16 @@ struct EncodeOptions {
   // Primed residual models (format 2.7, STRATA_FLAG_PRIMED_RESIDUALS, the default): the
   // intra-layer rounds' residual models start with the typical residuals of their contexts.
   bool primed_residuals = true;
-  // Ring records (format 2.8, STRATA_FLAG_RING_RECORDS, the default): a contraction whose
-  // survivor's coarse star is one cycle is coded by the three arcs t's neighbours cut it into,
-  // and the partners' positions are predicted from their neighbours. false writes 2.7's records.
-  bool ring_records = true;
+  // Compact contraction records (format 2.8, STRATA_FLAG_COMPACT_CONTRACTION, the default):
+  // a contraction whose survivor's coarse star is one cycle is a ring record (the three arcs
+  // t's neighbours cut it into), the partners' positions are predicted from their stars, and
+  // each survivor is coded as the gap from the last one. false writes 2.7's records.
+  bool compact_contraction = true;
+  // With compact_contraction: the contractions come in batches of at most this share of the
+  // triangles left, whose stars share no vertex, so each batch's records go by survivor and
+  // their gaps are short (0: the plain greedy order). On the corpus 0.01 costs the coarse
+  // levels no error (tests/bench/rd.md) and makes the contraction levels about 6% smaller.
+  double contraction_batch = 0.01;
   // Which contour vertices the intra-layer rounds remove: error (the default) takes, in each
   // round, only the candidates whose geometric error is at most the error_quantile of that
   // round's candidates (and at least the last round's threshold), so that the finer levels
