@@ -458,7 +458,10 @@ void split_large_rounds(SimplifyResult& sr, size_t T, double growth) {
     std::vector<Round> sub(parts);
     const size_t n = rd.intra.size();
     for (size_t j = 0; j < n; ++j) sub[j * parts / n].intra.push_back(rd.intra[j]);
-    for (size_t k = parts; k-- > 0;) out.push_back(std::move(sub[k]));
+    for (size_t k = parts; k-- > 0;) {
+      sub[k].part = true;
+      out.push_back(std::move(sub[k]));
+    }
   }
   sr.rounds = std::move(out);
 }
@@ -1057,7 +1060,9 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   {
     size_t start = Tb, now = Tb;
     for (uint32_t r = R; r-- > 0;) {
-      if (groups.empty() || (double)now >= level_growth * (double)start ||
+      // A part of a split round starts a level: its parts each grow the mesh less than
+      // level_growth, and grouped again they would make the one level the split cut.
+      if (groups.empty() || (double)now >= level_growth * (double)start || sr.rounds[r].part ||
           groups.back().size() >= kMaxRoundsPerLevel) {
         groups.emplace_back();
         start = now;

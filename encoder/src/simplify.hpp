@@ -30,6 +30,7 @@ struct InterOp {
 
 struct Round {
   bool inter = false;
+  bool part = false;  // a part of a split round (split_large_rounds): it starts a level
   std::vector<IntraOp> intra;  // decoder order
   std::vector<InterOp> ops;    // decoder order (ascending c_rank)
   size_t removed() const {
