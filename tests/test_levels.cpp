@@ -208,7 +208,9 @@ TEST_CASE("a single-rate stream has one level", "[levels]") {
 
 TEST_CASE("geomorph parents: old vertices keep their place, new ones start on the coarse mesh", "[levels]") {
   strata::Mesh m = meshgen::sphere(24, 32);
-  std::vector<uint8_t> s = strata::encode(m, strata::EncodeOptions{});
+  strata::EncodeOptions lo;
+  lo.layering_stop = 0;  // layering levels only (contraction levels move survivors: their own test)
+  std::vector<uint8_t> s = strata::encode(m, lo);
   strata_header h;
   size_t need = 0, ws = 0;
   REQUIRE(strata_peek_header(s.data(), s.size(), &h, &need) == STRATA_OK);

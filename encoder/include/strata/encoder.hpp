@@ -61,7 +61,13 @@ struct EncodeOptions {
   double error_quantile = 1;  // 0 < q <= 1 (1: no per-round threshold)
   // The layering rounds stop once at most this share of the vertices is left (0: when they
   // stall); the contraction phase makes the coarser levels. Ignored with preserve_topology.
-  double layering_stop = 0;
+  // The layer decimation's coarse levels are slabs (it halves the contours, the layers thin
+  // slowly); the contractions' are isotropic. With format 2.8's compact contraction records
+  // (their levels cost about 12 bits per triangle at the fine end, against 8 to 10 for the
+  // layering levels), stopping at 0.55 puts Strata's error below the meshoptimizer chain's at
+  // every budget from 1 to 32 bits per input triangle (corpus medians, tests/bench/rd.md),
+  // for streams about 10% larger than layering down to the stall (0); 0.5 to 0.7 all do.
+  double layering_stop = 0.55;
   // With removal_order error: no intra-layer removal whose error exceeds this share of the
   // bounding-box diagonal (0: no cap); the contraction phase makes the coarser levels.
   double error_cap = 0.025;
