@@ -532,12 +532,19 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
     for (int a = 0; a < 3; ++a) w.q[3 * (size_t)s + a] = op.p[a];
     if (order == kContractQuadric)
       for (int j = 0; j < 10; ++j) w.Q[s][j] += w.Q[b][j] + w.Q[c][j];
-    // New keys around the survivor (its triangles and their edge neighbours).
+    // New keys around the survivor: its triangles (s moved, its quadric grew, their neighbours
+    // changed) and the triangles across their edges opposite s (the only others that share two
+    // vertices with a triangle that changed, so the only others whose count of removed
+    // triangles, or the paper's sliver factor, can change).
     std::vector<uint32_t> upd;
     for (uint32_t x : w.inc[s]) {
       upd.push_back(x);
+      uint32_t a = kNone, b2 = kNone;
       for (uint32_t v : w.t[x])
-        for (uint32_t y : w.inc[v]) upd.push_back(y);
+        if (v != s) (a == kNone ? a : b2) = v;
+      if (a == kNone || b2 == kNone) continue;
+      for (uint32_t y : w.inc[a])
+        if (y != x && (w.t[y][0] == b2 || w.t[y][1] == b2 || w.t[y][2] == b2)) upd.push_back(y);
     }
     std::sort(upd.begin(), upd.end());
     upd.erase(std::unique(upd.begin(), upd.end()), upd.end());
