@@ -49,7 +49,8 @@ struct ContractModels {
   UintModelN<2> x_class, edge;  // 0, 1 or 2: longer prefixes (values above 2) are refused
   ResidualModel res[3][4], p_res[3];
   UintModelN<2> at;  // vertex placement: which of t's vertices sits at p (0..2)
-  // Header bit 14 (ring records): whether a record is a ring record, and its arcs.
+  // Header bit 14 (compact records): whether a record is a ring record and its arcs; whether
+  // its survivor is above the last one and the gap.
   Prob ring, s_up;
   UintModel arc[2], s_gap;
   void init() { prob_fill(*this); }
@@ -186,6 +187,8 @@ static inline void contract_predict(DynMesh& m, const uint32_t ids[3], uint32_t 
   if (deg <= kMaxRing) {  // (each corner walks a neighbour's corner list: at most kMaxRing of them)
     np = level_parallelogram(m, ids[j], ps, us, &nu, sx, sd);
   } else {
+    // (the plane from the first kMaxPlaneTriangles corners: a hostile record's n2 triangles
+    // could otherwise take the sums past 64 bits)
     for (int k = 0; k < 3; ++k) sx[k] = sd[k] = 0;
     for (uint32_t cc = m.vfirst[ids[j]]; cc != kNone; cc = m.corner_next[cc]) {
       ++m.work;
@@ -193,8 +196,7 @@ static inline void contract_predict(DynMesh& m, const uint32_t ids[3], uint32_t 
       const uint16_t* qa = m.q + 3 * (size_t)m.tri[3 * t + (jj + 1) % 3];
       const uint16_t* qb = m.q + 3 * (size_t)m.tri[3 * t + (jj + 2) % 3];
       for (int k = 0; k < 3; ++k) us[k] += qa[k];
-      ++nu;
-      plane_add(qa, qb, sx, sd);
+      if (nu++ < kMaxPlaneTriangles) plane_add(qa, qb, sx, sd);
     }
   }
   for (int k = 0; k < 3; ++k) {
