@@ -183,12 +183,12 @@ Args parse(int argc, char** argv) {
       if (v.empty() || *end || !(a.error_quantile > 0 && a.error_quantile <= 1))
         throw std::runtime_error("--error-quantile takes a number in (0, 1], got '" + v + "'");
     }
-    else if (s == "--error-cap" || s == "--layering-stop") {
+    else if (s == "--error-cap" || s == "--layering-stop" || s == "--contraction-batch") {
       const std::string v = value();
       char* end = nullptr;
       const double x = std::strtod(v.c_str(), &end);
       if (v.empty() || *end || !(x >= 0 && x <= 1)) throw std::runtime_error(s + " takes a number in [0, 1], got '" + v + "'");
-      (s == "--error-cap" ? a.error_cap : a.layering_stop) = x;
+      (s == "--error-cap" ? a.error_cap : s == "--layering-stop" ? a.layering_stop : a.contraction_batch) = x;
     }
     else if (s == "--level-growth") {
       const std::string v = value();
@@ -196,13 +196,6 @@ Args parse(int argc, char** argv) {
       a.level_growth = std::strtod(v.c_str(), &end);
       if (v.empty() || *end || !(a.level_growth >= 1.05 && a.level_growth <= 16))
         throw std::runtime_error("--level-growth takes a number in [1.05, 16], got '" + v + "'");
-    }
-    else if (s == "--contraction-batch") {
-      const std::string v = value();
-      char* end = nullptr;
-      a.contraction_batch = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end || !(a.contraction_batch >= 0 && a.contraction_batch <= 1))
-        throw std::runtime_error("--contraction-batch takes a number in [0, 1], got '" + v + "'");
     }
     else if (s == "--split-rounds") a.no_split = parse_choice(s, value(), {"on", "off"}) == 1;
     else if (s == "--error-accumulate") a.error_accumulate = true;
