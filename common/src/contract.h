@@ -106,34 +106,74 @@ constexpr uint32_t kMaxRing = 64;
 // verts distinct and none of them s, 3 <= d <= kMaxRing; the walk starts at s's first
 // corner. False for any other star (more triangles, a boundary, an edge of s with more than
 // two triangles or two wound alike, s twice in a triangle). At most kMaxRing^2 steps (m.work).
-static inline bool contract_ring(DynMesh& m, uint32_t s, uint32_t* tris, uint32_t* verts, uint32_t* d_out) {
-  uint32_t t_of[kMaxRing], a_of[kMaxRing], b_of[kMaxRing], d = 0;
+// Also kept, for contract_ring_move: s's corners in list order and in cycle order.
+struct ContractRing {
+  uint32_t d;
+  uint32_t tris[kMaxRing], verts[kMaxRing];
+  uint32_t corner[kMaxRing], cyc[kMaxRing];  // s's corners in list order, in cycle order
+  uint8_t at[kMaxRing];                      // list index -> cycle position
+};
+static inline bool contract_ring(DynMesh& m, uint32_t s, ContractRing* r) {
+  uint32_t a_of[kMaxRing], b_of[kMaxRing], d = 0;
+  const uint32_t* const tri = m.tri;
   for (uint32_t cc = m.vfirst[s]; cc != kNone; cc = m.corner_next[cc]) {
     if (d == kMaxRing) return false;
-    const uint32_t t = cc / 3, j = cc % 3;
-    t_of[d] = t;
-    a_of[d] = m.tri[3 * t + (j + 1) % 3];
-    b_of[d] = m.tri[3 * t + (j + 2) % 3];
-    if (a_of[d] == s || b_of[d] == s || a_of[d] == b_of[d]) return false;
+    const uint32_t j = cc % 3;
+    const uint32_t a = tri[j == 2 ? cc - 2 : cc + 1], b = tri[j == 0 ? cc + 2 : cc - 1];  // corners (j + 1) % 3, (j + 2) % 3
+    if ((a == s) | (b == s) | (a == b)) return false;
+    r->corner[d] = cc;
+    a_of[d] = a;
+    b_of[d] = b;
     ++d;
   }
   m.work += (uint64_t)d * d;
   if (d < 3) return false;
-  for (uint32_t i = 0; i < d; ++i)
-    for (uint32_t j = i + 1; j < d; ++j)
-      if (a_of[i] == a_of[j]) return false;  // (then the b are distinct too, when the walk closes)
+  // Follow b -> the first triangle whose a it is, from the first corner: one cycle through
+  // all d exactly when every step finds one and the walk first comes back to the start after
+  // d steps. (Those d indices are then distinct, and each is the first match of some step,
+  // so no a repeats an earlier one: the a are distinct, and then the b are too.)
   uint32_t cur = 0;
   for (uint32_t k = 0; k < d; ++k) {
-    tris[k] = t_of[cur];
-    verts[k] = a_of[cur];
-    uint32_t nxt = kNone;
-    for (uint32_t j = 0; j < d; ++j)
-      if (a_of[j] == b_of[cur]) nxt = j;
-    if (nxt == kNone || (nxt == 0) != (k + 1 == d)) return false;  // open, or a shorter cycle
+    r->cyc[k] = r->corner[cur];
+    r->tris[k] = r->corner[cur] / 3;
+    r->verts[k] = a_of[cur];
+    r->at[cur] = (uint8_t)k;
+    const uint32_t b = b_of[cur];
+    uint32_t nxt = 0;
+    while (nxt < d && a_of[nxt] != b) ++nxt;
+    if (nxt == d || (nxt == 0) != (k + 1 == d)) return false;  // open, an a twice, or a shorter cycle
     cur = nxt;
   }
-  *d_out = d;
+  r->d = d;
   return true;
+}
+
+// The arcs of a ring record: the triangles at cycle positions ka, ka + 1, ... (l1 of them,
+// then l2) give their corner of s to v1, then v2, as dm_replace would one by one (the same
+// corner lists: s's keeps its order, each moved corner goes to the head of its new list in
+// turn), in one pass over s's list. s's list is the ring's d corners after `extra` corners
+// the record added at its head.
+static inline void contract_ring_move(DynMesh& m, uint32_t s, const ContractRing& r, uint32_t extra, uint32_t ka,
+                                      uint32_t l1, uint32_t l2, uint32_t v1, uint32_t v2) {
+  uint32_t* const next = m.corner_next;
+  const uint32_t d = r.d, l = l1 + l2;
+  uint32_t* link = &m.vfirst[s];
+  for (uint32_t e = 0; e < extra; ++e) link = &next[*link];
+  for (uint32_t i = 0; i < d; ++i) {  // the ring's corners left with s, in their order
+    const uint32_t k = r.at[i], off = k >= ka ? k - ka : k + d - ka;
+    if (off < l) continue;
+    *link = r.corner[i];
+    link = &next[r.corner[i]];
+  }
+  *link = kNone;
+  m.work += extra + d;
+  for (uint32_t j = 0; j < l; ++j) {
+    const uint32_t k = ka + j < d ? ka + j : ka + j - d;
+    const uint32_t c = r.cyc[k], to = j < l1 ? v1 : v2;
+    m.tri[c] = to;
+    next[c] = m.vfirst[to];
+    m.vfirst[to] = c;
+  }
 }
 
 // Where a contraction level is (resumable decoding, format.h): its record count, the next
@@ -266,10 +306,13 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
     // Header bit 14: a survivor whose coarse star is one cycle (contract_ring) says whether the
     // record is a ring record: t's three type II triangles have their third vertices on the
     // cycle and split it into three arcs, the triangles of each arc going to s, v1, v2.
-    uint32_t ring_t[kMaxRing], ring_v[kMaxRing], rd = 0, ka = 0, l1 = 0, l2 = 0;
+    ContractRing R;
+    uint32_t rd = 0, ka = 0, l1 = 0, l2 = 0;
+    const uint32_t* const ring_v = R.verts;
     int ring = 0;
-    if (m.compact_contraction && exists && contract_ring(m, s, ring_t, ring_v, &rd)) {
-      if (Coder::kEnc) ring = o.ring(i, ring_t, ring_v, rd, &ka, &l1, &l2) ? 1 : 0;
+    if (m.compact_contraction && exists && contract_ring(m, s, &R)) {
+      rd = R.d;
+      if (Coder::kEnc) ring = o.ring(i, R.tris, R.verts, rd, &ka, &l1, &l2) ? 1 : 0;
       c.b(md.ring, ring);
     }
     if (ring) {
@@ -309,7 +352,8 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
       dm_append(m, v1, s, ring_v[ka]);
       dm_append(m, v2, v1, ring_v[kb]);
       dm_append(m, s, v2, ring_v[kc]);
-      for (uint32_t j = 0; j < l1 + l2; ++j) dm_replace(m, ring_t[(ka + j) % rd], s, j < l1 ? v1 : v2);
+      // (s's list: the corners of the first, second and fourth of those, then the ring's)
+      contract_ring_move(m, s, R, 3, ka, l1, l2, v1, v2);
     } else {
       // Type III: t itself unless it was a hole, and its duplicates.
       if ((uint64_t)(hole ? 0 : 1) + n3 > (uint64_t)m.tcap - m.tcount) return STRATA_E_CORRUPT;
@@ -549,8 +593,8 @@ strata_status layering_code(Coder& c, Oracle& o, DynMesh& m, LayeringModels& md,
       uint32_t ncand = 0;
       for (uint32_t cc = m.vfirst[u]; cc != kNone; cc = m.corner_next[cc]) {
         if (++m.work > m.work_limit) return STRATA_E_LIMIT;
-        const uint32_t t = cc / 3, j = cc % 3;
-        ncand += (m.layer[m.tri[3 * t + (j + 1) % 3]] == kNone) + (m.layer[m.tri[3 * t + (j + 2) % 3]] == kNone);
+        const uint32_t j = cc % 3;  // corners (j + 1) % 3, (j + 2) % 3:
+        ncand += (m.layer[m.tri[j == 2 ? cc - 2 : cc + 1]] == kNone) + (m.layer[m.tri[j == 0 ? cc + 2 : cc - 1]] == kNone);
       }
       uint32_t k = 0, x = kNone;
       if (Coder::kEnc) {
