@@ -53,6 +53,10 @@ struct ContractModels {
   // its survivor is above the last one and the gap.
   Prob ring, s_up;
   UintModel arc[2], s_gap;
+  // Header bit 15: whether a record over an open fan is a ring record, and which type II
+  // triangle it lacks (0..3).
+  Prob fan;
+  UintModelN<3> fan_missing;
   void init() { prob_fill(*this); }
   // Header bit 13: the partners' residual models res[k][p] start primed (prime_exponential)
   // with typical magnitudes of 200, 80, 90 and 220 grid steps by the previous magnitude class
@@ -79,6 +83,8 @@ struct ContractRecord {
   const uint16_t* iso_pos;  // 3 * n_iso
 };
 
+struct ContractRing;
+
 struct NullContractOracle {
   uint32_t count() { return 0; }
   void record(uint32_t, ContractRecord*) {}
@@ -89,7 +95,9 @@ struct NullContractOracle {
   uint32_t type1(uint32_t, uint32_t) { return 0; }
   // Header bit 14: whether record i is a ring record over s's cycle (contract_ring: d
   // triangles and vertices), and then its first arc's start ka and the arcs' lengths l1, l2.
-  bool ring(uint32_t, const uint32_t*, const uint32_t*, uint32_t, uint32_t*, uint32_t*, uint32_t*) { return false; }
+  // With header bit 15 the star may be an open fan (ContractRing::n < d), and then *missing
+  // says which type II triangle the record lacks.
+  bool ring(uint32_t, const ContractRing&, uint32_t*, uint32_t*, uint32_t*, uint32_t*) { return false; }
   void expanded(uint32_t, uint32_t, uint32_t) {}  // record i: s, first new index
 };
 
@@ -104,36 +112,42 @@ constexpr uint32_t kMaxRing = 64;
 // The coarse star of s as one cycle, for a ring record (header bit 14): tris[k] is the
 // triangle (s, verts[k], verts[k + 1 mod d]) as wound, every triangle around s once, the
 // verts distinct and none of them s, 3 <= d <= kMaxRing; the walk starts at s's first
-// corner. False for any other star (more triangles, a boundary, an edge of s with more than
-// two triangles or two wound alike, s twice in a triangle). At most kMaxRing^2 steps (m.work).
+// corner. Any other star (more triangles, a boundary, an edge of s with more than two
+// triangles or two wound alike, s twice in a triangle) is none.
+// With fans (header bit 15), a star that is one open fan of n triangles, 2 <= n < kMaxRing,
+// is a ring of d = n + 1 slots too: tris[k] = (s, verts[k], verts[k + 1]) for k < n, and the
+// last slot, between verts[n] and verts[0] (the fan's two boundary edges), holds no triangle
+// (kNone): the fan's walk starts at the triangle whose verts[0] no other triangle has as its
+// last vertex. At most kMaxRing^2 steps (m.work) either way.
 // Also kept, for contract_ring_move: s's corners in list order and in cycle order.
+enum ContractStar : uint32_t { kStarNone = 0, kStarCycle = 1, kStarFan = 2 };
 struct ContractRing {
-  uint32_t d;
+  uint32_t d, n;  // slots, triangles (n = d for a cycle, d - 1 for a fan)
   uint32_t tris[kMaxRing], verts[kMaxRing];
   uint32_t corner[kMaxRing], cyc[kMaxRing];  // s's corners in list order, in cycle order
   uint8_t at[kMaxRing];                      // list index -> cycle position
 };
-static inline bool contract_ring(DynMesh& m, uint32_t s, ContractRing* r) {
+static inline uint32_t contract_ring(DynMesh& m, uint32_t s, ContractRing* r, bool fans = false) {
   uint32_t a_of[kMaxRing], b_of[kMaxRing], d = 0;
   const uint32_t* const tri = m.tri;
   for (uint32_t cc = m.vfirst[s]; cc != kNone; cc = m.corner_next[cc]) {
-    if (d == kMaxRing) return false;
+    if (d == kMaxRing) return kStarNone;
     const uint32_t j = cc % 3;
     const uint32_t a = tri[j == 2 ? cc - 2 : cc + 1], b = tri[j == 0 ? cc + 2 : cc - 1];  // corners (j + 1) % 3, (j + 2) % 3
-    if ((a == s) | (b == s) | (a == b)) return false;
+    if ((a == s) | (b == s) | (a == b)) return kStarNone;
     r->corner[d] = cc;
     a_of[d] = a;
     b_of[d] = b;
     ++d;
   }
   m.work += (uint64_t)d * d;
-  if (d < 3) return false;
+  if (d < 2) return kStarNone;
   // Follow b -> the first triangle whose a it is, from the first corner: one cycle through
   // all d exactly when every step finds one and the walk first comes back to the start after
   // d steps. (Those d indices are then distinct, and each is the first match of some step,
   // so no a repeats an earlier one: the a are distinct, and then the b are too.)
-  uint32_t cur = 0;
-  for (uint32_t k = 0; k < d; ++k) {
+  uint32_t cur = 0, k = 0;
+  for (; k < d; ++k) {
     r->cyc[k] = r->corner[cur];
     r->tris[k] = r->corner[cur] / 3;
     r->verts[k] = a_of[cur];
@@ -141,35 +155,72 @@ static inline bool contract_ring(DynMesh& m, uint32_t s, ContractRing* r) {
     const uint32_t b = b_of[cur];
     uint32_t nxt = 0;
     while (nxt < d && a_of[nxt] != b) ++nxt;
-    if (nxt == d || (nxt == 0) != (k + 1 == d)) return false;  // open, an a twice, or a shorter cycle
+    if (nxt == d || (nxt == 0) != (k + 1 == d)) break;  // open, an a twice, or a shorter cycle
     cur = nxt;
   }
-  r->d = d;
-  return true;
+  if (k == d) {
+    if (d < 3) return kStarNone;
+    r->d = r->n = d;
+    return kStarCycle;
+  }
+  if (!fans || d + 1 > kMaxRing) return kStarNone;
+  // A fan: its first triangle is the one whose a is no triangle's b; the walk must then meet
+  // every triangle once, the last one's b being no triangle's a. (No index repeats: a visited
+  // mask. The a are distinct: a later copy of an a would be no step's first match, so it
+  // would have to be the first triangle, whose a is no b, while its copy is a b. The last b is
+  // no a: the d + 1 verts are distinct.)
+  uint32_t first = d;
+  for (uint32_t i = 0; i < d && first == d; ++i) {
+    uint32_t x = 0;
+    while (x < d && b_of[x] != a_of[i]) ++x;
+    if (x == d) first = i;
+  }
+  if (first == d) return kStarNone;
+  uint64_t seen = 0;
+  cur = first;
+  for (k = 0; k < d; ++k) {
+    if (seen >> cur & 1) return kStarNone;
+    seen |= 1ull << cur;
+    r->cyc[k] = r->corner[cur];
+    r->tris[k] = r->corner[cur] / 3;
+    r->verts[k] = a_of[cur];
+    r->at[cur] = (uint8_t)k;
+    const uint32_t b = b_of[cur];
+    uint32_t nxt = 0;
+    while (nxt < d && a_of[nxt] != b) ++nxt;
+    if ((nxt == d) != (k + 1 == d)) return kStarNone;  // an end before the last, or none at it
+    if (nxt == d) r->verts[d] = b;
+    cur = nxt;
+  }
+  r->cyc[d] = r->tris[d] = kNone;
+  r->n = d;
+  r->d = d + 1;
+  return kStarFan;
 }
 
 // The arcs of a ring record: the triangles at cycle positions ka, ka + 1, ... (l1 of them,
 // then l2) give their corner of s to v1, then v2, as dm_replace would one by one (the same
 // corner lists: s's keeps its order, each moved corner goes to the head of its new list in
-// turn), in one pass over s's list. s's list is the ring's d corners after `extra` corners
-// the record added at its head.
+// turn), in one pass over s's list; a fan's empty slot moves nothing. s's list is the ring's
+// n corners after `extra` corners the record added at its head.
 static inline void contract_ring_move(DynMesh& m, uint32_t s, const ContractRing& r, uint32_t extra, uint32_t ka,
                                       uint32_t l1, uint32_t l2, uint32_t v1, uint32_t v2) {
   uint32_t* const next = m.corner_next;
   const uint32_t d = r.d, l = l1 + l2;
   uint32_t* link = &m.vfirst[s];
   for (uint32_t e = 0; e < extra; ++e) link = &next[*link];
-  for (uint32_t i = 0; i < d; ++i) {  // the ring's corners left with s, in their order
+  for (uint32_t i = 0; i < r.n; ++i) {  // the ring's corners left with s, in their order
     const uint32_t k = r.at[i], off = k >= ka ? k - ka : k + d - ka;
     if (off < l) continue;
     *link = r.corner[i];
     link = &next[r.corner[i]];
   }
   *link = kNone;
-  m.work += extra + d;
+  m.work += extra + r.n;
   for (uint32_t j = 0; j < l; ++j) {
     const uint32_t k = ka + j < d ? ka + j : ka + j - d;
     const uint32_t c = r.cyc[k], to = j < l1 ? v1 : v2;
+    if (c == kNone) continue;
     m.tri[c] = to;
     next[c] = m.vfirst[to];
     m.vfirst[to] = c;
@@ -307,21 +358,34 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
     // record is a ring record: t's three type II triangles have their third vertices on the
     // cycle and split it into three arcs, the triangles of each arc going to s, v1, v2.
     ContractRing R;
-    uint32_t rd = 0, ka = 0, l1 = 0, l2 = 0;
+    uint32_t rd = 0, ka = 0, l1 = 0, l2 = 0, missing = 0;
     const uint32_t* const ring_v = R.verts;
     int ring = 0;
-    if (m.compact_contraction && exists && contract_ring(m, s, &R)) {
+    const uint32_t star = m.compact_contraction && exists ? contract_ring(m, s, &R, m.fan_records != 0) : kStarNone;
+    if (star != kStarNone) {
       rd = R.d;
-      if (Coder::kEnc) ring = o.ring(i, R.tris, R.verts, rd, &ka, &l1, &l2) ? 1 : 0;
-      c.b(md.ring, ring);
+      if (Coder::kEnc) ring = o.ring(i, R, &missing, &ka, &l1, &l2) ? 1 : 0;
+      c.b(star == kStarFan ? md.fan : md.ring, ring);
     }
     if (ring) {
       hole = 0;
       n3 = n_iso = 0;
       const int nb = bit_length(rd);
-      if constexpr (Coder::kEnc) c.direct(ka, nb);
-      else ka = c.direct(nb);
-      if (ka >= rd || !c.u(md.arc[0], l1) || l1 > rd || !c.u(md.arc[1], l2) || l2 > rd - l1) return STRATA_E_CORRUPT;
+      // Header bit 15: a fan record says which of t's type II triangles is missing (0 none; 1,
+      // 2, 3: the one on (s, v1), (v1, v2), (v2, s)), its edge a boundary edge of the fine
+      // mesh; the empty slot is then the last slot of the arc before that cut (of s, v1, v2),
+      // which fixes one of ka, l1, l2.
+      if (star == kStarFan && (!c.u(md.fan_missing, missing) || missing > 3)) return STRATA_E_CORRUPT;
+      if (missing != 1) {
+        if constexpr (Coder::kEnc) c.direct(ka, nb);
+        else ka = c.direct(nb);
+        if (ka >= rd) return STRATA_E_CORRUPT;
+      }
+      if (missing != 2 && (!c.u(md.arc[0], l1) || l1 > rd - ka * (missing == 3))) return STRATA_E_CORRUPT;
+      if (missing == 2) l1 = rd - ka;
+      if (missing != 3 && (!c.u(md.arc[1], l2) || l2 > rd - l1)) return STRATA_E_CORRUPT;
+      if (missing == 3) l2 = rd - ka - l1;
+      if ((missing == 1 && l1 + l2 == rd) || (missing == 3 && l2 == 0)) return STRATA_E_CORRUPT;  // that arc holds the slot
     } else {
       c.b(md.hole, hole);
       if (!c.u(md.n3, n3) || !c.u(md.n_iso, n_iso)) return STRATA_E_CORRUPT;
@@ -346,14 +410,14 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
     if (ring) {
       // t, its type II triangles (wound as the general record's with the reversed bit), the
       // arcs of v1 and v2 (from ka on, in cycle order); the rest stays with s.
-      if (4 > m.tcap - m.tcount) return STRATA_E_CORRUPT;
+      if (4 - (missing ? 1u : 0u) > m.tcap - m.tcount) return STRATA_E_CORRUPT;
       const uint32_t kb = (ka + l1) % rd, kc = (ka + l1 + l2) % rd;
       dm_append(m, s, v1, v2);
-      dm_append(m, v1, s, ring_v[ka]);
-      dm_append(m, v2, v1, ring_v[kb]);
-      dm_append(m, s, v2, ring_v[kc]);
-      // (s's list: the corners of the first, second and fourth of those, then the ring's)
-      contract_ring_move(m, s, R, 3, ka, l1, l2, v1, v2);
+      if (missing != 1) dm_append(m, v1, s, ring_v[ka]);
+      if (missing != 2) dm_append(m, v2, v1, ring_v[kb]);
+      if (missing != 3) dm_append(m, s, v2, ring_v[kc]);
+      // (s's list: the corners of t and of the first and third type II triangles, then the ring's)
+      contract_ring_move(m, s, R, 3 - (missing == 1) - (missing == 3), ka, l1, l2, v1, v2);
     } else {
       // Type III: t itself unless it was a hole, and its duplicates.
       if ((uint64_t)(hole ? 0 : 1) + n3 > (uint64_t)m.tcap - m.tcount) return STRATA_E_CORRUPT;

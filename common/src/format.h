@@ -14,7 +14,7 @@ constexpr uint8_t kVersionMajor = 2;
 // compact inter-layer records (flag bit 11), 2.6 count contexts (flag bit 12), 2.7 primed
 // residuals (flag bit 13); the encoder writes the oldest minor version that has what a stream
 // uses, so older decoders read the rest.
-constexpr uint8_t kVersionMinor = 8;
+constexpr uint8_t kVersionMinor = 9;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
 constexpr size_t kHeaderPrefixBytes = 7;
@@ -82,6 +82,10 @@ constexpr uint32_t kFlagPrimedResiduals = 8192;
 // coded by the arcs), partners predicted from their stars (contract.h). Only with
 // kFlagContraction.
 constexpr uint32_t kFlagCompactContraction = 16384;
+// 2.9: fan records: ring records also over a survivor's star that is one open fan (its empty
+// slot between the fan's ends), which may lack the type II triangle of a boundary edge of t
+// (contract.h). Only with kFlagCompactContraction.
+constexpr uint32_t kFlagFanRecords = 32768;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

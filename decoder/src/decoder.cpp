@@ -50,7 +50,8 @@ void to_public(const Header& h, strata_header* o) {
 // The header flags this build decodes.
 constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
                                      kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter |
-                                     kFlagCountContexts | kFlagPrimedResiduals | kFlagCompactContraction
+                                     kFlagCountContexts | kFlagPrimedResiduals | kFlagCompactContraction |
+                                     kFlagFanRecords
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -446,6 +447,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     m.compact_inter = (h.flags & kFlagCompactInter) != 0;
     m.count_contexts = (h.flags & kFlagCountContexts) != 0;
     m.compact_contraction = (h.flags & kFlagCompactContraction) != 0;
+    m.fan_records = (h.flags & kFlagFanRecords) != 0;
     if (h.level_count > 1) {  // a single-level stream has no level mesh
       if (!contracted) level_setup(m, l.vflag, Vb);  // else the layering packet sets it
       dm_relink_all(m);

@@ -31,7 +31,7 @@ int usage(FILE* f) {
                "                [--preserve-topology] [--base-triangles N] [--contraction-order quadric|paper]\n"
                "                [--contraction-placement vertex|centroid] [--inter-records compact|full]\n"
                "                [--count-contexts sides|previous] [--residual-priming on|off]\n"
-               "                [--contraction-records compact|full] [--contraction-batch F]\n"
+               "                [--contraction-records compact|ring|full] [--contraction-batch F]\n"
                "                [--removal-order error|topology] [--error-quantile Q]\n"
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                [--level-growth G] [--split-rounds on|off]\n"
@@ -85,7 +85,7 @@ struct Args {
   bool full_inter = false;          // encode: --inter-records full (2.4's records)
   bool previous_counts = false;     // encode: --count-contexts previous (2.5's count contexts)
   bool unprimed = false;            // encode: --residual-priming off (2.6's residual models)
-  bool full_contract = false;       // encode: --contraction-records full (2.7's records)
+  int contract_records = 0;         // encode: --contraction-records compact (0), ring (1: 2.8's), full (2: 2.7's)
   bool topology_removal = false;  // encode: --removal-order topology
   double error_quantile = strata::EncodeOptions{}.error_quantile;
   bool error_accumulate = false;  // encode: --error-accumulate
@@ -173,7 +173,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--inter-records") a.full_inter = parse_choice(s, value(), {"compact", "full"}) == 1;
     else if (s == "--count-contexts") a.previous_counts = parse_choice(s, value(), {"sides", "previous"}) == 1;
     else if (s == "--residual-priming") a.unprimed = parse_choice(s, value(), {"on", "off"}) == 1;
-    else if (s == "--contraction-records") a.full_contract = parse_choice(s, value(), {"compact", "full"}) == 1;
+    else if (s == "--contraction-records") a.contract_records = parse_choice(s, value(), {"compact", "ring", "full"});
     else if (s == "--contraction-order") a.paper_order = parse_choice(s, value(), {"quadric", "paper"}) == 1;
     else if (s == "--removal-order") a.topology_removal = parse_choice(s, value(), {"error", "topology"}) == 1;
     else if (s == "--error-quantile") {
@@ -329,7 +329,8 @@ int cmd_encode(const Args& a) {
   opt.compact_inter = !a.full_inter;
   opt.count_contexts = !a.previous_counts;
   opt.primed_residuals = !a.unprimed;
-  opt.compact_contraction = !a.full_contract;
+  opt.compact_contraction = a.contract_records != 2;
+  opt.fan_records = a.contract_records == 0;
   opt.contraction_batch = a.contraction_batch;
   if (a.topology_removal) opt.removal_order = strata::EncodeOptions::RemovalOrder::topology;
   opt.error_quantile = a.error_quantile;
@@ -367,12 +368,12 @@ int cmd_encode(const Args& a) {
   if (st.contractions) {
     // The paper's estimate for a contraction's connectivity: log2 of the vertex count (the
     // survivor's index) plus a few bits per incident triangle.
-    std::printf("  contraction phase: %zu contractions (%zu of holes; %zu keep the topology; %zu ring records) in %zu "
+    std::printf("  contraction phase: %zu contractions (%zu of holes; %zu keep the topology; %zu ring records, %zu of them over a fan) in %zu "
                 "levels (from %zu triangles to %zu; the input's topology from level %zu, %zu triangles): connectivity "
                 "%.1f bits and geometry %.1f bits per contraction (the paper's estimate: %.1f), layering packet %zu "
                 "bytes\n",
                 st.contractions, st.contraction_holes, st.preserving_contractions, st.contraction_ring_records,
-                st.contraction_levels,
+                st.contraction_fan_records, st.contraction_levels,
                 st.preserving_base_triangles,
                 st.base_triangles, st.topology_level, st.levels[st.topology_level].triangles,
                 st.contraction_bits / st.contractions, 8.0 * st.contraction_geometry_bytes / st.contractions,

@@ -485,6 +485,8 @@ struct ContractOracle {
   // the indices of the survivor and of the isolated vertices (log2 n each), n the vertex count.
   double paper_bits = 0;
   size_t ring_records = 0;  // header bit 14: the records coded as ring records
+  size_t fan_records = 0;   // header bit 15: of those, the ones over an open fan
+  size_t fan_stars = 0;     // header bit 15: records whose survivor's star is an open fan (each codes a bit)
   bool sort_batches = false;  // header bit 14: each batch's records by survivor
 
   uint32_t count() { return (uint32_t)ops.size(); }
@@ -567,13 +569,17 @@ struct ContractOracle {
   // describes: a triangle (no hole, no duplicate, no isolated vertex), three type II triangles
   // wound as the ring's, one per edge of t, their third vertices on the cycle in the order
   // x_a, x_b, x_c, and the cycle's triangles from x_a to x_b going to v1, from x_b to x_c to
-  // v2, the rest staying with s.
-  bool ring(uint32_t i, const uint32_t*, const uint32_t* verts, uint32_t d, uint32_t* ka, uint32_t* l1,
-            uint32_t* l2) {
+  // v2, the rest staying with s. Header bit 15: over an open fan too (R.n < R.d: the last slot
+  // is empty), and then one type II triangle may be missing, when the empty slot is the last
+  // slot of the arc before its cut (the decoder then derives that cut: contract.h).
+  bool ring(uint32_t i, const ContractRing& R, uint32_t* missing, uint32_t* ka, uint32_t* l1, uint32_t* l2) {
     const ContractOp& op = *ops[i];
-    if (op.s_isolated || op.hole || !op.t3_orient.empty() || !op.iso.empty() || op.t2.size() != 3 ||
-        op.t1.size() != d)
-      return false;
+    const uint32_t d = R.d;
+    const uint32_t* const verts = R.verts;
+    const bool fan = R.n < d;
+    fan_stars += fan;
+    if (op.s_isolated || op.hole || !op.t3_orient.empty() || !op.iso.empty() || op.t1.size() != R.n) return false;
+    if (op.t2.size() != 3 && !(fan && op.t2.size() == 2)) return false;
     uint32_t k_of[3] = {kNone, kNone, kNone};
     for (const ContractOp::TypeII& t2 : op.t2) {
       if (!t2.rev || k_of[t2.edge] != kNone) return false;
@@ -582,9 +588,20 @@ struct ContractOracle {
         if (verts[k] == mx) k_of[t2.edge] = k;
       if (k_of[t2.edge] == kNone) return false;
     }
+    uint32_t miss = 0;
+    for (uint32_t e = 0; e < 3; ++e)
+      if (k_of[e] == kNone) {
+        miss = e + 1;
+        k_of[e] = 0;  // the cut after the empty slot
+      }
     const uint32_t a = (k_of[1] + d - k_of[0]) % d, b = (k_of[2] + d - k_of[1]) % d, c = (k_of[0] + d - k_of[2]) % d;
     if (a + b + c != d) return false;
+    // What the decoder derives for the missing cut must be these arcs (contract.h).
+    if ((miss == 1 && (k_of[0] != 0 || c == 0)) || (miss == 2 && a != d - k_of[0]) ||
+        (miss == 3 && (b == 0 || b != d - k_of[0] - a)))
+      return false;
     for (uint32_t k = 0; k < d; ++k) {
+      if (R.tris[k] == kNone) continue;  // a fan's empty slot
       const std::array<uint32_t, 2> key{(*m2e)[verts[k]], (*m2e)[verts[(k + 1) % d]]};
       auto it = t1.find(key);
       if (it == t1.end() || t1.count(key) != 1) return false;
@@ -592,11 +609,13 @@ struct ContractOracle {
       const uint32_t want = off < a ? 1 : off < a + b ? 2 : 0;
       if (it->second != want) return false;
     }
+    *missing = miss;
     *ka = k_of[0];
     *l1 = a;
     *l2 = b;
     t1.clear();
     ++ring_records;
+    if (fan) ++fan_records;
     return true;
   }
   void assign(uint32_t enc, uint32_t mi) {
@@ -682,7 +701,7 @@ struct ContractionCoded {
   size_t type1 = 0, type2 = 0, type3 = 0, isolated = 0, vanished = 0, holes = 0;
   size_t preserving = 0;  // contractions of the topology-preserving first phase
   double paper_bits = 0;  // the paper's estimate of the same records
-  size_t ring_records = 0;
+  size_t ring_records = 0, fan_records = 0, fan_stars = 0;
 };
 
 // The coarsest topology-preserving mesh (Lb numbering: bt, qb, and its base coding) contracted
@@ -690,7 +709,7 @@ struct ContractionCoded {
 bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const std::vector<uint16_t>& qb,
                       const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out,
                       ContractOrder contract_order, bool vertex_placement, int plane, bool primed,
-                      bool compact_contraction, double batch_fraction) {
+                      bool compact_contraction, bool fan_records, double batch_fraction) {
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
   ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order, vertex_placement, batch_fraction);
   if (cr.ops.empty()) return false;
@@ -727,6 +746,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
   ms.init(V, T, Vc, out.base.ctris);
   ms.m.vertex_placement = vertex_placement;  // header bit 10
   ms.m.compact_contraction = compact_contraction;  // header bit 14
+  ms.m.fan_records = compact_contraction && fan_records;  // header bit 15
   std::vector<uint32_t> e2m(Vb, kUnset), m2e(Vc, kUnset);
   for (uint32_t n = 0; n < Vc; ++n) {
     e2m[b_of_c[Lc.old_of_new[n]]] = n;
@@ -795,6 +815,8 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
       out.bits += cc.cost;
       out.paper_bits += o.paper_bits;
       out.ring_records += o.ring_records;
+      out.fan_records += o.fan_records;
+      out.fan_stars += o.fan_stars;
       out.geometry_bytes += ng;
       break;
     }
@@ -1024,7 +1046,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                                                ? kContractPaper
                                                : kContractQuadric,
                                            opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex,
-                                           plane, opt.primed_residuals, opt.compact_contraction,
+                                           plane, opt.primed_residuals, opt.compact_contraction, opt.fan_records,
                                            opt.compact_contraction ? opt.contraction_batch : 0.0);
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
@@ -1319,6 +1341,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     if (opt.compact_contraction && contracted) {  // the contraction records
       h.flags |= kFlagCompactContraction;
       h.version_minor = 8;
+      if (opt.fan_records && ctr.fan_stars > 0) {  // (else no record depends on it: a 2.8 stream)
+        h.flags |= kFlagFanRecords;
+        h.version_minor = 9;
+      }
     }
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;
     if (unpacked > 0xFFFFFFFFu) throw EncodeError("a packet's byte form exceeds 4 GiB: too large for the zstd profile");
@@ -1442,6 +1468,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   st.contraction_bits = ctr.bits;
   st.contraction_paper_bits = ctr.paper_bits;
   st.contraction_ring_records = ctr.ring_records;
+  st.contraction_fan_records = ctr.fan_records;
   st.preserving_contractions = contracted ? ctr.preserving : 0;
   st.topology_level = 0;
   for (size_t i = 1; i < st.levels.size(); ++i)
