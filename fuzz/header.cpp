@@ -124,7 +124,7 @@ bool reference_accepts(const uint8_t* d) {
   // Bit 9: plane residuals (2.4), no fields, no rule. Bit 10: vertex placement (2.4), only
   // with bit 0. Bit 11: compact inter-layer records (2.5), bit 12: count
   // contexts (2.6), bit 13: primed residuals (2.7), no fields, no rule. Bit 14: ring records
-  // (2.8), only with bit 0. Bit 15: fan records (2.9), only with bit 14.
+  // (2.8), only with bit 0. Bit 15: star records (2.9), only with bit 14.
   if ((flags & (1024 | 16384)) && !(flags & 1)) return false;
   if ((flags & 32768) && !(flags & 16384)) return false;
   if (flags > 65535 || ((flags & 4) && !(flags & 2)) || U == 0) return false;

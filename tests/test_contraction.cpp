@@ -149,7 +149,9 @@ struct HandOracle {
     *rev = (int)t2[j][3];
   }
   uint32_t type1(uint32_t, uint32_t t) { return t1_by_slot[t]; }
-  bool ring(uint32_t, const strata::ContractRing&, uint32_t*, uint32_t*, uint32_t*, uint32_t*) { return false; }
+  bool ring(uint32_t, const strata::ContractRing&, uint32_t*, uint8_t*, uint32_t*, uint32_t*, uint32_t*, uint32_t*) {
+    return false;
+  }
   void expanded(uint32_t, uint32_t, uint32_t) {}
 };
 
@@ -369,7 +371,7 @@ std::vector<std::array<uint32_t, 3>> triangle_set(const std::vector<uint32_t>& i
 
 }  // namespace
 
-TEST_CASE("ring records (format 2.8) and fan records (2.9): the same levels as 2.7's records, most closed-surface records rings, fewer bits", "[contraction]") {
+TEST_CASE("ring records (format 2.8) and star records (2.9): the same levels as 2.7's records, most closed-surface records rings, fewer bits", "[contraction]") {
   // (Without batches, so that the streams hold the same contractions in the same order.)
   struct Case {
     const char* name;
@@ -377,29 +379,31 @@ TEST_CASE("ring records (format 2.8) and fan records (2.9): the same levels as 2
     double layering_stop;
     double rings;  // at least this share of the records are ring records (2.8)
     bool boundary;  // a boundary or a non-orientable surface: not every record is one
-    double fans;    // with fan records (2.9), at least this share of the records are ring records
+    double fans;    // with star records (2.9), at least this share of the records are ring records
+    bool stars;     // some of them are star records (open fans, or stars of several parts)
   };
   strata::Mesh genus = meshgen::genus3();
   meshgen::append(genus, meshgen::sphere(24, 32), 10, 0, 0);
   // The closed sphere's contractions keep its topology: all but the last few are rings. The
   // other closed meshes contract to a few triangles, through stars that are no cycles
   // (tetrahedra, isolated vertices) once their spheres and handles are small. With a
-  // boundary, the survivors on it have an open fan: fan records.
-  const Case cases[] = {{"sphere 40 x 56, contraction from a quarter of the vertices", meshgen::sphere(40, 56), 0.25, 0.9, false, 0.9},
-                        {"necklace of 16 spheres", necklace(16), 0, 0.5, false, 0.5},
-                        {"genus 3 and a sphere", genus, 0, 0.25, false, 0.25},
-                        {"grid with holes", meshgen::grid_with_holes(16, {{4, 4}, {10, 9}}), 0.25, 0, true, 0.6},
-                        {"moebius strip", meshgen::moebius(), 0, 0, true, 0.05}};
+  // boundary, the survivors on it have an open fan: star records.
+  // The genus-3 mesh's handles, contracted, leave survivors whose star has several parts.
+  const Case cases[] = {{"sphere 40 x 56, contraction from a quarter of the vertices", meshgen::sphere(40, 56), 0.25, 0.9, false, 0.9, false},
+                        {"necklace of 16 spheres", necklace(16), 0, 0.5, false, 0.5, false},
+                        {"genus 3 and a sphere", genus, 0, 0.25, false, 0.5, true},
+                        {"grid with holes", meshgen::grid_with_holes(16, {{4, 4}, {10, 9}}), 0.25, 0, true, 0.6, true},
+                        {"moebius strip", meshgen::moebius(), 0, 0, true, 0.05, true}};
   for (const Case& c : cases) {
     INFO(c.name);
-    // 0: 2.7's records, 1: 2.8's ring records, 2: 2.9's fan records too (the default)
+    // 0: 2.7's records, 1: 2.8's ring records, 2: 2.9's star records too (the default)
     std::vector<uint8_t> s[3];
     strata::EncodeStats st[3];
     for (int on = 0; on < 3; ++on) {
       strata::EncodeOptions o;
       o.layering_stop = c.layering_stop;
       o.compact_contraction = on != 0;
-      o.fan_records = on == 2;
+      o.star_records = on == 2;
       o.contraction_batch = 0;
       s[on] = testutil::check_round_trip(c.m, o, &st[on]);
     }
@@ -421,32 +425,36 @@ TEST_CASE("ring records (format 2.8) and fan records (2.9): the same levels as 2
     CHECK(!(d0.h.flags & STRATA_FLAG_COMPACT_CONTRACTION));
     CHECK(d0.h.version_minor == 7);
     CHECK((d1.h.flags & STRATA_FLAG_COMPACT_CONTRACTION));
-    CHECK(!(d1.h.flags & STRATA_FLAG_FAN_RECORDS));
+    CHECK(!(d1.h.flags & STRATA_FLAG_STAR_RECORDS));
     CHECK(d1.h.version_minor == 8);
     CHECK(st[0].contraction_ring_records == 0);
-    CHECK(st[1].contraction_fan_records == 0);
+    CHECK(st[1].contraction_star_records == 0);
     INFO(st[1].contraction_ring_records << " ring records of " << st[1].contractions << "; connectivity "
-                                        << st[0].contraction_bits << " -> " << st[1].contraction_bits << " bits; with fans "
-                                        << st[2].contraction_ring_records << " (" << st[2].contraction_fan_records
-                                        << " over a fan), " << st[2].contraction_bits << " bits");
+                                        << st[0].contraction_bits << " -> " << st[1].contraction_bits << " bits; with star records "
+                                        << st[2].contraction_ring_records << " (" << st[2].contraction_star_records
+                                        << " over a fan or parts), " << st[2].contraction_bits << " bits");
     CHECK((double)st[1].contraction_ring_records >= c.rings * (double)st[1].contractions);
     if (c.boundary) CHECK(st[1].contraction_ring_records < st[1].contractions);
     // A ring record costs less than the general one it replaces (about half); without batches
     // the survivors' gaps cost about a bit more than their indices.
     CHECK(st[1].contraction_bits <= st[0].contraction_bits - 8.0 * (double)st[1].contraction_ring_records +
                                         2.0 * (double)st[1].contractions);
-    // Fan records: a 2.9 stream only where a survivor's star was an open fan (else the 2.8
-    // stream, byte for byte); on the boundary cases they replace most general records, each
-    // for fewer bits.
+    // Star records: a 2.9 stream only where a survivor's star was an open fan or had several
+    // parts (else the 2.8 stream, byte for byte); on the boundary grid they replace most
+    // general records, each for fewer bits.
     CHECK((double)st[2].contraction_ring_records >= c.fans * (double)st[2].contractions);
-    if (d2.h.flags & STRATA_FLAG_FAN_RECORDS) {
+    if (d2.h.flags & STRATA_FLAG_STAR_RECORDS) {
       CHECK(d2.h.version_minor == 9);
-      CHECK(st[2].contraction_ring_records == st[1].contraction_ring_records + st[2].contraction_fan_records);
-      CHECK(st[2].contraction_bits <= st[1].contraction_bits - 6.0 * (double)st[2].contraction_fan_records);
+      CHECK(st[2].contraction_ring_records == st[1].contraction_ring_records + st[2].contraction_star_records);
+      // (the Moebius strip's fans are mostly refused, wound alike: there the star bits cost)
+      if (st[2].contraction_star_records >= 0.25 * st[2].contractions)
+        CHECK(st[2].contraction_bits <= st[1].contraction_bits - 6.0 * (double)st[2].contraction_star_records);
+      else
+        CHECK(st[2].contraction_bits <= st[1].contraction_bits + 1.0 * (double)st[2].contractions);
     } else {
       CHECK(s[2] == s[1]);
     }
-    if (c.boundary) CHECK(st[2].contraction_fan_records > 0);
+    if (c.stars) CHECK(st[2].contraction_star_records > 0);
   }
 }
 

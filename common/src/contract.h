@@ -35,7 +35,8 @@
 // the type II triangles' third vertices cut the cycle (ka, l1, l2) and none of the fields from
 // hole on. The positions come after the record's triangles, and t's vertices other than the
 // one at p are predicted from their stars (contract_predict) and coded in the frame of the
-// star's plane.
+// star's plane. With star records (header bit 15, DynMesh::star_records) a survivor whose star
+// is an open fan, or is made of several parts, gets a ring record over one part too.
 //
 // The partners take the indices vcount and vcount + 1; t is wound (s, v1, v2).
 #pragma once
@@ -53,10 +54,12 @@ struct ContractModels {
   // its survivor is above the last one and the gap.
   Prob ring, s_up;
   UintModel arc[2], s_gap;
-  // Header bit 15: whether a record over an open fan is a ring record, and which type II
-  // triangle it lacks (0..3).
-  Prob fan;
+  // Header bit 15: whether a record over an open fan, or over a star of several parts, is a
+  // ring record; which type II triangle one over a fan lacks (0..3); where each part the type
+  // II triangles do not cut goes (0..2).
+  Prob fan, parts;
   UintModelN<3> fan_missing;
+  UintModelN<2> part_to;
   void init() { prob_fill(*this); }
   // Header bit 13: the partners' residual models res[k][p] start primed (prime_exponential)
   // with typical magnitudes of 200, 80, 90 and 220 grid steps by the previous magnitude class
@@ -95,9 +98,12 @@ struct NullContractOracle {
   uint32_t type1(uint32_t, uint32_t) { return 0; }
   // Header bit 14: whether record i is a ring record over s's cycle (contract_ring: d
   // triangles and vertices), and then its first arc's start ka and the arcs' lengths l1, l2.
-  // With header bit 15 the star may be an open fan (ContractRing::n < d), and then *missing
-  // says which type II triangle the record lacks.
-  bool ring(uint32_t, const ContractRing&, uint32_t*, uint32_t*, uint32_t*, uint32_t*) { return false; }
+  // With header bit 15 the star may be an open fan or have several parts: then *cut is the
+  // part t's type II triangles cut, to[p] where each other part goes (0 s, 1 v1, 2 v2), and
+  // for a cut part that is a fan *missing says which type II triangle the record lacks.
+  bool ring(uint32_t, const ContractRing&, uint32_t*, uint8_t*, uint32_t*, uint32_t*, uint32_t*, uint32_t*) {
+    return false;
+  }
   void expanded(uint32_t, uint32_t, uint32_t) {}  // record i: s, first new index
 };
 
@@ -114,20 +120,28 @@ constexpr uint32_t kMaxRing = 64;
 // verts distinct and none of them s, 3 <= d <= kMaxRing; the walk starts at s's first
 // corner. Any other star (more triangles, a boundary, an edge of s with more than two
 // triangles or two wound alike, s twice in a triangle) is none.
-// With fans (header bit 15), a star that is one open fan of n triangles, 2 <= n < kMaxRing,
-// is a ring of d = n + 1 slots too: tris[k] = (s, verts[k], verts[k + 1]) for k < n, and the
-// last slot, between verts[n] and verts[0] (the fan's two boundary edges), holds no triangle
-// (kNone): the fan's walk starts at the triangle whose verts[0] no other triangle has as its
-// last vertex. At most kMaxRing^2 steps (m.work) either way.
-// Also kept, for contract_ring_move: s's corners in list order and in cycle order.
-enum ContractStar : uint32_t { kStarNone = 0, kStarCycle = 1, kStarFan = 2 };
+// With star records (header bit 15), other stars of at most kMaxRing triangles (s once in
+// each) are taken apart into parts: each triangle (s, a, b) is followed by the first one in
+// corner-list order whose a is its b. First the open fans: from each triangle (in list order)
+// whose a is no triangle's b, the walk to a triangle with no follower; then the cycles: from
+// each triangle not in a part yet (in list order), the walk back to it. A walk that meets a
+// triangle of a part makes the star none. A fan of n triangles is n + 1 slots, the last one
+// empty (kNone: between the fan's two boundary edges), a cycle n slots; slot k of a part is
+// (s, verts[k], verts[k + 1]) (the part's first vertex after its last slot). The star is a fan
+// (one fan of n >= 2 triangles) or parts (two to kMaxStarParts of them), with at most kMaxRing
+// slots in all. At most 2 kMaxRing^2 steps (m.work).
+// Also kept, for contract_ring_move: s's corners in list order and the slot of each.
+enum ContractStar : uint32_t { kStarNone = 0, kStarCycle = 1, kStarFan = 2, kStarParts = 3 };
+constexpr uint32_t kMaxStarParts = 16;
 struct ContractRing {
-  uint32_t d, n;  // slots, triangles (n = d for a cycle, d - 1 for a fan)
+  uint32_t d, n;  // slots and triangles, all parts
+  uint32_t parts;
+  uint32_t part_first[kMaxStarParts], part_slots[kMaxStarParts];  // a part's slots: [first, first + slots)
   uint32_t tris[kMaxRing], verts[kMaxRing];
-  uint32_t corner[kMaxRing], cyc[kMaxRing];  // s's corners in list order, in cycle order
-  uint8_t at[kMaxRing];                      // list index -> cycle position
+  uint32_t corner[kMaxRing], cyc[kMaxRing];  // s's corners in list order; each slot's corner (kNone: empty)
+  uint8_t at[kMaxRing];                      // list index -> slot
 };
-static inline uint32_t contract_ring(DynMesh& m, uint32_t s, ContractRing* r, bool fans = false) {
+static inline uint32_t contract_ring(DynMesh& m, uint32_t s, ContractRing* r, bool parts = false) {
   uint32_t a_of[kMaxRing], b_of[kMaxRing], d = 0;
   const uint32_t* const tri = m.tri;
   for (uint32_t cc = m.vfirst[s]; cc != kNone; cc = m.corner_next[cc]) {
@@ -161,69 +175,104 @@ static inline uint32_t contract_ring(DynMesh& m, uint32_t s, ContractRing* r, bo
   if (k == d) {
     if (d < 3) return kStarNone;
     r->d = r->n = d;
+    r->parts = 1;
+    r->part_first[0] = 0;
+    r->part_slots[0] = d;
     return kStarCycle;
   }
-  if (!fans || d + 1 > kMaxRing) return kStarNone;
-  // A fan: its first triangle is the one whose a is no triangle's b; the walk must then meet
-  // every triangle once, the last one's b being no triangle's a. (No index repeats: a visited
-  // mask. The a are distinct: a later copy of an a would be no step's first match, so it
-  // would have to be the first triangle, whose a is no b, while its copy is a b. The last b is
-  // no a: the d + 1 verts are distinct.)
-  uint32_t first = d;
-  for (uint32_t i = 0; i < d && first == d; ++i) {
-    uint32_t x = 0;
-    while (x < d && b_of[x] != a_of[i]) ++x;
-    if (x == d) first = i;
-  }
-  if (first == d) return kStarNone;
+  if (!parts) return kStarNone;
+  m.work += (uint64_t)d * d;
   uint64_t seen = 0;
-  cur = first;
-  for (k = 0; k < d; ++k) {
-    if (seen >> cur & 1) return kStarNone;
-    seen |= 1ull << cur;
-    r->cyc[k] = r->corner[cur];
-    r->tris[k] = r->corner[cur] / 3;
-    r->verts[k] = a_of[cur];
-    r->at[cur] = (uint8_t)k;
-    const uint32_t b = b_of[cur];
-    uint32_t nxt = 0;
-    while (nxt < d && a_of[nxt] != b) ++nxt;
-    if ((nxt == d) != (k + 1 == d)) return kStarNone;  // an end before the last, or none at it
-    if (nxt == d) r->verts[d] = b;
-    cur = nxt;
+  uint32_t slot = 0, np = 0;
+  for (int pass = 0; pass < 2; ++pass) {  // 0: the fans, 1: the cycles
+    for (uint32_t i = 0; i < d; ++i) {
+      if (seen >> i & 1) continue;
+      if (pass == 0) {
+        uint32_t x = 0;
+        while (x < d && b_of[x] != a_of[i]) ++x;
+        if (x < d) continue;  // not a fan's first triangle
+      }
+      if (np == kMaxStarParts) return kStarNone;
+      r->part_first[np] = slot;
+      cur = i;
+      while (true) {
+        if (seen >> cur & 1) return kStarNone;  // (a cycle closes on its first triangle below)
+        if (slot == kMaxRing) return kStarNone;
+        seen |= 1ull << cur;
+        r->cyc[slot] = r->corner[cur];
+        r->tris[slot] = r->corner[cur] / 3;
+        r->verts[slot] = a_of[cur];
+        r->at[cur] = (uint8_t)slot;
+        ++slot;
+        const uint32_t b = b_of[cur];
+        uint32_t nxt = 0;
+        while (nxt < d && a_of[nxt] != b) ++nxt;
+        if (pass == 0 && nxt == d) {  // the fan's end: its empty slot
+          if (slot == kMaxRing) return kStarNone;
+          r->cyc[slot] = r->tris[slot] = kNone;
+          r->verts[slot] = b;
+          ++slot;
+          break;
+        }
+        if (nxt == d) return kStarNone;
+        if (pass == 1 && nxt == i) break;  // the cycle is closed
+        cur = nxt;
+      }
+      r->part_slots[np] = slot - r->part_first[np];
+      ++np;
+    }
   }
-  r->cyc[d] = r->tris[d] = kNone;
+  r->d = slot;
   r->n = d;
-  r->d = d + 1;
-  return kStarFan;
+  r->parts = np;
+  if (np == 1) return r->d == d + 1 && d >= 2 ? kStarFan : kStarNone;  // (one part: a fan, the cycle is above)
+  return kStarParts;
 }
 
-// The arcs of a ring record: the triangles at cycle positions ka, ka + 1, ... (l1 of them,
-// then l2) give their corner of s to v1, then v2, as dm_replace would one by one (the same
-// corner lists: s's keeps its order, each moved corner goes to the head of its new list in
-// turn), in one pass over s's list; a fan's empty slot moves nothing. s's list is the ring's
-// n corners after `extra` corners the record added at its head.
-static inline void contract_ring_move(DynMesh& m, uint32_t s, const ContractRing& r, uint32_t extra, uint32_t ka,
-                                      uint32_t l1, uint32_t l2, uint32_t v1, uint32_t v2) {
+// Where a ring record's triangles go: the cut part's slots from ka on, l1 of them to v1 and l2
+// to v2, the rest of it to s; every other part p wholly to to[p] (0 s, 1 v1, 2 v2). Their
+// corners of s move as dm_replace would one by one (the same corner lists: s's keeps its
+// order, each moved corner goes to the head of its new list in turn), first the arcs in
+// cycle order, then the other parts, each in its slot order, in one pass over s's list; an
+// empty slot moves nothing. s's list is the star's n corners after `extra` corners the record
+// added at its head.
+static inline void contract_ring_move(DynMesh& m, uint32_t s, const ContractRing& r, uint32_t extra, uint32_t cut,
+                                      uint32_t ka, uint32_t l1, uint32_t l2, const uint8_t* to, uint32_t v1,
+                                      uint32_t v2) {
   uint32_t* const next = m.corner_next;
-  const uint32_t d = r.d, l = l1 + l2;
+  const uint32_t o = r.part_first[cut], d = r.part_slots[cut], l = l1 + l2;
+  auto dest = [&](uint32_t g) -> uint32_t {  // slot g's new vertex: 0 s, 1 v1, 2 v2
+    if (g >= o && g < o + d) {
+      const uint32_t k = g - o, off = k >= ka ? k - ka : k + d - ka;
+      return off < l1 ? 1 : off < l ? 2 : 0;
+    }
+    uint32_t p = 0;
+    while (p + 1 < r.parts && r.part_first[p + 1] <= g) ++p;
+    return to[p];
+  };
   uint32_t* link = &m.vfirst[s];
   for (uint32_t e = 0; e < extra; ++e) link = &next[*link];
-  for (uint32_t i = 0; i < r.n; ++i) {  // the ring's corners left with s, in their order
-    const uint32_t k = r.at[i], off = k >= ka ? k - ka : k + d - ka;
-    if (off < l) continue;
+  for (uint32_t i = 0; i < r.n; ++i) {  // the corners left with s, in their order
+    if (dest(r.at[i]) != 0) continue;
     *link = r.corner[i];
     link = &next[r.corner[i]];
   }
   *link = kNone;
   m.work += extra + r.n;
+  auto move = [&](uint32_t c, uint32_t w) {
+    m.tri[c] = w;
+    next[c] = m.vfirst[w];
+    m.vfirst[w] = c;
+  };
   for (uint32_t j = 0; j < l; ++j) {
     const uint32_t k = ka + j < d ? ka + j : ka + j - d;
-    const uint32_t c = r.cyc[k], to = j < l1 ? v1 : v2;
-    if (c == kNone) continue;
-    m.tri[c] = to;
-    next[c] = m.vfirst[to];
-    m.vfirst[to] = c;
+    const uint32_t c = r.cyc[o + k];
+    if (c != kNone) move(c, j < l1 ? v1 : v2);
+  }
+  for (uint32_t p = 0; p < r.parts; ++p) {
+    if (p == cut || to[p] == 0) continue;
+    for (uint32_t g = r.part_first[p]; g < r.part_first[p] + r.part_slots[p]; ++g)
+      if (r.cyc[g] != kNone) move(r.cyc[g], to[p] == 1 ? v1 : v2);
   }
 }
 
@@ -358,24 +407,35 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
     // record is a ring record: t's three type II triangles have their third vertices on the
     // cycle and split it into three arcs, the triangles of each arc going to s, v1, v2.
     ContractRing R;
-    uint32_t rd = 0, ka = 0, l1 = 0, l2 = 0, missing = 0;
-    const uint32_t* const ring_v = R.verts;
+    uint32_t rd = 0, ka = 0, l1 = 0, l2 = 0, missing = 0, cut = 0;
+    uint8_t to[kMaxStarParts] = {0};
+    const uint32_t* ring_v = R.verts;
     int ring = 0;
-    const uint32_t star = m.compact_contraction && exists ? contract_ring(m, s, &R, m.fan_records != 0) : kStarNone;
+    const uint32_t star = m.compact_contraction && exists ? contract_ring(m, s, &R, m.star_records != 0) : kStarNone;
     if (star != kStarNone) {
-      rd = R.d;
-      if (Coder::kEnc) ring = o.ring(i, R, &missing, &ka, &l1, &l2) ? 1 : 0;
-      c.b(star == kStarFan ? md.fan : md.ring, ring);
+      if (Coder::kEnc) ring = o.ring(i, R, &cut, to, &missing, &ka, &l1, &l2) ? 1 : 0;
+      c.b(star == kStarCycle ? md.ring : star == kStarFan ? md.fan : md.parts, ring);
     }
     if (ring) {
       hole = 0;
       n3 = n_iso = 0;
+      // Header bit 15: a star of several parts names the one t's type II triangles cut (the
+      // others go whole to s, v1 or v2, below).
+      if (star == kStarParts) {
+        const int nb = bit_length(R.parts);
+        if constexpr (Coder::kEnc) c.direct(cut, nb);
+        else cut = c.direct(nb);
+        if (cut >= R.parts) return STRATA_E_CORRUPT;
+      }
+      rd = R.part_slots[cut];
+      ring_v = R.verts + R.part_first[cut];
       const int nb = bit_length(rd);
-      // Header bit 15: a fan record says which of t's type II triangles is missing (0 none; 1,
-      // 2, 3: the one on (s, v1), (v1, v2), (v2, s)), its edge a boundary edge of the fine
-      // mesh; the empty slot is then the last slot of the arc before that cut (of s, v1, v2),
-      // which fixes one of ka, l1, l2.
-      if (star == kStarFan && (!c.u(md.fan_missing, missing) || missing > 3)) return STRATA_E_CORRUPT;
+      // Header bit 15: a record over a fan says which of t's type II triangles is missing (0
+      // none; 1, 2, 3: the one on (s, v1), (v1, v2), (v2, s)), its edge a boundary edge of the
+      // finer mesh; the empty slot is then the last slot of the arc before that cut (of s, v1,
+      // v2), which fixes one of ka, l1, l2.
+      if (R.cyc[R.part_first[cut] + rd - 1] == kNone && (!c.u(md.fan_missing, missing) || missing > 3))
+        return STRATA_E_CORRUPT;
       if (missing != 1) {
         if constexpr (Coder::kEnc) c.direct(ka, nb);
         else ka = c.direct(nb);
@@ -386,6 +446,13 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
       if (missing != 3 && (!c.u(md.arc[1], l2) || l2 > rd - l1)) return STRATA_E_CORRUPT;
       if (missing == 3) l2 = rd - ka - l1;
       if ((missing == 1 && l1 + l2 == rd) || (missing == 3 && l2 == 0)) return STRATA_E_CORRUPT;  // that arc holds the slot
+      if (star == kStarParts)
+        for (uint32_t p = 0; p < R.parts; ++p) {
+          if (p == cut) continue;
+          uint32_t w = to[p];
+          if (!c.u(md.part_to, w) || w > 2) return STRATA_E_CORRUPT;
+          to[p] = (uint8_t)w;
+        }
     } else {
       c.b(md.hole, hole);
       if (!c.u(md.n3, n3) || !c.u(md.n_iso, n_iso)) return STRATA_E_CORRUPT;
@@ -417,7 +484,7 @@ strata_status contract_level_code_k(Coder& c, Coder& g, Oracle& o, DynMesh& m, C
       if (missing != 2) dm_append(m, v2, v1, ring_v[kb]);
       if (missing != 3) dm_append(m, s, v2, ring_v[kc]);
       // (s's list: the corners of t and of the first and third type II triangles, then the ring's)
-      contract_ring_move(m, s, R, 3 - (missing == 1) - (missing == 3), ka, l1, l2, v1, v2);
+      contract_ring_move(m, s, R, 3 - (missing == 1) - (missing == 3), cut, ka, l1, l2, to, v1, v2);
     } else {
       // Type III: t itself unless it was a hole, and its duplicates.
       if ((uint64_t)(hole ? 0 : 1) + n3 > (uint64_t)m.tcap - m.tcount) return STRATA_E_CORRUPT;

@@ -41,8 +41,9 @@ struct DynMesh {
   // Header bit 14 (kFlagCompactContraction): compact contraction records: survivor gaps, ring
   // records, partners predicted from their stars (contract.h).
   uint32_t compact_contraction;
-  // Header bit 15 (kFlagFanRecords): ring records also over a survivor's open fan (contract.h).
-  uint32_t fan_records;
+  // Header bit 15 (kFlagStarRecords): ring records also over a survivor's open fan or a star of
+  // several parts (contract.h).
+  uint32_t star_records;
   // The level being decoded, for the geomorph marks of contraction survivors (contract.h;
   // read only with parent).
   uint32_t level;

@@ -82,10 +82,11 @@ constexpr uint32_t kFlagPrimedResiduals = 8192;
 // coded by the arcs), partners predicted from their stars (contract.h). Only with
 // kFlagContraction.
 constexpr uint32_t kFlagCompactContraction = 16384;
-// 2.9: fan records: ring records also over a survivor's star that is one open fan (its empty
-// slot between the fan's ends), which may lack the type II triangle of a boundary edge of t
-// (contract.h). Only with kFlagCompactContraction.
-constexpr uint32_t kFlagFanRecords = 32768;
+// 2.9: star records: ring records also over a survivor's star that is one open fan (an empty
+// slot between the fan's ends; the record may lack the type II triangle of a boundary edge of
+// t) or is made of several parts (fans and cycles: the record cuts one, the others go whole to
+// one vertex of t) (contract.h). Only with kFlagCompactContraction.
+constexpr uint32_t kFlagStarRecords = 32768;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

@@ -51,7 +51,7 @@ void to_public(const Header& h, strata_header* o) {
 constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
                                      kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter |
                                      kFlagCountContexts | kFlagPrimedResiduals | kFlagCompactContraction |
-                                     kFlagFanRecords
+                                     kFlagStarRecords
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -447,7 +447,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     m.compact_inter = (h.flags & kFlagCompactInter) != 0;
     m.count_contexts = (h.flags & kFlagCountContexts) != 0;
     m.compact_contraction = (h.flags & kFlagCompactContraction) != 0;
-    m.fan_records = (h.flags & kFlagFanRecords) != 0;
+    m.star_records = (h.flags & kFlagStarRecords) != 0;
     if (h.level_count > 1) {  // a single-level stream has no level mesh
       if (!contracted) level_setup(m, l.vflag, Vb);  // else the layering packet sets it
       dm_relink_all(m);

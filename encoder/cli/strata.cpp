@@ -330,7 +330,7 @@ int cmd_encode(const Args& a) {
   opt.count_contexts = !a.previous_counts;
   opt.primed_residuals = !a.unprimed;
   opt.compact_contraction = a.contract_records != 2;
-  opt.fan_records = a.contract_records == 0;
+  opt.star_records = a.contract_records == 0;
   opt.contraction_batch = a.contraction_batch;
   if (a.topology_removal) opt.removal_order = strata::EncodeOptions::RemovalOrder::topology;
   opt.error_quantile = a.error_quantile;
@@ -373,7 +373,7 @@ int cmd_encode(const Args& a) {
                 "%.1f bits and geometry %.1f bits per contraction (the paper's estimate: %.1f), layering packet %zu "
                 "bytes\n",
                 st.contractions, st.contraction_holes, st.preserving_contractions, st.contraction_ring_records,
-                st.contraction_fan_records, st.contraction_levels,
+                st.contraction_star_records, st.contraction_levels,
                 st.preserving_base_triangles,
                 st.base_triangles, st.topology_level, st.levels[st.topology_level].triangles,
                 st.contraction_bits / st.contractions, 8.0 * st.contraction_geometry_bytes / st.contractions,

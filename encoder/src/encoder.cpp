@@ -485,8 +485,8 @@ struct ContractOracle {
   // the indices of the survivor and of the isolated vertices (log2 n each), n the vertex count.
   double paper_bits = 0;
   size_t ring_records = 0;  // header bit 14: the records coded as ring records
-  size_t fan_records = 0;   // header bit 15: of those, the ones over an open fan
-  size_t fan_stars = 0;     // header bit 15: records whose survivor's star is an open fan (each codes a bit)
+  size_t star_records = 0;  // header bit 15: of those, the ones over an open fan or a star of several parts
+  size_t star_offers = 0;   // header bit 15: records whose survivor's star is such a star (each codes a bit)
   bool sort_batches = false;  // header bit 14: each batch's records by survivor
 
   uint32_t count() { return (uint32_t)ops.size(); }
@@ -569,31 +569,50 @@ struct ContractOracle {
   // describes: a triangle (no hole, no duplicate, no isolated vertex), three type II triangles
   // wound as the ring's, one per edge of t, their third vertices on the cycle in the order
   // x_a, x_b, x_c, and the cycle's triangles from x_a to x_b going to v1, from x_b to x_c to
-  // v2, the rest staying with s. Header bit 15: over an open fan too (R.n < R.d: the last slot
-  // is empty), and then one type II triangle may be missing, when the empty slot is the last
-  // slot of the arc before its cut (the decoder then derives that cut: contract.h).
-  bool ring(uint32_t i, const ContractRing& R, uint32_t* missing, uint32_t* ka, uint32_t* l1, uint32_t* l2) {
+  // v2, the rest staying with s. Header bit 15 (star records): the star may be an open fan or
+  // have several parts; the three vertices must then be on one part (each once in the star),
+  // every other part must go whole to one of s, v1, v2, and when the cut part is a fan one
+  // type II triangle may be missing if the fan's empty slot is the last slot of the arc before
+  // its cut (the decoder then derives that cut: contract.h).
+  bool ring(uint32_t i, const ContractRing& R, uint32_t* cut, uint8_t* to, uint32_t* missing, uint32_t* ka,
+            uint32_t* l1, uint32_t* l2) {
     const ContractOp& op = *ops[i];
-    const uint32_t d = R.d;
-    const uint32_t* const verts = R.verts;
-    const bool fan = R.n < d;
-    fan_stars += fan;
+    const bool general = R.parts > 1 || R.n < R.d;
+    star_offers += general;
     if (op.s_isolated || op.hole || !op.t3_orient.empty() || !op.iso.empty() || op.t1.size() != R.n) return false;
-    if (op.t2.size() != 3 && !(fan && op.t2.size() == 2)) return false;
-    uint32_t k_of[3] = {kNone, kNone, kNone};
+    if (op.t2.size() != 3 && op.t2.size() != 2) return false;
+    auto part_of = [&](uint32_t g) {
+      uint32_t p = 0;
+      while (p + 1 < R.parts && R.part_first[p + 1] <= g) ++p;
+      return p;
+    };
+    uint32_t g_of[3] = {kNone, kNone, kNone}, P = kNone;
     for (const ContractOp::TypeII& t2 : op.t2) {
-      if (!t2.rev || k_of[t2.edge] != kNone) return false;
+      if (!t2.rev || g_of[t2.edge] != kNone) return false;
       const uint32_t mx = (*e2m)[t2.x];
-      for (uint32_t k = 0; k < d; ++k)
-        if (verts[k] == mx) k_of[t2.edge] = k;
-      if (k_of[t2.edge] == kNone) return false;
+      uint32_t hits = 0;
+      for (uint32_t g = 0; g < R.d; ++g)
+        if (R.verts[g] == mx) {
+          g_of[t2.edge] = g;
+          ++hits;
+        }
+      if (hits != 1) return false;
+      const uint32_t p = part_of(g_of[t2.edge]);
+      if (P != kNone && p != P) return false;
+      P = p;
     }
-    uint32_t miss = 0;
-    for (uint32_t e = 0; e < 3; ++e)
-      if (k_of[e] == kNone) {
+    const uint32_t o = R.part_first[P], d = R.part_slots[P];
+    const uint32_t* const verts = R.verts + o;
+    const bool fan = R.cyc[o + d - 1] == kNone;
+    if (op.t2.size() == 2 && !fan) return false;
+    uint32_t k_of[3], miss = 0;
+    for (uint32_t e = 0; e < 3; ++e) {
+      k_of[e] = g_of[e] - o;
+      if (g_of[e] == kNone) {
         miss = e + 1;
         k_of[e] = 0;  // the cut after the empty slot
       }
+    }
     const uint32_t a = (k_of[1] + d - k_of[0]) % d, b = (k_of[2] + d - k_of[1]) % d, c = (k_of[0] + d - k_of[2]) % d;
     if (a + b + c != d) return false;
     // What the decoder derives for the missing cut must be these arcs (contract.h).
@@ -601,7 +620,7 @@ struct ContractOracle {
         (miss == 3 && (b == 0 || b != d - k_of[0] - a)))
       return false;
     for (uint32_t k = 0; k < d; ++k) {
-      if (R.tris[k] == kNone) continue;  // a fan's empty slot
+      if (R.cyc[o + k] == kNone) continue;  // a fan's empty slot
       const std::array<uint32_t, 2> key{(*m2e)[verts[k]], (*m2e)[verts[(k + 1) % d]]};
       auto it = t1.find(key);
       if (it == t1.end() || t1.count(key) != 1) return false;
@@ -609,13 +628,27 @@ struct ContractOracle {
       const uint32_t want = off < a ? 1 : off < a + b ? 2 : 0;
       if (it->second != want) return false;
     }
+    for (uint32_t p = 0; p < R.parts; ++p) {  // the other parts, each whole
+      if (p == P) continue;
+      const uint32_t po = R.part_first[p], pd = R.part_slots[p];
+      uint32_t w = kNone;
+      for (uint32_t k = 0; k < pd; ++k) {
+        if (R.cyc[po + k] == kNone) continue;
+        const std::array<uint32_t, 2> key{(*m2e)[R.verts[po + k]], (*m2e)[R.verts[po + (k + 1) % pd]]};
+        auto it = t1.find(key);
+        if (it == t1.end() || t1.count(key) != 1 || (w != kNone && it->second != w)) return false;
+        w = it->second;
+      }
+      to[p] = (uint8_t)w;
+    }
+    *cut = P;
     *missing = miss;
     *ka = k_of[0];
     *l1 = a;
     *l2 = b;
     t1.clear();
     ++ring_records;
-    if (fan) ++fan_records;
+    if (general) ++star_records;
     return true;
   }
   void assign(uint32_t enc, uint32_t mi) {
@@ -701,7 +734,7 @@ struct ContractionCoded {
   size_t type1 = 0, type2 = 0, type3 = 0, isolated = 0, vanished = 0, holes = 0;
   size_t preserving = 0;  // contractions of the topology-preserving first phase
   double paper_bits = 0;  // the paper's estimate of the same records
-  size_t ring_records = 0, fan_records = 0, fan_stars = 0;
+  size_t ring_records = 0, star_records = 0, star_offers = 0;
 };
 
 // The coarsest topology-preserving mesh (Lb numbering: bt, qb, and its base coding) contracted
@@ -709,7 +742,7 @@ struct ContractionCoded {
 bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const std::vector<uint16_t>& qb,
                       const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out,
                       ContractOrder contract_order, bool vertex_placement, int plane, bool primed,
-                      bool compact_contraction, bool fan_records, double batch_fraction) {
+                      bool compact_contraction, bool star_records, double batch_fraction) {
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
   ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order, vertex_placement, batch_fraction);
   if (cr.ops.empty()) return false;
@@ -746,7 +779,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
   ms.init(V, T, Vc, out.base.ctris);
   ms.m.vertex_placement = vertex_placement;  // header bit 10
   ms.m.compact_contraction = compact_contraction;  // header bit 14
-  ms.m.fan_records = compact_contraction && fan_records;  // header bit 15
+  ms.m.star_records = compact_contraction && star_records;  // header bit 15
   std::vector<uint32_t> e2m(Vb, kUnset), m2e(Vc, kUnset);
   for (uint32_t n = 0; n < Vc; ++n) {
     e2m[b_of_c[Lc.old_of_new[n]]] = n;
@@ -815,8 +848,8 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
       out.bits += cc.cost;
       out.paper_bits += o.paper_bits;
       out.ring_records += o.ring_records;
-      out.fan_records += o.fan_records;
-      out.fan_stars += o.fan_stars;
+      out.star_records += o.star_records;
+      out.star_offers += o.star_offers;
       out.geometry_bytes += ng;
       break;
     }
@@ -1046,7 +1079,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                                                ? kContractPaper
                                                : kContractQuadric,
                                            opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex,
-                                           plane, opt.primed_residuals, opt.compact_contraction, opt.fan_records,
+                                           plane, opt.primed_residuals, opt.compact_contraction, opt.star_records,
                                            opt.compact_contraction ? opt.contraction_batch : 0.0);
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
@@ -1341,8 +1374,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     if (opt.compact_contraction && contracted) {  // the contraction records
       h.flags |= kFlagCompactContraction;
       h.version_minor = 8;
-      if (opt.fan_records && ctr.fan_stars > 0) {  // (else no record depends on it: a 2.8 stream)
-        h.flags |= kFlagFanRecords;
+      if (opt.star_records && ctr.star_offers > 0) {  // (else no record depends on it: a 2.8 stream)
+        h.flags |= kFlagStarRecords;
         h.version_minor = 9;
       }
     }
@@ -1468,7 +1501,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   st.contraction_bits = ctr.bits;
   st.contraction_paper_bits = ctr.paper_bits;
   st.contraction_ring_records = ctr.ring_records;
-  st.contraction_fan_records = ctr.fan_records;
+  st.contraction_star_records = ctr.star_records;
   st.preserving_contractions = contracted ? ctr.preserving : 0;
   st.topology_level = 0;
   for (size_t i = 1; i < st.levels.size(); ++i)

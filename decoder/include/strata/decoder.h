@@ -110,10 +110,11 @@ typedef struct strata_header {
  * where t's neighbours cut that cycle (a ring record), its partners' positions predicted from
  * their stars. */
 #define STRATA_FLAG_COMPACT_CONTRACTION 16384u
-/* Fan records (format 2.9, the encoder's default): ring records also for a survivor whose star
- * is one open fan (it meets a boundary), including contractions of a triangle with a boundary
- * edge. Only with STRATA_FLAG_COMPACT_CONTRACTION. */
-#define STRATA_FLAG_FAN_RECORDS 32768u
+/* Star records (format 2.9, the encoder's default): ring records also for a survivor whose star
+ * is one open fan (it meets a boundary; t may have a boundary edge) or is made of several parts
+ * (a pinched vertex, after a contraction that changed the topology). Only with
+ * STRATA_FLAG_COMPACT_CONTRACTION. */
+#define STRATA_FLAG_STAR_RECORDS 32768u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */

@@ -47,10 +47,11 @@ struct EncodeOptions {
   // t's neighbours cut it into), the partners' positions are predicted from their stars, and
   // each survivor is coded as the gap from the last one. false writes 2.7's records.
   bool compact_contraction = true;
-  // With compact_contraction: ring records also over a survivor's open fan (format 2.9,
-  // STRATA_FLAG_FAN_RECORDS, the default), where the survivor's star meets a boundary; such a
-  // record may lack the type II triangle of a boundary edge of t. false writes 2.8's records.
-  bool fan_records = true;
+  // With compact_contraction: ring records also over a survivor's star that is an open fan
+  // (it meets a boundary; such a record may lack the type II triangle of a boundary edge of t)
+  // or is made of several parts (format 2.9, STRATA_FLAG_STAR_RECORDS, the default). false
+  // writes 2.8's records.
+  bool star_records = true;
   // With compact_contraction: the contractions come in batches of at most this share of the
   // triangles left, whose stars share no vertex, so each batch's records go by survivor and
   // their gaps are short (0: the plain greedy order). On the corpus 0.01 costs the coarse
@@ -167,7 +168,7 @@ struct EncodeStats {
   double contraction_bits = 0;               // their connectivity cost (ideal bits)
   double contraction_paper_bits = 0;         // the paper's log-factor estimate of the same records
   size_t contraction_ring_records = 0;       // of the contractions, those coded as ring records (2.8)
-  size_t contraction_fan_records = 0;        // of those, the ones over an open fan (2.9)
+  size_t contraction_star_records = 0;       // of those, the ones over an open fan or several parts (2.9)
   size_t contraction_geometry_bytes = 0;
   size_t layering_bytes = 0;                 // the layering packet of a contracted stream
   size_t preserving_base_vertices = 0, preserving_base_triangles = 0;  // coarsest topology-preserving level
