@@ -183,7 +183,8 @@ static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3
       ++steps;
       const uint32_t st = cc / 3;
       const uint32_t* tv = tri + 3 * (size_t)st;
-      if ((st != t) & ((tv[0] == b) | (tv[1] == b) | (tv[2] == b))) {
+      if (tv[0] != b && tv[1] != b && tv[2] != b) continue;
+      if (st != t) {
         s = st;
         break;
       }
