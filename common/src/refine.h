@@ -22,19 +22,32 @@ constexpr uint32_t kMaxIntraFan = 64;  // n_prev, n_next <= 64 (the encoder neve
 // Triangles that contain both x and y, other than slot `excl`: how many, the first one in *t
 // and its third vertex in *z.
 static inline uint32_t dm_edge_others(DynMesh& m, uint32_t x, uint32_t y, uint32_t excl, uint32_t* t, uint32_t* z) {
-  // Branch-free body (the hits are data dependent): only the list's end is a branch.
-  uint32_t n = 0, first = kNone, steps = 0;
-  for (uint32_t c = m.vfirst[x]; c != kNone; c = m.corner_next[c]) {
+  // Two loops: up to the first hit, then the count of the rest (branches on the vertex tests:
+  // most triangles of x's list hold y in none of their corners).
+  const uint32_t* const tri = m.tri;
+  const uint32_t* const next = m.corner_next;
+  uint32_t n = 0, first = kNone, steps = 0, c = m.vfirst[x];
+  for (; c != kNone; c = next[c]) {
     ++steps;
     const uint32_t s = c / 3;
-    const uint32_t* tv = m.tri + 3 * (size_t)s;
-    const uint32_t hit = (uint32_t)(s != excl) & ((uint32_t)(tv[0] == y) | (uint32_t)(tv[1] == y) | (uint32_t)(tv[2] == y));
-    first = (n == 0) & hit ? s : first;
-    n += hit;
+    const uint32_t* tv = tri + 3 * (size_t)s;
+    if (tv[0] != y && tv[1] != y && tv[2] != y) continue;
+    if (s == excl) continue;
+    first = s;
+    n = 1;
+    c = next[c];
+    break;
+  }
+  for (; c != kNone; c = next[c]) {
+    ++steps;
+    const uint32_t s = c / 3;
+    const uint32_t* tv = tri + 3 * (size_t)s;
+    if (tv[0] != y && tv[1] != y && tv[2] != y) continue;
+    n += s != excl;
   }
   m.work += steps;
   *t = first;
-  *z = n ? tri_third(m.tri + 3 * (size_t)first, x, y) : kNone;
+  *z = n ? tri_third(tri + 3 * (size_t)first, x, y) : kNone;
   return n;
 }
 
@@ -164,15 +177,27 @@ static inline strata_status intra_apply(DynMesh& m, uint32_t vL, uint32_t v, uin
   // layer, the next side's above; a side whose apex lies in the layer is the one left over.
   const uint32_t L = m.layer[vL];
   uint32_t ts[2] = {kNone, kNone}, zs[2] = {kNone, kNone}, cnt = 0;
-  for (uint32_t c = m.vfirst[vL]; c != kNone; c = m.corner_next[c]) {
-    ++m.work;
-    const uint32_t* tv = m.tri + 3 * (size_t)(c / 3);
-    if (!tri_has(tv, vR)) continue;
-    if (cnt == 2) return STRATA_E_CORRUPT;
-    ts[cnt] = c / 3;
-    zs[cnt] = tri_third(tv, vL, vR);
-    if (zs[cnt] == kNone) return STRATA_E_CORRUPT;
-    ++cnt;
+  {
+    const uint32_t* const tri = m.tri;
+    const uint32_t* const next = m.corner_next;
+    uint64_t steps = 0;  // m.work, counted in a register
+    for (uint32_t c = m.vfirst[vL]; c != kNone; c = next[c]) {
+      ++steps;
+      const uint32_t* tv = tri + 3 * (size_t)(c / 3);
+      if (tv[0] != vR && tv[1] != vR && tv[2] != vR) continue;
+      if (cnt == 2) {
+        m.work += steps;
+        return STRATA_E_CORRUPT;
+      }
+      ts[cnt] = c / 3;
+      zs[cnt] = tri_third(tv, vL, vR);
+      if (zs[cnt] == kNone) {
+        m.work += steps;
+        return STRATA_E_CORRUPT;
+      }
+      ++cnt;
+    }
+    m.work += steps;
   }
   if (cnt != grow) return STRATA_E_CORRUPT;
   int cls[2];
