@@ -1,10 +1,13 @@
 // fuzz_records: the entropy decoder (common/src/rc.h) and the shared refinement code
-// (common/src/levels.h: level_code, inter_level_code, level_packet_code with the null
-// oracles) on arbitrary bytes, below the packet framing. The headers are included read-only.
+// (common/src/levels.h: level_code, inter_level_code, level_packet_code; common/src/contract.h:
+// contract_level_code, with the null oracles) on arbitrary bytes, below the packet framing.
+// The headers are included read-only.
 //
 // Input:
 //   byte 0      mode: bits 0-1 pick the record kind of every segment when < 3 (0 intra-layer
-//               level_code, 1 inter_level_code, 2 level_packet_code), 3 = per segment; bit 2
+//               level_code, 1 inter_level_code, 2 level_packet_code), 3 = per segment (the kind
+//               byte % 4, 3: a contraction level, contract_level_code, with the kind byte's
+//               bit 3 the vertex placement, bit 5 compact records, bit 4 star records); bit 2
 //               keeps geomorph parents; bit 3 closes the mesh with an apex; bits 4-7 the
 //               position bits (8 + x % 9)
 //   byte 1      rings 1..6 (x % 6 + 1), spare vertices (x >> 3) * 4
@@ -43,6 +46,9 @@
 //   The same bytes once more as a section with seams (attr_code_wedges), over both adjacencies:
 //   wedge counts, corner wedges and every wedge's record must agree.
 //
+// - contraction levels: after OK every triangle has distinct vertices, the corner lists are
+//   whole, a new vertex's parents are older vertices or kNone (a survivor that was isolated).
+//
 // Fixed bug (fuzz/README.md): intra_apply validates both sides before it applies either, and
 // a hostile record's fans could share triangles, leaving degenerate triangles (v, v, x);
 // regressions/fuzz_records/intra_fans_overlap_degenerate replays it, now refused.
@@ -53,6 +59,7 @@
 
 #include "fuzz_check.h"
 #include "attr.h"
+#include "contract.h"
 #include "levels.h"
 
 using namespace strata;
@@ -332,7 +339,7 @@ void build(Mesh& M, const uint32_t* sizes, uint32_t rings, bool cap, uint32_t sp
   dm_relink_all(m);
 }
 
-void check_mesh(const Mesh& M, uint32_t vcount_before, int bits) {
+void check_mesh(const Mesh& M, uint32_t vcount_before, int bits, bool contraction = false) {
   const DynMesh& m = M.m;
   FUZZ_CHECK(m.vcount <= m.vcap && m.tcount <= m.tcap && m.vcount >= vcount_before);
   std::vector<uint32_t> corners(3 * (size_t)m.tcount, 0);
@@ -353,7 +360,10 @@ void check_mesh(const Mesh& M, uint32_t vcount_before, int bits) {
   FUZZ_CHECK(seen == 3 * (size_t)m.tcount);  // every live corner is listed once
   if (m.parent)
     for (uint32_t v = vcount_before; v < m.vcount; ++v)
-      FUZZ_CHECK(m.parent[2 * (size_t)v] < m.vcount && m.parent[2 * (size_t)v + 1] < m.vcount);
+      for (int j = 0; j < 2; ++j) {
+        const uint32_t p = m.parent[2 * (size_t)v + j];
+        FUZZ_CHECK(p < m.vcount || (contraction && p == kNone));
+      }
 }
 
 }  // namespace
@@ -379,6 +389,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // Bit 13 (primed residuals): data[4]'s top bit.
   st.init((M.m.compact_inter ? kFlagCompactInter : 0u) | (M.m.count_contexts ? kFlagCountContexts : 0u) |
           ((data[4] & 0x80) ? kFlagPrimedResiduals : 0u));
+  ContractModels cmd;  // the contraction levels' models, like LevelState's over the segments
+  cmd.init();
   AttrModels amd, amc;
   amd.init();
   amc.init();
@@ -400,7 +412,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     ConnDecCoder cd, gd;
     cd.rc.init(c.p, c.n);
     gd.rc.init(g.p, g.n);
-    const int kind = (mode & 3) == 3 ? kb % 3 : (mode & 3);
+    const int kind = (mode & 3) == 3 ? kb % 4 : (mode & 3);
+    if (kind == 3) {  // header bits 10, 14 and 15
+      M.m.vertex_placement = (kb & 8) ? 1u : 0u;
+      M.m.compact_contraction = (kb & 32) ? 1u : 0u;
+      M.m.star_records = (kb & 48) == 48 ? 1u : 0u;
+      M.m.level = (uint32_t)seg;
+    }
     const uint32_t before = M.m.vcount, tbefore = M.m.tcount;
     const uint64_t work_before = M.m.work;
     // The top bit: the layering residuals in steps of 2^1..2^3 (the separate bit budgets).
@@ -417,6 +435,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const bool resume = (data[7] & 0x80) != 0;
     Mesh R;
     LevelState rst;
+    ContractModels rcmd = cmd;
     if (resume) {
       clone(M, R);
       rst = st;
@@ -428,10 +447,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       NullInterOracle o;
       s = inter_level_code(cd, gd, o, M.m, st.inter, M.starts.data(), M.n_ranks, bits, M.runs.data(),
                            (uint32_t)M.runs.size(), &inserted);
-    } else {
+    } else if (kind == 2) {
       NullPacketOracle o;
       s = level_packet_code(cd, gd, o, M.m, st, M.starts.data(), M.n_ranks, bits, M.runs.data(),
                             (uint32_t)M.runs.size(), &inserted);
+    } else {
+      NullContractOracle o;
+      uint32_t first_changed = kNone;
+      s = contract_level_code(cd, gd, o, M.m, cmd, bits, &first_changed);
+      inserted = M.m.vcount - before;
+      FUZZ_CHECK(first_changed == kNone || first_changed < M.m.vcount);
     }
     FUZZ_CHECK(s == STRATA_OK || s == STRATA_E_CORRUPT || s == STRATA_E_LIMIT);
     if (resume) {
@@ -442,9 +467,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       IntraCursor ik;
       InterCursor jk;
       PacketCursor pk;
+      ContractCursor ck;
       ik.init();
       jk.init();
       pk.init();
+      ck.init();
       strata_status rs;
       uint64_t calls = 0;
       do {
@@ -459,17 +486,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           NullInterOracle o;
           rs = inter_level_code_k(rc, rg, o, R.m, rst.inter, R.starts.data(), R.n_ranks, bits, R.runs.data(),
                                   (uint32_t)R.runs.size(), jk, &budget);
-        } else {
+        } else if (kind == 2) {
           NullPacketOracle o;
           rs = level_packet_code_k(rc, rg, o, R.m, rst, R.starts.data(), R.n_ranks, bits, R.runs.data(),
                                    (uint32_t)R.runs.size(), pk, &budget);
+        } else {
+          NullContractOracle o;
+          uint32_t first_changed = kNone;
+          rs = contract_level_code_k(rc, rg, o, R.m, rcmd, bits, &first_changed, ck, &budget);
         }
       } while (rs == kSuspended);
       FUZZ_CHECK(rs == s);
       if (s == STRATA_OK) {
         FUZZ_CHECK(same_mesh(M, R));
         FUZZ_CHECK(std::memcmp(&st, &rst, sizeof st) == 0);
-        FUZZ_CHECK((kind == 0 ? ik.inserted : kind == 1 ? jk.inserted : pk.inserted) == inserted);
+        FUZZ_CHECK(std::memcmp(&cmd, &rcmd, sizeof cmd) == 0);
+        if (kind < 3) FUZZ_CHECK((kind == 0 ? ik.inserted : kind == 1 ? jk.inserted : pk.inserted) == inserted);
       }
     }
     // The walks are bounded: the budget, plus what one refinement may spend past the last check.
@@ -478,7 +510,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     FUZZ_CHECK(M.m.vcount == before + inserted);
     FUZZ_CHECK(M.m.tcount >= tbefore);
     for (uint32_t r = 0; r < M.n_ranks; ++r) FUZZ_CHECK(M.starts[r] == kNone || M.starts[r] < M.m.vcount);
-    check_mesh(M, before, bits);
+    check_mesh(M, before, bits, kind == 3);
     if (inserted) fuzz_attributes(M.m, kb, g.p, g.n, before, M.m.vcount, amd, amc, vd, vc);
   }
   return 0;

@@ -440,7 +440,8 @@ TEST_CASE("the distance predictor is format 2.2, streams without it stay 2.0", "
   o.compact_inter = false;                                                          // compact records 2.5,
   o.count_contexts = false;                                                         // count contexts 2.6,
   o.primed_residuals = false;                                                       // primed residuals 2.7
-  o.compact_contraction = false;                                                           // and ring records 2.8)
+  o.compact_contraction = false;                                                    // ring records 2.8,
+  o.primed_base = false;                                                            // a primed base 2.9)
   o.attribute_predictor = 4;
   const testutil::Decoded d4 = testutil::decode(testutil::check_round_trip(m, o));
   CHECK(d4.h.version_minor == 2);

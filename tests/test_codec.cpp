@@ -427,6 +427,7 @@ TEST_CASE("compact inter-layer records (format 2.5): the same levels as 2.4's re
         o.count_contexts = false;
         o.primed_residuals = false;
         o.compact_contraction = false;
+        o.primed_base = false;
         o.layering_stop = 0;  // the layering rounds down to their stall: the inter-layer ones too
       });
       size_t records = 0;
@@ -454,6 +455,7 @@ TEST_CASE("count contexts (format 2.6): the same levels as 2.5's contexts, in fe
         o.count_contexts = on;
         o.primed_residuals = false;
         o.compact_contraction = false;
+        o.primed_base = false;
       });
       // The same rounds: the same records, coded in other contexts.
       REQUIRE(f.st[0].levels.size() == f.st[1].levels.size());
@@ -481,6 +483,7 @@ TEST_CASE("primed residuals (format 2.7): the same levels as 2.6's models, in fe
           encode_both_ways(c.m, keep != 0, [](strata::EncodeOptions& o, bool on) {
             o.primed_residuals = on;
             o.compact_contraction = false;
+            o.primed_base = false;
           });
       // The same rounds and records; the geometry sections are smaller primed (the packets'
       // predictor choices may differ).
@@ -494,6 +497,26 @@ TEST_CASE("primed residuals (format 2.7): the same levels as 2.6's models, in fe
       CHECK(f.d[0].h.version_minor == 6);
       CHECK((f.d[1].h.flags & STRATA_FLAG_PRIMED_RESIDUALS));
       CHECK(f.d[1].h.version_minor == 7);
+    }
+}
+
+TEST_CASE("primed base geometry (format 2.9): the same levels, a contracted base a sixth smaller, no base larger", "[codec][levels]") {
+  for (const NamedMesh& c : irregular_meshes())
+    for (int mode = 0; mode < 3; ++mode) {  // contracted (the default), --preserve-topology, single-rate
+      INFO(c.name << (mode == 1 ? ", --preserve-topology" : mode == 2 ? ", single-rate" : ""));
+      const FeaturePair f = encode_both_ways(c.m, mode == 1, [mode](strata::EncodeOptions& o, bool on) {
+        o.primed_base = on;
+        o.progressive = mode != 2;
+      });
+      // The base geometry packet: its section starts with the prime field (4 bits), and the
+      // encoder keeps the unprimed models when they code it smaller.
+      const size_t g0 = f.st[0].levels[0].geometry_bytes, g1 = f.st[1].levels[0].geometry_bytes;
+      INFO("base geometry " << g0 << " -> " << g1 << " bytes, " << f.st[1].levels[0].vertices << " vertices");
+      CHECK(g1 <= g0 + 1);
+      if (mode == 0) CHECK((double)g1 <= 0.84 * (double)g0);  // 20 to 30 vertices over the whole grid
+      CHECK(!(f.d[0].h.flags & STRATA_FLAG_PRIMED_BASE));
+      CHECK((f.d[1].h.flags & STRATA_FLAG_PRIMED_BASE));
+      CHECK(f.d[1].h.version_minor == 9);
     }
 }
 

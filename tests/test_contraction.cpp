@@ -404,6 +404,7 @@ TEST_CASE("ring records (format 2.8) and star records (2.9): the same levels as 
       o.layering_stop = c.layering_stop;
       o.compact_contraction = on != 0;
       o.star_records = on == 2;
+      o.primed_base = false;  // (2.9's other feature: the streams differ only in their records)
       o.contraction_batch = 0;
       s[on] = testutil::check_round_trip(c.m, o, &st[on]);
     }

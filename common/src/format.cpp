@@ -168,7 +168,7 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   // Field ranges and cross-checks, before anyone sizes anything from these numbers.
   if (h->flags & ~(kFlagContraction | kFlagAttributes | kFlagZstd | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
                    kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter | kFlagCountContexts |
-                   kFlagPrimedResiduals | kFlagCompactContraction | kFlagStarRecords))
+                   kFlagPrimedResiduals | kFlagCompactContraction | kFlagStarRecords | kFlagPrimedBase))
     return STRATA_E_UNSUPPORTED;  // features this version lacks
   // (a decoder built without zstd refuses kFlagZstd itself: decoder.cpp)
   if ((h->flags & kFlagZstd) && h->unpacked_bytes == 0) return STRATA_E_CORRUPT;

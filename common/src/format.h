@@ -87,6 +87,9 @@ constexpr uint32_t kFlagCompactContraction = 16384;
 // t) or is made of several parts (fans and cycles: the record cuts one, the others go whole to
 // one vertex of t) (contract.h). Only with kFlagCompactContraction.
 constexpr uint32_t kFlagStarRecords = 32768;
+// 2.9: the base geometry section says (after its plane bit) with what scale its residual
+// models start primed (geom.h, GeomModels::prime_residuals).
+constexpr uint32_t kFlagPrimedBase = 65536;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

@@ -98,7 +98,16 @@ struct GeomModels {
   ResidualModel res[3][3][4];  // [axis or plane slot][predictor kind][magnitude class of the previous residual]
   Prob plane;                  // header bit 9: plane residuals
   void init() { prob_fill(*this); }
+  // Header bit 16: every residual model starts as if it had coded the quantiles of an
+  // exponential law of mean 2^(prime - 1) grid steps (prime_exponential; 1 <= prime <= 15).
+  void prime_residuals(uint32_t prime) {
+    prime_exponential(res[0][0][0], 16u << (prime - 1));
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 3; ++j)
+        for (int p = 0; p < 4; ++p) res[k][j][p] = res[0][0][0];
+  }
 };
+constexpr int kBasePrimeBits = 4;  // header bit 16: the base geometry's prime field
 
 
 // At most this many of a base vertex's decoded triangles go into its plane (the sums stay
@@ -170,10 +179,13 @@ static inline int mag_class(int32_t r) {
 // Codes the quantized positions q (3 per vertex). off/list: incidence of tris. plane_bit
 // (header bit 9): the section starts with one bit, plane residuals for every vertex (the
 // encoder's plane_want), over the plane of its decoded triangles; the contexts' axis index is
-// then the slot (PlaneFrame).
+// then the slot (PlaneFrame). prime_field (header bit 16): then kBasePrimeBits equiprobable
+// bits, the scale the residual models start primed with (0: not primed; the encoder's
+// prime_want), GeomModels::prime_residuals.
 template <class Coder>
 strata_status geom_code(Coder& c, uint32_t vertex_count, const uint32_t* tris, const uint32_t* off,
-                        const uint32_t* list, int bits, uint16_t* q, bool plane_bit = false, int plane_want = 0) {
+                        const uint32_t* list, int bits, uint16_t* q, bool plane_bit = false, int plane_want = 0,
+                        bool prime_field = false, uint32_t prime_want = 0) {
   GeomModels m;
   m.init();
   const int32_t maxq = (int32_t)((1u << bits) - 1);
@@ -181,6 +193,12 @@ strata_status geom_code(Coder& c, uint32_t vertex_count, const uint32_t* tris, c
   if (plane_bit) {
     plane = Coder::kEnc ? plane_want : 0;
     c.b(m.plane, plane);
+  }
+  if (prime_field) {
+    uint32_t prime = prime_want;
+    if constexpr (Coder::kEnc) c.direct(prime, kBasePrimeBits);
+    else prime = c.direct(kBasePrimeBits);
+    if (prime) m.prime_residuals(prime);
   }
   int prev_class[3] = {0, 0, 0};
   for (uint32_t v = 0; v < vertex_count; ++v) {

@@ -12,20 +12,6 @@
 namespace strata {
 
 // Header bit 13 (kFlagPrimedResiduals): trains a residual model as if it had coded 64 residuals
-// +e_0, -e_1, +e_2, ..., -e_63 with e_i = (m * kPrimeQuantiles[i] + 128) >> 8: the 64
-// quantiles of an exponential law of mean m / 16 grid steps (m: sixteenths of a step).
-constexpr uint8_t kPrimeQuantiles[64] = {0,  0,  1,  1,  1,  1,  2,  2,  2,  3,  3,  3,  3,  4,  4,  4,
-                                         5,  5,  5,  6,  6,  7,  7,  7,  8,  8,  9,  9,  9,  10, 10, 11,
-                                         11, 12, 12, 13, 14, 14, 15, 15, 16, 17, 17, 18, 19, 20, 21, 22,
-                                         23, 24, 25, 26, 27, 29, 31, 32, 34, 37, 39, 42, 46, 52, 60, 78};
-template <class M>
-static inline void prime_exponential(M& model, uint32_t m) {
-  for (int i = 0; i < 64; ++i) {
-    const int32_t e = (int32_t)((m * kPrimeQuantiles[i] + 128) >> 8);
-    train_sint(model, (i & 1) ? -e : e);
-  }
-}
-
 // R: the model of the position residuals, SintModel, or ResidualModel where every residual of
 // the stream has |r| < 2^16 (LevelStateT below).
 template <class R>

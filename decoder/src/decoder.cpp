@@ -51,7 +51,7 @@ void to_public(const Header& h, strata_header* o) {
 constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
                                      kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter |
                                      kFlagCountContexts | kFlagPrimedResiduals | kFlagCompactContraction |
-                                     kFlagStarRecords
+                                     kFlagStarRecords | kFlagPrimedBase
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -400,7 +400,8 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     Dec gd;
     if (!open_section(S, gd, sec.geom, sec.geom_bytes)) return STRATA_E_CORRUPT;
     strata_status s =
-        geom_code(gd, Vb, l.tri, off, l.corner_next, h.position_bits, l.q, (h.flags & kFlagPlaneResiduals) != 0);
+        geom_code(gd, Vb, l.tri, off, l.corner_next, h.position_bits, l.q, (h.flags & kFlagPlaneResiduals) != 0, 0,
+                  (h.flags & kFlagPrimedBase) != 0);
     if (s == STRATA_OK && gd.failed()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
     if (S.al.count) {

@@ -31,7 +31,7 @@ int usage(FILE* f) {
                "                [--preserve-topology] [--base-triangles N] [--contraction-order quadric|paper]\n"
                "                [--contraction-placement vertex|centroid] [--inter-records compact|full]\n"
                "                [--count-contexts sides|previous] [--residual-priming on|off]\n"
-               "                [--contraction-records compact|ring|full] [--contraction-batch F]\n"
+               "                [--contraction-records compact|ring|full] [--base-priming on|off] [--contraction-batch F]\n"
                "                [--removal-order error|topology] [--error-quantile Q]\n"
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                [--level-growth G] [--split-rounds on|off]\n"
@@ -85,6 +85,7 @@ struct Args {
   bool full_inter = false;          // encode: --inter-records full (2.4's records)
   bool previous_counts = false;     // encode: --count-contexts previous (2.5's count contexts)
   bool unprimed = false;            // encode: --residual-priming off (2.6's residual models)
+  bool unprimed_base = false;       // encode: --base-priming off (2.8's base geometry)
   int contract_records = 0;         // encode: --contraction-records compact (0), ring (1: 2.8's), full (2: 2.7's)
   bool topology_removal = false;  // encode: --removal-order topology
   double error_quantile = strata::EncodeOptions{}.error_quantile;
@@ -173,6 +174,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--inter-records") a.full_inter = parse_choice(s, value(), {"compact", "full"}) == 1;
     else if (s == "--count-contexts") a.previous_counts = parse_choice(s, value(), {"sides", "previous"}) == 1;
     else if (s == "--residual-priming") a.unprimed = parse_choice(s, value(), {"on", "off"}) == 1;
+    else if (s == "--base-priming") a.unprimed_base = parse_choice(s, value(), {"on", "off"}) == 1;
     else if (s == "--contraction-records") a.contract_records = parse_choice(s, value(), {"compact", "ring", "full"});
     else if (s == "--contraction-order") a.paper_order = parse_choice(s, value(), {"quadric", "paper"}) == 1;
     else if (s == "--removal-order") a.topology_removal = parse_choice(s, value(), {"error", "topology"}) == 1;
@@ -331,6 +333,7 @@ int cmd_encode(const Args& a) {
   opt.primed_residuals = !a.unprimed;
   opt.compact_contraction = a.contract_records != 2;
   opt.star_records = a.contract_records == 0;
+  opt.primed_base = !a.unprimed_base;
   opt.contraction_batch = a.contraction_batch;
   if (a.topology_removal) opt.removal_order = strata::EncodeOptions::RemovalOrder::topology;
   opt.error_quantile = a.error_quantile;

@@ -160,7 +160,7 @@ struct BaseCoded {
 // plane: header bit 9 (the geometry section's plane bit) with -1 (try both, keep the smaller)
 // or 1 (plane residuals); 0: no bit 9.
 BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const std::vector<uint16_t>& q, int bits,
-                    EncodeStats& st, int plane) {
+                    EncodeStats& st, int plane, bool primed) {
   const uint32_t V = (uint32_t)L.old_of_new.size(), T = (uint32_t)(nt.size() / 3);
   // Classify every triangle: A-edge strip, B-edge strip or fan.
   MeshOracle o;
@@ -304,18 +304,27 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
   build_incidence(ctris.data(), T, V, off.data(), list.data());
   std::vector<uint16_t> qm = q;  // the coder's interface is the decoder's: it takes a mutable array
   std::vector<uint8_t> geom_b, geom;
-  for (int want = plane < 0 ? 0 : plane; want <= (plane < 0 ? 1 : plane); ++want) {
-    strata_status gs = STRATA_OK;
-    std::vector<uint8_t> bytes;
-    std::vector<uint8_t> g = run_coder(64 + 6 * (size_t)V, [&](ConnEncCoder& c) {
-      gs = geom_code(c, V, ctris.data(), off.data(), list.data(), bits, qm.data(), plane != 0, want);
-    }, &bytes);
-    if (gs != STRATA_OK) throw EncodeError(std::string("internal error: geometry coder: ") + strata_status_name(gs));
-    if (geom.empty() || g.size() < geom.size()) {
-      geom = std::move(g);
-      geom_b = std::move(bytes);
-    }
+  // Header bit 16 (primed): the scale the residual models start with, the smallest section's:
+  // none, or a mean of 2^(p - 1) grid steps for p around bits - 3 (a contracted base's 20 to
+  // 30 vertices: about an eighth of the grid); a large base tries fewer.
+  std::vector<uint32_t> primes{0};
+  if (primed) {
+    const int lo = V > 65536 ? bits - 3 : std::max(1, bits - 6), hi = V > 65536 ? bits - 3 : std::min(15, bits - 1);
+    for (int p = lo; p <= hi; ++p) primes.push_back((uint32_t)p);
   }
+  for (int want = plane < 0 ? 0 : plane; want <= (plane < 0 ? 1 : plane); ++want)
+    for (uint32_t prime : primes) {
+      strata_status gs = STRATA_OK;
+      std::vector<uint8_t> bytes;
+      std::vector<uint8_t> g = run_coder(64 + 6 * (size_t)V, [&](ConnEncCoder& c) {
+        gs = geom_code(c, V, ctris.data(), off.data(), list.data(), bits, qm.data(), plane != 0, want, primed, prime);
+      }, &bytes);
+      if (gs != STRATA_OK) throw EncodeError(std::string("internal error: geometry coder: ") + strata_status_name(gs));
+      if (geom.empty() || g.size() < geom.size()) {
+        geom = std::move(g);
+        geom_b = std::move(bytes);
+      }
+    }
 
   BaseCoded b;
   b.conn = std::move(conn);
@@ -742,7 +751,7 @@ struct ContractionCoded {
 bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const std::vector<uint16_t>& qb,
                       const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out,
                       ContractOrder contract_order, bool vertex_placement, int plane, bool primed,
-                      bool compact_contraction, bool star_records, double batch_fraction) {
+                      bool compact_contraction, bool star_records, double batch_fraction, bool primed_base) {
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
   ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order, vertex_placement, batch_fraction);
   if (cr.ops.empty()) return false;
@@ -768,7 +777,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
   for (uint32_t n = 0; n < Vc; ++n)
     for (int k = 0; k < 3; ++k) out.qc[3 * (size_t)n + k] = cr.q[3 * (size_t)b_of_c[Lc.old_of_new[n]] + k];
   EncodeStats scratch;
-  out.base = code_base(Lc, ntc, out.qc, bits, scratch, plane);
+  out.base = code_base(Lc, ntc, out.qc, bits, scratch, plane, primed_base);
   out.vc = Vc;
   out.tc = Tc;
   out.contour_count = Lc.contour_count;
@@ -1066,7 +1075,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   for (uint32_t b = 0; b < Vb; ++b)
     for (int k = 0; k < 3; ++k) qb[3 * (size_t)b + k] = qf[3 * (size_t)Lb.old_of_new[b] + k];
   const int plane = opt.plane_residuals < 0 ? -1 : opt.plane_residuals;  // header bit 9 unless 0
-  BaseCoded base = code_base(Lb, bt, qb, grid_bits, st, plane);
+  BaseCoded base = code_base(Lb, bt, qb, grid_bits, st, plane, opt.primed_base);
   st.preserving_base_vertices = Vb;
   st.preserving_base_triangles = Tb;
 
@@ -1080,7 +1089,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                                                : kContractQuadric,
                                            opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex,
                                            plane, opt.primed_residuals, opt.compact_contraction, opt.star_records,
-                                           opt.compact_contraction ? opt.contraction_batch : 0.0);
+                                           opt.compact_contraction ? opt.contraction_batch : 0.0, opt.primed_base);
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
   LevelMesh lm;
@@ -1378,6 +1387,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
         h.flags |= kFlagStarRecords;
         h.version_minor = 9;
       }
+    }
+    if (opt.primed_base) {  // the base geometry's prime field
+      h.flags |= kFlagPrimedBase;
+      h.version_minor = 9;
     }
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;
     if (unpacked > 0xFFFFFFFFu) throw EncodeError("a packet's byte form exceeds 4 GiB: too large for the zstd profile");

@@ -115,6 +115,10 @@ typedef struct strata_header {
  * (a pinched vertex, after a contraction that changed the topology). Only with
  * STRATA_FLAG_COMPACT_CONTRACTION. */
 #define STRATA_FLAG_STAR_RECORDS 32768u
+/* Primed base geometry (format 2.9, the encoder's default): the base geometry's residual models
+ * start primed, at a scale the section names, so a small base mesh (the contracted levels'
+ * 20 to 30 vertices) costs about a quarter less. */
+#define STRATA_FLAG_PRIMED_BASE 65536u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */

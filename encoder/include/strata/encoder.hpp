@@ -52,6 +52,10 @@ struct EncodeOptions {
   // or is made of several parts (format 2.9, STRATA_FLAG_STAR_RECORDS, the default). false
   // writes 2.8's records.
   bool star_records = true;
+  // Primed base geometry (format 2.9, STRATA_FLAG_PRIMED_BASE, the default): the base
+  // geometry's residual models start primed at the scale that codes it smallest. false writes
+  // 2.8's base geometry.
+  bool primed_base = true;
   // With compact_contraction: the contractions come in batches of at most this share of the
   // triangles left, whose stars share no vertex, so each batch's records go by survivor and
   // their gaps are short (0: the plain greedy order). On the corpus 0.01 costs the coarse
