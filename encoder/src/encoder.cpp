@@ -306,10 +306,12 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
   std::vector<uint8_t> geom_b, geom;
   // Header bit 16 (primed): the scale the residual models start with, the smallest section's:
   // none, or a mean of 2^(p - 1) grid steps for p around bits - 3 (a contracted base's 20 to
-  // 30 vertices: about an eighth of the grid); a large base tries fewer.
+  // 30 vertices: about an eighth of the grid). A base of more than 4,096 vertices (a
+  // single-rate stream) is coded once more only, at bits - 3: there the models learn fast
+  // and the priming gains a few bytes at most.
   std::vector<uint32_t> primes{0};
   if (primed) {
-    const int lo = V > 65536 ? bits - 3 : std::max(1, bits - 6), hi = V > 65536 ? bits - 3 : std::min(15, bits - 1);
+    const int lo = V > 4096 ? bits - 3 : std::max(1, bits - 6), hi = V > 4096 ? bits - 3 : std::min(15, bits - 1);
     for (int p = lo; p <= hi; ++p) primes.push_back((uint32_t)p);
   }
   for (int want = plane < 0 ? 0 : plane; want <= (plane < 0 ? 1 : plane); ++want)
