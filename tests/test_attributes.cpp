@@ -450,6 +450,43 @@ TEST_CASE("the distance predictor is format 2.2, streams without it stay 2.0", "
   CHECK(d1.h.version_minor == 0);
 }
 
+TEST_CASE("the affine predictor (format 2.9): uvs that are a linear map of the positions cost far less with it", "[attributes]") {
+  // uv = a linear map of the position (a planar projection, as box mapping gives inside a
+  // chart): the affine map of a known triangle across the star predicts it up to the surface's
+  // bend across the triangles; the neighbours' means miss by about an edge's worth.
+  for (int single = 0; single < 2; ++single) {
+    INFO((single ? "single-rate" : "progressive"));
+    strata::Mesh m = meshgen::sphere(40, 56);
+    m.uvs = {};
+    m.uvs.components = 2;
+    for (size_t i = 0; i < m.vertex_count(); ++i) {
+      const float* x = &m.positions[3 * i];
+      m.uvs.values.push_back(0.5f + 0.3f * x[0] + 0.1f * x[2]);
+      m.uvs.values.push_back(0.5f + 0.3f * x[1] - 0.1f * x[2]);
+    }
+    size_t bytes[3];
+    const int preds[3] = {4, 5, -1};  // distance, affine, auto
+    for (int i = 0; i < 3; ++i) {
+      strata::EncodeOptions o;
+      o.progressive = !single;
+      o.attribute_predictor = preds[i];
+      strata::EncodeStats st;
+      const std::vector<uint8_t> s = testutil::check_round_trip(m, o, &st);
+      bytes[i] = st.attribute_bytes;
+      const testutil::Decoded d = testutil::decode(s);
+      REQUIRE(d.status == STRATA_OK);
+      CHECK(d.h.version_minor == 9);
+    }
+    INFO("uv bytes: distance " << bytes[0] << ", affine " << bytes[1] << ", auto " << bytes[2]);
+    // Single-rate every triangle is small: about half the bytes. A progressive stream's coarse
+    // triangles are long, and the surface's bend between them is beyond the map of one plane:
+    // there the predictors come out about even, and the encoder takes the cheaper per level.
+    if (single) CHECK((double)bytes[1] < 0.6 * (double)bytes[0]);
+    else CHECK(bytes[1] <= bytes[0]);
+    CHECK(bytes[2] <= std::min(bytes[0], bytes[1]) + 8);
+  }
+}
+
 TEST_CASE("attributes are predicted: smooth attributes cost well below their raw bits", "[attributes]") {
   strata::Mesh m = meshgen::sphere(48, 64);
   meshgen::with_attributes(m);

@@ -23,7 +23,8 @@ enum AttrPredictor : uint32_t {
   kAttrPredNormal = 2,     // normals: the octahedral code of the star's geometric normal
   kAttrPredNormalNeg = 3,  // normals: the same, reversed (the winding is opposite to the normals)
   kAttrPredDistance = 4,   // the known neighbours weighted by 1 / squared distance (format 2.2)
-  kAttrPredCount = 5
+  kAttrPredAffine = 5,     // the affine map of the known triangles across the star, at v's position (format 2.9)
+  kAttrPredCount = 6
 };
 
 struct AttrChannel {
@@ -189,6 +190,63 @@ static inline uint64_t attr_distance_weight(const uint16_t* q, uint32_t v, uint3
   return ((uint64_t)1 << 36) / d2;
 }
 
+// floor(a / b), b > 0, in 64 bits.
+static inline int64_t floor_div64(int64_t a, int64_t b) {
+  int64_t q = a / b;
+  if (a % b != 0 && a < 0) --q;
+  return q;
+}
+
+// kAttrPredAffine: the value at v of the affine map that takes the positions of a, b and z to
+// their values (ua, ub, uz): with e1 = b - a, e2 = z - a, d = v - a (positions, all three
+// shifted right by the bits their largest component has beyond 14), d's projection on the
+// plane of e1 and e2 is alpha e1 + beta e2 (the normal equations, det = |e1|^2 |e2|^2 -
+// (e1.e2)^2), and the value is ua + alpha (ub - ua) + beta (uz - ua). alpha and beta in 16
+// fraction bits (the three terms shifted alike to at most 30 bits first), each clamped to
+// +-16. Integer arithmetic throughout (no product passes 2^61). Adds the n components of
+// the value, times 2^16 and clamped to the grid [0, maxv], into acc (so that no star makes the
+// sums pass 2^62); false for a degenerate triangle (det <= 0).
+static inline bool attr_affine(const uint16_t* q, uint32_t v, uint32_t a, uint32_t b, uint32_t z,
+                               const uint16_t* ua, const uint16_t* ub, const uint16_t* uz, uint32_t n,
+                               int32_t maxv, int64_t* acc) {
+  int64_t e1[3], e2[3], d[3];
+  uint64_t mx = 0;
+  for (int k = 0; k < 3; ++k) {
+    const int64_t pa = q[3 * (size_t)a + k];
+    e1[k] = (int64_t)q[3 * (size_t)b + k] - pa;
+    e2[k] = (int64_t)q[3 * (size_t)z + k] - pa;
+    d[k] = (int64_t)q[3 * (size_t)v + k] - pa;
+    mx |= abs64(e1[k]) | abs64(e2[k]) | abs64(d[k]);
+  }
+  const int sh = bit_length64(mx) > 14 ? bit_length64(mx) - 14 : 0;
+  for (int k = 0; k < 3; ++k) {
+    e1[k] = floor_shift(e1[k], sh);
+    e2[k] = floor_shift(e2[k], sh);
+    d[k] = floor_shift(d[k], sh);
+  }
+  const int64_t g11 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2], g22 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
+  const int64_t g12 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2];
+  const int64_t r1 = e1[0] * d[0] + e1[1] * d[1] + e1[2] * d[2], r2 = e2[0] * d[0] + e2[1] * d[1] + e2[2] * d[2];
+  int64_t det = g11 * g22 - g12 * g12, na = r1 * g22 - r2 * g12, nb = r2 * g11 - r1 * g12;
+  const int s2 = bit_length64(abs64(na) | abs64(nb) | abs64(det));
+  if (s2 > 30) {
+    det = floor_shift(det, s2 - 30);
+    na = floor_shift(na, s2 - 30);
+    nb = floor_shift(nb, s2 - 30);
+  }
+  if (det <= 0) return false;
+  constexpr int64_t kLim = (int64_t)1 << 20;
+  int64_t al = floor_div64(na * 65536, det), be = floor_div64(nb * 65536, det);
+  al = al < -kLim ? -kLim : al > kLim ? kLim : al;
+  be = be < -kLim ? -kLim : be > kLim ? kLim : be;
+  const int64_t hi = (int64_t)maxv * 65536;
+  for (uint32_t k = 0; k < n; ++k) {
+    const int64_t y = (int64_t)ua[k] * 65536 + al * ((int64_t)ub[k] - ua[k]) + be * ((int64_t)uz[k] - ua[k]);
+    acc[k] += y < 0 ? 0 : y > hi ? hi : y;
+  }
+  return true;
+}
+
 // The values of a stream without seams: one record per vertex, every corner uses it.
 struct VertexValues {
   uint16_t* val;
@@ -231,7 +289,7 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const Vals& W,
   const uint32_t* tri = s.tri;
   const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
   const uint32_t n = ch.comps, o = ch.offset;
-  int64_t sum[4] = {0, 0, 0, 0}, psum[4] = {0, 0, 0, 0};
+  int64_t sum[4] = {0, 0, 0, 0}, psum[4] = {0, 0, 0, 0};  // (psum: with kAttrPredAffine, the affine values times 2^16)
   uint64_t nx = 0, ny = 0, nz = 0;
   uint64_t wsum[4] = {0, 0, 0, 0}, wtot = 0;
   uint32_t cnt = 0, np = 0, star = 0;
@@ -273,7 +331,7 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const Vals& W,
       for (uint32_t k = 0; k < n; ++k) sum[k] += r[o + k];
       ++cnt;
     }
-    if (pred != kAttrPredPara || a >= v || b >= v) return;
+    if ((pred != kAttrPredPara && pred != kAttrPredAffine) || a >= v || b >= v) return;
     // Across edge (a, b): the known third vertex with the smallest index, in the triangle with
     // the smallest index (order-free: both sides number the triangles alike).
     uint32_t z = kNone, tz = kNone;
@@ -288,6 +346,10 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const Vals& W,
     const uint32_t* zv = tri + 3 * (size_t)tz;
     if (W.at(tri, tz, tri_corner(zv, a)) != wa || W.at(tri, tz, tri_corner(zv, b)) != wb) return;  // another chart
     const uint16_t *ra = W.rec(a, wa), *rb = W.rec(b, wb), *rz = W.rec(z, W.at(tri, tz, tri_corner(zv, z)));
+    if (pred == kAttrPredAffine) {
+      np += attr_affine(q, v, a, b, z, ra + o, rb + o, rz + o, n, maxv, psum) ? 1 : 0;
+      return;
+    }
     for (uint32_t k = 0; k < n; ++k) psum[k] += (int64_t)ra[o + k] + rb[o + k] - rz[o + k];
     ++np;
   });
@@ -300,6 +362,7 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const Vals& W,
   for (uint32_t k = 0; k < n; ++k) {
     int64_t y;
     if (pred == kAttrPredDistance && 2 * wtot != 0) y = (int64_t)((2 * wsum[k] + wtot) / (2 * wtot));
+    else if (np && pred == kAttrPredAffine) y = floor_div64(psum[k] + (int64_t)np * 32768, (int64_t)np * 65536);
     else if (np) y = floor_div(2 * psum[k] + np, 2 * (int64_t)np);
     else if (cnt) y = floor_div(2 * sum[k] + cnt, 2 * (int64_t)cnt);
     else if (x > 0) y = W.rec(v, 0)[o + k];
