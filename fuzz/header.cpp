@@ -125,10 +125,11 @@ bool reference_accepts(const uint8_t* d) {
   // with bit 0. Bit 11: compact inter-layer records (2.5), bit 12: count
   // contexts (2.6), bit 13: primed residuals (2.7), no fields, no rule. Bit 14: ring records
   // (2.8), only with bit 0. Bit 15: star records (2.9), only with bit 14. Bit 16: primed base
-  // geometry (2.9), no rule.
+  // geometry (2.9), no rule. Bit 17: wedge repeats (2.9), only with bit 6.
   if ((flags & (1024 | 16384)) && !(flags & 1)) return false;
   if ((flags & 32768) && !(flags & 16384)) return false;
-  if (flags > 131071 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
+  if ((flags & 131072) && !(flags & 64)) return false;
+  if (flags > 262143 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
   // Bit 8 (2.3): normals coded at the finest level; only with normals (bit 3), never with seams.
   if ((flags & 256) && (!(flags & 8) || (flags & 64))) return false;
   if ((flags & 128) && (RB < 8 || RB >= bits)) return false;
@@ -188,7 +189,7 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
 }
 
 void check_accepted(const strata_header& h) {
-  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 131071 && h.level_count >= 1 &&
+  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 262143 && h.level_count >= 1 &&
              h.packet_count == h.level_count + 1 +
                                    ((h.flags & STRATA_FLAG_CONTRACTION) && h.contraction_levels + 1 < h.level_count));
   FUZZ_CHECK(h.vertex_count >= 3 && h.vertex_count <= kMaxCount);

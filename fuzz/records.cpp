@@ -44,7 +44,8 @@
 //   the new vertices, preview (the predictor only, then attr_normal_previews over [0, last)) or
 //   all (values for [0, last)); both adjacencies must agree on every vertex's values.
 //   The same bytes once more as a section with seams (attr_code_wedges), over both adjacencies:
-//   wedge counts, corner wedges and every wedge's record must agree.
+//   wedge counts, corner wedges and every wedge's record must agree (with wedge repeats, header
+//   bit 17, when the kind byte's bit 1 is set).
 //
 // - contraction levels: after OK every triangle has distinct vertices, the corner lists are
 //   whole, a new vertex's parents are older vertices or kNone (a survivor that was isolated).
@@ -133,11 +134,13 @@ void fuzz_attributes(const DynMesh& m, uint8_t kb, const uint8_t* p, size_t n, u
   std::vector<uint16_t> xv_d((size_t)xcap * L.comps + 1, 0), xv_c((size_t)xcap * L.comps + 1, 0);
   std::vector<uint8_t> cw_d(3 * (size_t)m.tcap + 1, 0), cw_c(3 * (size_t)m.tcap + 1, 0);
   std::vector<uint16_t> v_d = val_dyn, v_c = val_csr;
-  const WedgeView Wd{v_d.data(), xv_d.data(), xo_d.data(), cw_d.data(), L.comps};
-  const WedgeView Wc{v_c.data(), xv_c.data(), xo_c.data(), cw_c.data(), L.comps};
   WedgeModels wmd, wmc;
   wmd.init();
   wmc.init();
+  // Header bit 17 (wedge repeats): the kind byte's bit 1.
+  const bool reps = (kb & 2) != 0;
+  const WedgeView Wd{v_d.data(), xv_d.data(), xo_d.data(), cw_d.data(), L.comps, reps ? &wmd.rep : nullptr};
+  const WedgeView Wc{v_c.data(), xv_c.data(), xo_c.data(), cw_c.data(), L.comps, reps ? &wmc.rep : nullptr};
   AttrModels m2d = md_dyn, m2c = md_csr;
   Bytes a2(p, n), b2(p, n);
   ConnDecCoder c2a, c2b;

@@ -430,6 +430,41 @@ TEST_CASE("attribute seams: per-corner uvs and normals (and per-vertex colors) s
   }
 }
 
+TEST_CASE("wedge repeats (format 2.9): the same levels, a uv seam across smooth normals costs less", "[attributes][seams]") {
+  // with_seams: a uv seam along a meridian, smooth normals above the equator (there a seam
+  // vertex's wedges share their normal) and flat ones below.
+  strata::Mesh m = meshgen::sphere(24, 32);
+  meshgen::with_seams(m);
+  for (bool preserve : {false, true}) {
+    INFO((preserve ? "--preserve-topology" : "with contraction"));
+    std::vector<uint8_t> s[2];
+    strata::EncodeStats st[2];
+    for (int on = 0; on < 2; ++on) {
+      strata::EncodeOptions o;
+      o.preserve_topology = preserve;
+      o.wedge_repeats = on != 0;
+      s[on] = testutil::check_round_trip(m, o, &st[on]);
+    }
+    REQUIRE(st[0].levels.size() == st[1].levels.size());
+    for (uint32_t k = 0; k < st[1].levels.size(); ++k) {
+      const testutil::Decoded a = testutil::decode(s[0], s[0].size(), k), b = testutil::decode(s[1], s[1].size(), k);
+      REQUIRE(a.status == STRATA_OK);
+      REQUIRE(b.status == STRATA_OK);
+      CHECK(a.indices == b.indices);
+      CHECK(a.normals == b.normals);
+      CHECK(a.uvs == b.uvs);
+      CHECK(a.colors == b.colors);
+      CHECK(a.sources == b.sources);
+    }
+    const testutil::Decoded d0 = testutil::decode(s[0]), d1 = testutil::decode(s[1]);
+    CHECK(!(d0.h.flags & STRATA_FLAG_WEDGE_REPEATS));
+    CHECK((d1.h.flags & STRATA_FLAG_WEDGE_REPEATS));
+    CHECK(d1.h.version_minor == 9);
+    INFO("attribute bytes " << st[0].attribute_bytes << " -> " << st[1].attribute_bytes);
+    CHECK((double)st[1].attribute_bytes < 0.95 * (double)st[0].attribute_bytes);
+  }
+}
+
 TEST_CASE("the distance predictor is format 2.2, streams without it stay 2.0", "[attributes]") {
   strata::Mesh m = meshgen::sphere(24, 32);
   meshgen::with_attributes(m);

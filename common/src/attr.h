@@ -247,6 +247,13 @@ static inline bool attr_affine(const uint16_t* q, uint32_t v, uint32_t a, uint32
   return true;
 }
 
+// Header bit 17 (kFlagWedgeRepeats): whether a channel of an extra wedge repeats the value of
+// one of its vertex's earlier wedges, by channel kind, and which (when there are two or more).
+struct WedgeRepeatModels {
+  Prob rep[kAttrKinds];
+  UintModelN<9> which;  // below 255 (kMaxWedgesPerVertex)
+};
+
 // The values of a stream without seams: one record per vertex, every corner uses it.
 struct VertexValues {
   uint16_t* val;
@@ -254,16 +261,18 @@ struct VertexValues {
   uint16_t* rec(uint32_t v, uint32_t) const { return val + (size_t)v * S; }
   uint32_t wedges(uint32_t) const { return 1; }
   uint32_t at(const uint32_t*, uint32_t, uint32_t) const { return 0; }
+  static constexpr WedgeRepeatModels* repeats = nullptr;
 };
 
 // The values of a stream with seams (attr_code_wedges): wedge 0 of every vertex in val, the
-// others in xval.
+// others in xval. repeats: header bit 17's models, else null.
 struct WedgeView {
   uint16_t* val;   // wedge 0 of every vertex (stride S)
   uint16_t* xval;  // the extra wedges
   uint32_t* xoff;  // V + 1
   uint8_t* cw;     // 3T
   uint32_t S;      // components per record
+  WedgeRepeatModels* repeats;
   uint16_t* rec(uint32_t v, uint32_t x) const {
     return x == 0 ? val + (size_t)v * S : xval + (size_t)(xoff[v] + x - 1) * S;
   }
@@ -439,6 +448,28 @@ strata_status attr_code_values_k(Coder& c, const Star& s, const uint16_t* q, con
       --*budget;
       const uint32_t v = K.v;
       for (uint32_t x = 0; x < W.wedges(v); ++x) {
+        if (x > 0 && W.repeats) {
+          // Header bit 17: the channel of this wedge may repeat an earlier wedge's (the first
+          // such wedge, by the encoder), which is then copied; no residual.
+          uint32_t y = kNone;
+          if constexpr (Coder::kEnc) {
+            const uint16_t* mine = W.rec(v, x) + ch.offset;
+            for (uint32_t j = 0; j < x && y == kNone; ++j) {
+              const uint16_t* theirs = W.rec(v, j) + ch.offset;
+              uint32_t k = 0;
+              while (k < ch.comps && theirs[k] == mine[k]) ++k;
+              if (k == ch.comps) y = j;
+            }
+          }
+          int r = y != kNone;
+          c.b(W.repeats->rep[ch.kind], r);
+          if (r) {
+            uint32_t yy = Coder::kEnc ? y : 0;
+            if (x > 1 && (!c.u(W.repeats->which, yy) || yy >= x)) return STRATA_E_CORRUPT;
+            if (!Coder::kEnc) STRATA_MEMCPY(W.rec(v, x) + ch.offset, W.rec(v, yy) + ch.offset, 2 * ch.comps);
+            continue;
+          }
+        }
         int32_t pr[4];
         attr_predict(s, q, W, ch, p, v, x, pr, work);
         if (*work > work_limit) return STRATA_E_LIMIT;
@@ -530,6 +561,7 @@ struct WedgeModels {
   Prob same[3];     // the corner uses the predicted wedge; [one neighbour, two that agree, two that differ]
   Prob other;       // two neighbours differ and the first is wrong: the second
   UintModel index;  // else its rank among the wedges not ruled out
+  WedgeRepeatModels rep;  // header bit 17
   void init() { prob_fill(*this); }
 };
 

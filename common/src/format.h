@@ -90,6 +90,10 @@ constexpr uint32_t kFlagStarRecords = 32768;
 // 2.9: the base geometry section says (after its plane bit) with what scale its residual
 // models start primed (geom.h, GeomModels::prime_residuals).
 constexpr uint32_t kFlagPrimedBase = 65536;
+// 2.9: with seams (kFlagWedges), a channel of an extra wedge may repeat the value of one of its
+// vertex's earlier wedges (a uv seam across a smooth normal), coded as a bit (attr.h,
+// WedgeRepeatModels). Only with kFlagWedges.
+constexpr uint32_t kFlagWedgeRepeats = 131072;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

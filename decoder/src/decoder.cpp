@@ -51,7 +51,7 @@ void to_public(const Header& h, strata_header* o) {
 constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
                                      kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter |
                                      kFlagCountContexts | kFlagPrimedResiduals | kFlagCompactContraction |
-                                     kFlagStarRecords | kFlagPrimedBase
+                                     kFlagStarRecords | kFlagPrimedBase | kFlagWedgeRepeats
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -417,7 +417,8 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       if (l.xoff) {
         l.xoff[0] = 0;
         l.wmodels->init();
-        const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps};
+        const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps,
+                          (h.flags & kFlagWedgeRepeats) ? &l.wmodels->rep : nullptr};
         s = attr_code_wedges(ad, star, Tb, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V, 0, Vb, preds,
                              &work, attr_work_limit(V, T));
       } else {
@@ -526,7 +527,8 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     if (S.phase == kPhaseAttributes) {  // the attributes of the vertices the level added, over its corner lists
       const DynStar star{l.tri, &m};
       if (l.xoff) {  // (seams: in one call)
-        const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps};
+        const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps,
+                          (h.flags & kFlagWedgeRepeats) ? &l.wmodels->rep : nullptr};
         s = attr_code_wedges(ad, star, m.tcount, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V,
                              S.prev_vcount, m.vcount, S.preds, &S.awork, attr_work_limit(V, T));
       } else {

@@ -185,6 +185,7 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
   }
   if (extras) {
     a.flags |= kFlagWedges;
+    if (opt.wedge_repeats) a.flags |= kFlagWedgeRepeats;  // header bit 17
     a.xoff.assign(V + 1, 0);
     for (size_t v = 0; v < V; ++v) {
       a.xoff[v + 1] = a.xoff[v] + (uint32_t)(extra[v].size() / S);
@@ -362,7 +363,8 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       if (!seams)
         return attr_code(c, star, q.data(), lay, am, const_cast<uint16_t*>(a.val.data()), prev, nv, pp, work, work_limit, mode);
       const WedgeView W{const_cast<uint16_t*>(a.val.data()), const_cast<uint16_t*>(a.xval.data()),
-                        const_cast<uint32_t*>(a.xoff.data()), cw.data(), a.L.comps};
+                        const_cast<uint32_t*>(a.xoff.data()), cw.data(), a.L.comps,
+                        (a.flags & kFlagWedgeRepeats) ? &wmod.rep : nullptr};
       return attr_code_wedges(c, star, nt, q.data(), lay, am, wmod, W, a.xoff[V], prev, nv, pp, work, work_limit);
     };
     // Per channel, the predictor that codes this level's vertices in the fewest bits.

@@ -119,6 +119,10 @@ typedef struct strata_header {
  * start primed, at a scale the section names, so a small base mesh (the contracted levels'
  * 20 to 30 vertices) costs about a quarter less. */
 #define STRATA_FLAG_PRIMED_BASE 65536u
+/* Wedge repeats (format 2.9, the encoder's default with seams): a channel of a vertex's extra
+ * wedge may repeat one of its earlier wedges' values (a uv seam across a smooth normal costs a
+ * bit). Only with STRATA_FLAG_WEDGES. */
+#define STRATA_FLAG_WEDGE_REPEATS 131072u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */

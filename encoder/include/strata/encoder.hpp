@@ -56,6 +56,10 @@ struct EncodeOptions {
   // geometry's residual models start primed at the scale that codes it smallest. false writes
   // 2.8's base geometry.
   bool primed_base = true;
+  // Wedge repeats (format 2.9, STRATA_FLAG_WEDGE_REPEATS, the default): with attribute seams,
+  // a channel of a vertex's extra wedge that repeats an earlier wedge's value costs one bit.
+  // false writes 2.8's wedge values.
+  bool wedge_repeats = true;
   // With compact_contraction: the contractions come in batches of at most this share of the
   // triangles left, whose stars share no vertex, so each batch's records go by survivor and
   // their gaps are short (0: the plain greedy order). On the corpus 0.01 costs the coarse
