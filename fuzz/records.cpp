@@ -36,8 +36,8 @@
 //
 // - attr.h: after every segment that returns OK, its g bytes also go to attr_code as the
 //   attribute section of the vertices the segment added (colors RGBA, normals, uvs, bits from
-//   the segment's kind byte), decoded twice: over the level mesh's corner lists (DynStar) and
-//   over incidence lists built from its triangles (CsrStar). Both must give the same status
+//   the segment's kind byte), decoded twice: over the level mesh's corner lists (dyn_star) and
+//   over incidence lists built from its triangles (csr_star). Both must give the same status
 //   and the same values (the predictors may not depend on list order: the encoder predicts
 //   over incidence lists, the decoder over corner lists); after OK every value is on its grid.
 //   The kind byte also picks the normal channel's mode (STRATA_FLAG_NORMALS_LAST): coded for
@@ -89,8 +89,8 @@ void fuzz_attributes(const DynMesh& m, uint8_t kb, const uint8_t* p, size_t n, u
   for (int k = 0; k < 2; ++k) L.ch[2].min[k] = 0.0f, L.ch[2].step[k] = 1.0f;
   std::vector<uint32_t> off((size_t)m.vcount + 1), list(3 * (size_t)m.tcount);
   build_incidence(m.tri, m.tcount, m.vcount, off.data(), list.data());
-  const CsrStar csr{m.tri, off.data(), list.data()};
-  const DynStar dyn{m.tri, &m};
+  const AttrStar csr = csr_star(m.tri, off.data(), list.data());
+  const AttrStar dyn = dyn_star(m.tri, &m);
   Bytes a(p, n), b(p, n);
   ConnDecCoder ca, cb;
   ca.rc.init(a.p, a.n);

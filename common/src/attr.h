@@ -159,25 +159,28 @@ static inline void attr_oct_dequantize(const uint16_t* q, uint32_t bits, float o
   attr_normalize3(out, up);  // the L1 norm is 1: never the zero vector
 }
 
-// Adjacency over incidence lists (the base mesh, and the encoder's exported levels).
-struct CsrStar {
+// The adjacency the attribute code walks: incidence lists (off, list: the base mesh, and the
+// encoder's exported levels; csr_star) or a level mesh's corner lists (m; dyn_star). One type
+// for both, so that each attribute function is compiled once (the two give the triangles
+// around a vertex in different orders; the predictors depend on the sets only).
+struct AttrStar {
   const uint32_t* tri;
   const uint32_t* off;
   const uint32_t* list;
+  const DynMesh* m;  // not null: its corner lists
   template <class F>
   void each(uint32_t v, F f) const {
-    for (uint32_t i = off[v]; i < off[v + 1]; ++i) f(list[i]);
+    if (m) {
+      for (uint32_t c = m->vfirst[v]; c != kNone; c = m->corner_next[c]) f(c / 3);
+    } else {
+      for (uint32_t i = off[v]; i < off[v + 1]; ++i) f(list[i]);
+    }
   }
 };
-// Adjacency over a level mesh's corner lists.
-struct DynStar {
-  const uint32_t* tri;
-  const DynMesh* m;
-  template <class F>
-  void each(uint32_t v, F f) const {
-    for (uint32_t c = m->vfirst[v]; c != kNone; c = m->corner_next[c]) f(c / 3);
-  }
-};
+static inline AttrStar csr_star(const uint32_t* tri, const uint32_t* off, const uint32_t* list) {
+  return AttrStar{tri, off, list, nullptr};
+}
+static inline AttrStar dyn_star(const uint32_t* tri, const DynMesh* m) { return AttrStar{tri, nullptr, nullptr, m}; }
 
 // The weight of neighbour a in the distance predictor: 2^36 / (1 + its squared grid distance
 // to v), in integers (every build agrees).

@@ -411,7 +411,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       l.amodels->init();
       Dec ad;
       if (!open_section(S, ad, sec.attr + db, sec.attr_bytes - db)) return STRATA_E_CORRUPT;
-      const CsrStar star{l.tri, off, l.corner_next};
+      const AttrStar star = csr_star(l.tri, off, l.corner_next);
       uint32_t preds[kAttrKinds];
       uint64_t work = 0;
       if (l.xoff) {
@@ -525,7 +525,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       }
     }
     if (S.phase == kPhaseAttributes) {  // the attributes of the vertices the level added, over its corner lists
-      const DynStar star{l.tri, &m};
+      const AttrStar star = dyn_star(l.tri, &m);
       if (l.xoff) {  // (seams: in one call)
         const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps,
                           (h.flags & kFlagWedgeRepeats) ? &l.wmodels->rep : nullptr};
@@ -542,7 +542,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       S.phase = S.nmode == kNormalsPreview ? kPhasePreviews : kPhaseStart;
     }
     if (S.phase == kPhasePreviews) {  // the coarse level's own normals, a budget unit per vertex
-      const DynStar star{l.tri, &m};
+      const AttrStar star = dyn_star(l.tri, &m);
       while (S.preview_at < m.vcount) {
         if (*budget == 0) return kSuspended;
         const uint64_t n = *budget < (uint64_t)(m.vcount - S.preview_at) ? *budget : (uint64_t)(m.vcount - S.preview_at);

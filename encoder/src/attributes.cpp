@@ -349,7 +349,7 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
     if (strata_decoder_export(d, &view, q.data()) != STRATA_OK) throw EncodeError("internal error: attributes: export");
     const uint32_t nv = view.vertex_count, nt = view.triangle_count;
     build_incidence(idx.data(), nt, nv, off.data(), list.data());
-    const CsrStar star{idx.data(), off.data(), list.data()};
+    const AttrStar star = csr_star(idx.data(), off.data(), list.data());
     if (seams) chooser->choose(idx.data(), nt, level, cw);
     // kFlagNormalsLast: the levels before the last code only the normals' orientation, the last
     // one every vertex's normal.
