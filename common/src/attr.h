@@ -1,8 +1,8 @@
 // Vertex attributes: colors, normals (octahedral) and texture coordinates, quantized to
 // integer grids and coded per level for the vertices that level adds, each predicted from
 // the level's mesh (vertices with a smaller index are known, positions of the whole level
-// are known). Written once as a template over the coder and over the mesh's adjacency: the
-// decoder walks the base mesh's incidence lists (geom.h) or the level mesh's corner lists
+// are known). Written once as a template over the coder, over one adjacency type (AttrStar):
+// the decoder walks the base mesh's incidence lists (geom.h) or the level mesh's corner lists
 // (dynmesh.h); the encoder builds incidence lists from each exported level. The predictors
 // depend on the sets of triangles only, never on the order of a list, so the two agree.
 #pragma once
