@@ -104,7 +104,7 @@ struct NullContractOracle {
   bool ring(uint32_t, const ContractRing&, uint32_t*, uint8_t*, uint32_t*, uint32_t*, uint32_t*, uint32_t*) {
     return false;
   }
-  void expanded(uint32_t, uint32_t, uint32_t) {}  // record i: s, first new index
+  void expanded(uint32_t, uint32_t, uint32_t) {}  // record i: s, the index of its first added vertex
 };
 
 // The most triangles around a contraction's survivor (and its partners) a stream may hold.
@@ -241,7 +241,7 @@ static inline void contract_ring_move(DynMesh& m, uint32_t s, const ContractRing
                                       uint32_t v2) {
   uint32_t* const next = m.corner_next;
   const uint32_t o = r.part_first[cut], d = r.part_slots[cut], l = l1 + l2;
-  auto dest = [&](uint32_t g) -> uint32_t {  // slot g's new vertex: 0 s, 1 v1, 2 v2
+  auto dest = [&](uint32_t g) -> uint32_t {  // where slot g goes: 0 s, 1 v1, 2 v2
     if (g >= o && g < o + d) {
       const uint32_t k = g - o, off = k >= ka ? k - ka : k + d - ka;
       return off < l1 ? 1 : off < l ? 2 : 0;
