@@ -210,18 +210,18 @@ TEST_CASE("random corruptions with checksums on never pass a corrupted packet", 
   int coarser = 0;
   for (int iter = 0; iter < 2000; ++iter) {
     std::vector<uint8_t> f = s.bytes;
-    size_t first = f.size();
     const int changes = 1 + (int)(rng() % 6);
     for (int k = 0; k < changes; ++k) {
       const size_t i = rng() % f.size();
-      const uint8_t old = f[i];
       switch (rng() % 3) {
         case 0: f[i] ^= (uint8_t)(1u << (rng() % 8)); break;
         case 1: f[i] = (uint8_t)rng(); break;
         default: f[i] = (uint8_t)(f[i] + 1); break;
       }
-      if (f[i] != old) first = std::min(first, i);
     }
+    // The first byte that differs in the end (a later change may put an earlier one back).
+    size_t first = 0;
+    while (first < f.size() && f[first] == s.bytes[first]) ++first;
     if (first == f.size()) continue;  // nothing changed
     INFO("iteration " << iter << ", first changed byte " << first);
     const uint32_t bad = level_of_offset(s, first);
