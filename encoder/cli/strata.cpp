@@ -32,6 +32,7 @@ int usage(FILE* f) {
                "                [--contraction-placement vertex|centroid] [--inter-records compact|full]\n"
                "                [--count-contexts sides|previous] [--residual-priming on|off]\n"
                "                [--contraction-records compact|ring|full] [--base-priming on|off] [--contraction-batch F]\n"
+               "                [--wedge-repeats on|off]\n"
                "                [--removal-order error|topology] [--error-quantile Q]\n"
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                [--level-growth G] [--split-rounds on|off]\n"
@@ -86,6 +87,7 @@ struct Args {
   bool previous_counts = false;     // encode: --count-contexts previous (2.5's count contexts)
   bool unprimed = false;            // encode: --residual-priming off (2.6's residual models)
   bool unprimed_base = false;       // encode: --base-priming off (2.8's base geometry)
+  bool no_wedge_repeats = false;    // encode: --wedge-repeats off (2.8's wedge values)
   int contract_records = 0;         // encode: --contraction-records compact (0), ring (1: 2.8's), full (2: 2.7's)
   bool topology_removal = false;  // encode: --removal-order topology
   double error_quantile = strata::EncodeOptions{}.error_quantile;
@@ -175,6 +177,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--count-contexts") a.previous_counts = parse_choice(s, value(), {"sides", "previous"}) == 1;
     else if (s == "--residual-priming") a.unprimed = parse_choice(s, value(), {"on", "off"}) == 1;
     else if (s == "--base-priming") a.unprimed_base = parse_choice(s, value(), {"on", "off"}) == 1;
+    else if (s == "--wedge-repeats") a.no_wedge_repeats = parse_choice(s, value(), {"on", "off"}) == 1;
     else if (s == "--contraction-records") a.contract_records = parse_choice(s, value(), {"compact", "ring", "full"});
     else if (s == "--contraction-order") a.paper_order = parse_choice(s, value(), {"quadric", "paper"}) == 1;
     else if (s == "--removal-order") a.topology_removal = parse_choice(s, value(), {"error", "topology"}) == 1;
@@ -334,6 +337,7 @@ int cmd_encode(const Args& a) {
   opt.compact_contraction = a.contract_records != 2;
   opt.star_records = a.contract_records == 0;
   opt.primed_base = !a.unprimed_base;
+  opt.wedge_repeats = !a.no_wedge_repeats;
   opt.contraction_batch = a.contraction_batch;
   if (a.topology_removal) opt.removal_order = strata::EncodeOptions::RemovalOrder::topology;
   opt.error_quantile = a.error_quantile;
