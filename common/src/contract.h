@@ -115,8 +115,8 @@ static inline int bit_length(uint32_t n) { return n <= 1 ? 0 : 32 - __builtin_cl
 // Ring records (header bit 14) name a survivor star of at most this many triangles.
 constexpr uint32_t kMaxRing = 64;
 
-// The coarse star of s as one cycle, for a ring record (header bit 14): tris[k] is the
-// triangle (s, verts[k], verts[k + 1 mod d]) as wound, every triangle around s once, the
+// The coarse star of s as one cycle, for a ring record (header bit 14): slot k holds the
+// triangle (s, verts[k], verts[k + 1 mod d]) as wound (cyc[k] / 3), every triangle around s once, the
 // verts distinct and none of them s, 3 <= d <= kMaxRing; the walk starts at s's first
 // corner. Any other star (more triangles, a boundary, an edge of s with more than two
 // triangles or two wound alike, s twice in a triangle) is none.
@@ -137,9 +137,14 @@ struct ContractRing {
   uint32_t d, n;  // slots and triangles, all parts
   uint32_t parts;
   uint32_t part_first[kMaxStarParts], part_slots[kMaxStarParts];  // a part's slots: [first, first + slots)
-  uint32_t tris[kMaxRing], verts[kMaxRing];
+  uint32_t verts[kMaxRing];
   uint32_t corner[kMaxRing], cyc[kMaxRing];  // s's corners in list order; each slot's corner (kNone: empty)
   uint8_t at[kMaxRing];                      // list index -> slot
+  uint32_t part_of(uint32_t g) const {       // the part of slot g
+    uint32_t p = 0;
+    while (p + 1 < parts && part_first[p + 1] <= g) ++p;
+    return p;
+  }
 };
 static inline uint32_t contract_ring(DynMesh& m, uint32_t s, ContractRing* r, bool parts = false) {
   uint32_t a_of[kMaxRing], b_of[kMaxRing], d = 0;
@@ -163,7 +168,6 @@ static inline uint32_t contract_ring(DynMesh& m, uint32_t s, ContractRing* r, bo
   uint32_t cur = 0, k = 0;
   for (; k < d; ++k) {
     r->cyc[k] = r->corner[cur];
-    r->tris[k] = r->corner[cur] / 3;
     r->verts[k] = a_of[cur];
     r->at[cur] = (uint8_t)k;
     const uint32_t b = b_of[cur];
@@ -200,7 +204,6 @@ static inline uint32_t contract_ring(DynMesh& m, uint32_t s, ContractRing* r, bo
         if (slot == kMaxRing) return kStarNone;
         seen |= 1ull << cur;
         r->cyc[slot] = r->corner[cur];
-        r->tris[slot] = r->corner[cur] / 3;
         r->verts[slot] = a_of[cur];
         r->at[cur] = (uint8_t)slot;
         ++slot;
@@ -209,7 +212,7 @@ static inline uint32_t contract_ring(DynMesh& m, uint32_t s, ContractRing* r, bo
         while (nxt < d && a_of[nxt] != b) ++nxt;
         if (pass == 0 && nxt == d) {  // the fan's end: its empty slot
           if (slot == kMaxRing) return kStarNone;
-          r->cyc[slot] = r->tris[slot] = kNone;
+          r->cyc[slot] = kNone;
           r->verts[slot] = b;
           ++slot;
           break;
@@ -246,9 +249,7 @@ static inline void contract_ring_move(DynMesh& m, uint32_t s, const ContractRing
       const uint32_t k = g - o, off = k >= ka ? k - ka : k + d - ka;
       return off < l1 ? 1 : off < l ? 2 : 0;
     }
-    uint32_t p = 0;
-    while (p + 1 < r.parts && r.part_first[p + 1] <= g) ++p;
-    return to[p];
+    return to[r.part_of(g)];
   };
   uint32_t* link = &m.vfirst[s];
   for (uint32_t e = 0; e < extra; ++e) link = &next[*link];

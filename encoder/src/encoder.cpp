@@ -592,11 +592,6 @@ struct ContractOracle {
     star_offers += general;
     if (op.s_isolated || op.hole || !op.t3_orient.empty() || !op.iso.empty() || op.t1.size() != R.n) return false;
     if (op.t2.size() != 3 && op.t2.size() != 2) return false;
-    auto part_of = [&](uint32_t g) {
-      uint32_t p = 0;
-      while (p + 1 < R.parts && R.part_first[p + 1] <= g) ++p;
-      return p;
-    };
     uint32_t g_of[3] = {kNone, kNone, kNone}, P = kNone;
     for (const ContractOp::TypeII& t2 : op.t2) {
       if (!t2.rev || g_of[t2.edge] != kNone) return false;
@@ -608,7 +603,7 @@ struct ContractOracle {
           ++hits;
         }
       if (hits != 1) return false;
-      const uint32_t p = part_of(g_of[t2.edge]);
+      const uint32_t p = R.part_of(g_of[t2.edge]);
       if (P != kNone && p != P) return false;
       P = p;
     }
