@@ -193,13 +193,6 @@ static inline uint64_t attr_distance_weight(const uint16_t* q, uint32_t v, uint3
   return ((uint64_t)1 << 36) / d2;
 }
 
-// floor(a / b), b > 0, in 64 bits.
-static inline int64_t floor_div64(int64_t a, int64_t b) {
-  int64_t q = a / b;
-  if (a % b != 0 && a < 0) --q;
-  return q;
-}
-
 // kAttrPredAffine: the value at v of the affine map that takes the positions of a, b and z to
 // their values (ua, ub, uz): with e1 = b - a, e2 = z - a, d = v - a (positions, all three
 // shifted right by the bits their largest component has beyond 14), d's projection on the

@@ -22,11 +22,12 @@ static inline void build_incidence(const uint32_t* tris, uint32_t tri_count, uin
   off[0] = 0;
 }
 
-static inline int32_t floor_div(int64_t a, int64_t b) {
+static inline int64_t floor_div64(int64_t a, int64_t b) {
   int64_t q = a / b;
   if ((a % b != 0) && ((a < 0) != (b < 0))) --q;
-  return (int32_t)q;
+  return q;
 }
+static inline int32_t floor_div(int64_t a, int64_t b) { return (int32_t)floor_div64(a, b); }
 
 static inline int bit_length64(uint64_t x) { return x ? 64 - __builtin_clzll(x) : 0; }
 static inline uint64_t abs64(int64_t x) { return x < 0 ? 0 - (uint64_t)x : (uint64_t)x; }
