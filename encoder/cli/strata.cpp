@@ -375,7 +375,7 @@ int cmd_encode(const Args& a) {
   if (st.contractions) {
     // The paper's estimate for a contraction's connectivity: log2 of the vertex count (the
     // survivor's index) plus a few bits per incident triangle.
-    std::printf("  contraction phase: %zu contractions (%zu of holes; %zu keep the topology; %zu ring records, %zu of them over a fan) in %zu "
+    std::printf("  contraction phase: %zu contractions (%zu of holes; %zu keep the topology; %zu ring records, %zu of them star records) in %zu "
                 "levels (from %zu triangles to %zu; the input's topology from level %zu, %zu triangles): connectivity "
                 "%.1f bits and geometry %.1f bits per contraction (the paper's estimate: %.1f), layering packet %zu "
                 "bytes\n",
