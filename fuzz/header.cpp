@@ -115,8 +115,8 @@ bool reference_accepts(const uint8_t* d) {
   const uint64_t W = (flags & 64) ? f.leb(32) : 0;
   // 2.2: with flag bit 7 (separate bit budgets), refine_bits: 8 .. position_bits - 1.
   const unsigned RB = (flags & 128) ? f.byte() : bits;
-  // The fields end at the CRC (2.0 to 2.9); a later minor version may append fields.
-  if (f.bad || (minor <= 9 && f.n != f.end)) return false;
+  // The fields end at the CRC (2.0 to 2.10); a later minor version may append fields.
+  if (f.bad || (minor <= 10 && f.n != f.end)) return false;
   // Flag bit 0: a contracted base, with base_contour_count and contraction_levels.
   // Bits 1..4: colors, their alpha (only with colors), normals, uvs. Bit 5: the zstd profile,
   // which a decoder built without zstd refuses (E_UNSUPPORTED).
@@ -129,9 +129,11 @@ bool reference_accepts(const uint8_t* d) {
   if ((flags & (1024 | 16384)) && !(flags & 1)) return false;
   if ((flags & 32768) && !(flags & 16384)) return false;
   if ((flags & 131072) && !(flags & 64)) return false;
-  if (flags > 262143 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
-  // Bit 8 (2.3): normals coded at the finest level; only with normals (bit 3), never with seams.
-  if ((flags & 256) && (!(flags & 8) || (flags & 64))) return false;
+  if (flags > 524287 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
+  // Bit 8 (2.3): normals coded at the finest level; only with normals (bit 3). With seams (bit
+  // 6) only with bit 18 (2.10), which is set exactly when bits 6 and 8 are.
+  if ((flags & 256) && !(flags & 8)) return false;
+  if (((flags & (64 | 256)) == (64 | 256)) != ((flags & 262144) != 0)) return false;
   if ((flags & 128) && (RB < 8 || RB >= bits)) return false;
   // Bit 6: wedges hold attributes; at least one per vertex, each used by a corner (W <= 3T).
   if ((flags & 64) && (!(flags & 30) || W < V || W > 3 * T)) return false;
@@ -189,7 +191,7 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
 }
 
 void check_accepted(const strata_header& h) {
-  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 262143 && h.level_count >= 1 &&
+  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 524287 && h.level_count >= 1 &&
              h.packet_count == h.level_count + 1 +
                                    ((h.flags & STRATA_FLAG_CONTRACTION) && h.contraction_levels + 1 < h.level_count));
   FUZZ_CHECK(h.vertex_count >= 3 && h.vertex_count <= kMaxCount);

@@ -106,7 +106,7 @@ void fuzz_attributes(const DynMesh& m, uint8_t kb, const uint8_t* p, size_t n, u
   FUZZ_CHECK(wa <= limit + 64ull * (m.vcap + m.tcap) + 4096);
   if (sa != STRATA_OK) return;
   if (nmode == kNormalsPreview) {
-    FUZZ_CHECK(pa[1] == pb[1] && (pa[1] == kAttrPredNormal || pa[1] == kAttrPredNormalNeg));
+    FUZZ_CHECK(pa[1] == pb[1] && attr_pred_geometric(pa[1]));
     uint64_t pwa = 0, pwb = 0;
     attr_normal_previews(dyn, m.q, L, val_dyn.data(), last, pa[1], &pwa);
     attr_normal_previews(csr, m.q, L, val_csr.data(), last, pb[1], &pwb);

@@ -14,6 +14,7 @@ namespace testutil {
 // (`older`) has everything else it uses: 2.9 with star records, a primed base or wedge repeats, 2.8 with ring records, 2.7 with primed residuals, 2.6 with count contexts,
 // 2.5 with compact inter-layer records, 2.4 with plane residuals or vertex placement.
 inline uint32_t minor_for(uint32_t flags, uint32_t older) {
+  if (flags & STRATA_FLAG_SEAM_NORMALS) return 10;
   if (flags & (STRATA_FLAG_STAR_RECORDS | STRATA_FLAG_PRIMED_BASE | STRATA_FLAG_WEDGE_REPEATS)) return 9;
   if (flags & STRATA_FLAG_COMPACT_CONTRACTION) return 8;
   if (flags & STRATA_FLAG_PRIMED_RESIDUALS) return 7;

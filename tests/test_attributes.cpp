@@ -334,10 +334,16 @@ bool close(const std::array<float, 5>& a, const float* uv, const float* n) {
 TEST_CASE("attribute seams: per-corner uvs and normals (and per-vertex colors) stay sharp and uncracked on every level", "[attributes][seams]") {
   strata::Mesh m = meshgen::sphere(16, 24);
   meshgen::with_seams(m);
-  for (bool preserve : {false, true}) {
-    INFO((preserve ? "--preserve-topology" : "with contraction"));
+  for (int mode = 0; mode < 4; ++mode) {
+    const bool preserve = (mode & 1) != 0;
+    // Coded: every level codes the input's normals (2.2). Else (the default, format 2.10) the
+    // levels before the last show their own surface's normals, one per vertex for all its
+    // wedges, and the last codes every wedge's.
+    const bool coded = mode < 2;
+    INFO((preserve ? "--preserve-topology" : "with contraction") << (coded ? ", coarse normals coded" : ""));
     strata::EncodeOptions opt;
     opt.preserve_topology = preserve;
+    opt.coarse_normals_coded = coded;
     strata::EncodeStats st;
     const std::vector<uint8_t> s = testutil::check_round_trip(m, opt, &st);
     REQUIRE(st.notes.size() == 1);
@@ -346,7 +352,11 @@ TEST_CASE("attribute seams: per-corner uvs and normals (and per-vertex colors) s
     const testutil::Decoded d = testutil::decode(s);
     REQUIRE(d.status == STRATA_OK);
     REQUIRE((d.h.flags & STRATA_FLAG_WEDGES));
-    CHECK(d.h.version_minor == testutil::minor_for(d.h.flags, 2));
+    CHECK(((d.h.flags & STRATA_FLAG_SEAM_NORMALS) != 0) == !coded);
+    CHECK(((d.h.flags & STRATA_FLAG_NORMALS_LAST) != 0) == !coded);
+    // (with coded normals 2.10 too when a level's normals are predicted over whole stars)
+    if (coded) CHECK((d.h.version_minor == testutil::minor_for(d.h.flags, 2) || d.h.version_minor == 10));
+    else CHECK(d.h.version_minor == 10);
     // Vertices are duplicated at the seams only: more than one per vertex, far fewer than one
     // per corner (the flat lower half has a wedge per triangle around each of its vertices).
     CHECK(d.h.output_vertex_count > d.h.vertex_count);
@@ -417,12 +427,22 @@ TEST_CASE("attribute seams: per-corner uvs and normals (and per-vertex colors) s
         const uint32_t fo = fine_first[l.sources[o]];
         for (int q = 0; q < 3; ++q) REQUIRE(l.colors[3 * (size_t)o + q] == d.colors[3 * (size_t)fo + q]);
       }
+      // A coarse level's computed normals: unit length, the same for every wedge of a vertex;
+      // its corners then carry one of the vertex's input uvs.
+      const bool preview = !coded && k + 1 < d.h.level_count;
       size_t bad = 0;
       for (size_t c = 0; c < l.indices.size(); ++c) {
         const uint32_t o = l.indices[c];
         REQUIRE(o < nout);
+        const float* n = &l.normals[3 * (size_t)o];
+        if (preview) {
+          const float* n0 = &l.normals[3 * (size_t)first[l.sources[o]]];
+          REQUIRE((n[0] == n0[0] && n[1] == n0[1] && n[2] == n0[2]));
+          REQUIRE(std::fabs(n[0] * n[0] + n[1] * n[1] + n[2] * n[2] - 1.0f) < 1e-3f);
+        }
         bool any = false;
-        for (const auto& a : want.of[l.sources[o]]) any = any || close(a, &l.uvs[2 * (size_t)o], &l.normals[3 * (size_t)o]);
+        for (const auto& a : want.of[l.sources[o]])
+          any = any || close(a, &l.uvs[2 * (size_t)o], preview ? &a[2] : n);
         bad += !any;
       }
       CHECK(bad == 0);
@@ -459,10 +479,55 @@ TEST_CASE("wedge repeats (format 2.9): the same levels, a uv seam across smooth 
     const testutil::Decoded d0 = testutil::decode(s[0]), d1 = testutil::decode(s[1]);
     CHECK(!(d0.h.flags & STRATA_FLAG_WEDGE_REPEATS));
     CHECK((d1.h.flags & STRATA_FLAG_WEDGE_REPEATS));
-    CHECK(d1.h.version_minor == 9);
+    CHECK(d1.h.version_minor == 10);  // (with normals at the finest level)
     INFO("attribute bytes " << st[0].attribute_bytes << " -> " << st[1].attribute_bytes);
     CHECK((double)st[1].attribute_bytes < 0.95 * (double)st[0].attribute_bytes);
   }
+}
+
+TEST_CASE("normals at the finest level with seams (format 2.10): no normal bits before the last level, whole stars across uv seams", "[attributes][seams]") {
+  strata::Mesh m = meshgen::sphere(24, 32);
+  meshgen::with_seams(m);
+  for (bool preserve : {false, true}) {
+    INFO((preserve ? "--preserve-topology" : "with contraction"));
+    strata::EncodeOptions o;
+    o.preserve_topology = preserve;
+    strata::EncodeStats last, coded;
+    const std::vector<uint8_t> a = testutil::check_round_trip(m, o, &last);
+    o.coarse_normals_coded = true;
+    const std::vector<uint8_t> b = testutil::check_round_trip(m, o, &coded);
+    const testutil::Decoded da = testutil::decode(a), db = testutil::decode(b);
+    REQUIRE(da.status == STRATA_OK);
+    REQUIRE(db.status == STRATA_OK);
+    CHECK((da.h.flags & STRATA_FLAG_SEAM_NORMALS));
+    CHECK(!(db.h.flags & STRATA_FLAG_SEAM_NORMALS));
+    // The finest level is the same mesh with the same values either way.
+    CHECK(da.indices == db.indices);
+    CHECK(da.sources == db.sources);
+    CHECK(da.normals == db.normals);
+    CHECK(da.uvs == db.uvs);
+    INFO("attribute bytes: coarse normals coded " << coded.attribute_bytes << ", at the finest level " << last.attribute_bytes);
+    CHECK((double)last.attribute_bytes < 0.9 * (double)coded.attribute_bytes);
+  }
+  // Smooth normals everywhere: only the uv seam (a meridian) splits wedges. Over the whole star
+  // a seam vertex's normal is predicted from all its triangles, not the half on its chart.
+  for (size_t c = 0; c < m.triangles.size(); ++c) {
+    const float* x = &m.positions[3 * (size_t)m.triangles[c]];
+    for (int k = 0; k < 3; ++k) m.normals.values[3 * c + k] = x[k];
+  }
+  size_t bytes[3];
+  const int preds[3] = {2, 6, -1};
+  for (int i = 0; i < 3; ++i) {
+    strata::EncodeOptions o;
+    o.attribute_predictor = preds[i];
+    strata::EncodeStats st;
+    const std::vector<uint8_t> s = testutil::check_round_trip(m, o, &st);
+    bytes[i] = st.attribute_bytes;
+    CHECK(testutil::decode(s).h.version_minor == 10);
+  }
+  INFO("attribute bytes: wedge stars " << bytes[0] << ", whole stars " << bytes[1] << ", auto " << bytes[2]);
+  CHECK(bytes[1] < bytes[0]);
+  CHECK(bytes[2] <= std::min(bytes[0], bytes[1]) + 8);
 }
 
 TEST_CASE("the distance predictor is format 2.2, streams without it stay 2.0", "[attributes]") {

@@ -24,8 +24,14 @@ enum AttrPredictor : uint32_t {
   kAttrPredNormalNeg = 3,  // normals: the same, reversed (the winding is opposite to the normals)
   kAttrPredDistance = 4,   // the known neighbours weighted by 1 / squared distance (format 2.2)
   kAttrPredAffine = 5,     // the affine map of the known triangles across the star, at v's position (format 2.9)
-  kAttrPredCount = 6
+  // Normals, with seams (format 2.10): predictors 2 and 3 over the vertex's whole star rather
+  // than the triangles whose corner uses the wedge (where a uv seam crosses a smooth normal).
+  kAttrPredNormalStar = 6,
+  kAttrPredNormalStarNeg = 7,
+  kAttrPredCount = 8
 };
+// The predictors from the geometry (normals only): 2, 3, 6, 7.
+static inline bool attr_pred_geometric(uint32_t p) { return (p & 3) >= 2 && p < kAttrPredCount; }
 
 struct AttrChannel {
   uint32_t kind;        // AttrKind
@@ -299,12 +305,25 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const Vals& W,
   uint64_t wsum[4] = {0, 0, 0, 0}, wtot = 0;
   uint32_t cnt = 0, np = 0, star = 0;
   uint64_t w = 0;
+  const bool geometric = attr_pred_geometric(pred), whole = pred >= kAttrPredNormalStar;
   s.each(v, [&](uint32_t t) {
     ++w;
     const uint32_t* tv = tri + 3 * (size_t)t;
     const uint32_t j = tri_corner(tv, v);
-    if (W.at(tri, t, j) != x) return;
+    const bool mine = W.at(tri, t, j) == x;
+    if (!mine && !whole) return;
     const uint32_t ja = (j + 1) % 3, jb = (j + 2) % 3, a = tv[ja], b = tv[jb];
+    if (geometric) {
+      const int64_t ex = (int64_t)q[3 * (size_t)a] - q[3 * (size_t)v], ey = (int64_t)q[3 * (size_t)a + 1] - q[3 * (size_t)v + 1],
+                    ez = (int64_t)q[3 * (size_t)a + 2] - q[3 * (size_t)v + 2];
+      const int64_t fx = (int64_t)q[3 * (size_t)b] - q[3 * (size_t)v], fy = (int64_t)q[3 * (size_t)b + 1] - q[3 * (size_t)v + 1],
+                    fz = (int64_t)q[3 * (size_t)b + 2] - q[3 * (size_t)v + 2];
+      nx += (uint64_t)(ey * fz - ez * fy);
+      ny += (uint64_t)(ez * fx - ex * fz);
+      nz += (uint64_t)(ex * fy - ey * fx);
+      ++star;
+    }
+    if (!mine) return;
     const uint32_t wa = W.at(tri, t, ja), wb = W.at(tri, t, jb);
     if (pred == kAttrPredDistance) {
       const uint32_t nbs[2] = {a, b}, nws[2] = {wa, wb};
@@ -315,16 +334,6 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const Vals& W,
         for (uint32_t k = 0; k < n; ++k) wsum[k] += wt * r[o + k];
         wtot += wt;
       }
-    }
-    if (pred == kAttrPredNormal || pred == kAttrPredNormalNeg) {
-      const int64_t ex = (int64_t)q[3 * (size_t)a] - q[3 * (size_t)v], ey = (int64_t)q[3 * (size_t)a + 1] - q[3 * (size_t)v + 1],
-                    ez = (int64_t)q[3 * (size_t)a + 2] - q[3 * (size_t)v + 2];
-      const int64_t fx = (int64_t)q[3 * (size_t)b] - q[3 * (size_t)v], fy = (int64_t)q[3 * (size_t)b + 1] - q[3 * (size_t)v + 1],
-                    fz = (int64_t)q[3 * (size_t)b + 2] - q[3 * (size_t)v + 2];
-      nx += (uint64_t)(ey * fz - ez * fy);
-      ny += (uint64_t)(ez * fx - ex * fz);
-      nz += (uint64_t)(ex * fy - ey * fx);
-      ++star;
     }
     if (a < v) {
       const uint16_t* r = W.rec(a, wa);
@@ -359,8 +368,8 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const Vals& W,
     ++np;
   });
   *work += w;
-  if ((pred == kAttrPredNormal || pred == kAttrPredNormalNeg) && star < (1u << 24) && (nx | ny | nz) != 0) {
-    const int64_t sg = pred == kAttrPredNormalNeg ? -1 : 1;
+  if (geometric && star < (1u << 24) && (nx | ny | nz) != 0) {
+    const int64_t sg = (pred & 1) ? -1 : 1;
     attr_oct_quantize_int(sg * (int64_t)nx, sg * (int64_t)ny, sg * (int64_t)nz, ch.bits, out);
     return;
   }
@@ -425,7 +434,7 @@ strata_status attr_code_values_k(Coder& c, const Star& s, const uint16_t* q, con
     if (!K.open) {
       uint32_t p = Coder::kEnc ? preds[ci] : 0;
       if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
-      const bool geometric = p == kAttrPredNormal || p == kAttrPredNormalNeg;
+      const bool geometric = attr_pred_geometric(p);
       if (ch.kind != kAttrNormal && geometric) return STRATA_E_CORRUPT;
       preds[ci] = p;
       if (mode == kNormalsPreview) {
@@ -512,10 +521,13 @@ strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLa
 // into the normal channel of val. A star without area gets attr_predict's fallback: the mean of
 // its neighbours' values of this pass (smaller indices), so nothing older is read.
 // attr_normal_previews_range: the same for [from, to), after [0, from) (the decoder computes
-// [0, n) in pieces when its work budget runs out).
+// [0, n) in pieces when its work budget runs out). With seams (kFlagSeamNormals; xoff and xval
+// as in WedgeView, else null) every extra wedge of the vertex gets the same value: the star is
+// the vertex's whole star, so a uv seam shows no crease in a coarse level's shading.
 template <class Star>
 static inline void attr_normal_previews_range(const Star& s, const uint16_t* q, const AttrLayout& L, uint16_t* val,
-                                              uint32_t from, uint32_t to, uint32_t pred, uint64_t* work) {
+                                              uint32_t from, uint32_t to, uint32_t pred, uint64_t* work,
+                                              const uint32_t* xoff = nullptr, uint16_t* xval = nullptr) {
   for (uint32_t i = 0; i < L.count; ++i) {
     const AttrChannel& ch = L.ch[i];
     if (ch.kind != kAttrNormal) continue;
@@ -526,14 +538,21 @@ static inline void attr_normal_previews_range(const Star& s, const uint16_t* q, 
       uint16_t* r = val + (size_t)v * L.comps + ch.offset;
       r[0] = (uint16_t)out[0];
       r[1] = (uint16_t)out[1];
+      if (xoff)
+        for (uint32_t x = xoff[v]; x < xoff[v + 1]; ++x) {
+          uint16_t* e = xval + (size_t)x * L.comps + ch.offset;
+          e[0] = (uint16_t)out[0];
+          e[1] = (uint16_t)out[1];
+        }
     }
   }
 }
 
 template <class Star>
 static inline void attr_normal_previews(const Star& s, const uint16_t* q, const AttrLayout& L, uint16_t* val, uint32_t n,
-                                        uint32_t pred, uint64_t* work) {
-  attr_normal_previews_range(s, q, L, val, 0, n, pred, work);
+                                        uint32_t pred, uint64_t* work, const uint32_t* xoff = nullptr,
+                                        uint16_t* xval = nullptr) {
+  attr_normal_previews_range(s, q, L, val, 0, n, pred, work, xoff, xval);
 }
 
 // ---- Attribute seams (kFlagWedges) -----------------------------------------------------------
@@ -570,7 +589,8 @@ constexpr uint32_t kNoWedge = 0xFFFFFFFFu;
 template <class Coder, class Star>
 strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint16_t* q, const AttrLayout& L,
                                AttrModels& md, WedgeModels& wm, const WedgeView& W, uint64_t xcap, uint32_t first,
-                               uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit) {
+                               uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit,
+                               uint32_t nmode = kNormalsCoded) {
   const uint32_t* tri = s.tri;
   uint32_t* xoff = W.xoff;
   for (uint32_t v = first; v < last; ++v) {
@@ -634,7 +654,7 @@ strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint1
       if (!Coder::kEnc) *o = (uint8_t)x;
     }
   }
-  return attr_code_values(c, s, q, L, md, W, first, last, preds, work, work_limit);
+  return attr_code_values(c, s, q, L, md, W, first, last, preds, work, work_limit, nmode);
 }
 
 // The output vertex of wedge x of vertex v (a vertex's wedges are consecutive, vertices in order).

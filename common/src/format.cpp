@@ -169,7 +169,7 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if (h->flags & ~(kFlagContraction | kFlagAttributes | kFlagZstd | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
                    kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter | kFlagCountContexts |
                    kFlagPrimedResiduals | kFlagCompactContraction | kFlagStarRecords | kFlagPrimedBase |
-                   kFlagWedgeRepeats))
+                   kFlagWedgeRepeats | kFlagSeamNormals))
     return STRATA_E_UNSUPPORTED;  // features this version lacks
   // (a decoder built without zstd refuses kFlagZstd itself: decoder.cpp)
   if ((h->flags & kFlagZstd) && h->unpacked_bytes == 0) return STRATA_E_CORRUPT;
@@ -178,7 +178,10 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if ((h->flags & kFlagWedges) && (!(h->flags & kFlagAttributes) || h->wedge_count < h->vertex_count ||
                                    (uint64_t)h->wedge_count > 3ull * h->triangle_count))
     return STRATA_E_CORRUPT;
-  if ((h->flags & kFlagNormalsLast) && (!(h->flags & kFlagNormals) || (h->flags & kFlagWedges))) return STRATA_E_CORRUPT;
+  if ((h->flags & kFlagNormalsLast) && !(h->flags & kFlagNormals)) return STRATA_E_CORRUPT;
+  // Normals at the finest level with seams: bit 18 says so (2.10), and needs both.
+  const uint32_t seam_normals = kFlagWedges | kFlagNormalsLast;
+  if (((h->flags & seam_normals) == seam_normals) != ((h->flags & kFlagSeamNormals) != 0)) return STRATA_E_CORRUPT;
   if ((h->flags & (kFlagVertexPlacement | kFlagCompactContraction)) && !(h->flags & kFlagContraction)) return STRATA_E_CORRUPT;
   if ((h->flags & kFlagStarRecords) && !(h->flags & kFlagCompactContraction)) return STRATA_E_CORRUPT;
   if ((h->flags & kFlagWedgeRepeats) && !(h->flags & kFlagWedges)) return STRATA_E_CORRUPT;

@@ -14,7 +14,7 @@ constexpr uint8_t kVersionMajor = 2;
 // compact inter-layer records (flag bit 11), 2.6 count contexts (flag bit 12), 2.7 primed
 // residuals (flag bit 13); the encoder writes the oldest minor version that has what a stream
 // uses, so older decoders read the rest.
-constexpr uint8_t kVersionMinor = 9;
+constexpr uint8_t kVersionMinor = 10;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
 constexpr size_t kHeaderPrefixBytes = 7;
@@ -60,7 +60,8 @@ constexpr uint32_t kFlagWedges = 64;
 constexpr uint32_t kFlagRefineBits = 128;
 // Normals at the finest level (2.3): the levels before the last code no normal; each shows the
 // normals of its own geometry (attr_normal_previews), and the last level codes every vertex's
-// normal over the finest mesh. Only with kFlagNormals, never with kFlagWedges.
+// normal over the finest mesh. Only with kFlagNormals; with kFlagWedges only with
+// kFlagSeamNormals (2.10).
 constexpr uint32_t kFlagNormalsLast = 256;
 // 2.4: each level packet codes one more bit after its predictor: whether its intra-layer rounds
 // code each new vertex's position in the frame of its star's plane (levels.h).
@@ -94,6 +95,10 @@ constexpr uint32_t kFlagPrimedBase = 65536;
 // vertex's earlier wedges (a uv seam across a smooth normal), coded as a bit (attr.h,
 // WedgeRepeatModels). Only with kFlagWedges.
 constexpr uint32_t kFlagWedgeRepeats = 131072;
+// 2.10: kFlagNormalsLast with seams (kFlagWedges): a level before the last gives every wedge of
+// a vertex the vertex's computed normal (its whole star's), the last codes every wedge's
+// normal. Only with both kFlagWedges and kFlagNormalsLast, which then needs it.
+constexpr uint32_t kFlagSeamNormals = 262144;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

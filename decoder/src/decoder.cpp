@@ -51,7 +51,8 @@ void to_public(const Header& h, strata_header* o) {
 constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
                                      kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter |
                                      kFlagCountContexts | kFlagPrimedResiduals | kFlagCompactContraction |
-                                     kFlagStarRecords | kFlagPrimedBase | kFlagWedgeRepeats
+                                     kFlagStarRecords | kFlagPrimedBase | kFlagWedgeRepeats |
+                                     kFlagSeamNormals
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -339,16 +340,24 @@ void save_normals(Session& S, uint32_t n) {
   }
 }
 
-// The first of vertices [0, n) whose normal differs from the saved one (else first).
+// The first of vertices [0, n) whose normal differs from the saved one (else first). With
+// seams, of any of its wedges: a level before the last gave them all the saved value.
 uint32_t first_normal_changed(const Session& S, uint32_t n, uint32_t first) {
   if (!S.l.pnorm) return first;
+  const uint32_t C = S.al.comps;
   for (uint32_t i = 0; i < S.al.count; ++i) {
     const AttrChannel& ch = S.al.ch[i];
     if (ch.kind != kAttrNormal) continue;
-    for (uint32_t v = 0; v < n && v < first; ++v)
-      if (S.l.pnorm[2 * (size_t)v] != S.l.attr[(size_t)v * S.al.comps + ch.offset] ||
-          S.l.pnorm[2 * (size_t)v + 1] != S.l.attr[(size_t)v * S.al.comps + ch.offset + 1])
-        return v;
+    for (uint32_t v = 0; v < n && v < first; ++v) {
+      const uint16_t* p = S.l.pnorm + 2 * (size_t)v;
+      const uint16_t* r = S.l.attr + (size_t)v * C + ch.offset;
+      bool same = p[0] == r[0] && p[1] == r[1];
+      for (uint32_t x = S.l.xoff ? S.l.xoff[v] : 0; same && S.l.xoff && x < S.l.xoff[v + 1]; ++x) {
+        const uint16_t* e = S.l.xval + (size_t)x * C + ch.offset;
+        same = p[0] == e[0] && p[1] == e[1];
+      }
+      if (!same) return v;
+    }
   }
   return first;
 }
@@ -414,18 +423,19 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       const AttrStar star = csr_star(l.tri, off, l.corner_next);
       uint32_t preds[kAttrKinds];
       uint64_t work = 0;
+      const uint32_t nm = normal_mode(S, 0);
       if (l.xoff) {
         l.xoff[0] = 0;
         l.wmodels->init();
         const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps,
                           (h.flags & kFlagWedgeRepeats) ? &l.wmodels->rep : nullptr};
         s = attr_code_wedges(ad, star, Tb, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V, 0, Vb, preds,
-                             &work, attr_work_limit(V, T));
+                             &work, attr_work_limit(V, T), nm);
       } else {
-        const uint32_t nm = normal_mode(S, 0);
         s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, 0, Vb, preds, &work, attr_work_limit(V, T), nm);
-        if (s == STRATA_OK && nm == kNormalsPreview) attr_normal_previews(star, l.q, S.al, l.attr, Vb, normal_pred(S.al, preds), &work);
       }
+      if (s == STRATA_OK && nm == kNormalsPreview)
+        attr_normal_previews(star, l.q, S.al, l.attr, Vb, normal_pred(S.al, preds), &work, l.xoff, l.xval);
       if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
     }
@@ -517,7 +527,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
         s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
       if (S.al.count) {
-        S.nmode = l.xoff ? kNormalsCoded : normal_mode(S, S.level + 1);
+        S.nmode = normal_mode(S, S.level + 1);
         save_normals(S, S.prev_vcount);
         S.ac.init();
         S.awork = 0;
@@ -530,7 +540,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
         const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps,
                           (h.flags & kFlagWedgeRepeats) ? &l.wmodels->rep : nullptr};
         s = attr_code_wedges(ad, star, m.tcount, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V,
-                             S.prev_vcount, m.vcount, S.preds, &S.awork, attr_work_limit(V, T));
+                             S.prev_vcount, m.vcount, S.preds, &S.awork, attr_work_limit(V, T), S.nmode);
       } else {
         s = attr_code_values_k(ad, star, l.q, S.al, *l.amodels, VertexValues{l.attr, S.al.comps}, S.prev_vcount, m.vcount,
                                S.preds, &S.awork, attr_work_limit(V, T), S.nmode, S.ac, budget);
@@ -547,7 +557,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
         if (*budget == 0) return kSuspended;
         const uint64_t n = *budget < (uint64_t)(m.vcount - S.preview_at) ? *budget : (uint64_t)(m.vcount - S.preview_at);
         attr_normal_previews_range(star, l.q, S.al, l.attr, S.preview_at, S.preview_at + (uint32_t)n,
-                                   normal_pred(S.al, S.preds), &S.awork);
+                                   normal_pred(S.al, S.preds), &S.awork, l.xoff, l.xval);
         S.preview_at += (uint32_t)n;
         *budget -= n;
       }
@@ -677,8 +687,9 @@ strata_status session_export(const Session& S, strata_mesh_view* out, uint16_t* 
       // vertex or parent with several wedges): then at its own value.
       const bool blend = a < v && b < v && wedges(v) == 1 && wedges(a) == 1 && wedges(b) == 1;
       // kFlagNormalsLast: an older vertex's normal starts where the level before had it.
+      // (With seams the level before gave every wedge of the vertex that normal.)
       if (ch.kind == kAttrNormal && S.l.pnorm && v < first_new && S.packets_done > 2) {
-        attr_oct_dequantize(S.l.pnorm + 2 * (size_t)v, ch.bits, par + (size_t)n * o);
+        for (uint32_t x = 0; x < wedges(v); ++x) attr_oct_dequantize(S.l.pnorm + 2 * (size_t)v, ch.bits, par + (size_t)n * (o + x));
         continue;
       }
       for (uint32_t x = 0; x < wedges(v); ++x) {

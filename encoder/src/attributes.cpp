@@ -186,6 +186,8 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
   if (extras) {
     a.flags |= kFlagWedges;
     if (opt.wedge_repeats) a.flags |= kFlagWedgeRepeats;  // header bit 17
+    // Header bit 18: normals at the finest level with seams too.
+    if (normals && !opt.coarse_normals_coded) a.flags |= kFlagNormalsLast | kFlagSeamNormals;
     a.xoff.assign(V + 1, 0);
     for (size_t v = 0; v < V; ++v) {
       a.xoff[v + 1] = a.xoff[v] + (uint32_t)(extra[v].size() / S);
@@ -365,7 +367,7 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       const WedgeView W{const_cast<uint16_t*>(a.val.data()), const_cast<uint16_t*>(a.xval.data()),
                         const_cast<uint32_t*>(a.xoff.data()), cw.data(), a.L.comps,
                         (a.flags & kFlagWedgeRepeats) ? &wmod.rep : nullptr};
-      return attr_code_wedges(c, star, nt, q.data(), lay, am, wmod, W, a.xoff[V], prev, nv, pp, work, work_limit);
+      return attr_code_wedges(c, star, nt, q.data(), lay, am, wmod, W, a.xoff[V], prev, nv, pp, work, work_limit, mode);
     };
     // Per channel, the predictor that codes this level's vertices in the fewest bits.
     uint32_t preds[kAttrKinds] = {0, 0, 0};
@@ -377,10 +379,12 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       // A preview's orientation: the one whose predictions are nearer the input's normals.
       const bool preview = nmode == kNormalsPreview && a.L.ch[ci].kind == kAttrNormal;
       for (uint32_t p = 0; p < kAttrPredCount; ++p) {
-        const bool normal_only = p == kAttrPredNormal || p == kAttrPredNormalNeg;
+        const bool normal_only = attr_pred_geometric(p);
+        // (6 and 7 differ from 2 and 3 only with seams, and not in a preview)
+        if (p >= kAttrPredNormalStar && (preview || (!seams && predictor < 0))) continue;
         if (normal_only && a.L.ch[ci].kind != kAttrNormal) continue;
         if (preview && !normal_only) continue;
-        const bool wants_normal = predictor == (int)kAttrPredNormal || predictor == (int)kAttrPredNormalNeg;
+        const bool wants_normal = predictor >= 0 && attr_pred_geometric((uint32_t)predictor);
         if (predictor >= 0 && p != (uint32_t)predictor && !preview &&
             !(p == kAttrPredMean && wants_normal && a.L.ch[ci].kind != kAttrNormal))
           continue;

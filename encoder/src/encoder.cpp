@@ -1391,6 +1391,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     }
     if (attr && attr_max_predictor >= kAttrPredAffine) h.version_minor = 9;  // (the affine predictor is 2.9's)
     if (attr && (attrs.flags & kFlagWedgeRepeats)) h.version_minor = 9;     // (bit 17)
+    if (attr && (attrs.flags & kFlagSeamNormals)) h.version_minor = 10;     // (bit 18)
+    if (attr && attr_max_predictor >= kAttrPredNormalStar) h.version_minor = 10;  // (the whole-star normals)
     h.unpacked_bytes = z ? (uint32_t)unpacked : 0;
     if (unpacked > 0xFFFFFFFFu) throw EncodeError("a packet's byte form exceeds 4 GiB: too large for the zstd profile");
     h.vertex_count = V;

@@ -83,7 +83,8 @@ typedef struct strata_header {
  * only the last level codes normals, every vertex's, predicted from the finest mesh. The
  * levels before it export the normals of their own surface, which the decoder computes
  * (the area-weighted normal of each vertex's star, octahedral-quantized like a coded one),
- * so the coarse levels cost no normal bits. Never with STRATA_FLAG_WEDGES. */
+ * so the coarse levels cost no normal bits. With STRATA_FLAG_WEDGES only with
+ * STRATA_FLAG_SEAM_NORMALS. */
 #define STRATA_FLAG_NORMALS_LAST 256u
 /* Plane residuals (format 2.4, the encoder's default): the base geometry and each level packet
  * say whether they code a vertex's position against the plane of its star, the residual along
@@ -123,6 +124,11 @@ typedef struct strata_header {
  * wedge may repeat one of its earlier wedges' values (a uv seam across a smooth normal costs a
  * bit). Only with STRATA_FLAG_WEDGES. */
 #define STRATA_FLAG_WEDGE_REPEATS 131072u
+/* Seam normals (format 2.10, the encoder's default with seams and normals): normals at the
+ * finest level (STRATA_FLAG_NORMALS_LAST) in a stream with seams. The levels before the last
+ * give every wedge of a vertex its computed normal; the last codes every wedge's normal.
+ * Set exactly when both STRATA_FLAG_WEDGES and STRATA_FLAG_NORMALS_LAST are. */
+#define STRATA_FLAG_SEAM_NORMALS 262144u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */
