@@ -38,7 +38,7 @@ int usage(FILE* f) {
                "                [--level-growth G] [--split-rounds on|off]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
                "                [--coarse-normals computed|coded]\n"
-               "                [--intra-predictor 0..3|auto] [--plane-residuals auto|on|off] [--attribute-predictor 0..5|auto]\n"
+               "                [--intra-predictor 0..3|auto] [--plane-residuals auto|on|off] [--attribute-predictor 0..7|auto]\n"
                "                [--zstd] [--zstd-level N]\n"
                "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--chunk N] [--ascii]\n"
                "  strata info IN.strata [--json]\n"

@@ -79,7 +79,7 @@ typedef struct strata_header {
  * lie on the position_bits grid, the vertices the layering levels add on a coarser one of
  * refine_bits (strata encode --bits B --bits-coarse C, C > B). */
 #define STRATA_FLAG_REFINE_BITS 128u
-/* Normals at the finest level (format 2.3, the encoder's default for normals without seams):
+/* Normals at the finest level (format 2.3, the encoder's default for normals):
  * only the last level codes normals, every vertex's, predicted from the finest mesh. The
  * levels before it export the normals of their own surface, which the decoder computes
  * (the area-weighted normal of each vertex's star, octahedral-quantized like a coded one),

@@ -106,9 +106,9 @@ struct EncodeOptions {
   int color_bits = 8;    // per color component, 1..16
   int normal_bits = 10;  // per octahedral component, 2..16
   int uv_bits = 12;      // per texture coordinate, 1..16
-  // Normals without seams are coded once, at the finest level, for every vertex (format 2.3,
-  // STRATA_FLAG_NORMALS_LAST); the coarser levels show the normals of their own surface, which
-  // the decoder computes. True: code each vertex's input normal in the level that brings it,
+  // Normals are coded once, at the finest level, for every vertex (format 2.3,
+  // STRATA_FLAG_NORMALS_LAST; with seams for every wedge, format 2.10, STRATA_FLAG_SEAM_NORMALS);
+  // the coarser levels show the normals of their own surface, which the decoder computes. True: code each vertex's input normal in the level that brings it,
   // so coarse levels show the input's normals (about 1.5-2x the normal bytes).
   bool coarse_normals_coded = false;
   // Predictor switches (FORMAT.md lists them; -1, the default: the encoder tries each one per
