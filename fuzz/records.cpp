@@ -43,7 +43,8 @@
 //   The kind byte also picks the normal channel's mode (STRATA_FLAG_NORMALS_LAST): coded for
 //   the new vertices, preview (the predictor only, then attr_normal_previews over [0, last)) or
 //   all (values for [0, last)); both adjacencies must agree on every vertex's values.
-//   The same bytes once more as a section with seams (attr_code_wedges), over both adjacencies:
+//   The same bytes once more as a section with seams (attr_code_wedges, the same normal mode,
+//   then with a preview every wedge's: format 2.10), over both adjacencies:
 //   wedge counts, corner wedges and every wedge's record must agree (with wedge repeats, header
 //   bit 17, when the kind byte's bit 1 is set).
 //
@@ -147,11 +148,25 @@ void fuzz_attributes(const DynMesh& m, uint8_t kb, const uint8_t* p, size_t n, u
   c2a.rc.init(a2.p, a2.n);
   c2b.rc.init(b2.p, b2.n);
   uint64_t w2a = 0, w2b = 0;
-  const strata_status s2a = attr_code_wedges(c2a, dyn, m.tcount, m.q, L, m2d, wmd, Wd, xcap, first, last, pa, &w2a, limit);
-  const strata_status s2b = attr_code_wedges(c2b, csr, m.tcount, m.q, L, m2c, wmc, Wc, xcap, first, last, pb, &w2b, limit);
+  // (the normal channel's mode as above: header bit 18 allows all three with seams)
+  const strata_status s2a =
+      attr_code_wedges(c2a, dyn, m.tcount, m.q, L, m2d, wmd, Wd, xcap, first, last, pa, &w2a, limit, nmode);
+  const strata_status s2b =
+      attr_code_wedges(c2b, csr, m.tcount, m.q, L, m2c, wmc, Wc, xcap, first, last, pb, &w2b, limit, nmode);
   FUZZ_CHECK(s2a == s2b && w2a == w2b);
   FUZZ_CHECK(s2a == STRATA_OK || s2a == STRATA_E_CORRUPT || s2a == STRATA_E_LIMIT);
   if (s2a != STRATA_OK) return;
+  if (nmode == kNormalsPreview) {  // every wedge of a vertex gets its preview
+    FUZZ_CHECK(pa[1] == pb[1] && attr_pred_geometric(pa[1]));
+    uint64_t pwa = 0, pwb = 0;
+    attr_normal_previews(dyn, m.q, L, v_d.data(), last, pa[1], &pwa, xo_d.data(), xv_d.data());
+    attr_normal_previews(csr, m.q, L, v_c.data(), last, pb[1], &pwb, xo_c.data(), xv_c.data());
+    FUZZ_CHECK(pwa == pwb);
+    for (uint32_t v = 0; v < last; ++v)
+      for (uint32_t x = xo_d[v]; x < xo_d[v + 1]; ++x)
+        for (uint32_t k = 0; k < 2; ++k)
+          FUZZ_CHECK(xv_d[(size_t)x * L.comps + L.ch[1].offset + k] == v_d[(size_t)v * L.comps + L.ch[1].offset + k]);
+  }
   FUZZ_CHECK(xo_d == xo_c);
   FUZZ_CHECK(xo_d[last] <= xcap);
   for (uint32_t t = 0; t < m.tcount; ++t)
