@@ -24,6 +24,14 @@ inline uint32_t minor_for(uint32_t flags, uint32_t older) {
   return older;
 }
 
+// The same, with the attribute predictors a stream uses (EncodeStats::attribute_max_predictor):
+// 4 is 2.2's, 5 2.9's, 6 to 8 2.10's.
+inline uint32_t minor_for(uint32_t flags, uint32_t older, uint32_t max_attr_pred) {
+  const uint32_t m = minor_for(flags, older);
+  const uint32_t p = max_attr_pred >= 6 ? 10 : max_attr_pred == 5 ? 9 : max_attr_pred == 4 ? 2 : 0;
+  return m > p ? m : p;
+}
+
 struct AlignedBuf {
   void* p = nullptr;
   explicit AlignedBuf(size_t n) { p = std::aligned_alloc(STRATA_WORKSPACE_ALIGN, ((n ? n : 1) + 15) & ~(size_t)15); }

@@ -235,8 +235,8 @@ TEST_CASE("attributes come through every level, exact to their grid", "[attribut
         REQUIRE((fin.h.flags & STRATA_FLAG_NORMALS) != 0);
         CHECK(((fin.h.flags & STRATA_FLAG_NORMALS_LAST) != 0) == (mode != 3));
         // 2.3 for normals at the finest level, unless 2.4's or 2.5's features need more
-        if (testutil::minor_for(fin.h.flags, 0)) CHECK(fin.h.version_minor == testutil::minor_for(fin.h.flags, 0));
-        else CHECK((fin.h.version_minor == 3) == (mode != 3));
+        const uint32_t want = testutil::minor_for(fin.h.flags, mode != 3 ? 3 : 0, st.attribute_max_predictor);
+        CHECK(fin.h.version_minor == want);
         // 10-bit octahedral: about 0.2 degrees at worst.
         CHECK(worst_cos(m.normals, fin.normals, st) >= std::cos(0.5 * 3.14159265358979 / 180));
       }
@@ -354,9 +354,8 @@ TEST_CASE("attribute seams: per-corner uvs and normals (and per-vertex colors) s
     REQUIRE((d.h.flags & STRATA_FLAG_WEDGES));
     CHECK(((d.h.flags & STRATA_FLAG_SEAM_NORMALS) != 0) == !coded);
     CHECK(((d.h.flags & STRATA_FLAG_NORMALS_LAST) != 0) == !coded);
-    // (with coded normals 2.10 too when a level's normals are predicted over whole stars)
-    if (coded) CHECK((d.h.version_minor == testutil::minor_for(d.h.flags, 2) || d.h.version_minor == 10));
-    else CHECK(d.h.version_minor == 10);
+    CHECK(d.h.version_minor == testutil::minor_for(d.h.flags, 2, st.attribute_max_predictor));
+    if (!coded) CHECK(d.h.version_minor == 10);
     // Vertices are duplicated at the seams only: more than one per vertex, far fewer than one
     // per corner (the flat lower half has a wedge per triangle around each of its vertices).
     CHECK(d.h.output_vertex_count > d.h.vertex_count);
@@ -575,7 +574,8 @@ TEST_CASE("the affine predictor (format 2.9): uvs that are a linear map of the p
       bytes[i] = st.attribute_bytes;
       const testutil::Decoded d = testutil::decode(s);
       REQUIRE(d.status == STRATA_OK);
-      CHECK(d.h.version_minor == 9);
+      CHECK(d.h.version_minor == testutil::minor_for(d.h.flags, 0, st.attribute_max_predictor));
+      if (preds[i] == 5) CHECK(st.attribute_max_predictor == 5);
     }
     INFO("uv bytes: distance " << bytes[0] << ", affine " << bytes[1] << ", auto " << bytes[2]);
     // Single-rate every triangle is small: about half the bytes. A progressive stream's coarse
@@ -583,6 +583,55 @@ TEST_CASE("the affine predictor (format 2.9): uvs that are a linear map of the p
     // there the predictors come out about even, and the encoder takes the cheaper per level.
     if (single) CHECK((double)bytes[1] < 0.6 * (double)bytes[0]);
     else CHECK(bytes[1] <= bytes[0]);
+    CHECK(bytes[2] <= std::min(bytes[0], bytes[1]) + 8);
+  }
+}
+
+TEST_CASE("the texture predictor (format 2.10): an unwrapped surface's uvs cost less with it", "[attributes]") {
+  // A half cylinder unrolled (uv = arc length and height: an isometry), its vertices jittered.
+  // The uv ranges differ (0.42 and 1), so the grid's two uv steps do too. From v's position
+  // against a known edge the predictor carries v into uv space; the affine one needs the
+  // triangle across that edge, which a progressive stream's coarse levels have far away.
+  strata::Mesh m;
+  const int N = 64, M = 48;
+  const double pi = 3.14159265358979323846, R = 8.0;
+  m.uvs.components = 2;
+  uint32_t seed = 7;
+  auto jitter = [&]() {
+    seed = seed * 1664525u + 1013904223u;
+    return 0.3 * (double)(seed >> 8) / (double)(1u << 24);
+  };
+  for (int j = 0; j < M; ++j)
+    for (int i = 0; i < N; ++i) {
+      const double th = (i + jitter()) * pi / N, z = j + jitter();
+      m.positions.insert(m.positions.end(), {(float)(R * std::cos(th)), (float)(R * std::sin(th)), (float)z});
+      m.uvs.values.insert(m.uvs.values.end(), {(float)(R * th / 60), (float)(z / 60)});
+    }
+  for (int j = 0; j + 1 < M; ++j)
+    for (int i = 0; i + 1 < N; ++i) {
+      const uint32_t a = (uint32_t)(j * N + i), b = a + 1, c = a + N, d = c + 1;
+      m.triangles.insert(m.triangles.end(), {a, b, d, a, d, c});
+    }
+  for (int single = 0; single < 2; ++single) {
+    INFO((single ? "single-rate" : "progressive"));
+    size_t bytes[3];
+    const int preds[3] = {5, 8, -1};  // affine, texture, auto
+    for (int i = 0; i < 3; ++i) {
+      strata::EncodeOptions o;
+      o.progressive = !single;
+      o.attribute_predictor = preds[i];
+      strata::EncodeStats st;
+      const std::vector<uint8_t> s = testutil::check_round_trip(m, o, &st);
+      bytes[i] = st.attribute_bytes;
+      const testutil::Decoded d = testutil::decode(s);
+      REQUIRE(d.status == STRATA_OK);
+      CHECK(d.h.version_minor == testutil::minor_for(d.h.flags, 0, st.attribute_max_predictor));
+      if (preds[i] == 8) CHECK(st.attribute_max_predictor == 8);
+    }
+    INFO("uv bytes: affine " << bytes[0] << ", texture " << bytes[1] << ", auto " << bytes[2]);
+    // Single-rate the triangle across is close by and the affine map exact: about even.
+    if (single) CHECK((double)bytes[1] < 1.15 * (double)bytes[0]);
+    else CHECK((double)bytes[1] < 0.95 * (double)bytes[0]);
     CHECK(bytes[2] <= std::min(bytes[0], bytes[1]) + 8);
   }
 }

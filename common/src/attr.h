@@ -28,7 +28,11 @@ enum AttrPredictor : uint32_t {
   // than the triangles whose corner uses the wedge (where a uv seam crosses a smooth normal).
   kAttrPredNormalStar = 6,
   kAttrPredNormalStarNeg = 7,
-  kAttrPredCount = 8
+  // Texture coordinates (format 2.10): from each star triangle (v, a, b) with a, b known, v's
+  // position against the edge (a, b) carried into uv space by the similarity that maps the edge
+  // to its uvs; a coded bit per wedge says on which side of the edge (attr_texture).
+  kAttrPredTexture = 8,
+  kAttrPredCount = 9
 };
 // The predictors from the geometry (normals only): 2, 3, 6, 7.
 static inline bool attr_pred_geometric(uint32_t p) { return (p & 3) >= 2 && p < kAttrPredCount; }
@@ -249,6 +253,71 @@ static inline bool attr_affine(const uint16_t* q, uint32_t v, uint32_t a, uint32
   return true;
 }
 
+// floor(sqrt(x)), bit by bit.
+static inline uint64_t isqrt64(uint64_t x) {
+  uint64_t r = 0, bit = (uint64_t)1 << 62;
+  while (bit > x) bit >>= 2;
+  for (; bit; bit >>= 2) {
+    if (x >= r + bit) {
+      x -= r + bit;
+      r = (r >> 1) + bit;
+    } else {
+      r >>= 1;
+    }
+  }
+  return r;
+}
+
+// kAttrPredTexture's ratio of a uv channel's two steps, step[1] / step[0], in 12 fraction bits,
+// within [2^8, 2^16] (4096 when a step is not positive): the quarter turn of a uv difference
+// is taken in uv units, where the grid's two steps may differ.
+static inline int64_t attr_uv_ratio(const AttrChannel& ch) {
+  if (!(ch.step[0] > 0.0f) || !(ch.step[1] > 0.0f)) return 4096;
+  const float r = ch.step[1] / ch.step[0] * 4096.0f + 0.5f;  // (IEEE single: the same everywhere)
+  return r < 256.0f ? 256 : r > 65536.0f ? 65536 : (int64_t)(int32_t)r;
+}
+
+// kAttrPredTexture: the uv of v from the triangle (v, a, b), a and b known (ua, ub), in the
+// manner of Draco's portable texture coordinate predictor. With e = b - a and d = v - a
+// (positions, both shifted right by the bits their largest component has beyond 12), v's foot
+// on the edge is a + (d.e / e.e) e, at distance |d x e| / |e| from it; in uv space the foot is
+// ua + (d.e / e.e)(ub - ua), and v lies |d x e| / |e|^2 times (ub - ua), turned a quarter in
+// uv units (rho: attr_uv_ratio), from it, on one side or the other: side 0 turns (du, dv) into
+// (dv rho, -du / rho), side 1 into the opposite. Integer arithmetic (no product passes 2^61;
+// |d x e| is isqrt64 of its square norm); each side's value rounded and clamped to [0, maxv],
+// added into acc[2 * side + k]. False for a degenerate edge (e = 0 after the shift).
+static inline bool attr_texture(const uint16_t* q, uint32_t v, uint32_t a, uint32_t b, const uint16_t* ua,
+                                const uint16_t* ub, int32_t maxv, int64_t rho, int64_t acc[4]) {
+  int64_t e[3], d[3];
+  uint64_t mx = 0;
+  for (int k = 0; k < 3; ++k) {
+    const int64_t pa = q[3 * (size_t)a + k];
+    e[k] = (int64_t)q[3 * (size_t)b + k] - pa;
+    d[k] = (int64_t)q[3 * (size_t)v + k] - pa;
+    mx |= abs64(e[k]) | abs64(d[k]);
+  }
+  const int sh = bit_length64(mx) > 12 ? bit_length64(mx) - 12 : 0;
+  for (int k = 0; k < 3; ++k) {
+    e[k] = floor_shift(e[k], sh);
+    d[k] = floor_shift(d[k], sh);
+  }
+  const int64_t e2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+  if (e2 == 0) return false;
+  const int64_t dot = d[0] * e[0] + d[1] * e[1] + d[2] * e[2];
+  const int64_t c0 = d[1] * e[2] - d[2] * e[1], c1 = d[2] * e[0] - d[0] * e[2], c2 = d[0] * e[1] - d[1] * e[0];
+  const int64_t len = (int64_t)isqrt64((uint64_t)(c0 * c0) + (uint64_t)(c1 * c1) + (uint64_t)(c2 * c2));
+  const int64_t du = (int64_t)ub[0] - ua[0], dv = (int64_t)ub[1] - ua[1];
+  const int64_t x0 = (int64_t)ua[0] * e2 + dot * du, x1 = (int64_t)ua[1] * e2 + dot * dv;
+  for (int side = 0; side < 2; ++side) {
+    const int64_t sg = side ? -1 : 1;
+    const int64_t y0 = floor_div64(2 * (x0 * 4096 + sg * dv * rho * len) + e2 * 4096, 2 * e2 * 4096);
+    const int64_t y1 = floor_div64(2 * (x1 * rho - sg * du * 4096 * len) + e2 * rho, 2 * e2 * rho);
+    acc[2 * side] += y0 < 0 ? 0 : y0 > maxv ? maxv : y0;
+    acc[2 * side + 1] += y1 < 0 ? 0 : y1 > maxv ? maxv : y1;
+  }
+  return true;
+}
+
 // Header bit 17 (kFlagWedgeRepeats): whether a channel of an extra wedge repeats the value of
 // one of its vertex's earlier wedges, by channel kind, and which (when there are two or more).
 struct WedgeRepeatModels {
@@ -294,18 +363,23 @@ static inline uint32_t tri_corner(const uint32_t* tv, uint32_t v) { return tv[0]
 // same wedges in both triangles (one chart). Without neighbours: wedge 0's value for an extra
 // wedge, else the previous vertex's (the grid centre for vertex 0). q: the level's positions.
 // Vals: VertexValues (one record per vertex) or WedgeView. *work counts the triangles visited.
+// kAttrPredTexture: out gets side 0's value and alt side 1's (true), unless no star triangle
+// gives one (false: out is the fallback below, and no side is coded).
 template <class Star, class Vals>
-static inline void attr_predict(const Star& s, const uint16_t* q, const Vals& W, const AttrChannel& ch, uint32_t pred,
-                                uint32_t v, uint32_t x, int32_t* out, uint64_t* work) {
+static inline bool attr_predict(const Star& s, const uint16_t* q, const Vals& W, const AttrChannel& ch, uint32_t pred,
+                                uint32_t v, uint32_t x, int32_t* out, uint64_t* work, int32_t* alt = nullptr) {
   const uint32_t* tri = s.tri;
   const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
   const uint32_t n = ch.comps, o = ch.offset;
-  int64_t sum[4] = {0, 0, 0, 0}, psum[4] = {0, 0, 0, 0};  // (psum: with kAttrPredAffine, the affine values times 2^16)
+  // (psum: with kAttrPredAffine, the affine values times 2^16; with kAttrPredTexture, side 0's
+  // values in [0, 2), side 1's in [2, 4))
+  int64_t sum[4] = {0, 0, 0, 0}, psum[4] = {0, 0, 0, 0};
   uint64_t nx = 0, ny = 0, nz = 0;
   uint64_t wsum[4] = {0, 0, 0, 0}, wtot = 0;
   uint32_t cnt = 0, np = 0, star = 0;
   uint64_t w = 0;
-  const bool geometric = attr_pred_geometric(pred), whole = pred >= kAttrPredNormalStar;
+  const bool geometric = attr_pred_geometric(pred), whole = pred == kAttrPredNormalStar || pred == kAttrPredNormalStarNeg;
+  const int64_t rho = pred == kAttrPredTexture ? attr_uv_ratio(ch) : 0;
   s.each(v, [&](uint32_t t) {
     ++w;
     const uint32_t* tv = tri + 3 * (size_t)t;
@@ -345,6 +419,10 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const Vals& W,
       for (uint32_t k = 0; k < n; ++k) sum[k] += r[o + k];
       ++cnt;
     }
+    if (pred == kAttrPredTexture) {
+      if (a < v && b < v) np += attr_texture(q, v, a, b, W.rec(a, wa) + o, W.rec(b, wb) + o, maxv, rho, psum) ? 1 : 0;
+      return;
+    }
     if ((pred != kAttrPredPara && pred != kAttrPredAffine) || a >= v || b >= v) return;
     // Across edge (a, b): the known third vertex with the smallest index, in the triangle with
     // the smallest index (order-free: both sides number the triangles alike).
@@ -371,7 +449,14 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const Vals& W,
   if (geometric && star < (1u << 24) && (nx | ny | nz) != 0) {
     const int64_t sg = (pred & 1) ? -1 : 1;
     attr_oct_quantize_int(sg * (int64_t)nx, sg * (int64_t)ny, sg * (int64_t)nz, ch.bits, out);
-    return;
+    return false;
+  }
+  if (np && pred == kAttrPredTexture) {
+    for (uint32_t k = 0; k < 2; ++k) {
+      out[k] = (int32_t)floor_div(2 * psum[k] + np, 2 * (int64_t)np);  // (means of values on the grid)
+      alt[k] = (int32_t)floor_div(2 * psum[2 + k] + np, 2 * (int64_t)np);
+    }
+    return true;
   }
   for (uint32_t k = 0; k < n; ++k) {
     int64_t y;
@@ -384,6 +469,7 @@ static inline void attr_predict(const Star& s, const uint16_t* q, const Vals& W,
     else y = (maxv + 1) / 2;
     out[k] = (int32_t)(y < 0 ? 0 : y > maxv ? maxv : y);
   }
+  return false;
 }
 
 // Triangle visits one attribute section may spend (a hostile stream meets E_LIMIT; the encoder
@@ -394,6 +480,7 @@ static inline uint64_t attr_work_limit(uint64_t V, uint64_t T) { return 4096 * (
 struct AttrModels {
   UintModel pred;
   SintModel res[kMaxAttrComponents][4];  // [component][magnitude class of the previous residual]
+  Prob side[2];  // kAttrPredTexture's side bit [the channel's previous one in the section]
   void init() { prob_fill(*this); }
 };
 
@@ -413,11 +500,11 @@ enum AttrNormalMode : uint32_t {
 // the residual contexts of the channel so far.
 struct AttrCursor {
   uint32_t ci, v;
-  int open;
+  int open, side;
   int prev[4];
   void init() {
     ci = v = 0;
-    open = 0;
+    open = side = 0;
     prev[0] = prev[1] = prev[2] = prev[3] = 0;
   }
 };
@@ -436,6 +523,7 @@ strata_status attr_code_values_k(Coder& c, const Star& s, const uint16_t* q, con
       if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
       const bool geometric = attr_pred_geometric(p);
       if (ch.kind != kAttrNormal && geometric) return STRATA_E_CORRUPT;
+      if (ch.kind != kAttrUV && p == kAttrPredTexture) return STRATA_E_CORRUPT;
       preds[ci] = p;
       if (mode == kNormalsPreview) {
         if (!geometric) return STRATA_E_CORRUPT;
@@ -444,6 +532,7 @@ strata_status attr_code_values_k(Coder& c, const Star& s, const uint16_t* q, con
       K.open = 1;
       K.v = mode == kNormalsAll ? 0 : first;
       K.prev[0] = K.prev[1] = K.prev[2] = K.prev[3] = 0;
+      K.side = 0;
     }
     const uint32_t p = preds[ci];
     const int32_t maxv = (int32_t)((1u << ch.bits) - 1);
@@ -475,10 +564,25 @@ strata_status attr_code_values_k(Coder& c, const Star& s, const uint16_t* q, con
             continue;
           }
         }
-        int32_t pr[4];
-        attr_predict(s, q, W, ch, p, v, x, pr, work);
+        int32_t pr[4], alt[4];
+        const bool sided = attr_predict(s, q, W, ch, p, v, x, pr, work, alt);
         if (*work > work_limit) return STRATA_E_LIMIT;
         uint16_t* rec = W.rec(v, x);
+        if (sided) {  // kAttrPredTexture: the side (the encoder's: the nearer value)
+          int side = 0;
+          if constexpr (Coder::kEnc) {
+            int64_t e0 = 0, e1 = 0;
+            for (uint32_t k = 0; k < 2; ++k) {
+              const int64_t y = rec[ch.offset + k];
+              e0 += (y - pr[k]) * (y - pr[k]);
+              e1 += (y - alt[k]) * (y - alt[k]);
+            }
+            side = e1 < e0;
+          }
+          c.b(md.side[K.side], side);
+          K.side = side;
+          if (side) pr[0] = alt[0], pr[1] = alt[1];
+        }
         for (uint32_t k = 0; k < ch.comps; ++k) {
           uint16_t* y = rec + ch.offset + k;
           int32_t r = Coder::kEnc ? (int32_t)*y - pr[k] : 0;

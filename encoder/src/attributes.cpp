@@ -379,15 +379,19 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       // A preview's orientation: the one whose predictions are nearer the input's normals.
       const bool preview = nmode == kNormalsPreview && a.L.ch[ci].kind == kAttrNormal;
       for (uint32_t p = 0; p < kAttrPredCount; ++p) {
+        const uint32_t kind = a.L.ch[ci].kind;
         const bool normal_only = attr_pred_geometric(p);
         // (6 and 7 differ from 2 and 3 only with seams, and not in a preview)
-        if (p >= kAttrPredNormalStar && (preview || (!seams && predictor < 0))) continue;
-        if (normal_only && a.L.ch[ci].kind != kAttrNormal) continue;
+        if ((p == kAttrPredNormalStar || p == kAttrPredNormalStarNeg) && (preview || (!seams && predictor < 0))) continue;
+        if (normal_only && kind != kAttrNormal) continue;
+        if (p == kAttrPredTexture && kind != kAttrUV) continue;
         if (preview && !normal_only) continue;
-        const bool wants_normal = predictor >= 0 && attr_pred_geometric((uint32_t)predictor);
-        if (predictor >= 0 && p != (uint32_t)predictor && !preview &&
-            !(p == kAttrPredMean && wants_normal && a.L.ch[ci].kind != kAttrNormal))
-          continue;
+        // A fixed predictor that does not apply to the channel (the normal ones elsewhere than
+        // on normals, the texture one elsewhere than on uvs): the mean there.
+        const bool fits = predictor < 0 || (attr_pred_geometric((uint32_t)predictor) ? kind == kAttrNormal
+                                            : predictor == (int)kAttrPredTexture ? kind == kAttrUV
+                                                                                 : true);
+        if (predictor >= 0 && !preview && p != (fits ? (uint32_t)predictor : (uint32_t)kAttrPredMean)) continue;
         AttrModels trial = md;
         WedgeModels wtrial = wm;
         std::vector<uint8_t> buf(64 + 4 * (size_t)(nv - coded_first) * a.L.comps);

@@ -1478,6 +1478,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     const std::vector<std::vector<uint8_t>>& sections = attr_sections;
     out = assemble(&sections, false, nullptr);
     st.attribute_flags = attrs.flags;
+    st.attribute_max_predictor = attr_max_predictor;
     st.attribute_bytes = attrs.descriptor.size();
     for (size_t i = 0; i < sections.size(); ++i) {
       // Level 0's part also holds the descriptor (as strata_level_info reports it).

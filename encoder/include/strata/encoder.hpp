@@ -158,6 +158,7 @@ struct EncodeStats {
   size_t header_bytes = 0, connectivity_bytes = 0, geometry_bytes = 0, total_bytes = 0;
   size_t attribute_bytes = 0;                // attribute sections (and their descriptor), all levels
   uint32_t attribute_flags = 0;              // STRATA_FLAG_COLORS ... of the stream
+  uint32_t attribute_max_predictor = 0;      // the largest attribute predictor a section uses (FORMAT.md)
   uint64_t workspace_bytes = 0;
   bool zstd = false;                         // the zstd profile
   size_t unpacked_bytes = 0;                 // zstd: the header's largest decompressed packet
