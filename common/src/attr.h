@@ -215,25 +215,30 @@ static inline uint64_t attr_distance_weight(const uint16_t* q, uint32_t v, uint3
 static inline bool attr_affine(const uint16_t* q, uint32_t v, uint32_t a, uint32_t b, uint32_t z,
                                const uint16_t* ua, const uint16_t* ub, const uint16_t* uz, uint32_t n,
                                int32_t maxv, int64_t* acc) {
-  int64_t e1[3], e2[3], d[3];
+  int32_t e1[3], e2[3], d[3];  // (differences of 16-bit coordinates)
   uint64_t mx = 0;
   for (int k = 0; k < 3; ++k) {
-    const int64_t pa = q[3 * (size_t)a + k];
-    e1[k] = (int64_t)q[3 * (size_t)b + k] - pa;
-    e2[k] = (int64_t)q[3 * (size_t)z + k] - pa;
-    d[k] = (int64_t)q[3 * (size_t)v + k] - pa;
+    const int32_t pa = q[3 * (size_t)a + k];
+    e1[k] = (int32_t)q[3 * (size_t)b + k] - pa;
+    e2[k] = (int32_t)q[3 * (size_t)z + k] - pa;
+    d[k] = (int32_t)q[3 * (size_t)v + k] - pa;
     mx |= abs64(e1[k]) | abs64(e2[k]) | abs64(d[k]);
   }
   const int sh = bit_length64(mx) > 14 ? bit_length64(mx) - 14 : 0;
+  // Below 2^14 after the shift, so each sum of three products is below 3 * 2^28 (32 bits), and
+  // each product of two of them fits 64 bits.
+  int32_t g11 = 0, g22 = 0, g12 = 0, r1 = 0, r2 = 0;
   for (int k = 0; k < 3; ++k) {
-    e1[k] = floor_shift(e1[k], sh);
-    e2[k] = floor_shift(e2[k], sh);
-    d[k] = floor_shift(d[k], sh);
+    const int32_t x1 = (int32_t)floor_shift(e1[k], sh), x2 = (int32_t)floor_shift(e2[k], sh),
+                  y = (int32_t)floor_shift(d[k], sh);
+    g11 += x1 * x1;
+    g22 += x2 * x2;
+    g12 += x1 * x2;
+    r1 += x1 * y;
+    r2 += x2 * y;
   }
-  const int64_t g11 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2], g22 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
-  const int64_t g12 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2];
-  const int64_t r1 = e1[0] * d[0] + e1[1] * d[1] + e1[2] * d[2], r2 = e2[0] * d[0] + e2[1] * d[1] + e2[2] * d[2];
-  int64_t det = g11 * g22 - g12 * g12, na = r1 * g22 - r2 * g12, nb = r2 * g11 - r1 * g12;
+  int64_t det = (int64_t)g11 * g22 - (int64_t)g12 * g12, na = (int64_t)r1 * g22 - (int64_t)r2 * g12,
+          nb = (int64_t)r2 * g11 - (int64_t)r1 * g12;
   const int s2 = bit_length64(abs64(na) | abs64(nb) | abs64(det));
   if (s2 > 30) {
     det = floor_shift(det, s2 - 30);
@@ -242,12 +247,12 @@ static inline bool attr_affine(const uint16_t* q, uint32_t v, uint32_t a, uint32
   }
   if (det <= 0) return false;
   constexpr int64_t kLim = (int64_t)1 << 20;
-  int64_t al = floor_div64(na * 65536, det), be = floor_div64(nb * 65536, det);
-  al = al < -kLim ? -kLim : al > kLim ? kLim : al;
-  be = be < -kLim ? -kLim : be > kLim ? kLim : be;
+  int64_t al64 = floor_div64(na * 65536, det), be64 = floor_div64(nb * 65536, det);
+  const int32_t al = (int32_t)(al64 < -kLim ? -kLim : al64 > kLim ? kLim : al64);
+  const int32_t be = (int32_t)(be64 < -kLim ? -kLim : be64 > kLim ? kLim : be64);
   const int64_t hi = (int64_t)maxv * 65536;
   for (uint32_t k = 0; k < n; ++k) {
-    const int64_t y = (int64_t)ua[k] * 65536 + al * ((int64_t)ub[k] - ua[k]) + be * ((int64_t)uz[k] - ua[k]);
+    const int64_t y = (int64_t)ua[k] * 65536 + (int64_t)al * ((int32_t)ub[k] - ua[k]) + (int64_t)be * ((int32_t)uz[k] - ua[k]);
     acc[k] += y < 0 ? 0 : y > hi ? hi : y;
   }
   return true;
@@ -288,32 +293,41 @@ static inline int64_t attr_uv_ratio(const AttrChannel& ch) {
 // added into acc[2 * side + k]. False for a degenerate edge (e = 0 after the shift).
 static inline bool attr_texture(const uint16_t* q, uint32_t v, uint32_t a, uint32_t b, const uint16_t* ua,
                                 const uint16_t* ub, int32_t maxv, int64_t rho, int64_t acc[4]) {
-  int64_t e[3], d[3];
+  int32_t e[3], d[3];  // (differences of 16-bit coordinates)
   uint64_t mx = 0;
   for (int k = 0; k < 3; ++k) {
-    const int64_t pa = q[3 * (size_t)a + k];
-    e[k] = (int64_t)q[3 * (size_t)b + k] - pa;
-    d[k] = (int64_t)q[3 * (size_t)v + k] - pa;
+    const int32_t pa = q[3 * (size_t)a + k];
+    e[k] = (int32_t)q[3 * (size_t)b + k] - pa;
+    d[k] = (int32_t)q[3 * (size_t)v + k] - pa;
     mx |= abs64(e[k]) | abs64(d[k]);
   }
   const int sh = bit_length64(mx) > 12 ? bit_length64(mx) - 12 : 0;
+  int32_t es[3], ds[3];  // (below 2^12 after the shift: every sum of products fits 32 bits)
+  int32_t e2 = 0, dot = 0;
   for (int k = 0; k < 3; ++k) {
-    e[k] = floor_shift(e[k], sh);
-    d[k] = floor_shift(d[k], sh);
+    es[k] = (int32_t)floor_shift(e[k], sh);
+    ds[k] = (int32_t)floor_shift(d[k], sh);
+    e2 += es[k] * es[k];
+    dot += ds[k] * es[k];
   }
-  const int64_t e2 = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
   if (e2 == 0) return false;
-  const int64_t dot = d[0] * e[0] + d[1] * e[1] + d[2] * e[2];
-  const int64_t c0 = d[1] * e[2] - d[2] * e[1], c1 = d[2] * e[0] - d[0] * e[2], c2 = d[0] * e[1] - d[1] * e[0];
-  const int64_t len = (int64_t)isqrt64((uint64_t)(c0 * c0) + (uint64_t)(c1 * c1) + (uint64_t)(c2 * c2));
+  uint64_t c2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    const int k1 = k == 2 ? 0 : k + 1, k2 = k == 0 ? 2 : k - 1;
+    const int32_t c = ds[k1] * es[k2] - ds[k2] * es[k1];
+    c2 += (uint64_t)((int64_t)c * c);
+  }
+  const int64_t len = (int64_t)isqrt64(c2);
+  // Per side (i >> 1) and component (i & 1): (ua ((e.e) - (d.e)) + ub (d.e)) / (e.e) plus the
+  // turned difference, in a common denominator (e.e) * scale[k].
   const int64_t du = (int64_t)ub[0] - ua[0], dv = (int64_t)ub[1] - ua[1];
-  const int64_t x0 = (int64_t)ua[0] * e2 + dot * du, x1 = (int64_t)ua[1] * e2 + dot * dv;
-  for (int side = 0; side < 2; ++side) {
-    const int64_t sg = side ? -1 : 1;
-    const int64_t y0 = floor_div64(2 * (x0 * 4096 + sg * dv * rho * len) + e2 * 4096, 2 * e2 * 4096);
-    const int64_t y1 = floor_div64(2 * (x1 * rho - sg * du * 4096 * len) + e2 * rho, 2 * e2 * rho);
-    acc[2 * side] += y0 < 0 ? 0 : y0 > maxv ? maxv : y0;
-    acc[2 * side + 1] += y1 < 0 ? 0 : y1 > maxv ? maxv : y1;
+  const int64_t scale[2] = {4096, rho}, turned[2] = {dv * rho, -du * 4096}, diff[2] = {du, dv};
+  for (int i = 0; i < 4; ++i) {
+    const int k = i & 1;
+    const int64_t den = (int64_t)e2 * scale[k];
+    const int64_t num = ((int64_t)ua[k] * e2 + (int64_t)dot * diff[k]) * scale[k] + ((i >> 1) ? -turned[k] : turned[k]) * len;
+    const int64_t y = floor_div64(2 * num + den, 2 * den);
+    acc[i] += y < 0 ? 0 : y > maxv ? maxv : y;
   }
   return true;
 }
@@ -326,17 +340,10 @@ struct WedgeRepeatModels {
 };
 
 // The values of a stream without seams: one record per vertex, every corner uses it.
-struct VertexValues {
-  uint16_t* val;
-  uint32_t S;
-  uint16_t* rec(uint32_t v, uint32_t) const { return val + (size_t)v * S; }
-  uint32_t wedges(uint32_t) const { return 1; }
-  uint32_t at(const uint32_t*, uint32_t, uint32_t) const { return 0; }
-  static constexpr WedgeRepeatModels* repeats = nullptr;
-};
-
 // The values of a stream with seams (attr_code_wedges): wedge 0 of every vertex in val, the
-// others in xval. repeats: header bit 17's models, else null.
+// others in xval. repeats: header bit 17's models, else null. Without seams (vertex_values:
+// xoff null) one record per vertex, which every corner uses: the attribute code is compiled
+// once for both.
 struct WedgeView {
   uint16_t* val;   // wedge 0 of every vertex (stride S)
   uint16_t* xval;  // the extra wedges
@@ -347,13 +354,15 @@ struct WedgeView {
   uint16_t* rec(uint32_t v, uint32_t x) const {
     return x == 0 ? val + (size_t)v * S : xval + (size_t)(xoff[v] + x - 1) * S;
   }
-  uint32_t wedges(uint32_t v) const { return xoff[v + 1] - xoff[v] + 1; }
+  uint32_t wedges(uint32_t v) const { return xoff ? xoff[v + 1] - xoff[v] + 1 : 1u; }
   // The wedge corner j of triangle t uses.
   uint32_t at(const uint32_t* tri, uint32_t t, uint32_t j) const {
+    if (!xoff) return 0;
     const uint32_t v = tri[3 * (size_t)t + j];
     return xoff[v + 1] != xoff[v] ? cw[3 * (size_t)t + j] : 0u;
   }
 };
+static inline WedgeView vertex_values(uint16_t* val, uint32_t S) { return WedgeView{val, nullptr, nullptr, nullptr, S, nullptr}; }
 
 static inline uint32_t tri_corner(const uint32_t* tv, uint32_t v) { return tv[0] == v ? 0 : tv[1] == v ? 1 : 2; }
 
@@ -362,7 +371,7 @@ static inline uint32_t tri_corner(const uint32_t* tv, uint32_t v) { return tv[0]
 // in that triangle uses. A parallelogram across edge (a, b) counts only when a and b use the
 // same wedges in both triangles (one chart). Without neighbours: wedge 0's value for an extra
 // wedge, else the previous vertex's (the grid centre for vertex 0). q: the level's positions.
-// Vals: VertexValues (one record per vertex) or WedgeView. *work counts the triangles visited.
+// Vals: WedgeView (with or without seams). *work counts the triangles visited.
 // kAttrPredTexture: out gets side 0's value and alt side 1's (true), unless no star triangle
 // gives one (false: out is the fallback below, and no side is coded).
 template <class Star, class Vals>
@@ -616,7 +625,7 @@ template <class Coder, class Star>
 strata_status attr_code(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md, uint16_t* val,
                         uint32_t first, uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit,
                         uint32_t nmode = kNormalsCoded) {
-  return attr_code_values(c, s, q, L, md, VertexValues{val, L.comps}, first, last, preds, work, work_limit, nmode);
+  return attr_code_values(c, s, q, L, md, vertex_values(val, L.comps), first, last, preds, work, work_limit, nmode);
 }
 
 // The normals a level before the last shows with kFlagNormalsLast: for every vertex of [0, n),
@@ -635,7 +644,7 @@ static inline void attr_normal_previews_range(const Star& s, const uint16_t* q, 
   for (uint32_t i = 0; i < L.count; ++i) {
     const AttrChannel& ch = L.ch[i];
     if (ch.kind != kAttrNormal) continue;
-    const VertexValues W{val, L.comps};
+    const WedgeView W = vertex_values(val, L.comps);
     for (uint32_t v = from; v < to; ++v) {
       int32_t out[2];
       attr_predict(s, q, W, ch, pred, v, 0, out, work);

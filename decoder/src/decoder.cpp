@@ -542,7 +542,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
         s = attr_code_wedges(ad, star, m.tcount, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V,
                              S.prev_vcount, m.vcount, S.preds, &S.awork, attr_work_limit(V, T), S.nmode);
       } else {
-        s = attr_code_values_k(ad, star, l.q, S.al, *l.amodels, VertexValues{l.attr, S.al.comps}, S.prev_vcount, m.vcount,
+        s = attr_code_values_k(ad, star, l.q, S.al, *l.amodels, vertex_values(l.attr, S.al.comps), S.prev_vcount, m.vcount,
                                S.preds, &S.awork, attr_work_limit(V, T), S.nmode, S.ac, budget);
         if (s == kSuspended) return s;
       }
