@@ -279,7 +279,7 @@ static inline uint64_t isqrt64(uint64_t x) {
 static inline int64_t attr_uv_ratio(const AttrChannel& ch) {
   if (!(ch.step[0] > 0.0f) || !(ch.step[1] > 0.0f)) return 4096;
   const float r = ch.step[1] / ch.step[0] * 4096.0f + 0.5f;  // (IEEE single: the same everywhere)
-  return r < 256.0f ? 256 : r > 65536.0f ? 65536 : (int64_t)(int32_t)r;
+  return !(r >= 256.0f) ? 256 : r > 65536.0f ? 65536 : (int64_t)(int32_t)r;
 }
 
 // kAttrPredTexture: the uv of v from the triangle (v, a, b), a and b known (ua, ub), in the
@@ -339,7 +339,6 @@ struct WedgeRepeatModels {
   UintModelN<9> which;  // below 255 (kMaxWedgesPerVertex)
 };
 
-// The values of a stream without seams: one record per vertex, every corner uses it.
 // The values of a stream with seams (attr_code_wedges): wedge 0 of every vertex in val, the
 // others in xval. repeats: header bit 17's models, else null. Without seams (vertex_values:
 // xoff null) one record per vertex, which every corner uses: the attribute code is compiled
