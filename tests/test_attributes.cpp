@@ -587,11 +587,12 @@ TEST_CASE("the affine predictor (format 2.9): uvs that are a linear map of the p
   }
 }
 
-TEST_CASE("the texture predictor (format 2.10): an unwrapped surface's uvs cost less with it", "[attributes]") {
+TEST_CASE("the texture and fit predictors (format 2.10): an unwrapped surface's uvs cost less with them", "[attributes]") {
   // A half cylinder unrolled (uv = arc length and height: an isometry), its vertices jittered.
   // The uv ranges differ (0.42 and 1), so the grid's two uv steps do too. From v's position
-  // against a known edge the predictor carries v into uv space; the affine one needs the
-  // triangle across that edge, which a progressive stream's coarse levels have far away.
+  // against a known edge the texture predictor (8) carries v into uv space; the fit (9) maps
+  // the star's known neighbours by least squares; the affine one (5) needs the triangle across
+  // an edge, which a progressive stream's coarse levels have far away.
   strata::Mesh m;
   const int N = 64, M = 48;
   const double pi = 3.14159265358979323846, R = 8.0;
@@ -614,9 +615,9 @@ TEST_CASE("the texture predictor (format 2.10): an unwrapped surface's uvs cost 
     }
   for (int single = 0; single < 2; ++single) {
     INFO((single ? "single-rate" : "progressive"));
-    size_t bytes[3];
-    const int preds[3] = {5, 8, -1};  // affine, texture, auto
-    for (int i = 0; i < 3; ++i) {
+    size_t bytes[4];
+    const int preds[4] = {5, 8, 9, -1};  // affine, texture, fit, auto
+    for (int i = 0; i < 4; ++i) {
       strata::EncodeOptions o;
       o.progressive = !single;
       o.attribute_predictor = preds[i];
@@ -626,13 +627,18 @@ TEST_CASE("the texture predictor (format 2.10): an unwrapped surface's uvs cost 
       const testutil::Decoded d = testutil::decode(s);
       REQUIRE(d.status == STRATA_OK);
       CHECK(d.h.version_minor == testutil::minor_for(d.h.flags, 0, st.attribute_max_predictor));
-      if (preds[i] == 8) CHECK(st.attribute_max_predictor == 8);
+      if (preds[i] >= 0) CHECK(st.attribute_max_predictor == (uint32_t)preds[i]);
     }
-    INFO("uv bytes: affine " << bytes[0] << ", texture " << bytes[1] << ", auto " << bytes[2]);
-    // Single-rate the triangle across is close by and the affine map exact: about even.
-    if (single) CHECK((double)bytes[1] < 1.15 * (double)bytes[0]);
-    else CHECK((double)bytes[1] < 0.95 * (double)bytes[0]);
-    CHECK(bytes[2] <= std::min(bytes[0], bytes[1]) + 8);
+    INFO("uv bytes: affine " << bytes[0] << ", texture " << bytes[1] << ", fit " << bytes[2] << ", auto " << bytes[3]);
+    // Single-rate the triangle across is close by and the affine map exact: about even with
+    // the texture rule; the fit extrapolates from one side of the star there.
+    if (single) {
+      CHECK((double)bytes[1] < 1.15 * (double)bytes[0]);
+    } else {
+      CHECK((double)bytes[1] < 0.95 * (double)bytes[0]);
+      CHECK((double)bytes[2] < 0.9 * (double)bytes[0]);
+    }
+    CHECK(bytes[3] <= std::min({bytes[0], bytes[1], bytes[2]}) + 8);
   }
 }
 

@@ -49,7 +49,8 @@ std::vector<uint8_t> compare_profiles(const strata::Mesh& m, const strata::Encod
   const uint32_t attrs = STRATA_FLAG_NORMALS | STRATA_FLAG_COLORS | STRATA_FLAG_UVS;
   CHECK((rd.h.version_minor == 0 || (rd.h.version_minor == 2 && (rd.h.flags & attrs)) ||
          (rd.h.version_minor == 3 && (rd.h.flags & STRATA_FLAG_NORMALS_LAST)) ||
-         (rd.h.version_minor >= 4 && rd.h.version_minor == testutil::minor_for(rd.h.flags, 0))));
+         (rd.h.version_minor >= 4 &&
+          rd.h.version_minor == testutil::minor_for(rd.h.flags, 0, rs.attribute_max_predictor))));
   CHECK(!(rd.h.flags & STRATA_FLAG_ZSTD));
   CHECK(zd.h.version_minor == (rd.h.version_minor >= 2 ? rd.h.version_minor : 1));
   CHECK(zd.h.flags == (rd.h.flags | STRATA_FLAG_ZSTD));

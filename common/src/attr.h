@@ -32,7 +32,10 @@ enum AttrPredictor : uint32_t {
   // position against the edge (a, b) carried into uv space by the similarity that maps the edge
   // to its uvs; a coded bit per wedge says on which side of the edge (attr_texture).
   kAttrPredTexture = 8,
-  kAttrPredCount = 9
+  // Texture coordinates (format 2.10): the least-squares affine map of the known neighbours'
+  // uvs over their positions seen along the star normal's largest axis, at v (AttrFit).
+  kAttrPredFit = 9,
+  kAttrPredCount = 10
 };
 // The predictors from the geometry (normals only): 2, 3, 6, 7.
 static inline bool attr_pred_geometric(uint32_t p) { return (p & 3) >= 2 && p < kAttrPredCount; }
@@ -365,6 +368,70 @@ static inline WedgeView vertex_values(uint16_t* val, uint32_t S) { return WedgeV
 
 static inline uint32_t tri_corner(const uint32_t* tv, uint32_t v) { return tv[0] == v ? 0 : tv[1] == v ? 1 : 2; }
 
+// floor(num * 2^e / den) for den > 0, clamped to +-2^34: num and den first floor-shifted to at
+// most 30 bits (e adjusted); above e = 32 the sign of num decides.
+static inline int64_t attr_ratio_pow2(int64_t num, int64_t den, int e) {
+  constexpr int64_t kLim = (int64_t)1 << 34;
+  const int sn = bit_length64(abs64(num)) - 30, sd = bit_length64((uint64_t)den) - 30;
+  if (sn > 0) num = floor_shift(num, sn), e += sn;
+  if (sd > 0) den >>= sd, e -= sd;
+  int64_t y;
+  if (e > 32) y = num > 0 ? kLim : num < 0 ? -kLim : 0;
+  else if (e >= 0) y = floor_div64(num * ((int64_t)1 << e), den);
+  else y = floor_shift(floor_div64(num, den), -e > 63 ? 63 : -e);
+  return y < -kLim ? -kLim : y > kLim ? kLim : y;
+}
+
+// kAttrPredFit: sums over the known neighbours n of v (each time a star triangle names one: a
+// neighbour in two triangles counts twice) of d = q_n - q_v and of the uv values u, then
+// (solve) with (x, y) the two components of d other than the largest axis of the star normal
+// N (the first such), the affine map u ~ c + alpha x + beta y by least squares, whose c is the
+// prediction. With centred sums (n-scaled: Cxx = n Sxx - Sx^2, Cxu = n Sxu - Sx Su, ...),
+// Cxx, Cyy, Cxy floor-shifted together to 30 bits (s1), Cxu, Cyu together (s2), D = Cxx Cyy -
+// Cxy^2: alpha = (Cxu Cyy - Cyu Cxy) / D and beta = (Cyu Cxx - Cxu Cxy) / D, each in 16
+// fraction bits (attr_ratio_pow2 with e = 16 + s2 - s1), and c = floor((2^16 Su - alpha Sx -
+// beta Sy + 2^15 n) / (2^16 n)), clamped to the grid. At most 256 neighbours (|d| < 2^16, so
+// no sum passes 2^49 and no product 2^61); fewer than 3, more than 256 or D <= 0: false (the
+// mean's rule then applies).
+struct AttrFit {
+  int32_t n, s[3], su[2];  // (|s| and su below 2^24)
+  int64_t ss[3][3], sd[3][2];
+  void init() { STRATA_MEMSET(this, 0, sizeof *this); }
+  void add(const uint16_t* q, uint32_t v, uint32_t nb, const uint16_t* u) {
+    if (n > 256 || ++n > 256) return;  // (n stops at 257: solve refuses it)
+    int32_t d[3];
+    for (int k = 0; k < 3; ++k) d[k] = (int32_t)q[3 * (size_t)nb + k] - q[3 * (size_t)v + k];
+    for (int k = 0; k < 3; ++k) {
+      s[k] += d[k];
+      for (int l = 0; l < 3; ++l) ss[k][l] += (int64_t)d[k] * d[l];
+      for (int c = 0; c < 2; ++c) sd[k][c] += (int64_t)d[k] * u[c];
+    }
+    for (int c = 0; c < 2; ++c) su[c] += u[c];
+  }
+  bool solve(uint64_t nx, uint64_t ny, uint64_t nz, int32_t maxv, int32_t* out) const {
+    if (n < 3 || n > 256) return false;
+    const uint64_t an[3] = {abs64((int64_t)nx), abs64((int64_t)ny), abs64((int64_t)nz)};
+    const int A = an[1] > an[0] ? (an[2] > an[1] ? 2 : 1) : an[2] > an[0] ? 2 : 0;
+    const int i = A == 0 ? 1 : 0, j = A == 2 ? 1 : 2;
+    const int64_t gx = n * ss[i][i] - (int64_t)s[i] * s[i], gy = n * ss[j][j] - (int64_t)s[j] * s[j],
+                  gxy = n * ss[i][j] - (int64_t)s[i] * s[j];
+    const int b1 = bit_length64(abs64(gx) | abs64(gy) | abs64(gxy)), s1 = b1 > 30 ? b1 - 30 : 0;
+    const int32_t cxx = (int32_t)floor_shift(gx, s1), cyy = (int32_t)floor_shift(gy, s1), cxy = (int32_t)floor_shift(gxy, s1);
+    const int64_t D = (int64_t)cxx * cyy - (int64_t)cxy * cxy;
+    if (D <= 0) return false;
+    for (int c = 0; c < 2; ++c) {
+      const int64_t vx = n * sd[i][c] - (int64_t)s[i] * su[c], vy = n * sd[j][c] - (int64_t)s[j] * su[c];
+      const int b2 = bit_length64(abs64(vx) | abs64(vy)), s2 = b2 > 30 ? b2 - 30 : 0;
+      const int32_t cxu = (int32_t)floor_shift(vx, s2), cyu = (int32_t)floor_shift(vy, s2);
+      const int64_t al = attr_ratio_pow2((int64_t)cxu * cyy - (int64_t)cyu * cxy, D, 16 + s2 - s1);
+      const int64_t be = attr_ratio_pow2((int64_t)cyu * cxx - (int64_t)cxu * cxy, D, 16 + s2 - s1);
+      const int64_t y = floor_div64((int64_t)su[c] * 65536 - al * s[i] - be * s[j] + (int64_t)n * 32768, (int64_t)n * 65536);
+      out[c] = (int32_t)(y < 0 ? 0 : y > maxv ? maxv : y);
+    }
+    return true;
+  }
+};
+
 // Predicts channel ch of wedge x of vertex v from vertices < v, over the star triangles whose
 // corner at v uses x (every triangle without seams), each neighbour's value the wedge its corner
 // in that triangle uses. A parallelogram across edge (a, b) counts only when a and b use the
@@ -386,7 +453,9 @@ static inline bool attr_predict(const Star& s, const uint16_t* q, const Vals& W,
   uint64_t wsum[4] = {0, 0, 0, 0}, wtot = 0;
   uint32_t cnt = 0, np = 0, star = 0;
   uint64_t w = 0;
-  const bool geometric = attr_pred_geometric(pred), whole = pred == kAttrPredNormalStar || pred == kAttrPredNormalStarNeg;
+  const bool geometric = attr_pred_geometric(pred) || pred == kAttrPredFit, whole = pred == kAttrPredNormalStar || pred == kAttrPredNormalStarNeg;
+  AttrFit fit;
+  fit.init();
   const int64_t rho = pred == kAttrPredTexture ? attr_uv_ratio(ch) : 0;
   s.each(v, [&](uint32_t t) {
     ++w;
@@ -427,6 +496,11 @@ static inline bool attr_predict(const Star& s, const uint16_t* q, const Vals& W,
       for (uint32_t k = 0; k < n; ++k) sum[k] += r[o + k];
       ++cnt;
     }
+    if (pred == kAttrPredFit) {
+      if (a < v) fit.add(q, v, a, W.rec(a, wa) + o);
+      if (b < v) fit.add(q, v, b, W.rec(b, wb) + o);
+      return;
+    }
     if (pred == kAttrPredTexture) {
       if (a < v && b < v) np += attr_texture(q, v, a, b, W.rec(a, wa) + o, W.rec(b, wb) + o, maxv, rho, psum) ? 1 : 0;
       return;
@@ -454,7 +528,8 @@ static inline bool attr_predict(const Star& s, const uint16_t* q, const Vals& W,
     ++np;
   });
   *work += w;
-  if (geometric && star < (1u << 24) && (nx | ny | nz) != 0) {
+  if (pred == kAttrPredFit && fit.solve(nx, ny, nz, maxv, out)) return false;
+  if (attr_pred_geometric(pred) && star < (1u << 24) && (nx | ny | nz) != 0) {
     const int64_t sg = (pred & 1) ? -1 : 1;
     attr_oct_quantize_int(sg * (int64_t)nx, sg * (int64_t)ny, sg * (int64_t)nz, ch.bits, out);
     return false;
@@ -531,7 +606,7 @@ strata_status attr_code_values_k(Coder& c, const Star& s, const uint16_t* q, con
       if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
       const bool geometric = attr_pred_geometric(p);
       if (ch.kind != kAttrNormal && geometric) return STRATA_E_CORRUPT;
-      if (ch.kind != kAttrUV && p == kAttrPredTexture) return STRATA_E_CORRUPT;
+      if (ch.kind != kAttrUV && (p == kAttrPredTexture || p == kAttrPredFit)) return STRATA_E_CORRUPT;
       preds[ci] = p;
       if (mode == kNormalsPreview) {
         if (!geometric) return STRATA_E_CORRUPT;

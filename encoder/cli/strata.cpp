@@ -38,7 +38,7 @@ int usage(FILE* f) {
                "                [--level-growth G] [--split-rounds on|off]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
                "                [--coarse-normals computed|coded]\n"
-               "                [--intra-predictor 0..3|auto] [--plane-residuals auto|on|off] [--attribute-predictor 0..8|auto]\n"
+               "                [--intra-predictor 0..3|auto] [--plane-residuals auto|on|off] [--attribute-predictor 0..9|auto]\n"
                "                [--zstd] [--zstd-level N]\n"
                "  strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N] [--chunk N] [--ascii]\n"
                "  strata info IN.strata [--json]\n"
@@ -211,7 +211,7 @@ Args parse(int argc, char** argv) {
       const int mode[] = {-1, 1, 0};
       a.plane_residuals = mode[parse_choice(s, value(), {"auto", "on", "off"})];
     }
-    else if (s == "--attribute-predictor") { const std::string v = value(); a.attribute_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 8); }
+    else if (s == "--attribute-predictor") { const std::string v = value(); a.attribute_predictor = v == "auto" ? -1 : (int)parse_number(s, v, 0, 9); }
     else if (s == "--levels") a.render.levels = value();
     else if (s == "--size") parse_size(value(), &a.render.width, &a.render.height);
     else if (s == "--view") parse_view(value(), &a.render.azimuth, &a.render.elevation);

@@ -384,7 +384,7 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
         // (6 and 7 differ from 2 and 3 only with seams, and not in a preview)
         if ((p == kAttrPredNormalStar || p == kAttrPredNormalStarNeg) && (preview || (!seams && predictor < 0))) continue;
         if (normal_only && kind != kAttrNormal) continue;
-        if (p == kAttrPredTexture && kind != kAttrUV) continue;
+        if ((p == kAttrPredTexture || p == kAttrPredFit) && kind != kAttrUV) continue;
         if (preview && !normal_only) continue;
         // A fixed predictor that does not apply to the channel (the normal ones elsewhere than
         // on normals, the texture one elsewhere than on uvs): the mean there.
