@@ -484,6 +484,25 @@ TEST_CASE("wedge repeats (format 2.9): the same levels, a uv seam across smooth 
   }
 }
 
+namespace {
+
+// The attribute bytes of m's stream with the attribute predictor fixed (-1: the encoder's
+// choice), after a round trip; the version is the oldest that has what the stream uses.
+size_t attribute_bytes_with(const strata::Mesh& m, bool progressive, int predictor) {
+  strata::EncodeOptions o;
+  o.progressive = progressive;
+  o.attribute_predictor = predictor;
+  strata::EncodeStats st;
+  const std::vector<uint8_t> s = testutil::check_round_trip(m, o, &st);
+  const testutil::Decoded d = testutil::decode(s);
+  REQUIRE(d.status == STRATA_OK);
+  CHECK(d.h.version_minor == testutil::minor_for(d.h.flags, 0, st.attribute_max_predictor));
+  if (predictor >= 0) CHECK(st.attribute_max_predictor == (uint32_t)predictor);
+  return st.attribute_bytes;
+}
+
+}  // namespace
+
 TEST_CASE("normals at the finest level with seams (format 2.10): no normal bits before the last level, whole stars across uv seams", "[attributes][seams]") {
   strata::Mesh m = meshgen::sphere(24, 32);
   meshgen::with_seams(m);
@@ -516,14 +535,7 @@ TEST_CASE("normals at the finest level with seams (format 2.10): no normal bits 
   }
   size_t bytes[3];
   const int preds[3] = {2, 6, -1};
-  for (int i = 0; i < 3; ++i) {
-    strata::EncodeOptions o;
-    o.attribute_predictor = preds[i];
-    strata::EncodeStats st;
-    const std::vector<uint8_t> s = testutil::check_round_trip(m, o, &st);
-    bytes[i] = st.attribute_bytes;
-    CHECK(testutil::decode(s).h.version_minor == 10);
-  }
+  for (int i = 0; i < 3; ++i) bytes[i] = attribute_bytes_with(m, true, preds[i]);  // (2.10: seam normals)
   INFO("attribute bytes: wedge stars " << bytes[0] << ", whole stars " << bytes[1] << ", auto " << bytes[2]);
   CHECK(bytes[1] < bytes[0]);
   CHECK(bytes[2] <= std::min(bytes[0], bytes[1]) + 8);
@@ -565,18 +577,7 @@ TEST_CASE("the affine predictor (format 2.9): uvs that are a linear map of the p
     }
     size_t bytes[3];
     const int preds[3] = {4, 5, -1};  // distance, affine, auto
-    for (int i = 0; i < 3; ++i) {
-      strata::EncodeOptions o;
-      o.progressive = !single;
-      o.attribute_predictor = preds[i];
-      strata::EncodeStats st;
-      const std::vector<uint8_t> s = testutil::check_round_trip(m, o, &st);
-      bytes[i] = st.attribute_bytes;
-      const testutil::Decoded d = testutil::decode(s);
-      REQUIRE(d.status == STRATA_OK);
-      CHECK(d.h.version_minor == testutil::minor_for(d.h.flags, 0, st.attribute_max_predictor));
-      if (preds[i] == 5) CHECK(st.attribute_max_predictor == 5);
-    }
+    for (int i = 0; i < 3; ++i) bytes[i] = attribute_bytes_with(m, !single, preds[i]);
     INFO("uv bytes: distance " << bytes[0] << ", affine " << bytes[1] << ", auto " << bytes[2]);
     // Single-rate every triangle is small: about half the bytes. A progressive stream's coarse
     // triangles are long, and the surface's bend between them is beyond the map of one plane:
@@ -617,18 +618,7 @@ TEST_CASE("the texture and fit predictors (format 2.10): an unwrapped surface's 
     INFO((single ? "single-rate" : "progressive"));
     size_t bytes[4];
     const int preds[4] = {5, 8, 9, -1};  // affine, texture, fit, auto
-    for (int i = 0; i < 4; ++i) {
-      strata::EncodeOptions o;
-      o.progressive = !single;
-      o.attribute_predictor = preds[i];
-      strata::EncodeStats st;
-      const std::vector<uint8_t> s = testutil::check_round_trip(m, o, &st);
-      bytes[i] = st.attribute_bytes;
-      const testutil::Decoded d = testutil::decode(s);
-      REQUIRE(d.status == STRATA_OK);
-      CHECK(d.h.version_minor == testutil::minor_for(d.h.flags, 0, st.attribute_max_predictor));
-      if (preds[i] >= 0) CHECK(st.attribute_max_predictor == (uint32_t)preds[i]);
-    }
+    for (int i = 0; i < 4; ++i) bytes[i] = attribute_bytes_with(m, !single, preds[i]);
     INFO("uv bytes: affine " << bytes[0] << ", texture " << bytes[1] << ", fit " << bytes[2] << ", auto " << bytes[3]);
     // Single-rate the triangle across is close by and the affine map exact: about even with
     // the texture rule; the fit extrapolates from one side of the star there.
