@@ -541,6 +541,76 @@ TEST_CASE("normals at the finest level with seams (format 2.10): no normal bits 
   CHECK(bytes[2] <= std::min(bytes[0], bytes[1]) + 8);
 }
 
+// Box-mapped uvs (as bench_seams makes them): each triangle in the chart of its normal's
+// dominant axis and sign, its corners the position projected on the other two axes, the six
+// charts in the cells of a 3 x 2 atlas. A uv's cell names its chart.
+int box_cell(const float* uv) { return (int)std::floor(uv[0] * 3.0f) + 3 * (int)std::floor(uv[1] * 2.0f); }
+void box_map(strata::Mesh& m) {
+  m.uvs = {};
+  m.uvs.components = 2;
+  m.uvs.corners.resize(m.triangles.size());
+  for (size_t t = 0; 3 * t < m.triangles.size(); ++t) {
+    const float* a = &m.positions[3 * (size_t)m.triangles[3 * t]];
+    const float* b = &m.positions[3 * (size_t)m.triangles[3 * t + 1]];
+    const float* c = &m.positions[3 * (size_t)m.triangles[3 * t + 2]];
+    const double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, f[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double n[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
+    int ax = 0;
+    for (int k = 1; k < 3; ++k)
+      if (std::fabs(n[k]) > std::fabs(n[ax])) ax = k;
+    const int cell = 2 * ax + (n[ax] > 0), cx = cell % 3, cy = cell / 3;
+    for (int j = 0; j < 3; ++j) {
+      const float* x = &m.positions[3 * (size_t)m.triangles[3 * t + j]];
+      m.uvs.values.push_back((float)((cx + 0.5 + 0.45 * x[(ax + 1) % 3]) / 3.0));
+      m.uvs.values.push_back((float)((cy + 0.5 + 0.45 * x[(ax + 2) % 3]) / 2.0));
+      m.uvs.corners[3 * t + j] = (uint32_t)(3 * t + j);
+    }
+  }
+}
+
+TEST_CASE("a coarse triangle takes its corners' uvs from one chart whenever its vertices share one", "[attributes][seams]") {
+  // Box-mapped spheres: on a coarse level a triangle whose three vertices all have a wedge in
+  // some chart must use that chart at every corner (corners from two charts would stretch the
+  // texture across the atlas); only where no chart has all three may its corners differ.
+  for (const auto& rs : {std::array<int, 2>{24, 32}, std::array<int, 2>{40, 56}}) {
+    strata::Mesh m = meshgen::sphere(rs[0], rs[1]);
+    box_map(m);
+    for (bool preserve : {false, true}) {
+      INFO("sphere " << rs[0] << " x " << rs[1] << (preserve ? ", --preserve-topology" : ", with contraction"));
+      strata::EncodeOptions o;
+      o.preserve_topology = preserve;
+      const std::vector<uint8_t> s = testutil::check_round_trip(m, o);
+      const testutil::Decoded d = testutil::decode(s);
+      REQUIRE(d.status == STRATA_OK);
+      REQUIRE((d.h.flags & STRATA_FLAG_WEDGES));
+      // Per stream vertex, the cells of its wedges (the finest level has them all).
+      std::vector<uint32_t> cells(d.h.vertex_count, 0);
+      for (size_t o2 = 0; o2 < d.sources.size(); ++o2) {
+        const int c = box_cell(&d.uvs[2 * o2]);
+        REQUIRE((c >= 0 && c < 6));
+        cells[d.sources[o2]] |= 1u << c;
+      }
+      size_t shared = 0, coarse = 0;
+      for (uint32_t k = 0; k + 1 < d.h.level_count; ++k) {
+        INFO("level " << k);
+        const testutil::Decoded l = testutil::decode(s, s.size(), k);
+        REQUIRE(l.status == STRATA_OK);
+        for (size_t t = 0; 3 * t < l.indices.size(); ++t) {
+          const uint32_t* c = &l.indices[3 * t];
+          ++coarse;
+          if (!(cells[l.sources[c[0]]] & cells[l.sources[c[1]]] & cells[l.sources[c[2]]])) continue;
+          ++shared;
+          const int c0 = box_cell(&l.uvs[2 * (size_t)c[0]]);
+          CHECK(box_cell(&l.uvs[2 * (size_t)c[1]]) == c0);
+          CHECK(box_cell(&l.uvs[2 * (size_t)c[2]]) == c0);
+        }
+      }
+      INFO("coarse triangles " << coarse << ", with a chart all three vertices share " << shared);
+      CHECK(shared > coarse / 2);
+    }
+  }
+}
+
 TEST_CASE("the distance predictor is format 2.2, streams without it stay 2.0", "[attributes]") {
   strata::Mesh m = meshgen::sphere(24, 32);
   meshgen::with_attributes(m);

@@ -3,6 +3,7 @@
 #include "byteform.hpp"
 
 #include <algorithm>
+#include <numeric>
 #include <cfloat>
 #include <cmath>
 #include <cstdlib>
@@ -230,6 +231,31 @@ struct WedgeChooser {
     list.resize(3 * (size_t)T);
     build_incidence(ws.tris.data(), T, V, off.data(), list.data());
     used.assign(T, UINT32_MAX);
+    // Charts: input triangles joined across every edge whose two vertices use the same wedges
+    // in both triangles (the attributes are continuous there).
+    chart.resize(T);
+    std::iota(chart.begin(), chart.end(), 0u);
+    for (uint32_t i = 0; i < T; ++i)
+      for (int j = 0; j < 3; ++j) {
+        const uint32_t u = ws.tris[3 * (size_t)i + j], w = ws.tris[3 * (size_t)i + (j + 1) % 3];
+        for (uint32_t e = off[u]; e < off[u + 1]; ++e) {
+          const uint32_t i2 = list[e];
+          if (i2 <= i) continue;
+          const uint32_t* p2 = &ws.tris[3 * (size_t)i2];
+          if (p2[0] != w && p2[1] != w && p2[2] != w) continue;
+          if (wedge_in(i, u) == wedge_in(i2, u) && wedge_in(i, w) == wedge_in(i2, w)) unite(i, i2);
+        }
+      }
+    for (uint32_t i = 0; i < T; ++i) chart[i] = find(i);
+  }
+  std::vector<uint32_t> chart;  // per input triangle, its chart's representative
+  uint32_t find(uint32_t i) {
+    while (chart[i] != i) i = chart[i] = chart[chart[i]];
+    return i;
+  }
+  void unite(uint32_t i, uint32_t k) {
+    i = find(i), k = find(k);
+    if (i != k) chart[i < k ? k : i] = i < k ? i : k;
   }
   static std::array<uint32_t, 3> rotated(const uint32_t* p) {
     const int m = (p[1] < p[0] && p[1] < p[2]) ? 1 : (p[2] < p[0] && p[2] < p[1]) ? 2 : 0;
@@ -260,20 +286,21 @@ struct WedgeChooser {
         for (int j = 0; j < 3; ++j) cw[3 * (size_t)t + j] = wedge_in(it->second, p[j]);
         continue;
       }
-      // Else per corner: the input triangle around the vertex that shares an edge with this
-      // one, or lies most nearly in its direction.
+      // Else one chart for the whole triangle where its corners allow it (a triangle whose
+      // corners took wedges of different charts would stretch the texture across the atlas):
+      // the chart that most corners have among the input triangles around them, ties to the
+      // higher sum of their best scores; in it each corner the input triangle of that chart
+      // that scores best. A corner without that chart: its own best triangle.
       double ct[3];
       centroid(p, ct);
+      cand.clear();
       for (int j = 0; j < 3; ++j) {
         const uint32_t v = p[j], na = p[(j + 1) % 3], nb = p[(j + 2) % 3];
-        if (!multi(v)) continue;
         double d[3], dl = 0;
         for (int k = 0; k < 3; ++k) {
           d[k] = ct[k] - ws.q[3 * (size_t)v + k];
           dl += d[k] * d[k];
         }
-        double best = -INFINITY;
-        uint8_t w = 0;
         for (uint32_t e = off[v]; e < off[v + 1]; ++e) {
           const uint32_t i = list[e];
           const uint32_t* ip = &ws.tris[3 * (size_t)i];
@@ -287,15 +314,49 @@ struct WedgeChooser {
           double score = (dl > 0 && cl > 0) ? dot / std::sqrt(dl * cl) : 0.0;
           for (int k = 0; k < 3; ++k)
             if (ip[k] == na || ip[k] == nb) score += 4.0;
-          if (score > best) {
-            best = score;
-            w = wedge_in(i, v);
-          }
+          cand.push_back({chart[i], j, score, wedge_in(i, v)});
         }
-        cw[3 * (size_t)t + j] = w;
+      }
+      // Per corner its best candidate overall, and per (chart, corner) the best one.
+      std::sort(cand.begin(), cand.end(), [](const Cand& x, const Cand& y) {
+        return x.chart != y.chart ? x.chart < y.chart : x.corner != y.corner ? x.corner < y.corner : x.score > y.score;
+      });
+      const Cand* own[3] = {nullptr, nullptr, nullptr};
+      for (const Cand& c : cand)
+        if (!own[c.corner] || c.score > own[c.corner]->score) own[c.corner] = &c;
+      size_t best_at = cand.size();
+      int best_n = 0;
+      double best_s = -INFINITY;
+      for (size_t b = 0; b < cand.size();) {
+        size_t e = b;
+        int n = 0;
+        double sum = 0;
+        while (e < cand.size() && cand[e].chart == cand[b].chart) {
+          if (e == b || cand[e].corner != cand[e - 1].corner) ++n, sum += cand[e].score;  // (first: the best)
+          ++e;
+        }
+        if (n > best_n || (n == best_n && sum > best_s)) best_n = n, best_s = sum, best_at = b;
+        b = e;
+      }
+      for (int j = 0; j < 3; ++j) {
+        if (!multi(p[j])) continue;
+        const Cand* pick = own[j];
+        for (size_t e = best_at; e < cand.size() && cand[e].chart == cand[best_at].chart; ++e)
+          if (cand[e].corner == j) {
+            pick = &cand[e];
+            break;
+          }
+        cw[3 * (size_t)t + j] = pick ? pick->wedge : 0;
       }
     }
   }
+  struct Cand {
+    uint32_t chart;
+    int corner;
+    double score;
+    uint8_t wedge;
+  };
+  std::vector<Cand> cand;
 };
 
 }  // namespace
