@@ -568,45 +568,68 @@ void box_map(strata::Mesh& m) {
   }
 }
 
-TEST_CASE("a coarse triangle takes its corners' uvs from one chart whenever its vertices share one", "[attributes][seams]") {
-  // Box-mapped spheres: on a coarse level a triangle whose three vertices all have a wedge in
+// Per stream vertex of d (a finest-level decode), the atlas cells of its wedges.
+std::vector<uint32_t> vertex_cells(const testutil::Decoded& d) {
+  std::vector<uint32_t> cells(d.h.vertex_count, 0);
+  for (size_t o = 0; o < d.sources.size(); ++o) {
+    const int c = box_cell(&d.uvs[2 * o]);
+    REQUIRE((c >= 0 && c < 6));
+    cells[d.sources[o]] |= 1u << c;
+  }
+  return cells;
+}
+
+TEST_CASE("coarse levels keep a box-mapped mesh's charts apart: a triangle takes one chart's uvs whenever its vertices share one", "[attributes][seams]") {
+  // Box-mapped spheres. On a coarse level a triangle whose three vertices all have a wedge in
   // some chart must use that chart at every corner (corners from two charts would stretch the
-  // texture across the atlas); only where no chart has all three may its corners differ.
+  // texture across the atlas); only where no chart has all three may its corners differ. In
+  // the levels the contraction phase makes, the contraction order (seam_contraction, the
+  // default) leaves at most two thirds of the such triangles that the order of a mesh without
+  // seams leaves (59% and 3% of them on these spheres) and fewer than one in eight.
   for (const auto& rs : {std::array<int, 2>{24, 32}, std::array<int, 2>{40, 56}}) {
     strata::Mesh m = meshgen::sphere(rs[0], rs[1]);
     box_map(m);
     for (bool preserve : {false, true}) {
       INFO("sphere " << rs[0] << " x " << rs[1] << (preserve ? ", --preserve-topology" : ", with contraction"));
-      strata::EncodeOptions o;
-      o.preserve_topology = preserve;
-      const std::vector<uint8_t> s = testutil::check_round_trip(m, o);
-      const testutil::Decoded d = testutil::decode(s);
-      REQUIRE(d.status == STRATA_OK);
-      REQUIRE((d.h.flags & STRATA_FLAG_WEDGES));
-      // Per stream vertex, the cells of its wedges (the finest level has them all).
-      std::vector<uint32_t> cells(d.h.vertex_count, 0);
-      for (size_t o2 = 0; o2 < d.sources.size(); ++o2) {
-        const int c = box_cell(&d.uvs[2 * o2]);
-        REQUIRE((c >= 0 && c < 6));
-        cells[d.sources[o2]] |= 1u << c;
-      }
-      size_t shared = 0, coarse = 0;
-      for (uint32_t k = 0; k + 1 < d.h.level_count; ++k) {
-        INFO("level " << k);
-        const testutil::Decoded l = testutil::decode(s, s.size(), k);
-        REQUIRE(l.status == STRATA_OK);
-        for (size_t t = 0; 3 * t < l.indices.size(); ++t) {
-          const uint32_t* c = &l.indices[3 * t];
-          ++coarse;
-          if (!(cells[l.sources[c[0]]] & cells[l.sources[c[1]]] & cells[l.sources[c[2]]])) continue;
-          ++shared;
-          const int c0 = box_cell(&l.uvs[2 * (size_t)c[0]]);
-          CHECK(box_cell(&l.uvs[2 * (size_t)c[1]]) == c0);
-          CHECK(box_cell(&l.uvs[2 * (size_t)c[2]]) == c0);
+      size_t split[2] = {0, 0}, coarse[2] = {0, 0};
+      for (int aware = 0; aware < 2; ++aware) {
+        if (preserve && aware == 0) continue;
+        INFO((aware ? "seam contraction" : "seam contraction off"));
+        strata::EncodeOptions o;
+        o.preserve_topology = preserve;
+        o.seam_contraction = aware == 1;
+        strata::EncodeStats st;
+        const std::vector<uint8_t> s = testutil::check_round_trip(m, o, &st);
+        const testutil::Decoded d = testutil::decode(s);
+        REQUIRE(d.status == STRATA_OK);
+        REQUIRE((d.h.flags & STRATA_FLAG_WEDGES));
+        REQUIRE(st.contraction_levels + 1 < d.h.level_count);
+        const std::vector<uint32_t> cells = vertex_cells(d);
+        for (uint32_t k = 0; k + 1 < d.h.level_count; ++k) {
+          INFO("level " << k);
+          const testutil::Decoded l = testutil::decode(s, s.size(), k);
+          REQUIRE(l.status == STRATA_OK);
+          const bool contraction = k < st.contraction_levels;  // (the counts: the levels the contraction phase made)
+          for (size_t t = 0; 3 * t < l.indices.size(); ++t) {
+            const uint32_t* c = &l.indices[3 * t];
+            coarse[aware] += contraction;
+            if (!(cells[l.sources[c[0]]] & cells[l.sources[c[1]]] & cells[l.sources[c[2]]])) {
+              split[aware] += contraction;
+              continue;
+            }
+            const int c0 = box_cell(&l.uvs[2 * (size_t)c[0]]);
+            CHECK(box_cell(&l.uvs[2 * (size_t)c[1]]) == c0);
+            CHECK(box_cell(&l.uvs[2 * (size_t)c[2]]) == c0);
+          }
         }
       }
-      INFO("coarse triangles " << coarse << ", with a chart all three vertices share " << shared);
-      CHECK(shared > coarse / 2);
+      INFO("contraction levels' triangles without a chart all three vertices share: " << split[1] << " of "
+           << coarse[1] << "; seam contraction off: " << split[0] << " of " << coarse[0]);
+      if (preserve) continue;  // (no contraction levels)
+      REQUIRE(coarse[1] > 0);
+      CHECK(coarse[0] == coarse[1]);  // (the contraction levels double: the same counts)
+      CHECK(split[1] < coarse[1] / 8);
+      CHECK(3 * split[1] < 2 * split[0]);
     }
   }
 }

@@ -213,6 +213,36 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
   return a;
 }
 
+std::vector<uint32_t> wedge_charts(const std::vector<uint32_t>& tris, const std::vector<uint8_t>& wedge, uint32_t V) {
+  const uint32_t T = (uint32_t)(tris.size() / 3);
+  std::vector<uint32_t> off((size_t)V + 1), list(3 * (size_t)T), chart(T);
+  build_incidence(tris.data(), T, V, off.data(), list.data());
+  std::iota(chart.begin(), chart.end(), 0u);
+  auto find = [&](uint32_t i) {
+    while (chart[i] != i) i = chart[i] = chart[chart[i]];
+    return i;
+  };
+  auto wedge_at = [&](uint32_t i, uint32_t v) {
+    for (int j = 0; j < 3; ++j)
+      if (tris[3 * (size_t)i + j] == v) return wedge[3 * (size_t)i + j];
+    return (uint8_t)0;
+  };
+  for (uint32_t i = 0; i < T; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const uint32_t u = tris[3 * (size_t)i + j], w = tris[3 * (size_t)i + (j + 1) % 3];
+      for (uint32_t e = off[u]; e < off[u + 1]; ++e) {
+        const uint32_t i2 = list[e];
+        const uint32_t* p2 = &tris[3 * (size_t)i2];
+        if (i2 <= i || (p2[0] != w && p2[1] != w && p2[2] != w)) continue;
+        if (wedge_at(i, u) != wedge_at(i2, u) || wedge_at(i, w) != wedge_at(i2, w)) continue;
+        const uint32_t a = find(i), b = find(i2);
+        if (a != b) chart[std::max(a, b)] = std::min(a, b);
+      }
+    }
+  for (uint32_t i = 0; i < T; ++i) chart[i] = find(i);
+  return chart;
+}
+
 namespace {
 
 // Chooses the wedge of every corner of a level whose vertex has several (WedgeSource).
@@ -231,32 +261,9 @@ struct WedgeChooser {
     list.resize(3 * (size_t)T);
     build_incidence(ws.tris.data(), T, V, off.data(), list.data());
     used.assign(T, UINT32_MAX);
-    // Charts: input triangles joined across every edge whose two vertices use the same wedges
-    // in both triangles (the attributes are continuous there).
-    chart.resize(T);
-    std::iota(chart.begin(), chart.end(), 0u);
-    for (uint32_t i = 0; i < T; ++i)
-      for (int j = 0; j < 3; ++j) {
-        const uint32_t u = ws.tris[3 * (size_t)i + j], w = ws.tris[3 * (size_t)i + (j + 1) % 3];
-        for (uint32_t e = off[u]; e < off[u + 1]; ++e) {
-          const uint32_t i2 = list[e];
-          if (i2 <= i) continue;
-          const uint32_t* p2 = &ws.tris[3 * (size_t)i2];
-          if (p2[0] != w && p2[1] != w && p2[2] != w) continue;
-          if (wedge_in(i, u) == wedge_in(i2, u) && wedge_in(i, w) == wedge_in(i2, w)) unite(i, i2);
-        }
-      }
-    for (uint32_t i = 0; i < T; ++i) chart[i] = find(i);
+    chart = wedge_charts(ws.tris, ws.wedge, V);
   }
-  std::vector<uint32_t> chart;  // per input triangle, its chart's representative
-  uint32_t find(uint32_t i) {
-    while (chart[i] != i) i = chart[i] = chart[chart[i]];
-    return i;
-  }
-  void unite(uint32_t i, uint32_t k) {
-    i = find(i), k = find(k);
-    if (i != k) chart[i < k ? k : i] = i < k ? i : k;
-  }
+  std::vector<uint32_t> chart;  // per input triangle, its chart (wedge_charts)
   static std::array<uint32_t, 3> rotated(const uint32_t* p) {
     const int m = (p[1] < p[0] && p[1] < p[2]) ? 1 : (p[2] < p[0] && p[2] < p[1]) ? 2 : 0;
     return {p[m], p[(m + 1) % 3], p[(m + 2) % 3]};

@@ -25,6 +25,12 @@ struct AttrSet {
   bool wedges() const { return (flags & kFlagWedges) != 0; }
 };
 
+// Attribute charts of a seamed mesh: its triangles (tris: 3 vertex ids each, below V) joined
+// across every edge whose two vertices use the same wedges (wedge: 3 per triangle) in both
+// triangles, where the attributes are continuous. Each triangle's chart: the smallest
+// triangle index in it.
+std::vector<uint32_t> wedge_charts(const std::vector<uint32_t>& tris, const std::vector<uint8_t>& wedge, uint32_t V);
+
 // The finest level's triangles with the wedges of their corners, in the stream's vertex ids,
 // and the finest positions: what the wedges of every level are chosen from.
 struct WedgeSource {
@@ -48,7 +54,8 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
 // bytes (optional): each section's byte form (the zstd profile), from the same symbols.
 // With seams (a.wedges()) ws gives the finest level's corners, a.xoff and a.xval are in the
 // stream's vertex order too, and each level's corners take the wedge of the input corner they
-// are (a level triangle that is an input triangle) or else of the input corner of the same
+// are (a level triangle that is an input triangle), or else of one chart (wedge_charts) for the
+// whole triangle where its three vertices share one, or else of the input corner of the same
 // vertex that lies most nearly in the same direction.
 std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
                                                         int predictor = -1,

@@ -55,6 +55,43 @@ struct Work {
            2 * k[6] * y + k[7] * z * z + 2 * k[8] * z + k[9];
   }
   bool vertex_placement = true;
+  // Attribute charts per vertex (contract_mesh), and the mean triangle area of the input.
+  const std::vector<std::vector<uint32_t>>* charts = nullptr;
+  double chart_floor = 0;
+  bool share_chart(uint32_t a, uint32_t b, uint32_t c) const {
+    for (uint32_t x : (*charts)[a])
+      if (std::binary_search((*charts)[b].begin(), (*charts)[b].end(), x) &&
+          std::binary_search((*charts)[c].begin(), (*charts)[c].end(), x))
+        return true;
+    return false;
+  }
+  // The contraction's effect on the triangles whose vertices share no chart: *split, those
+  // around tv's partners that share one before and none after the survivor (s: the smallest
+  // id) takes the partner's place; *healed, those that share none before and one after, or
+  // that the contraction removes.
+  void chart_effect(const std::array<uint32_t, 3>& tv, uint32_t* split, uint32_t* healed) const {
+    const uint32_t s = std::min({tv[0], tv[1], tv[2]});
+    *split = *healed = 0;
+    for (uint32_t v : tv)
+      for (uint32_t x : inc[v]) {
+        const int in = count_in(t[x], tv[0], tv[1], tv[2]);
+        if (in >= 2) {  // removed (counted at its first vertex of tv)
+          bool first = true;
+          for (uint32_t u : tv) {
+            if (u == v) break;
+            first = first && t[x][0] != u && t[x][1] != u && t[x][2] != u;
+          }
+          if (first && !share_chart(t[x][0], t[x][1], t[x][2])) ++*healed;
+          continue;
+        }
+        if (v == s) continue;
+        const int j = t[x][0] == v ? 0 : t[x][1] == v ? 1 : 2;
+        const uint32_t y = t[x][(j + 1) % 3], z = t[x][(j + 2) % 3];
+        const bool before = share_chart(v, y, z), after = share_chart(s, y, z);
+        *split += before && !after;
+        *healed += !before && after;
+      }
+  }
   // The quadric error of merging tv's vertices at their barycentre, or with vertex placement
   // at the best of the three (*at: which; 0 at the barycentre).
   double quadric_key(const std::array<uint32_t, 3>& tv, int* at = nullptr) const {
@@ -232,7 +269,11 @@ struct Work {
             if (t[x][0] == tv[j] || t[x][1] == tv[j] || t[x][2] == tv[j]) first = false;
           removed += first;
         }
-      return quadric_key(tv) / (double)(removed ? removed : 1);
+      const double e = quadric_key(tv) / (double)(removed ? removed : 1);
+      if (!charts) return e;
+      uint32_t split, healed;
+      chart_effect(tv, &split, &healed);
+      return (e + chart_floor) * (1.0 + 2.0 * split) / (1.0 + healed);
     }
     const double pt = perimeter(tr);
     double smax = 1.0;
@@ -326,7 +367,7 @@ bool book_grows(const Work& w, uint32_t s, uint32_t b, uint32_t c, const std::ve
 
 ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
                              uint32_t target_triangles, ContractOrder order, bool vertex_placement,
-                             double batch_fraction) {
+                             double batch_fraction, const std::vector<std::vector<uint32_t>>* charts) {
   Work w;
   w.order = order;
   w.vertex_placement = vertex_placement;
@@ -344,6 +385,12 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
   if (order == kContractQuadric) {
     w.Q.assign(vertex_count, std::array<double, 10>{});
     for (uint32_t i = 0; i < T; ++i) w.add_plane_quadrics(i);
+    if (charts && charts->size() == vertex_count && T > 0) {
+      w.charts = charts;
+      double area = 0;
+      for (uint32_t i = 0; i < T; ++i) area += w.area(i);
+      w.chart_floor = area / T;
+    }
   }
   using Item = std::tuple<double, uint32_t, uint32_t>;  // key, triangle, version
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
@@ -429,6 +476,13 @@ ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>&
     } else {
       if (!w.alive[tr] || ver != w.version[tr]) continue;
       tv = w.t[tr];
+      if (w.charts) {  // (its chart splits change with its 2-ring, which re-keying does not cover)
+        const double now = w.key(tr);
+        if (now > k * (1 + 1e-9) + 1e-12) {
+          pq.push({now, tr, ver});
+          continue;
+        }
+      }
     }
     // Survivor: the smallest id, the winding kept.
     int r = 0;

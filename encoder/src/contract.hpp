@@ -60,8 +60,13 @@ enum ContractOrder { kContractPaper = 0, kContractQuadric = 1 };
 // batch_fraction > 0: the contractions come in batches of at most that share of the triangles
 // left (at least one); within a batch, a candidate whose star shares a vertex with the star of
 // one taken waits for the next batch. 0: one contraction per batch (the plain greedy order).
+// charts (optional, kContractQuadric; a seamed mesh's attribute charts, sorted, per vertex id):
+// a contraction's key grows with the triangles it leaves on vertices that share no chart
+// (whose corners then cannot all take one chart's uvs): (key + the mean triangle area) times
+// 1 + 2 per such triangle, so the coarse levels keep the seams where the geometry allows.
 ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
                              uint32_t target_triangles, ContractOrder order = kContractQuadric,
-                             bool vertex_placement = true, double batch_fraction = 0);
+                             bool vertex_placement = true, double batch_fraction = 0,
+                             const std::vector<std::vector<uint32_t>>* charts = nullptr);
 
 }  // namespace strata

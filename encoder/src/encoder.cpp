@@ -748,9 +748,10 @@ struct ContractionCoded {
 bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const std::vector<uint16_t>& qb,
                       const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out,
                       ContractOrder contract_order, bool vertex_placement, int plane, bool primed,
-                      bool compact_contraction, bool star_records, double batch_fraction, bool primed_base) {
+                      bool compact_contraction, bool star_records, double batch_fraction, bool primed_base,
+                      const std::vector<std::vector<uint32_t>>* charts) {
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
-  ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order, vertex_placement, batch_fraction);
+  ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order, vertex_placement, batch_fraction, charts);
   if (cr.ops.empty()) return false;
   for (const ContractOp& op : cr.ops) {
     out.type1 += op.t1.size();
@@ -1079,6 +1080,47 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   // 5b. The topology non-preserving phase: that base contracted to a few triangles, the
   // expansions that rebuild it, and its layering.
   ContractionCoded ctr;
+  // With seams, each base vertex's attribute charts (wedge_charts over the input's triangles),
+  // which the contraction order keeps apart where it can.
+  std::vector<std::vector<uint32_t>> base_charts;
+  if (attrs.wedges() && opt.seam_contraction && opt.progressive && !opt.preserve_topology) {
+    // With uvs the charts are the uvs' (a normal's hard edge inside a uv chart does not split
+    // it): each corner's wedge is replaced by its vertex's first wedge with the same uvs.
+    const AttrChannel* uv = nullptr;
+    for (uint32_t i = 0; i < attrs.L.count; ++i)
+      if (attrs.L.ch[i].kind == kAttrUV) uv = &attrs.L.ch[i];
+    const uint32_t S = attrs.L.comps;
+    auto rec = [&](uint32_t k, uint32_t x) {
+      return x == 0 ? &attrs.val[(size_t)k * S] : &attrs.xval[(size_t)(attrs.xoff[k] + x - 1) * S];
+    };
+    std::vector<uint32_t> kt;
+    std::vector<uint8_t> kw;
+    for (size_t c = 0; c + 2 < mesh.triangles.size(); c += 3) {
+      if (attrs.corner_wedge[c] == 0xFF) continue;
+      for (int j = 0; j < 3; ++j) {
+        const uint32_t k = compact[mesh.triangles[c + j]];
+        uint8_t x = attrs.corner_wedge[c + j];
+        if (uv)
+          for (uint8_t y = 0; y < x; ++y)
+            if (std::memcmp(rec(k, y) + uv->offset, rec(k, x) + uv->offset, 2 * uv->comps) == 0) {
+              x = y;
+              break;
+            }
+        kt.push_back(k);
+        kw.push_back(x);
+      }
+    }
+    const std::vector<uint32_t> chart = wedge_charts(kt, kw, V);
+    std::vector<std::vector<uint32_t>> of_kept(V);
+    for (size_t c = 0; c < kt.size(); ++c) of_kept[kt[c]].push_back(chart[c / 3]);
+    base_charts.resize(Vb);
+    for (uint32_t b = 0; b < Vb; ++b) {
+      std::vector<uint32_t>& x = base_charts[b];
+      x = of_kept[L.old_of_new[Lb.old_of_new[b]]];
+      std::sort(x.begin(), x.end());
+      x.erase(std::unique(x.begin(), x.end()), x.end());
+    }
+  }
   const bool contracted = opt.progressive && !opt.preserve_topology && Tb > opt.base_triangles &&
                           code_contraction(Lb, bt, qb, base, V, T, opt.base_triangles, grid_bits, ctr,
                                            opt.contraction_order == EncodeOptions::ContractionOrder::paper
@@ -1086,7 +1128,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                                                : kContractQuadric,
                                            opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex,
                                            plane, opt.primed_residuals, opt.compact_contraction, opt.star_records,
-                                           opt.compact_contraction ? opt.contraction_batch : 0.0, opt.primed_base);
+                                           opt.compact_contraction ? opt.contraction_batch : 0.0, opt.primed_base,
+                                           base_charts.empty() ? nullptr : &base_charts);
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
   LevelMesh lm;
