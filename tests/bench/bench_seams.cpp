@@ -1,7 +1,7 @@
 // Attribute seams against Draco: the same OBJ files, with per-corner normals and texture
 // coordinates (vt/vn indices that differ at shared positions), read by both codecs.
 //
-//   strata_bench_seams CORPUS_DIR [--md OUT.md] [--csv OUT.csv] [--obj EXTRA.obj ...]
+//   strata_bench_seams CORPUS_DIR [--md OUT.md] [--csv OUT.csv] [--obj EXTRA.obj ...] [--obj-dir DIR]
 //
 // The corpus has no per-corner attributes, so each OFF mesh gets them as a modelling tool
 // exports them, and the bench writes it as an OBJ (strata::save_mesh, per-corner vt/vn):
@@ -12,6 +12,7 @@
 //     axis (six charts), its corners take the position projected on the other two axes, and
 //     the charts sit side by side in a 3 x 2 atlas (UV seams where the chart changes).
 // Extra OBJ files (--obj, e.g. tests/data/example/uv_sphere.obj) are read as they are.
+// --obj-dir keeps the OBJ files the bench writes (MESH.obj, MESH_positions.obj) in DIR.
 //
 // Strata: strata::load_mesh and strata::encode with default options (12-bit positions,
 // 10-bit normals, 12-bit uvs; the encoder verifies the stream, corner wedges included).
@@ -195,28 +196,30 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string dir, md_path, csv_path;
+  std::string dir, md_path, csv_path, obj_dir;
   std::vector<std::string> extra;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--md" && i + 1 < argc) md_path = argv[++i];
     else if (a == "--csv" && i + 1 < argc) csv_path = argv[++i];
     else if (a == "--obj" && i + 1 < argc) extra.push_back(argv[++i]);
+    else if (a == "--obj-dir" && i + 1 < argc) obj_dir = argv[++i];
     else if (!a.empty() && a[0] != '-' && dir.empty()) dir = a;
     else {
-      std::fprintf(stderr, "usage: strata_bench_seams CORPUS_DIR [--md OUT.md] [--csv OUT.csv] [--obj EXTRA.obj ...]\n");
+      std::fprintf(stderr, "usage: strata_bench_seams CORPUS_DIR [--md OUT.md] [--csv OUT.csv] [--obj EXTRA.obj ...] [--obj-dir DIR]\n");
       return 2;
     }
   }
   if (dir.empty()) {
-    std::fprintf(stderr, "usage: strata_bench_seams CORPUS_DIR [--md OUT.md] [--csv OUT.csv] [--obj EXTRA.obj ...]\n");
+    std::fprintf(stderr, "usage: strata_bench_seams CORPUS_DIR [--md OUT.md] [--csv OUT.csv] [--obj EXTRA.obj ...] [--obj-dir DIR]\n");
     return 2;
   }
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(dir))
     if (e.is_regular_file() && e.path().extension() == ".off") files.push_back(e.path().string());
   std::sort(files.begin(), files.end());
-  const fs::path tmp = fs::temp_directory_path() / ("strata_bench_seams_" + std::to_string((long)getpid()));
+  const fs::path tmp = !obj_dir.empty() ? fs::path(obj_dir)
+                                        : fs::temp_directory_path() / ("strata_bench_seams_" + std::to_string((long)getpid()));
   fs::create_directories(tmp);
   std::vector<Row> rows;
   int status = 0;
@@ -267,7 +270,7 @@ int main(int argc, char** argv) {
     run(name, m, obj);
   }
   for (const std::string& f : extra) run(fs::path(f).stem().string() + " (file)", strata::load_mesh(f), f);
-  fs::remove_all(tmp);
+  if (obj_dir.empty()) fs::remove_all(tmp);
 
   std::string md;
   char line[1024];

@@ -12,6 +12,7 @@
 #     tests/bench/attributes.md and attributes.csv;
 #   strata_bench_seams (per-corner normals and uvs in OBJ files, Strata vs Draco) writes
 #     tests/bench/seams.md and seams.csv.
+#     SEAMS_OBJ_DIR (environment): keep the OBJ files it writes there (the pictures' inputs).
 # The extra options go to strata_bench_corpus, or to strata_bench_attributes with BENCH=attributes.
 set -euo pipefail
 
@@ -55,8 +56,10 @@ if [ "$which" = attributes ] || [ "$which" = all ]; then
   echo "wrote $here/attributes.md and $here/attributes.csv" >&2
 fi
 if [ "$which" = seams ] || [ "$which" = all ]; then
+  keep=()
+  [ -n "${SEAMS_OBJ_DIR:-}" ] && { mkdir -p "$SEAMS_OBJ_DIR"; keep=(--obj-dir "$SEAMS_OBJ_DIR"); }
   "$build/tests/bench/strata_bench_seams" "$corpus" --obj "$root/tests/data/example/uv_sphere.obj" --md "$here/seams.md" \
-    --csv "$here/seams.csv" >/dev/null || { s=$?; [ $status -eq 0 ] && status=$s; }
+    --csv "$here/seams.csv" "${keep[@]}" >/dev/null || { s=$?; [ $status -eq 0 ] && status=$s; }
   echo "wrote $here/seams.md and $here/seams.csv" >&2
 fi
 # 3: a mesh failed or a round trip was not exact (the results are still written).
