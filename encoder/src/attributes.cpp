@@ -243,6 +243,39 @@ std::vector<uint32_t> wedge_charts(const std::vector<uint32_t>& tris, const std:
   return chart;
 }
 
+std::vector<std::vector<uint32_t>> vertex_uv_charts(const Mesh& mesh, const AttrSet& a, const std::vector<uint32_t>& compact,
+                                                    uint32_t V) {
+  const AttrChannel* uv = nullptr;
+  for (uint32_t i = 0; i < a.L.count; ++i)
+    if (a.L.ch[i].kind == kAttrUV) uv = &a.L.ch[i];
+  const uint32_t S = a.L.comps;
+  auto rec = [&](uint32_t k, uint32_t x) { return x == 0 ? &a.val[(size_t)k * S] : &a.xval[(size_t)(a.xoff[k] + x - 1) * S]; };
+  std::vector<uint32_t> kt;
+  std::vector<uint8_t> kw;  // each corner's wedge, or its vertex's first wedge with the same uvs
+  for (size_t c = 0; c + 2 < mesh.triangles.size(); c += 3) {
+    if (a.corner_wedge[c] == 0xFF) continue;
+    for (int j = 0; j < 3; ++j) {
+      const uint32_t k = compact[mesh.triangles[c + j]];
+      uint8_t x = a.corner_wedge[c + j];
+      for (uint8_t y = 0; uv && y < x; ++y)
+        if (std::memcmp(rec(k, y) + uv->offset, rec(k, x) + uv->offset, 2 * uv->comps) == 0) {
+          x = y;
+          break;
+        }
+      kt.push_back(k);
+      kw.push_back(x);
+    }
+  }
+  const std::vector<uint32_t> chart = wedge_charts(kt, kw, V);
+  std::vector<std::vector<uint32_t>> out(V);
+  for (size_t c = 0; c < kt.size(); ++c) out[kt[c]].push_back(chart[c / 3]);
+  for (std::vector<uint32_t>& x : out) {
+    std::sort(x.begin(), x.end());
+    x.erase(std::unique(x.begin(), x.end()), x.end());
+  }
+  return out;
+}
+
 namespace {
 
 // Chooses the wedge of every corner of a level whose vertex has several (WedgeSource).

@@ -30,6 +30,11 @@ struct AttrSet {
 // triangles, where the attributes are continuous. Each triangle's chart: the smallest
 // triangle index in it.
 std::vector<uint32_t> wedge_charts(const std::vector<uint32_t>& tris, const std::vector<uint8_t>& wedge, uint32_t V);
+// Per kept vertex (compact: the input's vertex -> kept index, V kept), the charts (sorted) of
+// the kept input triangles around it, by wedge_charts over the uv values when the mesh has uvs
+// (a normal's hard edge inside a uv chart does not split it), else over the wedges.
+std::vector<std::vector<uint32_t>> vertex_uv_charts(const Mesh& mesh, const AttrSet& a, const std::vector<uint32_t>& compact,
+                                                    uint32_t V);
 
 // The finest level's triangles with the wedges of their corners, in the stream's vertex ids,
 // and the finest positions: what the wedges of every level are chosen from.

@@ -62,8 +62,9 @@ enum ContractOrder { kContractPaper = 0, kContractQuadric = 1 };
 // one taken waits for the next batch. 0: one contraction per batch (the plain greedy order).
 // charts (optional, kContractQuadric; a seamed mesh's attribute charts, sorted, per vertex id):
 // a contraction's key grows with the triangles it leaves on vertices that share no chart
-// (whose corners then cannot all take one chart's uvs): (key + the mean triangle area) times
-// 1 + 2 per such triangle, so the coarse levels keep the seams where the geometry allows.
+// (whose corners then cannot all take one chart's uvs) and shrinks with those it removes or
+// heals: (key + the mean triangle area) times (1 + 2 per new one) / (1 + the healed ones), so
+// the coarse levels keep the seams where the geometry allows.
 ContractResult contract_mesh(uint32_t vertex_count, const std::vector<uint32_t>& tris, const std::vector<uint16_t>& q,
                              uint32_t target_triangles, ContractOrder order = kContractQuadric,
                              bool vertex_placement = true, double batch_fraction = 0,

@@ -1080,46 +1080,13 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   // 5b. The topology non-preserving phase: that base contracted to a few triangles, the
   // expansions that rebuild it, and its layering.
   ContractionCoded ctr;
-  // With seams, each base vertex's attribute charts (wedge_charts over the input's triangles),
-  // which the contraction order keeps apart where it can.
+  // With seams, each base vertex's uv charts, which the contraction order keeps apart where it
+  // can.
   std::vector<std::vector<uint32_t>> base_charts;
   if (attrs.wedges() && opt.seam_contraction && opt.progressive && !opt.preserve_topology) {
-    // With uvs the charts are the uvs' (a normal's hard edge inside a uv chart does not split
-    // it): each corner's wedge is replaced by its vertex's first wedge with the same uvs.
-    const AttrChannel* uv = nullptr;
-    for (uint32_t i = 0; i < attrs.L.count; ++i)
-      if (attrs.L.ch[i].kind == kAttrUV) uv = &attrs.L.ch[i];
-    const uint32_t S = attrs.L.comps;
-    auto rec = [&](uint32_t k, uint32_t x) {
-      return x == 0 ? &attrs.val[(size_t)k * S] : &attrs.xval[(size_t)(attrs.xoff[k] + x - 1) * S];
-    };
-    std::vector<uint32_t> kt;
-    std::vector<uint8_t> kw;
-    for (size_t c = 0; c + 2 < mesh.triangles.size(); c += 3) {
-      if (attrs.corner_wedge[c] == 0xFF) continue;
-      for (int j = 0; j < 3; ++j) {
-        const uint32_t k = compact[mesh.triangles[c + j]];
-        uint8_t x = attrs.corner_wedge[c + j];
-        if (uv)
-          for (uint8_t y = 0; y < x; ++y)
-            if (std::memcmp(rec(k, y) + uv->offset, rec(k, x) + uv->offset, 2 * uv->comps) == 0) {
-              x = y;
-              break;
-            }
-        kt.push_back(k);
-        kw.push_back(x);
-      }
-    }
-    const std::vector<uint32_t> chart = wedge_charts(kt, kw, V);
-    std::vector<std::vector<uint32_t>> of_kept(V);
-    for (size_t c = 0; c < kt.size(); ++c) of_kept[kt[c]].push_back(chart[c / 3]);
+    const std::vector<std::vector<uint32_t>> of_kept = vertex_uv_charts(mesh, attrs, compact, V);
     base_charts.resize(Vb);
-    for (uint32_t b = 0; b < Vb; ++b) {
-      std::vector<uint32_t>& x = base_charts[b];
-      x = of_kept[L.old_of_new[Lb.old_of_new[b]]];
-      std::sort(x.begin(), x.end());
-      x.erase(std::unique(x.begin(), x.end()), x.end());
-    }
+    for (uint32_t b = 0; b < Vb; ++b) base_charts[b] = of_kept[L.old_of_new[Lb.old_of_new[b]]];
   }
   const bool contracted = opt.progressive && !opt.preserve_topology && Tb > opt.base_triangles &&
                           code_contraction(Lb, bt, qb, base, V, T, opt.base_triangles, grid_bits, ctr,

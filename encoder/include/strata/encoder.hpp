@@ -60,10 +60,11 @@ struct EncodeOptions {
   // a channel of a vertex's extra wedge that repeats an earlier wedge's value costs one bit.
   // false writes 2.8's wedge values.
   bool wedge_repeats = true;
-  // With attribute seams, the contraction order keeps the charts apart where it can (a
-  // contraction that leaves triangles on vertices sharing no chart waits): coarse levels whose
-  // triangles can take one chart's uvs at every corner. An encoder choice (no format change);
-  // false: the order of a mesh without seams.
+  // With attribute seams, the contraction order keeps the uv charts apart where it can (a
+  // contraction that leaves triangles on vertices sharing no chart waits, one that removes or
+  // heals such triangles goes sooner): coarse levels whose triangles can take one chart's uvs
+  // at every corner. An encoder choice (no format change); false: the order of a mesh without
+  // seams.
   bool seam_contraction = true;
   // With compact_contraction: the contractions come in batches of at most this share of the
   // triangles left, whose stars share no vertex, so each batch's records go by survivor and
