@@ -311,8 +311,27 @@ struct WedgeChooser {
     for (int k = 0; k < 3; ++k)
       c[k] = ((double)ws.q[3 * (size_t)p[0] + k] + ws.q[3 * (size_t)p[1] + k] + ws.q[3 * (size_t)p[2] + k]) / 3.0;
   }
-  void choose(const uint32_t* idx, uint32_t nt, uint32_t level, std::vector<uint8_t>& cw) {
+  void choose(const uint32_t* idx, uint32_t nt, uint32_t level, std::vector<uint8_t>& cw, const uint32_t* loff,
+              const uint32_t* llist) {
     cw.assign(3 * (size_t)nt, 0);
+    // The wedge attr_code_wedges predicts for corner j of t: the one v uses in the first
+    // earlier triangle on the edge (v, a), else on (v, b) (kNoWedge: none).
+    auto predicted = [&](uint32_t t, int j) -> uint32_t {
+      const uint32_t* p = idx + 3 * (size_t)t;
+      const uint32_t v = p[j], a = p[(j + 1) % 3], b = p[(j + 2) % 3];
+      uint32_t ta = kNone, tb = kNone;
+      for (uint32_t e = loff[v]; e < loff[v + 1]; ++e) {
+        const uint32_t t2 = llist[e];
+        if (t2 >= t) continue;
+        const uint32_t* q2 = idx + 3 * (size_t)t2;
+        if ((q2[0] == a || q2[1] == a || q2[2] == a) && t2 < ta) ta = t2;
+        if ((q2[0] == b || q2[1] == b || q2[2] == b) && t2 < tb) tb = t2;
+      }
+      const uint32_t t2 = ta != kNone ? ta : tb;
+      if (t2 == kNone) return kNoWedge;
+      const uint32_t* q2 = idx + 3 * (size_t)t2;
+      return cw[3 * (size_t)t2 + tri_corner(q2, v)];
+    };
     for (uint32_t t = 0; t < nt; ++t) {
       const uint32_t* p = idx + 3 * (size_t)t;
       if (!multi(p[0]) && !multi(p[1]) && !multi(p[2])) continue;
@@ -380,13 +399,21 @@ struct WedgeChooser {
       }
       for (int j = 0; j < 3; ++j) {
         if (!multi(p[j])) continue;
-        const Cand* pick = own[j];
+        const Cand* pick = nullptr;
         for (size_t e = best_at; e < cand.size() && cand[e].chart == cand[best_at].chart; ++e)
           if (cand[e].corner == j) {
             pick = &cand[e];
             break;
           }
-        cw[3 * (size_t)t + j] = pick ? pick->wedge : 0;
+        if (pick) {
+          cw[3 * (size_t)t + j] = pick->wedge;
+          continue;
+        }
+        // Not in that chart: the triangle spans charts whatever this corner takes, so the wedge
+        // the code predicts (the neighbour's across an edge: one chart with it), else its own
+        // best triangle's.
+        const uint32_t w = predicted(t, j);
+        cw[3 * (size_t)t + j] = w != kNoWedge ? (uint8_t)w : own[j] ? own[j]->wedge : 0;
       }
     }
   }
@@ -453,7 +480,7 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
     const uint32_t nv = view.vertex_count, nt = view.triangle_count;
     build_incidence(idx.data(), nt, nv, off.data(), list.data());
     const AttrStar star = csr_star(idx.data(), off.data(), list.data());
-    if (seams) chooser->choose(idx.data(), nt, level, cw);
+    if (seams) chooser->choose(idx.data(), nt, level, cw, off.data(), list.data());
     // kFlagNormalsLast: the levels before the last code only the normals' orientation, the last
     // one every vertex's normal.
     const uint32_t nmode =

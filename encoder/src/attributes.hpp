@@ -60,8 +60,9 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
 // With seams (a.wedges()) ws gives the finest level's corners, a.xoff and a.xval are in the
 // stream's vertex order too, and each level's corners take the wedge of the input corner they
 // are (a level triangle that is an input triangle), or else of one chart (wedge_charts) for the
-// whole triangle where its three vertices share one, or else of the input corner of the same
-// vertex that lies most nearly in the same direction.
+// whole triangle where its three vertices share one; a corner outside that chart takes the
+// wedge the code predicts (an earlier neighbour's across an edge), or else that of the input
+// corner of the same vertex that lies most nearly in the same direction.
 std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
                                                         int predictor = -1,
                                                         std::vector<std::vector<uint8_t>>* bytes = nullptr,
