@@ -84,6 +84,9 @@ strata_fuzz_target(records LIBS strata_decoder_nocrc)
 target_include_directories(fuzz_records PRIVATE ${PROJECT_SOURCE_DIR}/common/src)  # levels.h, rc.h (read-only)
 if(TARGET strata_encoder)
   strata_fuzz_target(roundtrip LIBS strata_encoder)
+  # The same meshes with per-corner uvs (and normals): the encoder's seams, wedges and charts.
+  strata_fuzz_target(roundtrip_seams SOURCE roundtrip.cpp LIBS strata_encoder)
+  target_compile_definitions(fuzz_roundtrip_seams PRIVATE STRATA_FUZZ_SEAMS=1)
   strata_fuzz_target(mesh_parsers LIBS strata_encoder)
 
   add_executable(strata_fuzz_make_seeds make_seeds.cpp)

@@ -8,6 +8,7 @@
 //   OUT/fuzz_decode_stream/ the same streams behind 4 PRNG seed bytes (chunking and step budget)
 //   OUT/fuzz_records/       ring-mesh parameters + the level packets' sections as records
 //   OUT/fuzz_roundtrip/     the byte format of roundtrip_input.h (int8 and raw-float modes)
+//   OUT/fuzz_roundtrip_seams/  the same, each triangle's chart by its normal (box mapping)
 //   OUT/fuzz_mesh_parsers/  a format byte + OFF, ASCII and binary PLY, OBJ, ASCII and binary STL
 // Usage: make_seeds OUT
 #include <algorithm>
@@ -164,8 +165,9 @@ std::string to_stl_binary(const strata::Mesh& m) {
 }
 
 // fuzz_roundtrip input: int8 coordinates (the mesh scaled into [-100, 100], scale 1/64), or
-// the raw floats.
-std::vector<uint8_t> to_roundtrip(const strata::Mesh& m, int bits, bool raw) {
+// the raw floats. charts (fuzz_roundtrip_seams): each triangle's first index byte also names
+// a chart by its normal (box mapping), and with normals the second one asks for normals.
+std::vector<uint8_t> to_roundtrip(const strata::Mesh& m, int bits, bool raw, bool charts = false, bool normals = false) {
   if (m.vertex_count() > (size_t)fuzz_roundtrip::kMaxVertices) throw std::runtime_error("seed mesh too large for fuzz_roundtrip");
   float lim = 0;
   for (float p : m.positions) lim = std::max(lim, std::fabs(p));
@@ -182,7 +184,23 @@ std::vector<uint8_t> to_roundtrip(const strata::Mesh& m, int bits, bool raw) {
       v.push_back((uint8_t)(int8_t)std::lround(lim > 0 ? p / lim * 100 : 0));
     }
   }
-  for (uint32_t i : m.triangles) v.push_back((uint8_t)i);
+  const uint32_t nv = (uint32_t)m.vertex_count();
+  for (size_t c = 0; c < m.triangles.size(); ++c) {
+    uint32_t b = m.triangles[c];
+    if (charts && c % 3 == 0) {
+      const float* p[3];
+      for (int j = 0; j < 3; ++j) p[j] = &m.positions[3 * (size_t)m.triangles[c + j]];
+      double e[3], f[3];
+      for (int k = 0; k < 3; ++k) e[k] = (double)p[1][k] - p[0][k], f[k] = (double)p[2][k] - p[0][k];
+      const double n[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
+      int ax = 0;
+      for (int k = 1; k < 3; ++k)
+        if (std::fabs(n[k]) > std::fabs(n[ax])) ax = k;
+      b += nv * (uint32_t)((2 * ax + (n[ax] > 0)) % 4);
+    }
+    if (normals && c == 1) b += nv;
+    v.push_back((uint8_t)b);
+  }
   return v;
 }
 
@@ -233,7 +251,8 @@ int main(int argc, char** argv) {
     const fs::path out = argv[1];
     const char* stream_targets[] = {"fuzz_decode_oneshot", "fuzz_decode_oneshot_nocrc", "fuzz_header", "fuzz_sizing"};
     for (const char* t : {"fuzz_decode_oneshot", "fuzz_decode_oneshot_nocrc", "fuzz_header", "fuzz_sizing",
-                          "fuzz_decode_stream", "fuzz_records", "fuzz_roundtrip", "fuzz_mesh_parsers"}) {
+                          "fuzz_decode_stream", "fuzz_records", "fuzz_roundtrip", "fuzz_roundtrip_seams",
+                          "fuzz_mesh_parsers"}) {
       fs::remove_all(out / t);  // no stale seeds from an older generator
       fs::create_directories(out / t);
     }
@@ -279,6 +298,8 @@ int main(int argc, char** argv) {
         }
       write(out / "fuzz_roundtrip" / (name + "_int8"), to_roundtrip(m, 12, false));
       write(out / "fuzz_roundtrip" / (name + "_raw"), to_roundtrip(m, 16, true));
+      write(out / "fuzz_roundtrip_seams" / (name + "_int8"), to_roundtrip(m, 12, false, true));
+      write(out / "fuzz_roundtrip_seams" / (name + "_raw_normals"), to_roundtrip(m, 16, true, true, true));
       const fs::path p = out / "fuzz_mesh_parsers";
       write(p / (name + ".off"), with_format_byte(0, to_off(m)));
       write(p / (name + "_ascii.ply"), with_format_byte(1, to_ply_ascii(m)));

@@ -14,12 +14,20 @@
 //   position, plus 1e-6 relative slack for the float evaluation of min + q * step;
 // - every level (strata_decode_ex, max_level = i) has the counts and the stream bytes that
 //   EncodeStats::levels states, level 0 the base counts, and valid indices.
+// fuzz_roundtrip_seams (STRATA_FUZZ_SEAMS): the same meshes with per-corner uvs, one chart per
+// triangle from its corner_hi (roundtrip_input.h), seams where a vertex's triangles differ,
+// and per-corner face normals (hard edges everywhere) when corner_hi[1] is odd. Checks, after
+// the encode ones above: the finest level's output vertices map onto the stream vertices and
+// its triangles onto the input's, each decoded triangle carrying an unused input triangle's
+// corner values (uvs within 1e-3, normals within 0.02); on every level the wedges of a vertex
+// share its position and every corner carries one of its vertex's input uvs.
 #include <algorithm>
 #include <array>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -59,11 +67,152 @@ struct Free {
   void operator()(void* p) const { std::free(p); }
 };
 
+#ifdef STRATA_FUZZ_SEAMS
+// The rotation r with canonical(p[0], p[1], p[2]) == (p[r], p[r + 1], p[r + 2]).
+int rotation(const uint32_t* p) { return (p[1] < p[0] && p[1] < p[2]) ? 1 : (p[2] < p[0] && p[2] < p[1]) ? 2 : 0; }
+
+double squash(double v) { return std::isfinite(v) ? 0.5 + 0.5 * v / (1.0 + std::fabs(v)) : 0.5; }
+
+void add_seams(strata::Mesh& m, const std::vector<uint8_t>& hi) {
+  const size_t C = m.triangles.size();
+  m.uvs = {};
+  m.uvs.components = 2;
+  m.uvs.corners.resize(C);
+  const bool normals = hi.size() > 1 && (hi[1] & 1);
+  if (normals) {
+    m.normals = {};
+    m.normals.components = 3;
+    m.normals.corners.resize(C);
+  }
+  static const int kAxes[4][2] = {{0, 1}, {1, 2}, {2, 0}, {0, 2}};
+  for (size_t t = 0; 3 * t < C; ++t) {
+    const int chart = hi[3 * t] % 4;
+    const float* a = &m.positions[3 * (size_t)m.triangles[3 * t]];
+    const float* b = &m.positions[3 * (size_t)m.triangles[3 * t + 1]];
+    const float* c = &m.positions[3 * (size_t)m.triangles[3 * t + 2]];
+    double e[3], f[3];
+    for (int k = 0; k < 3; ++k) e[k] = (double)b[k] - a[k], f[k] = (double)c[k] - a[k];
+    double n[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2], e[0] * f[1] - e[1] * f[0]};
+    const double nl = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(nl > 0) || !std::isfinite(nl)) n[0] = n[1] = 0, n[2] = 1;
+    else for (double& x : n) x /= nl;
+    for (int j = 0; j < 3; ++j) {
+      const float* x = &m.positions[3 * (size_t)m.triangles[3 * t + j]];
+      m.uvs.corners[3 * t + j] = (uint32_t)(m.uvs.values.size() / 2);
+      m.uvs.values.push_back((float)(0.25 * chart + 0.2 * squash(x[kAxes[chart][0]])));
+      m.uvs.values.push_back((float)(0.5 * squash(x[kAxes[chart][1]])));
+      if (normals) {
+        m.normals.corners[3 * t + j] = (uint32_t)(m.normals.values.size() / 3);
+        for (int k = 0; k < 3; ++k) m.normals.values.push_back((float)n[k]);
+      }
+    }
+  }
+}
+
+bool near(const float* a, const float* b, int n, double tol) {
+  for (int k = 0; k < n; ++k)
+    if (!(std::fabs((double)a[k] - b[k]) <= tol)) return false;
+  return true;
+}
+
+void check_seams(const strata::Mesh& m, const std::vector<uint8_t>& stream, const strata::EncodeStats& st) {
+  const bool normals = m.normals.components == 3;
+  strata_header h;
+  size_t need = 0, ws_size = 0;
+  FUZZ_CHECK(strata_peek_header(stream.data(), stream.size(), &h, &need) == STRATA_OK);
+  FUZZ_CHECK(strata_workspace_size(&h, &ws_size) == STRATA_OK);
+  const uint32_t V = h.vertex_count, W = h.output_vertex_count, T = h.triangle_count;
+  FUZZ_CHECK(W >= V);
+  std::unique_ptr<void, Free> ws(std::malloc(ws_size));
+  FUZZ_CHECK(ws);
+  // Per stream vertex its input corners' uvs; per input triangle (by its stream vertices,
+  // canonical) the input triangles with it.
+  std::vector<std::vector<const float*>> vertex_uvs(V);
+  std::map<Tri, std::vector<size_t>> input;
+  for (size_t t = 0; 3 * t < m.triangles.size(); ++t) {
+    const uint32_t* p = &m.triangles[3 * t];
+    if (p[0] == p[1] || p[1] == p[2] || p[0] == p[2]) continue;
+    const uint32_t sv[3] = {st.new_index[p[0]], st.new_index[p[1]], st.new_index[p[2]]};
+    for (int j = 0; j < 3; ++j) vertex_uvs[sv[j]].push_back(&m.uvs.values[2 * (size_t)m.uvs.corners[3 * t + j]]);
+    input[canonical(sv[0], sv[1], sv[2])].push_back(t);
+  }
+  std::vector<float> pos(3 * (size_t)W), uv(2 * (size_t)W), nrm(3 * (size_t)W);
+  std::vector<uint32_t> idx(3 * (size_t)T), src(W);
+  for (uint32_t lv = 0; lv < h.level_count; ++lv) {
+    strata_mesh_view v = {};
+    v.positions = pos.data();
+    v.vertex_capacity = W;
+    v.indices = idx.data();
+    v.index_size = 4;
+    v.triangle_capacity = T;
+    v.uvs = uv.data();
+    v.normals = normals ? nrm.data() : nullptr;
+    v.source_vertices = src.data();
+    strata_decode_options o = {lv, 0};
+    strata_decode_result r = {};
+    FUZZ_CHECK(strata_decode_ex(stream.data(), stream.size(), ws.get(), ws_size, &o, &v, nullptr, &r) == STRATA_OK);
+    const bool last = lv + 1 == h.level_count;
+    FUZZ_CHECK(v.vertex_count <= W && v.triangle_count <= T);
+    if (last) FUZZ_CHECK(v.vertex_count == W && v.triangle_count == T);
+    std::vector<uint32_t> first(V, UINT32_MAX);
+    for (uint32_t o2 = 0; o2 < v.vertex_count; ++o2) {
+      FUZZ_CHECK(src[o2] < V);
+      if (o2 > 0) FUZZ_CHECK(src[o2] >= src[o2 - 1]);  // a vertex's wedges are consecutive
+      if (first[src[o2]] == UINT32_MAX) first[src[o2]] = o2;
+      FUZZ_CHECK(near(&pos[3 * (size_t)o2], &pos[3 * (size_t)first[src[o2]]], 3, 0.0));
+      FUZZ_CHECK(std::isfinite(uv[2 * (size_t)o2]) && std::isfinite(uv[2 * (size_t)o2 + 1]));
+    }
+    for (uint32_t c = 0; c < 3 * v.triangle_count; ++c) {
+      FUZZ_CHECK(idx[c] < v.vertex_count);
+      bool any = false;
+      for (const float* u : vertex_uvs[src[idx[c]]]) any = any || near(u, &uv[2 * (size_t)idx[c]], 2, 1e-3);
+      FUZZ_CHECK(any);
+    }
+    if (!last) continue;
+    // The finest level: each decoded triangle is an unused input triangle with its corners'
+    // values.
+    std::map<Tri, std::vector<size_t>> left = input;
+    for (uint32_t t = 0; t < T; ++t) {
+      const uint32_t* o2 = &idx[3 * (size_t)t];
+      const uint32_t sv[3] = {src[o2[0]], src[o2[1]], src[o2[2]]};
+      auto it = left.find(canonical(sv[0], sv[1], sv[2]));
+      FUZZ_CHECK(it != left.end() && !it->second.empty());
+      const int rd = rotation(sv);
+      bool found = false;
+      for (size_t k = 0; k < it->second.size() && !found; ++k) {
+        const size_t ti = it->second[k];
+        uint32_t isv[3];
+        for (int j = 0; j < 3; ++j) isv[j] = st.new_index[m.triangles[3 * ti + j]];
+        const int ri = rotation(isv);
+        bool ok = true;
+        for (int j = 0; j < 3 && ok; ++j) {
+          const size_t ci = 3 * ti + (ri + j) % 3;
+          const uint32_t od = o2[(rd + j) % 3];
+          ok = near(&m.uvs.values[2 * (size_t)m.uvs.corners[ci]], &uv[2 * (size_t)od], 2, 1e-3) &&
+               (!normals || near(&m.normals.values[3 * (size_t)m.normals.corners[ci]], &nrm[3 * (size_t)od], 3, 0.02));
+        }
+        if (ok) {
+          found = true;
+          it->second.erase(it->second.begin() + (long)k);
+        }
+      }
+      FUZZ_CHECK(found);
+    }
+  }
+}
+#endif
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const fuzz_roundtrip::Input in = fuzz_roundtrip::parse(data, size);
+#ifdef STRATA_FUZZ_SEAMS
+  strata::Mesh seamed = in.mesh;
+  add_seams(seamed, in.corner_hi);
+  const strata::Mesh& m = seamed;
+#else
   const strata::Mesh& m = in.mesh;
+#endif
   const size_t nv = m.vertex_count(), nt = m.triangle_count();
 
   std::vector<Tri> kept;
@@ -113,6 +262,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     FUZZ_CHECK(n < V && !hit[n]);
     hit[n] = true;
   }
+#ifdef STRATA_FUZZ_SEAMS
+  check_seams(m, stream, st);
+  return 0;
+#endif
 
   // Decode with the C API, as an engine would, into exact-size buffers.
   strata_header h;

@@ -13,10 +13,14 @@
 //   rest     triangles, 3 bytes each (index = b % vertex count), at most kMaxTriangles; a
 //            trailing partial triple is ignored. Degenerate, duplicated, non-manifold and
 //            oppositely wound triangles all come out of this naturally.
+// fuzz_roundtrip_seams reads the same bytes and takes the quotients b / vertex count of the
+// triangles' bytes (corner_hi, unused by fuzz_roundtrip) as each triangle's uv chart: per-corner
+// uvs with seams between charts (roundtrip.cpp, STRATA_FUZZ_SEAMS).
 #pragma once
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <vector>
 
 #include "strata/mesh.hpp"
 
@@ -36,6 +40,7 @@ struct Input {
   bool progressive = true;
   bool preserve_topology = false;
   uint32_t base_triangles = 32;
+  std::vector<uint8_t> corner_hi;  // per triangle corner: its byte / vertex count
 };
 
 inline Input parse(const uint8_t* data, size_t size) {
@@ -68,7 +73,10 @@ inline Input parse(const uint8_t* data, size_t size) {
     in.mesh.positions.push_back(f);
   }
   while (pos + 3 <= size && in.mesh.triangle_count() < kMaxTriangles)
-    for (int k = 0; k < 3; ++k) in.mesh.triangles.push_back(data[pos++] % nv);
+    for (int k = 0; k < 3; ++k) {
+      in.corner_hi.push_back((uint8_t)(data[pos] / nv));
+      in.mesh.triangles.push_back(data[pos++] % nv);
+    }
   return in;
 }
 

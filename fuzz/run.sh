@@ -4,7 +4,7 @@
 #
 # Usage: fuzz/run.sh [-s SECONDS] [-b BUILD_DIR] [-k] [TARGET...] [-- LIBFUZZER_FLAGS...]
 #   TARGET   fuzz_decode_oneshot, fuzz_decode_oneshot_nocrc, fuzz_decode_stream, fuzz_sizing,
-#            fuzz_header, fuzz_records, fuzz_roundtrip,
+#            fuzz_header, fuzz_records, fuzz_roundtrip, fuzz_roundtrip_seams,
 #            fuzz_mesh_parsers, or "all". Default: the six decoder targets (all but the last two).
 #   -s       seconds per target (default 60)
 #   -b       build directory (default build-fuzz at the repository root)
@@ -27,7 +27,7 @@ while [ $# -gt 0 ]; do
     -k) keep=(-fork=1 -ignore_crashes=1); shift ;;
     -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     --) shift; extra=("$@"); break ;;
-    all) targets+=(fuzz_decode_oneshot fuzz_decode_oneshot_nocrc fuzz_decode_stream fuzz_sizing fuzz_header fuzz_records fuzz_roundtrip fuzz_mesh_parsers); shift ;;
+    all) targets+=(fuzz_decode_oneshot fuzz_decode_oneshot_nocrc fuzz_decode_stream fuzz_sizing fuzz_header fuzz_records fuzz_roundtrip fuzz_roundtrip_seams fuzz_mesh_parsers); shift ;;
     *) targets+=("$1"); shift ;;
   esac
 done
