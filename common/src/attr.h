@@ -773,6 +773,28 @@ constexpr uint32_t kNoWedge = 0xFFFFFFFFu;
 // The section of vertices [first, last) with seams (see above). xcap: the extra wedges the
 // stream may hold (wedge_count - V). The decoder sets xoff[first + 1 .. last], the records and
 // cw; the encoder reads them. preds: per channel, the encoder's choice in, the decoder's out.
+// The wedges the vertex v of corner j of triangle t uses in the first earlier triangles (< t)
+// on its edges (v, a) and (v, b), a and b its next corners (kNoWedge: none); cw: the corners'
+// wedges. *w counts the star's triangles visited. attr_code_wedges predicts from them (the
+// encoder's wedge choice too).
+template <class Star>
+static inline void attr_edge_wedges(const Star& s, const uint8_t* cw, uint32_t t, uint32_t j, uint32_t* wa,
+                                    uint32_t* wb, uint64_t* w) {
+  const uint32_t* tri = s.tri;
+  const uint32_t v = tri[3 * (size_t)t + j], a = tri[3 * (size_t)t + (j + 1) % 3], b = tri[3 * (size_t)t + (j + 2) % 3];
+  uint32_t ta = kNone, tb = kNone;
+  *wa = *wb = kNoWedge;
+  s.each(v, [&](uint32_t t2) {
+    ++*w;
+    if (t2 >= t) return;
+    const uint32_t* sv = tri + 3 * (size_t)t2;
+    const uint32_t j2 = tri_corner(sv, v);
+    const bool ha = sv[0] == a || sv[1] == a || sv[2] == a, hb = sv[0] == b || sv[1] == b || sv[2] == b;
+    if (ha && t2 < ta) { ta = t2; *wa = cw[3 * (size_t)t2 + j2]; }
+    if (hb && t2 < tb) { tb = t2; *wb = cw[3 * (size_t)t2 + j2]; }
+  });
+}
+
 template <class Coder, class Star>
 strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint16_t* q, const AttrLayout& L,
                                AttrModels& md, WedgeModels& wm, const WedgeView& W, uint64_t xcap, uint32_t first,
@@ -792,17 +814,8 @@ strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint1
       if (v >= last) return STRATA_E_CORRUPT;
       const uint32_t k = W.wedges(v);
       if (k == 1) continue;
-      const uint32_t a = tri[3 * (size_t)t + (j + 1) % 3], b = tri[3 * (size_t)t + (j + 2) % 3];
-      uint32_t ta = kNone, tb = kNone, wa = kNoWedge, wb = kNoWedge;
-      s.each(v, [&](uint32_t t2) {
-        ++w;
-        if (t2 >= t) return;
-        const uint32_t* sv = tri + 3 * (size_t)t2;
-        const uint32_t j2 = tri_corner(sv, v);
-        const bool ha = sv[0] == a || sv[1] == a || sv[2] == a, hb = sv[0] == b || sv[1] == b || sv[2] == b;
-        if (ha && t2 < ta) { ta = t2; wa = W.cw[3 * (size_t)t2 + j2]; }
-        if (hb && t2 < tb) { tb = t2; wb = W.cw[3 * (size_t)t2 + j2]; }
-      });
+      uint32_t wa, wb;
+      attr_edge_wedges(s, W.cw, t, j, &wa, &wb, &w);
       *work += w;
       w = 0;
       if (*work > work_limit) return STRATA_E_LIMIT;

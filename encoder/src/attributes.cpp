@@ -314,23 +314,13 @@ struct WedgeChooser {
   void choose(const uint32_t* idx, uint32_t nt, uint32_t level, std::vector<uint8_t>& cw, const uint32_t* loff,
               const uint32_t* llist) {
     cw.assign(3 * (size_t)nt, 0);
-    // The wedge attr_code_wedges predicts for corner j of t: the one v uses in the first
-    // earlier triangle on the edge (v, a), else on (v, b) (kNoWedge: none).
+    // The wedge attr_code_wedges predicts for corner j of t (kNoWedge: none).
+    const AttrStar star = csr_star(idx, loff, llist);
     auto predicted = [&](uint32_t t, int j) -> uint32_t {
-      const uint32_t* p = idx + 3 * (size_t)t;
-      const uint32_t v = p[j], a = p[(j + 1) % 3], b = p[(j + 2) % 3];
-      uint32_t ta = kNone, tb = kNone;
-      for (uint32_t e = loff[v]; e < loff[v + 1]; ++e) {
-        const uint32_t t2 = llist[e];
-        if (t2 >= t) continue;
-        const uint32_t* q2 = idx + 3 * (size_t)t2;
-        if ((q2[0] == a || q2[1] == a || q2[2] == a) && t2 < ta) ta = t2;
-        if ((q2[0] == b || q2[1] == b || q2[2] == b) && t2 < tb) tb = t2;
-      }
-      const uint32_t t2 = ta != kNone ? ta : tb;
-      if (t2 == kNone) return kNoWedge;
-      const uint32_t* q2 = idx + 3 * (size_t)t2;
-      return cw[3 * (size_t)t2 + tri_corner(q2, v)];
+      uint32_t wa, wb;
+      uint64_t visits = 0;
+      attr_edge_wedges(star, cw.data(), t, (uint32_t)j, &wa, &wb, &visits);
+      return wa != kNoWedge ? wa : wb;
     };
     for (uint32_t t = 0; t < nt; ++t) {
       const uint32_t* p = idx + 3 * (size_t)t;
