@@ -11,6 +11,9 @@ option(STRATA_BUILD_TESTS "Build the Catch2 test suite" ${_strata_host})
 option(STRATA_BUILD_EXAMPLES "Build the decoder examples (decoder/examples)" ${_strata_host})
 option(STRATA_BUILD_BENCH "Build the benchmarks against Draco and meshoptimizer" OFF)
 option(STRATA_FUZZ "Build the libFuzzer targets (clang)" OFF)
+# Measurement only: the range decoder counts its decisions and `strata bench` prints them
+# (common/src/rc.h); slower, never for a product build.
+option(STRATA_COUNT_DECISIONS "Count the range decoder's adaptive decisions (measurement builds)" OFF)
 set(STRATA_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 option(STRATA_INSTALL "Generate install rules and the CMake package" ON)
 # The zstd entropy profile (STRATA_FLAG_ZSTD): the decoder decompresses through a static

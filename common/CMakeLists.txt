@@ -6,6 +6,9 @@ target_include_directories(strata_common PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(strata_common PRIVATE ${STRATA_FREESTANDING_FLAGS})
+if(STRATA_COUNT_DECISIONS)
+  target_compile_definitions(strata_common PUBLIC STRATA_COUNT_DECISIONS=1)
+endif()
 if(STRATA_FUZZ)
   target_compile_definitions(strata_common PUBLIC STRATA_FUZZING=1)
 endif()

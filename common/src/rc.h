@@ -14,6 +14,16 @@
 #define STRATA_RC_INLINE inline __attribute__((always_inline))
 #endif
 
+// Measurement builds (CMake option STRATA_COUNT_DECISIONS, off by default): the range decoder
+// counts its adaptive decisions ([0]) and equiprobable bits ([1]) in strata_decision_counts
+// (status.cpp), which `strata bench` prints. Never in a product build: a global store per bit.
+#ifdef STRATA_COUNT_DECISIONS
+extern "C" unsigned long long strata_decision_counts[2];
+#define STRATA_COUNT_DECISION(i, n) (strata_decision_counts[i] += (unsigned long long)(n))
+#else
+#define STRATA_COUNT_DECISION(i, n) ((void)0)
+#endif
+
 namespace strata {
 
 constexpr int kProbBits = 15;
@@ -139,6 +149,7 @@ struct RangeDecoder {
   // Branch-free in the decoded bit (it is data the caller usually only stores): the same
   // arithmetic as the encoder's, selected rather than branched.
   STRATA_RC_INLINE int bit(Prob& p) {
+    STRATA_COUNT_DECISION(0, 1);
     const uint32_t bound = (range >> kProbBits) * prob_p0(p);
     const uint32_t b = code >= bound ? 1u : 0u;
     const uint32_t mask = 0u - b;
@@ -153,6 +164,7 @@ struct RangeDecoder {
     return (int)b;
   }
   STRATA_RC_INLINE uint32_t direct(int nbits) {
+    STRATA_COUNT_DECISION(1, nbits > 0 ? nbits : 0);
     uint32_t v = 0;
     while (nbits-- > 0) {
       range >>= 1;

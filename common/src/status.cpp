@@ -1,5 +1,10 @@
 #include "strata/common.h"
 
+#ifdef STRATA_COUNT_DECISIONS
+extern "C" unsigned long long strata_decision_counts[2];
+unsigned long long strata_decision_counts[2] = {0, 0};  // rc.h: measurement builds only
+#endif
+
 extern "C" const char* strata_status_name(strata_status s) {
 #ifdef STRATA_NO_ERROR_STRINGS
   return (int)s < 0 ? "STRATA_E" : "STRATA_OK";

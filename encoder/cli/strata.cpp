@@ -22,6 +22,10 @@
 #include "render.hpp"
 #include "format.h"
 
+#ifdef STRATA_COUNT_DECISIONS
+extern "C" unsigned long long strata_decision_counts[2];  // common/src/rc.h
+#endif
+
 namespace {
 
 int usage(FILE* f) {
@@ -518,7 +522,13 @@ int cmd_bench(const Args& a) {
     if (st != STRATA_OK) throw std::runtime_error(a.pos[0] + ": " + strata_status_name(st));
     return std::chrono::duration<double, std::milli>(t1 - t0).count();
   };
+#ifdef STRATA_COUNT_DECISIONS
+  strata_decision_counts[0] = strata_decision_counts[1] = 0;
+#endif
   std::vector<double> ms{once()};  // also the warm-up
+#ifdef STRATA_COUNT_DECISIONS
+  const unsigned long long n_decisions = strata_decision_counts[0], n_direct = strata_decision_counts[1];
+#endif
   int reps = a.repeat ? a.repeat : std::max(5, std::min(200, (int)(1000.0 / std::max(ms[0], 0.01))));
   ms.clear();
   for (int i = 0; i < reps; ++i) ms.push_back(once());
@@ -622,6 +632,9 @@ int cmd_bench(const Args& a) {
     if (a.budget)
       std::printf("  \"budget\": %u,\n  \"budget_calls\": %llu,\n  \"budget_max_call_ms\": %.4f,\n  \"budget_decode_ms\": %.4f,\n",
                   a.budget, (unsigned long long)budget_calls, b_max, b_total);
+#ifdef STRATA_COUNT_DECISIONS
+    std::printf("  \"adaptive_decisions\": %llu,\n  \"equiprobable_bits\": %llu,\n", n_decisions, n_direct);
+#endif
     std::printf("  \"per_level\": [\n");
     for (uint32_t k = 0; k < h.level_count; ++k) {
       const uint32_t dt = level_tris[k] - (k ? level_tris[k - 1] : 0);
@@ -634,6 +647,10 @@ int cmd_bench(const Args& a) {
     std::printf("%s: %u triangles, %u levels: decode %.3f ms (median of %d), %.2f Mtriangles/s, workspace %zu bytes\n",
                 a.pos[0].c_str(), h.triangle_count, h.level_count, med, reps, mtris, wsz);
     std::printf("  streaming decoder: longest strata_decoder_step call %.3f ms of thread CPU time (one packet)\n", step_max);
+#ifdef STRATA_COUNT_DECISIONS
+    std::printf("  range decoder (a counting build, times not representative): %llu adaptive decisions, %llu equiprobable bits in one decode (%.1f and %.1f per triangle)\n",
+                n_decisions, n_direct, (double)n_decisions / h.triangle_count, (double)n_direct / h.triangle_count);
+#endif
     if (a.budget)
       std::printf("  with strata_decoder_step_budget(%u): %llu calls, the longest %.3f ms of thread CPU time, all of them %.3f ms\n",
                   a.budget, (unsigned long long)budget_calls, b_max, b_total);

@@ -13,6 +13,9 @@
 #   strata_bench_seams (per-corner normals and uvs in OBJ files, Strata vs Draco) writes
 #     tests/bench/seams.md and seams.csv.
 #     SEAMS_OBJ_DIR (environment): keep the OBJ files it writes there (the pictures' inputs).
+#   decisions.py (the range coder's decisions against the decode time and Draco's, from
+#     results.csv) writes tests/bench/decisions.md; it also builds the tool with
+#     -DSTRATA_COUNT_DECISIONS=ON in BUILD_DIR-count.
 # The extra options go to strata_bench_corpus, or to strata_bench_attributes with BENCH=attributes.
 set -euo pipefail
 
@@ -24,7 +27,7 @@ corpus="${1:-../shared/corpus}"
 [ $# -gt 0 ] && shift
 build="${BUILD_DIR:-build-bench}"
 which="${BENCH:-all}"
-case "$which" in corpus|rd|attributes|seams|all) ;; *) echo "run.sh: BENCH must be corpus, rd, attributes, seams or all, not '$which'" >&2; exit 2;; esac
+case "$which" in corpus|rd|attributes|seams|decisions|all) ;; *) echo "run.sh: BENCH must be corpus, rd, attributes, seams, decisions or all, not '$which'" >&2; exit 2;; esac
 
 generator=()
 if [ ! -f "$build/CMakeCache.txt" ] && command -v ninja >/dev/null 2>&1; then generator=(-G Ninja); fi
@@ -35,6 +38,7 @@ case "$which" in corpus|all) targets+=(strata_bench_corpus);; esac
 case "$which" in rd|all) targets+=(strata_bench_rd);; esac
 case "$which" in attributes|all) targets+=(strata_bench_attributes);; esac
 case "$which" in seams|all) targets+=(strata_bench_seams);; esac
+case "$which" in decisions|all) targets+=(strata);; esac
 cmake --build "$build" --target "${targets[@]}"
 
 status=0
@@ -61,6 +65,16 @@ if [ "$which" = seams ] || [ "$which" = all ]; then
   "$build/tests/bench/strata_bench_seams" "$corpus" --obj "$root/tests/data/example/uv_sphere.obj" --md "$here/seams.md" \
     --csv "$here/seams.csv" "${keep[@]}" >/dev/null || { s=$?; [ $status -eq 0 ] && status=$s; }
   echo "wrote $here/seams.md and $here/seams.csv" >&2
+fi
+if [ "$which" = decisions ] || [ "$which" = all ]; then
+  gen_count=()
+  if [ ! -f "$build-count/CMakeCache.txt" ] && command -v ninja >/dev/null 2>&1; then gen_count=(-G Ninja); fi
+  cmake -S "$root" -B "$build-count" "${gen_count[@]}" -DSTRATA_COUNT_DECISIONS=ON -DCMAKE_BUILD_TYPE=Release \
+    -DSTRATA_BUILD_TESTS=OFF -DSTRATA_BUILD_EXAMPLES=OFF >/dev/null
+  cmake --build "$build-count" --target strata
+  python3 "$here/decisions.py" "$build/encoder/strata" "$build-count/encoder/strata" "$corpus" \
+    --draco-csv "$here/results.csv" --md "$here/decisions.md" >/dev/null || { s=$?; [ $status -eq 0 ] && status=$s; }
+  echo "wrote $here/decisions.md" >&2
 fi
 # 3: a mesh failed or a round trip was not exact (the results are still written).
 exit $status
