@@ -16,7 +16,8 @@
 
 // Measurement builds (CMake option STRATA_COUNT_DECISIONS, off by default): the range decoder
 // counts its adaptive decisions ([0]) and equiprobable bits ([1]) in strata_decision_counts
-// (status.cpp), which `strata bench` prints. Never in a product build: a global store per bit.
+// (status.cpp), which `strata bench` prints. Never in a product build: a store per bit into a
+// global that concurrent decoders would race on.
 #ifdef STRATA_COUNT_DECISIONS
 extern "C" unsigned long long strata_decision_counts[2];
 #define STRATA_COUNT_DECISION(i, n) (strata_decision_counts[i] += (unsigned long long)(n))

@@ -648,7 +648,7 @@ int cmd_bench(const Args& a) {
                 a.pos[0].c_str(), h.triangle_count, h.level_count, med, reps, mtris, wsz);
     std::printf("  streaming decoder: longest strata_decoder_step call %.3f ms of thread CPU time (one packet)\n", step_max);
 #ifdef STRATA_COUNT_DECISIONS
-    std::printf("  range decoder (a counting build, times not representative): %llu adaptive decisions, %llu equiprobable bits in one decode (%.1f and %.1f per triangle)\n",
+    std::printf("  range decoder (a STRATA_COUNT_DECISIONS build): %llu adaptive decisions, %llu equiprobable bits in one decode (%.1f and %.1f per triangle)\n",
                 n_decisions, n_direct, (double)n_decisions / h.triangle_count, (double)n_direct / h.triangle_count);
 #endif
     if (a.budget)
