@@ -15,11 +15,13 @@
 #endif
 
 // Measurement builds (CMake option STRATA_COUNT_DECISIONS, off by default): the range decoder
-// counts its adaptive decisions ([0]) and equiprobable bits ([1]) in strata_decision_counts
-// (status.cpp), which `strata bench` prints. Never in a product build: a store per bit into a
-// global that concurrent decoders would race on.
+// counts in strata_decision_counts (status.cpp), which `strata bench` prints: [0] its adaptive
+// decisions, [1] its equiprobable bits, [2] the unsigned values get_uint decodes (get_sint's
+// magnitudes included), [3] and [4] the decisions of their length prefixes and of their two
+// adaptive mantissa bits, [5] get_sint's sign decisions. Never in a product build: a store per
+// bit into a global that concurrent decoders would race on.
 #ifdef STRATA_COUNT_DECISIONS
-extern "C" unsigned long long strata_decision_counts[2];
+extern "C" unsigned long long strata_decision_counts[6];
 #define STRATA_COUNT_DECISION(i, n) (strata_decision_counts[i] += (unsigned long long)(n))
 #else
 #define STRATA_COUNT_DECISION(i, n) ((void)0)
@@ -227,6 +229,9 @@ static inline bool get_uint(RangeDecoder& rc_ref, M& m, uint32_t* out) {
   RangeDecoder rc = rc_ref;  // a local copy: its state stays in registers
   int n = 0;
   while (n < M::kLen && rc.bit(m.len[n])) ++n;
+  STRATA_COUNT_DECISION(2, 1);
+  STRATA_COUNT_DECISION(3, n + (n < M::kLen));
+  STRATA_COUNT_DECISION(4, (n >= 1) + (n >= 2));
   if (n == M::kLen) {  // UintModel: 2^32 <= x, v >= 2^32-1: out of range
     rc_ref = rc;
     *out = 0;
@@ -292,6 +297,7 @@ static inline bool get_sint(RangeDecoder& rc, M& m, int32_t* out) {
   uint32_t a;
   if (!get_uint(rc, m.mag, &a) || a > 0x7FFFFFFFu) { *out = 0; return false; }
   if (a == 0) { *out = 0; return true; }
+  STRATA_COUNT_DECISION(5, 1);
   const uint32_t neg = (uint32_t)rc.bit(m.sign);
   *out = (int32_t)((a ^ (0u - neg)) + neg);  // -a when neg, branch free
   return true;

@@ -1,8 +1,8 @@
 #include "strata/common.h"
 
 #ifdef STRATA_COUNT_DECISIONS
-extern "C" unsigned long long strata_decision_counts[2];
-unsigned long long strata_decision_counts[2] = {0, 0};  // rc.h: measurement builds only
+extern "C" unsigned long long strata_decision_counts[6];
+unsigned long long strata_decision_counts[6] = {0, 0, 0, 0, 0, 0};  // rc.h: measurement builds only
 #endif
 
 extern "C" const char* strata_status_name(strata_status s) {

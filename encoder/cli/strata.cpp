@@ -23,7 +23,7 @@
 #include "format.h"
 
 #ifdef STRATA_COUNT_DECISIONS
-extern "C" unsigned long long strata_decision_counts[2];  // common/src/rc.h
+extern "C" unsigned long long strata_decision_counts[6];  // common/src/rc.h
 #endif
 
 namespace {
@@ -523,11 +523,13 @@ int cmd_bench(const Args& a) {
     return std::chrono::duration<double, std::milli>(t1 - t0).count();
   };
 #ifdef STRATA_COUNT_DECISIONS
-  strata_decision_counts[0] = strata_decision_counts[1] = 0;
+  for (unsigned long long& n : strata_decision_counts) n = 0;
 #endif
   std::vector<double> ms{once()};  // also the warm-up
 #ifdef STRATA_COUNT_DECISIONS
-  const unsigned long long n_decisions = strata_decision_counts[0], n_direct = strata_decision_counts[1];
+  const unsigned long long n_decisions = strata_decision_counts[0], n_direct = strata_decision_counts[1],
+                           n_uints = strata_decision_counts[2], n_prefix = strata_decision_counts[3],
+                           n_hi = strata_decision_counts[4], n_sign = strata_decision_counts[5];
 #endif
   int reps = a.repeat ? a.repeat : std::max(5, std::min(200, (int)(1000.0 / std::max(ms[0], 0.01))));
   ms.clear();
@@ -633,7 +635,9 @@ int cmd_bench(const Args& a) {
       std::printf("  \"budget\": %u,\n  \"budget_calls\": %llu,\n  \"budget_max_call_ms\": %.4f,\n  \"budget_decode_ms\": %.4f,\n",
                   a.budget, (unsigned long long)budget_calls, b_max, b_total);
 #ifdef STRATA_COUNT_DECISIONS
-    std::printf("  \"adaptive_decisions\": %llu,\n  \"equiprobable_bits\": %llu,\n", n_decisions, n_direct);
+    std::printf("  \"adaptive_decisions\": %llu,\n  \"equiprobable_bits\": %llu,\n  \"uint_values\": %llu,\n"
+                "  \"prefix_decisions\": %llu,\n  \"mantissa_decisions\": %llu,\n  \"sign_decisions\": %llu,\n",
+                n_decisions, n_direct, n_uints, n_prefix, n_hi, n_sign);
 #endif
     std::printf("  \"per_level\": [\n");
     for (uint32_t k = 0; k < h.level_count; ++k) {
@@ -650,6 +654,8 @@ int cmd_bench(const Args& a) {
 #ifdef STRATA_COUNT_DECISIONS
     std::printf("  range decoder (a STRATA_COUNT_DECISIONS build): %llu adaptive decisions, %llu equiprobable bits in one decode (%.1f and %.1f per triangle)\n",
                 n_decisions, n_direct, (double)n_decisions / h.triangle_count, (double)n_direct / h.triangle_count);
+    std::printf("    of the decisions: %llu in the length prefixes and %llu in the adaptive mantissa bits of %llu unsigned values, %llu signs, %llu other\n",
+                n_prefix, n_hi, n_uints, n_sign, n_decisions - n_prefix - n_hi - n_sign);
 #endif
     if (a.budget)
       std::printf("  with strata_decoder_step_budget(%u): %llu calls, the longest %.3f ms of thread CPU time, all of them %.3f ms\n",

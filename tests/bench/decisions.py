@@ -9,7 +9,8 @@ STRATA: the `strata` tool of a Release build; STRATA_COUNTING: the same tool bui
 for the single-rate and the progressive stream (default options otherwise, 12 bits), each in
 the range profile and in the zstd profile (`--zstd`: the same symbols read as bytes, the same
 mesh work):
-  * the range decoder's adaptive decisions and equiprobable bits in one decode (counting build);
+  * the range decoder's adaptive decisions and equiprobable bits in one decode (counting build),
+    and how many of the decisions code unsigned values (Exp-Golomb prefixes and mantissas);
   * the full-decode times of both profiles (`strata bench`'s medians, the Release build, in five
     alternating rounds: the median round);
   * the range profile's extra time per binary symbol, (range ms - zstd ms) / symbols (paired by
@@ -70,6 +71,8 @@ def main():
                     paths[prof] = dst
                 c = bench(counting, paths["range"], 1)
                 decisions, direct = c["adaptive_decisions"], c["equiprobable_bits"]
+                values, in_values = c["uint_values"], c["prefix_decisions"] + c["mantissa_decisions"]
+                other = decisions - in_values - c["sign_decisions"]
                 # Alternating rounds, so that the machine's noise falls on both profiles alike.
                 times = {"range": [], "zstd": []}
                 for _ in range(ROUNDS):
@@ -83,6 +86,8 @@ def main():
                 symbols = decisions + direct
                 rows[mode].append(dict(mesh=stem, tris=tris, bytes=out["range"][0], decisions=decisions, direct=direct,
                                        symbols=symbols, per_tri=decisions / tris, r_ms=r_ms, z_ms=z_ms,
+                                       values=values / tris, per_value=in_values / values if values else 0.0,
+                                       other=other / tris, fewer=decisions / (values + other) if values + other else 0.0,
                                        ns=diff * 1e6 / symbols if symbols else 0.0, draco=draco.get(stem)))
     # One cost per symbol for the folder (the per-stream differences are noisy, most on the small
     # meshes): the median over the streams of at least 5,000 triangles, of both kinds.
@@ -101,20 +106,26 @@ def main():
            "floor ms: the symbols times the folder's cost per symbol (%.2f ns, the median ns / symbol of the streams of "
            "5,000 triangles or more), what the binary decisions alone take; share: of the range decode. Draco s0 ms: "
            "its decode time from `%s`; floor / (Draco / 2): the decisions' floor over the whole decode time issue "
-           "6's 2x target allows (>= 1: the decisions alone miss it)." % (corpus, ns_med, draco_csv or "-"), ""]
+           "6's 2x target allows (>= 1: the decisions alone miss it). values / tri: the unsigned values (Exp-Golomb "
+           "binarizations: counts, residual magnitudes) per triangle; decisions / value: their length-prefix and "
+           "adaptive mantissa decisions (the sign is one more when nonzero); other / tri: the decisions outside values "
+           "and signs (flags); decisions / (values + other): how many times fewer symbols an entropy layer would decode "
+           "that codes a value as one symbol (its equiprobable bits and sign read as raw bits)." % (corpus, ns_med, draco_csv or "-"), ""]
     for mode, _ in MODES:
         out += ["## %s" % mode, "",
                 "| mesh | triangles | bytes | decisions | bits | decisions / tri | range ms | zstd ms | ns / symbol | "
-                "floor ms | share | Draco s0 ms | floor / (Draco / 2) |",
-                "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"]
+                "floor ms | share | Draco s0 ms | floor / (Draco / 2) | values / tri | decisions / value | other / tri | "
+                "decisions / (values + other) |",
+                "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"]
         for r in rows[mode]:
-            out.append("| %s | %d | %d | %d | %d | %.1f | %.3f | %.3f | %.2f | %.3f | %.2f | %s | %s |" % (
+            out.append("| %s | %d | %d | %d | %d | %.1f | %.3f | %.3f | %.2f | %.3f | %.2f | %s | %s | %.2f | %.2f | %.2f | %.2f |" % (
                 r["mesh"], r["tris"], r["bytes"], r["decisions"], r["direct"], r["per_tri"], r["r_ms"], r["z_ms"],
                 r["ns"], r["floor"], r["share"], "%.3f" % r["draco"] if r["draco"] else "-",
-                "%.2f" % r["vs"] if r["vs"] else "-"))
+                "%.2f" % r["vs"] if r["vs"] else "-", r["values"], r["per_value"], r["other"], r["fewer"]))
         med = lambda k: statistics.median([r[k] for r in rows[mode] if r[k] is not None] or [0])
-        out.append("| **median** | | | | | %.1f | | | %.2f | | %.2f | | %s |" % (
-            med("per_tri"), med("ns"), med("share"), "%.2f" % med("vs") if draco else "-"))
+        out.append("| **median** | | | | | %.1f | | | %.2f | | %.2f | | %s | %.2f | %.2f | %.2f | %.2f |" % (
+            med("per_tri"), med("ns"), med("share"), "%.2f" % med("vs") if draco else "-", med("values"),
+            med("per_value"), med("other"), med("fewer")))
         out.append("")
     text = "\n".join(out)
     print(text)
