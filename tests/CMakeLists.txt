@@ -32,6 +32,15 @@ if(NOT STRATA_SANITIZE)
   add_test(NAME decoder_no_heap COMMAND strata_no_heap_test)
 endif()
 
+# The measurement counters of -DSTRATA_COUNT_DECISIONS builds (common/src/rc.h,
+# tests/bench/decisions.py), tested in every build: a binary of its own, compiled with the define
+# and linked with no Strata library (whose inline decoders are compiled without it).
+add_executable(strata_count_decisions_test main.cpp count_decisions.cpp)
+target_link_libraries(strata_count_decisions_test PRIVATE Catch2::Catch2)
+target_include_directories(strata_count_decisions_test PRIVATE ${PROJECT_SOURCE_DIR}/common/src)
+target_compile_definitions(strata_count_decisions_test PRIVATE STRATA_COUNT_DECISIONS=1)
+add_test(NAME decision_counters COMMAND strata_count_decisions_test)
+
 # A build with the zstd profile also builds the decoder without it (the configuration of the
 # cross builds and of hosts without libzstd), from the same sources: a zstd stream gives
 # STRATA_E_UNSUPPORTED there, a range-coded one decodes.

@@ -231,12 +231,12 @@ static inline bool get_uint(RangeDecoder& rc_ref, M& m, uint32_t* out) {
   while (n < M::kLen && rc.bit(m.len[n])) ++n;
   STRATA_COUNT_DECISION(2, 1);
   STRATA_COUNT_DECISION(3, n + (n < M::kLen));
-  STRATA_COUNT_DECISION(4, (n >= 1) + (n >= 2));
   if (n == M::kLen) {  // UintModel: 2^32 <= x, v >= 2^32-1: out of range
     rc_ref = rc;
     *out = 0;
     return false;
   }
+  STRATA_COUNT_DECISION(4, (n >= 1) + (n >= 2));
   uint64_t x = 1;
   if (n >= 1) {
     int b1 = rc.bit(m.hi[n][0]);
