@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "rc.h"
@@ -20,30 +21,35 @@ namespace {
 
 int len_of(uint32_t v) { return 63 - __builtin_clzll((uint64_t)v + 1); }  // Exp-Golomb length n
 
+// The models of the sequence, as both sides start them.
+struct Models {
+  UintModel um;
+  ResidualModel rm;
+  Prob p;
+  Models() {
+    um.init();
+    rm.init();
+    prob_init(&p, 1);
+  }
+};
+
 }  // namespace
 
 TEST_CASE("decision counters: every decision, bit and value of a known sequence is counted", "[counting]") {
   const std::vector<uint32_t> uints = {0, 1, 2, 3, 6, 7, 100, 65535, 1u << 20, 0xFFFFFFFEu};
   const std::vector<int32_t> sints = {0, -1, 1, -5, 17, -40000, 65535};  // magnitudes below 2^16 - 1
   const std::vector<int> bits = {1, 0, 0, 1, 1, 1, 0};
-  const std::vector<uint32_t> direct = {0x5, 0x0, 0x3FF};  // 3, 1 and 10 bits
+  const std::vector<std::pair<uint32_t, int>> direct = {{0x5, 3}, {0x0, 1}, {0x3FF, 10}};  // value, bits
 
   std::vector<uint8_t> buf(4096);
   RangeEncoder enc;
   enc.init(buf.data(), buf.size());
   {
-    UintModel um;
-    um.init();
-    ResidualModel rm;
-    rm.init();
-    Prob p[1];
-    prob_init(p, 1);
-    for (uint32_t v : uints) put_uint(enc, um, v);
-    for (int32_t v : sints) put_sint(enc, rm, v);
-    for (int b : bits) enc.bit(p[0], b);
-    enc.direct(direct[0], 3);
-    enc.direct(direct[1], 1);
-    enc.direct(direct[2], 10);
+    Models em;
+    for (uint32_t v : uints) put_uint(enc, em.um, v);
+    for (int32_t v : sints) put_sint(enc, em.rm, v);
+    for (int b : bits) enc.bit(em.p, b);
+    for (const auto& d : direct) enc.direct(d.first, d.second);
   }
   const size_t n = enc.finish();
   REQUIRE_FALSE(enc.overflow);
@@ -51,26 +57,19 @@ TEST_CASE("decision counters: every decision, bit and value of a known sequence 
   for (unsigned long long& c : strata_decision_counts) c = 0;
   RangeDecoder dec;
   dec.init(buf.data(), n);
-  UintModel um;
-  um.init();
-  ResidualModel rm;
-  rm.init();
-  Prob p[1];
-  prob_init(p, 1);
+  Models dm;
   for (uint32_t v : uints) {
     uint32_t got = 0;
-    REQUIRE(get_uint(dec, um, &got));
+    REQUIRE(get_uint(dec, dm.um, &got));
     CHECK(got == v);
   }
   for (int32_t v : sints) {
     int32_t got = 0;
-    REQUIRE(get_sint(dec, rm, &got));
+    REQUIRE(get_sint(dec, dm.rm, &got));
     CHECK(got == v);
   }
-  for (int b : bits) CHECK(dec.bit(p[0]) == b);
-  CHECK(dec.direct(3) == direct[0]);
-  CHECK(dec.direct(1) == direct[1]);
-  CHECK(dec.direct(10) == direct[2]);
+  for (int b : bits) CHECK(dec.bit(dm.p) == b);
+  for (const auto& d : direct) CHECK(dec.direct(d.second) == d.first);
   CHECK_FALSE(dec.overran());
 
   // What the binarization spends (rc.h, put_uint): n ones and a closing zero (none at a bounded
@@ -87,10 +86,10 @@ TEST_CASE("decision counters: every decision, bit and value of a known sequence 
   for (uint32_t v : uints) spend(v, UintModel::kLen);
   for (int32_t v : sints) {
     const uint32_t a = v < 0 ? (uint32_t)-(int64_t)v : (uint32_t)v;
-    spend(a, decltype(rm.mag)::kLen);
+    spend(a, decltype(dm.rm.mag)::kLen);
     signs += a != 0;
   }
-  eq += 3 + 1 + 10;
+  for (const auto& d : direct) eq += (unsigned long long)d.second;
   CHECK(strata_decision_counts[2] == values);
   CHECK(strata_decision_counts[3] == prefix);
   CHECK(strata_decision_counts[4] == mantissa);
