@@ -63,7 +63,7 @@ def main():
             src = os.path.join(corpus, name)
             stem = os.path.splitext(name)[0]
             for mode, extra in MODES:
-                out, paths = {}, {}
+                paths = {}
                 for prof, pflag in (("range", []), ("zstd", ["--zstd"])):
                     dst = os.path.join(tmp, "%s.%s.strata" % (stem, prof))
                     subprocess.run([strata, "encode", src, "-o", dst, "--no-verify"] + extra + pflag, check=True,
@@ -77,14 +77,12 @@ def main():
                 times = {"range": [], "zstd": []}
                 for _ in range(ROUNDS):
                     for prof in ("range", "zstd"):
-                        b = bench(strata, paths[prof], repeat)
-                        times[prof].append(b["decode_ms"])
-                        out[prof] = (os.path.getsize(paths[prof]), b)
-                tris = out["range"][1]["triangles"]
+                        times[prof].append(bench(strata, paths[prof], repeat)["decode_ms"])
+                tris = c["triangles"]
                 r_ms, z_ms = statistics.median(times["range"]), statistics.median(times["zstd"])
                 diff = statistics.median(r - z for r, z in zip(times["range"], times["zstd"]))  # paired by round
                 symbols = decisions + direct
-                rows[mode].append(dict(mesh=stem, tris=tris, bytes=out["range"][0], decisions=decisions, direct=direct,
+                rows[mode].append(dict(mesh=stem, tris=tris, bytes=os.path.getsize(paths["range"]), decisions=decisions, direct=direct,
                                        symbols=symbols, per_tri=decisions / tris, r_ms=r_ms, z_ms=z_ms,
                                        values=values / tris, per_value=in_values / values if values else 0.0,
                                        other=other / tris, fewer=decisions / (values + other) if values + other else 0.0,
