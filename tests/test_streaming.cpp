@@ -10,6 +10,7 @@
 
 #include "decode_util.hpp"
 #include "meshgen.hpp"
+#include "roundtrip_util.hpp"
 #include "strata/decoder.h"
 #include "strata/encoder.hpp"
 
@@ -346,4 +347,130 @@ TEST_CASE("a static workspace sized from limits decodes every stream within them
   }
   CHECK(st == STRATA_END);
   std::free(mem);
+}
+
+namespace {
+
+Stream stream_of(std::vector<uint8_t> bytes) {
+  Stream s;
+  s.bytes = std::move(bytes);
+  size_t need = 0;
+  REQUIRE(strata_peek_header(s.bytes.data(), s.bytes.size(), &s.h, &need) == STRATA_OK);
+  s.levels.resize(s.h.level_count);
+  uint32_t n = 0;
+  REQUIRE(strata_stream_levels(s.bytes.data(), s.bytes.size(), s.levels.data(), (uint32_t)s.levels.size(), &n) == STRATA_OK);
+  REQUIRE(n == s.h.level_count);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("a packet bound cuts the levels until every packet fits", "[streaming][packets]") {
+  strata::Mesh shapes;
+  meshgen::append(shapes, meshgen::sphere(40, 60));
+  meshgen::append(shapes, meshgen::genus3(), 4, 0, 0);
+  meshgen::append(shapes, meshgen::fins(), 0, 4, 0);
+  strata::Mesh attr = meshgen::sphere(40, 60);
+  meshgen::with_attributes(attr);  // colors, normals, uvs
+  struct Case {
+    const char* name;
+    const strata::Mesh* m;
+    strata::EncodeOptions o;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"positions", &shapes, {}});
+  const strata::Mesh sphere = meshgen::sphere(40, 60);
+  cases.push_back({"layering levels only", &sphere, {}});
+  cases.back().o.preserve_topology = true;
+  cases.push_back({"attributes, coarse normals coded", &attr, {}});
+  cases.back().o.coarse_normals_coded = true;
+  if (strata::encoder_has_zstd()) {
+    cases.push_back({"attributes, zstd", &attr, cases.back().o});
+    cases.back().o.entropy = strata::EncodeOptions::Entropy::zstd;
+  }
+  for (Case& c : cases) {
+    INFO(c.name);
+    strata::EncodeStats su, sb;
+    const Stream u = stream_of(strata::encode(*c.m, c.o, &su));
+    REQUIRE(su.max_packet_bytes == u.h.max_packet_bytes);
+    // A third of the largest packet, above the base and layering packets.
+    size_t floor_bytes = 256;
+    {
+      size_t at = u.h.header_bytes;
+      for (uint32_t p = 0; p < u.h.packet_count; ++p) {
+        const uint8_t* q = u.bytes.data() + at;
+        uint32_t len = 0;
+        int shift = 0, k = 1;
+        for (; q[k] & 0x80; ++k, shift += 7) len |= (uint32_t)(q[k] & 0x7F) << shift;
+        len |= (uint32_t)q[k] << shift;
+        const uint8_t type = q[0] & 0x0F;
+        if (type != 3 && type != 4) floor_bytes = std::max<size_t>(floor_bytes, len);
+        at += (size_t)k + 1 + 4 + len;
+      }
+      REQUIRE(at == u.bytes.size());
+      // and above what the encoder cannot cut: a record, or an inter-layer round (alone in its
+      // level with the smallest level growth)
+      strata::EncodeOptions fine = c.o;
+      fine.level_growth = 1.05;
+      strata::EncodeStats sf;
+      strata::encode(*c.m, fine, &sf);
+      for (const strata::LevelStats& l : sf.levels)
+        if (l.records == 1 || (l.rounds == 1 && l.inter_records > 0))
+          floor_bytes = std::max(floor_bytes, l.connectivity_bytes + l.geometry_bytes + l.attribute_bytes + 40);
+    }
+    const size_t N = std::max<size_t>(floor_bytes + 64, su.max_packet_bytes / 3);
+    INFO("bound " << N << ", unbounded largest packet " << su.max_packet_bytes);
+    REQUIRE(N < su.max_packet_bytes);
+    c.o.max_packet_bytes = N;
+    const Stream b = stream_of(testutil::check_round_trip(*c.m, c.o, &sb));  // the finest level exact
+    CHECK(b.h.max_packet_bytes <= N);
+    CHECK(sb.max_packet_bytes == b.h.max_packet_bytes);
+    CHECK(b.h.level_count > u.h.level_count);
+    CHECK(b.h.triangle_count == u.h.triangle_count);
+    // The cost: the framing of the extra levels, and with zstd their frames' headers and
+    // smaller windows.
+    const bool z = c.o.entropy == strata::EncodeOptions::Entropy::zstd;
+    INFO(c.name << ": " << u.h.level_count << " -> " << b.h.level_count << " levels, " << u.bytes.size() << " -> "
+                << b.bytes.size() << " bytes");
+    CHECK((double)b.bytes.size() <= (double)u.bytes.size() * (z ? 1.12 : 1.04));
+    // Streaming: every prefix gives the levels its packets complete, and every level equals
+    // its one-shot decode under a small work budget.
+    for (size_t n = 0; n <= b.bytes.size(); n += 1 + n / 12) {
+      INFO("prefix " << n);
+      strata_status last;
+      std::vector<Out> seen = run(b, {61}, n, &last);
+      uint32_t expect = 0;
+      for (const auto& l : b.levels) expect += l.end_offset <= n;
+      CHECK(seen.size() == expect);
+    }
+    run_budget(b.bytes, 50);
+  }
+}
+
+TEST_CASE("a packet bound the encoder cannot keep is an error that names the packet", "[streaming][packets]") {
+  const strata::Mesh m = meshgen::sphere(40, 60);
+  strata::EncodeOptions o;
+  o.max_packet_bytes = 255;
+  REQUIRE_THROWS_WITH(strata::encode(m, o), Catch::Contains("at least 256"));
+  o.max_packet_bytes = 256;  // below the layering packet of the contracted base
+  REQUIRE_THROWS_WITH(strata::encode(m, o), Catch::Contains("the layering packet takes") &&
+                                                Catch::Contains("cannot be split"));
+  o.progressive = false;  // single-rate: one base packet holds the mesh
+  REQUIRE_THROWS_WITH(strata::encode(m, o), Catch::Contains("the base") && Catch::Contains("single-rate"));
+  // Normals at the finest level: the finest level's packet holds every vertex's normal.
+  strata::Mesh a = meshgen::sphere(40, 60);
+  meshgen::with_attributes(a, false, true, false);
+  strata::EncodeStats st;
+  strata::encode(a, strata::EncodeOptions{}, &st);
+  strata::EncodeOptions n;
+  n.max_packet_bytes = st.levels.back().attribute_bytes - 64;
+  REQUIRE_THROWS_WITH(strata::encode(a, n), Catch::Contains("every vertex's normal"));
+  // Seams: every level's attribute section codes the wedge of each of its corners.
+  strata::Mesh s = meshgen::sphere(30, 40);
+  meshgen::with_seams(s);
+  strata::EncodeOptions so;
+  so.coarse_normals_coded = true;
+  strata::encode(s, so, &st);
+  so.max_packet_bytes = st.levels.back().attribute_bytes - 64;
+  REQUIRE_THROWS_WITH(strata::encode(s, so), Catch::Contains("every level codes the wedge"));
 }

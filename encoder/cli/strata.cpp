@@ -39,7 +39,7 @@ int usage(FILE* f) {
                "                [--wedge-repeats on|off] [--seam-contraction on|off]\n"
                "                [--removal-order error|topology] [--error-quantile Q]\n"
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
-               "                [--level-growth G] [--split-rounds on|off]\n"
+               "                [--level-growth G] [--split-rounds on|off] [--max-packet-bytes N]\n"
                "                [--color-bits N] [--normal-bits N] [--uv-bits N] [--no-attributes]\n"
                "                [--coarse-normals computed|coded]\n"
                "                [--intra-predictor 0..3|auto] [--plane-residuals auto|on|off] [--attribute-predictor 0..9|auto]\n"
@@ -79,6 +79,7 @@ struct Args {
   uint32_t budget = 0;       // bench: also time strata_decoder_step_budget with this many units a call
   bool json = false, ascii = false, verify = true, single = false, preserve_topology = false;
   long base_triangles = 32;  // encode: the contracted base's size at most
+  long long max_packet_bytes = 0;  // encode: --max-packet-bytes (0: no bound)
   bool attributes = true;    // encode: code colors, normals and uvs when the mesh has them
   bool coarse_normals_coded = false;  // encode: --coarse-normals coded
   bool zstd = false;         // encode: the zstd entropy profile
@@ -172,6 +173,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--single") a.single = true;
     else if (s == "--preserve-topology") a.preserve_topology = true;
     else if (s == "--base-triangles") a.base_triangles = (long)parse_number(s, value(), 1, 0x3FFFFFFF);
+    else if (s == "--max-packet-bytes") a.max_packet_bytes = parse_number(s, value(), 256, 0xFFFFFFFFll);
     else if (s == "--color-bits") a.color_bits = (int)parse_number(s, value(), 1, 16);
     else if (s == "--normal-bits") a.normal_bits = (int)parse_number(s, value(), 2, 16);
     else if (s == "--uv-bits") a.uv_bits = (int)parse_number(s, value(), 1, 16);
@@ -328,6 +330,7 @@ int cmd_encode(const Args& a) {
   opt.progressive = !a.single;
   opt.preserve_topology = a.preserve_topology;
   opt.base_triangles = (uint32_t)a.base_triangles;
+  opt.max_packet_bytes = (size_t)a.max_packet_bytes;
   opt.attributes = a.attributes;
   opt.coarse_normals_coded = a.coarse_normals_coded;
   opt.color_bits = a.color_bits;
@@ -375,6 +378,10 @@ int cmd_encode(const Args& a) {
   if (st.zstd)
     std::printf("  zstd profile (level %d): %zu bytes against %zu range-coded (%.3fx); decompressed packets up to %zu bytes\n",
                 a.zstd_level, st.total_bytes, st.range_bytes, (double)st.total_bytes / st.range_bytes, st.unpacked_bytes);
+  if (a.max_packet_bytes)
+    std::printf("  packets of at most %lld bytes: the largest payload %zu bytes, %zu levels (%zu encoding pass%s)\n",
+                a.max_packet_bytes, st.max_packet_bytes, st.levels.size(), st.encode_passes,
+                st.encode_passes == 1 ? "" : "es");
   if (st.attribute_flags)
     std::printf("  attributes:%s%s%s %zu bytes, %.2f bits/vertex\n", (st.attribute_flags & STRATA_FLAG_COLORS) ? " colors" : "",
                 (st.attribute_flags & STRATA_FLAG_NORMALS) ? " normals" : "", (st.attribute_flags & STRATA_FLAG_UVS) ? " uvs" : "",

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <limits>
 #include <map>
 #include <memory>
@@ -749,7 +750,7 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
                       const BaseCoded& tp, uint32_t V, uint32_t T, uint32_t target, int bits, ContractionCoded& out,
                       ContractOrder contract_order, bool vertex_placement, int plane, bool primed,
                       bool compact_contraction, bool star_records, double batch_fraction, bool primed_base,
-                      const std::vector<std::vector<uint32_t>>* charts) {
+                      const std::vector<std::vector<uint32_t>>* charts, size_t level_budget) {
   const uint32_t Vb = (uint32_t)Lb.old_of_new.size();
   ContractResult cr = contract_mesh(Vb, bt, qb, target, contract_order, vertex_placement, batch_fraction, charts);
   if (cr.ops.empty()) return false;
@@ -839,6 +840,14 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
         cap_g = std::max(cap_g, ng + 1024);
         continue;
       }
+      // Over the packet budget (EncodeOptions::max_packet_bytes): fewer records, in proportion
+      // (a batch may end in the next level: its records commute), coded again.
+      const size_t sized = nc + ng + kMaxLevelPrefixBytes;
+      if (level_budget && sized > level_budget && i1 - i0 > 1) {
+        const size_t keep = (size_t)((double)(i1 - i0) * 0.9 * (double)level_budget / (double)sized);
+        i1 = i0 + std::min(i1 - i0 - 1, std::max<size_t>(1, keep));
+        continue;
+      }
       ms = std::move(trial);
       e2m = std::move(te2m);
       m2e = std::move(tm2e);
@@ -921,7 +930,26 @@ std::vector<uint8_t> zstd_section(const std::vector<uint8_t>& raw, int level) {
 #endif
 }
 
-std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeStats* stats_out) {
+namespace {
+constexpr size_t kMinPacketBudget = 256;  // --max-packet-bytes at least this
+constexpr int kMaxPacketPasses = 8;
+// One packet of a stream encode_pass wrote: its type, payload bytes, and whether the encoder
+// could have cut it smaller (a level of more than one record that is not one inter-layer round).
+struct PacketSize {
+  uint8_t type;
+  size_t bytes;
+  bool splittable;
+  size_t level;  // its level (the layering packet: the level before it)
+  // What no cut makes smaller fills it: 1 the finest level's attribute section, which holds
+  // every vertex's normal; 2 with seams, a level's attribute section (every corner's wedge).
+  uint8_t attr_fill;
+};
+}  // namespace
+
+// The whole encoder. level_budget: with max_packet_bytes, the bytes a level packet's counts and
+// range-coded sections may take (0: no bound); packets: what the stream's packets are.
+static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& opt, size_t level_budget,
+                                        EncodeStats* stats_out, std::vector<PacketSize>* packets) {
   EncodeStats st;
   if (opt.position_bits < kMinPositionBits || opt.position_bits > kMaxPositionBits)
     throw EncodeError("--bits must be between 8 and 16 (got " + std::to_string(opt.position_bits) + ")");
@@ -1096,7 +1124,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                                            opt.contraction_placement == EncodeOptions::ContractionPlacement::vertex,
                                            plane, opt.primed_residuals, opt.compact_contraction, opt.star_records,
                                            opt.compact_contraction ? opt.contraction_batch : 0.0, opt.primed_base,
-                                           base_charts.empty() ? nullptr : &base_charts);
+                                           base_charts.empty() ? nullptr : &base_charts, level_budget);
 
   // 6. Levels: the decoder's own mesh, refined with the shared code, coarsest round first.
   LevelMesh lm;
@@ -1142,10 +1170,21 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       now += 2 * sr.rounds[r].removed();
     }
   }
+  // The levels to code, in decoder order. With a packet budget (EncodeOptions::
+  // max_packet_bytes), a level whose sections exceed it goes back split: a group of rounds into
+  // two groups, a single intra-layer round into parts of consecutive records (as
+  // split_large_rounds cuts them, held in split_parts), each coded again from the same mesh.
+  std::deque<std::vector<const Round*>> work;
   for (const std::vector<uint32_t>& grp : groups) {
+    work.emplace_back();
+    for (uint32_t r : grp) work.back().push_back(&sr.rounds[r]);
+  }
+  std::deque<Round> split_parts;  // (a deque: the work list points into it)
+  while (!work.empty()) {
     PacketOracle po;
     po.qf = &qf;
-    for (uint32_t r : grp) po.rounds_.push_back(&sr.rounds[r]);
+    po.rounds_ = std::move(work.front());
+    work.pop_front();
     std::vector<uint8_t> cbuf, gbuf;
     uint32_t inserted = 0;
     size_t removed = 0;
@@ -1210,6 +1249,31 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
         break;
       }
     }
+    if (level_budget && best + kMaxLevelPrefixBytes > level_budget) {
+      const std::vector<const Round*>& grp = po.rounds_;
+      if (grp.size() > 1) {  // two groups, the first half of the rounds first
+        const size_t h = grp.size() / 2;
+        work.emplace_front(grp.begin() + (ptrdiff_t)h, grp.end());
+        work.emplace_front(grp.begin(), grp.begin() + (ptrdiff_t)h);
+        continue;
+      }
+      const Round& rd = *grp[0];
+      const size_t n = rd.intra.size();
+      if (!rd.inter && n >= 2) {
+        // Parts of about 90% of the budget; part 0 (the first records) is decoded first.
+        const double want = (double)(best + kMaxLevelPrefixBytes) / (0.9 * (double)level_budget);
+        const size_t parts = std::min(n, std::max<size_t>(2, (size_t)std::ceil(want)));
+        const size_t first = split_parts.size();
+        for (size_t k = 0; k < parts; ++k) {
+          split_parts.emplace_back();
+          split_parts.back().part = true;
+        }
+        for (size_t j = 0; j < n; ++j) split_parts[first + j * parts / n].intra.push_back(rd.intra[j]);
+        for (size_t k = parts; k-- > 0;) work.push_front({&split_parts[first + k]});
+        continue;
+      }
+      // An inter-layer round or a single record: the level stays whole (encode() reports it).
+    }
     cbuf = std::move(best_c);
     gbuf = std::move(best_g);
     lm = std::move(best_mesh);
@@ -1257,6 +1321,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   // attr: the attribute sections (range coded), or null for a stream without them. z: the zstd
   // profile, from the byte forms (attr_b: the attribute sections').
   uint32_t attr_max_predictor = 0;  // the largest attribute predictor the sections use (step 7b)
+  std::vector<std::pair<uint8_t, size_t>> packet_sizes;  // the last assembly's packets: type, payload bytes
   auto assemble = [&](const std::vector<std::vector<uint8_t>>* attr, bool z,
                       const std::vector<std::vector<uint8_t>>* attr_b) {
     std::vector<std::vector<uint8_t>> pk;  // every packet after the header, in order
@@ -1409,6 +1474,10 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     h.triangle_count = T;
     h.wedge_count = seams ? V + attrs.xoff[V] : 0;
     h.level_count = 1 + CL + NL;
+    if (h.level_count > kMaxLevels + 1)
+      throw EncodeError("the stream would have " + std::to_string(h.level_count) + " levels, more than the format's " +
+                        std::to_string(kMaxLevels + 1) +
+                        (level_budget ? ": --max-packet-bytes is too small for this mesh" : ""));
     h.packet_count = (uint32_t)pk.size();
     h.contraction_levels = CL;
     h.base_contour_count = contracted ? ctr.contour_count : 0;
@@ -1446,6 +1515,8 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     }
     if (pos != o.size()) throw EncodeError("internal error: the stream size");
     framing_bytes = h.header_bytes + packet_headers + count_bytes;
+    packet_sizes.clear();
+    for (size_t i = 0; i < pk.size(); ++i) packet_sizes.push_back({types[i], pk[i].size()});
     return o;
   };
   const bool zstd = opt.entropy == EncodeOptions::Entropy::zstd;
@@ -1554,6 +1625,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   }
   st.total_bytes = out.size();
   st.workspace_bytes = h.workspace_bytes;
+  st.max_packet_bytes = h.max_packet_bytes;
   st.rejected_decimations = sr.rejected;
   st.new_index.assign(in_v, kUnset);
   for (uint32_t i = 0; i < V; ++i) st.new_index[kept[i]] = fine_to_dec[L.new_of_old[i]];
@@ -1650,8 +1722,91 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     }
     if (canon(got, got_w) != canon(want, want_w)) throw EncodeError("internal error: decoded triangles differ from the input");
   }
+  if (packets) {
+    // A level packet can be cut smaller when it holds more than one record (and is not one
+    // inter-layer round), and its attribute section is not what fills it: the finest level's
+    // holds the normals of every vertex with normals at the finest level (format 2.3), and with
+    // seams every level's holds the wedge of each of its corners: no cut makes those smaller.
+    packets->clear();
+    size_t li = 0;  // the level of the last level packet
+    for (const auto& ps : packet_sizes) {
+      const bool level_packet = ps.first == kPacketLevel || ps.first == kPacketContraction;
+      if (level_packet) ++li;
+      const LevelStats& ls = st.levels[std::min(li, st.levels.size() - 1)];
+      const bool one_inter = ls.rounds == 1 && ls.inter_records > 0;
+      const bool fills = level_packet && ls.attribute_bytes + kMaxLevelPrefixBytes >= opt.max_packet_bytes;
+      const uint8_t attr_fill = !fills                                   ? 0
+                                : (st.attribute_flags & kFlagWedges)     ? 2
+                                : (st.attribute_flags & kFlagNormalsLast) && li + 1 == st.levels.size() ? 1
+                                                                         : 0;
+      packets->push_back({ps.first, ps.second, level_packet && ls.records > 1 && !one_inter && !attr_fill, li, attr_fill});
+    }
+  }
   if (stats_out) *stats_out = std::move(st);
   return out;
+}
+
+// With max_packet_bytes N, passes with a level budget B: each level packet's counts and
+// range-coded sections within B (levels split until they fit, encode_pass). The attribute
+// sections, which come after, and the zstd frames are only known once a pass is done, so B
+// starts a little under N and shrinks in proportion to the largest packet over N, until every
+// packet fits. A packet the encoder cannot cut (the base, the layering packet, a level of one
+// record or one inter-layer round) over N is an error that names it.
+std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeStats* stats_out) {
+  const size_t N = opt.max_packet_bytes;
+  if (!N) return encode_pass(mesh, opt, 0, stats_out, nullptr);
+  if (N < kMinPacketBudget)
+    throw EncodeError("--max-packet-bytes must be at least " + std::to_string(kMinPacketBudget) + " (got " +
+                      std::to_string(N) + ")");
+  if (N > 0xFFFFFFFFu) throw EncodeError("--max-packet-bytes must be below 4 GiB");
+  EncodeOptions o = opt;
+  double budget = (double)N * 0.97;
+  for (int pass = 1; pass <= kMaxPacketPasses; ++pass) {
+    EncodeStats st;
+    std::vector<PacketSize> packets;
+    std::vector<uint8_t> out = encode_pass(mesh, o, (size_t)budget, &st, &packets);
+    size_t worst = 0;
+    for (const PacketSize& p : packets) {
+      if (p.bytes <= N) continue;
+      if (!p.splittable) {
+        const char* what = p.type == kPacketBaseConnectivity ? "the base connectivity packet"
+                           : p.type == kPacketBaseGeometry   ? "the base geometry packet"
+                           : p.type == kPacketLayering       ? "the layering packet"
+                                                             : nullptr;
+        throw EncodeError(
+            std::string("--max-packet-bytes ") + std::to_string(N) + ": " +
+            (what ? std::string(what) : "level " + std::to_string(p.level) + "'s packet") + " takes " +
+            std::to_string(p.bytes) + " bytes and cannot be split" +
+            (p.type == kPacketLayering ? std::string(" (the contours of the topology-preserving base: a lower "
+                                                     "--layering-stop, or a larger bound)")
+             : what && !opt.progressive ? std::string(" (a single-rate stream is one level)")
+             : what ? std::string(" (the base mesh: a smaller --base-triangles, or a larger bound)")
+             : p.attr_fill == 1
+                 ? std::string(" (its attribute section alone fills it: with normals at the finest level, the finest "
+                               "level's holds every vertex's normal; --coarse-normals coded spreads them over the "
+                               "levels)")
+             : p.attr_fill == 2
+                 ? std::string(" (its attribute section alone fills it: with attribute seams, every level codes the "
+                               "wedge of each of its corners)")
+                 : std::string(" (one record or one inter-layer round)")));
+      }
+      worst = std::max(worst, p.bytes);
+    }
+    if (worst == 0) {
+      if (opt.verify && !o.verify) {  // the trial passes skipped it: the same pass, verified
+        o.verify = true;
+        out = encode_pass(mesh, o, (size_t)budget, &st, nullptr);
+      }
+      st.encode_passes = (size_t)pass;
+      if (stats_out) *stats_out = std::move(st);
+      return out;
+    }
+    budget *= 0.97 * (double)N / (double)worst;
+    if (budget < kMinPacketBudget / 2) break;
+    o.verify = false;  // checked once, on the pass that fits
+  }
+  throw EncodeError("--max-packet-bytes " + std::to_string(N) + ": no level budget kept every packet within it in " +
+                    std::to_string(kMaxPacketPasses) + " passes");
 }
 
 }  // namespace strata

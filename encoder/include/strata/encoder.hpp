@@ -107,6 +107,16 @@ struct EncodeOptions {
   // G --split-rounds on|off`).
   double level_growth = 1.41;
   bool split_rounds = true;
+  // Packets of at most this many payload bytes (0: no bound; at least 256), for decoders that
+  // stage a packet at a time in a small buffer or readers that want a level every few
+  // kilobytes. The encoder cuts levels that would exceed it into more levels (more records'
+  // worth of rounds or contractions in each, as level_growth does; no format change): about
+  // 20 bytes of framing per extra level. A packet it cannot cut (the base, the layering
+  // packet of a contracted stream, a level of one record or one inter-layer round) over the
+  // bound is an error. Attribute sections and zstd frames are sized after the levels, so the
+  // encoder may take a few passes (EncodeStats::encode_passes). `strata encode
+  // --max-packet-bytes N`.
+  size_t max_packet_bytes = 0;
   // Vertex attributes (colors, normals, texture coordinates), coded when the mesh has them.
   bool attributes = true;
   int color_bits = 8;    // per color component, 1..16
@@ -166,6 +176,7 @@ struct EncodeStats {
   uint32_t attribute_flags = 0;              // STRATA_FLAG_COLORS ... of the stream
   uint32_t attribute_max_predictor = 0;      // the largest attribute predictor a section uses (FORMAT.md)
   uint64_t workspace_bytes = 0;
+  size_t max_packet_bytes = 0;               // the largest packet payload (the header's max_packet_bytes)
   bool zstd = false;                         // the zstd profile
   size_t unpacked_bytes = 0;                 // zstd: the header's largest decompressed packet
   size_t range_bytes = 0;                    // zstd: the same stream's size in the range profile
@@ -189,6 +200,7 @@ struct EncodeStats {
   size_t preserving_base_vertices = 0, preserving_base_triangles = 0;  // coarsest topology-preserving level
   size_t rejected_decimations = 0;           // candidates the checks refused
   std::vector<LevelStats> levels;            // in stream order, level 0 = the base mesh
+  size_t encode_passes = 1;                  // with max_packet_bytes: the passes it took
   std::vector<std::string> notes;            // one line per thing the encoder had to change
   // new_index[i] = index in the stream of input vertex i, or UINT32_MAX if dropped.
   std::vector<uint32_t> new_index;
