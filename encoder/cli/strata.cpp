@@ -745,6 +745,9 @@ int cmd_info(const Args& a) {
   strata_status s = strata_stream_levels(d.data(), d.size(), lv.data(), (uint32_t)lv.size(), &nlev);
   if (s != STRATA_OK) throw std::runtime_error(a.pos[0] + ": " + strata_status_name(s));
   lv.resize(nlev);
+  size_t stream_ws = 0;  // the streaming decoder's: the one-shot workspace and a packet's staging
+  s = strata_decoder_workspace_size(&r.h, &stream_ws);
+  if (s != STRATA_OK) throw std::runtime_error(a.pos[0] + ": " + strata_status_name(s));
   size_t csum = 0, gsum = 0, asum = 0;
   for (auto& l : lv) { csum += l.connectivity_bytes; gsum += l.geometry_bytes; asum += l.attribute_bytes; }
   const double T = r.h.triangle_count;
@@ -773,12 +776,13 @@ int cmd_info(const Args& a) {
                 "  \"attribute_bytes\": %zu,\n"
                 "  \"bits_per_triangle\": %.4f,\n  \"connectivity_bits\": %.4f,\n  \"geometry_bits\": %.4f,\n"
                 "  \"position_bits\": %u,\n  \"refine_bits\": %u,\n  \"packets\": %u,\n  \"max_packet_bytes\": %u,\n"
-                "  \"workspace_bytes\": %zu,\n  \"workspace_bytes_per_triangle\": %.2f,\n  \"levels\": [\n",
+                "  \"workspace_bytes\": %zu,\n  \"workspace_bytes_per_triangle\": %.2f,\n"
+                "  \"streaming_workspace_bytes\": %zu,\n  \"levels\": [\n",
                 a.pos[0].c_str(), r.h.version_major, r.h.version_minor, (r.h.flags & STRATA_FLAG_ZSTD) ? "zstd" : "range", r.h.flags,
                 r.h.vertex_count, r.h.triangle_count,
                 r.h.output_vertex_count, d.size(),
                 header, csum, gsum, asum, 8.0 * d.size() / T, 8.0 * csum / T, 8.0 * gsum / T, r.h.position_bits,
-                r.h.refine_bits, r.h.packet_count, r.h.max_packet_bytes, r.workspace, r.workspace / T);
+                r.h.refine_bits, r.h.packet_count, r.h.max_packet_bytes, r.workspace, r.workspace / T, stream_ws);
     for (size_t i = 0; i < lv.size(); ++i)
       std::printf("    {\"level\": %zu, \"vertices\": %u, \"triangles\": %u, \"bytes\": %llu, "
                   "\"connectivity_bytes\": %u, \"geometry_bytes\": %u, \"attribute_bytes\": %u, \"c_per_t\": %.3f, \"gc_per_t\": %.3f, "
@@ -814,7 +818,8 @@ int cmd_info(const Args& a) {
     if (layering)
       std::printf("    (connectivity includes the layering packet, %zu bytes: the contours of the topology-preserving base)\n", layering);
     std::printf("  packets        %u (largest payload %u bytes)\n", r.h.packet_count, r.h.max_packet_bytes);
-    std::printf("  workspace      %zu bytes (%.1f bytes/triangle)\n", r.workspace, r.workspace / T);
+    std::printf("  workspace      %zu bytes (%.1f bytes/triangle); the streaming decoder's %zu bytes\n", r.workspace,
+                r.workspace / T, stream_ws);
     std::printf("  levels         %zu (level 0 = base mesh; bits per triangle as in the paper's Table 1)\n", lv.size());
     if (r.h.flags & STRATA_FLAG_CONTRACTION)
       std::printf("                 levels 1-%u expand contracted triangles; those marked * change the topology\n",

@@ -3,7 +3,7 @@
 #   tests/bench/run.sh [CORPUS_DIR] [extra strata_bench_corpus options...]
 # CORPUS_DIR defaults to ../shared/corpus (relative to the repo root); BUILD_DIR (environment)
 # defaults to build-bench in the repo root. BENCH (environment): "corpus", "rd", "attributes",
-# "seams" or "all" (the default) picks the programs:
+# "seams", "decisions", "packets" or "all" (the default) picks the programs:
 #   strata_bench_corpus (Strata vs Draco) writes tests/bench/results.md, results.csv and rd.csv
 #     (rate-distortion, one row per level; not rewritten with --no-rd);
 #   strata_bench_rd (Strata's levels vs meshoptimizer) writes tests/bench/rd.md and rd.png and
@@ -16,6 +16,8 @@
 #   decisions.py (the range coder's decisions against the decode time and Draco's, from
 #     results.csv) writes tests/bench/decisions.md; it also builds the tool with
 #     -DSTRATA_COUNT_DECISIONS=ON in BUILD_DIR-count.
+#   packets.py (what `strata encode --max-packet-bytes N` costs in bytes, decode time and step
+#     latency) writes tests/bench/packets.md.
 # The extra options go to strata_bench_corpus, or to strata_bench_attributes with BENCH=attributes.
 set -euo pipefail
 
@@ -27,7 +29,7 @@ corpus="${1:-../shared/corpus}"
 [ $# -gt 0 ] && shift
 build="${BUILD_DIR:-build-bench}"
 which="${BENCH:-all}"
-case "$which" in corpus|rd|attributes|seams|decisions|all) ;; *) echo "run.sh: BENCH must be corpus, rd, attributes, seams, decisions or all, not '$which'" >&2; exit 2;; esac
+case "$which" in corpus|rd|attributes|seams|decisions|packets|all) ;; *) echo "run.sh: BENCH must be corpus, rd, attributes, seams, decisions, packets or all, not '$which'" >&2; exit 2;; esac
 
 generator=()
 if [ ! -f "$build/CMakeCache.txt" ] && command -v ninja >/dev/null 2>&1; then generator=(-G Ninja); fi
@@ -38,7 +40,7 @@ case "$which" in corpus|all) targets+=(strata_bench_corpus);; esac
 case "$which" in rd|all) targets+=(strata_bench_rd);; esac
 case "$which" in attributes|all) targets+=(strata_bench_attributes);; esac
 case "$which" in seams|all) targets+=(strata_bench_seams);; esac
-case "$which" in decisions|all) targets+=(strata);; esac
+case "$which" in decisions|packets|all) targets+=(strata);; esac
 cmake --build "$build" --target "${targets[@]}"
 
 status=0
@@ -75,6 +77,11 @@ if [ "$which" = decisions ] || [ "$which" = all ]; then
   python3 "$here/decisions.py" "$build/encoder/strata" "$build-count/encoder/strata" "$corpus" \
     --draco-csv "$here/results.csv" --md "$here/decisions.md" >/dev/null || { s=$?; [ $status -eq 0 ] && status=$s; }
   echo "wrote $here/decisions.md" >&2
+fi
+if [ "$which" = packets ] || [ "$which" = all ]; then
+  python3 "$here/packets.py" "$build/encoder/strata" "$corpus" --md "$here/packets.md" >/dev/null ||
+    { s=$?; [ $status -eq 0 ] && status=$s; }
+  echo "wrote $here/packets.md" >&2
 fi
 # 3: a mesh failed or a round trip was not exact (the results are still written).
 exit $status
