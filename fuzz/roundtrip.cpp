@@ -13,7 +13,10 @@
 // - every decoded position is finite and within half a quantization step of its input
 //   position, plus 1e-6 relative slack for the float evaluation of min + q * step;
 // - every level (strata_decode_ex, max_level = i) has the counts and the stream bytes that
-//   EncodeStats::levels states, level 0 the base counts, and valid indices.
+//   EncodeStats::levels states, level 0 the base counts, and valid indices;
+// - a stream with a packet over 256 bytes, encoded again with max_packet_bytes 256, passes the
+//   checks above with every packet within the bound, or is refused with a message that names
+//   the bound.
 // fuzz_roundtrip_seams (STRATA_FUZZ_SEAMS): the same meshes with per-corner uvs, one chart per
 // triangle from its corner_hi (roundtrip_input.h), seams where a vertex's triangles differ,
 // and per-corner face normals (hard edges everywhere) when corner_hi[1] is odd. Checks, after
@@ -27,6 +30,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <vector>
@@ -66,6 +70,8 @@ bool beyond_float_range(const strata::Mesh& m, const std::vector<bool>& used) {
 struct Free {
   void operator()(void* p) const { std::free(p); }
 };
+
+constexpr size_t kPacketBound = 256;  // the smallest --max-packet-bytes
 
 #ifdef STRATA_FUZZ_SEAMS
 // The rotation r with canonical(p[0], p[1], p[2]) == (p[r], p[r + 1], p[r + 2]).
@@ -202,51 +208,10 @@ void check_seams(const strata::Mesh& m, const std::vector<uint8_t>& stream, cons
 }
 #endif
 
-}  // namespace
-
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const fuzz_roundtrip::Input in = fuzz_roundtrip::parse(data, size);
-#ifdef STRATA_FUZZ_SEAMS
-  strata::Mesh seamed = in.mesh;
-  add_seams(seamed, in.corner_hi);
-  const strata::Mesh& m = seamed;
-#else
-  const strata::Mesh& m = in.mesh;
-#endif
+// The checks of one stream of m (the header's list above, after determinism).
+void check_stream(const fuzz_roundtrip::Input& in, const strata::Mesh& m, const std::vector<Tri>& kept,
+                  const std::vector<bool>& used, const strata::EncodeStats& st, const std::vector<uint8_t>& stream) {
   const size_t nv = m.vertex_count(), nt = m.triangle_count();
-
-  std::vector<Tri> kept;
-  std::vector<bool> used(nv, false);
-  for (size_t t = 0; t < nt; ++t) {
-    const uint32_t a = m.triangles[3 * t], b = m.triangles[3 * t + 1], c = m.triangles[3 * t + 2];
-    if (a == b || b == c || a == c) continue;
-    kept.push_back({a, b, c});
-    used[a] = used[b] = used[c] = true;
-  }
-
-  strata::EncodeOptions opt;
-  opt.position_bits = in.position_bits;
-  opt.verify = in.verify;
-  opt.progressive = in.progressive;
-  opt.max_rounds = in.max_rounds;
-  opt.preserve_topology = in.preserve_topology;
-  opt.base_triangles = in.base_triangles;
-  strata::EncodeStats st;
-  std::vector<uint8_t> stream;
-  try {
-    stream = strata::encode(m, opt, &st);
-  } catch (const strata::EncodeError&) {
-    // The two documented refusals: no triangle left, or a bounding box whose grid points
-    // min + q * step cannot all be finite floats. Any other refusal is a bug.
-    FUZZ_CHECK(kept.empty() || beyond_float_range(m, used));
-    return 0;
-  }
-  FUZZ_CHECK(!kept.empty());
-  {
-    strata::EncodeStats st2;
-    FUZZ_CHECK(strata::encode(m, opt, &st2) == stream);  // deterministic
-  }
-
   // The vertex map.
   const uint32_t V = (uint32_t)std::count(used.begin(), used.end(), true), T = (uint32_t)kept.size();
   FUZZ_CHECK(st.vertices == V && st.triangles == T);
@@ -264,7 +229,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
 #ifdef STRATA_FUZZ_SEAMS
   check_seams(m, stream, st);
-  return 0;
+  return;
 #endif
 
   // Decode with the C API, as an engine would, into exact-size buffers.
@@ -342,6 +307,70 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         FUZZ_CHECK(std::fabs(d - p) <= 0.5 * step + slack);
       }
     }
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const fuzz_roundtrip::Input in = fuzz_roundtrip::parse(data, size);
+#ifdef STRATA_FUZZ_SEAMS
+  strata::Mesh seamed = in.mesh;
+  add_seams(seamed, in.corner_hi);
+  const strata::Mesh& m = seamed;
+#else
+  const strata::Mesh& m = in.mesh;
+#endif
+  const size_t nv = m.vertex_count(), nt = m.triangle_count();
+
+  std::vector<Tri> kept;
+  std::vector<bool> used(nv, false);
+  for (size_t t = 0; t < nt; ++t) {
+    const uint32_t a = m.triangles[3 * t], b = m.triangles[3 * t + 1], c = m.triangles[3 * t + 2];
+    if (a == b || b == c || a == c) continue;
+    kept.push_back({a, b, c});
+    used[a] = used[b] = used[c] = true;
+  }
+
+  strata::EncodeOptions opt;
+  opt.position_bits = in.position_bits;
+  opt.verify = in.verify;
+  opt.progressive = in.progressive;
+  opt.max_rounds = in.max_rounds;
+  opt.preserve_topology = in.preserve_topology;
+  opt.base_triangles = in.base_triangles;
+  strata::EncodeStats st;
+  std::vector<uint8_t> stream;
+  try {
+    stream = strata::encode(m, opt, &st);
+  } catch (const strata::EncodeError&) {
+    // The two documented refusals: no triangle left, or a bounding box whose grid points
+    // min + q * step cannot all be finite floats. Any other refusal is a bug.
+    FUZZ_CHECK(kept.empty() || beyond_float_range(m, used));
+    return 0;
+  }
+  FUZZ_CHECK(!kept.empty());
+  {
+    strata::EncodeStats st2;
+    FUZZ_CHECK(strata::encode(m, opt, &st2) == stream);  // deterministic
+  }
+
+  check_stream(in, m, kept, used, st, stream);
+  // A packet bound: the stream again with every packet at most kPacketBound bytes, which passes
+  // the same checks, or a refusal that names the bound (a packet no cut makes smaller).
+  if (st.max_packet_bytes > kPacketBound) {
+    strata::EncodeOptions bo = opt;
+    bo.max_packet_bytes = kPacketBound;
+    strata::EncodeStats sb;
+    std::vector<uint8_t> bounded;
+    try {
+      bounded = strata::encode(m, bo, &sb);
+    } catch (const strata::EncodeError& e) {
+      FUZZ_CHECK(std::strstr(e.what(), "--max-packet-bytes 256: ") != nullptr);
+      return 0;
+    }
+    FUZZ_CHECK(sb.max_packet_bytes <= kPacketBound && sb.triangles == st.triangles);
+    check_stream(in, m, kept, used, sb, bounded);
   }
   return 0;
 }
