@@ -408,14 +408,9 @@ TEST_CASE("a packet bound cuts the levels until every packet fits", "[streaming]
         at += (size_t)k + 1 + 4 + len;
       }
       REQUIRE(at == u.bytes.size());
-      // and above what the encoder cannot cut: a record, or an inter-layer round (alone in its
-      // level with the smallest level growth)
-      strata::EncodeOptions fine = c.o;
-      fine.level_growth = 1.05;
-      strata::EncodeStats sf;
-      strata::encode(*c.m, fine, &sf);
-      for (const strata::LevelStats& l : sf.levels)
-        if (l.records == 1 || (l.rounds == 1 && l.inter_records > 0))
+      // and above what the encoder cannot cut: a level of one record
+      for (const strata::LevelStats& l : su.levels)
+        if (l.records == 1)
           floor_bytes = std::max(floor_bytes, l.connectivity_bytes + l.geometry_bytes + l.attribute_bytes + 40);
     }
     const size_t N = std::max<size_t>(floor_bytes + 64, su.max_packet_bytes / 3);
@@ -424,6 +419,11 @@ TEST_CASE("a packet bound cuts the levels until every packet fits", "[streaming]
     c.o.max_packet_bytes = N;
     const Stream b = stream_of(testutil::check_round_trip(*c.m, c.o, &sb));  // the finest level exact
     CHECK(b.h.max_packet_bytes <= N);
+    // With preserve_topology the bound cuts an inter-layer round into parts too.
+    size_t inter_u = 0, inter_b = 0;
+    for (const strata::LevelStats& l : su.levels) inter_u += l.inter_rounds;
+    for (const strata::LevelStats& l : sb.levels) inter_b += l.inter_rounds;
+    if (c.o.preserve_topology) CHECK(inter_b > inter_u);
     CHECK(sb.max_packet_bytes == b.h.max_packet_bytes);
     CHECK(b.h.level_count > u.h.level_count);
     CHECK(b.h.triangle_count == u.h.triangle_count);

@@ -934,7 +934,7 @@ namespace {
 constexpr size_t kMinPacketBudget = 256;  // --max-packet-bytes at least this
 constexpr int kMaxPacketPasses = 8;
 // One packet of a stream encode_pass wrote: its type, payload bytes, and whether the encoder
-// could have cut it smaller (a level of more than one record that is not one inter-layer round).
+// could have cut it smaller (a level of more than one record).
 struct PacketSize {
   uint8_t type;
   size_t bytes;
@@ -1257,22 +1257,30 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
         work.emplace_front(grp.begin(), grp.begin() + (ptrdiff_t)h);
         continue;
       }
+      // One round: parts of consecutive records, of about 90% of the budget; part 0 (the first
+      // records) is decoded first. Each record meets the mesh it met in the whole round (an
+      // inter-layer record names its contour by the contours absent since the part's last
+      // record: the first record of a part counts from rank 0, and is coded as such).
       const Round& rd = *grp[0];
-      const size_t n = rd.intra.size();
-      if (!rd.inter && n >= 2) {
-        // Parts of about 90% of the budget; part 0 (the first records) is decoded first.
+      const size_t n = rd.inter ? rd.ops.size() : rd.intra.size();
+      if (n >= 2) {
         const double want = (double)(best + kMaxLevelPrefixBytes) / (0.9 * (double)level_budget);
         const size_t parts = std::min(n, std::max<size_t>(2, (size_t)std::ceil(want)));
         const size_t first = split_parts.size();
         for (size_t k = 0; k < parts; ++k) {
           split_parts.emplace_back();
           split_parts.back().part = true;
+          split_parts.back().inter = rd.inter;
         }
-        for (size_t j = 0; j < n; ++j) split_parts[first + j * parts / n].intra.push_back(rd.intra[j]);
+        for (size_t j = 0; j < n; ++j) {
+          Round& part = split_parts[first + j * parts / n];
+          if (rd.inter) part.ops.push_back(rd.ops[j]);
+          else part.intra.push_back(rd.intra[j]);
+        }
         for (size_t k = parts; k-- > 0;) work.push_front({&split_parts[first + k]});
         continue;
       }
-      // An inter-layer round or a single record: the level stays whole (encode() reports it).
+      // A single record: the level stays whole (encode() reports it).
     }
     cbuf = std::move(best_c);
     gbuf = std::move(best_g);
@@ -1291,6 +1299,7 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       if (!rd->inter) ls2.intra_removed += rd->intra.size();
       ls2.records += rd->inter ? rd->ops.size() : rd->intra.size();
       ls2.rounds++;
+      ls2.inter_rounds += rd->inter;
       for (const InterOp& op : rd->ops) {
         ls2.inter_records++;
         ls2.paper_bound_bits += op.a_len + op.ids.size() + op.b_len;
@@ -1723,8 +1732,8 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
     if (canon(got, got_w) != canon(want, want_w)) throw EncodeError("internal error: decoded triangles differ from the input");
   }
   if (packets) {
-    // A level packet can be cut smaller when it holds more than one record (and is not one
-    // inter-layer round), and its attribute section is not what fills it: the finest level's
+    // A level packet can be cut smaller when it holds more than one record and its attribute
+    // section is not what fills it: the finest level's
     // holds the normals of every vertex with normals at the finest level (format 2.3), and with
     // seams every level's holds the wedge of each of its corners: no cut makes those smaller.
     packets->clear();
@@ -1733,13 +1742,12 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       const bool level_packet = ps.first == kPacketLevel || ps.first == kPacketContraction;
       if (level_packet) ++li;
       const LevelStats& ls = st.levels[std::min(li, st.levels.size() - 1)];
-      const bool one_inter = ls.rounds == 1 && ls.inter_records > 0;
       const bool fills = level_packet && ls.attribute_bytes + kMaxLevelPrefixBytes >= opt.max_packet_bytes;
       const uint8_t attr_fill = !fills                                   ? 0
                                 : (st.attribute_flags & kFlagWedges)     ? 2
                                 : (st.attribute_flags & kFlagNormalsLast) && li + 1 == st.levels.size() ? 1
                                                                          : 0;
-      packets->push_back({ps.first, ps.second, level_packet && ls.records > 1 && !one_inter && !attr_fill, li, attr_fill});
+      packets->push_back({ps.first, ps.second, level_packet && ls.records > 1 && !attr_fill, li, attr_fill});
     }
   }
   if (stats_out) *stats_out = std::move(st);
@@ -1751,7 +1759,7 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
 // sections, which come after, and the zstd frames are only known once a pass is done, so B
 // starts a little under N and shrinks in proportion to the largest packet over N, until every
 // packet fits. A packet the encoder cannot cut (the base, the layering packet, a level of one
-// record or one inter-layer round) over N is an error that names it.
+// record) over N is an error that names it.
 std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeStats* stats_out) {
   const size_t N = opt.max_packet_bytes;
   if (!N) return encode_pass(mesh, opt, 0, stats_out, nullptr);
@@ -1780,6 +1788,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
             (p.type == kPacketLayering ? std::string(" (the contours of the topology-preserving base: a lower "
                                                      "--layering-stop, or a larger bound)")
              : what && !opt.progressive ? std::string(" (a single-rate stream is one level)")
+             : what && opt.preserve_topology ? std::string(" (the coarsest level the layering reaches)")
              : what ? std::string(" (the base mesh: a smaller --base-triangles, or a larger bound)")
              : p.attr_fill == 1
                  ? std::string(" (its attribute section alone fills it: with normals at the finest level, the finest "
@@ -1788,7 +1797,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
              : p.attr_fill == 2
                  ? std::string(" (its attribute section alone fills it: with attribute seams, every level codes the "
                                "wedge of each of its corners)")
-                 : std::string(" (one record or one inter-layer round)")));
+                 : std::string(" (a level of one record)")));
       }
       worst = std::max(worst, p.bytes);
     }

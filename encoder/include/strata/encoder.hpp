@@ -109,11 +109,12 @@ struct EncodeOptions {
   bool split_rounds = true;
   // Packets of at most this many payload bytes (0: no bound; at least 256), for decoders that
   // stage a packet at a time in a small buffer or readers that want a level every few
-  // kilobytes. The encoder cuts levels that would exceed it into more levels (more records'
-  // worth of rounds or contractions in each, as level_growth does; no format change): about
-  // 20 bytes of framing per extra level. A packet it cannot cut (the base, the layering
-  // packet of a contracted stream, a level of one record or one inter-layer round) over the
-  // bound is an error. Attribute sections and zstd frames are sized after the levels, so the
+  // kilobytes. The encoder cuts levels that would exceed it into more levels (fewer rounds,
+  // records or contractions in each, as level_growth does; no format change): about 20 bytes
+  // of framing per extra level. A packet it cannot cut over the bound is an error: the base,
+  // the layering packet of a contracted stream, a level of one record, the finest level's
+  // attribute section with normals at the finest level, a seamed level's attribute section
+  // (every corner's wedge). Attribute sections and zstd frames are sized after the levels, so the
   // encoder may take a few passes (EncodeStats::encode_passes). `strata encode
   // --max-packet-bytes N`.
   size_t max_packet_bytes = 0;
@@ -157,6 +158,7 @@ struct LevelStats {
   size_t attribute_bytes = 0;    // this level's attribute section
   bool inter = false;            // holds inter-layer rounds (whole contours come back)
   size_t rounds = 0;             // simplification rounds the level undoes
+  size_t inter_rounds = 0;       // of which inter-layer
   size_t records = 0;            // refinements in the level
   size_t inter_records = 0;      // of which inter-layer
   size_t paper_bound_bits = 0;   // inter-layer: the paper's n0 + n1 + n2, summed over records
