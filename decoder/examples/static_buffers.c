@@ -9,7 +9,7 @@
 
 #define MAX_VERTICES 20000u
 #define MAX_TRIANGLES 40000u
-#define MAX_PACKET (64u * 1024u)
+#define MAX_PACKET (64u * 1024u) /* streams made with `strata encode --max-packet-bytes 65536` fit */
 
 static unsigned char workspace[STRATA_WORKSPACE_BOUND(MAX_VERTICES, MAX_TRIANGLES, MAX_PACKET)]
     __attribute__((aligned(STRATA_WORKSPACE_ALIGN)));
