@@ -28,20 +28,26 @@ struct Stream {
   std::vector<strata_level_info> levels;
 };
 
-Stream make_stream() {
-  strata::Mesh m;
-  meshgen::append(m, meshgen::sphere(16, 20));
-  meshgen::append(m, meshgen::genus3(), 4, 0, 0);
-  meshgen::append(m, meshgen::fins(), 0, 4, 0);
+Stream stream_of(std::vector<uint8_t> bytes) {
   Stream s;
-  s.bytes = strata::encode(m, strata::EncodeOptions{});
+  s.bytes = std::move(bytes);
   size_t need = 0;
   REQUIRE(strata_peek_header(s.bytes.data(), s.bytes.size(), &s.h, &need) == STRATA_OK);
   s.levels.resize(s.h.level_count);
   uint32_t n = 0;
   REQUIRE(strata_stream_levels(s.bytes.data(), s.bytes.size(), s.levels.data(), (uint32_t)s.levels.size(), &n) == STRATA_OK);
   REQUIRE(n == s.h.level_count);
-  REQUIRE(n >= 3);
+  return s;
+}
+
+
+Stream make_stream() {
+  strata::Mesh m;
+  meshgen::append(m, meshgen::sphere(16, 20));
+  meshgen::append(m, meshgen::genus3(), 4, 0, 0);
+  meshgen::append(m, meshgen::fins(), 0, 4, 0);
+  Stream s = stream_of(strata::encode(m, strata::EncodeOptions{}));
+  REQUIRE(s.h.level_count >= 3);
   return s;
 }
 
@@ -231,18 +237,25 @@ TEST_CASE("any work budget per step gives every level and the one-shot result", 
   CHECK(strata_decoder_step_budget(none, 10) == STRATA_E_ARG);
 }
 
-TEST_CASE("every prefix gives the levels its packets complete", "[streaming]") {
-  Stream s = make_stream();
-  for (size_t n = 0; n <= s.bytes.size(); n += 1 + n / 64) {
+namespace {
+
+// The prefixes of s, every byte at first and then every 1 / `sparse` of the way, fed in chunks:
+// each gives the levels its packets complete, and waits for more input until the end.
+void check_prefixes(const Stream& s, size_t chunk, size_t sparse) {
+  for (size_t n = 0; n <= s.bytes.size(); n += 1 + n / sparse) {
     INFO("prefix " << n);
     strata_status last;
-    std::vector<Out> seen = run(s, {97}, n, &last);
+    std::vector<Out> seen = run(s, {chunk}, n, &last);
     uint32_t expect = 0;
     for (const auto& l : s.levels) expect += l.end_offset <= n;
     CHECK(seen.size() == expect);
     CHECK(last == (n == s.bytes.size() ? STRATA_END : STRATA_NEED_INPUT));
   }
 }
+
+}  // namespace
+
+TEST_CASE("every prefix gives the levels its packets complete", "[streaming]") { check_prefixes(make_stream(), 97, 64); }
 
 TEST_CASE("the streaming workspace is exact", "[streaming]") {
   Stream s = make_stream();
@@ -349,21 +362,6 @@ TEST_CASE("a static workspace sized from limits decodes every stream within them
   std::free(mem);
 }
 
-namespace {
-
-Stream stream_of(std::vector<uint8_t> bytes) {
-  Stream s;
-  s.bytes = std::move(bytes);
-  size_t need = 0;
-  REQUIRE(strata_peek_header(s.bytes.data(), s.bytes.size(), &s.h, &need) == STRATA_OK);
-  s.levels.resize(s.h.level_count);
-  uint32_t n = 0;
-  REQUIRE(strata_stream_levels(s.bytes.data(), s.bytes.size(), s.levels.data(), (uint32_t)s.levels.size(), &n) == STRATA_OK);
-  REQUIRE(n == s.h.level_count);
-  return s;
-}
-
-}  // namespace
 
 TEST_CASE("a packet bound cuts the levels until every packet fits", "[streaming][packets]") {
   strata::Mesh shapes;
@@ -435,14 +433,7 @@ TEST_CASE("a packet bound cuts the levels until every packet fits", "[streaming]
     CHECK((double)b.bytes.size() <= (double)u.bytes.size() * (z ? 1.12 : 1.04));
     // Streaming: every prefix gives the levels its packets complete, and every level equals
     // its one-shot decode under a small work budget.
-    for (size_t n = 0; n <= b.bytes.size(); n += 1 + n / 12) {
-      INFO("prefix " << n);
-      strata_status last;
-      std::vector<Out> seen = run(b, {61}, n, &last);
-      uint32_t expect = 0;
-      for (const auto& l : b.levels) expect += l.end_offset <= n;
-      CHECK(seen.size() == expect);
-    }
+    check_prefixes(b, 61, 12);
     run_budget(b.bytes, 50);
   }
 }
