@@ -1172,8 +1172,8 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
   }
   // The levels to code, in decoder order. With a packet budget (EncodeOptions::
   // max_packet_bytes), a level whose sections exceed it goes back split: a group of rounds into
-  // two groups, a single intra-layer round into parts of consecutive records (as
-  // split_large_rounds cuts them, held in split_parts), each coded again from the same mesh.
+  // two groups, a single round into parts of consecutive records (as split_large_rounds cuts
+  // them, held in split_parts), each coded again from the same mesh.
   std::deque<std::vector<const Round*>> work;
   for (const std::vector<uint32_t>& grp : groups) {
     work.emplace_back();
@@ -1484,9 +1484,9 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
     h.wedge_count = seams ? V + attrs.xoff[V] : 0;
     h.level_count = 1 + CL + NL;
     if (h.level_count > kMaxLevels + 1)
-      throw EncodeError("the stream would have " + std::to_string(h.level_count) + " levels, more than the format's " +
-                        std::to_string(kMaxLevels + 1) +
-                        (level_budget ? ": --max-packet-bytes is too small for this mesh" : ""));
+      throw EncodeError((level_budget ? "--max-packet-bytes " + std::to_string(opt.max_packet_bytes) + ": " : std::string()) +
+                        "the stream would have " + std::to_string(h.level_count) + " levels, more than the format's " +
+                        std::to_string(kMaxLevels + 1) + (level_budget ? " (a larger bound)" : ""));
     h.packet_count = (uint32_t)pk.size();
     h.contraction_levels = CL;
     h.base_contour_count = contracted ? ctr.contour_count : 0;
@@ -1733,9 +1733,9 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
   }
   if (packets) {
     // A level packet can be cut smaller when it holds more than one record and its attribute
-    // section is not what fills it: the finest level's
-    // holds the normals of every vertex with normals at the finest level (format 2.3), and with
-    // seams every level's holds the wedge of each of its corners: no cut makes those smaller.
+    // section is not what fills it: with normals at the finest level (format 2.3) the finest
+    // level's holds every vertex's normal, and with seams every level's holds the wedge of
+    // each of its corners; no cut makes those smaller.
     packets->clear();
     size_t li = 0;  // the level of the last level packet
     for (const auto& ps : packet_sizes) {
@@ -1769,11 +1769,13 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   if (N > 0xFFFFFFFFu) throw EncodeError("--max-packet-bytes must be below 4 GiB");
   EncodeOptions o = opt;
   double budget = (double)N * 0.97;
+  size_t last_worst = 0, last_level = 0;
+  bool seams = false;
   for (int pass = 1; pass <= kMaxPacketPasses; ++pass) {
     EncodeStats st;
     std::vector<PacketSize> packets;
     std::vector<uint8_t> out = encode_pass(mesh, o, (size_t)budget, &st, &packets);
-    size_t worst = 0;
+    size_t worst = 0, worst_level = 0;
     for (const PacketSize& p : packets) {
       if (p.bytes <= N) continue;
       if (!p.splittable) {
@@ -1799,7 +1801,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                                "wedge of each of its corners)")
                  : std::string(" (a level of one record)")));
       }
-      worst = std::max(worst, p.bytes);
+      if (p.bytes > worst) worst = p.bytes, worst_level = p.level;
     }
     if (worst == 0) {
       if (opt.verify && !o.verify) {  // the trial passes skipped it: the same pass, verified
@@ -1810,12 +1812,17 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       if (stats_out) *stats_out = std::move(st);
       return out;
     }
+    last_worst = worst;
+    last_level = worst_level;
+    seams = (st.attribute_flags & kFlagWedges) != 0;
     budget *= 0.97 * (double)N / (double)worst;
     if (budget < kMinPacketBudget / 2) break;
     o.verify = false;  // checked once, on the pass that fits
   }
   throw EncodeError("--max-packet-bytes " + std::to_string(N) + ": no level budget kept every packet within it in " +
-                    std::to_string(kMaxPacketPasses) + " passes");
+                    std::to_string(kMaxPacketPasses) + " passes (the last one left level " + std::to_string(last_level) +
+                    "'s packet at " + std::to_string(last_worst) + " bytes" +
+                    (seams ? "; with attribute seams every level codes the wedge of each of its corners" : "") + ")");
 }
 
 }  // namespace strata
