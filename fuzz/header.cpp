@@ -115,8 +115,10 @@ bool reference_accepts(const uint8_t* d) {
   const uint64_t W = (flags & 64) ? f.leb(32) : 0;
   // 2.2: with flag bit 7 (separate bit budgets), refine_bits: 8 .. position_bits - 1.
   const unsigned RB = (flags & 128) ? f.byte() : bits;
-  // The fields end at the CRC (2.0 to 2.10); a later minor version may append fields.
-  if (f.bad || (minor <= 10 && f.n != f.end)) return false;
+  // 2.11: with flag bit 19 (layering parts), layering_packets.
+  const uint64_t LP = (flags & 524288) ? f.leb(32) : 1;
+  // The fields end at the CRC (2.0 to 2.11); a later minor version may append fields.
+  if (f.bad || (minor <= 11 && f.n != f.end)) return false;
   // Flag bit 0: a contracted base, with base_contour_count and contraction_levels.
   // Bits 1..4: colors, their alpha (only with colors), normals, uvs. Bit 5: the zstd profile,
   // which a decoder built without zstd refuses (E_UNSUPPORTED).
@@ -129,7 +131,7 @@ bool reference_accepts(const uint8_t* d) {
   if ((flags & (1024 | 16384)) && !(flags & 1)) return false;
   if ((flags & 32768) && !(flags & 16384)) return false;
   if ((flags & 131072) && !(flags & 64)) return false;
-  if (flags > 524287 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
+  if (flags > 1048575 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
   // Bit 8 (2.3): normals coded at the finest level; only with normals (bit 3). With seams (bit
   // 6) only with bit 18 (2.10), which is set exactly when bits 6 and 8 are.
   if ((flags & 256) && !(flags & 8)) return false;
@@ -149,8 +151,11 @@ bool reference_accepts(const uint8_t* d) {
   if (contracted && (CL < 1 || CL >= levels || BC < 1 || BC > Vb)) return false;
   if (levels == 1 && (Vb != V || Tb != T)) return false;
   // Packets: the two base packets, one per level after the base, the layering packet when
-  // layering levels follow the contraction levels. Each has 6 .. 5 + LEB128(maxp) header bytes.
-  const uint64_t packets = levels + 1 + (contracted && CL + 1 < levels ? 1 : 0);
+  // layering levels follow the contraction levels (bit 19: in LP parts, 2 <= LP <= C, and only
+  // then). Each has 6 .. 5 + LEB128(maxp) header bytes.
+  const bool layering = contracted && CL + 1 < levels;
+  if ((flags & 524288) && (!layering || LP < 2 || LP > C)) return false;
+  const uint64_t packets = levels + 1 + (layering ? LP : 0);
   if (maxp == 0 || stream < hb + packets * 6 || stream > hb + packets * (5 + leb_bytes(maxp) + maxp)) return false;
   for (int i = 0; i < 3; ++i)
     if (!std::isfinite(mn[i])) return false;
@@ -191,9 +196,14 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
 }
 
 void check_accepted(const strata_header& h) {
-  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 524287 && h.level_count >= 1 &&
-             h.packet_count == h.level_count + 1 +
-                                   ((h.flags & STRATA_FLAG_CONTRACTION) && h.contraction_levels + 1 < h.level_count));
+  // The layering packet, when the levels after the contraction ones need it: with bit 19 in 2 to
+  // contour_count parts.
+  const bool layering = (h.flags & STRATA_FLAG_CONTRACTION) && h.contraction_levels + 1 < h.level_count;
+  const uint64_t parts = (uint64_t)h.packet_count - 1 - h.level_count;
+  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 1048575 &&
+             h.level_count >= 1 && h.packet_count >= 1ull + h.level_count);
+  if (h.flags & STRATA_FLAG_LAYERING_PARTS) FUZZ_CHECK(layering && parts >= 2 && parts <= h.contour_count);
+  else FUZZ_CHECK(parts == (layering ? 1u : 0u));
   FUZZ_CHECK(h.vertex_count >= 3 && h.vertex_count <= kMaxCount);
   FUZZ_CHECK(h.triangle_count >= 1 && h.triangle_count <= kMaxCount);
   FUZZ_CHECK((uint64_t)h.vertex_count <= 3ull * h.triangle_count);

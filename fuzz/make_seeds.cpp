@@ -310,6 +310,19 @@ int main(int argc, char** argv) {
       write(p / (name + "_sniffed.off"), with_format_byte(4, to_off(m)));
       files += 9;
     }
+    {
+      // A layering packet in parts (format 2.11): a sphere whose packets are kept within 256 bytes.
+      strata::EncodeOptions opt;
+      opt.max_packet_bytes = 256;
+      const std::vector<uint8_t> s = strata::encode(meshgen::sphere(40, 60), opt);
+      strata::Header h;
+      if (strata::header_read(s.data(), s.size(), &h) != STRATA_OK || !(h.flags & strata::kFlagLayeringParts))
+        throw std::runtime_error("the layering-parts seed has no layering parts");
+      for (const char* t : stream_targets) write(out / t / "sphere_layering_parts.strata", s), ++files;
+      std::vector<uint8_t> v = {1, 2, 3, 4};
+      v.insert(v.end(), s.begin(), s.end());
+      write(out / "fuzz_decode_stream" / "sphere_layering_parts.strata", v), ++files;
+    }
     std::printf("make_seeds: wrote %zu files under %s\n", files, out.string().c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "make_seeds: %s\n", e.what());

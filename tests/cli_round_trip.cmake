@@ -98,10 +98,10 @@ list(LENGTH lines_a n_a)
 if(NOT lines_p STREQUAL lines_a OR n_a LESS 1000)
   message(FATAL_ERROR "--max-packet-bytes ${bound}: the finest positions differ from the unbounded stream's")
 endif()
-execute_process(COMMAND ${STRATA} encode ${IN} -o ${WORK}/x.strata --max-packet-bytes 256 RESULT_VARIABLE rc
+execute_process(COMMAND ${STRATA} encode ${IN} -o ${WORK}/x.strata --single --max-packet-bytes 256 RESULT_VARIABLE rc
                 ERROR_VARIABLE err)
-if(rc EQUAL 0 OR NOT err MATCHES "bumpy_torus.off: --max-packet-bytes 256: .* cannot be split")
-  message(FATAL_ERROR "--max-packet-bytes 256 was not refused with the packet it names: ${err}")
+if(rc EQUAL 0 OR NOT err MATCHES "bumpy_torus.off: --max-packet-bytes 256: the base .* cannot be split")
+  message(FATAL_ERROR "--single --max-packet-bytes 256 was not refused with the packet it names: ${err}")
 endif()
 # Bad input: non-zero exit and a message naming the file.
 execute_process(COMMAND ${STRATA} encode ${WORK}/missing.off -o ${WORK}/x.strata RESULT_VARIABLE rc ERROR_VARIABLE err)

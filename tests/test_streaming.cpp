@@ -386,13 +386,14 @@ TEST_CASE("a packet bound cuts the levels until every packet fits", "[streaming]
     cases.push_back({"attributes, zstd", &attr, cases.back().o});
     cases.back().o.entropy = strata::EncodeOptions::Entropy::zstd;
   }
+  size_t layering_cut = 0;  // cases whose layering packet the bound cut
   for (Case& c : cases) {
     INFO(c.name);
     strata::EncodeStats su, sb;
     const Stream u = stream_of(strata::encode(*c.m, c.o, &su));
     REQUIRE(su.max_packet_bytes == u.h.max_packet_bytes);
-    // A third of the largest packet, above the base and layering packets.
-    size_t floor_bytes = 256;
+    // A third of the largest packet, above the base packets.
+    size_t floor_bytes = 256, layering_bytes = 0;
     {
       size_t at = u.h.header_bytes;
       for (uint32_t p = 0; p < u.h.packet_count; ++p) {
@@ -402,7 +403,8 @@ TEST_CASE("a packet bound cuts the levels until every packet fits", "[streaming]
         for (; q[k] & 0x80; ++k, shift += 7) len |= (uint32_t)(q[k] & 0x7F) << shift;
         len |= (uint32_t)q[k] << shift;
         const uint8_t type = q[0] & 0x0F;
-        if (type != 3 && type != 4) floor_bytes = std::max<size_t>(floor_bytes, len);
+        if (type == 1 || type == 2) floor_bytes = std::max<size_t>(floor_bytes, len);  // the base
+        if (type == 5) layering_bytes = len;
         at += (size_t)k + 1 + 4 + len;
       }
       REQUIRE(at == u.bytes.size());
@@ -417,6 +419,11 @@ TEST_CASE("a packet bound cuts the levels until every packet fits", "[streaming]
     c.o.max_packet_bytes = N;
     const Stream b = stream_of(testutil::check_round_trip(*c.m, c.o, &sb));  // the finest level exact
     CHECK(b.h.max_packet_bytes <= N);
+    // A layering packet over the bound comes in parts (format 2.11).
+    CHECK(((b.h.flags & STRATA_FLAG_LAYERING_PARTS) != 0) == (layering_bytes > N));
+    if (layering_bytes > N) CHECK(b.h.packet_count > 2 + b.h.level_count);
+    CHECK(b.h.version_minor == ((b.h.flags & STRATA_FLAG_LAYERING_PARTS) ? 11u : u.h.version_minor));
+    layering_cut += layering_bytes > N;
     // With preserve_topology the bound cuts an inter-layer round into parts too.
     size_t inter_u = 0, inter_b = 0;
     for (const strata::LevelStats& l : su.levels) inter_u += l.inter_rounds;
@@ -436,6 +443,7 @@ TEST_CASE("a packet bound cuts the levels until every packet fits", "[streaming]
     check_prefixes(b, 61, 12);
     run_budget(b.bytes, 50);
   }
+  CHECK(layering_cut >= 1);
 }
 
 TEST_CASE("a packet bound the encoder cannot keep is an error that names the packet", "[streaming][packets]") {
@@ -443,9 +451,7 @@ TEST_CASE("a packet bound the encoder cannot keep is an error that names the pac
   strata::EncodeOptions o;
   o.max_packet_bytes = 255;
   REQUIRE_THROWS_WITH(strata::encode(m, o), Catch::Contains("at least 256"));
-  o.max_packet_bytes = 256;  // below the layering packet of the contracted base
-  REQUIRE_THROWS_WITH(strata::encode(m, o), Catch::Contains("the layering packet takes") &&
-                                                Catch::Contains("cannot be split"));
+  o.max_packet_bytes = 256;
   o.progressive = false;  // single-rate: one base packet holds the mesh
   REQUIRE_THROWS_WITH(strata::encode(m, o), Catch::Contains("the base") && Catch::Contains("single-rate"));
   // Normals at the finest level: the finest level's packet holds every vertex's normal.

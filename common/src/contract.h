@@ -689,18 +689,50 @@ struct NullLayeringOracle {
   uint32_t next(uint32_t) { return kNone; }  // the vertex after v on its contour
 };
 
-// Sets m.cnext, m.layer (every vertex must get one) and starts[0 .. n_ranks).
-template <class Coder, class Oracle>
-strata_status layering_code(Coder& c, Oracle& o, DynMesh& m, LayeringModels& md, uint32_t* starts, uint32_t n_ranks) {
-  for (uint32_t v = 0; v < m.vcount; ++v) {
-    m.layer[v] = kNone;
-    m.cnext[v] = kNone;
+// Where the layering is: the next contour rank, the vertices given a layer so far, the
+// contexts. Kept from one part of the layering packet to the next (header bit 19).
+struct LayeringCursor {
+  uint32_t r, assigned;
+  int64_t prev_layer;
+  int prev_present, started;
+  void init() {
+    r = assigned = 0;
+    prev_layer = 0;
+    prev_present = 1;
+    started = 0;
   }
-  uint32_t assigned = 0;
-  int64_t prev_layer = 0;
-  int prev_present = 1;
+};
+
+// Sets m.cnext, m.layer (every vertex must get one) and starts[0 .. n_ranks). One section of the
+// layering packet: all the ranks, or with parts (header bit 19, kFlagLayeringParts) the section
+// starts with how many ranks it codes (at least 1 and at most those left, in bit_length(ranks
+// left) equiprobable bits; the encoder gives it in part_ranks), and the cursor goes on from the
+// last part. *done: the last rank is
+// coded (then every vertex must have its layer).
+template <class Coder, class Oracle>
+strata_status layering_code_k(Coder& c, Oracle& o, DynMesh& m, LayeringModels& md, uint32_t* starts, uint32_t n_ranks,
+                              LayeringCursor& k, bool parts, uint32_t part_ranks, bool* done) {
+  if (!k.started) {
+    for (uint32_t v = 0; v < m.vcount; ++v) {
+      m.layer[v] = kNone;
+      m.cnext[v] = kNone;
+    }
+    k.started = 1;
+  }
+  uint32_t end = n_ranks;
+  if (parts) {  // ceil(log2(ranks left + 1)) equiprobable bits
+    const int pb = bit_length(n_ranks - k.r);
+    uint32_t count = part_ranks;
+    if constexpr (Coder::kEnc) c.direct(count, pb);
+    else count = c.direct(pb);
+    if (count < 1 || count > n_ranks - k.r) return STRATA_E_CORRUPT;
+    end = k.r + count;
+  }
+  uint32_t assigned = k.assigned;
+  int64_t prev_layer = k.prev_layer;
+  int prev_present = k.prev_present;
   const int nb = bit_length(m.vcount);
-  for (uint32_t r = 0; r < n_ranks; ++r) {
+  for (uint32_t r = k.r; r < end; ++r) {
     int pr = Coder::kEnc ? o.present(r) : 0;
     c.b(md.present[prev_present], pr);
     prev_present = pr;
@@ -771,7 +803,21 @@ strata_status layering_code(Coder& c, Oracle& o, DynMesh& m, LayeringModels& md,
     }
     if (cl) m.cnext[u] = st;
   }
-  return assigned == m.vcount ? STRATA_OK : STRATA_E_CORRUPT;
+  k.r = end;
+  k.assigned = assigned;
+  k.prev_layer = prev_layer;
+  k.prev_present = prev_present;
+  *done = end == n_ranks;
+  return !*done || assigned == m.vcount ? STRATA_OK : STRATA_E_CORRUPT;
+}
+
+// The whole layering in one section (a layering packet without parts).
+template <class Coder, class Oracle>
+strata_status layering_code(Coder& c, Oracle& o, DynMesh& m, LayeringModels& md, uint32_t* starts, uint32_t n_ranks) {
+  LayeringCursor k;
+  k.init();
+  bool done = false;
+  return layering_code_k(c, o, m, md, starts, n_ranks, k, false, 0, &done);
 }
 
 }  // namespace strata

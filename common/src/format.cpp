@@ -64,6 +64,7 @@ void write_fields(const Header& h, FieldWriter& w) {
   if (h.flags & kFlagZstd) w.leb(h.unpacked_bytes);
   if (h.flags & kFlagWedges) w.leb(h.wedge_count);
   if (h.flags & kFlagRefineBits) w.u8(h.refine_bits);
+  if (h.flags & kFlagLayeringParts) w.leb(h.layering_packets);
 }
 
 struct FieldReader {
@@ -161,6 +162,7 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   h->unpacked_bytes = (h->flags & kFlagZstd) ? r.u32() : 0;  // 2.1: only in the zstd profile
   h->wedge_count = (h->flags & kFlagWedges) ? r.u32() : 0;    // 2.2: only with attribute seams
   h->refine_bits = (h->flags & kFlagRefineBits) ? r.u8() : h->position_bits;  // 2.2: separate bit budgets
+  h->layering_packets = (h->flags & kFlagLayeringParts) ? r.u32() : 1;  // 2.11: the layering packet's parts
   // The fields fill the header; a later minor version may append fields, which this one skips.
   if (r.bad || (r.n != crc_at && h->version_minor <= kVersionMinor)) return STRATA_E_CORRUPT;
   h->packet_count = (uint32_t)expected_packets(*h);
@@ -169,7 +171,7 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if (h->flags & ~(kFlagContraction | kFlagAttributes | kFlagZstd | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
                    kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter | kFlagCountContexts |
                    kFlagPrimedResiduals | kFlagCompactContraction | kFlagStarRecords | kFlagPrimedBase |
-                   kFlagWedgeRepeats | kFlagSeamNormals))
+                   kFlagWedgeRepeats | kFlagSeamNormals | kFlagLayeringParts))
     return STRATA_E_UNSUPPORTED;  // features this version lacks
   // (a decoder built without zstd refuses kFlagZstd itself: decoder.cpp)
   if ((h->flags & kFlagZstd) && h->unpacked_bytes == 0) return STRATA_E_CORRUPT;
@@ -212,6 +214,10 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if (h->level_count == 1 && (h->base_vertex_count != h->vertex_count || h->base_triangle_count != h->triangle_count))
     return STRATA_E_CORRUPT;
   if (h->max_packet_bytes == 0) return STRATA_E_CORRUPT;
+  // Layering parts: only for a layering packet, at least two, each with a contour rank of its own.
+  if ((h->flags & kFlagLayeringParts) &&
+      (!has_layering_packet(*h) || h->layering_packets < 2 || h->layering_packets > h->contour_count))
+    return STRATA_E_CORRUPT;
   // stream_bytes must fit packet_count packets of at most max_packet_bytes each.
   const uint64_t packets = expected_packets(*h);
   if (h->stream_bytes < h->header_bytes + packets * kMinPacketHeaderBytes) return STRATA_E_CORRUPT;

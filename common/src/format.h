@@ -14,7 +14,7 @@ constexpr uint8_t kVersionMajor = 2;
 // compact inter-layer records (flag bit 11), 2.6 count contexts (flag bit 12), 2.7 primed
 // residuals (flag bit 13); the encoder writes the oldest minor version that has what a stream
 // uses, so older decoders read the rest.
-constexpr uint8_t kVersionMinor = 10;
+constexpr uint8_t kVersionMinor = 11;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
 constexpr size_t kHeaderPrefixBytes = 7;
@@ -99,6 +99,11 @@ constexpr uint32_t kFlagWedgeRepeats = 131072;
 // a vertex the vertex's computed normal (its whole star's), the last codes every wedge's
 // normal. Only with both kFlagWedges and kFlagNormalsLast, which then needs it.
 constexpr uint32_t kFlagSeamNormals = 262144;
+// 2.11: the layering packet comes in layering_packets consecutive parts (a header field, at
+// least 2), each one a section that starts with how many contour ranks it codes (contract.h,
+// layering_code_k), so that an encoder can keep every packet within a bound. Only when the
+// stream has a layering packet.
+constexpr uint32_t kFlagLayeringParts = 524288;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;
@@ -120,6 +125,7 @@ struct Header {
   uint32_t flags;
   uint32_t vertex_count, triangle_count, level_count, max_packet_bytes;
   uint32_t packet_count;  // not stored: expected_packets(), set by header_read
+  uint32_t layering_packets;  // kFlagLayeringParts: the layering packet's parts (else 1 when there is one)
   uint64_t stream_bytes;
   uint8_t position_bits;
   float position_min[3];
@@ -148,8 +154,11 @@ static inline bool has_layering_packet(const Header& h) {
   return (h.flags & kFlagContraction) && (uint64_t)h.contraction_levels + 1 < h.level_count;
 }
 // Packets after the header: two base packets, one per level after the base, and the layering
-// packet.
-static inline uint64_t expected_packets(const Header& h) { return 1ull + h.level_count + (has_layering_packet(h) ? 1 : 0); }
+// packet (kFlagLayeringParts: its parts).
+static inline uint32_t layering_packets(const Header& h) {
+  return !has_layering_packet(h) ? 0u : (h.flags & kFlagLayeringParts) ? h.layering_packets : 1u;
+}
+static inline uint64_t expected_packets(const Header& h) { return 1ull + h.level_count + layering_packets(h); }
 // Entries of the contour-start table: the finest layering's, or the base's when larger.
 static inline uint32_t start_entries(const Header& h) {
   return h.base_contour_count > h.contour_count ? h.base_contour_count : h.contour_count;

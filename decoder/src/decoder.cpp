@@ -52,7 +52,7 @@ constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagW
                                      kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter |
                                      kFlagCountContexts | kFlagPrimedResiduals | kFlagCompactContraction |
                                      kFlagStarRecords | kFlagPrimedBase | kFlagWedgeRepeats |
-                                     kFlagSeamNormals
+                                     kFlagSeamNormals | kFlagLayeringParts
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -83,6 +83,10 @@ bool from_public(const strata_header* p, Header* h) {
   h->contraction_levels = p->contraction_levels;
   h->unpacked_bytes = p->unpacked_bytes;
   h->wedge_count = (p->flags & kFlagWedges) ? p->output_vertex_count : 0;
+  // Header bit 19: the layering packet's parts, which packet_count counts (expected_packets).
+  const bool parts = (p->flags & kFlagLayeringParts) != 0;
+  if (parts && (uint64_t)p->packet_count < 3ull + p->level_count) return false;
+  h->layering_packets = parts ? p->packet_count - 1 - p->level_count : 1;
   return h->contour_count <= h->vertex_count && h->base_contour_count <= h->base_vertex_count && h->vertex_count <= kMaxVertices && h->triangle_count <= kMaxTriangles &&
          h->base_vertex_count <= h->vertex_count && h->base_triangle_count <= h->triangle_count &&
          (uint64_t)h->extra_edges <= 3ull * h->base_triangle_count &&
@@ -244,6 +248,7 @@ struct Session {
   uint64_t awork;         // the attribute section's triangle visits so far
   PacketCursor pc;
   ContractCursor cc;
+  LayeringCursor lc;  // the layering packet's parts (header bit 19)
   AttrCursor ac;
   uint32_t preds[kAttrKinds];
   ConnDecCoder rcoders[3];  // connectivity, geometry, attributes
@@ -475,14 +480,20 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       }
     }
     S.level_reached = 1;
-  } else if (has_layering_packet(h) && S.packets_done == layering_packet) {
-    // The layering of the mesh the expansions rebuilt: no new level.
+  } else if (S.packets_done >= layering_packet && S.packets_done < layering_packet + layering_packets(h)) {
+    // The layering of the mesh the expansions rebuilt, in one packet or (header bit 19) in
+    // parts: no new level.
     if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
+    if (S.packets_done == layering_packet) S.lc.init();
     Dec cd;
     if (!open_section(S, cd, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
     NullLayeringOracle none;
-    strata_status s = layering_code(cd, none, S.m, *l.laymodels, l.starts, h.contour_count);
+    bool done = false;
+    strata_status s = layering_code_k(cd, none, S.m, *l.laymodels, l.starts, h.contour_count, S.lc,
+                                      (h.flags & kFlagLayeringParts) != 0, 0, &done);
     if (s == STRATA_OK && cd.failed()) s = STRATA_E_CORRUPT;
+    // The last part codes the last rank, and only the last one does.
+    if (s == STRATA_OK && done != (S.packets_done + 1 == layering_packet + layering_packets(h))) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
   } else {
     // A level: contraction levels first in a contracted stream, then the layering levels. Both
@@ -846,9 +857,9 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       li.attribute_bytes = sec.attr_bytes;
       li.kind = STRATA_LEVEL_BASE;
       li.changes_topology = 0;
-    } else if (has_layering_packet(h) && i == 2 + h.contraction_levels) {
+    } else if (i >= 2 + h.contraction_levels && i < 2 + h.contraction_levels + layering_packets(h)) {
       if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
-      continue;  // the layering packet: no level of its own
+      continue;  // the layering packet (or a part of it): no level of its own
     } else {
       const bool contraction = (h.flags & kFlagContraction) && i < 2 + h.contraction_levels;
       Sections sec;

@@ -706,7 +706,16 @@ struct LayeringOracle {
   const std::vector<uint32_t>* b2m;
   std::vector<uint32_t> m2b;
   uint32_t cur_start = kNone;
-  int present(uint32_t r) { return (*b_starts)[r] != kUnset && (*b_starts)[r] != kNone; }
+  // With a packet budget: the coder's running cost (ideal bits) as each rank starts.
+  const double* cost = nullptr;
+  std::vector<double> cost_at;
+  int present(uint32_t r) {
+    if (cost) {
+      if (cost_at.size() <= r) cost_at.resize((size_t)r + 1);
+      cost_at[r] = *cost;
+    }
+    return (*b_starts)[r] != kUnset && (*b_starts)[r] != kNone;
+  }
   uint32_t start(uint32_t r) { cur_start = (*b_starts)[r]; return (*b2m)[cur_start]; }
   int closed(uint32_t) {
     uint32_t u = cur_start;
@@ -729,6 +738,10 @@ struct ContractionCoded {
   std::vector<uint8_t> layering;              // the layering packet
   std::vector<std::vector<uint8_t>> conn_b, geom_b;  // the byte forms of the contraction levels' sections
   std::vector<uint8_t> layering_b;                   // and of the layering packet
+  // With a packet budget the layering packet may come in parts (header bit 19): their sections,
+  // byte forms and contour ranks (empty: one packet, layering and layering_b).
+  std::vector<std::vector<uint8_t>> layering_parts, layering_parts_b;
+  std::vector<uint32_t> layering_part_ranks;
   BaseCoded base;                             // the contracted base
   std::vector<uint16_t> qc;                   // its positions, in its numbering
   uint32_t vc = 0, tc = 0, contour_count = 0;
@@ -893,11 +906,69 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
   out.starts.assign(tp.starts.size(), kNone);
   LayeringModels lmod;
   strata_status ls = STRATA_OK;
+  const uint32_t n_ranks = (uint32_t)out.starts.size();
   out.layering = run_coder(64 + (size_t)Vb, [&](ConnEncCoder& c) {
     lmod.init();
-    ls = layering_code(c, lo, ms.m, lmod, out.starts.data(), (uint32_t)out.starts.size());
+    c.rc.cost_acc = &c.cost;
+    lo.cost = &c.cost;
+    lo.cost_at.clear();
+    ls = layering_code(c, lo, ms.m, lmod, out.starts.data(), n_ranks);
+    lo.cost = nullptr;
   }, &out.layering_b);
   if (ls != STRATA_OK) throw EncodeError(std::string("internal error: layering coder: ") + strata_status_name(ls));
+  // Over the packet budget: parts of consecutive contour ranks (header bit 19), cut where the
+  // whole section's running cost crosses a share of the budget; the parts are coded again,
+  // each with its own coder, the models and the cursor going on from part to part. A part over
+  // the budget makes the share smaller.
+  if (level_budget && out.layering.size() > level_budget && n_ranks > 1) {
+    double share = 0.9;
+    for (int attempt = 0; attempt < 8 && out.layering_parts.empty(); ++attempt, share *= 0.8) {
+      const double target = 8.0 * share * (double)level_budget;
+      std::vector<uint32_t> ranks;  // per part
+      uint32_t first = 0;
+      for (uint32_t r = 1; r < n_ranks; ++r)
+        if (lo.cost_at[r] - lo.cost_at[first] > target) {
+          ranks.push_back(r - first);
+          first = r;
+        }
+      ranks.push_back(n_ranks - first);
+      if (ranks.size() < 2) continue;
+      LayeringCursor k;
+      k.init();
+      lmod.init();
+      std::vector<std::vector<uint8_t>> parts, parts_b;
+      bool fits = true, done = false;
+      for (size_t p = 0; p < ranks.size() && fits; ++p) {
+        int runs = 0;
+        std::vector<uint8_t> form;
+        // (a capacity the whole section fits in: a part never codes again from a moved cursor)
+        parts.push_back(run_coder(2 * out.layering.size() + 64, [&](ConnEncCoder& c) {
+          if (runs++) throw EncodeError("internal error: a layering part overflowed its coder");
+          ls = layering_code_k(c, lo, ms.m, lmod, out.starts.data(), n_ranks, k, true, ranks[p], &done);
+        }, &form));
+        parts_b.push_back(std::move(form));
+        if (ls != STRATA_OK) throw EncodeError(std::string("internal error: layering part: ") + strata_status_name(ls));
+        fits = parts.back().size() <= level_budget;
+      }
+      if (!done && fits) throw EncodeError("internal error: the layering parts do not end");
+      if (fits) {
+        out.layering_parts = std::move(parts);
+        out.layering_parts_b = std::move(parts_b);
+        out.layering_part_ranks = std::move(ranks);
+      }
+    }
+    if (out.layering_parts.empty()) {  // (no cut fitted: the whole packet, which encode() reports)
+      LayeringCursor k;
+      k.init();
+      lmod.init();
+      bool done = false;
+      run_coder(64 + (size_t)Vb, [&](ConnEncCoder& c) {
+        lmod.init();
+        k.init();
+        ls = layering_code_k(c, lo, ms.m, lmod, out.starts.data(), n_ranks, k, false, 0, &done);
+      });
+    }
+  }
   for (uint32_t d = 0; d < Vb; ++d) {
     const uint32_t b = m2e[d];
     if (ms.m.layer[d] != tp.layer_id[b] || ms.m.cnext[d] != (b_cnext[b] == kNone ? kNone : e2m[b_cnext[b]]))
@@ -1396,7 +1467,14 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
         types.push_back(kPacketContraction);
         flags.push_back(ctr.levels[i].changes_topology ? kPacketFlagTopology : 0);
       }
-      if (layering_packet) {
+      if (layering_packet && !ctr.layering_parts_b.empty()) {
+        zlayering = 0;
+        for (const std::vector<uint8_t>& b : ctr.layering_parts_b) {
+          pk.push_back(Z(b)), types.push_back(kPacketLayering), flags.push_back(0);
+          unpacked = std::max(unpacked, b.size());
+          zlayering += pk.back().size();
+        }
+      } else if (layering_packet) {
         pk.push_back(Z(ctr.layering_b)), types.push_back(kPacketLayering), flags.push_back(0);
         unpacked = std::max(unpacked, ctr.layering_b.size());
         zlayering = pk.back().size();
@@ -1424,7 +1502,12 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       types.push_back(kPacketContraction);
       flags.push_back(ctr.levels[i].changes_topology ? kPacketFlagTopology : 0);
     }
-    if (layering_packet) pk.push_back(ctr.layering), types.push_back(kPacketLayering), flags.push_back(0);
+    if (layering_packet && !ctr.layering_parts.empty()) {
+      for (const std::vector<uint8_t>& part : ctr.layering_parts)
+        pk.push_back(part), types.push_back(kPacketLayering), flags.push_back(0);
+    } else if (layering_packet) {
+      pk.push_back(ctr.layering), types.push_back(kPacketLayering), flags.push_back(0);
+    }
     for (uint32_t i = 0; i < NL; ++i) {
       pk.push_back(level(1 + CL + i, level_packets[i], attr ? &(*attr)[1 + CL + i] : nullptr));
       types.push_back(kPacketLevel);
@@ -1483,6 +1566,11 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
     h.triangle_count = T;
     h.wedge_count = seams ? V + attrs.xoff[V] : 0;
     h.level_count = 1 + CL + NL;
+    if (layering_packet && !ctr.layering_parts.empty()) {  // header bit 19: the layering packet in parts
+      h.flags |= kFlagLayeringParts;
+      h.layering_packets = (uint32_t)ctr.layering_parts.size();
+      h.version_minor = 11;
+    }
     if (h.level_count > kMaxLevels + 1)
       throw EncodeError((level_budget ? "--max-packet-bytes " + std::to_string(opt.max_packet_bytes) + ": " : std::string()) +
                         "the stream would have " + std::to_string(h.level_count) + " levels, more than the format's " +
@@ -1624,7 +1712,12 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
     st.contraction_geometry_bytes = 0;
     for (uint32_t i = 0; i < CL; ++i) st.contraction_geometry_bytes += zsizes[1 + i][1];
   }
-  st.layering_bytes = layering_packet ? (zstd ? zlayering : ctr.layering.size()) : 0;
+  size_t layering_range = ctr.layering.size();
+  if (!ctr.layering_parts.empty()) {
+    layering_range = 0;
+    for (const auto& part : ctr.layering_parts) layering_range += part.size();
+  }
+  st.layering_bytes = layering_packet ? (zstd ? zlayering : layering_range) : 0;
   st.header_bytes = framing_bytes;
   st.connectivity_bytes = st.levels[0].connectivity_bytes + st.layering_bytes;
   st.geometry_bytes = st.levels[0].geometry_bytes;
@@ -1737,8 +1830,14 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
     // level's holds every vertex's normal, and with seams every level's holds the wedge of
     // each of its corners; no cut makes those smaller.
     packets->clear();
-    size_t li = 0;  // the level of the last level packet
+    size_t li = 0, lp = 0;  // the level of the last level packet, the next layering part
     for (const auto& ps : packet_sizes) {
+      if (ps.first == kPacketLayering) {  // a part of more than one contour rank can be cut
+        const bool cut = lp < ctr.layering_part_ranks.size() && ctr.layering_part_ranks[lp] > 1;
+        packets->push_back({ps.first, ps.second, cut, li, 0});
+        ++lp;
+        continue;
+      }
       const bool level_packet = ps.first == kPacketLevel || ps.first == kPacketContraction;
       if (level_packet) ++li;
       const LevelStats& ls = st.levels[std::min(li, st.levels.size() - 1)];

@@ -129,6 +129,10 @@ typedef struct strata_header {
  * give every wedge of a vertex its computed normal; the last codes every wedge's normal.
  * Set exactly when both STRATA_FLAG_WEDGES and STRATA_FLAG_NORMALS_LAST are. */
 #define STRATA_FLAG_SEAM_NORMALS 262144u
+/* Layering parts (format 2.11, written by `strata encode --max-packet-bytes N` when the layering
+ * packet would exceed N): the layering packet of a contracted stream comes in several
+ * consecutive packets, each a run of contour ranks; packet_count counts them. */
+#define STRATA_FLAG_LAYERING_PARTS 524288u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */
