@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """What a packet bound (`strata encode --max-packet-bytes N`) costs and gives, per corpus mesh.
 
-    python3 tests/bench/packets.py STRATA CORPUS_DIR [--md OUT.md] [--bounds 16384,8192,4096]
+    python3 tests/bench/packets.py STRATA CORPUS_DIR [--md OUT.md] [--bounds 16384,8192,4096,2048]
                                    [--rounds R]
 
 STRATA: the `strata` tool of a Release build. Per mesh (default options otherwise, 12 bits), the
@@ -46,7 +46,7 @@ def main():
 
     strata, corpus = args[0], args[1]
     md = opt("--md")
-    bounds = [int(x) for x in opt("--bounds", "16384,8192,4096").split(",")]
+    bounds = [int(x) for x in opt("--bounds", "16384,8192,4096,2048").split(",")]
     rounds = int(opt("--rounds", "3"))
     meshes = sorted(f for f in os.listdir(corpus) if f.endswith((".off", ".ply", ".obj")))
     rows = []
