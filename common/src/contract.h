@@ -707,8 +707,7 @@ struct LayeringCursor {
 // layering packet: all the ranks, or with parts (header bit 19, kFlagLayeringParts) the section
 // starts with how many ranks it codes (at least 1 and at most those left, in bit_length(ranks
 // left) equiprobable bits; the encoder gives it in part_ranks), and the cursor goes on from the
-// last part. *done: the last rank is
-// coded (then every vertex must have its layer).
+// last part. *done: the last rank is coded (then every vertex must have its layer).
 template <class Coder, class Oracle>
 strata_status layering_code_k(Coder& c, Oracle& o, DynMesh& m, LayeringModels& md, uint32_t* starts, uint32_t n_ranks,
                               LayeringCursor& k, bool parts, uint32_t part_ranks, bool* done) {
