@@ -1857,8 +1857,8 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
 // range-coded sections within B (levels split until they fit, encode_pass). The attribute
 // sections, which come after, and the zstd frames are only known once a pass is done, so B
 // starts a little under N and shrinks in proportion to the largest packet over N, until every
-// packet fits. A packet the encoder cannot cut (the base, the layering packet, a level of one
-// record) over N is an error that names it.
+// packet fits. A packet the encoder cannot cut (the base, a level of one record, a layering part
+// of one contour) over N is an error that names it.
 std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeStats* stats_out) {
   const size_t N = opt.max_packet_bytes;
   if (!N) return encode_pass(mesh, opt, 0, stats_out, nullptr);

@@ -110,12 +110,13 @@ struct EncodeOptions {
   // Packets of at most this many payload bytes (0: no bound; at least 256), for decoders that
   // stage a packet at a time in a small buffer or readers that want a level every few
   // kilobytes. The encoder cuts levels that would exceed it into more levels (fewer rounds,
-  // records or contractions in each, as level_growth does; no format change): about 20 bytes
-  // of framing per extra level. A packet it cannot cut over the bound is an error: the base,
-  // the layering packet of a contracted stream, a level of one record, the finest level's
+  // records or contractions in each, as level_growth does): about 20 bytes of framing per
+  // extra level. A contracted stream's layering packet over the bound comes in parts (format
+  // 2.11, STRATA_FLAG_LAYERING_PARTS). A packet it cannot cut over the bound is an error: the
+  // base, a level of one record or a layering part of one contour, the finest level's
   // attribute section with normals at the finest level, a seamed level's attribute section
-  // (every corner's wedge). Attribute sections and zstd frames are sized after the levels, so the
-  // encoder may take a few passes (EncodeStats::encode_passes). `strata encode
+  // (every corner's wedge). Attribute sections and zstd frames are sized after the levels, so
+  // the encoder may take a few passes (EncodeStats::encode_passes). `strata encode
   // --max-packet-bytes N`.
   size_t max_packet_bytes = 0;
   // Vertex attributes (colors, normals, texture coordinates), coded when the mesh has them.
