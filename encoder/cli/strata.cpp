@@ -815,8 +815,12 @@ int cmd_info(const Args& a) {
                 header, csum, 8.0 * csum / T, gsum, 8.0 * gsum / T);
     if (asum)
       std::printf("    attributes     %6zu (%.2f bits/vertex)\n", asum, 8.0 * asum / r.h.vertex_count);
-    if (layering)
-      std::printf("    (connectivity includes the layering packet, %zu bytes: the contours of the topology-preserving base)\n", layering);
+    if (layering) {
+      // Header bit 19 (2.11): the layering packet in parts, which packet_count counts.
+      const uint32_t parts = (r.h.flags & STRATA_FLAG_LAYERING_PARTS) ? r.h.packet_count - 1 - r.h.level_count : 1;
+      std::printf("    (connectivity includes the layering packet, %zu bytes%s: the contours of the topology-preserving base)\n",
+                  layering, parts > 1 ? (" in " + std::to_string(parts) + " parts").c_str() : "");
+    }
     std::printf("  packets        %u (largest payload %u bytes)\n", r.h.packet_count, r.h.max_packet_bytes);
     std::printf("  workspace      %zu bytes (%.1f bytes/triangle); the streaming decoder's %zu bytes\n", r.workspace,
                 r.workspace / T, stream_ws);
