@@ -471,3 +471,27 @@ TEST_CASE("a packet bound the encoder cannot keep is an error that names the pac
   so.max_packet_bytes = st.levels.back().attribute_bytes - 64;
   REQUIRE_THROWS_WITH(strata::encode(s, so), Catch::Contains("every level codes the wedge"));
 }
+
+TEST_CASE("a zstd layering packet over the bound is cut even when its range section fits", "[streaming][packets]") {
+  if (!strata::encoder_has_zstd()) return;
+  strata::Mesh m;
+  meshgen::append(m, meshgen::sphere(40, 60));
+  meshgen::append(m, meshgen::genus3(), 4, 0, 0);
+  strata::EncodeOptions o;
+  strata::EncodeStats sr, sz;
+  strata::encode(m, o, &sr);
+  o.entropy = strata::EncodeOptions::Entropy::zstd;
+  strata::encode(m, o, &sz);
+  // A bound whose first pass keeps the range-coded section whole (it fits 97% of the bound)
+  // while the zstd frame of the same section does not fit the bound.
+  const double fit = (double)sr.layering_bytes / 0.97;
+  INFO("layering packet: " << sr.layering_bytes << " bytes range coded, " << sz.layering_bytes << " in zstd");
+  REQUIRE((double)sz.layering_bytes > fit + 8);
+  o.max_packet_bytes = (size_t)((fit + (double)sz.layering_bytes) / 2);
+  REQUIRE(o.max_packet_bytes >= 256);
+  strata::EncodeStats sb;
+  const Stream b = stream_of(testutil::check_round_trip(m, o, &sb));
+  CHECK(b.h.max_packet_bytes <= o.max_packet_bytes);
+  CHECK((b.h.flags & STRATA_FLAG_LAYERING_PARTS) != 0);
+  CHECK(sb.encode_passes >= 2);
+}

@@ -742,6 +742,7 @@ struct ContractionCoded {
   // byte forms and contour ranks (empty: one packet, layering and layering_b).
   std::vector<std::vector<uint8_t>> layering_parts, layering_parts_b;
   std::vector<uint32_t> layering_part_ranks;
+  bool layering_uncut = false;  // a cut was tried and none fitted the budget
   BaseCoded base;                             // the contracted base
   std::vector<uint16_t> qc;                   // its positions, in its numbering
   uint32_t vc = 0, tc = 0, contour_count = 0;
@@ -957,15 +958,11 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
         out.layering_part_ranks = std::move(ranks);
       }
     }
-    if (out.layering_parts.empty()) {  // (no cut fitted: the whole packet, which encode() reports)
-      LayeringCursor k;
-      k.init();
-      lmod.init();
-      bool done = false;
+    if (out.layering_parts.empty()) {  // no cut fitted: the whole packet again (encode() reports it)
+      out.layering_uncut = true;
       run_coder(64 + (size_t)Vb, [&](ConnEncCoder& c) {
         lmod.init();
-        k.init();
-        ls = layering_code_k(c, lo, ms.m, lmod, out.starts.data(), n_ranks, k, false, 0, &done);
+        ls = layering_code(c, lo, ms.m, lmod, out.starts.data(), n_ranks);
       });
     }
   }
@@ -1832,8 +1829,12 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
     packets->clear();
     size_t li = 0, lp = 0;  // the level of the last level packet, the next layering part
     for (const auto& ps : packet_sizes) {
-      if (ps.first == kPacketLayering) {  // a part of more than one contour rank can be cut
-        const bool cut = lp < ctr.layering_part_ranks.size() && ctr.layering_part_ranks[lp] > 1;
+      if (ps.first == kPacketLayering) {
+        // A part of more than one contour rank can be cut, and so can the whole packet (its
+        // range-coded section may fit the budget while its zstd frame does not) unless a cut
+        // was tried and none fitted.
+        const bool cut = ctr.layering_parts.empty() ? !ctr.layering_uncut && ctr.starts.size() > 1
+                                                    : ctr.layering_part_ranks[lp] > 1;
         packets->push_back({ps.first, ps.second, cut, li, 0});
         ++lp;
         continue;
@@ -1868,13 +1869,16 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
   if (N > 0xFFFFFFFFu) throw EncodeError("--max-packet-bytes must be below 4 GiB");
   EncodeOptions o = opt;
   double budget = (double)N * 0.97;
-  size_t last_worst = 0, last_level = 0;
+  size_t last_worst = 0;
+  std::string last_what;
   bool seams = false;
+  int passes = 0;
   for (int pass = 1; pass <= kMaxPacketPasses; ++pass) {
     EncodeStats st;
     std::vector<PacketSize> packets;
     std::vector<uint8_t> out = encode_pass(mesh, o, (size_t)budget, &st, &packets);
     size_t worst = 0, worst_level = 0;
+    bool worst_layering = false;
     for (const PacketSize& p : packets) {
       if (p.bytes <= N) continue;
       if (!p.splittable) {
@@ -1900,7 +1904,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                                "wedge of each of its corners)")
                  : std::string(" (a level of one record)")));
       }
-      if (p.bytes > worst) worst = p.bytes, worst_level = p.level;
+      if (p.bytes > worst) worst = p.bytes, worst_level = p.level, worst_layering = p.type == kPacketLayering;
     }
     if (worst == 0) {
       if (opt.verify && !o.verify) {  // the trial passes skipped it: the same pass, verified
@@ -1912,15 +1916,16 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       return out;
     }
     last_worst = worst;
-    last_level = worst_level;
+    last_what = worst_layering ? "a layering part" : "level " + std::to_string(worst_level) + "'s packet";
     seams = (st.attribute_flags & kFlagWedges) != 0;
+    passes = pass;
     budget *= 0.97 * (double)N / (double)worst;
     if (budget < kMinPacketBudget / 2) break;
     o.verify = false;  // checked once, on the pass that fits
   }
   throw EncodeError("--max-packet-bytes " + std::to_string(N) + ": no level budget kept every packet within it in " +
-                    std::to_string(kMaxPacketPasses) + " passes (the last one left level " + std::to_string(last_level) +
-                    "'s packet at " + std::to_string(last_worst) + " bytes" +
+                    std::to_string(passes) + " passes (the last one left " + last_what + " at " +
+                    std::to_string(last_worst) + " bytes" +
                     (seams ? "; with attribute seams every level codes the wedge of each of its corners" : "") + ")");
 }
 
