@@ -495,3 +495,28 @@ TEST_CASE("a zstd layering packet over the bound is cut even when its range sect
   CHECK((b.h.flags & STRATA_FLAG_LAYERING_PARTS) != 0);
   CHECK(sb.encode_passes >= 2);
 }
+
+TEST_CASE("every bound that cuts the layering packet gives a stream that decodes", "[streaming][packets]") {
+  // Bounds from the layering packet's size down to the least one: the parts' rank counts
+  // take many values, powers of two among them (the last part's count once needed one bit
+  // more than it was given: the decoder read a count of 0).
+  strata::Mesh m;
+  meshgen::append(m, meshgen::sphere(40, 60));
+  meshgen::append(m, meshgen::genus3(), 4, 0, 0);
+  strata::EncodeOptions o;
+  strata::EncodeStats su;
+  strata::encode(m, o, &su);
+  REQUIRE(su.layering_bytes > 400);
+  size_t cut = 0;
+  for (size_t N = su.layering_bytes - 1; N >= 256; N -= 3) {
+    INFO("bound " << N);
+    o.max_packet_bytes = N;
+    strata::EncodeStats sb;
+    std::vector<uint8_t> bytes;
+    REQUIRE_NOTHROW(bytes = strata::encode(m, o, &sb));  // (the encoder decodes its stream to verify it)
+    const Stream b = stream_of(bytes);
+    CHECK(b.h.max_packet_bytes <= N);
+    cut += (b.h.flags & STRATA_FLAG_LAYERING_PARTS) != 0;
+  }
+  CHECK(cut > 20);
+}
