@@ -117,8 +117,10 @@ bool reference_accepts(const uint8_t* d) {
   const unsigned RB = (flags & 128) ? f.byte() : bits;
   // 2.11: with flag bit 19 (layering parts), layering_packets.
   const uint64_t LP = (flags & 524288) ? f.leb(32) : 1;
-  // The fields end at the CRC (2.0 to 2.11); a later minor version may append fields.
-  if (f.bad || (minor <= 11 && f.n != f.end)) return false;
+  // 2.12: with flag bit 20 (normals packets), normal_packets.
+  const uint64_t NP = (flags & 1048576) ? f.leb(32) : 0;
+  // The fields end at the CRC (2.0 to 2.12); a later minor version may append fields.
+  if (f.bad || (minor <= 12 && f.n != f.end)) return false;
   // Flag bit 0: a contracted base, with base_contour_count and contraction_levels.
   // Bits 1..4: colors, their alpha (only with colors), normals, uvs. Bit 5: the zstd profile,
   // which a decoder built without zstd refuses (E_UNSUPPORTED).
@@ -131,10 +133,13 @@ bool reference_accepts(const uint8_t* d) {
   if ((flags & (1024 | 16384)) && !(flags & 1)) return false;
   if ((flags & 32768) && !(flags & 16384)) return false;
   if ((flags & 131072) && !(flags & 64)) return false;
-  if (flags > 1048575 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
+  if (flags > 2097151 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
   // Bit 8 (2.3): normals coded at the finest level; only with normals (bit 3). With seams (bit
   // 6) only with bit 18 (2.10), which is set exactly when bits 6 and 8 are.
   if ((flags & 256) && !(flags & 8)) return false;
+  // Bit 20 (2.12): the finest level's normals in 1 .. V packets after it; only with bit 8, in a
+  // stream of at least two levels.
+  if ((flags & 1048576) && (!(flags & 256) || levels < 2 || NP < 1 || NP > V)) return false;
   if (((flags & (64 | 256)) == (64 | 256)) != ((flags & 262144) != 0)) return false;
   if ((flags & 128) && (RB < 8 || RB >= bits)) return false;
   // Bit 6: wedges hold attributes; at least one per vertex, each used by a corner (W <= 3T).
@@ -155,7 +160,7 @@ bool reference_accepts(const uint8_t* d) {
   // then). Each has 6 .. 5 + LEB128(maxp) header bytes.
   const bool layering = contracted && CL + 1 < levels;
   if ((flags & 524288) && (!layering || LP < 2 || LP > C)) return false;
-  const uint64_t packets = levels + 1 + (layering ? LP : 0);
+  const uint64_t packets = levels + 1 + (layering ? LP : 0) + NP;
   if (maxp == 0 || stream < hb + packets * 6 || stream > hb + packets * (5 + leb_bytes(maxp) + maxp)) return false;
   for (int i = 0; i < 3; ++i)
     if (!std::isfinite(mn[i])) return false;
@@ -197,11 +202,15 @@ void check_workspace(const strata_header& h, strata_status s, size_t bytes) {
 
 void check_accepted(const strata_header& h) {
   // The layering packet, when the levels after the contraction ones need it: with bit 19 in 2 to
-  // contour_count parts.
+  // contour_count parts. The normals packets (bit 20): 1 to vertex_count, else none.
   const bool layering = (h.flags & STRATA_FLAG_CONTRACTION) && h.contraction_levels + 1 < h.level_count;
-  const uint64_t parts = (uint64_t)h.packet_count - 1 - h.level_count;
-  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 1048575 &&
-             h.level_count >= 1 && h.packet_count >= 1ull + h.level_count);
+  if (h.flags & STRATA_FLAG_NORMAL_PARTS)
+    FUZZ_CHECK((h.flags & STRATA_FLAG_NORMALS_LAST) && h.level_count >= 2 && h.normal_packets >= 1 &&
+               h.normal_packets <= h.vertex_count);
+  else FUZZ_CHECK(h.normal_packets == 0);
+  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 2097151 &&
+             h.level_count >= 1 && h.packet_count >= 1ull + h.level_count + h.normal_packets);
+  const uint64_t parts = (uint64_t)h.packet_count - 1 - h.level_count - h.normal_packets;
   if (h.flags & STRATA_FLAG_LAYERING_PARTS) FUZZ_CHECK(layering && parts >= 2 && parts <= h.contour_count);
   else FUZZ_CHECK(parts == (layering ? 1u : 0u));
   FUZZ_CHECK(h.vertex_count >= 3 && h.vertex_count <= kMaxCount);

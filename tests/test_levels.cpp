@@ -343,9 +343,9 @@ TEST_CASE("no output depends on what the workspace held before the decode", "[le
 }
 
 TEST_CASE("plane residuals: hostile residuals at the full models' range decode to clamped positions", "[levels][plane]") {
-  // With separate bit budgets (bit 7) the level residuals use the full 32-bit models and the
-  // positions are clamped, so a stream may carry residuals near 2^31: the plane's offset and
-  // the residual plus offset must stay defined (64-bit) and the positions on the grid.
+  // With full 32-bit models (the encoder's mirror; 2.2 to 2.11 decoders of streams with separate
+  // bit budgets, bit 7) and clamped positions, a residual may be near 2^31: the plane's offset
+  // and the residual plus offset must stay defined (64-bit) and the positions on the grid.
   const int32_t hostile[3][3] = {{0x7FFFFFFF, -0x7FFFFFFF, 0x7FFFFFFF},
                                  {-0x7FFFFFFF, -0x7FFFFFFF, 0x7FFFFFFF},
                                  {0x7FFFFFFF, 0x7FFFFFFF, -0x7FFFFFFF}};

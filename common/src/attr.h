@@ -572,7 +572,9 @@ enum AttrNormalMode : uint32_t {
   kNormalsCoded = 0,    // like the other channels: the values of vertices [first, last)
   kNormalsPreview = 1,  // a level before the last: only the predictor, 2 or 3, which orients the
                         // computed normals (attr_normal_previews); no values
-  kNormalsAll = 2       // the last level: the values of every vertex, [0, last)
+  kNormalsAll = 2,      // the last level: the values of every vertex, [0, last)
+  kNormalsOnly = 3      // a normals packet (kFlagNormalParts): kNormalsAll's values, of the
+                        // normal channel only (from the cursor's vertex on)
 };
 
 // Codes the values of vertices [first, last): per channel its predictor, then every vertex's
@@ -601,6 +603,7 @@ strata_status attr_code_values_k(Coder& c, const Star& s, const uint16_t* q, con
     const uint32_t ci = K.ci;
     const AttrChannel& ch = L.ch[ci];
     const uint32_t mode = ch.kind == kAttrNormal ? nmode : kNormalsCoded;
+    if (nmode == kNormalsOnly && ch.kind != kAttrNormal) continue;
     if (!K.open) {
       uint32_t p = Coder::kEnc ? preds[ci] : 0;
       if (!c.u(md.pred, p) || p >= kAttrPredCount) return STRATA_E_CORRUPT;
@@ -613,7 +616,7 @@ strata_status attr_code_values_k(Coder& c, const Star& s, const uint16_t* q, con
         continue;
       }
       K.open = 1;
-      K.v = mode == kNormalsAll ? 0 : first;
+      K.v = mode >= kNormalsAll ? 0 : first;
       K.prev[0] = K.prev[1] = K.prev[2] = K.prev[3] = 0;
       K.side = 0;
     }
@@ -692,6 +695,29 @@ strata_status attr_code_values(Coder& c, const Star& s, const uint16_t* q, const
   K.init();
   uint64_t budget = kUnlimited;
   return attr_code_values_k(c, s, q, L, md, W, first, last, preds, work, work_limit, nmode, K, &budget);
+}
+
+// kFlagNormalParts (2.12): the section of one normals packet. It starts with how many vertices
+// it codes, n (at least 1 and at most those left, in bit_length(left + 1) equiprobable bits;
+// the encoder gives it), then the normal channel's values of those vertices (with seams: of
+// each of their wedges) as the last level's section codes them without parts (kNormalsAll):
+// the first packet codes the channel's predictor first (in preds, per channel as in
+// attr_code_values_k: the encoder's in, the decoder's out), and the contexts (K) and the models go on from one packet to the next. K
+// starts from init() at the first packet. *done: the last vertex, V - 1, is coded.
+template <class Coder, class Star, class Vals>
+strata_status attr_code_normal_part(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md,
+                                    const Vals& W, uint32_t V, uint32_t* preds, uint64_t* work, uint64_t work_limit,
+                                    AttrCursor& K, uint32_t n, bool* done) {
+  const int nb = bit_length(V - K.v + 1);
+  if constexpr (Coder::kEnc) c.direct(n, nb);
+  else n = c.direct(nb);
+  if (n < 1 || n > V - K.v) return STRATA_E_CORRUPT;
+  K.ci = 0;
+  K.open = K.v > 0;  // (the first packet opens the channel: its predictor)
+  uint64_t budget = kUnlimited;
+  const strata_status st = attr_code_values_k(c, s, q, L, md, W, 0, K.v + n, preds, work, work_limit, kNormalsOnly, K, &budget);
+  *done = K.v == V;
+  return st;
 }
 
 // The attribute section of vertices [first, last) of a stream without seams.

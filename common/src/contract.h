@@ -110,8 +110,6 @@ struct NullContractOracle {
 // The most triangles around a contraction's survivor (and its partners) a stream may hold.
 constexpr uint32_t kMaxContractStar = 1024;
 
-static inline int bit_length(uint32_t n) { return n <= 1 ? 0 : 32 - __builtin_clz(n - 1); }
-
 // Ring records (header bit 14) name a survivor star of at most this many triangles.
 constexpr uint32_t kMaxRing = 64;
 
@@ -239,7 +237,7 @@ static inline uint32_t contract_ring(DynMesh& m, uint32_t s, ContractRing* r, bo
 // cycle order, then the other parts, each in its slot order, in one pass over s's list; an
 // empty slot moves nothing. s's list is the star's n corners after `extra` corners the record
 // added at its head.
-static inline void contract_ring_move(DynMesh& m, uint32_t s, const ContractRing& r, uint32_t extra, uint32_t cut,
+STRATA_SIZE_NOINLINE static inline void contract_ring_move(DynMesh& m, uint32_t s, const ContractRing& r, uint32_t extra, uint32_t cut,
                                       uint32_t ka, uint32_t l1, uint32_t l2, const uint8_t* to, uint32_t v1,
                                       uint32_t v2) {
   uint32_t* const next = m.corner_next;

@@ -65,6 +65,7 @@ void write_fields(const Header& h, FieldWriter& w) {
   if (h.flags & kFlagWedges) w.leb(h.wedge_count);
   if (h.flags & kFlagRefineBits) w.u8(h.refine_bits);
   if (h.flags & kFlagLayeringParts) w.leb(h.layering_packets);
+  if (h.flags & kFlagNormalParts) w.leb(h.normal_packets);
 }
 
 struct FieldReader {
@@ -163,6 +164,7 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   h->wedge_count = (h->flags & kFlagWedges) ? r.u32() : 0;    // 2.2: only with attribute seams
   h->refine_bits = (h->flags & kFlagRefineBits) ? r.u8() : h->position_bits;  // 2.2: separate bit budgets
   h->layering_packets = (h->flags & kFlagLayeringParts) ? r.u32() : 1;  // 2.11: the layering packet's parts
+  h->normal_packets = (h->flags & kFlagNormalParts) ? r.u32() : 0;  // 2.12: the finest level's normals packets
   // The fields fill the header; a later minor version may append fields, which this one skips.
   if (r.bad || (r.n != crc_at && h->version_minor <= kVersionMinor)) return STRATA_E_CORRUPT;
   h->packet_count = (uint32_t)expected_packets(*h);
@@ -171,7 +173,7 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if (h->flags & ~(kFlagContraction | kFlagAttributes | kFlagZstd | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
                    kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter | kFlagCountContexts |
                    kFlagPrimedResiduals | kFlagCompactContraction | kFlagStarRecords | kFlagPrimedBase |
-                   kFlagWedgeRepeats | kFlagSeamNormals | kFlagLayeringParts))
+                   kFlagWedgeRepeats | kFlagSeamNormals | kFlagLayeringParts | kFlagNormalParts))
     return STRATA_E_UNSUPPORTED;  // features this version lacks
   // (a decoder built without zstd refuses kFlagZstd itself: decoder.cpp)
   if ((h->flags & kFlagZstd) && h->unpacked_bytes == 0) return STRATA_E_CORRUPT;
@@ -217,6 +219,11 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   // Layering parts: only for a layering packet, at least two, each with a contour rank of its own.
   if ((h->flags & kFlagLayeringParts) &&
       (!has_layering_packet(*h) || h->layering_packets < 2 || h->layering_packets > h->contour_count))
+    return STRATA_E_CORRUPT;
+  // Normals packets: only with normals at the finest level of a stream of levels, each with a
+  // vertex of its own.
+  if ((h->flags & kFlagNormalParts) && (!(h->flags & kFlagNormalsLast) || h->level_count < 2 || h->normal_packets < 1 ||
+                                        h->normal_packets > h->vertex_count))
     return STRATA_E_CORRUPT;
   // stream_bytes must fit packet_count packets of at most max_packet_bytes each.
   const uint64_t packets = expected_packets(*h);

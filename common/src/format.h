@@ -12,9 +12,11 @@ constexpr uint8_t kVersionMajor = 2;
 // separate bit budgets (flag bit 7 and the refine_bits field), 2.3 normals coded at the finest
 // level (flag bit 8), 2.4 plane residuals and vertex placement (flag bits 9 and 10), 2.5
 // compact inter-layer records (flag bit 11), 2.6 count contexts (flag bit 12), 2.7 primed
-// residuals (flag bit 13); the encoder writes the oldest minor version that has what a stream
+// residuals (flag bit 13), 2.8 to 2.10 flag bits 14 to 18, 2.11 layering parts (flag bit 19
+// and the layering_packets field), 2.12 normals packets (flag bit 20 and the normal_packets
+// field); the encoder writes the oldest minor version that has what a stream
 // uses, so older decoders read the rest.
-constexpr uint8_t kVersionMinor = 11;
+constexpr uint8_t kVersionMinor = 12;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
 constexpr size_t kHeaderPrefixBytes = 7;
@@ -39,6 +41,7 @@ enum PacketType : uint8_t {
   kPacketLevel = 3,             // one level: intra-layer refinements (FORMAT.md)
   kPacketContraction = 4,       // one level of triangle expansions (topology non-preserving)
   kPacketLayering = 5,          // the layering of the mesh the expansions rebuilt (no level)
+  kPacketNormals = 6,           // kFlagNormalParts: a run of the finest level's normals (no level)
 };
 // Packet flags (contraction packets only): the level changes the topology. The packet header's
 // first byte is type | flags << 4.
@@ -104,6 +107,12 @@ constexpr uint32_t kFlagSeamNormals = 262144;
 // layering_code_k), so that an encoder can keep every packet within a bound. Only when the
 // stream has a layering packet.
 constexpr uint32_t kFlagLayeringParts = 524288;
+// 2.12: with kFlagNormalsLast, the finest level's packet codes the normals as a level before
+// the last does (only the orientation of its computed ones), and normal_packets packets (a
+// header field, at least 1) after it code every vertex's normal, each a run of vertices
+// (attr.h, attr_code_normal_part), so that an encoder can keep every packet within a bound.
+// Only with kFlagNormalsLast and at least two levels.
+constexpr uint32_t kFlagNormalParts = 1048576;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;
@@ -126,6 +135,7 @@ struct Header {
   uint32_t vertex_count, triangle_count, level_count, max_packet_bytes;
   uint32_t packet_count;  // not stored: expected_packets(), set by header_read
   uint32_t layering_packets;  // kFlagLayeringParts: the layering packet's parts (else 1 when there is one)
+  uint32_t normal_packets;    // kFlagNormalParts: the packets of the finest level's normals (else 0)
   uint64_t stream_bytes;
   uint8_t position_bits;
   float position_min[3];
@@ -153,12 +163,15 @@ static inline uint32_t output_vertices(const Header& h) {
 static inline bool has_layering_packet(const Header& h) {
   return (h.flags & kFlagContraction) && (uint64_t)h.contraction_levels + 1 < h.level_count;
 }
-// Packets after the header: two base packets, one per level after the base, and the layering
-// packet (kFlagLayeringParts: its parts).
+// Packets after the header: two base packets, one per level after the base, the layering
+// packet (kFlagLayeringParts: its parts) and the normals packets (kFlagNormalParts).
 static inline uint32_t layering_packets(const Header& h) {
   return !has_layering_packet(h) ? 0u : (h.flags & kFlagLayeringParts) ? h.layering_packets : 1u;
 }
-static inline uint64_t expected_packets(const Header& h) { return 1ull + h.level_count + layering_packets(h); }
+static inline uint32_t normal_packets(const Header& h) { return (h.flags & kFlagNormalParts) ? h.normal_packets : 0u; }
+static inline uint64_t expected_packets(const Header& h) {
+  return 1ull + h.level_count + layering_packets(h) + normal_packets(h);
+}
 // Entries of the contour-start table: the finest layering's, or the base's when larger.
 static inline uint32_t start_entries(const Header& h) {
   return h.base_contour_count > h.contour_count ? h.base_contour_count : h.contour_count;
@@ -183,6 +196,8 @@ static inline size_t leb_put(uint8_t* o, uint64_t v) {
 strata_status leb_get(const uint8_t* d, size_t avail, unsigned max_bits, uint64_t* v, size_t* used);
 static inline uint32_t zigzag(int64_t x) { return (uint32_t)(((uint64_t)x << 1) ^ (uint64_t)(x >> 63)); }
 static inline int64_t unzigzag(uint32_t u) { return (int64_t)(u >> 1) ^ -(int64_t)(u & 1); }
+// ceil(log2 n): the equiprobable bits that tell a value below n (0 for n <= 1).
+static inline int bit_length(uint32_t n) { return n <= 1 ? 0 : 32 - __builtin_clz(n - 1); }
 
 // The header's length for these fields (h.header_bytes is not read).
 size_t header_size(const Header& h);

@@ -143,7 +143,7 @@ enum LevelPredictor : uint32_t {
 // triangles (a, b, c) across their outer edges. Returns how many parallelograms were found.
 // Also sums the star's corners' next vertices into usum (*nu of them: the neighbour mean), and
 // for the star's plane (level_plane_code) a x b into sx and a - b into sd, in the same walk.
-static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3], int64_t usum[3], uint32_t* nu,
+STRATA_SIZE_NOINLINE static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3], int64_t usum[3], uint32_t* nu,
                                            int64_t sx[3], int64_t sd[3]) {
   uint32_t n = 0, cnt = 0;
   int64_t s0 = 0, s1 = 0, s2 = 0, u0 = 0, u1 = 0, u2 = 0;
@@ -711,12 +711,14 @@ struct LevelStateT {
     if (flags & kFlagPrimedResiduals) intra.prime_residuals();
   }
 };
-// Good for every stream (the encoder's mirror keeps this one).
+// Full models (the encoder's mirror keeps this one).
 using LevelState = LevelStateT<SintModel>;
-// Half the bytes, for streams whose level residuals are whole grid steps (no separate bit
-// budgets, refine_shift 0): a position off the grid is corrupt there, so every residual has
-// |r| < 2^16 and a longer prefix is corrupt either way (ResidualModel). The coded bits are the
-// same with either model.
+// Half the bytes: bounded residual models (ResidualModel), which refuse a magnitude of 2^17 - 1
+// or more at its prefix. The decoder's, for every stream: a coded residual is the position's
+// distance from its prediction (below 2^16 grid units, in steps of 2^refine_shift with separate
+// bit budgets) less the plane's offset (below 2^16), so no encoder writes one that large. The
+// coded bits are the same with either model. (Before 2.12 a stream with separate bit budgets,
+// header bit 7, sized the full ones and clamped such a residual's position.)
 using LevelStateCompact = LevelStateT<ResidualModel>;
 
 struct NullPacketOracle {

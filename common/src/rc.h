@@ -13,6 +13,14 @@
 #else
 #define STRATA_RC_INLINE inline __attribute__((always_inline))
 #endif
+// A routine with several callers that builds for size keep out of line: -Os otherwise inlines
+// it where a change elsewhere happens to tip the compiler's estimate (a second copy costs more
+// than the call).
+#if defined(__OPTIMIZE_SIZE__)
+#define STRATA_SIZE_NOINLINE __attribute__((noinline))
+#else
+#define STRATA_SIZE_NOINLINE
+#endif
 
 // Measurement builds (CMake option STRATA_COUNT_DECISIONS, off by default): the range decoder
 // counts in strata_decision_counts (status.cpp), which `strata bench` prints: [0] its adaptive

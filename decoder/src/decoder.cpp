@@ -45,6 +45,7 @@ void to_public(const Header& h, strata_header* o) {
   o->unpacked_bytes = h.unpacked_bytes;
   o->output_vertex_count = output_vertices(h);
   o->refine_bits = h.refine_bits;
+  o->normal_packets = normal_packets(h);
 }
 
 // The header flags this build decodes.
@@ -52,7 +53,7 @@ constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagW
                                      kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter |
                                      kFlagCountContexts | kFlagPrimedResiduals | kFlagCompactContraction |
                                      kFlagStarRecords | kFlagPrimedBase | kFlagWedgeRepeats |
-                                     kFlagSeamNormals | kFlagLayeringParts
+                                     kFlagSeamNormals | kFlagLayeringParts | kFlagNormalParts
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -83,10 +84,12 @@ bool from_public(const strata_header* p, Header* h) {
   h->contraction_levels = p->contraction_levels;
   h->unpacked_bytes = p->unpacked_bytes;
   h->wedge_count = (p->flags & kFlagWedges) ? p->output_vertex_count : 0;
-  // Header bit 19: the layering packet's parts, which packet_count counts (expected_packets).
+  // Header bit 20: the normals packets; bit 19: the layering packet's parts, the rest of
+  // packet_count (expected_packets).
+  h->normal_packets = (p->flags & kFlagNormalParts) ? p->normal_packets : 0;
   const bool parts = (p->flags & kFlagLayeringParts) != 0;
-  if (parts && (uint64_t)p->packet_count < 3ull + p->level_count) return false;
-  h->layering_packets = parts ? p->packet_count - 1 - p->level_count : 1;
+  if (parts && (uint64_t)p->packet_count < 3ull + p->level_count + h->normal_packets) return false;
+  h->layering_packets = parts ? p->packet_count - 1 - p->level_count - h->normal_packets : 1;
   return h->contour_count <= h->vertex_count && h->base_contour_count <= h->base_vertex_count && h->vertex_count <= kMaxVertices && h->triangle_count <= kMaxTriangles &&
          h->base_vertex_count <= h->vertex_count && h->base_triangle_count <= h->triangle_count &&
          (uint64_t)h->extra_edges <= 3ull * h->base_triangle_count &&
@@ -105,8 +108,8 @@ struct Layout {
   uint32_t* starts;       // contour_count: first vertex per contour rank
   uint32_t* runs;         // V: an inter-layer record's run lengths
   uint32_t* parent;       // 2V: geomorph parents
-  void* lstate;           // the levels' adaptive models, kept from level to level: a LevelState
-                          // with separate bit budgets (kFlagRefineBits), else a LevelStateCompact
+  LevelStateCompact* lstate;  // the levels' adaptive models, kept from level to level (bounded
+                              // ones for every stream, bit 7's too: see LevelStateCompact)
   ContractModels* cmodels;   // kFlagContraction: the expansions' models
   LayeringModels* laymodels;
   uint16_t* attr;         // attribute components * V (attr.h), when the stream has attributes
@@ -143,8 +146,7 @@ void layout(Arena& a, const Header& h, Layout* l) {
   l->starts = a.array<uint32_t>(start_entries(h));
   l->runs = levels ? a.array<uint32_t>(V) : nullptr;
   l->parent = levels ? a.array<uint32_t>(2 * V) : nullptr;
-  const uint64_t lstate_bytes = (h.flags & kFlagRefineBits) ? sizeof(LevelState) : sizeof(LevelStateCompact);
-  l->lstate = levels ? a.take(1, lstate_bytes) : nullptr;
+  l->lstate = levels ? (LevelStateCompact*)a.take(1, sizeof(LevelStateCompact)) : nullptr;
   const bool contracted = levels && (h.flags & kFlagContraction);
   l->cmodels = contracted ? (ContractModels*)a.take(1, sizeof(ContractModels)) : nullptr;
   l->laymodels = contracted ? (LayeringModels*)a.take(1, sizeof(LayeringModels)) : nullptr;
@@ -320,9 +322,10 @@ bool open_section(Session& S, ByteDecCoder& c, const uint8_t* p, uint32_t n) {
 #endif
 
 // kFlagNormalsLast: how the section of the level the mesh reaches next codes the normals.
+// (kFlagNormalParts: the last level's normals come in the normals packets after it.)
 uint32_t normal_mode(const Session& S, uint32_t next_level) {
   if (!(S.h.flags & kFlagNormalsLast)) return kNormalsCoded;
-  return next_level + 1 == S.h.level_count ? kNormalsAll : kNormalsPreview;
+  return next_level + 1 == S.h.level_count && !(S.h.flags & kFlagNormalParts) ? kNormalsAll : kNormalsPreview;
 }
 
 // The normal channel's predictor among a section's (kNormalsPreview: it orients the previews).
@@ -471,8 +474,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       // The base vertices have no geomorph parents: an export reads theirs (dm_moved_in) and
       // must not find whatever the caller's workspace held there.
       for (uint32_t v = 0; v < Vb; ++v) l.parent[2 * (size_t)v] = l.parent[2 * (size_t)v + 1] = kNone;
-      if (h.flags & kFlagRefineBits) ((LevelState*)l.lstate)->init(h.flags);
-      else ((LevelStateCompact*)l.lstate)->init(h.flags);
+      l.lstate->init(h.flags);
       if (contracted) {
         l.cmodels->init();
         if (h.flags & kFlagPrimedResiduals) l.cmodels->prime_residuals();
@@ -495,6 +497,26 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     // The last part codes the last rank, and only the last one does.
     if (s == STRATA_OK && done != (S.packets_done + 1 == layering_packet + layering_packets(h))) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
+  } else if (S.packets_done >= h.packet_count - normal_packets(h)) {
+    // Header bit 20: a run of the finest level's normals. The finest level again.
+    if (pk.type != kPacketNormals) return STRATA_E_CORRUPT;
+    if (S.packets_done == h.packet_count - normal_packets(h)) S.ac.init();
+    const uint32_t from = S.ac.v;
+    Dec ad;
+    if (!open_section(S, ad, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
+    const AttrStar star = dyn_star(l.tri, &S.m);
+    const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps,
+                      l.xoff && (h.flags & kFlagWedgeRepeats) ? &l.wmodels->rep : nullptr};
+    bool done = false;
+    S.awork = 0;
+    strata_status s = attr_code_normal_part(ad, star, l.q, S.al, *l.amodels, W, V, S.preds, &S.awork,
+                                            attr_work_limit(V, T), S.ac, 0, &done);
+    if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
+    // The last packet codes the last vertex, and only the last one does.
+    if (s == STRATA_OK && done != (S.packets_done + 1 == h.packet_count)) s = STRATA_E_CORRUPT;
+    if (s != STRATA_OK) return s;
+    if (from < S.first_changed) S.first_changed = from;
+    S.level_reached = 1;
   } else {
     // A level: contraction levels first in a contracted stream, then the layering levels. Both
     // payloads are the counts after the level, the connectivity section's size, the sections.
@@ -526,12 +548,8 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
         s = contract_level_code_k(cd, gd, none, m, *l.cmodels, h.position_bits, &S.first_changed, S.cc, budget);
       } else {
         NullPacketOracle none;
-        if (h.flags & kFlagRefineBits)
-          s = level_packet_code_k(cd, gd, none, m, *(LevelState*)l.lstate, l.starts, h.contour_count, h.position_bits,
-                                  l.runs, V, S.pc, budget);
-        else
-          s = level_packet_code_k(cd, gd, none, m, *(LevelStateCompact*)l.lstate, l.starts, h.contour_count,
-                                  h.position_bits, l.runs, V, S.pc, budget);
+        s = level_packet_code_k(cd, gd, none, m, *l.lstate, l.starts, h.contour_count, h.position_bits, l.runs, V,
+                                S.pc, budget);
       }
       if (s == kSuspended) return s;
       if (s == STRATA_OK && (cd.failed() || gd.failed() || m.vcount != S.v_after || m.tcount != S.t_after))
@@ -734,7 +752,8 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
   if (!session_start(S, h, ws, ws_size, arena)) return STRATA_E_WORKSPACE;
   size_t pos = h.header_bytes, bytes_used = 0;
   // The base mesh (two packets), then levels up to max_level.
-  while (S.packets_done < h.packet_count && (S.packets_done < 2 || S.level < max_level)) {
+  // (The normals packets, header bit 20, complete the finest level.)
+  while (S.packets_done < h.packet_count && (S.packets_done < 2 || S.level < max_level || S.level + 1 == h.level_count)) {
     PacketView pk;
     size_t used = 0;
     s = packet_read(d + pos, size - pos, h.max_packet_bytes, &pk, &used);
@@ -860,6 +879,14 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
     } else if (i >= 2 + h.contraction_levels && i < 2 + h.contraction_levels + layering_packets(h)) {
       if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
       continue;  // the layering packet (or a part of it): no level of its own
+    } else if (i >= h.packet_count - normal_packets(h)) {
+      // The finest level's normals packets (header bit 20): its attributes, and its end.
+      if (pk.type != kPacketNormals) return STRATA_E_CORRUPT;
+      if (*count - 1 < capacity) {
+        levels[*count - 1].attribute_bytes += pk.payload_bytes;
+        levels[*count - 1].end_offset = pos;
+      }
+      continue;
     } else {
       const bool contraction = (h.flags & kFlagContraction) && i < 2 + h.contraction_levels;
       Sections sec;
@@ -1110,7 +1137,7 @@ extern "C" strata_status strata_workspace_bound(const strata_limits* limits, siz
   h.extra_edges = 3 * limits->max_triangles;
   h.level_count = 3;
   h.flags = STRATA_FLAG_CONTRACTION | STRATA_FLAG_COLORS | STRATA_FLAG_COLOR_ALPHA | STRATA_FLAG_NORMALS | STRATA_FLAG_UVS |
-            STRATA_FLAG_WEDGES | STRATA_FLAG_REFINE_BITS;  // separate bit budgets: the larger level models
+            STRATA_FLAG_WEDGES | STRATA_FLAG_REFINE_BITS;
   // Seams: the output vertices (every wedge) are within max_vertices too (strata_check_limits).
   h.output_vertex_count = limits->max_vertices;
   h.base_contour_count = limits->max_vertices;

@@ -52,6 +52,8 @@ typedef struct strata_header {
                                  * Size vertex buffers (vertex_capacity) with this. */
   uint32_t refine_bits;        /* the layering levels' position bits: position_bits, or fewer
                                 * with STRATA_FLAG_REFINE_BITS */
+  uint32_t normal_packets;     /* STRATA_FLAG_NORMAL_PARTS: the packets of the finest level's
+                                * normals, which packet_count counts; else 0 */
 } strata_header;
 
 /* The stream starts from a contracted base: levels 1 .. contraction_levels undo triangle
@@ -133,6 +135,13 @@ typedef struct strata_header {
  * packet would exceed N): the layering packet of a contracted stream comes in several
  * consecutive packets, each a run of contour ranks; packet_count counts them. */
 #define STRATA_FLAG_LAYERING_PARTS 524288u
+/* Normals packets (format 2.12, written by `strata encode --max-packet-bytes N` when the finest
+ * level's normals (STRATA_FLAG_NORMALS_LAST) would not fit in N): the finest level's packet
+ * brings the normals of its own surface, as the levels before it do, and normal_packets packets
+ * after it code the finest level's normals, each a run of vertices. The decoder reports the
+ * finest level again (STRATA_LEVEL_READY) after each one; first_new_vertex then includes the
+ * run it coded. Only with STRATA_FLAG_NORMALS_LAST. */
+#define STRATA_FLAG_NORMAL_PARTS 1048576u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */
