@@ -323,6 +323,21 @@ int main(int argc, char** argv) {
       v.insert(v.end(), s.begin(), s.end());
       write(out / "fuzz_decode_stream" / "sphere_layering_parts.strata", v), ++files;
     }
+    {
+      // The finest level's normals in normals packets (format 2.12), with colors and uvs too.
+      strata::Mesh m = meshgen::sphere(24, 32);
+      meshgen::with_attributes(m);
+      strata::EncodeOptions opt;
+      opt.max_packet_bytes = 400;
+      const std::vector<uint8_t> s = strata::encode(m, opt);
+      strata::Header h;
+      if (strata::header_read(s.data(), s.size(), &h) != STRATA_OK || !(h.flags & strata::kFlagNormalParts))
+        throw std::runtime_error("the normals-packets seed has no normals packets");
+      for (const char* t : stream_targets) write(out / t / "sphere_normal_packets.strata", s), ++files;
+      std::vector<uint8_t> v = {1, 2, 3, 4};
+      v.insert(v.end(), s.begin(), s.end());
+      write(out / "fuzz_decode_stream" / "sphere_normal_packets.strata", v), ++files;
+    }
     std::printf("make_seeds: wrote %zu files under %s\n", files, out.string().c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "make_seeds: %s\n", e.what());

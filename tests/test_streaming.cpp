@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "decode_util.hpp"
+#include "format.h"
 #include "meshgen.hpp"
 #include "roundtrip_util.hpp"
 #include "strata/decoder.h"
@@ -40,6 +41,27 @@ Stream stream_of(std::vector<uint8_t> bytes) {
   return s;
 }
 
+// The packets after the header: each one's type and payload bytes, and where it ends.
+struct PacketAt {
+  uint8_t type;
+  uint32_t bytes;
+  size_t end;
+};
+std::vector<PacketAt> packets_of(const Stream& s) {
+  std::vector<PacketAt> out;
+  size_t at = s.h.header_bytes;
+  for (uint32_t p = 0; p < s.h.packet_count; ++p) {
+    const uint8_t* q = s.bytes.data() + at;
+    uint32_t len = 0;
+    int shift = 0, k = 1;
+    for (; q[k] & 0x80; ++k, shift += 7) len |= (uint32_t)(q[k] & 0x7F) << shift;
+    len |= (uint32_t)q[k] << shift;
+    at += (size_t)k + 1 + 4 + len;
+    out.push_back({(uint8_t)(q[0] & 0x0F), len, at});
+  }
+  REQUIRE(at == s.bytes.size());
+  return out;
+}
 
 Stream make_stream() {
   strata::Mesh m;
@@ -157,8 +179,8 @@ size_t run_budget(const std::vector<uint8_t>& bytes, uint32_t budget) {
   if (h.flags & STRATA_FLAG_COLORS) v.colors = col.data();
   if (h.flags & STRATA_FLAG_NORMALS) v.normals = nor.data(), v.parent_normals = pn.data();
   if (h.flags & STRATA_FLAG_UVS) v.uvs = uv.data();
-  size_t at = 0, paused = 0;
-  uint32_t level = 0;
+  size_t at = 0, paused = 0, repeats = 0;
+  uint32_t level = 0;  // the next level
   strata_status st;
   for (int guard = 0;; ++guard) {
     REQUIRE(guard < 10000000);
@@ -178,10 +200,21 @@ size_t run_budget(const std::vector<uint8_t>& bytes, uint32_t budget) {
       continue;
     }
     REQUIRE(st == STRATA_LEVEL_READY);
-    INFO("level " << level);
+    // The level reached: the next one, or (header bit 20) the finest one again, after each of
+    // its normals packets. The one-shot decode of the same bytes gives the same.
+    strata_progress pr{};
+    REQUIRE(strata_decoder_progress(dec.d, &pr) == STRATA_OK);
+    INFO("level " << pr.level << ", " << pr.bytes_consumed << " bytes");
+    if (pr.level != level) {
+      REQUIRE(level == h.level_count);
+      REQUIRE(pr.level + 1 == h.level_count);
+      REQUIRE((h.flags & STRATA_FLAG_NORMAL_PARTS) != 0);
+      ++repeats;
+    }
     REQUIRE(strata_decoder_export(dec.d, &v, nullptr) == STRATA_OK);
-    const testutil::Decoded ref = testutil::decode(bytes, bytes.size(), level);
+    const testutil::Decoded ref = testutil::decode(bytes, pr.bytes_consumed, pr.level, true);
     REQUIRE(ref.status == STRATA_OK);
+    REQUIRE(ref.res.level == pr.level);
     const size_t nv = v.vertex_count;
     REQUIRE(nv * 3 == ref.positions.size());
     CHECK(std::equal(ref.positions.begin(), ref.positions.end(), pos.begin()));
@@ -192,9 +225,10 @@ size_t run_budget(const std::vector<uint8_t>& bytes, uint32_t budget) {
     if (v.normals) CHECK(std::equal(ref.parent_normals.begin(), ref.parent_normals.end(), pn.begin()));
     if (v.uvs) CHECK(std::equal(ref.uvs.begin(), ref.uvs.end(), uv.begin()));
     CHECK(v.first_new_vertex == ref.first_new);
-    ++level;
+    level = pr.level + 1;
   }
   CHECK(level == h.level_count);
+  CHECK(repeats == h.normal_packets);
   return paused;
 }
 
@@ -240,14 +274,17 @@ TEST_CASE("any work budget per step gives every level and the one-shot result", 
 namespace {
 
 // The prefixes of s, every byte at first and then every 1 / `sparse` of the way, fed in chunks:
-// each gives the levels its packets complete, and waits for more input until the end.
+// each gives the levels its packets complete (and the finest level again after each of its
+// normals packets, header bit 20), and waits for more input until the end.
 void check_prefixes(const Stream& s, size_t chunk, size_t sparse) {
+  const std::vector<PacketAt> ps = packets_of(s);
   for (size_t n = 0; n <= s.bytes.size(); n += 1 + n / sparse) {
     INFO("prefix " << n);
     strata_status last;
     std::vector<Out> seen = run(s, {chunk}, n, &last);
     uint32_t expect = 0;
     for (const auto& l : s.levels) expect += l.end_offset <= n;
+    for (const PacketAt& p : ps) expect += p.type == 6 && p.end <= n;
     CHECK(seen.size() == expect);
     CHECK(last == (n == s.bytes.size() ? STRATA_END : STRATA_NEED_INPUT));
   }
@@ -395,19 +432,10 @@ TEST_CASE("a packet bound cuts the levels until every packet fits", "[streaming]
     // A third of the largest packet, above the base packets.
     size_t floor_bytes = 256, layering_bytes = 0;
     {
-      size_t at = u.h.header_bytes;
-      for (uint32_t p = 0; p < u.h.packet_count; ++p) {
-        const uint8_t* q = u.bytes.data() + at;
-        uint32_t len = 0;
-        int shift = 0, k = 1;
-        for (; q[k] & 0x80; ++k, shift += 7) len |= (uint32_t)(q[k] & 0x7F) << shift;
-        len |= (uint32_t)q[k] << shift;
-        const uint8_t type = q[0] & 0x0F;
-        if (type == 1 || type == 2) floor_bytes = std::max<size_t>(floor_bytes, len);  // the base
-        if (type == 5) layering_bytes = len;
-        at += (size_t)k + 1 + 4 + len;
+      for (const PacketAt& p : packets_of(u)) {
+        if (p.type == 1 || p.type == 2) floor_bytes = std::max<size_t>(floor_bytes, p.bytes);  // the base
+        if (p.type == 5) layering_bytes = p.bytes;
       }
-      REQUIRE(at == u.bytes.size());
       // and above what the encoder cannot cut: a level of one record
       for (const strata::LevelStats& l : su.levels)
         if (l.records == 1)
@@ -454,15 +482,8 @@ TEST_CASE("a packet bound the encoder cannot keep is an error that names the pac
   o.max_packet_bytes = 256;
   o.progressive = false;  // single-rate: one base packet holds the mesh
   REQUIRE_THROWS_WITH(strata::encode(m, o), Catch::Contains("the base") && Catch::Contains("single-rate"));
-  // Normals at the finest level: the finest level's packet holds every vertex's normal.
-  strata::Mesh a = meshgen::sphere(40, 60);
-  meshgen::with_attributes(a, false, true, false);
-  strata::EncodeStats st;
-  strata::encode(a, strata::EncodeOptions{}, &st);
-  strata::EncodeOptions n;
-  n.max_packet_bytes = st.levels.back().attribute_bytes - 64;
-  REQUIRE_THROWS_WITH(strata::encode(a, n), Catch::Contains("every vertex's normal"));
   // Seams: every level's attribute section codes the wedge of each of its corners.
+  strata::EncodeStats st;
   strata::Mesh s = meshgen::sphere(30, 40);
   meshgen::with_seams(s);
   strata::EncodeOptions so;
@@ -519,4 +540,99 @@ TEST_CASE("every bound that cuts the layering packet gives a stream that decodes
     cut += (b.h.flags & STRATA_FLAG_LAYERING_PARTS) != 0;
   }
   CHECK(cut > 20);
+}
+
+TEST_CASE("a packet bound puts the finest level's normals into normals packets", "[streaming][packets]") {
+  // Normals at the finest level (the default): the finest level's packet would hold every
+  // vertex's normal. Under a bound of a third of that section, its packet shows the computed
+  // normals and the coded ones come after it in normals packets (format 2.12).
+  strata::Mesh normals = meshgen::sphere(40, 60);
+  meshgen::with_attributes(normals, false, true, false);
+  strata::Mesh all = meshgen::sphere(40, 60);
+  meshgen::with_attributes(all);  // colors, normals, uvs
+  struct Case {
+    const char* name;
+    const strata::Mesh* m;
+    strata::EncodeOptions o;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"normals", &normals, {}});
+  cases.push_back({"colors, normals, uvs", &all, {}});
+  cases.push_back({"layering levels only", &all, {}});
+  cases.back().o.preserve_topology = true;
+  if (strata::encoder_has_zstd()) {
+    cases.push_back({"colors, normals, uvs, zstd", &all, {}});
+    cases.back().o.entropy = strata::EncodeOptions::Entropy::zstd;
+  }
+  for (Case& c : cases) {
+    INFO(c.name);
+    strata::EncodeStats su, sb;
+    const Stream u = stream_of(strata::encode(*c.m, c.o, &su));
+    REQUIRE((u.h.flags & STRATA_FLAG_NORMALS_LAST) != 0);
+    REQUIRE((u.h.flags & STRATA_FLAG_NORMAL_PARTS) == 0);
+    CHECK(u.h.normal_packets == 0);
+    const size_t finest = su.levels.back().attribute_bytes;
+    // (zstd frames of a few hundred bytes compress little: a bound of 60% of the section there)
+    const bool z = c.o.entropy == strata::EncodeOptions::Entropy::zstd;
+    c.o.max_packet_bytes = std::max<size_t>(z ? finest * 3 / 5 : finest / 3, 2 * su.levels[0].connectivity_bytes + 512);
+    INFO("bound " << c.o.max_packet_bytes << ", the finest level's attribute section " << finest);
+    REQUIRE(c.o.max_packet_bytes < finest);
+    const Stream b = stream_of(testutil::check_round_trip(*c.m, c.o, &sb));  // attributes included
+    CHECK(b.h.max_packet_bytes <= c.o.max_packet_bytes);
+    REQUIRE((b.h.flags & STRATA_FLAG_NORMAL_PARTS) != 0);
+    CHECK(b.h.version_minor == 12);
+    CHECK(b.h.normal_packets >= 3);
+    CHECK(sb.normal_packets == b.h.normal_packets);
+    // They come last, after the finest level's packet, and strata_level_info counts them in
+    // its attributes.
+    const std::vector<PacketAt> ps = packets_of(b);
+    size_t normal_bytes = 0;
+    for (size_t i = 0; i < ps.size(); ++i) {
+      const bool tail = i + b.h.normal_packets >= ps.size();
+      CHECK((ps[i].type == 6) == tail);
+      if (tail) normal_bytes += ps[i].bytes;
+    }
+    CHECK(b.levels.back().end_offset == ps[ps.size() - 1 - b.h.normal_packets].end);
+    CHECK(b.levels.back().attribute_bytes > normal_bytes);
+    // The cost: a count per packet and the parts' own coder ends (with zstd their frames), and
+    // the levels the bound cuts.
+    INFO(u.bytes.size() << " -> " << b.bytes.size() << " bytes, " << b.h.normal_packets << " normals packets");
+    CHECK((double)b.bytes.size() <= (double)u.bytes.size() * (z ? 1.12 : 1.04));
+    // A stream cut after the finest level's packet gives the finest level with its computed
+    // normals, as a level before it shows its own; each normals packet then brings its run.
+    const size_t cut = ps[ps.size() - 1 - b.h.normal_packets].end;
+    const testutil::Decoded computed = testutil::decode(b.bytes, cut, STRATA_ALL_LEVELS, true);
+    const testutil::Decoded coded = testutil::decode(b.bytes, b.bytes.size());
+    REQUIRE(computed.status == STRATA_OK);
+    REQUIRE(coded.status == STRATA_OK);
+    CHECK(computed.res.level + 1 == b.h.level_count);
+    CHECK(computed.indices == coded.indices);
+    CHECK(computed.positions == coded.positions);
+    CHECK(computed.normals != coded.normals);
+    CHECK(coded.first_new == 0);  // (the first normals packet starts at vertex 0)
+    if (!c.o.preserve_topology) check_prefixes(b, 61, 12);
+    run_budget(b.bytes, 50);
+  }
+  // Without its last normals packet a stream is a prefix: the finest level with the normals
+  // of the packets before (partial), else truncated. With the header saying one packet fewer,
+  // the last one there does not end at the last vertex: corrupt.
+  strata::EncodeOptions o;
+  o.max_packet_bytes = 600;
+  const Stream b = stream_of(strata::encode(normals, o));
+  REQUIRE(b.h.normal_packets >= 2);
+  const std::vector<PacketAt> ps = packets_of(b);
+  std::vector<uint8_t> dropped(b.bytes.begin(), b.bytes.begin() + (long)ps[ps.size() - 2].end);
+  CHECK(testutil::decode(dropped, dropped.size(), STRATA_ALL_LEVELS, true).status == STRATA_OK);
+  CHECK(testutil::decode(dropped, dropped.size()).status == STRATA_E_TRUNCATED);
+  strata::Header g;
+  REQUIRE(strata::header_read(b.bytes.data(), b.bytes.size(), &g) == STRATA_OK);
+  g.normal_packets -= 1;
+  std::vector<uint8_t> fewer(strata::kMaxHeaderBytes);
+  for (int pass = 0; pass < 2; ++pass) {  // stream_bytes counts the header, whose size it may change
+    fewer.resize(strata::kMaxHeaderBytes);
+    fewer.resize(strata::header_write(g, fewer.data()));
+    g.stream_bytes = fewer.size() + (dropped.size() - b.h.header_bytes);
+  }
+  fewer.insert(fewer.end(), dropped.begin() + b.h.header_bytes, dropped.end());
+  CHECK(testutil::decode(fewer, fewer.size()).status == STRATA_E_CORRUPT);
 }

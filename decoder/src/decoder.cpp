@@ -880,12 +880,10 @@ extern "C" strata_status strata_stream_levels(const void* data, size_t size, str
       if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
       continue;  // the layering packet (or a part of it): no level of its own
     } else if (i >= h.packet_count - normal_packets(h)) {
-      // The finest level's normals packets (header bit 20): its attributes, and its end.
+      // The finest level's normals packets (header bit 20): its attributes (the level is reached
+      // at its own packet).
       if (pk.type != kPacketNormals) return STRATA_E_CORRUPT;
-      if (*count - 1 < capacity) {
-        levels[*count - 1].attribute_bytes += pk.payload_bytes;
-        levels[*count - 1].end_offset = pos;
-      }
+      if (*count - 1 < capacity) levels[*count - 1].attribute_bytes += pk.payload_bytes;
       continue;
     } else {
       const bool contraction = (h.flags & kFlagContraction) && i < 2 + h.contraction_levels;

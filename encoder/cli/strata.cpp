@@ -775,14 +775,14 @@ int cmd_info(const Args& a) {
                 "  \"output_vertices\": %u,\n  \"bytes\": %zu,\n  \"header_bytes\": %zu,\n  \"connectivity_bytes\": %zu,\n  \"geometry_bytes\": %zu,\n"
                 "  \"attribute_bytes\": %zu,\n"
                 "  \"bits_per_triangle\": %.4f,\n  \"connectivity_bits\": %.4f,\n  \"geometry_bits\": %.4f,\n"
-                "  \"position_bits\": %u,\n  \"refine_bits\": %u,\n  \"packets\": %u,\n  \"max_packet_bytes\": %u,\n"
+                "  \"position_bits\": %u,\n  \"refine_bits\": %u,\n  \"packets\": %u,\n  \"normal_packets\": %u,\n  \"max_packet_bytes\": %u,\n"
                 "  \"workspace_bytes\": %zu,\n  \"workspace_bytes_per_triangle\": %.2f,\n"
                 "  \"streaming_workspace_bytes\": %zu,\n  \"levels\": [\n",
                 a.pos[0].c_str(), r.h.version_major, r.h.version_minor, (r.h.flags & STRATA_FLAG_ZSTD) ? "zstd" : "range", r.h.flags,
                 r.h.vertex_count, r.h.triangle_count,
                 r.h.output_vertex_count, d.size(),
                 header, csum, gsum, asum, 8.0 * d.size() / T, 8.0 * csum / T, 8.0 * gsum / T, r.h.position_bits,
-                r.h.refine_bits, r.h.packet_count, r.h.max_packet_bytes, r.workspace, r.workspace / T, stream_ws);
+                r.h.refine_bits, r.h.packet_count, r.h.normal_packets, r.h.max_packet_bytes, r.workspace, r.workspace / T, stream_ws);
     for (size_t i = 0; i < lv.size(); ++i)
       std::printf("    {\"level\": %zu, \"vertices\": %u, \"triangles\": %u, \"bytes\": %llu, "
                   "\"connectivity_bytes\": %u, \"geometry_bytes\": %u, \"attribute_bytes\": %u, \"c_per_t\": %.3f, \"gc_per_t\": %.3f, "
@@ -802,6 +802,9 @@ int cmd_info(const Args& a) {
     if (r.h.flags & STRATA_FLAG_NORMALS_LAST)
       std::printf("  normals        coded in the last level, for every vertex; the levels before show the normals of\n"
                   "                 their own surface, computed by the decoder\n");
+    if (r.h.flags & STRATA_FLAG_NORMAL_PARTS)
+      std::printf("                 in %u normals packets after the last level's (which shows its computed ones)\n",
+                  r.h.normal_packets);
     if (r.h.flags & STRATA_FLAG_WEDGES)
       std::printf("  seams          %u output vertices: %u wedges more than one per vertex (attribute seams)\n",
                   r.h.output_vertex_count, r.h.output_vertex_count - r.h.vertex_count);
@@ -817,7 +820,8 @@ int cmd_info(const Args& a) {
       std::printf("    attributes     %6zu (%.2f bits/vertex)\n", asum, 8.0 * asum / r.h.vertex_count);
     if (layering) {
       // Header bit 19 (2.11): the layering packet in parts, which packet_count counts.
-      const uint32_t parts = (r.h.flags & STRATA_FLAG_LAYERING_PARTS) ? r.h.packet_count - 1 - r.h.level_count : 1;
+      const uint32_t parts =
+          (r.h.flags & STRATA_FLAG_LAYERING_PARTS) ? r.h.packet_count - 1 - r.h.level_count - r.h.normal_packets : 1;
       std::printf("    (connectivity includes the layering packet, %zu bytes%s: the contours of the topology-preserving base)\n",
                   layering, parts > 1 ? (" in " + std::to_string(parts) + " parts").c_str() : "");
     }

@@ -420,8 +420,15 @@ struct WedgeChooser {
 
 std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
                                                         int predictor, std::vector<std::vector<uint8_t>>* bytes,
-                                                        const WedgeSource* wsrc, uint32_t* max_predictor) {
+                                                        const WedgeSource* wsrc, uint32_t* max_predictor,
+                                                        NormalParts* parts) {
   if (max_predictor) *max_predictor = 0;
+  if (parts) {
+    parts->sections.clear();
+    parts->bytes.clear();
+    parts->counts.clear();
+    parts->whole = 0;
+  }
   strata_header h;
   size_t need = 0, wsz = 0;
   if (strata_peek_header(stream.data(), stream.size(), &h, &need) != STRATA_OK ||
@@ -472,86 +479,153 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
     const AttrStar star = csr_star(idx.data(), off.data(), list.data());
     if (seams) chooser->choose(idx.data(), nt, level, cw, off.data(), list.data());
     // kFlagNormalsLast: the levels before the last code only the normals' orientation, the last
-    // one every vertex's normal.
-    const uint32_t nmode =
-        !(a.flags & kFlagNormalsLast) ? kNormalsCoded : level + 1 == h.level_count ? kNormalsAll : kNormalsPreview;
-    const uint32_t coded_first = nmode == kNormalsAll ? 0 : prev;  // the values coded start here (at most)
+    // one every vertex's normal (or, in normals packets, the parts after it).
+    const bool last_level = level + 1 == h.level_count;
+    const uint32_t level_nmode =
+        !(a.flags & kFlagNormalsLast) ? kNormalsCoded : last_level ? kNormalsAll : kNormalsPreview;
     ++level;
-    // One section (or a trial of one channel): with seams the wedges' code, else attr_code.
+    // One section (or a trial of one channel): with seams the wedges' code, else attr_code. The
+    // normals packets' sections: from the cursor K, n vertices (kNormalsOnly).
     auto code = [&](ConnEncCoder& c, const AttrLayout& lay, AttrModels& am, WedgeModels& wmod, uint32_t* pp,
-                    uint64_t* work, uint32_t mode) {
+                    uint64_t* work, uint32_t mode, AttrCursor* K = nullptr, uint32_t n = 0) {
+      const WedgeView W{const_cast<uint16_t*>(a.val.data()), seams ? const_cast<uint16_t*>(a.xval.data()) : nullptr,
+                        seams ? const_cast<uint32_t*>(a.xoff.data()) : nullptr, seams ? cw.data() : nullptr, a.L.comps,
+                        seams && (a.flags & kFlagWedgeRepeats) ? &wmod.rep : nullptr};
+      if (K) {
+        bool done = false;
+        return attr_code_normal_part(c, star, q.data(), lay, am, W, nv, pp, work, work_limit, *K, n, &done);
+      }
       if (!seams)
         return attr_code(c, star, q.data(), lay, am, const_cast<uint16_t*>(a.val.data()), prev, nv, pp, work, work_limit, mode);
-      const WedgeView W{const_cast<uint16_t*>(a.val.data()), const_cast<uint16_t*>(a.xval.data()),
-                        const_cast<uint32_t*>(a.xoff.data()), cw.data(), a.L.comps,
-                        (a.flags & kFlagWedgeRepeats) ? &wmod.rep : nullptr};
       return attr_code_wedges(c, star, nt, q.data(), lay, am, wmod, W, a.xoff[V], prev, nv, pp, work, work_limit, mode);
     };
-    // Per channel, the predictor that codes this level's vertices in the fewest bits.
-    uint32_t preds[kAttrKinds] = {0, 0, 0};
-    for (uint32_t ci = 0; ci < a.L.count; ++ci) {
-      AttrLayout one = a.L;
-      one.count = 1;
-      one.ch[0] = a.L.ch[ci];
-      double best = INFINITY;
-      // A preview's orientation: the one whose predictions are nearer the input's normals.
-      const bool preview = nmode == kNormalsPreview && a.L.ch[ci].kind == kAttrNormal;
-      for (uint32_t p = 0; p < kAttrPredCount; ++p) {
+    // Per channel, the predictor that codes this level's vertices in the fewest bits (nmode: how
+    // the section codes the normals; kNormalsOnly: the normals packets, from vertex 0).
+    auto choose = [&](uint32_t nmode, uint32_t* preds) {
+      const uint32_t coded_first = nmode >= kNormalsAll ? 0 : prev;  // the values coded start here (at most)
+      for (uint32_t ci = 0; ci < a.L.count; ++ci) {
+        AttrLayout one = a.L;
+        one.count = 1;
+        one.ch[0] = a.L.ch[ci];
+        double best = INFINITY;
         const uint32_t kind = a.L.ch[ci].kind;
-        const bool normal_only = attr_pred_geometric(p);
-        // (6 and 7 differ from 2 and 3 only with seams, and not in a preview)
-        if ((p == kAttrPredNormalStar || p == kAttrPredNormalStarNeg) && (preview || (!seams && predictor < 0))) continue;
-        if (normal_only && kind != kAttrNormal) continue;
-        if ((p == kAttrPredTexture || p == kAttrPredFit) && kind != kAttrUV) continue;
-        if (preview && !normal_only) continue;
-        // A fixed predictor that does not apply to the channel (the normal ones elsewhere than
-        // on normals, the texture one elsewhere than on uvs): the mean there.
-        const bool fits = predictor < 0 || (attr_pred_geometric((uint32_t)predictor) ? kind == kAttrNormal
-                                            : predictor == (int)kAttrPredTexture ? kind == kAttrUV
-                                                                                 : true);
-        if (predictor >= 0 && !preview && p != (fits ? (uint32_t)predictor : (uint32_t)kAttrPredMean)) continue;
-        AttrModels trial = md;
-        WedgeModels wtrial = wm;
-        std::vector<uint8_t> buf(64 + 4 * (size_t)(nv - coded_first) * a.L.comps);
-        ConnEncCoder c;
-        c.rc.init(buf.data(), buf.size());
-        c.rc.cost_acc = &c.cost;
-        uint64_t work = 0;
-        uint32_t pp[1] = {p};
-        if (code(c, one, trial, wtrial, pp, &work, preview ? kNormalsCoded : nmode) != STRATA_OK) continue;
-        if (c.cost < best) {
-          best = c.cost;
-          preds[ci] = p;
+        if (nmode == kNormalsOnly && kind != kAttrNormal) continue;
+        // A preview's orientation: the one whose predictions are nearer the input's normals.
+        const bool preview = nmode == kNormalsPreview && kind == kAttrNormal;
+        for (uint32_t p = 0; p < kAttrPredCount; ++p) {
+          const bool normal_only = attr_pred_geometric(p);
+          // (6 and 7 differ from 2 and 3 only with seams, and not in a preview)
+          if ((p == kAttrPredNormalStar || p == kAttrPredNormalStarNeg) && (preview || (!seams && predictor < 0))) continue;
+          if (normal_only && kind != kAttrNormal) continue;
+          if ((p == kAttrPredTexture || p == kAttrPredFit) && kind != kAttrUV) continue;
+          if (preview && !normal_only) continue;
+          // A fixed predictor that does not apply to the channel (the normal ones elsewhere than
+          // on normals, the texture one elsewhere than on uvs): the mean there.
+          const bool fits = predictor < 0 || (attr_pred_geometric((uint32_t)predictor) ? kind == kAttrNormal
+                                              : predictor == (int)kAttrPredTexture ? kind == kAttrUV
+                                                                                   : true);
+          if (predictor >= 0 && !preview && p != (fits ? (uint32_t)predictor : (uint32_t)kAttrPredMean)) continue;
+          AttrModels trial = md;
+          WedgeModels wtrial = wm;
+          std::vector<uint8_t> buf(64 + 4 * (size_t)(nv - coded_first) * a.L.comps);
+          ConnEncCoder c;
+          c.rc.init(buf.data(), buf.size());
+          c.rc.cost_acc = &c.cost;
+          uint64_t work = 0;
+          uint32_t pp[1] = {p};
+          const uint32_t mode = preview ? kNormalsCoded : nmode == kNormalsOnly ? kNormalsAll : nmode;
+          if (code(c, one, trial, wtrial, pp, &work, mode) != STRATA_OK) continue;
+          if (c.cost < best) {
+            best = c.cost;
+            preds[ci] = p;
+          }
         }
       }
-    }
-    std::vector<uint8_t> sec;
-    for (size_t cap = 64 + 4 * (size_t)(nv - coded_first) * a.L.comps + (seams ? 3 * (size_t)nt : 0);;) {
-      sec.assign(cap, 0);
-      ConnEncCoder c;
-      c.rc.init(sec.data(), sec.size());
-      ByteForm form;
-      if (bytes) form.attach(c);
-      AttrModels m2 = md;
-      WedgeModels w2 = wm;
-      uint32_t pp[kAttrKinds] = {preds[0], preds[1], preds[2]};
-      uint64_t work = 0;
-      const strata_status cs = code(c, a.L, m2, w2, pp, &work, nmode);
-      if (cs == STRATA_E_LIMIT) throw EncodeError("the mesh's attribute seams need more work per level than a decoder allows");
-      if (cs != STRATA_OK) throw EncodeError(std::string("internal error: attributes: ") + strata_status_name(cs));
-      const size_t n = c.rc.finish();
-      if (c.rc.overflow) {
-        cap = n + n / 4 + 1024;
-        continue;
+    };
+    // One section, range coded (sec) and its byte form (into bytes): the models go on.
+    auto section = [&](const uint32_t* preds, uint32_t nmode, size_t cap, std::vector<uint8_t>* form_out,
+                       AttrCursor* K = nullptr, uint32_t n = 0) {
+      std::vector<uint8_t> sec;
+      for (;;) {
+        sec.assign(cap, 0);
+        ConnEncCoder c;
+        c.rc.init(sec.data(), sec.size());
+        ByteForm form;
+        if (form_out) form.attach(c);
+        AttrModels m2 = md;
+        WedgeModels w2 = wm;
+        AttrCursor K2;
+        if (K) K2 = *K;
+        uint32_t pp[kAttrKinds] = {preds[0], preds[1], preds[2]};
+        uint64_t work = 0;
+        const strata_status cs = code(c, a.L, m2, w2, pp, &work, nmode, K ? &K2 : nullptr, n);
+        if (cs == STRATA_E_LIMIT) throw EncodeError("the mesh's attribute seams need more work per level than a decoder allows");
+        if (cs != STRATA_OK) throw EncodeError(std::string("internal error: attributes: ") + strata_status_name(cs));
+        const size_t got = c.rc.finish();
+        if (c.rc.overflow) {
+          cap = got + got / 4 + 1024;
+          continue;
+        }
+        sec.resize(got);
+        md = m2;
+        wm = w2;
+        if (K) *K = K2;
+        if (max_predictor)
+          for (uint32_t ci = 0; ci < a.L.count; ++ci) *max_predictor = std::max(*max_predictor, preds[ci]);
+        if (form_out) *form_out = form.take();
+        return sec;
       }
-      sec.resize(n);
-      md = m2;
-      wm = w2;
-      if (max_predictor)
-        for (uint32_t ci = 0; ci < a.L.count; ++ci) *max_predictor = std::max(*max_predictor, preds[ci]);
-      if (bytes) bytes->push_back(form.take());
-      break;
+    };
+    const size_t cap = 64 + 4 * (size_t)(nv - (level_nmode == kNormalsAll ? 0 : prev)) * a.L.comps + (seams ? 3 * (size_t)nt : 0);
+    uint32_t preds[kAttrKinds] = {0, 0, 0};
+    choose(level_nmode, preds);
+    const AttrModels md_before = md;
+    const WedgeModels wm_before = wm;
+    std::vector<uint8_t> form;
+    std::vector<uint8_t> sec = section(preds, level_nmode, cap, bytes ? &form : nullptr);
+    // Normals packets (2.12): the finest level's packet over the budget, the normals in parts.
+    if (level_nmode == kNormalsAll && parts && parts->budget &&
+        parts->finest_bytes + kMaxLevelPrefixBytes + sec.size() > parts->budget) {
+      parts->whole = sec.size();
+      md = md_before;
+      wm = wm_before;
+      choose(kNormalsPreview, preds);
+      sec = section(preds, kNormalsPreview, cap, bytes ? &form : nullptr);
+      uint32_t npred[kAttrKinds] = {preds[0], preds[1], preds[2]};
+      choose(kNormalsOnly, npred);
+      const AttrModels md_parts = md;
+      const WedgeModels wm_parts = wm;
+      // The whole run once, for its size; then parts of an equal share of the vertices, each
+      // within the budget (a smaller share when one is not).
+      AttrCursor K;
+      K.init();
+      std::vector<uint8_t> all = section(npred, kNormalsOnly, cap, nullptr, &K, nv);
+      const size_t budget = parts->budget;
+      bool fits = false;
+      for (double share = 0.9; !fits && share > 1e-3; share *= 0.8) {
+        const uint32_t per = (uint32_t)std::max<double>(1.0, std::floor((double)nv * share * (double)budget /
+                                                                          (double)std::max<size_t>(all.size(), 1)));
+        md = md_parts;
+        wm = wm_parts;
+        K.init();
+        parts->sections.clear();
+        parts->bytes.clear();
+        parts->counts.clear();
+        fits = true;
+        for (uint32_t at = 0; at < nv && fits; at += parts->counts.back()) {
+          const uint32_t n = std::min(per, nv - at);
+          std::vector<uint8_t> pf;
+          parts->sections.push_back(section(npred, kNormalsOnly, 64 + 4 * (size_t)n * a.L.comps + (seams ? 8 * (size_t)n : 0),
+                                            bytes ? &pf : nullptr, &K, n));
+          parts->bytes.push_back(std::move(pf));
+          parts->counts.push_back(n);
+          fits = parts->sections.back().size() <= budget || n == 1;
+        }
+        if (K.v != nv && fits) throw EncodeError("internal error: the normals packets do not end");
+      }
+      if (!fits) throw EncodeError("internal error: no normals parts fit the packet budget");
     }
+    if (bytes) bytes->push_back(std::move(form));
     sections.push_back(std::move(sec));
     prev = nv;
   }

@@ -63,10 +63,22 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
 // whole triangle where its three vertices share one; a corner outside that chart takes the
 // wedge the code predicts (an earlier neighbour's across an edge), or else that of the input
 // corner of the same vertex that lies most nearly in the same direction.
+// Normals packets (format 2.12, kFlagNormalParts), for a packet bound: with normals at the
+// finest level (kFlagNormalsLast) and a budget, when the finest level's packet (finest_bytes of
+// counts, connectivity and geometry, and its attribute section) would exceed the budget, its
+// section codes the normals as a preview and the normals come in parts of consecutive vertices
+// after it, each section within the budget (range coded; with bytes, their byte forms too).
+struct NormalParts {
+  size_t budget = 0, finest_bytes = 0;  // in: 0 = no parts
+  std::vector<std::vector<uint8_t>> sections, bytes;  // out: empty = none
+  std::vector<uint32_t> counts;  // out: the vertices of each part
+  size_t whole = 0;  // out: the finest level's section without parts, when it had them
+};
 std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
                                                         int predictor = -1,
                                                         std::vector<std::vector<uint8_t>>* bytes = nullptr,
                                                         const WedgeSource* ws = nullptr,
-                                                        uint32_t* max_predictor = nullptr);
+                                                        uint32_t* max_predictor = nullptr,
+                                                        NormalParts* parts = nullptr);
 
 }  // namespace strata

@@ -1008,8 +1008,8 @@ struct PacketSize {
   size_t bytes;
   bool splittable;
   size_t level;  // its level (the layering packet: the level before it)
-  // What no cut makes smaller fills it: 1 the finest level's attribute section, which holds
-  // every vertex's normal; 2 with seams, a level's attribute section (every corner's wedge).
+  // What no cut makes smaller fills it: 2 with seams, a level's attribute section (every
+  // corner's wedge); else 0.
   uint8_t attr_fill;
 };
 }  // namespace
@@ -1399,6 +1399,8 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
   // profile, from the byte forms (attr_b: the attribute sections').
   uint32_t attr_max_predictor = 0;  // the largest attribute predictor the sections use (step 7b)
   std::vector<std::pair<uint8_t, size_t>> packet_sizes;  // the last assembly's packets: type, payload bytes
+  NormalParts nparts;  // with a packet bound: the finest level's normals packets (2.12), if any
+  size_t znormals = 0;  // their zstd frames' bytes
   auto assemble = [&](const std::vector<std::vector<uint8_t>>* attr, bool z,
                       const std::vector<std::vector<uint8_t>>* attr_b) {
     std::vector<std::vector<uint8_t>> pk;  // every packet after the header, in order
@@ -1481,6 +1483,13 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
         types.push_back(kPacketLevel);
         flags.push_back(0);
       }
+      znormals = 0;
+      if (attr)
+        for (const std::vector<uint8_t>& b : nparts.bytes) {
+          pk.push_back(Z(b)), types.push_back(kPacketNormals), flags.push_back(0);
+          unpacked = std::max(unpacked, b.size());
+          znormals += pk.back().size();
+        }
     } else {
     std::vector<uint8_t> g0 = b0.geom;
     if (attr) {
@@ -1510,6 +1519,9 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       types.push_back(kPacketLevel);
       flags.push_back(0);
     }
+    if (attr)
+      for (const std::vector<uint8_t>& sec : nparts.sections)
+        pk.push_back(sec), types.push_back(kPacketNormals), flags.push_back(0);
     }
     h = Header{};
     h.version_major = kVersionMajor;
@@ -1568,6 +1580,11 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       h.layering_packets = (uint32_t)ctr.layering_parts.size();
       h.version_minor = 11;
     }
+    if (attr && !nparts.sections.empty()) {  // header bit 20: the finest level's normals packets
+      h.flags |= kFlagNormalParts;
+      h.normal_packets = (uint32_t)nparts.sections.size();
+      h.version_minor = 12;
+    }
     if (h.level_count > kMaxLevels + 1)
       throw EncodeError((level_budget ? "--max-packet-bytes " + std::to_string(opt.max_packet_bytes) + ": " : std::string()) +
                         "the stream would have " + std::to_string(h.level_count) + " levels, more than the format's " +
@@ -1605,7 +1622,8 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       pos += packet_header_write(types[i], flags[i], pk[i].data(), (uint32_t)pk[i].size(), &o[pos]);
       if (!pk[i].empty()) std::memcpy(&o[pos], pk[i].data(), pk[i].size());
       pos += pk[i].size();
-      if (types[i] != kPacketBaseConnectivity && types[i] != kPacketLayering) st.levels[lv++].bytes = pos;
+      if (types[i] == kPacketNormals) st.levels.back().bytes = pos;  // (the finest level ends with them)
+      else if (types[i] != kPacketBaseConnectivity && types[i] != kPacketLayering) st.levels[lv++].bytes = pos;
     }
     if (pos != o.size()) throw EncodeError("internal error: the stream size");
     framing_bytes = h.header_bytes + packet_headers + count_bytes;
@@ -1648,8 +1666,11 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       for (uint32_t d = 0; d < V; ++d)
         for (int k = 0; k < 3; ++k) wsrc.q[3 * (size_t)d + k] = qf[3 * (size_t)dec_to_fine[d] + k];
     }
+    // With a packet bound, the finest level's normals may come in normals packets (2.12).
+    nparts.budget = level_budget && st.levels.size() > 1 ? level_budget : 0;
+    nparts.finest_bytes = st.levels.back().connectivity_bytes + st.levels.back().geometry_bytes;
     attr_sections = code_attribute_levels(out, in_order, opt.attribute_predictor, zstd ? &attr_bytes : nullptr,
-                                          attrs.wedges() ? &wsrc : nullptr, &attr_max_predictor);
+                                          attrs.wedges() ? &wsrc : nullptr, &attr_max_predictor, &nparts);
     const std::vector<std::vector<uint8_t>>& sections = attr_sections;
     out = assemble(&sections, false, nullptr);
     st.attribute_flags = attrs.flags;
@@ -1659,6 +1680,12 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       // Level 0's part also holds the descriptor (as strata_level_info reports it).
       st.levels[i].attribute_bytes = sections[i].size() + (i == 0 ? attrs.descriptor.size() : 0);
       st.attribute_bytes += sections[i].size();
+    }
+    // The normals packets count as the finest level's attributes (as strata_level_info does).
+    st.normal_packets = nparts.sections.size();
+    for (const auto& sec : nparts.sections) {
+      st.levels.back().attribute_bytes += sec.size();
+      st.attribute_bytes += sec.size();
     }
     attrs.val = std::move(in_order.val);
     attrs.xoff = std::move(in_order.xoff);
@@ -1676,7 +1703,8 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       if (attrs.present()) st.levels[i].attribute_bytes = zsizes[i][2] + (i == 0 ? attrs.descriptor.size() : 0);
     }
     if (attrs.present()) {
-      st.attribute_bytes = attrs.descriptor.size();
+      st.levels.back().attribute_bytes += znormals;
+      st.attribute_bytes = attrs.descriptor.size() + znormals;
       for (const auto& z : zsizes) st.attribute_bytes += z[2];
     }
   }
@@ -1823,11 +1851,14 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
   }
   if (packets) {
     // A level packet can be cut smaller when it holds more than one record and its attribute
-    // section is not what fills it: with normals at the finest level (format 2.3) the finest
-    // level's holds every vertex's normal, and with seams every level's holds the wedge of
-    // each of its corners; no cut makes those smaller.
+    // section is not what fills it: with seams every level's holds the wedge of each of its
+    // corners, and no cut makes that smaller. (With normals at the finest level, the finest
+    // level's normals go into normals packets, 2.12, when its packet is over the budget.)
     packets->clear();
-    size_t li = 0, lp = 0;  // the level of the last level packet, the next layering part
+    size_t li = 0, lp = 0, np = 0;  // the level of the last level packet, the next layering part, normals packet
+    size_t finest_parts = 0;  // the finest level's normals packets, in its attribute_bytes
+    for (size_t i = 0; i < nparts.sections.size(); ++i) finest_parts += zstd ? 0 : nparts.sections[i].size();
+    if (zstd) finest_parts = znormals;
     for (const auto& ps : packet_sizes) {
       if (ps.first == kPacketLayering) {
         // A part of more than one contour rank can be cut, and so can the whole packet (its
@@ -1839,14 +1870,16 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
         ++lp;
         continue;
       }
+      if (ps.first == kPacketNormals) {  // a run of more than one vertex can be cut
+        packets->push_back({ps.first, ps.second, nparts.counts[np++] > 1, li, 0});
+        continue;
+      }
       const bool level_packet = ps.first == kPacketLevel || ps.first == kPacketContraction;
       if (level_packet) ++li;
       const LevelStats& ls = st.levels[std::min(li, st.levels.size() - 1)];
-      const bool fills = level_packet && ls.attribute_bytes + kMaxLevelPrefixBytes >= opt.max_packet_bytes;
-      const uint8_t attr_fill = !fills                                   ? 0
-                                : (st.attribute_flags & kFlagWedges)     ? 2
-                                : (st.attribute_flags & kFlagNormalsLast) && li + 1 == st.levels.size() ? 1
-                                                                         : 0;
+      const size_t own = ls.attribute_bytes - (li + 1 == st.levels.size() ? finest_parts : 0);
+      const bool fills = level_packet && own + kMaxLevelPrefixBytes >= opt.max_packet_bytes;
+      const uint8_t attr_fill = fills && (st.attribute_flags & kFlagWedges) ? 2 : 0;
       packets->push_back({ps.first, ps.second, level_packet && ls.records > 1 && !attr_fill, li, attr_fill});
     }
   }
@@ -1878,7 +1911,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
     std::vector<PacketSize> packets;
     std::vector<uint8_t> out = encode_pass(mesh, o, (size_t)budget, &st, &packets);
     size_t worst = 0, worst_level = 0;
-    bool worst_layering = false;
+    uint8_t worst_type = 0;
     for (const PacketSize& p : packets) {
       if (p.bytes <= N) continue;
       if (!p.splittable) {
@@ -1888,23 +1921,23 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
                                                              : nullptr;
         throw EncodeError(
             std::string("--max-packet-bytes ") + std::to_string(N) + ": " +
-            (what ? std::string(what) : "level " + std::to_string(p.level) + "'s packet") + " takes " +
+            (what ? std::string(what)
+             : p.type == kPacketNormals ? std::string("a normals packet of one vertex")
+                                        : "level " + std::to_string(p.level) + "'s packet") +
+            " takes " +
             std::to_string(p.bytes) + " bytes and cannot be split" +
             (p.type == kPacketLayering ? std::string(" (the contours of the topology-preserving base: a lower "
                                                      "--layering-stop, or a larger bound)")
              : what && !opt.progressive ? std::string(" (a single-rate stream is one level)")
              : what && opt.preserve_topology ? std::string(" (the coarsest level the layering reaches)")
              : what ? std::string(" (the base mesh: a smaller --base-triangles, or a larger bound)")
-             : p.attr_fill == 1
-                 ? std::string(" (its attribute section alone fills it: with normals at the finest level, the finest "
-                               "level's holds every vertex's normal; --coarse-normals coded spreads them over the "
-                               "levels)")
+             : p.type == kPacketNormals ? std::string()
              : p.attr_fill == 2
                  ? std::string(" (its attribute section alone fills it: with attribute seams, every level codes the "
                                "wedge of each of its corners)")
                  : std::string(" (a level of one record)")));
       }
-      if (p.bytes > worst) worst = p.bytes, worst_level = p.level, worst_layering = p.type == kPacketLayering;
+      if (p.bytes > worst) worst = p.bytes, worst_level = p.level, worst_type = p.type;
     }
     if (worst == 0) {
       if (opt.verify && !o.verify) {  // the trial passes skipped it: the same pass, verified
@@ -1916,7 +1949,9 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
       return out;
     }
     last_worst = worst;
-    last_what = worst_layering ? "a layering part" : "level " + std::to_string(worst_level) + "'s packet";
+    last_what = worst_type == kPacketLayering  ? std::string("a layering part")
+                : worst_type == kPacketNormals ? std::string("a normals packet")
+                                               : "level " + std::to_string(worst_level) + "'s packet";
     seams = (st.attribute_flags & kFlagWedges) != 0;
     passes = pass;
     budget *= 0.97 * (double)N / (double)worst;

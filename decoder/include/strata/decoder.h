@@ -239,7 +239,9 @@ typedef struct strata_level_info {
   uint64_t end_offset;                    /* stream bytes needed to reach this level */
   uint32_t connectivity_bytes;            /* this level's own connectivity section */
   uint32_t geometry_bytes;                /* this level's own geometry section */
-  uint32_t attribute_bytes;               /* this level's attribute section (base: with the descriptor) */
+  uint32_t attribute_bytes;               /* this level's attribute section (base: with the descriptor;
+                                           * with STRATA_FLAG_NORMAL_PARTS the finest level's with
+                                           * the payloads of the normals packets in data) */
   uint32_t kind;                          /* STRATA_LEVEL_BASE, _REFINE or _CONTRACTION */
   uint32_t changes_topology;              /* 1: this level's topology differs from the level before */
 } strata_level_info;

@@ -200,6 +200,7 @@ struct EncodeStats {
   size_t contraction_star_records = 0;       // of those, the ones over an open fan or several parts (2.9)
   size_t contraction_geometry_bytes = 0;
   size_t layering_bytes = 0;                 // the layering packet of a contracted stream
+  size_t normal_packets = 0;  // --max-packet-bytes: the finest level's normals packets (2.12; 0: none)
   size_t preserving_base_vertices = 0, preserving_base_triangles = 0;  // coarsest topology-preserving level
   size_t rejected_decimations = 0;           // candidates the checks refused
   std::vector<LevelStats> levels;            // in stream order, level 0 = the base mesh
