@@ -247,10 +247,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::memcpy(cut.p, data, size - 1);
     const Level part = decode_level((const uint8_t*)cut.p, size - 1, ws.p, ws_size, STRATA_ALL_LEVELS, true);
     if (part.status == STRATA_OK) {
-      FUZZ_CHECK(part.res.level + 1 < h.level_count && part.res.bytes_used <= size - 1);
+      // (With normals packets, header bit 20, the finest level comes before its last one.)
+      const bool finest = part.res.level + 1 == h.level_count;
+      FUZZ_CHECK((!finest || (h.flags & STRATA_FLAG_NORMAL_PARTS)) && part.res.bytes_used <= size - 1);
       check_mesh(h, part.pos.data(), part.idx.data(), (uint32_t)(part.pos.size() / 3), (uint32_t)(part.idx.size() / 3));
       const Level ref = decode_level(data, size, ws.p, ws_size, part.res.level, false);
-      FUZZ_CHECK(ref.status == STRATA_OK && ref.res.level == part.res.level && ref.res.bytes_used == part.res.bytes_used);
+      FUZZ_CHECK(ref.status == STRATA_OK && ref.res.level == part.res.level &&
+                 (finest ? ref.res.bytes_used > part.res.bytes_used : ref.res.bytes_used == part.res.bytes_used));
       FUZZ_CHECK(ref.pos == part.pos && ref.idx == part.idx);
     } else {
       FUZZ_CHECK(strata_is_error(part.status));

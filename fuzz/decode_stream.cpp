@@ -177,7 +177,9 @@ Run stream(strata_decoder* dec, const strata_header& h, const uint8_t* data, siz
       FUZZ_CHECK(last_level == STRATA_ALL_LEVELS || (p.level != STRATA_ALL_LEVELS && p.level >= last_level));
       if (st == STRATA_LEVEL_READY) {
         FUZZ_CHECK(p.level != STRATA_ALL_LEVELS && p.level < h.level_count);
-        FUZZ_CHECK(p.level == (last_level == STRATA_ALL_LEVELS ? 0 : last_level + 1));  // no level skipped
+        // No level skipped; the finest one again after each normals packet (header bit 20).
+        const bool again = (h.flags & STRATA_FLAG_NORMAL_PARTS) && last_level + 1 == h.level_count && p.level == last_level;
+        FUZZ_CHECK(again || p.level == (last_level == STRATA_ALL_LEVELS ? 0 : last_level + 1));
         last_level = p.level;
         Mesh m = do_export(dec, h);
         FUZZ_CHECK(m.status == STRATA_OK);
