@@ -2,10 +2,12 @@
 """What a packet bound (`strata encode --max-packet-bytes N`) costs and gives, per corpus mesh.
 
     python3 tests/bench/packets.py STRATA CORPUS_DIR [--md OUT.md] [--bounds 16384,8192,4096,2048]
-                                   [--rounds R]
+                                   [--rounds R] [--no-normals]
 
-STRATA: the `strata` tool of a Release build. Per mesh (default options otherwise, 12 bits), the
-unbounded progressive stream and one stream per bound N:
+STRATA: the `strata` tool of a Release build. Per mesh (default options otherwise, 12 bits), and
+again with per-vertex normals (the area-weighted normals of its own triangles, in a PLY; coded
+at the finest level, the default, so a bound puts them into normals packets, format 2.12) unless
+--no-normals, the unbounded progressive stream and one stream per bound N:
   * its bytes against the unbounded stream's, its levels, its largest packet (the header's
     max_packet_bytes) and the streaming decoder's workspace (`strata info --json`);
   * `strata bench`'s full-decode time and its longest strata_decoder_step call (one packet per
@@ -35,75 +37,72 @@ def bench(strata, path):
     return json.loads(run([strata, "bench", path, "--json", "--repeat", "9"]))
 
 
-def main():
-    args = sys.argv[1:]
-    if len(args) < 2:
-        print(__doc__, file=sys.stderr)
-        return 2
+def read_off(path):
+    """Vertices and triangles of an OFF file (faces of more than three vertices as fans)."""
+    with open(path) as f:
+        words = []
+        for line in f:
+            line = line.split("#", 1)[0]
+            words += line.split()
+    if words[0].upper().endswith("OFF"):
+        words = words[1:]
+    nv, nf = int(words[0]), int(words[1])
+    at = 3
+    verts = [tuple(float(x) for x in words[at + 3 * i:at + 3 * i + 3]) for i in range(nv)]
+    at += 3 * nv
+    tris = []
+    for _ in range(nf):
+        k = int(words[at])
+        f = [int(x) for x in words[at + 1:at + 1 + k]]
+        at += 1 + k
+        for j in range(1, k - 1):
+            tris.append((f[0], f[j], f[j + 1]))
+    return verts, tris
 
-    def opt(name, default=None):
-        return args[args.index(name) + 1] if name in args else default
 
-    strata, corpus = args[0], args[1]
-    md = opt("--md")
-    bounds = [int(x) for x in opt("--bounds", "16384,8192,4096,2048").split(",")]
-    rounds = int(opt("--rounds", "3"))
-    meshes = sorted(f for f in os.listdir(corpus) if f.endswith((".off", ".ply", ".obj")))
-    rows = []
-    with tempfile.TemporaryDirectory() as tmp:
-        for name in meshes:
-            src = os.path.join(corpus, name)
-            stem = os.path.splitext(name)[0]
-            base = os.path.join(tmp, stem + ".strata")
-            run([strata, "encode", src, "-o", base, "--no-verify"])
-            u = info(strata, base)
-            row = {"mesh": stem, "triangles": u["triangles"], "bytes": u["bytes"], "levels": len(u["levels"]),
-                   "max_packet": u["max_packet_bytes"], "bounds": {}}
-            for n in bounds:
-                dst = os.path.join(tmp, "%s.%d.strata" % (stem, n))
-                p = subprocess.run([strata, "encode", src, "-o", dst, "--no-verify", "--max-packet-bytes", str(n)],
-                                   capture_output=True, text=True)
-                if p.returncode != 0:
-                    msg = p.stderr.strip().splitlines()[-1]
-                    tag = "--max-packet-bytes %d: " % n
-                    what = (msg.split(tag, 1)[1] if tag in msg else msg).split(" (")[0]
-                    row["bounds"][n] = {"refused": what}
-                    continue
-                b = info(strata, dst)
-                dec, step = [], []
-                for _ in range(rounds):  # alternating, so that the machine's noise falls on both alike
-                    x, y = bench(strata, base), bench(strata, dst)
-                    dec.append(y["decode_ms"] / x["decode_ms"])
-                    step.append(y["step_max_call_ms"] / x["step_max_call_ms"])
-                row["bounds"][n] = {
-                    "bytes": b["bytes"], "levels": len(b["levels"]), "max_packet": b["max_packet_bytes"],
-                    "ratio": b["bytes"] / u["bytes"], "workspace": b["streaming_workspace_bytes"],
-                    "workspace_ratio": b["streaming_workspace_bytes"] / u["streaming_workspace_bytes"],
-                    "decode_ratio": statistics.median(dec), "step_ratio": statistics.median(step)}
-            rows.append(row)
-            print(stem, json.dumps(row["bounds"]), file=sys.stderr)
+def write_ply_with_normals(verts, tris, path):
+    """An ASCII PLY with the area-weighted normal of each vertex's triangles ((0, 0, 1) where they
+    sum to zero)."""
+    n = [[0.0, 0.0, 0.0] for _ in verts]
+    for a, b, c in tris:
+        pa, pb, pc = verts[a], verts[b], verts[c]
+        u = [pb[k] - pa[k] for k in range(3)]
+        v = [pc[k] - pa[k] for k in range(3)]
+        x = (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
+        for i in (a, b, c):
+            for k in range(3):
+                n[i][k] += x[k]
+    with open(path, "w") as f:
+        f.write("ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+                "property float nx\nproperty float ny\nproperty float nz\nelement face %d\n"
+                "property list uchar int vertex_indices\nend_header\n" % (len(verts), len(tris)))
+        for p, m in zip(verts, n):
+            l = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]) ** 0.5
+            m = (m[0] / l, m[1] / l, m[2] / l) if l > 0 else (0.0, 0.0, 1.0)
+            f.write("%.9g %.9g %.9g %.7f %.7f %.7f\n" % (p + m))
+        for t in tris:
+            f.write("3 %d %d %d\n" % t)
 
-    out = ["# Packet bounds (`strata encode --max-packet-bytes N`)", "",
-           "Generated by `tests/bench/packets.py` (`BENCH=packets tests/bench/run.sh`): the corpus with the",
-           "default options, each mesh unbounded and with each bound. Bytes, levels and the largest packet",
-           "are the streams'; the decode and step ratios are `strata bench`'s full-decode time and its",
-           "longest `strata_decoder_step` call (one packet per call), bounded over unbounded, the median of",
-           "%d alternating rounds. A bound the encoder refuses names the packet that cannot be cut." % rounds, ""]
+
+def table(rows, bounds, normals):
+    """The per-mesh table and the per-bound summary lines."""
+    out = []
     head = "| mesh | triangles | bytes | levels | largest packet |"
     sep = "|---|--:|--:|--:|--:|"
     for n in bounds:
-        head += " %d: bytes ratio | levels | largest | decode | longest step |" % n
-        sep += "--:|--:|--:|--:|--:|"
+        head += " %d: bytes ratio | levels |%s largest | decode | longest step |" % (n, " normals packets |" if normals else "")
+        sep += "--:|--:|--:|--:|--:|" + ("--:|" if normals else "")
     out += [head, sep]
     for r in rows:
         line = "| %s | %d | %d | %d | %d |" % (r["mesh"], r["triangles"], r["bytes"], r["levels"], r["max_packet"])
         for n in bounds:
             b = r["bounds"][n]
             if "refused" in b:
-                line += " refused: %s | | | | |" % b["refused"]
+                line += " refused: %s | | | | |%s" % (b["refused"], " |" if normals else "")
             else:
-                line += " %.4f | %d | %d | %.2f | %.2f |" % (b["ratio"], b["levels"], b["max_packet"], b["decode_ratio"],
-                                                            b["step_ratio"])
+                line += " %.4f | %d |%s %d | %.2f | %.2f |" % (b["ratio"], b["levels"],
+                                                              (" %d |" % b["normal_packets"]) if normals else "",
+                                                              b["max_packet"], b["decode_ratio"], b["step_ratio"])
         out.append(line)
     out.append("")
     for n in bounds:
@@ -123,6 +122,82 @@ def main():
         if refused:
             line += "; refused on " + ", ".join("%s (%s)" % x for x in refused)
         out.append(line + ".")
+    out.append("")
+    return out
+
+
+def main():
+    args = sys.argv[1:]
+    if len(args) < 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+
+    def opt(name, default=None):
+        return args[args.index(name) + 1] if name in args else default
+
+    strata, corpus = args[0], args[1]
+    md = opt("--md")
+    bounds = [int(x) for x in opt("--bounds", "16384,8192,4096,2048").split(",")]
+    rounds = int(opt("--rounds", "3"))
+    meshes = sorted(f for f in os.listdir(corpus) if f.endswith((".off", ".ply", ".obj")))
+    with_normals = "--no-normals" not in args
+
+    def sweep(src, stem, tmp):
+        base = os.path.join(tmp, stem + ".strata")
+        run([strata, "encode", src, "-o", base, "--no-verify"])
+        u = info(strata, base)
+        row = {"mesh": stem, "triangles": u["triangles"], "bytes": u["bytes"], "levels": len(u["levels"]),
+               "max_packet": u["max_packet_bytes"], "bounds": {}}
+        for n in bounds:
+            dst = os.path.join(tmp, "%s.%d.strata" % (stem, n))
+            p = subprocess.run([strata, "encode", src, "-o", dst, "--no-verify", "--max-packet-bytes", str(n)],
+                               capture_output=True, text=True)
+            if p.returncode != 0:
+                msg = p.stderr.strip().splitlines()[-1]
+                tag = "--max-packet-bytes %d: " % n
+                what = (msg.split(tag, 1)[1] if tag in msg else msg).split(" (")[0]
+                row["bounds"][n] = {"refused": what}
+                continue
+            b = info(strata, dst)
+            dec, step = [], []
+            for _ in range(rounds):  # alternating, so that the machine's noise falls on both alike
+                x, y = bench(strata, base), bench(strata, dst)
+                dec.append(y["decode_ms"] / x["decode_ms"])
+                step.append(y["step_max_call_ms"] / x["step_max_call_ms"])
+            row["bounds"][n] = {
+                "bytes": b["bytes"], "levels": len(b["levels"]), "max_packet": b["max_packet_bytes"],
+                "normal_packets": b.get("normal_packets", 0),
+                "ratio": b["bytes"] / u["bytes"], "workspace": b["streaming_workspace_bytes"],
+                "workspace_ratio": b["streaming_workspace_bytes"] / u["streaming_workspace_bytes"],
+                "decode_ratio": statistics.median(dec), "step_ratio": statistics.median(step)}
+        print(stem, json.dumps(row["bounds"]), file=sys.stderr)
+        return row
+
+    rows, nrows = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in meshes:
+            src = os.path.join(corpus, name)
+            stem = os.path.splitext(name)[0]
+            rows.append(sweep(src, stem, tmp))
+            if with_normals and name.endswith(".off"):
+                ply = os.path.join(tmp, stem + "_normals.ply")
+                write_ply_with_normals(*read_off(src), ply)
+                nrows.append(sweep(ply, stem, tmp))
+
+    out = ["# Packet bounds (`strata encode --max-packet-bytes N`)", "",
+           "Generated by `tests/bench/packets.py` (`BENCH=packets tests/bench/run.sh`): the corpus with the",
+           "default options, each mesh unbounded and with each bound. Bytes, levels and the largest packet",
+           "are the streams'; the decode and step ratios are `strata bench`'s full-decode time and its",
+           "longest `strata_decoder_step` call (one packet per call), bounded over unbounded, the median of",
+           "%d alternating rounds. A bound the encoder refuses names the packet that cannot be cut." % rounds, ""]
+    out += table(rows, bounds, False)
+    if nrows:
+        out += ["## With normals", "",
+                "The same meshes with per-vertex normals (the area-weighted normals of their own triangles),",
+                "coded at the finest level (the default): its packet holds every vertex's normal, so a bound",
+                "below it puts the normals into normals packets after it (format 2.12); the column after the",
+                "levels counts them.", ""]
+        out += table(nrows, bounds, True)
     text = "\n".join(out) + "\n"
     if md:
         with open(md, "w") as f:

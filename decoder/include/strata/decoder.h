@@ -294,7 +294,8 @@ strata_status strata_decoder_init(void* workspace, size_t workspace_size, const 
 strata_status strata_decoder_feed(strata_decoder* d, const void* data, size_t size, size_t* consumed);
 
 /* Decodes the staged packet if it is complete. Returns STRATA_LEVEL_READY when a level is
- * reached (export it, then call step again), STRATA_NEED_INPUT, STRATA_END once the finest
+ * reached (export it, then call step again; with STRATA_FLAG_NORMAL_PARTS the finest level
+ * again after each of its normals packets), STRATA_NEED_INPUT, STRATA_END once the finest
  * level is decoded, or an error (sticky until strata_decoder_reset). */
 strata_status strata_decoder_step(strata_decoder* d);
 
@@ -303,8 +304,9 @@ strata_status strata_decoder_step(strata_decoder* d);
  * to go on (the stream's bytes and the results do not depend on the budgets). A unit is one
  * vertex visited along a contour, added by an inter-layer record, given its attributes or its
  * computed normal, or half a triangle expansion: about 0.1 to 0.6 microseconds on a desktop
- * core. The level packets pause between any two of those; the base packets and the layering
- * packet, and the attribute section of a stream with seams, are decoded in one call each.
+ * core. The level packets pause between any two of those; the base packets, the layering
+ * packet and a normals packet, and the attribute section of a stream with seams, are decoded
+ * in one call each.
  * While a packet is in progress there is no level to export (STRATA_E_STATE). */
 strata_status strata_decoder_step_budget(strata_decoder* d, uint32_t max_ops);
 

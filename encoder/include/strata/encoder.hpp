@@ -112,9 +112,10 @@ struct EncodeOptions {
   // kilobytes. The encoder cuts levels that would exceed it into more levels (fewer rounds,
   // records or contractions in each, as level_growth does): about 20 bytes of framing per
   // extra level. A contracted stream's layering packet over the bound comes in parts (format
-  // 2.11, STRATA_FLAG_LAYERING_PARTS). A packet it cannot cut over the bound is an error: the
-  // base, a level of one record or a layering part of one contour, the finest level's
-  // attribute section with normals at the finest level, a seamed level's attribute section
+  // 2.11, STRATA_FLAG_LAYERING_PARTS), and with normals at the finest level, normals that would
+  // take the finest level's packet over it come in normals packets after it (format 2.12,
+  // STRATA_FLAG_NORMAL_PARTS). A packet it cannot cut over the bound is an error: the base, a
+  // level of one record or a layering part of one contour, a seamed level's attribute section
   // (every corner's wedge). Attribute sections and zstd frames are sized after the levels, so
   // the encoder may take a few passes (EncodeStats::encode_passes). `strata encode
   // --max-packet-bytes N`.
