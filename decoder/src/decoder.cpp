@@ -498,8 +498,9 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     if (s == STRATA_OK && done != (S.packets_done + 1 == layering_packet + layering_packets(h))) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
   } else if (S.packets_done >= h.packet_count - normal_packets(h)) {
-    // Header bit 20: a run of the finest level's normals. The finest level again.
-    if (pk.type != kPacketNormals) return STRATA_E_CORRUPT;
+    // Header bit 20: a run of the finest level's normals. The finest level again (which the
+    // levels must have reached).
+    if (pk.type != kPacketNormals || S.m.vcount != V || S.m.tcount != T) return STRATA_E_CORRUPT;
     if (S.packets_done == h.packet_count - normal_packets(h)) S.ac.init();
     const uint32_t from = S.ac.v;
     Dec ad;

@@ -38,23 +38,26 @@ def bench(strata, path):
 
 
 def read_off(path):
-    """Vertices and triangles of an OFF file (faces of more than three vertices as fans)."""
+    """Vertices and triangles of an OFF file (COFF and the like: what follows a vertex's three
+    coordinates, or a face's indices, is dropped; faces of more than three vertices as fans)."""
     with open(path) as f:
-        words = []
-        for line in f:
-            line = line.split("#", 1)[0]
-            words += line.split()
-    if words[0].upper().endswith("OFF"):
-        words = words[1:]
-    nv, nf = int(words[0]), int(words[1])
-    at = 3
-    verts = [tuple(float(x) for x in words[at + 3 * i:at + 3 * i + 3]) for i in range(nv)]
-    at += 3 * nv
+        lines = [l.split("#", 1)[0].split() for l in f]
+    lines = [l for l in lines if l]
+    at = 0
+    if lines[0][0].upper().endswith("OFF"):
+        if len(lines[0]) > 1:
+            lines[0] = lines[0][1:]
+        else:
+            at = 1
+    nv, nf = int(lines[at][0]), int(lines[at][1])
+    at += 1
+    verts = [tuple(float(x) for x in lines[at + i][:3]) for i in range(nv)]
+    at += nv
     tris = []
-    for _ in range(nf):
-        k = int(words[at])
-        f = [int(x) for x in words[at + 1:at + 1 + k]]
-        at += 1 + k
+    for i in range(nf):
+        w = lines[at + i]
+        k = int(w[0])
+        f = [int(x) for x in w[1:1 + k]]
         for j in range(1, k - 1):
             tris.append((f[0], f[j], f[j + 1]))
     return verts, tris
