@@ -24,6 +24,8 @@ import subprocess
 import sys
 import tempfile
 
+from predictors import read_off, write_ply_with_attributes
+
 
 def run(cmd):
     return subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
@@ -35,56 +37,6 @@ def info(strata, path):
 
 def bench(strata, path):
     return json.loads(run([strata, "bench", path, "--json", "--repeat", "9"]))
-
-
-def read_off(path):
-    """Vertices and triangles of an OFF file (COFF and the like: what follows a vertex's three
-    coordinates, or a face's indices, is dropped; faces of more than three vertices as fans)."""
-    with open(path) as f:
-        lines = [l.split("#", 1)[0].split() for l in f]
-    lines = [l for l in lines if l]
-    at = 0
-    if lines[0][0].upper().endswith("OFF"):
-        if len(lines[0]) > 1:
-            lines[0] = lines[0][1:]
-        else:
-            at = 1
-    nv, nf = int(lines[at][0]), int(lines[at][1])
-    at += 1
-    verts = [tuple(float(x) for x in lines[at + i][:3]) for i in range(nv)]
-    at += nv
-    tris = []
-    for i in range(nf):
-        w = lines[at + i]
-        k = int(w[0])
-        f = [int(x) for x in w[1:1 + k]]
-        for j in range(1, k - 1):
-            tris.append((f[0], f[j], f[j + 1]))
-    return verts, tris
-
-
-def write_ply_with_normals(verts, tris, path):
-    """An ASCII PLY with the area-weighted normal of each vertex's triangles ((0, 0, 1) where they
-    sum to zero)."""
-    n = [[0.0, 0.0, 0.0] for _ in verts]
-    for a, b, c in tris:
-        pa, pb, pc = verts[a], verts[b], verts[c]
-        u = [pb[k] - pa[k] for k in range(3)]
-        v = [pc[k] - pa[k] for k in range(3)]
-        x = (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
-        for i in (a, b, c):
-            for k in range(3):
-                n[i][k] += x[k]
-    with open(path, "w") as f:
-        f.write("ply\nformat ascii 1.0\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
-                "property float nx\nproperty float ny\nproperty float nz\nelement face %d\n"
-                "property list uchar int vertex_indices\nend_header\n" % (len(verts), len(tris)))
-        for p, m in zip(verts, n):
-            l = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]) ** 0.5
-            m = (m[0] / l, m[1] / l, m[2] / l) if l > 0 else (0.0, 0.0, 1.0)
-            f.write("%.9g %.9g %.9g %.7f %.7f %.7f\n" % (p + m))
-        for t in tris:
-            f.write("3 %d %d %d\n" % t)
 
 
 def table(rows, bounds, normals):
@@ -184,7 +136,7 @@ def main():
             rows.append(sweep(src, stem, tmp))
             if with_normals and name.endswith(".off"):
                 ply = os.path.join(tmp, stem + "_normals.ply")
-                write_ply_with_normals(*read_off(src), ply)
+                write_ply_with_attributes(*read_off(src), ply, colors=False)
                 nrows.append(sweep(ply, stem, tmp))
 
     out = ["# Packet bounds (`strata encode --max-packet-bytes N`)", "",

@@ -54,7 +54,9 @@ def read_off(path):
     return pos, faces
 
 
-def write_ply_with_attributes(pos, faces, path):
+def write_ply_with_attributes(pos, faces, path, colors=True):
+    """An ASCII PLY with each vertex's area-weighted normal, normalized, and, with colors, the
+    color n * 0.5 + 0.5."""
     acc = [[0.0, 0.0, 0.0] for _ in pos]
     for a, b, c in faces:
         pa, pb, pc = pos[a], pos[b], pos[c]
@@ -68,13 +70,14 @@ def write_ply_with_attributes(pos, faces, path):
         o.write("ply\nformat ascii 1.0\nelement vertex %d\n" % len(pos))
         o.write("property float x\nproperty float y\nproperty float z\n")
         o.write("property float nx\nproperty float ny\nproperty float nz\n")
-        o.write("property uchar red\nproperty uchar green\nproperty uchar blue\n")
+        if colors:
+            o.write("property uchar red\nproperty uchar green\nproperty uchar blue\n")
         o.write("element face %d\nproperty list uchar int vertex_indices\nend_header\n" % len(faces))
         for p, n in zip(pos, acc):
             l = math.sqrt(sum(x * x for x in n)) or 1.0
             n = [x / l for x in n] if l else [0.0, 0.0, 1.0]
-            col = [int(round((x * 0.5 + 0.5) * 255)) for x in n]
-            o.write("%r %r %r %.7f %.7f %.7f %d %d %d\n" % (p[0], p[1], p[2], n[0], n[1], n[2], *col))
+            o.write("%r %r %r %.7f %.7f %.7f" % (p[0], p[1], p[2], n[0], n[1], n[2]))
+            o.write(" %d %d %d\n" % tuple(int(round((x * 0.5 + 0.5) * 255)) for x in n) if colors else "\n")
         for a, b, c in faces:
             o.write("3 %d %d %d\n" % (a, b, c))
 
