@@ -636,3 +636,31 @@ TEST_CASE("a packet bound puts the finest level's normals into normals packets",
   fewer.insert(fewer.end(), dropped.begin() + b.h.header_bytes, dropped.end());
   CHECK(testutil::decode(fewer, fewer.size()).status == STRATA_E_CORRUPT);
 }
+
+TEST_CASE("a strict decode of any level equals the decode that computes every level's normals", "[streaming][normals]") {
+  // With normals at the finest level a strict one-shot decode computes the computed normals of
+  // the level it exports and of the one before it only (no section reads them); a partial
+  // decode, like the streaming decoder, computes every level's. The outputs must not differ.
+  strata::Mesh m = meshgen::sphere(24, 32);
+  meshgen::with_attributes(m);
+  strata::Mesh s = meshgen::sphere(12, 16);
+  meshgen::with_seams(s);
+  strata::EncodeOptions bound;
+  bound.max_packet_bytes = 400;
+  const std::vector<std::pair<std::string, std::vector<uint8_t>>> streams = {
+      {"attributes", strata::encode(m, strata::EncodeOptions{})},
+      {"normals packets", strata::encode(m, bound)},
+      {"seams", strata::encode(s, strata::EncodeOptions{})}};
+  for (const auto& st : streams) {
+    INFO(st.first);
+    const Stream b = stream_of(st.second);
+    REQUIRE((b.h.flags & STRATA_FLAG_NORMALS_LAST) != 0);
+    for (uint32_t k = 0; k < b.h.level_count; ++k) {
+      INFO("level " << k);
+      const uint32_t fill = 0xA5A5A5A5u;
+      const testutil::Decoded strict = testutil::decode(b.bytes, b.bytes.size(), k, false, &fill);
+      const testutil::Decoded all = testutil::decode(b.bytes, b.bytes.size(), k, true);
+      testutil::same_decode(strict, all);
+    }
+  }
+}

@@ -247,6 +247,11 @@ struct Session {
   uint32_t phase;         // kPhase*
   bool expansion;         // a contraction level
   uint32_t v_after, t_after, nmode, preview_at;
+  // kFlagNormalsLast: the levels [preview_from, preview_to) whose computed normals (previews)
+  // are computed. They only show (no later section reads them), so a strict one-shot decode
+  // computes the exported level's and the one before it's (its geomorph starts) alone, and not
+  // the finest level's when its normals packets (header bit 20) replace them all; else all.
+  uint32_t preview_from, preview_to;
   uint64_t awork;         // the attribute section's triangle visits so far
   PacketCursor pc;
   ContractCursor cc;
@@ -281,6 +286,8 @@ bool session_start(Session& S, const Header& h, void* ws, size_t ws_size, Arena&
   S.prev_vcount = h.base_vertex_count;
   S.first_changed = h.base_vertex_count;
   S.level_reached = 0;
+  S.preview_from = 0;
+  S.preview_to = kNone;
   attr_layout_from_flags(h.flags, &S.al);
   S.dctx = nullptr;
   S.zused = 0;
@@ -442,7 +449,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       } else {
         s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, 0, Vb, preds, &work, attr_work_limit(V, T), nm);
       }
-      if (s == STRATA_OK && nm == kNormalsPreview)
+      if (s == STRATA_OK && nm == kNormalsPreview && S.preview_from == 0 && S.preview_to > 0)
         attr_normal_previews(star, l.q, S.al, l.attr, Vb, normal_pred(S.al, preds), &work, l.xoff, l.xval);
       if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
@@ -579,7 +586,9 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
       S.preview_at = 0;
-      S.phase = S.nmode == kNormalsPreview ? kPhasePreviews : kPhaseStart;
+      S.phase = S.nmode == kNormalsPreview && S.level + 1 >= S.preview_from && S.level + 1 < S.preview_to
+                    ? kPhasePreviews
+                    : kPhaseStart;
     }
     if (S.phase == kPhasePreviews) {  // the coarse level's own normals, a budget unit per vertex
       const AttrStar star = dyn_star(l.tri, &m);
@@ -751,6 +760,11 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
   Session S;
   Arena arena;
   if (!session_start(S, h, ws, ws_size, arena)) return STRATA_E_WORKSPACE;
+  // A strict decode knows the level it exports: the computed normals of the levels more than
+  // one below it are never seen.
+  const uint32_t target = max_level < h.level_count ? max_level : h.level_count - 1;
+  if (!partial && target > 0) S.preview_from = target - 1;
+  if (!partial && target + 1 == h.level_count && (h.flags & kFlagNormalParts)) S.preview_to = target;
   size_t pos = h.header_bytes, bytes_used = 0;
   // The base mesh (two packets), then levels up to max_level.
   // (The normals packets, header bit 20, complete the finest level.)
