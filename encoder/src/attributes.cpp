@@ -427,7 +427,6 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
     parts->sections.clear();
     parts->bytes.clear();
     parts->counts.clear();
-    parts->whole = 0;
   }
   strata_header h;
   size_t need = 0, wsz = 0;
@@ -586,7 +585,6 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
     // Normals packets (2.12): the finest level's packet over the budget, the normals in parts.
     if (level_nmode == kNormalsAll && parts && parts->budget &&
         parts->finest_bytes + kMaxLevelPrefixBytes + sec.size() > parts->budget) {
-      parts->whole = sec.size();
       md = md_before;
       wm = wm_before;
       choose(kNormalsPreview, preds);

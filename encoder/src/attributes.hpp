@@ -72,7 +72,6 @@ struct NormalParts {
   size_t budget = 0, finest_bytes = 0;  // in: 0 = no parts
   std::vector<std::vector<uint8_t>> sections, bytes;  // out: empty = none
   std::vector<uint32_t> counts;  // out: the vertices of each part
-  size_t whole = 0;  // out: the finest level's section without parts, when it had them
 };
 std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_t>& stream, const AttrSet& a,
                                                         int predictor = -1,
