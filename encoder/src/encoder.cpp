@@ -1856,9 +1856,9 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
     // level's normals go into normals packets, 2.12, when its packet is over the budget.)
     packets->clear();
     size_t li = 0, lp = 0, np = 0;  // the level of the last level packet, the next layering part, normals packet
-    size_t finest_parts = 0;  // the finest level's normals packets, in its attribute_bytes
-    for (size_t i = 0; i < nparts.sections.size(); ++i) finest_parts += zstd ? 0 : nparts.sections[i].size();
-    if (zstd) finest_parts = znormals;
+    size_t finest_parts = znormals;  // the finest level's normals packets, in its attribute_bytes
+    if (!zstd)
+      for (const auto& sec : nparts.sections) finest_parts += sec.size();
     for (const auto& ps : packet_sizes) {
       if (ps.first == kPacketLayering) {
         // A part of more than one contour rank can be cut, and so can the whole packet (its
