@@ -500,7 +500,9 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
     };
     // Per channel, the predictor that codes this level's vertices in the fewest bits (nmode: how
     // the section codes the normals; kNormalsOnly: the normals packets, from vertex 0).
+    // Returns the chosen predictors' cost in bits.
     auto choose = [&](uint32_t nmode, uint32_t* preds) {
+      double total = 0;
       const uint32_t coded_first = nmode >= kNormalsAll ? 0 : prev;  // the values coded start here (at most)
       for (uint32_t ci = 0; ci < a.L.count; ++ci) {
         AttrLayout one = a.L;
@@ -532,14 +534,19 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
           c.rc.cost_acc = &c.cost;
           uint64_t work = 0;
           uint32_t pp[1] = {p};
-          const uint32_t mode = preview ? kNormalsCoded : nmode == kNormalsOnly ? kNormalsAll : nmode;
-          if (code(c, one, trial, wtrial, pp, &work, mode) != STRATA_OK) continue;
+          // (a normals packets' trial: one run of every vertex, as a packet codes it)
+          AttrCursor K;
+          K.init();
+          const uint32_t mode = preview ? kNormalsCoded : nmode;
+          if (code(c, one, trial, wtrial, pp, &work, mode, nmode == kNormalsOnly ? &K : nullptr, nv) != STRATA_OK) continue;
           if (c.cost < best) {
             best = c.cost;
             preds[ci] = p;
           }
         }
+        if (best < INFINITY) total += best;
       }
+      return total;
     };
     // One section, range coded (sec) and its byte form (into bytes): the models go on.
     auto section = [&](const uint32_t* preds, uint32_t nmode, size_t cap, std::vector<uint8_t>* form_out,
@@ -590,19 +597,17 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       choose(kNormalsPreview, preds);
       sec = section(preds, kNormalsPreview, cap, bytes ? &form : nullptr);
       uint32_t npred[kAttrKinds] = {preds[0], preds[1], preds[2]};
-      choose(kNormalsOnly, npred);
+      const double all_bytes = choose(kNormalsOnly, npred) / 8;  // the whole run in one packet
       const AttrModels md_parts = md;
       const WedgeModels wm_parts = wm;
-      // The whole run once, for its size; then parts of an equal share of the vertices, each
-      // within the budget (a smaller share when one is not).
+      // Parts of an equal share of the vertices, each within the budget (a smaller share when
+      // one is not).
       AttrCursor K;
-      K.init();
-      std::vector<uint8_t> all = section(npred, kNormalsOnly, cap, nullptr, &K, nv);
       const size_t budget = parts->budget;
       bool fits = false;
       for (double share = 0.9; !fits && share > 1e-3; share *= 0.8) {
-        const uint32_t per = (uint32_t)std::max<double>(1.0, std::floor((double)nv * share * (double)budget /
-                                                                          (double)std::max<size_t>(all.size(), 1)));
+        const uint32_t per =
+            (uint32_t)std::max<double>(1.0, std::floor((double)nv * share * (double)budget / std::max(all_bytes, 1.0)));
         md = md_parts;
         wm = wm_parts;
         K.init();
