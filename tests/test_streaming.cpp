@@ -357,6 +357,23 @@ TEST_CASE("a stream whose header differs from the decoder's is refused", "[strea
   size_t used = 0;
   REQUIRE(strata_decoder_feed(dec.d, s.bytes.data(), s.bytes.size(), &used) == STRATA_OK);
   CHECK(strata_decoder_step(dec.d) == STRATA_E_ARG);
+  // The same packet count split otherwise: one normals packet fewer, one layering part more.
+  strata::Mesh m;
+  meshgen::append(m, meshgen::sphere(40, 60));
+  meshgen::append(m, meshgen::genus3(), 4, 0, 0);
+  meshgen::with_attributes(m, false, true, false);
+  strata::EncodeOptions o;
+  o.max_packet_bytes = 300;
+  const Stream b = stream_of(strata::encode(m, o));
+  REQUIRE((b.h.flags & STRATA_FLAG_NORMAL_PARTS) != 0);
+  REQUIRE((b.h.flags & STRATA_FLAG_LAYERING_PARTS) != 0);
+  REQUIRE(b.h.normal_packets >= 2);
+  strata_header shifted = b.h;
+  shifted.normal_packets -= 1;
+  Decoder d2(shifted);
+  REQUIRE(strata_decoder_init(d2.mem, d2.size, &shifted, &d2.d) == STRATA_OK);
+  REQUIRE(strata_decoder_feed(d2.d, b.bytes.data(), b.bytes.size(), &used) == STRATA_OK);
+  CHECK(strata_decoder_step(d2.d) == STRATA_E_ARG);
 }
 
 TEST_CASE("a static workspace sized from limits decodes every stream within them", "[streaming]") {

@@ -1073,7 +1073,8 @@ strata_status decoder_step(strata_decoder* d, uint64_t budget) {
                            g.contour_count != h.contour_count || g.stream_bytes != h.stream_bytes ||
                            g.flags != h.flags || g.base_contour_count != h.base_contour_count ||
                            g.contraction_levels != h.contraction_levels || g.unpacked_bytes != h.unpacked_bytes ||
-                           g.wedge_count != h.wedge_count || g.refine_bits != h.refine_bits))
+                           g.wedge_count != h.wedge_count || g.refine_bits != h.refine_bits ||
+                           g.normal_packets != h.normal_packets || g.layering_packets != h.layering_packets))
       s = STRATA_E_ARG;
     if (s == STRATA_OK) d->have_header = 1;
   } else {
