@@ -12,8 +12,8 @@
 namespace strata {
 
 // Header bit 13 (kFlagPrimedResiduals): trains a residual model as if it had coded 64 residuals
-// R: the model of the position residuals, SintModel, or ResidualModel where every residual of
-// the stream has |r| < 2^16 (LevelStateT below).
+// R: the model of the position residuals, SintModel (the encoder's mirror) or the bounded
+// ResidualModel (the decoder's; LevelStateT below).
 template <class R>
 struct LevelModelsT {
   Prob removed[2][2];      // [previous bit][first edge of the contour]
@@ -214,7 +214,7 @@ static inline bool level_residual(Coder& g, M& md, int32_t pred, uint16_t want, 
     c = (shift ? (int32_t)floor_div(2 * (int64_t)d + ((int64_t)1 << shift), (int64_t)2 << shift) : d) - off;
   }
   if (!g.s(md, c)) return false;
-  // In 64 bits: with full models (bit 7) a hostile c reaches 2^31 - 1, and |off| <= maxq.
+  // In 64 bits: with full models (the encoder's mirror) c may reach 2^31 - 1, and |off| <= maxq.
   const int64_t r = (int64_t)c + off;
   int64_t y = (int64_t)pred + r * ((int64_t)1 << shift);
   if (shift) y = y < 0 ? 0 : y > maxq ? maxq : y;
