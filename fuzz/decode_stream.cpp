@@ -184,6 +184,7 @@ Run stream(strata_decoder* dec, const strata_header& h, const uint8_t* data, siz
         Mesh m = do_export(dec, h);
         FUZZ_CHECK(m.status == STRATA_OK);
         m.level = p.level;
+        m.bytes_used = p.bytes_consumed;  // (the packet that completed the level ends here)
         r.levels.push_back(std::move(m));
         continue;
       }
@@ -269,10 +270,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, size_t input_size) {
 
   const Run r = stream(dec, h, data, n, &rng);
 
-  // Every level the streaming decoder reported is the one-shot decode of that level.
+  // Every level the streaming decoder reported is the one-shot decode of that level, from the
+  // bytes it had then (with normals packets, header bit 20, the finest level is reported after
+  // each: a later one may be corrupt).
   for (const Mesh& m : r.levels) {
-    const Mesh ref = oneshot(data, n, ows.p, one_ws, h, m.level, true);
-    FUZZ_CHECK(ref.status == STRATA_OK && ref.level == m.level);
+    const Mesh ref = oneshot(data, (size_t)m.bytes_used, ows.p, one_ws, h, m.level, true);
+    FUZZ_CHECK(ref.status == STRATA_OK && ref.level == m.level && ref.bytes_used == m.bytes_used);
     FUZZ_CHECK(same_mesh(ref, m));
   }
   if (r.level != STRATA_ALL_LEVELS && !strata_is_error(r.end)) {
