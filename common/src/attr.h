@@ -698,20 +698,17 @@ strata_status attr_code_values(Coder& c, const Star& s, const uint16_t* q, const
 }
 
 // kFlagNormalParts (2.12): the section of one normals packet. It starts with how many vertices
-// it codes, n (at least 1 and at most those left, in bit_length(left + 1) equiprobable bits;
-// the encoder gives it), then the normal channel's values of those vertices (with seams: of
-// each of their wedges) as the last level's section codes them without parts (kNormalsAll):
-// the first packet codes the channel's predictor first (in preds, per channel as in
-// attr_code_values_k: the encoder's in, the decoder's out), and the contexts (K) and the models go on from one packet to the next. K
-// starts from init() at the first packet. *done: the last vertex, V - 1, is coded.
+// it codes, n (part_count_code over the vertices left; the encoder gives it), then the normal
+// channel's values of those vertices (with seams: of each of their wedges) as the last level's
+// section codes them without parts (kNormalsAll). The first packet codes the channel's
+// predictor first (in preds, per channel as in attr_code_values_k: the encoder's in, the
+// decoder's out); the contexts (K) and the models go on from one packet to the next. K starts
+// from init() at the first packet. *done: the last vertex, V - 1, is coded.
 template <class Coder, class Star, class Vals>
 strata_status attr_code_normal_part(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md,
                                     const Vals& W, uint32_t V, uint32_t* preds, uint64_t* work, uint64_t work_limit,
                                     AttrCursor& K, uint32_t n, bool* done) {
-  const int nb = bit_length(V - K.v + 1);
-  if constexpr (Coder::kEnc) c.direct(n, nb);
-  else n = c.direct(nb);
-  if (n < 1 || n > V - K.v) return STRATA_E_CORRUPT;
+  if (!part_count_code(c, V - K.v, &n)) return STRATA_E_CORRUPT;
   K.ci = 0;
   K.open = K.v > 0;  // (the first packet opens the channel: its predictor)
   uint64_t budget = kUnlimited;

@@ -703,9 +703,8 @@ struct LayeringCursor {
 
 // Sets m.cnext, m.layer (every vertex must get one) and starts[0 .. n_ranks). One section of the
 // layering packet: all the ranks, or with parts (header bit 19, kFlagLayeringParts) the section
-// starts with how many ranks it codes (at least 1 and at most those left, in bit_length(ranks
-// left + 1) equiprobable bits; the encoder gives it in part_ranks), and the cursor goes on from the
-// last part. *done: the last rank is coded (then every vertex must have its layer).
+// starts with how many ranks it codes (part_count_code over the ranks left; the encoder gives it
+// in part_ranks), and the cursor goes on from the last part. *done: the last rank is coded (then every vertex must have its layer).
 template <class Coder, class Oracle>
 strata_status layering_code_k(Coder& c, Oracle& o, DynMesh& m, LayeringModels& md, uint32_t* starts, uint32_t n_ranks,
                               LayeringCursor& k, bool parts, uint32_t part_ranks, bool* done) {
@@ -717,12 +716,9 @@ strata_status layering_code_k(Coder& c, Oracle& o, DynMesh& m, LayeringModels& m
     k.started = 1;
   }
   uint32_t end = n_ranks;
-  if (parts) {  // ceil(log2(ranks left + 1)) equiprobable bits (the count may be all of them)
-    const int pb = bit_length(n_ranks - k.r + 1);
+  if (parts) {
     uint32_t count = part_ranks;
-    if constexpr (Coder::kEnc) c.direct(count, pb);
-    else count = c.direct(pb);
-    if (count < 1 || count > n_ranks - k.r) return STRATA_E_CORRUPT;
+    if (!part_count_code(c, n_ranks - k.r, &count)) return STRATA_E_CORRUPT;
     end = k.r + count;
   }
   uint32_t assigned = k.assigned;

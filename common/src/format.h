@@ -198,6 +198,17 @@ static inline uint32_t zigzag(int64_t x) { return (uint32_t)(((uint64_t)x << 1) 
 static inline int64_t unzigzag(uint32_t u) { return (int64_t)(u >> 1) ^ -(int64_t)(u & 1); }
 // ceil(log2 n): the equiprobable bits that tell a value below n (0 for n <= 1).
 static inline int bit_length(uint32_t n) { return n <= 1 ? 0 : 32 - __builtin_clz(n - 1); }
+// The count that opens one part of a section cut into packets (the layering parts, 2.11; the
+// normals packets, 2.12): n of the `left` items the parts before did not code, in
+// bit_length(left + 1) equiprobable bits (n may be all of them). The encoder gives *n; false
+// (corrupt) unless 1 <= n <= left.
+template <class Coder>
+static inline bool part_count_code(Coder& c, uint32_t left, uint32_t* n) {
+  const int nb = bit_length(left + 1);
+  if constexpr (Coder::kEnc) c.direct(*n, nb);
+  else *n = c.direct(nb);
+  return *n >= 1 && *n <= left;
+}
 
 // The header's length for these fields (h.header_bytes is not read).
 size_t header_size(const Header& h);
