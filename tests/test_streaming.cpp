@@ -63,6 +63,13 @@ std::vector<PacketAt> packets_of(const Stream& s) {
   return out;
 }
 
+// A mesh and options to encode it with, by name (the packet-bound tests).
+struct Case {
+  const char* name;
+  const strata::Mesh* m;
+  strata::EncodeOptions o;
+};
+
 Stream make_stream() {
   strata::Mesh m;
   meshgen::append(m, meshgen::sphere(16, 20));
@@ -424,11 +431,6 @@ TEST_CASE("a packet bound cuts the levels until every packet fits", "[streaming]
   meshgen::append(shapes, meshgen::fins(), 0, 4, 0);
   strata::Mesh attr = meshgen::sphere(40, 60);
   meshgen::with_attributes(attr);  // colors, normals, uvs
-  struct Case {
-    const char* name;
-    const strata::Mesh* m;
-    strata::EncodeOptions o;
-  };
   std::vector<Case> cases;
   cases.push_back({"positions", &shapes, {}});
   const strata::Mesh sphere = meshgen::sphere(40, 60);
@@ -567,11 +569,6 @@ TEST_CASE("a packet bound puts the finest level's normals into normals packets",
   meshgen::with_attributes(normals, false, true, false);
   strata::Mesh all = meshgen::sphere(40, 60);
   meshgen::with_attributes(all);  // colors, normals, uvs
-  struct Case {
-    const char* name;
-    const strata::Mesh* m;
-    strata::EncodeOptions o;
-  };
   std::vector<Case> cases;
   cases.push_back({"normals", &normals, {}});
   cases.push_back({"colors, normals, uvs", &all, {}});
@@ -627,7 +624,7 @@ TEST_CASE("a packet bound puts the finest level's normals into normals packets",
     CHECK(computed.positions == coded.positions);
     CHECK(computed.normals != coded.normals);
     CHECK(coded.first_new == 0);  // (the first normals packet starts at vertex 0)
-    if (!c.o.preserve_topology) check_prefixes(b, 61, 12);
+    check_prefixes(b, 61, 12);
     run_budget(b.bytes, 50);
   }
   // Without its last normals packet a stream is a prefix: the finest level with the normals
@@ -672,6 +669,7 @@ TEST_CASE("a strict decode of any level equals the decode that computes every le
     INFO(st.first);
     const Stream b = stream_of(st.second);
     REQUIRE((b.h.flags & STRATA_FLAG_NORMALS_LAST) != 0);
+    REQUIRE(((b.h.flags & STRATA_FLAG_NORMAL_PARTS) != 0) == (st.first == std::string("normals packets")));
     for (uint32_t k = 0; k < b.h.level_count; ++k) {
       INFO("level " << k);
       const uint32_t fill = 0xA5A5A5A5u;
