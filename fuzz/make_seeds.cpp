@@ -310,33 +310,27 @@ int main(int argc, char** argv) {
       write(p / (name + "_sniffed.off"), with_format_byte(4, to_off(m)));
       files += 9;
     }
-    {
-      // A layering packet in parts (format 2.11): a sphere whose packets are kept within 256 bytes.
+    // Streams a packet bound gave a header feature (flag): for every stream target, and for
+    // fuzz_decode_stream after its 4 bytes of seed.
+    auto bound_seed = [&](const strata::Mesh& m, size_t bound, uint32_t flag, const std::string& name) {
       strata::EncodeOptions opt;
-      opt.max_packet_bytes = 256;
-      const std::vector<uint8_t> s = strata::encode(meshgen::sphere(40, 60), opt);
+      opt.max_packet_bytes = bound;
+      const std::vector<uint8_t> s = strata::encode(m, opt);
       strata::Header h;
-      if (strata::header_read(s.data(), s.size(), &h) != STRATA_OK || !(h.flags & strata::kFlagLayeringParts))
-        throw std::runtime_error("the layering-parts seed has no layering parts");
-      for (const char* t : stream_targets) write(out / t / "sphere_layering_parts.strata", s), ++files;
+      if (strata::header_read(s.data(), s.size(), &h) != STRATA_OK || !(h.flags & flag))
+        throw std::runtime_error("the seed " + name + " lacks the feature it is for");
+      for (const char* t : stream_targets) write(out / t / (name + ".strata"), s), ++files;
       std::vector<uint8_t> v = {1, 2, 3, 4};
       v.insert(v.end(), s.begin(), s.end());
-      write(out / "fuzz_decode_stream" / "sphere_layering_parts.strata", v), ++files;
-    }
+      write(out / "fuzz_decode_stream" / (name + ".strata"), v), ++files;
+    };
+    // A layering packet in parts (format 2.11): a sphere whose packets are kept within 256 bytes.
+    bound_seed(meshgen::sphere(40, 60), 256, strata::kFlagLayeringParts, "sphere_layering_parts");
     {
       // The finest level's normals in normals packets (format 2.12), with colors and uvs too.
       strata::Mesh m = meshgen::sphere(24, 32);
       meshgen::with_attributes(m);
-      strata::EncodeOptions opt;
-      opt.max_packet_bytes = 400;
-      const std::vector<uint8_t> s = strata::encode(m, opt);
-      strata::Header h;
-      if (strata::header_read(s.data(), s.size(), &h) != STRATA_OK || !(h.flags & strata::kFlagNormalParts))
-        throw std::runtime_error("the normals-packets seed has no normals packets");
-      for (const char* t : stream_targets) write(out / t / "sphere_normal_packets.strata", s), ++files;
-      std::vector<uint8_t> v = {1, 2, 3, 4};
-      v.insert(v.end(), s.begin(), s.end());
-      write(out / "fuzz_decode_stream" / "sphere_normal_packets.strata", v), ++files;
+      bound_seed(m, 400, strata::kFlagNormalParts, "sphere_normal_packets");
     }
     std::printf("make_seeds: wrote %zu files under %s\n", files, out.string().c_str());
   } catch (const std::exception& e) {
