@@ -1008,9 +1008,8 @@ struct PacketSize {
   size_t bytes;
   bool splittable;
   size_t level;  // its level (the layering packet: the level before it)
-  // What no cut makes smaller fills it: 2 with seams, a level's attribute section (every
-  // corner's wedge); else 0.
-  uint8_t attr_fill;
+  // With seams, its attribute section (every corner's wedge), which no cut makes smaller, fills it.
+  bool wedges_fill;
 };
 }  // namespace
 
@@ -1866,12 +1865,12 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
         // was tried and none fitted.
         const bool cut = ctr.layering_parts.empty() ? !ctr.layering_uncut && ctr.starts.size() > 1
                                                     : ctr.layering_part_ranks[lp] > 1;
-        packets->push_back({ps.first, ps.second, cut, li, 0});
+        packets->push_back({ps.first, ps.second, cut, li, false});
         ++lp;
         continue;
       }
       if (ps.first == kPacketNormals) {  // a run of more than one vertex can be cut
-        packets->push_back({ps.first, ps.second, nparts.counts[np++] > 1, li, 0});
+        packets->push_back({ps.first, ps.second, nparts.counts[np++] > 1, li, false});
         continue;
       }
       const bool level_packet = ps.first == kPacketLevel || ps.first == kPacketContraction;
@@ -1879,8 +1878,8 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       const LevelStats& ls = st.levels[std::min(li, st.levels.size() - 1)];
       const size_t own = ls.attribute_bytes - (li + 1 == st.levels.size() ? finest_parts : 0);
       const bool fills = level_packet && own + kMaxLevelPrefixBytes >= opt.max_packet_bytes;
-      const uint8_t attr_fill = fills && (st.attribute_flags & kFlagWedges) ? 2 : 0;
-      packets->push_back({ps.first, ps.second, level_packet && ls.records > 1 && !attr_fill, li, attr_fill});
+      const bool wedges_fill = fills && (st.attribute_flags & kFlagWedges);
+      packets->push_back({ps.first, ps.second, level_packet && ls.records > 1 && !wedges_fill, li, wedges_fill});
     }
   }
   if (stats_out) *stats_out = std::move(st);
@@ -1932,7 +1931,7 @@ std::vector<uint8_t> encode(const Mesh& mesh, const EncodeOptions& opt, EncodeSt
              : what && opt.preserve_topology ? std::string(" (the coarsest level the layering reaches)")
              : what ? std::string(" (the base mesh: a smaller --base-triangles, or a larger bound)")
              : p.type == kPacketNormals ? std::string()
-             : p.attr_fill == 2
+             : p.wedges_fill
                  ? std::string(" (its attribute section alone fills it: with attribute seams, every level codes the "
                                "wedge of each of its corners)")
                  : std::string(" (a level of one record)")));
