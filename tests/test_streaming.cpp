@@ -607,6 +607,7 @@ TEST_CASE("a packet bound puts the finest level's normals into normals packets",
       if (tail) normal_bytes += ps[i].bytes;
     }
     CHECK(b.levels.back().end_offset == ps[ps.size() - 1 - b.h.normal_packets].end);
+    for (size_t k = 0; k < b.levels.size(); ++k) CHECK(sb.levels[k].bytes == b.levels[k].end_offset);
     CHECK(b.levels.back().attribute_bytes > normal_bytes);
     // The cost: a count per packet and the parts' own coder ends (with zstd their frames), and
     // the levels the bound cuts.

@@ -1621,8 +1621,9 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       pos += packet_header_write(types[i], flags[i], pk[i].data(), (uint32_t)pk[i].size(), &o[pos]);
       if (!pk[i].empty()) std::memcpy(&o[pos], pk[i].data(), pk[i].size());
       pos += pk[i].size();
-      if (types[i] == kPacketNormals) st.levels.back().bytes = pos;  // (the finest level ends with them)
-      else if (types[i] != kPacketBaseConnectivity && types[i] != kPacketLayering) st.levels[lv++].bytes = pos;
+      // (the finest level is reached at its own packet, as strata_level_info's end_offset says)
+      if (types[i] == kPacketLevel || types[i] == kPacketContraction || types[i] == kPacketBaseGeometry)
+        st.levels[lv++].bytes = pos;
     }
     if (pos != o.size()) throw EncodeError("internal error: the stream size");
     framing_bytes = h.header_bytes + packet_headers + count_bytes;

@@ -154,7 +154,7 @@ bool encoder_has_zstd();
 
 struct LevelStats {
   size_t vertices = 0, triangles = 0;
-  size_t bytes = 0;  // stream bytes needed to reach this level (header included)
+  size_t bytes = 0;  // stream bytes needed to reach this level (header included; as end_offset)
   size_t connectivity_bytes = 0, geometry_bytes = 0;  // this level's own sections
   bool changes_topology = false;
   size_t attribute_bytes = 0;    // this level's attribute section
