@@ -49,10 +49,14 @@ for t in "${targets[@]}"; do
   # and the replay command in fuzz/README.md cover them).
   [ -d "$build/fuzz/seeds/$t" ] && dirs+=("$build/fuzz/seeds/$t")
   touch "$art/.start"
+  # The decoder targets must stay fast (1 s per input). The round-trip targets run the whole
+  # encoder, passes and verification included, on each input: half a second of CPU on some
+  # inputs, so a loaded machine (a CI run beside them) needs more room.
+  case "$t" in fuzz_roundtrip*) timeout=5 ;; *) timeout=1 ;; esac
   echo "== $t: ${seconds}s, log $log"
   start=$SECONDS
   "$build/fuzz/$t" "${dirs[@]}" -dict="$root/fuzz/strata.dict" -max_total_time="$seconds" \
-    -rss_limit_mb=2048 -timeout=1 -print_final_stats=1 -artifact_prefix="$art/" "${keep[@]}" "${extra[@]}" >"$log" 2>&1
+    -rss_limit_mb=2048 -timeout="$timeout" -print_final_stats=1 -artifact_prefix="$art/" "${keep[@]}" "${extra[@]}" >"$log" 2>&1
   rc=$?
   ran=$((SECONDS - start))  # wall time: shorter than asked when a crash ends the run
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
