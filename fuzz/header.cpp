@@ -119,8 +119,8 @@ bool reference_accepts(const uint8_t* d) {
   const uint64_t LP = (flags & 524288) ? f.leb(32) : 1;
   // 2.12: with flag bit 20 (normals packets), normal_packets.
   const uint64_t NP = (flags & 1048576) ? f.leb(32) : 0;
-  // The fields end at the CRC (2.0 to 2.12); a later minor version may append fields.
-  if (f.bad || (minor <= 12 && f.n != f.end)) return false;
+  // The fields end at the CRC (2.0 to 2.13); a later minor version may append fields.
+  if (f.bad || (minor <= 13 && f.n != f.end)) return false;
   // Flag bit 0: a contracted base, with base_contour_count and contraction_levels.
   // Bits 1..4: colors, their alpha (only with colors), normals, uvs. Bit 5: the zstd profile,
   // which a decoder built without zstd refuses (E_UNSUPPORTED).
@@ -129,11 +129,13 @@ bool reference_accepts(const uint8_t* d) {
   // with bit 0. Bit 11: compact inter-layer records (2.5), bit 12: count
   // contexts (2.6), bit 13: primed residuals (2.7), no fields, no rule. Bit 14: ring records
   // (2.8), only with bit 0. Bit 15: star records (2.9), only with bit 14. Bit 16: primed base
-  // geometry (2.9), no rule. Bit 17: wedge repeats (2.9), only with bit 6.
+  // geometry (2.9), no rule. Bit 17: wedge repeats (2.9), only with bit 6. Bit 21: wedge
+  // history (2.13), only with bit 6.
   if ((flags & (1024 | 16384)) && !(flags & 1)) return false;
   if ((flags & 32768) && !(flags & 16384)) return false;
   if ((flags & 131072) && !(flags & 64)) return false;
-  if (flags > 2097151 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
+  if ((flags & 2097152) && !(flags & 64)) return false;
+  if (flags > 4194303 || ((flags & 4) && !(flags & 2)) || U == 0) return false;
   // Bit 8 (2.3): normals coded at the finest level; only with normals (bit 3). With seams (bit
   // 6) only with bit 18 (2.10), which is set exactly when bits 6 and 8 are.
   if ((flags & 256) && !(flags & 8)) return false;
@@ -208,7 +210,7 @@ void check_accepted(const strata_header& h) {
     FUZZ_CHECK((h.flags & STRATA_FLAG_NORMALS_LAST) && h.level_count >= 2 && h.normal_packets >= 1 &&
                h.normal_packets <= h.vertex_count);
   else FUZZ_CHECK(h.normal_packets == 0);
-  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 2097151 &&
+  FUZZ_CHECK(h.version_major == 2 && h.header_bytes >= kMinH && h.header_bytes <= kH && h.flags <= 4194303 &&
              h.level_count >= 1 && h.packet_count >= 1ull + h.level_count + h.normal_packets);
   const uint64_t parts = (uint64_t)h.packet_count - 1 - h.level_count - h.normal_packets;
   if (h.flags & STRATA_FLAG_LAYERING_PARTS) FUZZ_CHECK(layering && parts >= 2 && parts <= h.contour_count);

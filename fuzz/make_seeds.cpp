@@ -264,12 +264,13 @@ int main(int argc, char** argv) {
       const std::string name = nm.first;
       const strata::Mesh& m = nm.second;
       for (int bits : {8, 12, 16})
-        for (int mode = 0; mode < 11; ++mode) {
+        for (int mode = 0; mode < 12; ++mode) {
           // progressive, single-level, contracted to 2 triangles; with colors, normals and
           // uvs: progressive, single-level; the zstd profile: progressive with attributes,
           // single-level, contracted to 2 triangles
           // attribute seams (per-corner uvs and normals): progressive, contracted to 2 triangles;
-          // attributes with every level's normals coded (--coarse-normals coded: no bit 8)
+          // attributes with every level's normals coded (--coarse-normals coded: no bit 8);
+          // seams without the wedge history (--wedge-history off: 2.12's corner wedges)
           if (mode >= 5 && mode <= 7 && !strata::encoder_has_zstd()) continue;
           const bool progressive = mode != 1 && mode != 4 && mode != 6;
           strata::EncodeOptions opt;
@@ -280,12 +281,13 @@ int main(int argc, char** argv) {
           strata::Mesh ma = m;
           if (mode == 3 || mode == 4 || mode == 5 || mode == 10) meshgen::with_attributes(ma, true, true, true, bits == 16);
           opt.coarse_normals_coded = mode == 10;
+          opt.wedge_history = mode != 11;
           if (mode >= 8) meshgen::with_seams(ma);
           const std::vector<uint8_t> s = strata::encode(ma, opt);
           static const char* const suffix[] = {"",           "_single",      "_contracted",  "_attributes",
                                                "_single_attributes", "_zstd_attributes", "_zstd_single",
                                                "_zstd_contracted", "_seams",       "_seams_contracted",
-                                               "_coded_normals"};
+                                               "_coded_normals", "_seams_no_history"};
           const std::string file = name + "_" + std::to_string(bits) + suffix[mode] + ".strata";
           for (const char* t : stream_targets) write(out / t / file, s), ++files;
           // fuzz_decode_stream: 4 bytes of PRNG seed first (two chunkings per stream).

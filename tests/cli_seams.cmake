@@ -21,9 +21,10 @@ string(REGEX MATCH "\"vertices\": [0-9]+" v_a "${OUT}")
 string(REGEX MATCH "\"triangles\": [0-9]+" t_a "${OUT}")
 # seams are 2.2's; a progressive stream's plane residuals make it 2.4, its compact inter-layer
 # records 2.5, its count contexts 2.6, its primed residuals 2.7, its compact contraction records 2.8,
-# its fan records 2.9, normals at the finest level with seams 2.10
-if(NOT OUT MATCHES "\"version\": \"2.([2456789]|10)\"")
-  message(FATAL_ERROR "a stream with seams is not version 2.2 or 2.4 to 2.10:\n${OUT}")
+# its fan records 2.9, normals at the finest level with seams 2.10, the wedge history (the
+# default with seams) 2.13
+if(NOT OUT MATCHES "\"version\": \"2.13\"")
+  message(FATAL_ERROR "a stream with seams is not version 2.13:\n${OUT}")
 endif()
 run(${STRATA} decode ${WORK}/a.strata -o ${WORK}/a.obj)
 file(STRINGS ${WORK}/a.obj faces REGEX "^f [0-9]+/[0-9]+/[0-9]+ ")

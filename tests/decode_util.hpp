@@ -11,9 +11,10 @@
 namespace testutil {
 
 // The minor version the encoder writes for a stream with these header flags, when 2.0 to 2.3
-// (`older`) has everything else it uses: 2.12 with normals packets, 2.11 with layering parts, 2.10 with seam normals, 2.9 with star records, a primed base or wedge repeats, 2.8 with ring records, 2.7 with primed residuals, 2.6 with count contexts,
+// (`older`) has everything else it uses: 2.13 with wedge history, 2.12 with normals packets, 2.11 with layering parts, 2.10 with seam normals, 2.9 with star records, a primed base or wedge repeats, 2.8 with ring records, 2.7 with primed residuals, 2.6 with count contexts,
 // 2.5 with compact inter-layer records, 2.4 with plane residuals or vertex placement.
 inline uint32_t minor_for(uint32_t flags, uint32_t older) {
+  if (flags & STRATA_FLAG_WEDGE_HISTORY) return 13;
   if (flags & STRATA_FLAG_NORMAL_PARTS) return 12;
   if (flags & STRATA_FLAG_LAYERING_PARTS) return 11;
   if (flags & STRATA_FLAG_SEAM_NORMALS) return 10;

@@ -355,7 +355,8 @@ TEST_CASE("attribute seams: per-corner uvs and normals (and per-vertex colors) s
     CHECK(((d.h.flags & STRATA_FLAG_SEAM_NORMALS) != 0) == !coded);
     CHECK(((d.h.flags & STRATA_FLAG_NORMALS_LAST) != 0) == !coded);
     CHECK(d.h.version_minor == testutil::minor_for(d.h.flags, 2, st.attribute_max_predictor));
-    if (!coded) CHECK(d.h.version_minor == 10);
+    CHECK((d.h.flags & STRATA_FLAG_WEDGE_HISTORY));
+    CHECK(d.h.version_minor == 13);  // (the wedge history, the default with seams)
     // Vertices are duplicated at the seams only: more than one per vertex, far fewer than one
     // per corner (the flat lower half has a wedge per triangle around each of its vertices).
     CHECK(d.h.output_vertex_count > d.h.vertex_count);
@@ -478,9 +479,45 @@ TEST_CASE("wedge repeats (format 2.9): the same levels, a uv seam across smooth 
     const testutil::Decoded d0 = testutil::decode(s[0]), d1 = testutil::decode(s[1]);
     CHECK(!(d0.h.flags & STRATA_FLAG_WEDGE_REPEATS));
     CHECK((d1.h.flags & STRATA_FLAG_WEDGE_REPEATS));
-    CHECK(d1.h.version_minor == 10);  // (with normals at the finest level)
+    CHECK(d1.h.version_minor == 13);  // (with the wedge history)
     INFO("attribute bytes " << st[0].attribute_bytes << " -> " << st[1].attribute_bytes);
     CHECK((double)st[1].attribute_bytes < 0.95 * (double)st[0].attribute_bytes);
+  }
+}
+
+TEST_CASE("wedge history (format 2.13): the same levels, the corners a level leaves alone cost less", "[attributes][seams]") {
+  strata::Mesh m = meshgen::sphere(24, 32);
+  meshgen::with_seams(m);
+  for (bool preserve : {false, true}) {
+    INFO((preserve ? "--preserve-topology" : "with contraction"));
+    std::vector<uint8_t> s[2];
+    strata::EncodeStats st[2];
+    for (int on = 0; on < 2; ++on) {
+      strata::EncodeOptions o;
+      o.preserve_topology = preserve;
+      o.wedge_history = on != 0;
+      s[on] = testutil::check_round_trip(m, o, &st[on]);
+    }
+    REQUIRE(st[0].levels.size() == st[1].levels.size());
+    REQUIRE(st[1].levels.size() >= 3);
+    for (uint32_t k = 0; k < st[1].levels.size(); ++k) {
+      const testutil::Decoded a = testutil::decode(s[0], s[0].size(), k), b = testutil::decode(s[1], s[1].size(), k);
+      REQUIRE(a.status == STRATA_OK);
+      REQUIRE(b.status == STRATA_OK);
+      CHECK(a.indices == b.indices);
+      CHECK(a.normals == b.normals);
+      CHECK(a.uvs == b.uvs);
+      CHECK(a.sources == b.sources);
+    }
+    const testutil::Decoded d0 = testutil::decode(s[0]), d1 = testutil::decode(s[1]);
+    CHECK(!(d0.h.flags & STRATA_FLAG_WEDGE_HISTORY));
+    CHECK((d1.h.flags & STRATA_FLAG_WEDGE_HISTORY));
+    CHECK(d0.h.version_minor == 10);  // (normals at the finest level with seams)
+    CHECK(d1.h.version_minor == 13);
+    // The workspace holds the history's vertex bytes: one per corner.
+    CHECK(d1.h.workspace_bytes >= d0.h.workspace_bytes + 3 * d1.h.triangle_count);
+    INFO("attribute bytes " << st[0].attribute_bytes << " -> " << st[1].attribute_bytes);
+    CHECK(st[1].attribute_bytes < st[0].attribute_bytes);
   }
 }
 

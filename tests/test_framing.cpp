@@ -125,7 +125,7 @@ TEST_CASE("the header's length is its byte 6, and peek asks for exactly that", "
   }
 }
 
-TEST_CASE("a later minor version may append header fields, 2.0 to 2.12 may not", "[framing]") {
+TEST_CASE("a later minor version may append header fields, 2.0 to 2.13 may not", "[framing]") {
   const std::vector<uint8_t> s = encode(progressive_mesh());
   strata::Header h;
   REQUIRE(strata::header_read(s.data(), s.size(), &h) == STRATA_OK);
@@ -144,12 +144,12 @@ TEST_CASE("a later minor version may append header fields, 2.0 to 2.12 may not",
     reseal_header(f);
     return f;
   };
-  const testutil::Decoded later = decode(with_extra(13));
+  const testutil::Decoded later = decode(with_extra(14));
   REQUIRE(later.status == STRATA_OK);
-  CHECK(later.h.version_minor == 13);
+  CHECK(later.h.version_minor == 14);
   CHECK(later.indices == decode(s).indices);
   uint32_t levels = 0;
-  CHECK(stream(with_extra(13), 1, &levels) == STRATA_END);
+  CHECK(stream(with_extra(14), 1, &levels) == STRATA_END);
   CHECK(levels == h.level_count);
   CHECK(decode(with_extra(0)).status == STRATA_E_CORRUPT);
   CHECK(decode(with_extra(1)).status == STRATA_E_CORRUPT);  // 2.1's fields fill its header too
@@ -164,6 +164,7 @@ TEST_CASE("a later minor version may append header fields, 2.0 to 2.12 may not",
   CHECK(decode(with_extra(10)).status == STRATA_E_CORRUPT);  // and 2.10's
   CHECK(decode(with_extra(11)).status == STRATA_E_CORRUPT);  // and 2.11's
   CHECK(decode(with_extra(12)).status == STRATA_E_CORRUPT);  // and 2.12's
+  CHECK(decode(with_extra(13)).status == STRATA_E_CORRUPT);  // and 2.13's
 }
 
 TEST_CASE("packet headers: one type/flags byte, the shortest LEB128 length, a CRC", "[framing]") {

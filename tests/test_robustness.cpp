@@ -271,10 +271,10 @@ TEST_CASE("every status code is reached by some input", "[robustness]") {
   }
   got(decode(resealed(4, 9)).status, "major version 9");
   {
-    // A flag no version has (bit 21), in a header written with the format's own writer.
+    // A flag no version has (bit 22), in a header written with the format's own writer.
     strata::Header hh;
     REQUIRE(strata::header_read(b.data(), b.size(), &hh) == STRATA_OK);
-    hh.flags |= 2097152;
+    hh.flags |= 4194304;
     std::vector<uint8_t> f(strata::kMaxHeaderBytes);
     for (int pass = 0; pass < 2; ++pass) {  // the flags' LEB128 may grow: stream_bytes follows
       f.resize(strata::kMaxHeaderBytes);
@@ -283,7 +283,7 @@ TEST_CASE("every status code is reached by some input", "[robustness]") {
       hh.stream_bytes = n + (b.size() - b[6]);
     }
     f.insert(f.end(), b.begin() + b[6], b.end());
-    got(decode(f).status, "header flag bit 21, a feature this version lacks");
+    got(decode(f).status, "header flag bit 22, a feature this version lacks");
   }
   {
     std::vector<uint8_t> f = b;

@@ -353,6 +353,12 @@ struct WedgeView {
   uint8_t* cw;     // 3T
   uint32_t S;      // components per record
   WedgeRepeatModels* repeats;
+  // Header bit 21 (wedge history), else null: per corner slot (3T), the wedge it had and the
+  // low 8 bits of its vertex when it was last coded, both 0 until then (wedge_history_store).
+  // The decoder's hcw is cw itself (a corner reads its slot's history before it codes over it);
+  // the encoder keeps a copy, which it stores into once a level's section is final.
+  uint8_t* hcw = nullptr;
+  uint8_t* htag = nullptr;
   uint16_t* rec(uint32_t v, uint32_t x) const {
     return x == 0 ? val + (size_t)v * S : xval + (size_t)(xoff[v] + x - 1) * S;
   }
@@ -780,9 +786,14 @@ static inline void attr_normal_previews(const Star& s, const uint16_t* q, const 
 //      wedge, with each neighbour's value the wedge its corner in that triangle uses: a seam
 //      splits the star, and a chart's values are predicted from that chart only.
 // Every level codes the wedges of all its corners again: levels retriangulate, and a corner's
-// wedge follows from the triangle it is in.
+// wedge follows from the triangle it is in. With header bit 21 (wedge history) step 2 first
+// asks whether the corner keeps the wedge its slot had when it was last coded, when the slot
+// held the same vertex then (8 bits of it): a corner the level left alone costs a fraction of
+// a bit.
 struct WedgeModels {
   UintModel count;
+  Prob hist[3];     // header bit 21: the corner uses its slot's last wedge; [no neighbour prediction,
+                    // the prediction agrees, it differs]
   Prob same[3];     // the corner uses the predicted wedge; [one neighbour, two that agree, two that differ]
   Prob other;       // two neighbours differ and the first is wrong: the second
   UintModel index;  // else its rank among the wedges not ruled out
@@ -791,6 +802,18 @@ struct WedgeModels {
 };
 
 constexpr uint32_t kNoWedge = 0xFFFFFFFFu;
+
+// Header bit 21: the wedge history's candidate for corner slot c of vertex v with k wedges:
+// the wedge the slot last had, when it held v then (kNoWedge: none).
+static inline uint32_t wedge_history_candidate(const WedgeView& W, size_t c, uint32_t v, uint32_t k) {
+  if (!W.htag || W.htag[c] != (uint8_t)v || W.hcw[c] >= k) return kNoWedge;
+  return W.hcw[c];
+}
+// ... and what a coded corner leaves in it.
+static inline void wedge_history_store(const WedgeView& W, size_t c, uint32_t v, uint32_t x) {
+  W.hcw[c] = (uint8_t)x;
+  W.htag[c] = (uint8_t)v;
+}
 
 
 // The section of vertices [first, last) with seams (see above). xcap: the extra wedges the
@@ -842,13 +865,20 @@ strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint1
       *work += w;
       w = 0;
       if (*work > work_limit) return STRATA_E_LIMIT;
-      uint8_t* o = W.cw + 3 * (size_t)t + j;
+      const size_t ci = 3 * (size_t)t + j;
+      uint8_t* o = W.cw + ci;
       uint32_t x = Coder::kEnc ? *o : 0;
       const uint32_t p = wa != kNoWedge ? wa : wb;
       const uint32_t alt = (wa != kNoWedge && wb != kNoWedge && wa != wb) ? wb : kNoWedge;
       if ((p != kNoWedge && p >= k) || (alt != kNoWedge && alt >= k)) return STRATA_E_CORRUPT;
       bool done = false;
-      if (p != kNoWedge) {
+      const uint32_t h = wedge_history_candidate(W, ci, v, k);
+      if (h != kNoWedge) {  // header bit 21
+        int hit = Coder::kEnc ? (x == h) : 0;
+        c.b(wm.hist[p == kNoWedge ? 0 : p == h ? 1 : 2], hit);
+        if (hit) { x = h; done = true; }
+      }
+      if (!done && p != kNoWedge) {
         const int ctx = alt != kNoWedge ? 2 : (wa != kNoWedge && wb != kNoWedge) ? 1 : 0;
         int hit = Coder::kEnc ? (x == p) : 0;
         c.b(wm.same[ctx], hit);
@@ -874,7 +904,10 @@ strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint1
           if (hi != kNoWedge && x >= hi) ++x;
         }
       }
-      if (!Coder::kEnc) *o = (uint8_t)x;
+      if (!Coder::kEnc) {
+        *o = (uint8_t)x;
+        if (W.htag) wedge_history_store(W, ci, v, x);
+      }
     }
   }
   return attr_code_values(c, s, q, L, md, W, first, last, preds, work, work_limit, nmode);

@@ -173,7 +173,8 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if (h->flags & ~(kFlagContraction | kFlagAttributes | kFlagZstd | kFlagWedges | kFlagRefineBits | kFlagNormalsLast |
                    kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter | kFlagCountContexts |
                    kFlagPrimedResiduals | kFlagCompactContraction | kFlagStarRecords | kFlagPrimedBase |
-                   kFlagWedgeRepeats | kFlagSeamNormals | kFlagLayeringParts | kFlagNormalParts))
+                   kFlagWedgeRepeats | kFlagSeamNormals | kFlagLayeringParts | kFlagNormalParts |
+                   kFlagWedgeHistory))
     return STRATA_E_UNSUPPORTED;  // features this version lacks
   // (a decoder built without zstd refuses kFlagZstd itself: decoder.cpp)
   if ((h->flags & kFlagZstd) && h->unpacked_bytes == 0) return STRATA_E_CORRUPT;
@@ -189,6 +190,7 @@ strata_status header_read(const uint8_t* d, size_t size, Header* h) {
   if ((h->flags & (kFlagVertexPlacement | kFlagCompactContraction)) && !(h->flags & kFlagContraction)) return STRATA_E_CORRUPT;
   if ((h->flags & kFlagStarRecords) && !(h->flags & kFlagCompactContraction)) return STRATA_E_CORRUPT;
   if ((h->flags & kFlagWedgeRepeats) && !(h->flags & kFlagWedges)) return STRATA_E_CORRUPT;
+  if ((h->flags & kFlagWedgeHistory) && !(h->flags & kFlagWedges)) return STRATA_E_CORRUPT;
   const bool contracted = (h->flags & kFlagContraction) != 0;
   if (!contracted && (h->base_contour_count | h->contraction_levels)) return STRATA_E_CORRUPT;
   if (h->position_bits < kMinPositionBits || h->position_bits > kMaxPositionBits) return STRATA_E_CORRUPT;

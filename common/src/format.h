@@ -14,9 +14,9 @@ constexpr uint8_t kVersionMajor = 2;
 // compact inter-layer records (flag bit 11), 2.6 count contexts (flag bit 12), 2.7 primed
 // residuals (flag bit 13), 2.8 to 2.10 flag bits 14 to 18, 2.11 layering parts (flag bit 19
 // and the layering_packets field), 2.12 normals packets (flag bit 20 and the normal_packets
-// field); the encoder writes the oldest minor version that has what a stream
+// field), 2.13 wedge history (flag bit 21); the encoder writes the oldest minor version that has what a stream
 // uses, so older decoders read the rest.
-constexpr uint8_t kVersionMinor = 12;
+constexpr uint8_t kVersionMinor = 13;
 // The header is variable-length: magic, version, its own length (byte 6), the fields (LEB128
 // counts), CRC-32C. kHeaderPrefixBytes are enough to learn the length.
 constexpr size_t kHeaderPrefixBytes = 7;
@@ -113,6 +113,11 @@ constexpr uint32_t kFlagLayeringParts = 524288;
 // (attr.h, attr_code_normal_part), so that an encoder can keep every packet within a bound.
 // Only with kFlagNormalsLast and at least two levels.
 constexpr uint32_t kFlagNormalParts = 1048576;
+// 2.13: with seams (kFlagWedges), each corner's wedge is first predicted by the wedge its
+// triangle slot's corner had when it was last coded, in an earlier level, if that corner held
+// the same vertex then (as far as the low 8 bits of its index tell: attr.h, wedge history).
+// A corner that a level leaves alone so costs a fraction of a bit. Only with kFlagWedges.
+constexpr uint32_t kFlagWedgeHistory = 2097152;
 // A vertex has at most this many wedges (a corner's wedge index is one byte).
 constexpr uint32_t kMaxWedgesPerVertex = 256;
 constexpr uint32_t kMaxLevels = 255;

@@ -53,7 +53,7 @@ constexpr uint32_t kSupportedFlags = kFlagContraction | kFlagAttributes | kFlagW
                                      kFlagPlaneResiduals | kFlagVertexPlacement | kFlagCompactInter |
                                      kFlagCountContexts | kFlagPrimedResiduals | kFlagCompactContraction |
                                      kFlagStarRecords | kFlagPrimedBase | kFlagWedgeRepeats |
-                                     kFlagSeamNormals | kFlagLayeringParts | kFlagNormalParts
+                                     kFlagSeamNormals | kFlagLayeringParts | kFlagNormalParts | kFlagWedgeHistory
 #if STRATA_HAVE_ZSTD
                                      | kFlagZstd
 #endif
@@ -120,6 +120,7 @@ struct Layout {
   uint32_t* xoff;         // V + 1
   uint16_t* xval;         // attribute components * (wedge_count - V)
   uint8_t* cw;            // 3T
+  uint8_t* ctag;          // 3T, header bit 21: the vertices' low bytes of the wedge history (cw holds its wedges)
   WedgeModels* wmodels;
   // kFlagZstd: the decompression context and the buffer of one packet's decompressed sections.
   void* zctx;
@@ -159,6 +160,7 @@ void layout(Arena& a, const Header& h, Layout* l) {
   l->xoff = wedges ? a.array<uint32_t>(V + 1) : nullptr;
   l->xval = wedges ? a.array<uint16_t>((uint64_t)ac * extra) : nullptr;
   l->cw = wedges ? a.array<uint8_t>(3 * T) : nullptr;
+  l->ctag = wedges && (h.flags & kFlagWedgeHistory) ? a.array<uint8_t>(3 * T) : nullptr;
   l->wmodels = wedges ? (WedgeModels*)a.take(1, sizeof(WedgeModels)) : nullptr;
   const bool zstd = (h.flags & kFlagZstd) != 0;
   l->zctx = zstd ? a.take(1, zstd_context_bytes()) : nullptr;
@@ -335,6 +337,16 @@ uint32_t normal_mode(const Session& S, uint32_t next_level) {
   return next_level + 1 == S.h.level_count && !(S.h.flags & kFlagNormalParts) ? kNormalsAll : kNormalsPreview;
 }
 
+// The attribute values of the stream (with seams its wedges, the corners' and their history).
+WedgeView wedge_view(Session& S) {
+  Layout& l = S.l;
+  WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps,
+              l.xoff && (S.h.flags & kFlagWedgeRepeats) ? &l.wmodels->rep : nullptr};
+  W.hcw = l.ctag ? l.cw : nullptr;
+  W.htag = l.ctag;
+  return W;
+}
+
 // The normal channel's predictor among a section's (kNormalsPreview: it orients the previews).
 uint32_t normal_pred(const AttrLayout& L, const uint32_t* preds) {
   for (uint32_t i = 0; i < L.count; ++i)
@@ -442,8 +454,11 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       if (l.xoff) {
         l.xoff[0] = 0;
         l.wmodels->init();
-        const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps,
-                          (h.flags & kFlagWedgeRepeats) ? &l.wmodels->rep : nullptr};
+        if (l.ctag) {  // header bit 21: no corner slot has been coded yet
+          STRATA_MEMSET(l.cw, 0, 3 * (size_t)T);
+          STRATA_MEMSET(l.ctag, 0, 3 * (size_t)T);
+        }
+        const WedgeView W = wedge_view(S);
         s = attr_code_wedges(ad, star, Tb, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V, 0, Vb, preds,
                              &work, attr_work_limit(V, T), nm);
       } else {
@@ -513,8 +528,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     Dec ad;
     if (!open_section(S, ad, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
     const AttrStar star = dyn_star(l.tri, &S.m);
-    const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps,
-                      l.xoff && (h.flags & kFlagWedgeRepeats) ? &l.wmodels->rep : nullptr};
+    const WedgeView W = wedge_view(S);
     bool done = false;
     S.awork = 0;
     strata_status s = attr_code_normal_part(ad, star, l.q, S.al, *l.amodels, W, V, S.preds, &S.awork,
@@ -574,8 +588,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     if (S.phase == kPhaseAttributes) {  // the attributes of the vertices the level added, over its corner lists
       const AttrStar star = dyn_star(l.tri, &m);
       if (l.xoff) {  // (seams: in one call)
-        const WedgeView W{l.attr, l.xval, l.xoff, l.cw, S.al.comps,
-                          (h.flags & kFlagWedgeRepeats) ? &l.wmodels->rep : nullptr};
+        const WedgeView W = wedge_view(S);
         s = attr_code_wedges(ad, star, m.tcount, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V,
                              S.prev_vcount, m.vcount, S.preds, &S.awork, attr_work_limit(V, T), S.nmode);
       } else {

@@ -36,7 +36,7 @@ int usage(FILE* f) {
                "                [--contraction-placement vertex|centroid] [--inter-records compact|full]\n"
                "                [--count-contexts sides|previous] [--residual-priming on|off]\n"
                "                [--contraction-records compact|ring|full] [--base-priming on|off] [--contraction-batch F]\n"
-               "                [--wedge-repeats on|off] [--seam-contraction on|off]\n"
+               "                [--wedge-repeats on|off] [--wedge-history on|off] [--seam-contraction on|off]\n"
                "                [--removal-order error|topology] [--error-quantile Q]\n"
                "                [--error-cap E] [--error-accumulate] [--layering-stop F]\n"
                "                [--level-growth G] [--split-rounds on|off] [--max-packet-bytes N]\n"
@@ -93,6 +93,7 @@ struct Args {
   bool unprimed = false;            // encode: --residual-priming off (2.6's residual models)
   bool unprimed_base = false;       // encode: --base-priming off (2.8's base geometry)
   bool no_wedge_repeats = false;    // encode: --wedge-repeats off (2.8's wedge values)
+  bool no_wedge_history = false;    // encode: --wedge-history off (2.12's corner wedges)
   bool no_seam_contraction = false;  // encode: --seam-contraction off
   int contract_records = 0;         // encode: --contraction-records compact (0), ring (1: 2.8's), full (2: 2.7's)
   bool topology_removal = false;  // encode: --removal-order topology
@@ -185,6 +186,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--residual-priming") a.unprimed = parse_choice(s, value(), {"on", "off"}) == 1;
     else if (s == "--base-priming") a.unprimed_base = parse_choice(s, value(), {"on", "off"}) == 1;
     else if (s == "--wedge-repeats") a.no_wedge_repeats = parse_choice(s, value(), {"on", "off"}) == 1;
+    else if (s == "--wedge-history") a.no_wedge_history = parse_choice(s, value(), {"on", "off"}) == 1;
     else if (s == "--seam-contraction") a.no_seam_contraction = parse_choice(s, value(), {"on", "off"}) == 1;
     else if (s == "--contraction-records") a.contract_records = parse_choice(s, value(), {"compact", "ring", "full"});
     else if (s == "--contraction-order") a.paper_order = parse_choice(s, value(), {"quadric", "paper"}) == 1;
@@ -347,6 +349,7 @@ int cmd_encode(const Args& a) {
   opt.star_records = a.contract_records == 0;
   opt.primed_base = !a.unprimed_base;
   opt.wedge_repeats = !a.no_wedge_repeats;
+  opt.wedge_history = !a.no_wedge_history;
   opt.seam_contraction = !a.no_seam_contraction;
   opt.contraction_batch = a.contraction_batch;
   if (a.topology_removal) opt.removal_order = strata::EncodeOptions::RemovalOrder::topology;

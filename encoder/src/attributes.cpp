@@ -187,6 +187,7 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
   if (extras) {
     a.flags |= kFlagWedges;
     if (opt.wedge_repeats) a.flags |= kFlagWedgeRepeats;  // header bit 17
+    if (opt.wedge_history) a.flags |= kFlagWedgeHistory;  // header bit 21
     // Header bit 18: normals at the finest level with seams too.
     if (normals && !opt.coarse_normals_coded) a.flags |= kFlagNormalsLast | kFlagSeamNormals;
     a.xoff.assign(V + 1, 0);
@@ -449,6 +450,10 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
   if (seams && (!wsrc || a.xoff.size() != (size_t)V + 1)) throw EncodeError("internal error: attributes: no wedge source");
   std::unique_ptr<WedgeChooser> chooser(seams ? new WedgeChooser(a, *wsrc, V) : nullptr);
   std::vector<uint8_t> cw;
+  // Header bit 21: the decoder's wedge history (attr.h), which the encoder stores into once a
+  // level's section is final (the trials code the same level over and over).
+  const bool history = seams && (a.flags & kFlagWedgeHistory);
+  std::vector<uint8_t> hcw(history ? 3 * (size_t)T : 0, 0), htag(history ? 3 * (size_t)T : 0, 0);
   uint32_t level = 0;
   std::vector<std::vector<uint8_t>> sections;
   const uint64_t work_limit = attr_work_limit(V, T);
@@ -487,9 +492,13 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
     // normals packets' sections: from the cursor K, n vertices (kNormalsOnly).
     auto code = [&](ConnEncCoder& c, const AttrLayout& lay, AttrModels& am, WedgeModels& wmod, uint32_t* pp,
                     uint64_t* work, uint32_t mode, AttrCursor* K = nullptr, uint32_t n = 0) {
-      const WedgeView W{const_cast<uint16_t*>(a.val.data()), seams ? const_cast<uint16_t*>(a.xval.data()) : nullptr,
-                        seams ? const_cast<uint32_t*>(a.xoff.data()) : nullptr, seams ? cw.data() : nullptr, a.L.comps,
-                        seams && (a.flags & kFlagWedgeRepeats) ? &wmod.rep : nullptr};
+      WedgeView W{const_cast<uint16_t*>(a.val.data()), seams ? const_cast<uint16_t*>(a.xval.data()) : nullptr,
+                  seams ? const_cast<uint32_t*>(a.xoff.data()) : nullptr, seams ? cw.data() : nullptr, a.L.comps,
+                  seams && (a.flags & kFlagWedgeRepeats) ? &wmod.rep : nullptr};
+      if (history) {
+        W.hcw = hcw.data();
+        W.htag = htag.data();
+      }
       if (K) {
         bool done = false;
         return attr_code_normal_part(c, star, q.data(), lay, am, W, nv, pp, work, work_limit, *K, n, &done);
@@ -630,6 +639,11 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
     }
     if (bytes) bytes->push_back(std::move(form));
     sections.push_back(std::move(sec));
+    if (history) {  // what the decoder's history holds after this level
+      const WedgeView H{nullptr, nullptr, nullptr, nullptr, 0, nullptr, hcw.data(), htag.data()};
+      for (size_t c = 0; c < 3 * (size_t)nt; ++c)
+        if (chooser->multi(idx[c])) wedge_history_store(H, c, idx[c], cw[c]);
+    }
     prev = nv;
   }
   if (prev != V || sections.size() != h.level_count) throw EncodeError("internal error: attributes: the levels do not reach the input");

@@ -1584,6 +1584,7 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       h.normal_packets = (uint32_t)nparts.sections.size();
       h.version_minor = 12;
     }
+    if (attr && (attrs.flags & kFlagWedgeHistory)) h.version_minor = 13;  // (bit 21)
     if (h.level_count > kMaxLevels + 1)
       throw EncodeError((level_budget ? "--max-packet-bytes " + std::to_string(opt.max_packet_bytes) + ": " : std::string()) +
                         "the stream would have " + std::to_string(h.level_count) + " levels, more than the format's " +

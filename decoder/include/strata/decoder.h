@@ -142,6 +142,11 @@ typedef struct strata_header {
  * finest level again (STRATA_LEVEL_READY) after each one; first_new_vertex then includes the
  * run it coded. Only with STRATA_FLAG_NORMALS_LAST. */
 #define STRATA_FLAG_NORMAL_PARTS 1048576u
+/* Wedge history (format 2.13, the encoder's default with seams): each corner's wedge is first
+ * predicted by the wedge its triangle slot had when it was last coded, in an earlier level,
+ * when the slot held the same vertex then; a corner a level leaves alone costs a fraction of a
+ * bit. Only with STRATA_FLAG_WEDGES. */
+#define STRATA_FLAG_WEDGE_HISTORY 2097152u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
  * built with zstd). */

@@ -60,6 +60,10 @@ struct EncodeOptions {
   // a channel of a vertex's extra wedge that repeats an earlier wedge's value costs one bit.
   // false writes 2.8's wedge values.
   bool wedge_repeats = true;
+  // Wedge history (format 2.13, STRATA_FLAG_WEDGE_HISTORY, the default): with attribute seams,
+  // a corner whose triangle slot held the same vertex when it was last coded is first asked
+  // whether it keeps that wedge. false writes 2.12's corner wedges.
+  bool wedge_history = true;
   // With attribute seams, the contraction order keeps the uv charts apart where it can (a
   // contraction that leaves triangles on vertices sharing no chart waits, one that removes or
   // heals such triangles goes sooner): coarse levels whose triangles can take one chart's uvs
