@@ -52,7 +52,7 @@ for t in "${targets[@]}"; do
   # The decoder targets must stay fast (1 s per input). The round-trip targets run the whole
   # encoder, passes and verification included, on each input: half a second of CPU on some
   # inputs, so a loaded machine (a CI run beside them) needs more room.
-  case "$t" in fuzz_roundtrip*) timeout=5 ;; *) timeout=1 ;; esac
+  case "$t" in fuzz_roundtrip*) timeout=10 ;; *) timeout=1 ;; esac
   echo "== $t: ${seconds}s, log $log"
   start=$SECONDS
   "$build/fuzz/$t" "${dirs[@]}" -dict="$root/fuzz/strata.dict" -max_total_time="$seconds" \
