@@ -392,6 +392,19 @@ TEST_CASE("a static workspace sized from limits decodes every stream within them
   CHECK(exact <= bound);
   CHECK(bound <= STRATA_WORKSPACE_BOUND(lim.max_vertices, lim.max_triangles, lim.max_packet_bytes));
   CHECK(strata_check_limits(&s.h, &lim) == STRATA_OK);
+  {
+    // A stream with seams and the wedge history (format 2.13: 3T more bytes) is within the
+    // bound of its own counts too.
+    strata::Mesh m = meshgen::sphere(12, 16);
+    meshgen::with_seams(m);
+    const Stream w = stream_of(strata::encode(m, strata::EncodeOptions{}));
+    REQUIRE((w.h.flags & STRATA_FLAG_WEDGE_HISTORY) != 0);
+    strata_limits wl{w.h.output_vertex_count, w.h.triangle_count, w.h.max_packet_bytes};
+    size_t wb = 0, we = 0;
+    REQUIRE(strata_workspace_bound(&wl, &wb) == STRATA_OK);
+    REQUIRE(strata_decoder_workspace_size(&w.h, &we) == STRATA_OK);
+    CHECK(we <= wb);
+  }
   strata_limits small = lim;
   small.max_triangles -= 1;
   CHECK(strata_check_limits(&s.h, &small) == STRATA_E_LIMIT);

@@ -1164,7 +1164,7 @@ extern "C" strata_status strata_workspace_bound(const strata_limits* limits, siz
   h.extra_edges = 3 * limits->max_triangles;
   h.level_count = 3;
   h.flags = STRATA_FLAG_CONTRACTION | STRATA_FLAG_COLORS | STRATA_FLAG_COLOR_ALPHA | STRATA_FLAG_NORMALS | STRATA_FLAG_UVS |
-            STRATA_FLAG_WEDGES | STRATA_FLAG_REFINE_BITS;
+            STRATA_FLAG_WEDGES | STRATA_FLAG_REFINE_BITS | STRATA_FLAG_WEDGE_HISTORY;
   // Seams: the output vertices (every wedge) are within max_vertices too (strata_check_limits).
   h.output_vertex_count = limits->max_vertices;
   h.base_contour_count = limits->max_vertices;

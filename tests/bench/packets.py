@@ -3,6 +3,7 @@
 
     python3 tests/bench/packets.py STRATA CORPUS_DIR [--md OUT.md] [--bounds 16384,8192,4096,2048]
                                    [--rounds R] [--no-normals]
+                                   [--seams-obj DIR] [--seams-bounds 4096,2048,1024]
 
 STRATA: the `strata` tool of a Release build. Per mesh (default options otherwise, 12 bits), and
 again with per-vertex normals (the area-weighted normals of its own triangles, in a PLY; coded
@@ -15,6 +16,10 @@ at the finest level, the default, so a bound puts them into normals packets, for
     the per-round ratios);
   * or, when the encoder refuses the bound, the packet it names (the base or the layering packet,
     which are not levels and are never cut).
+With --seams-obj, a third table: the OBJ files of DIR (the seams bench's, per-corner normals and
+box-mapped uvs: `SEAMS_OBJ_DIR=DIR BENCH=seams tests/bench/run.sh` writes them; not the
+*_positions.obj ones) at the --seams-bounds, where every level also codes its corners' wedges
+(format 2.13's wedge history makes the ones a level leaves alone cheap).
 Medians over the meshes that met every bound.
 """
 import json
@@ -39,14 +44,18 @@ def bench(strata, path):
     return json.loads(run([strata, "bench", path, "--json", "--repeat", "9"]))
 
 
-def table(rows, bounds, normals):
-    """The per-mesh table and the per-bound summary lines."""
+def table(rows, bounds, normals, off=False):
+    """The per-mesh table and the per-bound summary lines (off: a column for the stream with
+    --wedge-history off, its bytes over the unbounded stream's, or its refusal)."""
     out = []
     head = "| mesh | triangles | bytes | levels | largest packet |"
     sep = "|---|--:|--:|--:|--:|"
     for n in bounds:
         head += " %d: bytes ratio | levels |%s largest | decode | longest step |" % (n, " normals packets |" if normals else "")
         sep += "--:|--:|--:|--:|--:|" + ("--:|" if normals else "")
+        if off:
+            head += " history off |"
+            sep += "--:|"
     out += [head, sep]
     for r in rows:
         line = "| %s | %d | %d | %d | %d |" % (r["mesh"], r["triangles"], r["bytes"], r["levels"], r["max_packet"])
@@ -58,6 +67,8 @@ def table(rows, bounds, normals):
                 line += " %.4f | %d |%s %d | %.2f | %.2f |" % (b["ratio"], b["levels"],
                                                               (" %d |" % b["normal_packets"]) if normals else "",
                                                               b["max_packet"], b["decode_ratio"], b["step_ratio"])
+            if off:
+                line += " %s |" % (("%.4f" % b["off"]) if isinstance(b["off"], float) else "refused")
         out.append(line)
     out.append("")
     for n in bounds:
@@ -76,6 +87,8 @@ def table(rows, bounds, normals):
         refused = [(r["mesh"], r["bounds"][n]["refused"]) for r in rows if "refused" in r["bounds"][n]]
         if refused:
             line += "; refused on " + ", ".join("%s (%s)" % x for x in refused)
+        if off:
+            line += "; with `--wedge-history off` met on %d" % sum(isinstance(r["bounds"][n]["off"], float) for r in rows)
         out.append(line + ".")
     out.append("")
     return out
@@ -96,8 +109,10 @@ def main():
     rounds = int(opt("--rounds", "3"))
     meshes = sorted(f for f in os.listdir(corpus) if f.endswith((".off", ".ply", ".obj")))
     with_normals = "--no-normals" not in args
+    seams_dir = opt("--seams-obj")
+    seams_bounds = [int(x) for x in opt("--seams-bounds", "4096,2048,1024").split(",")]
 
-    def sweep(src, stem, tmp):
+    def sweep(src, stem, tmp, bounds=bounds, off=False):
         base = os.path.join(tmp, stem + ".strata")
         run([strata, "encode", src, "-o", base, "--no-verify"])
         u = info(strata, base)
@@ -105,13 +120,18 @@ def main():
                "max_packet": u["max_packet_bytes"], "bounds": {}}
         for n in bounds:
             dst = os.path.join(tmp, "%s.%d.strata" % (stem, n))
+            was = None
+            if off:  # (2.12's corner wedges: the bytes ratio, or None when refused)
+                q = subprocess.run([strata, "encode", src, "-o", dst, "--no-verify", "--max-packet-bytes", str(n),
+                                    "--wedge-history", "off"], capture_output=True, text=True)
+                was = info(strata, dst)["bytes"] / u["bytes"] if q.returncode == 0 else None
             p = subprocess.run([strata, "encode", src, "-o", dst, "--no-verify", "--max-packet-bytes", str(n)],
                                capture_output=True, text=True)
             if p.returncode != 0:
                 msg = p.stderr.strip().splitlines()[-1]
                 tag = "--max-packet-bytes %d: " % n
                 what = (msg.split(tag, 1)[1] if tag in msg else msg).split(" (")[0]
-                row["bounds"][n] = {"refused": what}
+                row["bounds"][n] = {"refused": what, "off": was}
                 continue
             b = info(strata, dst)
             dec, step = [], []
@@ -124,11 +144,11 @@ def main():
                 "normal_packets": b.get("normal_packets", 0),
                 "ratio": b["bytes"] / u["bytes"], "workspace": b["streaming_workspace_bytes"],
                 "workspace_ratio": b["streaming_workspace_bytes"] / u["streaming_workspace_bytes"],
-                "decode_ratio": statistics.median(dec), "step_ratio": statistics.median(step)}
+                "decode_ratio": statistics.median(dec), "step_ratio": statistics.median(step), "off": was}
         print(stem, json.dumps(row["bounds"]), file=sys.stderr)
         return row
 
-    rows, nrows = [], []
+    rows, nrows, srows = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
         for name in meshes:
             src = os.path.join(corpus, name)
@@ -138,6 +158,9 @@ def main():
                 ply = os.path.join(tmp, stem + "_normals.ply")
                 write_ply_with_attributes(*read_off(src), ply, colors=False)
                 nrows.append(sweep(ply, stem, tmp))
+        if seams_dir:
+            for name in sorted(f for f in os.listdir(seams_dir) if f.endswith(".obj") and not f.endswith("_positions.obj")):
+                srows.append(sweep(os.path.join(seams_dir, name), os.path.splitext(name)[0], tmp, seams_bounds, True))
 
     out = ["# Packet bounds (`strata encode --max-packet-bytes N`)", "",
            "Generated by `tests/bench/packets.py` (`BENCH=packets tests/bench/run.sh`): the corpus with the",
@@ -153,6 +176,14 @@ def main():
                 "below it puts the normals into normals packets after it (format 2.12); the column after the",
                 "levels counts them.", ""]
         out += table(nrows, bounds, True)
+    if srows:
+        out += ["## With attribute seams", "",
+                "The seams bench's OBJ files (per-corner normals at 45 degrees, box-mapped uvs): every level",
+                "also codes the wedge of each of its seam corners, and a level's attribute section is not cut,",
+                "so these bounds are smaller ones. Format 2.13's wedge history makes a corner the level left",
+                "alone cost a fraction of a bit; the last column of each bound is the stream without it",
+                "(`--wedge-history off`, 2.12's corners): its bytes over the unbounded stream's, or refused.", ""]
+        out += table(srows, seams_bounds, True, True)
     text = "\n".join(out) + "\n"
     if md:
         with open(md, "w") as f:

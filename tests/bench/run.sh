@@ -17,7 +17,8 @@
 #     results.csv) writes tests/bench/decisions.md; it also builds the tool with
 #     -DSTRATA_COUNT_DECISIONS=ON in BUILD_DIR-count.
 #   packets.py (what `strata encode --max-packet-bytes N` costs in bytes, decode time and step
-#     latency) writes tests/bench/packets.md.
+#     latency) writes tests/bench/packets.md; with SEAMS_OBJ_DIR also over the seams bench's OBJ
+#     files there (written by BENCH=seams with the same SEAMS_OBJ_DIR).
 # The extra options go to strata_bench_corpus, or to strata_bench_attributes with BENCH=attributes.
 set -euo pipefail
 
@@ -79,7 +80,9 @@ if [ "$which" = decisions ] || [ "$which" = all ]; then
   echo "wrote $here/decisions.md" >&2
 fi
 if [ "$which" = packets ] || [ "$which" = all ]; then
-  python3 "$here/packets.py" "$build/encoder/strata" "$corpus" --md "$here/packets.md" >/dev/null ||
+  seams=()
+  [ -n "${SEAMS_OBJ_DIR:-}" ] && seams=(--seams-obj "$SEAMS_OBJ_DIR")
+  python3 "$here/packets.py" "$build/encoder/strata" "$corpus" --md "$here/packets.md" "${seams[@]}" >/dev/null ||
     { s=$?; [ $status -eq 0 ] && status=$s; }
   echo "wrote $here/packets.md" >&2
 fi

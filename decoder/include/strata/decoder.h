@@ -340,7 +340,7 @@ strata_status strata_check_limits(const strata_header* header, const strata_limi
 
 /* A compile-time upper bound of strata_workspace_bound, for static arrays (tested to hold). */
 #define STRATA_WORKSPACE_BOUND(V, T, P) \
-  ((size_t)(T) * 39u + (size_t)(V) * 68u + (size_t)(P) + (size_t)132000u)
+  ((size_t)(T) * 42u + (size_t)(V) * 68u + (size_t)(P) + (size_t)132000u)
 
 #ifdef __cplusplus
 }
