@@ -404,6 +404,17 @@ TEST_CASE("a static workspace sized from limits decodes every stream within them
     REQUIRE(strata_workspace_bound(&wl, &wb) == STRATA_OK);
     REQUIRE(strata_decoder_workspace_size(&w.h, &we) == STRATA_OK);
     CHECK(we <= wb);
+    // And the stream's header with every count the limits allow at its largest.
+    strata_header big = w.h;
+    big.vertex_count = big.base_vertex_count = big.contour_count = big.base_contour_count = wl.max_vertices;
+    big.base_triangle_count = wl.max_triangles;
+    big.extra_edges = 3 * wl.max_triangles;
+    big.output_vertex_count = wl.max_vertices;
+    big.flags |= STRATA_FLAG_COLORS | STRATA_FLAG_COLOR_ALPHA | STRATA_FLAG_UVS;
+    big.flags &= ~(uint32_t)STRATA_FLAG_NORMALS_LAST;  // (the normals of the level before: 4V, far below the rest)
+    size_t wbig = 0;
+    REQUIRE(strata_decoder_workspace_size(&big, &wbig) == STRATA_OK);
+    CHECK(wbig <= wb);
   }
   strata_limits small = lim;
   small.max_triangles -= 1;
