@@ -496,6 +496,10 @@ TEST_CASE("wedge history (format 2.13): the same levels, the corners a level lea
       strata::EncodeOptions o;
       o.preserve_topology = preserve;
       o.wedge_history = on != 0;
+      // (the history's streams split the rounds and take the levels' growth as given; 2.12's
+      // neither, so here both alike)
+      o.split_rounds = false;
+      o.level_growth = 1.5;
       s[on] = testutil::check_round_trip(m, o, &st[on]);
     }
     REQUIRE(st[0].levels.size() == st[1].levels.size());

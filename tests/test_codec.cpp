@@ -556,13 +556,18 @@ TEST_CASE("split rounds (level_growth): more levels, the same finest mesh, each 
     }
 }
 
-TEST_CASE("split rounds: not on a mesh with attribute seams (its levels code every corner's wedge again)", "[codec][levels]") {
+TEST_CASE("split rounds: not on a mesh with attribute seams without the wedge history (its levels code every corner's wedge again)", "[codec][levels]") {
   strata::Mesh m = meshgen::sphere(32, 48);
   meshgen::with_seams(m);
   strata::EncodeOptions on, off;
+  on.wedge_history = off.wedge_history = false;
   off.split_rounds = false;
   const std::vector<uint8_t> a = testutil::check_round_trip(m, on), b = testutil::check_round_trip(m, off);
   CHECK(a == b);  // the same levels: nothing split
+  // With the history (the default) a corner a level leaves alone costs a fraction of a bit:
+  // the rounds are split as without seams.
+  on.wedge_history = off.wedge_history = true;
+  CHECK(decode(testutil::check_round_trip(m, on)).h.level_count > decode(testutil::check_round_trip(m, off)).h.level_count);
   strata::Mesh plain = meshgen::sphere(32, 48);
   CHECK(decode(testutil::check_round_trip(plain, on)).h.level_count > decode(testutil::check_round_trip(plain, off)).h.level_count);
 }

@@ -525,15 +525,23 @@ TEST_CASE("a packet bound the encoder cannot keep is an error that names the pac
   o.max_packet_bytes = 256;
   o.progressive = false;  // single-rate: one base packet holds the mesh
   REQUIRE_THROWS_WITH(strata::encode(m, o), Catch::Contains("the base") && Catch::Contains("single-rate"));
-  // Seams: every level's attribute section codes the wedge of each of its corners.
+  // Seams without the wedge history (2.12's corners): every level's attribute section codes the
+  // wedge of each of its corners at about a bit, so such a level is not cut. With the history
+  // (the default) the same bound cuts the level, and every packet fits.
   strata::EncodeStats st;
   strata::Mesh s = meshgen::sphere(30, 40);
   meshgen::with_seams(s);
   strata::EncodeOptions so;
   so.coarse_normals_coded = true;
+  so.wedge_history = false;
   strata::encode(s, so, &st);
   so.max_packet_bytes = st.levels.back().attribute_bytes - 64;
   REQUIRE_THROWS_WITH(strata::encode(s, so), Catch::Contains("every level codes the wedge"));
+  so.wedge_history = true;
+  strata::EncodeStats sh;
+  const std::vector<uint8_t> cut = testutil::check_round_trip(s, so, &sh);
+  for (const PacketAt& p : packets_of(stream_of(cut))) CHECK(p.bytes <= so.max_packet_bytes);
+  CHECK(sh.levels.size() > st.levels.size());
 }
 
 TEST_CASE("a zstd layering packet over the bound is cut even when its range section fits", "[streaming][packets]") {

@@ -1126,12 +1126,15 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
   // Error-driven rounds each remove fewer vertices: they get more rounds to reach the same base.
   so.max_rounds = opt.progressive ? (so.error_driven ? 4 * opt.max_rounds : opt.max_rounds) : 0;
   SimplifyResult sr = simplify_intra(L, ft, so, qf);
-  // Not with seams: every level codes the wedges of all its corners again (attr.h), so two
-  // levels where there was one cost more attribute bytes on a seamed mesh (uv_sphere.obj, split
-  // when this was written: 5,093 against 4,634); their
-  // levels keep the grouping of before the split (the triangles grow by half).
-  const double level_growth = attrs.wedges() ? std::max(1.5, opt.level_growth) : opt.level_growth;
-  if (opt.split_rounds && !attrs.wedges()) split_large_rounds(sr, (size_t)T, level_growth);
+  // Not with seams without the wedge history (--wedge-history off): every level codes the wedges
+  // of all its corners again (attr.h), so two levels where there was one cost more attribute
+  // bytes on a seamed mesh (uv_sphere.obj, split when this was written: 5,093 against 4,634);
+  // their levels keep the grouping of before the split (the triangles grow by half). With the
+  // history (format 2.13) a corner the level leaves alone costs a fraction of a bit, and the
+  // split costs 0.1% to 0.3% on the seams bench's OBJ files (uv_sphere.obj: 4,569 to 4,564).
+  const bool all_wedges = attrs.wedges() && !(attrs.flags & kFlagWedgeHistory);
+  const double level_growth = all_wedges ? std::max(1.5, opt.level_growth) : opt.level_growth;
+  if (opt.split_rounds && !all_wedges) split_large_rounds(sr, (size_t)T, level_growth);
   const uint32_t R = (uint32_t)sr.rounds.size();
   if (std::getenv("STRATA_TRACE_SIMPLIFY")) {
     std::map<uint32_t, size_t> hist;
@@ -1880,7 +1883,9 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
       const LevelStats& ls = st.levels[std::min(li, st.levels.size() - 1)];
       const size_t own = ls.attribute_bytes - (li + 1 == st.levels.size() ? finest_parts : 0);
       const bool fills = level_packet && own + kMaxLevelPrefixBytes >= opt.max_packet_bytes;
-      const bool wedges_fill = fills && (st.attribute_flags & kFlagWedges);
+      // (With the wedge history, header bit 21, a smaller level codes fewer corners' wedges at any
+      // cost, so such a level is cut like any other; without it every level codes them all.)
+      const bool wedges_fill = fills && (st.attribute_flags & kFlagWedges) && !(st.attribute_flags & kFlagWedgeHistory);
       packets->push_back({ps.first, ps.second, level_packet && ls.records > 1 && !wedges_fill, li, wedges_fill});
     }
   }
