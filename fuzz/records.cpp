@@ -138,10 +138,27 @@ void fuzz_attributes(const DynMesh& m, uint8_t kb, const uint8_t* p, size_t n, u
   WedgeModels wmd, wmc;
   wmd.init();
   wmc.init();
-  // Header bit 17 (wedge repeats): the kind byte's bit 1.
-  const bool reps = (kb & 2) != 0;
-  const WedgeView Wd{v_d.data(), xv_d.data(), xo_d.data(), cw_d.data(), L.comps, reps ? &wmd.rep : nullptr};
-  const WedgeView Wc{v_c.data(), xv_c.data(), xo_c.data(), cw_c.data(), L.comps, reps ? &wmc.rep : nullptr};
+  // Header bit 17 (wedge repeats): the kind byte's bit 1. Header bit 21 (wedge history): its
+  // bit 0, with a history made of the input's bytes (every other slot's vertex byte the
+  // corner's own vertex's, so that candidates occur), kept in cw as the decoder keeps it.
+  const bool reps = (kb & 2) != 0, hist = (kb & 1) != 0;
+  std::vector<uint8_t> tag_d(3 * (size_t)m.tcap + 1, 0);
+  if (hist)
+    for (size_t c = 0; c < 3 * (size_t)m.tcount; ++c) {
+      const uint8_t b = n ? p[c % n] : 0;
+      cw_d[c] = (uint8_t)(b % 5 == 4 ? kWedgeUncoded : b % 5);
+      tag_d[c] = (b & 0x80) ? (uint8_t)m.tri[c] : (uint8_t)(b >> 3);
+    }
+  cw_c = cw_d;
+  std::vector<uint8_t> tag_c = tag_d;
+  WedgeView Wd{v_d.data(), xv_d.data(), xo_d.data(), cw_d.data(), L.comps, reps ? &wmd.rep : nullptr};
+  WedgeView Wc{v_c.data(), xv_c.data(), xo_c.data(), cw_c.data(), L.comps, reps ? &wmc.rep : nullptr};
+  if (hist) {
+    Wd.hcw = cw_d.data();
+    Wd.htag = tag_d.data();
+    Wc.hcw = cw_c.data();
+    Wc.htag = tag_c.data();
+  }
   AttrModels m2d = md_dyn, m2c = md_csr;
   Bytes a2(p, n), b2(p, n);
   ConnDecCoder c2a, c2b;
@@ -168,6 +185,7 @@ void fuzz_attributes(const DynMesh& m, uint8_t kb, const uint8_t* p, size_t n, u
           FUZZ_CHECK(xv_d[(size_t)x * L.comps + L.ch[1].offset + k] == v_d[(size_t)v * L.comps + L.ch[1].offset + k]);
   }
   FUZZ_CHECK(xo_d == xo_c);
+  FUZZ_CHECK(tag_d == tag_c);
   FUZZ_CHECK(xo_d[last] <= xcap);
   for (uint32_t t = 0; t < m.tcount; ++t)
     for (uint32_t j = 0; j < 3; ++j) {

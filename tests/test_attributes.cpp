@@ -523,6 +523,14 @@ TEST_CASE("wedge history (format 2.13): the same levels, the corners a level lea
     INFO("attribute bytes " << st[0].attribute_bytes << " -> " << st[1].attribute_bytes);
     CHECK(st[1].attribute_bytes < st[0].attribute_bytes);
   }
+  // A single-level stream codes each corner once: no history (nor its version).
+  strata::EncodeOptions single;
+  single.progressive = false;
+  const testutil::Decoded one = testutil::decode(testutil::check_round_trip(m, single));
+  REQUIRE(one.status == STRATA_OK);
+  CHECK((one.h.flags & STRATA_FLAG_WEDGES));
+  CHECK(!(one.h.flags & STRATA_FLAG_WEDGE_HISTORY));
+  CHECK(one.h.version_minor < 13);
 }
 
 namespace {

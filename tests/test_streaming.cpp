@@ -411,7 +411,7 @@ TEST_CASE("a static workspace sized from limits decodes every stream within them
     big.extra_edges = 3 * wl.max_triangles;
     big.output_vertex_count = wl.max_vertices;
     big.flags |= STRATA_FLAG_COLORS | STRATA_FLAG_COLOR_ALPHA | STRATA_FLAG_UVS;
-    big.flags &= ~(uint32_t)STRATA_FLAG_NORMALS_LAST;  // (the normals of the level before: 4V, far below the rest)
+    REQUIRE((big.flags & STRATA_FLAG_NORMALS_LAST) != 0);  // (4V: the normals of the level before)
     size_t wbig = 0;
     REQUIRE(strata_decoder_workspace_size(&big, &wbig) == STRATA_OK);
     CHECK(wbig <= wb);

@@ -354,7 +354,8 @@ struct WedgeView {
   uint32_t S;      // components per record
   WedgeRepeatModels* repeats;
   // Header bit 21 (wedge history), else null: per corner slot (3T), the wedge it had and the
-  // low 8 bits of its vertex when it was last coded, both 0 until then (wedge_history_store).
+  // low 8 bits of its vertex when it was last coded, kWedgeUncoded and 0 until then
+  // (wedge_history_store).
   // The decoder's hcw is cw itself (a corner reads its slot's history before it codes over it);
   // the encoder keeps a copy, which it stores into once a level's section is final.
   uint8_t* hcw = nullptr;
@@ -803,8 +804,12 @@ struct WedgeModels {
 
 constexpr uint32_t kNoWedge = 0xFFFFFFFFu;
 
-// Header bit 21: the wedge history's candidate for corner slot c of vertex v with k wedges:
-// the wedge the slot last had, when it held v then (kNoWedge: none).
+// Header bit 21: what a corner slot's history holds before the slot is first coded: wedge
+// kWedgeUncoded (255, a wedge only a vertex of 256 has) and vertex byte 0, so that such a slot
+// mostly offers no candidate.
+constexpr uint8_t kWedgeUncoded = 255;
+// The wedge history's candidate for corner slot c of vertex v with k wedges: the wedge the slot
+// last had, when it held v then (as far as v's low 8 bits tell; kNoWedge: none).
 static inline uint32_t wedge_history_candidate(const WedgeView& W, size_t c, uint32_t v, uint32_t k) {
   if (!W.htag || W.htag[c] != (uint8_t)v || W.hcw[c] >= k) return kNoWedge;
   return W.hcw[c];

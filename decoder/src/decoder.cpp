@@ -454,8 +454,8 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       if (l.xoff) {
         l.xoff[0] = 0;
         l.wmodels->init();
-        if (l.ctag) {  // header bit 21: no corner slot has been coded yet
-          STRATA_MEMSET(l.cw, 0, 3 * (size_t)T);
+        if (l.ctag) {  // header bit 21: no corner slot has been coded yet (attr.h, kWedgeUncoded)
+          STRATA_MEMSET(l.cw, kWedgeUncoded, 3 * (size_t)T);
           STRATA_MEMSET(l.ctag, 0, 3 * (size_t)T);
         }
         const WedgeView W = wedge_view(S);
@@ -1164,7 +1164,8 @@ extern "C" strata_status strata_workspace_bound(const strata_limits* limits, siz
   h.extra_edges = 3 * limits->max_triangles;
   h.level_count = 3;
   h.flags = STRATA_FLAG_CONTRACTION | STRATA_FLAG_COLORS | STRATA_FLAG_COLOR_ALPHA | STRATA_FLAG_NORMALS | STRATA_FLAG_UVS |
-            STRATA_FLAG_WEDGES | STRATA_FLAG_REFINE_BITS | STRATA_FLAG_WEDGE_HISTORY;
+            STRATA_FLAG_WEDGES | STRATA_FLAG_REFINE_BITS | STRATA_FLAG_WEDGE_HISTORY | STRATA_FLAG_NORMALS_LAST |
+            STRATA_FLAG_SEAM_NORMALS;  // (bit 8: the normals of the level before; with seams it needs bit 18)
   // Seams: the output vertices (every wedge) are within max_vertices too (strata_check_limits).
   h.output_vertex_count = limits->max_vertices;
   h.base_contour_count = limits->max_vertices;

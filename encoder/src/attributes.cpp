@@ -187,7 +187,9 @@ AttrSet quantize_attributes(const Mesh& mesh, const std::vector<uint32_t>& kept,
   if (extras) {
     a.flags |= kFlagWedges;
     if (opt.wedge_repeats) a.flags |= kFlagWedgeRepeats;  // header bit 17
-    if (opt.wedge_history) a.flags |= kFlagWedgeHistory;  // header bit 21
+    // Header bit 21: only where a level comes after the base (a single-level stream codes every
+    // corner once).
+    if (opt.wedge_history && opt.progressive) a.flags |= kFlagWedgeHistory;
     // Header bit 18: normals at the finest level with seams too.
     if (normals && !opt.coarse_normals_coded) a.flags |= kFlagNormalsLast | kFlagSeamNormals;
     a.xoff.assign(V + 1, 0);
@@ -453,7 +455,7 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
   // Header bit 21: the decoder's wedge history (attr.h), which the encoder stores into once a
   // level's section is final (the trials code the same level over and over).
   const bool history = seams && (a.flags & kFlagWedgeHistory);
-  std::vector<uint8_t> hcw(history ? 3 * (size_t)T : 0, 0), htag(history ? 3 * (size_t)T : 0, 0);
+  std::vector<uint8_t> hcw(history ? 3 * (size_t)T : 0, kWedgeUncoded), htag(history ? 3 * (size_t)T : 0, 0);
   uint32_t level = 0;
   std::vector<std::vector<uint8_t>> sections;
   const uint64_t work_limit = attr_work_limit(V, T);

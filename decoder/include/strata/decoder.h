@@ -142,10 +142,10 @@ typedef struct strata_header {
  * finest level again (STRATA_LEVEL_READY) after each one; first_new_vertex then includes the
  * run it coded. Only with STRATA_FLAG_NORMALS_LAST. */
 #define STRATA_FLAG_NORMAL_PARTS 1048576u
-/* Wedge history (format 2.13, the encoder's default with seams): each corner's wedge is first
+/* Wedge history (format 2.13, the encoder's default in progressive streams with seams): each corner's wedge is first
  * predicted by the wedge its triangle slot had when it was last coded, in an earlier level,
- * when the slot held the same vertex then; a corner a level leaves alone costs a fraction of a
- * bit. Only with STRATA_FLAG_WEDGES. */
+ * when the slot held the same vertex then (as far as the low 8 bits of its index tell); a
+ * corner a level leaves alone costs a fraction of a bit. Only with STRATA_FLAG_WEDGES. */
 #define STRATA_FLAG_WEDGE_HISTORY 2097152u
 
 /* The header flags this build of the decoder can decode (STRATA_FLAG_ZSTD only when it was
@@ -340,7 +340,7 @@ strata_status strata_check_limits(const strata_header* header, const strata_limi
 
 /* A compile-time upper bound of strata_workspace_bound, for static arrays (tested to hold). */
 #define STRATA_WORKSPACE_BOUND(V, T, P) \
-  ((size_t)(T) * 42u + (size_t)(V) * 68u + (size_t)(P) + (size_t)132000u)
+  ((size_t)(T) * 42u + (size_t)(V) * 72u + (size_t)(P) + (size_t)132000u)
 
 #ifdef __cplusplus
 }

@@ -61,8 +61,8 @@ struct EncodeOptions {
   // false writes 2.8's wedge values.
   bool wedge_repeats = true;
   // Wedge history (format 2.13, STRATA_FLAG_WEDGE_HISTORY, the default): with attribute seams,
-  // a corner whose triangle slot held the same vertex when it was last coded is first asked
-  // whether it keeps that wedge. false writes 2.12's corner wedges.
+  // in a progressive stream, a corner whose triangle slot held the same vertex when it was last
+  // coded is first asked whether it keeps that wedge. false writes 2.12's corner wedges.
   bool wedge_history = true;
   // With attribute seams, the contraction order keeps the uv charts apart where it can (a
   // contraction that leaves triangles on vertices sharing no chart waits, one that removes or
