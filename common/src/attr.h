@@ -808,11 +808,17 @@ constexpr uint32_t kNoWedge = 0xFFFFFFFFu;
 // kWedgeUncoded (255, a wedge only a vertex of 256 has) and vertex byte 0, so that such a slot
 // mostly offers no candidate.
 constexpr uint8_t kWedgeUncoded = 255;
-// The wedge history's candidate for corner slot c of vertex v with k wedges: the wedge the slot
-// last had, when it held v then (as far as v's low 8 bits tell; kNoWedge: none).
-static inline uint32_t wedge_history_candidate(const WedgeView& W, size_t c, uint32_t v, uint32_t k) {
-  if (!W.htag || W.htag[c] != (uint8_t)v || W.hcw[c] >= k) return kNoWedge;
-  return W.hcw[c];
+// The wedge history's candidate for corner j of triangle t, of vertex v with k wedges: the wedge
+// the first of the triangle's slots j, j + 1, j + 2 (mod 3) that held v when last coded (as far
+// as v's low 8 bits tell) had then (kNoWedge: none). A triangle's slots store their corners
+// only once all three are coded (attr_code_wedges), so the candidates come from before it.
+static inline uint32_t wedge_history_candidate(const WedgeView& W, size_t t, uint32_t j, uint32_t v, uint32_t k) {
+  if (!W.htag) return kNoWedge;
+  for (uint32_t d = 0; d < 3; ++d) {
+    const size_t c = 3 * t + (j + d) % 3;
+    if (W.htag[c] == (uint8_t)v && W.hcw[c] < k) return W.hcw[c];
+  }
+  return kNoWedge;
 }
 // ... and what a coded corner leaves in it.
 static inline void wedge_history_store(const WedgeView& W, size_t c, uint32_t v, uint32_t x) {
@@ -860,6 +866,7 @@ strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint1
   }
   uint64_t w = 0;
   for (uint32_t t = 0; t < nt; ++t) {
+    uint32_t xs[3] = {kNoWedge, kNoWedge, kNoWedge};
     for (uint32_t j = 0; j < 3; ++j) {
       const uint32_t v = tri[3 * (size_t)t + j];
       if (v >= last) return STRATA_E_CORRUPT;
@@ -877,7 +884,7 @@ strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint1
       const uint32_t alt = (wa != kNoWedge && wb != kNoWedge && wa != wb) ? wb : kNoWedge;
       if ((p != kNoWedge && p >= k) || (alt != kNoWedge && alt >= k)) return STRATA_E_CORRUPT;
       bool done = false;
-      const uint32_t h = wedge_history_candidate(W, ci, v, k);
+      const uint32_t h = wedge_history_candidate(W, t, j, v, k);
       if (h != kNoWedge) {  // header bit 21
         int hit = Coder::kEnc ? (x == h) : 0;
         c.b(wm.hist[p == kNoWedge ? 0 : p == h ? 1 : 2], hit);
@@ -909,11 +916,15 @@ strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint1
           if (hi != kNoWedge && x >= hi) ++x;
         }
       }
-      if (!Coder::kEnc) {
-        *o = (uint8_t)x;
-        if (W.htag) wedge_history_store(W, ci, v, x);
-      }
+      xs[j] = x;
     }
+    if (!Coder::kEnc)
+      for (uint32_t j = 0; j < 3; ++j)
+        if (xs[j] != kNoWedge) {
+          const size_t ci = 3 * (size_t)t + j;
+          W.cw[ci] = (uint8_t)xs[j];
+          if (W.htag) wedge_history_store(W, ci, tri[ci], xs[j]);
+        }
   }
   return attr_code_values(c, s, q, L, md, W, first, last, preds, work, work_limit, nmode);
 }
