@@ -66,4 +66,30 @@ inline std::vector<uint8_t> check_round_trip(const strata::Mesh& m, const strata
   return s;
 }
 
+// A format feature's two streams of one mesh: encoded without it (0) and with it (1), both
+// round trips checked, every level of the two decoding alike (same_decode: the mesh, its
+// attributes, geomorph starts and wedge sources).
+struct FeaturePair {
+  std::vector<uint8_t> s[2];
+  strata::EncodeStats st[2];
+  Decoded d[2];  // the finest levels
+};
+template <class Set>
+FeaturePair encode_both_ways(const strata::Mesh& m, bool preserve_topology, Set set) {
+  FeaturePair f;
+  for (int on = 0; on < 2; ++on) {
+    strata::EncodeOptions o;
+    o.preserve_topology = preserve_topology;
+    set(o, on != 0);
+    f.s[on] = testutil::check_round_trip(m, o, &f.st[on]);
+    f.d[on] = decode(f.s[on]);
+    REQUIRE(f.d[on].status == STRATA_OK);
+  }
+  REQUIRE(f.d[0].h.level_count == f.d[1].h.level_count);
+  for (uint32_t k = 0; k < f.d[1].h.level_count; ++k) {
+    same_decode(decode(f.s[0], f.s[0].size(), k), decode(f.s[1], f.s[1].size(), k));
+  }
+  return f;
+}
+
 }  // namespace testutil

@@ -457,25 +457,9 @@ TEST_CASE("wedge repeats (format 2.9): the same levels, a uv seam across smooth 
   meshgen::with_seams(m);
   for (bool preserve : {false, true}) {
     INFO((preserve ? "--preserve-topology" : "with contraction"));
-    std::vector<uint8_t> s[2];
-    strata::EncodeStats st[2];
-    for (int on = 0; on < 2; ++on) {
-      strata::EncodeOptions o;
-      o.preserve_topology = preserve;
-      o.wedge_repeats = on != 0;
-      s[on] = testutil::check_round_trip(m, o, &st[on]);
-    }
-    REQUIRE(st[0].levels.size() == st[1].levels.size());
-    for (uint32_t k = 0; k < st[1].levels.size(); ++k) {
-      const testutil::Decoded a = testutil::decode(s[0], s[0].size(), k), b = testutil::decode(s[1], s[1].size(), k);
-      REQUIRE(a.status == STRATA_OK);
-      REQUIRE(b.status == STRATA_OK);
-      CHECK(a.indices == b.indices);
-      CHECK(a.normals == b.normals);
-      CHECK(a.uvs == b.uvs);
-      CHECK(a.colors == b.colors);
-      CHECK(a.sources == b.sources);
-    }
+    const testutil::FeaturePair b = testutil::encode_both_ways(m, preserve, [](strata::EncodeOptions& o, bool on) { o.wedge_repeats = on; });
+    const std::vector<uint8_t>(&s)[2] = b.s;
+    const strata::EncodeStats(&st)[2] = b.st;
     const testutil::Decoded d0 = testutil::decode(s[0]), d1 = testutil::decode(s[1]);
     CHECK(!(d0.h.flags & STRATA_FLAG_WEDGE_REPEATS));
     CHECK((d1.h.flags & STRATA_FLAG_WEDGE_REPEATS));
@@ -490,29 +474,16 @@ TEST_CASE("wedge history (format 2.13): the same levels, the corners a level lea
   meshgen::with_seams(m);
   for (bool preserve : {false, true}) {
     INFO((preserve ? "--preserve-topology" : "with contraction"));
-    std::vector<uint8_t> s[2];
-    strata::EncodeStats st[2];
-    for (int on = 0; on < 2; ++on) {
-      strata::EncodeOptions o;
-      o.preserve_topology = preserve;
-      o.wedge_history = on != 0;
+    const testutil::FeaturePair b = testutil::encode_both_ways(m, preserve, [](strata::EncodeOptions& o, bool on) {
+      o.wedge_history = on;
       // (the history's streams split the rounds and take the levels' growth as given; 2.12's
       // neither, so here both alike)
       o.split_rounds = false;
       o.level_growth = 1.5;
-      s[on] = testutil::check_round_trip(m, o, &st[on]);
-    }
-    REQUIRE(st[0].levels.size() == st[1].levels.size());
+    });
+    const std::vector<uint8_t>(&s)[2] = b.s;
+    const strata::EncodeStats(&st)[2] = b.st;
     REQUIRE(st[1].levels.size() >= 3);
-    for (uint32_t k = 0; k < st[1].levels.size(); ++k) {
-      const testutil::Decoded a = testutil::decode(s[0], s[0].size(), k), b = testutil::decode(s[1], s[1].size(), k);
-      REQUIRE(a.status == STRATA_OK);
-      REQUIRE(b.status == STRATA_OK);
-      CHECK(a.indices == b.indices);
-      CHECK(a.normals == b.normals);
-      CHECK(a.uvs == b.uvs);
-      CHECK(a.sources == b.sources);
-    }
     const testutil::Decoded d0 = testutil::decode(s[0]), d1 = testutil::decode(s[1]);
     CHECK(!(d0.h.flags & STRATA_FLAG_WEDGE_HISTORY));
     CHECK((d1.h.flags & STRATA_FLAG_WEDGE_HISTORY));

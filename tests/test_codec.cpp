@@ -24,6 +24,8 @@ namespace {
 using testutil::AlignedBuf;
 using testutil::decode;
 using testutil::Decoded;
+using testutil::encode_both_ways;
+using testutil::FeaturePair;
 
 // Recomputes every packet checksum (for corruption tests that target the payload decoders).
 void reseal(std::vector<uint8_t>& f) {
@@ -351,35 +353,6 @@ TEST_CASE("plane residuals (format 2.4): on, off and auto give the same exact le
 }
 
 namespace {
-
-// A format feature's two streams of one mesh: encoded without it (0) and with it (1), both
-// round trips checked, every level of the two decoding to the same indices and positions.
-struct FeaturePair {
-  std::vector<uint8_t> s[2];
-  strata::EncodeStats st[2];
-  Decoded d[2];  // the finest levels
-};
-template <class Set>
-FeaturePair encode_both_ways(const strata::Mesh& m, bool preserve_topology, Set set) {
-  FeaturePair f;
-  for (int on = 0; on < 2; ++on) {
-    strata::EncodeOptions o;
-    o.preserve_topology = preserve_topology;
-    set(o, on != 0);
-    f.s[on] = testutil::check_round_trip(m, o, &f.st[on]);
-    f.d[on] = decode(f.s[on]);
-    REQUIRE(f.d[on].status == STRATA_OK);
-  }
-  REQUIRE(f.d[0].h.level_count == f.d[1].h.level_count);
-  for (uint32_t k = 0; k < f.d[1].h.level_count; ++k) {
-    const Decoded a = decode(f.s[0], f.s[0].size(), k), b = decode(f.s[1], f.s[1].size(), k);
-    REQUIRE(a.status == STRATA_OK);
-    REQUIRE(b.status == STRATA_OK);
-    CHECK(a.indices == b.indices);
-    CHECK(a.q == b.q);
-  }
-  return f;
-}
 
 // Irregular meshes (a regular sphere's counts are nearly all 1), with boundaries and without.
 struct NamedMesh {
