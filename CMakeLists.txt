@@ -1,5 +1,11 @@
 cmake_minimum_required(VERSION 3.16)
 project(Strata VERSION 0.1.0 LANGUAGES C CXX)
+# The C header's version is the project's (common/include/strata/common.h).
+file(STRINGS ${PROJECT_SOURCE_DIR}/common/include/strata/common.h _strata_version_lines REGEX "^#define STRATA_VERSION_(MAJOR|MINOR|PATCH) ")
+string(REGEX REPLACE "[^;]*MAJOR ([0-9]+);[^;]*MINOR ([0-9]+);[^;]*PATCH ([0-9]+)" "\\1.\\2.\\3" _strata_header_version "${_strata_version_lines}")
+if(NOT _strata_header_version STREQUAL PROJECT_VERSION)
+  message(FATAL_ERROR "common.h says version ${_strata_header_version}, CMakeLists.txt ${PROJECT_VERSION}")
+endif()
 
 # ---- options -------------------------------------------------------------------------
 set(_strata_host ON)

@@ -241,6 +241,13 @@ TEST_CASE("random corruptions with checksums on never pass a corrupted packet", 
   CHECK(statuses.count(STRATA_E_CHECKSUM) == 1);  // the checksums did the catching
 }
 
+TEST_CASE("the library says its version, the headers' one", "[robustness]") {
+  CHECK(strata_version_number() == STRATA_VERSION_NUMBER);
+  CHECK(STRATA_VERSION_NUMBER == STRATA_VERSION_MAJOR * 10000 + STRATA_VERSION_MINOR * 100 + STRATA_VERSION_PATCH);
+  CHECK(STRATA_VERSION_MINOR < 100);
+  CHECK(STRATA_VERSION_PATCH < 100);
+}
+
 TEST_CASE("every status code is reached by some input", "[robustness]") {
   const Stream s = make("sphere 6x8", meshgen::sphere(6, 8));
   const std::vector<uint8_t>& b = s.bytes;

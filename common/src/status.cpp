@@ -5,6 +5,8 @@ extern "C" unsigned long long strata_decision_counts[6];
 unsigned long long strata_decision_counts[6] = {0, 0, 0, 0, 0, 0};  // rc.h: measurement builds only
 #endif
 
+extern "C" unsigned strata_version_number(void) { return STRATA_VERSION_NUMBER; }
+
 extern "C" const char* strata_status_name(strata_status s) {
 #ifdef STRATA_NO_ERROR_STRINGS
   return (int)s < 0 ? "STRATA_E" : "STRATA_OK";

@@ -14,6 +14,13 @@ extern "C" {
 #define STRATA_VERSION_MAJOR 0
 #define STRATA_VERSION_MINOR 1
 #define STRATA_VERSION_PATCH 0
+#define STRATA_VERSION_NUMBER (STRATA_VERSION_MAJOR * 10000 + STRATA_VERSION_MINOR * 100 + STRATA_VERSION_PATCH)
+
+/* The version of the library linked, as STRATA_VERSION_NUMBER: a program that may meet another
+ * build of the library than the one its headers describe (a shared library, a plugin) checks
+ * strata_version_number() == STRATA_VERSION_NUMBER before it calls anything else. Before 1.0
+ * the public structs may change between any two versions. */
+unsigned strata_version_number(void);
 
 /* Status codes. The numbers are part of the ABI and are never renumbered.
  * Values >= 0 report progress, values < 0 are errors. */
