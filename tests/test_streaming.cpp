@@ -606,6 +606,10 @@ TEST_CASE("a packet bound puts the finest level's normals into normals packets",
   cases.push_back({"colors, normals, uvs", &all, {}});
   cases.push_back({"layering levels only", &all, {}});
   cases.back().o.preserve_topology = true;
+  // A fixed uv predictor (the fit one) leaves the normals to the mean: their packets too (the
+  // encoder found no predictor for them and made one packet of every normal).
+  cases.push_back({"colors, normals, uvs, --attribute-predictor 9", &all, {}});
+  cases.back().o.attribute_predictor = 9;
   if (strata::encoder_has_zstd()) {
     cases.push_back({"colors, normals, uvs, zstd", &all, {}});
     cases.back().o.entropy = strata::EncodeOptions::Entropy::zstd;

@@ -532,10 +532,11 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
           if ((p == kAttrPredTexture || p == kAttrPredFit) && kind != kAttrUV) continue;
           if (preview && !normal_only) continue;
           // A fixed predictor that does not apply to the channel (the normal ones elsewhere than
-          // on normals, the texture one elsewhere than on uvs): the mean there.
-          const bool fits = predictor < 0 || (attr_pred_geometric((uint32_t)predictor) ? kind == kAttrNormal
-                                              : predictor == (int)kAttrPredTexture ? kind == kAttrUV
-                                                                                   : true);
+          // on normals, the texture and fit ones elsewhere than on uvs): the mean there.
+          const bool fits =
+              predictor < 0 || (attr_pred_geometric((uint32_t)predictor) ? kind == kAttrNormal
+                                : predictor == (int)kAttrPredTexture || predictor == (int)kAttrPredFit ? kind == kAttrUV
+                                                                                                       : true);
           if (predictor >= 0 && !preview && p != (fits ? (uint32_t)predictor : (uint32_t)kAttrPredMean)) continue;
           AttrModels trial = md;
           WedgeModels wtrial = wm;
