@@ -811,6 +811,9 @@ int cmd_info(const Args& a) {
     if (r.h.flags & STRATA_FLAG_WEDGES)
       std::printf("  seams          %u output vertices: %u wedges more than one per vertex (attribute seams)\n",
                   r.h.output_vertex_count, r.h.output_vertex_count - r.h.vertex_count);
+    if (r.h.flags & STRATA_FLAG_WEDGE_HISTORY)
+      std::printf("                 each level's corners with the wedge history (a corner the level left alone\n"
+                  "                 costs a fraction of a bit)\n");
     std::printf("  triangles      %u\n  position bits  %u (step %g)\n", r.h.triangle_count, r.h.position_bits,
                 (double)r.h.position_step);
     if (r.h.flags & STRATA_FLAG_REFINE_BITS)
