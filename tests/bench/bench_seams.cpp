@@ -181,6 +181,7 @@ struct Row {
   std::string name;
   size_t triangles = 0, vertices = 0, wedges = 0;
   size_t strata = 0, strata_pos = 0;
+  size_t strata_no_history = 0;  // --wedge-history off (format 2.12's corner wedges)
   DracoRun draco[3], draco_pos[3];
 };
 
@@ -235,6 +236,9 @@ int main(int argc, char** argv) {
       const strata::Mesh back = strata::load_mesh(obj);  // what a user's file gives Strata
       strata::EncodeStats st;
       r.strata = strata::encode(back, strata::EncodeOptions{}, &st).size();
+      strata::EncodeOptions off;
+      off.wedge_history = false;
+      r.strata_no_history = strata::encode(back, off).size();
       r.triangles = st.triangles;
       r.vertices = st.vertices;
       strata::EncodeOptions none;
@@ -280,15 +284,17 @@ int main(int argc, char** argv) {
         "files given with `--obj` as they are. Strata: default options (12-bit positions, 10-bit normals, 12-bit "
         "uvs; the encoder verifies every corner's wedge). Draco 1.5: its `ObjDecoder`, quantization 12 / 10 / 12, "
         "speeds 0, 7, 10. **attr** = bytes with the attributes − bytes of the same file without them. wedges: "
-        "Strata's output vertices (one per distinct corner value of a vertex); points: Draco's decoded points.\n\n";
+        "Strata's output vertices (one per distinct corner value of a vertex); points: Draco's decoded points. "
+        "The last two columns: Strata with `--wedge-history off` (format 2.12's corner wedges, and the rounds "
+        "not split), and the default stream over it.\n\n";
   md += "| mesh | triangles | vertices | wedges | Draco points | Strata B | Strata attr B | Draco s0 B | s0 attr B | "
         "Draco s7 B | s7 attr B | Draco s10 B | s10 attr B | total / s0 | total / s7 | total / s10 | attr / s0 | "
-        "attr / s7 | attr / s10 |\n";
-  md += "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
-  std::vector<double> rt[3], ra[3];
+        "attr / s7 | attr / s10 | history off B | default / off |\n";
+  md += "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+  std::vector<double> rt[3], ra[3], rh;
   std::string csv = "mesh,triangles,vertices,wedges,draco_points,strata_bytes,strata_attr_bytes";
   for (int s : kSpeeds) csv += ",draco_s" + std::to_string(s) + "_bytes,draco_s" + std::to_string(s) + "_attr_bytes";
-  csv += "\n";
+  csv += ",strata_no_history_bytes\n";
   for (const Row& r : rows) {
     const double sa = (double)r.strata - (double)r.strata_pos;
     double da[3], tot[3], att[3];
@@ -301,19 +307,23 @@ int main(int argc, char** argv) {
         ra[s].push_back(att[s]);
       }
     }
+    const double hist = (double)r.strata / (double)r.strata_no_history;
+    if (r.name.find("(file)") == std::string::npos) rh.push_back(hist);
     std::snprintf(line, sizeof line,
                   "| %s | %zu | %zu | %zu | %zu | %zu | %.0f | %zu | %.0f | %zu | %.0f | %zu | %.0f | %.3f | %.3f | %.3f | "
-                  "%.3f | %.3f | %.3f |\n",
+                  "%.3f | %.3f | %.3f | %zu | %.4f |\n",
                   r.name.c_str(), r.triangles, r.vertices, r.wedges, r.draco[0].points, r.strata, sa, r.draco[0].bytes,
-                  da[0], r.draco[1].bytes, da[1], r.draco[2].bytes, da[2], tot[0], tot[1], tot[2], att[0], att[1], att[2]);
+                  da[0], r.draco[1].bytes, da[1], r.draco[2].bytes, da[2], tot[0], tot[1], tot[2], att[0], att[1], att[2],
+                  r.strata_no_history, hist);
     md += line;
-    std::snprintf(line, sizeof line, "%s,%zu,%zu,%zu,%zu,%zu,%.0f,%zu,%.0f,%zu,%.0f,%zu,%.0f\n", r.name.c_str(), r.triangles,
+    std::snprintf(line, sizeof line, "%s,%zu,%zu,%zu,%zu,%zu,%.0f,%zu,%.0f,%zu,%.0f,%zu,%.0f,%zu\n", r.name.c_str(), r.triangles,
                   r.vertices, r.wedges, r.draco[0].points, r.strata, sa, r.draco[0].bytes, da[0], r.draco[1].bytes, da[1],
-                  r.draco[2].bytes, da[2]);
+                  r.draco[2].bytes, da[2], r.strata_no_history);
     csv += line;
   }
-  std::snprintf(line, sizeof line, "| median (corpus) | | | | | | | | | | | | | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n",
-                median(rt[0]), median(rt[1]), median(rt[2]), median(ra[0]), median(ra[1]), median(ra[2]));
+  std::snprintf(line, sizeof line,
+                "| median (corpus) | | | | | | | | | | | | | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | | %.4f |\n",
+                median(rt[0]), median(rt[1]), median(rt[2]), median(ra[0]), median(ra[1]), median(ra[2]), median(rh));
   md += line;
   std::fputs(md.c_str(), stdout);
   if (!md_path.empty()) std::ofstream(md_path) << md;
