@@ -458,9 +458,8 @@ TEST_CASE("wedge repeats (format 2.9): the same levels, a uv seam across smooth 
   for (bool preserve : {false, true}) {
     INFO((preserve ? "--preserve-topology" : "with contraction"));
     const testutil::FeaturePair b = testutil::encode_both_ways(m, preserve, [](strata::EncodeOptions& o, bool on) { o.wedge_repeats = on; });
-    const std::vector<uint8_t>(&s)[2] = b.s;
     const strata::EncodeStats(&st)[2] = b.st;
-    const testutil::Decoded d0 = testutil::decode(s[0]), d1 = testutil::decode(s[1]);
+    const testutil::Decoded &d0 = b.d[0], &d1 = b.d[1];
     CHECK(!(d0.h.flags & STRATA_FLAG_WEDGE_REPEATS));
     CHECK((d1.h.flags & STRATA_FLAG_WEDGE_REPEATS));
     CHECK(d1.h.version_minor == 13);  // (with the wedge history)
@@ -481,10 +480,9 @@ TEST_CASE("wedge history (format 2.13): the same levels, the corners a level lea
       o.split_rounds = false;
       o.level_growth = 1.5;
     });
-    const std::vector<uint8_t>(&s)[2] = b.s;
     const strata::EncodeStats(&st)[2] = b.st;
     REQUIRE(st[1].levels.size() >= 3);
-    const testutil::Decoded d0 = testutil::decode(s[0]), d1 = testutil::decode(s[1]);
+    const testutil::Decoded &d0 = b.d[0], &d1 = b.d[1];
     CHECK(!(d0.h.flags & STRATA_FLAG_WEDGE_HISTORY));
     CHECK((d1.h.flags & STRATA_FLAG_WEDGE_HISTORY));
     CHECK(d0.h.version_minor == 10);  // (normals at the finest level with seams)
