@@ -139,8 +139,9 @@ void fuzz_attributes(const DynMesh& m, uint8_t kb, const uint8_t* p, size_t n, u
   wmd.init();
   wmc.init();
   // Header bit 17 (wedge repeats): the kind byte's bit 1. Header bit 21 (wedge history): its
-  // bit 0, with a history made of the input's bytes (every other slot's vertex byte the
-  // corner's own vertex's, so that candidates occur), kept in cw as the decoder keeps it.
+  // bit 0, with a history made of the input's bytes (where a byte's top bit is set the slot's
+  // vertex byte is the corner's own vertex's, so that candidates occur), kept in cw as the
+  // decoder keeps it.
   const bool reps = (kb & 2) != 0, hist = (kb & 1) != 0;
   std::vector<uint8_t> tag_d(3 * (size_t)m.tcap + 1, 0);
   if (hist)

@@ -526,7 +526,7 @@ TEST_CASE("a packet bound the encoder cannot keep is an error that names the pac
   o.progressive = false;  // single-rate: one base packet holds the mesh
   REQUIRE_THROWS_WITH(strata::encode(m, o), Catch::Contains("the base") && Catch::Contains("single-rate"));
   // Seams without the wedge history (2.12's corners): every level's attribute section codes the
-  // wedge of each of its corners at about a bit, so such a level is not cut. With the history
+  // wedge of each of its corners from its neighbours alone, so such a level is not cut. With the history
   // (the default) the same bound cuts the level, and every packet fits.
   strata::EncodeStats st;
   strata::Mesh s = meshgen::sphere(30, 40);

@@ -1130,8 +1130,8 @@ static std::vector<uint8_t> encode_pass(const Mesh& mesh, const EncodeOptions& o
   // of all its corners again (attr.h), so two levels where there was one cost more attribute
   // bytes on a seamed mesh (uv_sphere.obj, split when this was written: 5,093 against 4,634);
   // their levels keep the grouping of before the split (the triangles grow by half). With the
-  // history (format 2.13) a corner the level leaves alone costs a fraction of a bit, and the
-  // split costs 0.1% to 0.3% on the seams bench's OBJ files (uv_sphere.obj: 4,569 to 4,564).
+  // history (format 2.13) a corner the level leaves alone is cheap, so the rounds are split as
+  // without seams.
   const bool all_wedges = attrs.wedges() && !(attrs.flags & kFlagWedgeHistory);
   const double level_growth = all_wedges ? std::max(1.5, opt.level_growth) : opt.level_growth;
   if (opt.split_rounds && !all_wedges) split_large_rounds(sr, (size_t)T, level_growth);
