@@ -349,9 +349,10 @@ strata_status conn_code_ids(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, uin
   return STRATA_OK;
 }
 
+// m: the models' storage, the caller's (the decoder's workspace: 17 KB that a small part's
+// stack need not hold); conn_code sets it up.
 template <class Coder, class Oracle>
-strata_status conn_code(Coder& c, Oracle& o, ConnWork& w) {
-  ConnModels m;
+strata_status conn_code(Coder& c, Oracle& o, ConnWork& w, ConnModels& m) {
   m.init();
   w.models = &m;
   const uint32_t V = w.vertex_count;

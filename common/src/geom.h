@@ -182,12 +182,12 @@ static inline int mag_class(int32_t r) {
 // encoder's plane_want), over the plane of its decoded triangles; the contexts' axis index is
 // then the slot (PlaneFrame). prime_field (header bit 16): then kBasePrimeBits equiprobable
 // bits, the scale the residual models start primed with (0: not primed; the encoder's
-// prime_want), GeomModels::prime_residuals.
+// prime_want), GeomModels::prime_residuals. m: the models' storage, the caller's (as
+// conn_code's); geom_code sets it up.
 template <class Coder>
-strata_status geom_code(Coder& c, uint32_t vertex_count, const uint32_t* tris, const uint32_t* off,
+strata_status geom_code(Coder& c, GeomModels& m, uint32_t vertex_count, const uint32_t* tris, const uint32_t* off,
                         const uint32_t* list, int bits, uint16_t* q, bool plane_bit = false, int plane_want = 0,
                         bool prime_field = false, uint32_t prime_want = 0) {
-  GeomModels m;
   m.init();
   const int32_t maxq = (int32_t)((1u << bits) - 1);
   int plane = 0;

@@ -125,6 +125,11 @@ struct Layout {
   // kFlagZstd: the decompression context and the buffer of one packet's decompressed sections.
   void* zctx;
   uint8_t* zbuf;
+  // The base packets' models: the traversal's (ConnModels), then the geometry's (GeomModels),
+  // in the bytes of lstate, which is set up after them, or in their own when the stream has
+  // no levels. In the workspace rather than on the stack, whose deepest frames they were
+  // (17 and 10 KB).
+  void* base_models;
   // The base traversal's scratch.
   uint8_t* vflag;         // Vb
   uint32_t* first_a;      // 2Vb + 1: first_a, last_a; then the incidence offsets
@@ -165,6 +170,10 @@ void layout(Arena& a, const Header& h, Layout* l) {
   const bool zstd = (h.flags & kFlagZstd) != 0;
   l->zctx = zstd ? a.take(1, zstd_context_bytes()) : nullptr;
   l->zbuf = zstd ? a.array<uint8_t>(h.unpacked_bytes) : nullptr;
+  static_assert(sizeof(LevelStateCompact) >= sizeof(ConnModels) && sizeof(LevelStateCompact) >= sizeof(GeomModels),
+                "the base packets' models fit in the level models' bytes");
+  constexpr uint64_t kBaseModelBytes = sizeof(ConnModels) > sizeof(GeomModels) ? sizeof(ConnModels) : sizeof(GeomModels);
+  l->base_models = levels ? (void*)l->lstate : a.take(1, kBaseModelBytes);
   l->vflag = a.array<uint8_t>(Vb);
   l->first_a = a.array<uint32_t>(2 * Vb + 1);
   l->ext_off = a.array<uint32_t>(Vb + 1);
@@ -424,7 +433,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     Dec cd;
     if (!open_section(S, cd, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
     NullOracle none;
-    strata_status s = conn_code(cd, none, w);
+    strata_status s = conn_code(cd, none, w, *static_cast<ConnModels*>(l.base_models));
     if (s == STRATA_OK && cd.failed()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
   } else if (S.packets_done == 1) {
@@ -436,7 +445,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     Dec gd;
     if (!open_section(S, gd, sec.geom, sec.geom_bytes)) return STRATA_E_CORRUPT;
     strata_status s =
-        geom_code(gd, Vb, l.tri, off, l.corner_next, h.position_bits, l.q, (h.flags & kFlagPlaneResiduals) != 0, 0,
+        geom_code(gd, *static_cast<GeomModels*>(l.base_models), Vb, l.tri, off, l.corner_next, h.position_bits, l.q, (h.flags & kFlagPlaneResiduals) != 0, 0,
                   (h.flags & kFlagPrimedBase) != 0);
     if (s == STRATA_OK && gd.failed()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;

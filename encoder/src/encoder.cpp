@@ -251,6 +251,7 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
   w.ext_list = ext_list.data();
   w.ext_cap = (uint32_t)n_extra;
   strata_status cs = STRATA_OK;
+  const auto conn_models = std::make_unique<ConnModels>();
   struct Trace { const ConnWork* w; std::vector<std::pair<std::string, double>> acc; } trace{&w, {}};
   bool tracing = std::getenv("STRATA_TRACE_CONN") != nullptr;
   std::vector<uint8_t> conn_b;
@@ -284,7 +285,7 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
         t->acc.push_back({name, bits});
       };
     }
-    cs = conn_code(c, o, w);
+    cs = conn_code(c, o, w, *conn_models);
   }, &conn_b);
   if (tracing) {
     double total = 0;
@@ -315,12 +316,13 @@ BaseCoded code_base(const Layering& L, const std::vector<uint32_t>& nt, const st
     const int lo = V > 4096 ? bits - 3 : std::max(1, bits - 6), hi = V > 4096 ? bits - 3 : std::min(15, bits - 1);
     for (int p = lo; p <= hi; ++p) primes.push_back((uint32_t)p);
   }
+  const auto geom_models = std::make_unique<GeomModels>();
   for (int want = plane < 0 ? 0 : plane; want <= (plane < 0 ? 1 : plane); ++want)
     for (uint32_t prime : primes) {
       strata_status gs = STRATA_OK;
       std::vector<uint8_t> bytes;
       std::vector<uint8_t> g = run_coder(64 + 6 * (size_t)V, [&](ConnEncCoder& c) {
-        gs = geom_code(c, V, ctris.data(), off.data(), list.data(), bits, qm.data(), plane != 0, want, primed, prime);
+        gs = geom_code(c, *geom_models, V, ctris.data(), off.data(), list.data(), bits, qm.data(), plane != 0, want, primed, prime);
       }, &bytes);
       if (gs != STRATA_OK) throw EncodeError(std::string("internal error: geometry coder: ") + strata_status_name(gs));
       if (geom.empty() || g.size() < geom.size()) {
