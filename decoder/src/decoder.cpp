@@ -125,15 +125,18 @@ struct Layout {
   // kFlagZstd: the decompression context and the buffer of one packet's decompressed sections.
   void* zctx;
   uint8_t* zbuf;
-  // The base packets' models: the traversal's (ConnModels), then the geometry's (GeomModels),
-  // in the bytes of lstate, which is set up after them, or in their own when the stream has
-  // no levels. In the workspace rather than on the stack, whose deepest frames they were
-  // (17 and 10 KB).
-  void* base_models;
+  // The base packets' models, in the workspace rather than on the stack, whose deepest frames
+  // they were (17 and 10 KB), and in bytes that are idle while they are used: with levels,
+  // both in lstate's (set up after the base); with one level, the traversal's in the corner
+  // links (the incidence list only from the base geometry on) and the geometry's in first_a
+  // (whose incidence offsets went to ext_off), or, for a mesh too small to hold them there,
+  // in their own bytes.
+  ConnModels* conn_models;
+  GeomModels* geom_models;
   // The base traversal's scratch.
   uint8_t* vflag;         // Vb
-  uint32_t* first_a;      // 2Vb + 1: first_a, last_a; then the incidence offsets
-  uint32_t* ext_off;      // Vb + 1
+  uint32_t* first_a;      // 2Vb + 1: first_a, last_a
+  uint32_t* ext_off;      // Vb + 1; then the base's incidence offsets
   uint32_t* ext_list;     // E + 1
 };
 
@@ -172,12 +175,15 @@ void layout(Arena& a, const Header& h, Layout* l) {
   l->zbuf = zstd ? a.array<uint8_t>(h.unpacked_bytes) : nullptr;
   static_assert(sizeof(LevelStateCompact) >= sizeof(ConnModels) && sizeof(LevelStateCompact) >= sizeof(GeomModels),
                 "the base packets' models fit in the level models' bytes");
-  constexpr uint64_t kBaseModelBytes = sizeof(ConnModels) > sizeof(GeomModels) ? sizeof(ConnModels) : sizeof(GeomModels);
-  l->base_models = levels ? (void*)l->lstate : a.take(1, kBaseModelBytes);
+  const bool in_place = !levels && 12 * T >= sizeof(ConnModels) && 4 * (2 * Vb + 1) >= sizeof(GeomModels);
+  void* own = levels || in_place ? nullptr
+                                 : a.take(1, sizeof(ConnModels) > sizeof(GeomModels) ? sizeof(ConnModels) : sizeof(GeomModels));
   l->vflag = a.array<uint8_t>(Vb);
   l->first_a = a.array<uint32_t>(2 * Vb + 1);
   l->ext_off = a.array<uint32_t>(Vb + 1);
   l->ext_list = a.array<uint32_t>(1ull + h.extra_edges);
+  l->conn_models = (ConnModels*)(levels ? (void*)l->lstate : in_place ? (void*)l->corner_next : own);
+  l->geom_models = (GeomModels*)(levels ? (void*)l->lstate : in_place ? (void*)l->first_a : own);
 }
 
 // Writes the current mesh into the caller's view (capacities checked by the caller).
@@ -433,19 +439,19 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     Dec cd;
     if (!open_section(S, cd, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
     NullOracle none;
-    strata_status s = conn_code(cd, none, w, *static_cast<ConnModels*>(l.base_models));
+    strata_status s = conn_code(cd, none, w, *l.conn_models);
     if (s == STRATA_OK && cd.failed()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
   } else if (S.packets_done == 1) {
     if (pk.type != kPacketBaseGeometry) return STRATA_E_CORRUPT;
     Sections sec;
     if (!split_base_geometry(pk, S.al.count != 0, &sec)) return STRATA_E_CORRUPT;
-    uint32_t* off = l.first_a;  // Vb + 1 entries: the traversal's arrays are no longer needed
+    uint32_t* off = l.ext_off;  // Vb + 1 entries: the traversal's arrays are no longer needed
     build_incidence(l.tri, Tb, Vb, off, l.corner_next);
     Dec gd;
     if (!open_section(S, gd, sec.geom, sec.geom_bytes)) return STRATA_E_CORRUPT;
     strata_status s =
-        geom_code(gd, *static_cast<GeomModels*>(l.base_models), Vb, l.tri, off, l.corner_next, h.position_bits, l.q, (h.flags & kFlagPlaneResiduals) != 0, 0,
+        geom_code(gd, *l.geom_models, Vb, l.tri, off, l.corner_next, h.position_bits, l.q, (h.flags & kFlagPlaneResiduals) != 0, 0,
                   (h.flags & kFlagPrimedBase) != 0);
     if (s == STRATA_OK && gd.failed()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
