@@ -278,6 +278,64 @@ TEST_CASE("any work budget per step gives every level and the one-shot result", 
   CHECK(strata_decoder_step_budget(none, 10) == STRATA_E_ARG);
 }
 
+TEST_CASE("every packet after the base pauses under a work budget of 1", "[streaming]") {
+  // Fed one packet at a time, each packet decodes before the next one's bytes arrive, so every
+  // pause belongs to the packet just fed: the layering packet, a level's records and its
+  // attributes (seams included), a normals packet. Only the two base packets take one call.
+  std::vector<std::pair<std::string, Stream>> streams;
+  streams.push_back({"contraction and layering", make_stream()});
+  {
+    strata::Mesh m = meshgen::sphere(12, 16);
+    meshgen::with_seams(m);
+    streams.push_back({"seams", stream_of(strata::encode(m, strata::EncodeOptions{}))});
+  }
+  {
+    strata::Mesh m = meshgen::sphere(24, 32);
+    meshgen::with_attributes(m);
+    strata::EncodeOptions o;
+    strata::EncodeStats su;
+    strata::encode(m, o, &su);  // (a bound below the finest level's attributes, as in the packet-bound tests)
+    o.max_packet_bytes = std::max<size_t>(su.levels.back().attribute_bytes / 3, 2 * su.levels[0].connectivity_bytes + 512);
+    streams.push_back({"normals packets", stream_of(strata::encode(m, o))});
+    REQUIRE(streams.back().second.h.normal_packets > 0);
+  }
+  for (const auto& named : streams) {
+    INFO(named.first);
+    const Stream& s = named.second;
+    const std::vector<PacketAt> ps = packets_of(s);
+    Decoder dec(s.h);
+    REQUIRE(strata_decoder_init(dec.mem, dec.size, &s.h, &dec.d) == STRATA_OK);
+    size_t at = 0;
+    // Feeds [at, end), stepping with a budget of 1 whenever the decoder waits; returns the
+    // pauses.
+    auto feed_to = [&](size_t end) {
+      size_t paused = 0;
+      for (int guard = 0;; ++guard) {
+        REQUIRE(guard < 1000000);
+        const strata_status st = strata_decoder_step_budget(dec.d, 1);
+        REQUIRE(!strata_is_error(st));
+        if (st == STRATA_IN_PROGRESS) ++paused;
+        if (st == STRATA_END) break;
+        if (st == STRATA_NEED_INPUT) {
+          if (at == end) break;
+          size_t used = 0;
+          REQUIRE(!strata_is_error(strata_decoder_feed(dec.d, s.bytes.data() + at, end - at, &used)));
+          at += used;
+        }
+      }
+      return paused;
+    };
+    CHECK(feed_to(s.h.header_bytes) == 0);
+    for (size_t i = 0; i < ps.size(); ++i) {
+      INFO("packet " << i << " of type " << (int)ps[i].type << ", " << ps[i].bytes << " bytes");
+      const size_t paused = feed_to(ps[i].end);
+      if (i < 2) CHECK(paused == 0);
+      else CHECK(paused > 0);
+    }
+    CHECK(at == s.bytes.size());
+  }
+}
+
 namespace {
 
 // The prefixes of s, every byte at first and then every 1 / `sparse` of the way, fed in chunks:

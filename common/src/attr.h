@@ -710,16 +710,24 @@ strata_status attr_code_values(Coder& c, const Star& s, const uint16_t* q, const
 // section codes them without parts (kNormalsAll). The first packet codes the channel's
 // predictor first (in preds, per channel as in attr_code_values_k: the encoder's in, the
 // decoder's out); the contexts (K) and the models go on from one packet to the next. K starts
-// from init() at the first packet. *done: the last vertex, V - 1, is coded.
+// from init() at the first packet. *done: the last vertex, V - 1, is coded. Resumable as
+// attr_code_values_k: *part_end is kNone at a packet's start, then the end of its vertices
+// until the packet is done, so that a call that returns kSuspended goes on from there.
 template <class Coder, class Star, class Vals>
 strata_status attr_code_normal_part(Coder& c, const Star& s, const uint16_t* q, const AttrLayout& L, AttrModels& md,
                                     const Vals& W, uint32_t V, uint32_t* preds, uint64_t* work, uint64_t work_limit,
-                                    AttrCursor& K, uint32_t n, bool* done) {
-  if (!part_count_code(c, V - K.v, &n)) return STRATA_E_CORRUPT;
-  K.ci = 0;
-  K.open = K.v > 0;  // (the first packet opens the channel: its predictor)
-  uint64_t budget = kUnlimited;
-  const strata_status st = attr_code_values_k(c, s, q, L, md, W, 0, K.v + n, preds, work, work_limit, kNormalsOnly, K, &budget);
+                                    AttrCursor& K, uint32_t n, bool* done, uint32_t* part_end, uint64_t* budget) {
+  *done = false;
+  if (*part_end == kNone) {
+    if (!part_count_code(c, V - K.v, &n)) return STRATA_E_CORRUPT;
+    K.ci = 0;
+    K.open = K.v > 0;  // (the first packet opens the channel: its predictor)
+    *part_end = K.v + n;
+  }
+  const strata_status st =
+      attr_code_values_k(c, s, q, L, md, W, 0, *part_end, preds, work, work_limit, kNormalsOnly, K, budget);
+  if (st == kSuspended) return st;
+  *part_end = kNone;
   *done = K.v == V;
   return st;
 }
@@ -826,10 +834,6 @@ static inline void wedge_history_store(const WedgeView& W, size_t c, uint32_t v,
   W.htag[c] = (uint8_t)v;
 }
 
-
-// The section of vertices [first, last) with seams (see above). xcap: the extra wedges the
-// stream may hold (wedge_count - V). The decoder sets xoff[first + 1 .. last], the records and
-// cw; the encoder reads them. preds: per channel, the encoder's choice in, the decoder's out.
 // The wedges the vertex v of corner j of triangle t uses in the first earlier triangles (< t)
 // on its edges (v, a) and (v, b), a and b its next corners (kNoWedge: none); cw: the corners'
 // wedges. *w counts the star's triangles visited. attr_code_wedges predicts from them (the
@@ -852,81 +856,131 @@ static inline void attr_edge_wedges(const Star& s, const uint8_t* cw, uint32_t t
   });
 }
 
+// attr_code_wedges' place: the stage (0: not started, 1: the wedge counts, at vertex v; 2: the
+// corners, at triangle t; 3: the values, in `values`).
+struct WedgeCursor {
+  uint32_t stage, v, t;
+  AttrCursor values;
+  void init() {
+    stage = v = t = 0;
+    values.init();
+  }
+};
+
+// The section of vertices [first, last) with seams (see above). xcap: the extra wedges the
+// stream may hold (wedge_count - V). The decoder sets xoff[first + 1 .. last], the records and
+// cw; the encoder reads them. preds: per channel, the encoder's choice in, the decoder's out.
+// Resumable (kSuspended, format.h): a budget unit per 8 wedge counts, per coded corner and per
+// 16 triangles, then attr_code_values_k's; it pauses between vertices and between triangles
+// (a triangle's wedges are stored only once all three are coded), and the next call, with the
+// same coder and cursor, goes on from there.
+template <class Coder, class Star>
+strata_status attr_code_wedges_k(Coder& c, const Star& s, uint32_t nt, const uint16_t* q, const AttrLayout& L,
+                                 AttrModels& md, WedgeModels& wm, const WedgeView& W, uint64_t xcap, uint32_t first,
+                                 uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit, uint32_t nmode,
+                                 WedgeCursor& K, uint64_t* budget) {
+  const uint32_t* tri = s.tri;
+  uint32_t* xoff = W.xoff;
+  if (K.stage == 0) {
+    K.v = first;
+    K.stage = 1;
+  }
+  if (K.stage == 1) {
+    for (; K.v < last; ++K.v) {
+      if (*budget == 0) return kSuspended;
+      const uint32_t v = K.v;
+      if (((v - first) & 7) == 7) --*budget;
+      uint32_t e = Coder::kEnc ? xoff[v + 1] - xoff[v] : 0;
+      if (!c.u(wm.count, e) || e >= kMaxWedgesPerVertex || (uint64_t)xoff[v] + e > xcap) return STRATA_E_CORRUPT;
+      if (!Coder::kEnc) xoff[v + 1] = xoff[v] + e;
+    }
+    K.t = 0;
+    K.stage = 2;
+  }
+  if (K.stage == 2) {
+    uint64_t w = 0;
+    for (; K.t < nt; ++K.t) {
+      if (*budget == 0) return kSuspended;
+      const uint32_t t = K.t;
+      uint64_t cost = (t & 15) == 15;
+      uint32_t xs[3] = {kNoWedge, kNoWedge, kNoWedge};
+      for (uint32_t j = 0; j < 3; ++j) {
+        const uint32_t v = tri[3 * (size_t)t + j];
+        if (v >= last) return STRATA_E_CORRUPT;
+        const uint32_t k = W.wedges(v);
+        if (k == 1) continue;
+        ++cost;
+        uint32_t wa, wb;
+        attr_edge_wedges(s, W.cw, t, j, &wa, &wb, &w);
+        *work += w;
+        w = 0;
+        if (*work > work_limit) return STRATA_E_LIMIT;
+        const size_t ci = 3 * (size_t)t + j;
+        uint8_t* o = W.cw + ci;
+        uint32_t x = Coder::kEnc ? *o : 0;
+        const uint32_t p = wa != kNoWedge ? wa : wb;
+        const uint32_t alt = (wa != kNoWedge && wb != kNoWedge && wa != wb) ? wb : kNoWedge;
+        if ((p != kNoWedge && p >= k) || (alt != kNoWedge && alt >= k)) return STRATA_E_CORRUPT;
+        bool done = false;
+        const uint32_t h = wedge_history_candidate(W, t, j, v, k);
+        if (h != kNoWedge) {  // header bit 21
+          int hit = Coder::kEnc ? (x == h) : 0;
+          c.b(wm.hist[p == kNoWedge ? 0 : p == h ? 1 : 2], hit);
+          if (hit) { x = h; done = true; }
+        }
+        if (!done && p != kNoWedge) {
+          const int ctx = alt != kNoWedge ? 2 : (wa != kNoWedge && wb != kNoWedge) ? 1 : 0;
+          int hit = Coder::kEnc ? (x == p) : 0;
+          c.b(wm.same[ctx], hit);
+          if (hit) { x = p; done = true; }
+          if (!done && alt != kNoWedge) {
+            int h2 = Coder::kEnc ? (x == alt) : 0;
+            c.b(wm.other, h2);
+            if (h2) { x = alt; done = true; }
+          }
+        }
+        if (!done) {
+          // The rank of x among the wedges other than p and alt.
+          const uint32_t lo = p == kNoWedge ? kNoWedge : (alt != kNoWedge && alt < p ? alt : p);
+          const uint32_t hi = alt == kNoWedge ? kNoWedge : (alt > p ? alt : p);
+          const uint32_t excluded = (p != kNoWedge) + (alt != kNoWedge);
+          if (k <= excluded) return STRATA_E_CORRUPT;
+          uint32_t r = 0;
+          if (Coder::kEnc) r = x - (lo != kNoWedge && x > lo) - (hi != kNoWedge && x > hi);
+          if (!c.u(wm.index, r) || r >= k - excluded) return STRATA_E_CORRUPT;
+          if (!Coder::kEnc) {
+            x = r;
+            if (lo != kNoWedge && x >= lo) ++x;
+            if (hi != kNoWedge && x >= hi) ++x;
+          }
+        }
+        xs[j] = x;
+      }
+      if (!Coder::kEnc)
+        for (uint32_t j = 0; j < 3; ++j)
+          if (xs[j] != kNoWedge) {
+            const size_t ci = 3 * (size_t)t + j;
+            W.cw[ci] = (uint8_t)xs[j];
+            if (W.htag) wedge_history_store(W, ci, tri[ci], xs[j]);
+          }
+      *budget -= *budget < cost ? *budget : cost;
+    }
+    K.values.init();
+    K.stage = 3;
+  }
+  return attr_code_values_k(c, s, q, L, md, W, first, last, preds, work, work_limit, nmode, K.values, budget);
+}
+
+// The same in one call.
 template <class Coder, class Star>
 strata_status attr_code_wedges(Coder& c, const Star& s, uint32_t nt, const uint16_t* q, const AttrLayout& L,
                                AttrModels& md, WedgeModels& wm, const WedgeView& W, uint64_t xcap, uint32_t first,
                                uint32_t last, uint32_t* preds, uint64_t* work, uint64_t work_limit,
                                uint32_t nmode = kNormalsCoded) {
-  const uint32_t* tri = s.tri;
-  uint32_t* xoff = W.xoff;
-  for (uint32_t v = first; v < last; ++v) {
-    uint32_t e = Coder::kEnc ? xoff[v + 1] - xoff[v] : 0;
-    if (!c.u(wm.count, e) || e >= kMaxWedgesPerVertex || (uint64_t)xoff[v] + e > xcap) return STRATA_E_CORRUPT;
-    if (!Coder::kEnc) xoff[v + 1] = xoff[v] + e;
-  }
-  uint64_t w = 0;
-  for (uint32_t t = 0; t < nt; ++t) {
-    uint32_t xs[3] = {kNoWedge, kNoWedge, kNoWedge};
-    for (uint32_t j = 0; j < 3; ++j) {
-      const uint32_t v = tri[3 * (size_t)t + j];
-      if (v >= last) return STRATA_E_CORRUPT;
-      const uint32_t k = W.wedges(v);
-      if (k == 1) continue;
-      uint32_t wa, wb;
-      attr_edge_wedges(s, W.cw, t, j, &wa, &wb, &w);
-      *work += w;
-      w = 0;
-      if (*work > work_limit) return STRATA_E_LIMIT;
-      const size_t ci = 3 * (size_t)t + j;
-      uint8_t* o = W.cw + ci;
-      uint32_t x = Coder::kEnc ? *o : 0;
-      const uint32_t p = wa != kNoWedge ? wa : wb;
-      const uint32_t alt = (wa != kNoWedge && wb != kNoWedge && wa != wb) ? wb : kNoWedge;
-      if ((p != kNoWedge && p >= k) || (alt != kNoWedge && alt >= k)) return STRATA_E_CORRUPT;
-      bool done = false;
-      const uint32_t h = wedge_history_candidate(W, t, j, v, k);
-      if (h != kNoWedge) {  // header bit 21
-        int hit = Coder::kEnc ? (x == h) : 0;
-        c.b(wm.hist[p == kNoWedge ? 0 : p == h ? 1 : 2], hit);
-        if (hit) { x = h; done = true; }
-      }
-      if (!done && p != kNoWedge) {
-        const int ctx = alt != kNoWedge ? 2 : (wa != kNoWedge && wb != kNoWedge) ? 1 : 0;
-        int hit = Coder::kEnc ? (x == p) : 0;
-        c.b(wm.same[ctx], hit);
-        if (hit) { x = p; done = true; }
-        if (!done && alt != kNoWedge) {
-          int h2 = Coder::kEnc ? (x == alt) : 0;
-          c.b(wm.other, h2);
-          if (h2) { x = alt; done = true; }
-        }
-      }
-      if (!done) {
-        // The rank of x among the wedges other than p and alt.
-        const uint32_t lo = p == kNoWedge ? kNoWedge : (alt != kNoWedge && alt < p ? alt : p);
-        const uint32_t hi = alt == kNoWedge ? kNoWedge : (alt > p ? alt : p);
-        const uint32_t excluded = (p != kNoWedge) + (alt != kNoWedge);
-        if (k <= excluded) return STRATA_E_CORRUPT;
-        uint32_t r = 0;
-        if (Coder::kEnc) r = x - (lo != kNoWedge && x > lo) - (hi != kNoWedge && x > hi);
-        if (!c.u(wm.index, r) || r >= k - excluded) return STRATA_E_CORRUPT;
-        if (!Coder::kEnc) {
-          x = r;
-          if (lo != kNoWedge && x >= lo) ++x;
-          if (hi != kNoWedge && x >= hi) ++x;
-        }
-      }
-      xs[j] = x;
-    }
-    if (!Coder::kEnc)
-      for (uint32_t j = 0; j < 3; ++j)
-        if (xs[j] != kNoWedge) {
-          const size_t ci = 3 * (size_t)t + j;
-          W.cw[ci] = (uint8_t)xs[j];
-          if (W.htag) wedge_history_store(W, ci, tri[ci], xs[j]);
-        }
-  }
-  return attr_code_values(c, s, q, L, md, W, first, last, preds, work, work_limit, nmode);
+  WedgeCursor K;
+  K.init();
+  uint64_t budget = kUnlimited;
+  return attr_code_wedges_k(c, s, nt, q, L, md, wm, W, xcap, first, last, preds, work, work_limit, nmode, K, &budget);
 }
 
 // The output vertex of wedge x of vertex v (a vertex's wedges are consecutive, vertices in order).

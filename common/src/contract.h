@@ -693,60 +693,91 @@ struct LayeringCursor {
   uint32_t r, assigned;
   int64_t prev_layer;
   int prev_present, started;
+  // A section in progress (its ranks end before `end`), and a contour in progress: rank r's
+  // walk is at vertex u (from st, layer lay, closed cl).
+  int in_section, in_contour, cl;
+  uint32_t end, st, u, lay;
   void init() {
     r = assigned = 0;
     prev_layer = 0;
     prev_present = 1;
     started = 0;
+    in_section = in_contour = cl = 0;
+    end = st = u = lay = 0;
   }
 };
 
 // Sets m.cnext, m.layer (every vertex must get one) and starts[0 .. n_ranks). One section of the
 // layering packet: all the ranks, or with parts (header bit 19, kFlagLayeringParts) the section
 // starts with how many ranks it codes (part_count_code over the ranks left; the encoder gives it
-// in part_ranks), and the cursor goes on from the last part. *done: the last rank is coded (then every vertex must have its layer).
+// in part_ranks), and the cursor goes on from the last part. *done: the last rank is coded (then
+// every vertex must have its layer). Resumable (kSuspended, format.h): a vertex a contour's walk
+// visits costs a unit of *budget, and the walk pauses before any vertex; the next call, with the
+// same coder and cursor, goes on from there.
 template <class Coder, class Oracle>
 strata_status layering_code_k(Coder& c, Oracle& o, DynMesh& m, LayeringModels& md, uint32_t* starts, uint32_t n_ranks,
-                              LayeringCursor& k, bool parts, uint32_t part_ranks, bool* done) {
-  if (!k.started) {
+                              LayeringCursor& K, bool parts, uint32_t part_ranks, bool* done, uint64_t* budget) {
+  *done = false;
+  if (!K.started) {
     for (uint32_t v = 0; v < m.vcount; ++v) {
       m.layer[v] = kNone;
       m.cnext[v] = kNone;
     }
-    k.started = 1;
+    K.started = 1;
   }
-  uint32_t end = n_ranks;
-  if (parts) {
-    uint32_t count = part_ranks;
-    if (!part_count_code(c, n_ranks - k.r, &count)) return STRATA_E_CORRUPT;
-    end = k.r + count;
+  if (!K.in_section) {
+    uint32_t end = n_ranks;
+    if (parts) {
+      uint32_t count = part_ranks;
+      if (!part_count_code(c, n_ranks - K.r, &count)) return STRATA_E_CORRUPT;
+      end = K.r + count;
+    }
+    K.end = end;
+    K.in_section = 1;
   }
-  uint32_t assigned = k.assigned;
-  int64_t prev_layer = k.prev_layer;
-  int prev_present = k.prev_present;
+  const uint32_t end = K.end;
   const int nb = bit_length(m.vcount);
-  for (uint32_t r = k.r; r < end; ++r) {
-    int pr = Coder::kEnc ? o.present(r) : 0;
-    c.b(md.present[prev_present], pr);
-    prev_present = pr;
-    starts[r] = kNone;
-    if (!pr) continue;
-    uint32_t st = Coder::kEnc ? o.start(r) : 0;
-    if constexpr (Coder::kEnc) c.direct(st, nb);
-    else st = c.direct(nb);
-    if (st >= m.vcount || m.layer[st] != kNone) return STRATA_E_CORRUPT;
-    int32_t dl = Coder::kEnc ? (int32_t)((int64_t)o.layer(r) - prev_layer) : 0;
-    if (!c.s(md.layer, dl)) return STRATA_E_CORRUPT;
-    const int64_t lay = prev_layer + dl;
-    if (lay < 0 || lay >= (int64_t)kNone) return STRATA_E_CORRUPT;
-    prev_layer = lay;
-    int cl = Coder::kEnc ? o.closed(r) : 0;
-    c.b(md.closed, cl);
-    starts[r] = st;
-    m.layer[st] = (uint32_t)lay;
-    ++assigned;
-    uint32_t u = st;
+  uint32_t assigned = K.assigned;  // (in a register in the walk; stored where the call returns)
+  for (; K.r < end; ++K.r) {
+    const uint32_t r = K.r;
+    if (!K.in_contour) {
+      if (*budget == 0) {
+        K.assigned = assigned;
+        return kSuspended;
+      }
+      int pr = Coder::kEnc ? o.present(r) : 0;
+      c.b(md.present[K.prev_present], pr);
+      K.prev_present = pr;
+      starts[r] = kNone;
+      if (!pr) continue;
+      uint32_t st = Coder::kEnc ? o.start(r) : 0;
+      if constexpr (Coder::kEnc) c.direct(st, nb);
+      else st = c.direct(nb);
+      if (st >= m.vcount || m.layer[st] != kNone) return STRATA_E_CORRUPT;
+      int32_t dl = Coder::kEnc ? (int32_t)((int64_t)o.layer(r) - K.prev_layer) : 0;
+      if (!c.s(md.layer, dl)) return STRATA_E_CORRUPT;
+      const int64_t lay = K.prev_layer + dl;
+      if (lay < 0 || lay >= (int64_t)kNone) return STRATA_E_CORRUPT;
+      K.prev_layer = lay;
+      int cl = Coder::kEnc ? o.closed(r) : 0;
+      c.b(md.closed, cl);
+      starts[r] = st;
+      m.layer[st] = (uint32_t)lay;
+      ++assigned;
+      K.st = K.u = st;
+      K.lay = (uint32_t)lay;
+      K.cl = cl;
+      K.in_contour = 1;
+    }
+    uint32_t u = K.u;
+    const uint32_t lay = K.lay;
     while (true) {
+      if (*budget == 0) {
+        K.u = u;
+        K.assigned = assigned;
+        return kSuspended;
+      }
+      --*budget;
       uint32_t ncand = 0;
       for (uint32_t cc = m.vfirst[u]; cc != kNone; cc = m.corner_next[cc]) {
         if (++m.work > m.work_limit) return STRATA_E_LIMIT;
@@ -790,16 +821,15 @@ strata_status layering_code_k(Coder& c, Oracle& o, DynMesh& m, LayeringModels& m
       }
       if (x >= m.vcount || m.layer[x] != kNone) return STRATA_E_CORRUPT;
       m.cnext[u] = x;
-      m.layer[x] = (uint32_t)lay;
+      m.layer[x] = lay;
       ++assigned;
       u = x;
     }
-    if (cl) m.cnext[u] = st;
+    if (K.cl) m.cnext[u] = K.st;
+    K.in_contour = 0;
   }
-  k.r = end;
-  k.assigned = assigned;
-  k.prev_layer = prev_layer;
-  k.prev_present = prev_present;
+  K.in_section = 0;
+  K.assigned = assigned;
   *done = end == n_ranks;
   return !*done || assigned == m.vcount ? STRATA_OK : STRATA_E_CORRUPT;
 }
@@ -810,7 +840,8 @@ strata_status layering_code(Coder& c, Oracle& o, DynMesh& m, LayeringModels& md,
   LayeringCursor k;
   k.init();
   bool done = false;
-  return layering_code_k(c, o, m, md, starts, n_ranks, k, false, 0, &done);
+  uint64_t budget = kUnlimited;
+  return layering_code_k(c, o, m, md, starts, n_ranks, k, false, 0, &done, &budget);
 }
 
 }  // namespace strata

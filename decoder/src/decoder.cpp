@@ -272,8 +272,10 @@ struct Session {
   uint64_t awork;         // the attribute section's triangle visits so far
   PacketCursor pc;
   ContractCursor cc;
-  LayeringCursor lc;  // the layering packet's parts (header bit 19)
+  LayeringCursor lc;  // the layering packet's place (across its parts, header bit 19, and pauses)
   AttrCursor ac;
+  WedgeCursor wc;  // with seams: the level's attribute section
+  uint32_t part_from, part_end;  // a normals packet's first vertex, and the end of its vertices (kNone: not begun)
   uint32_t preds[kAttrKinds];
   ConnDecCoder rcoders[3];  // connectivity, geometry, attributes
 #if STRATA_HAVE_ZSTD
@@ -408,7 +410,8 @@ uint32_t first_normal_changed(const Session& S, uint32_t n, uint32_t first) {
 // sections' coder: ConnDecCoder (range profile) or ByteDecCoder (zstd profile). A level packet
 // (layering or contraction) spends at most about *budget work units (levels.h, contract.h,
 // attr.h) and returns kSuspended when they run out: the next call, with the same packet, goes
-// on from there. The two base packets and the layering packet are decoded in one call.
+// on from there. So do the layering packet (contract.h, layering_code_k) and a normals packet
+// (attr.h, attr_code_normal_part). The two base packets are decoded in one call.
 template <class Dec>
 strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* budget) {
   const Header& h = S.h;
@@ -522,14 +525,20 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
   } else if (S.packets_done >= layering_packet && S.packets_done < layering_packet + layering_packets(h)) {
     // The layering of the mesh the expansions rebuilt, in one packet or (header bit 19) in
     // parts: no new level.
-    if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
-    if (S.packets_done == layering_packet) S.lc.init();
-    Dec cd;
-    if (!open_section(S, cd, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
+    // Resumable like a level (its coder kept in the session), a unit per contour vertex.
+    Dec& cd = pending_coders<Dec>(S)[0];
+    if (S.phase == kPhaseStart) {
+      if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
+      if (S.packets_done == layering_packet) S.lc.init();
+      if (!open_section(S, cd, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
+      S.phase = kPhaseRecords;
+    }
     NullLayeringOracle none;
     bool done = false;
     strata_status s = layering_code_k(cd, none, S.m, *l.laymodels, l.starts, h.contour_count, S.lc,
-                                      (h.flags & kFlagLayeringParts) != 0, 0, &done);
+                                      (h.flags & kFlagLayeringParts) != 0, 0, &done, budget);
+    if (s == kSuspended) return s;
+    S.phase = kPhaseStart;
     if (s == STRATA_OK && cd.failed()) s = STRATA_E_CORRUPT;
     // The last part codes the last rank, and only the last one does.
     if (s == STRATA_OK && done != (S.packets_done + 1 == layering_packet + layering_packets(h))) s = STRATA_E_CORRUPT;
@@ -537,22 +546,29 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
   } else if (S.packets_done >= h.packet_count - normal_packets(h)) {
     // Header bit 20: a run of the finest level's normals. The finest level again (which the
     // levels must have reached).
-    if (pk.type != kPacketNormals || S.m.vcount != V || S.m.tcount != T) return STRATA_E_CORRUPT;
-    if (S.packets_done == h.packet_count - normal_packets(h)) S.ac.init();
-    const uint32_t from = S.ac.v;
-    Dec ad;
-    if (!open_section(S, ad, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
+    // Resumable like a level's attributes (its coder kept in the session).
+    Dec& ad = pending_coders<Dec>(S)[2];
+    if (S.phase == kPhaseStart) {
+      if (pk.type != kPacketNormals || S.m.vcount != V || S.m.tcount != T) return STRATA_E_CORRUPT;
+      if (S.packets_done == h.packet_count - normal_packets(h)) S.ac.init();
+      S.part_from = S.ac.v;
+      S.part_end = kNone;
+      if (!open_section(S, ad, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
+      S.awork = 0;
+      S.phase = kPhaseAttributes;
+    }
     const AttrStar star = dyn_star(l.tri, &S.m);
     const WedgeView W = wedge_view(S);
     bool done = false;
-    S.awork = 0;
     strata_status s = attr_code_normal_part(ad, star, l.q, S.al, *l.amodels, W, V, S.preds, &S.awork,
-                                            attr_work_limit(V, T), S.ac, 0, &done);
+                                            attr_work_limit(V, T), S.ac, 0, &done, &S.part_end, budget);
+    if (s == kSuspended) return s;
+    S.phase = kPhaseStart;
     if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
     // The last packet codes the last vertex, and only the last one does.
     if (s == STRATA_OK && done != (S.packets_done + 1 == h.packet_count)) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
-    if (from < S.first_changed) S.first_changed = from;
+    if (S.part_from < S.first_changed) S.first_changed = S.part_from;
     S.level_reached = 1;
   } else {
     // A level: contraction levels first in a contracted stream, then the layering levels. Both
@@ -596,16 +612,18 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
         S.nmode = normal_mode(S, S.level + 1);
         save_normals(S, S.prev_vcount);
         S.ac.init();
+        S.wc.init();
         S.awork = 0;
         S.phase = kPhaseAttributes;
       }
     }
     if (S.phase == kPhaseAttributes) {  // the attributes of the vertices the level added, over its corner lists
       const AttrStar star = dyn_star(l.tri, &m);
-      if (l.xoff) {  // (seams: in one call)
+      if (l.xoff) {
         const WedgeView W = wedge_view(S);
-        s = attr_code_wedges(ad, star, m.tcount, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V,
-                             S.prev_vcount, m.vcount, S.preds, &S.awork, attr_work_limit(V, T), S.nmode);
+        s = attr_code_wedges_k(ad, star, m.tcount, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V,
+                               S.prev_vcount, m.vcount, S.preds, &S.awork, attr_work_limit(V, T), S.nmode, S.wc, budget);
+        if (s == kSuspended) return s;
       } else {
         s = attr_code_values_k(ad, star, l.q, S.al, *l.amodels, vertex_values(l.attr, S.al.comps), S.prev_vcount, m.vcount,
                                S.preds, &S.awork, attr_work_limit(V, T), S.nmode, S.ac, budget);

@@ -503,7 +503,10 @@ std::vector<std::vector<uint8_t>> code_attribute_levels(const std::vector<uint8_
       }
       if (K) {
         bool done = false;
-        return attr_code_normal_part(c, star, q.data(), lay, am, W, nv, pp, work, work_limit, *K, n, &done);
+        uint32_t part_end = kNone;
+        uint64_t budget = kUnlimited;
+        return attr_code_normal_part(c, star, q.data(), lay, am, W, nv, pp, work, work_limit, *K, n, &done, &part_end,
+                                     &budget);
       }
       if (!seams)
         return attr_code(c, star, q.data(), lay, am, const_cast<uint16_t*>(a.val.data()), prev, nv, pp, work, work_limit, mode);

@@ -947,7 +947,8 @@ bool code_contraction(const Layering& Lb, const std::vector<uint32_t>& bt, const
         // (a capacity the whole section fits in: a part never codes again from a moved cursor)
         parts.push_back(run_coder(2 * out.layering.size() + 64, [&](ConnEncCoder& c) {
           if (runs++) throw EncodeError("internal error: a layering part overflowed its coder");
-          ls = layering_code_k(c, lo, ms.m, lmod, out.starts.data(), n_ranks, k, true, ranks[p], &done);
+          uint64_t budget = kUnlimited;
+          ls = layering_code_k(c, lo, ms.m, lmod, out.starts.data(), n_ranks, k, true, ranks[p], &done, &budget);
         }, &form));
         parts_b.push_back(std::move(form));
         if (ls != STRATA_OK) throw EncodeError(std::string("internal error: layering part: ") + strata_status_name(ls));
