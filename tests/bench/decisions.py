@@ -30,6 +30,13 @@ import subprocess
 import sys
 import tempfile
 
+
+def shown(path):
+    """A path inside the repository as the repository names it (tests/bench/...), else as given."""
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    rel = os.path.relpath(os.path.abspath(path), root)
+    return path if rel.startswith("..") else rel
+
 MODES = [("single-rate", ["--single"]), ("progressive", [])]
 ROUNDS = 5  # alternating range / zstd timings per stream, median of the rounds
 
@@ -108,7 +115,7 @@ def main():
            "binarizations: counts, residual magnitudes) per triangle; decisions / value: their length-prefix and "
            "adaptive mantissa decisions (the sign is one more when nonzero); other / tri: the decisions outside values "
            "and signs (flags); decisions / (values + other): how many times fewer symbols an entropy layer would decode "
-           "that codes a value as one symbol (its equiprobable bits and sign read as raw bits)." % (corpus, ns_med, draco_csv or "-"), ""]
+           "that codes a value as one symbol (its equiprobable bits and sign read as raw bits)." % (corpus, ns_med, shown(draco_csv) if draco_csv else "-"), ""]
     for mode, _ in MODES:
         out += ["## %s" % mode, "",
                 "| mesh | triangles | bytes | decisions | bits | decisions / tri | range ms | zstd ms | ns / symbol | "

@@ -309,9 +309,10 @@ strata_status strata_decoder_step(strata_decoder* d);
  * to go on (the stream's bytes and the results do not depend on the budgets). A unit is one
  * vertex visited along a contour, added by an inter-layer record, given its attributes or its
  * computed normal, or half a triangle expansion: about 0.1 to 0.6 microseconds on a desktop
- * core. The level packets pause between any two of those; the base packets, the layering
- * packet and a normals packet, and the attribute section of a stream with seams, are decoded
- * in one call each.
+ * core (with seams, also a coded corner's wedge). Every packet but the two base packets
+ * pauses between any two of those; the base packets are decoded in one call each (a
+ * contracted stream's base has at most 32 triangles with the encoder's default; a
+ * single-level stream's base is its whole mesh).
  * While a packet is in progress there is no level to export (STRATA_E_STATE). */
 strata_status strata_decoder_step_budget(strata_decoder* d, uint32_t max_ops);
 
