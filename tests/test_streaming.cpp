@@ -336,6 +336,62 @@ TEST_CASE("every packet after the base pauses under a work budget of 1", "[strea
   }
 }
 
+TEST_CASE("a seamed level's attribute section pauses under a work budget of 1", "[streaming]") {
+  // Every level codes the wedge of every corner whose vertex has more than one: a unit each,
+  // and the pass pauses between triangles. So with a budget of 1 a level's packet pauses at
+  // least once per triangle that has such a corner, besides at least once per new vertex in
+  // its records and once more in its values (each channel a unit per vertex).
+  strata::Mesh m = meshgen::sphere(12, 16);
+  meshgen::with_seams(m);
+  const Stream s = stream_of(strata::encode(m, strata::EncodeOptions{}));
+  REQUIRE((s.h.flags & STRATA_FLAG_WEDGES) != 0);
+  Decoder dec(s.h);
+  REQUIRE(strata_decoder_init(dec.mem, dec.size, &s.h, &dec.d) == STRATA_OK);
+  const uint32_t W = s.h.output_vertex_count;
+  std::vector<float> pos(3 * (size_t)W);
+  std::vector<uint32_t> idx(3 * (size_t)s.h.triangle_count), src(W);
+  strata_mesh_view v{};
+  v.positions = pos.data();
+  v.vertex_capacity = W;
+  v.indices = idx.data();
+  v.index_size = 4;
+  v.triangle_capacity = s.h.triangle_count;
+  v.source_vertices = src.data();
+  size_t at = 0, paused = 0, checked = 0, prev_vertices = 0;
+  for (int guard = 0;; ++guard) {
+    REQUIRE(guard < 1000000);
+    const strata_status st = strata_decoder_step_budget(dec.d, 1);
+    REQUIRE(!strata_is_error(st));
+    if (st == STRATA_END) break;
+    if (st == STRATA_IN_PROGRESS) ++paused;
+    if (st == STRATA_NEED_INPUT) {
+      size_t used = 0;
+      REQUIRE(at < s.bytes.size());
+      REQUIRE(!strata_is_error(strata_decoder_feed(dec.d, s.bytes.data() + at, s.bytes.size() - at, &used)));
+      at += used;
+    }
+    if (st != STRATA_LEVEL_READY) continue;
+    REQUIRE(strata_decoder_export(dec.d, &v, nullptr) == STRATA_OK);
+    std::vector<uint32_t> wedges(s.h.vertex_count, 0);
+    for (uint32_t o = 0; o < v.vertex_count; ++o) ++wedges[src[o]];
+    size_t seamed = 0;  // triangles with a corner whose vertex has several wedges
+    for (uint32_t t = 0; t < v.triangle_count; ++t)
+      seamed += wedges[src[idx[3 * t]]] > 1 || wedges[src[idx[3 * t + 1]]] > 1 || wedges[src[idx[3 * t + 2]]] > 1;
+    const size_t vertices = (size_t)std::count_if(wedges.begin(), wedges.end(), [](uint32_t n) { return n > 0; });
+    strata_progress pr{};
+    REQUIRE(strata_decoder_progress(dec.d, &pr) == STRATA_OK);
+    INFO("level " << pr.level << ": " << paused << " pauses, " << seamed << " triangles with seamed corners, "
+                  << vertices - prev_vertices << " new vertices");
+    if (pr.level > 0) {
+      CHECK(paused >= seamed + 2 * (vertices - prev_vertices));
+      ++checked;
+    }
+    paused = 0;
+    prev_vertices = vertices;
+  }
+  CHECK(checked + 1 == s.h.level_count);
+}
+
 namespace {
 
 // The prefixes of s, every byte at first and then every 1 / `sparse` of the way, fed in chunks:
