@@ -693,6 +693,7 @@ struct LayeringCursor {
   uint32_t r, assigned;
   int64_t prev_layer;
   int prev_present, started;
+  uint32_t cleared;  // the vertices whose layer and contour link are reset so far
   // A section in progress (its ranks end before `end`), and a contour in progress: rank r's
   // walk is at vertex u (from st, layer lay, closed cl).
   int in_section, in_contour, cl;
@@ -702,26 +703,36 @@ struct LayeringCursor {
     prev_layer = 0;
     prev_present = 1;
     started = 0;
+    cleared = 0;
     in_section = in_contour = cl = 0;
     end = st = u = lay = 0;
   }
 };
 
+constexpr uint32_t kLayeringResetPerUnit = 256;  // vertices reset per budget unit
+
 // Sets m.cnext, m.layer (every vertex must get one) and starts[0 .. n_ranks). One section of the
 // layering packet: all the ranks, or with parts (header bit 19, kFlagLayeringParts) the section
 // starts with how many ranks it codes (part_count_code over the ranks left; the encoder gives it
 // in part_ranks), and the cursor goes on from the last part. *done: the last rank is coded (then
-// every vertex must have its layer). Resumable (kSuspended, format.h): a vertex a contour's walk
-// visits costs a unit of *budget, and the walk pauses before any vertex; the next call, with the
-// same coder and cursor, goes on from there.
+// every vertex must have its layer). Resumable (kSuspended, format.h): a rank and a vertex a
+// contour's walk visits each cost a unit of *budget (and the first call's reset of the
+// vertices a unit per kLayeringResetPerUnit); it pauses before any rank and any vertex, and
+// the next call, with the same coder and cursor, goes on from there.
 template <class Coder, class Oracle>
 strata_status layering_code_k(Coder& c, Oracle& o, DynMesh& m, LayeringModels& md, uint32_t* starts, uint32_t n_ranks,
                               LayeringCursor& K, bool parts, uint32_t part_ranks, bool* done, uint64_t* budget) {
   *done = false;
   if (!K.started) {
-    for (uint32_t v = 0; v < m.vcount; ++v) {
-      m.layer[v] = kNone;
-      m.cnext[v] = kNone;
+    while (K.cleared < m.vcount) {
+      if (*budget == 0) return kSuspended;
+      --*budget;
+      const uint32_t to = m.vcount - K.cleared > kLayeringResetPerUnit ? K.cleared + kLayeringResetPerUnit : m.vcount;
+      for (uint32_t v = K.cleared; v < to; ++v) {
+        m.layer[v] = kNone;
+        m.cnext[v] = kNone;
+      }
+      K.cleared = to;
     }
     K.started = 1;
   }
@@ -745,6 +756,8 @@ strata_status layering_code_k(Coder& c, Oracle& o, DynMesh& m, LayeringModels& m
         K.assigned = assigned;
         return kSuspended;
       }
+      --*budget;
+      if (c.exhausted()) return STRATA_E_CORRUPT;  // ranks past the end of the section
       int pr = Coder::kEnc ? o.present(r) : 0;
       c.b(md.present[K.prev_present], pr);
       K.prev_present = pr;
