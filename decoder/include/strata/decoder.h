@@ -307,9 +307,9 @@ strata_status strata_decoder_step(strata_decoder* d);
 /* strata_decoder_step with a work budget, for a frame budget: spends about max_ops units of
  * work (>= 1) and returns STRATA_IN_PROGRESS when they ran out inside a packet; call step again
  * to go on (the stream's bytes and the results do not depend on the budgets). A unit is one
- * vertex visited along a contour, added by an inter-layer record, given its attributes or its
- * computed normal, or half a triangle expansion: about 0.1 to 0.6 microseconds on a desktop
- * core (with seams, also a coded corner's wedge). Every packet but the two base packets
+ * contour, or one vertex visited along a contour, added by an inter-layer record, given its
+ * attributes or its computed normal, or half a triangle expansion: about 0.1 to 0.6
+ * microseconds on a desktop core (with seams, also a coded corner's wedge). Every packet but the two base packets
  * pauses between any two of those; the base packets are decoded in one call each (a
  * contracted stream's base has at most 32 triangles with the encoder's default; a
  * single-level stream's base is its whole mesh).
