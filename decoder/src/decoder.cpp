@@ -525,7 +525,8 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
   } else if (S.packets_done >= layering_packet && S.packets_done < layering_packet + layering_packets(h)) {
     // The layering of the mesh the expansions rebuilt, in one packet or (header bit 19) in
     // parts: no new level.
-    // Resumable like a level (its coder kept in the session), a unit per contour vertex.
+    // Resumable like a level (its coder kept in the session): a unit per contour and per
+    // contour vertex.
     Dec& cd = pending_coders<Dec>(S)[0];
     if (S.phase == kPhaseStart) {
       if (pk.type != kPacketLayering) return STRATA_E_CORRUPT;
