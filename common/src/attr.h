@@ -867,6 +867,53 @@ struct WedgeCursor {
   }
 };
 
+// Codes the wedge *xp of corner j of triangle t (vertex v, with k > 1 wedges), from wa and wb,
+// the wedges of its edges' earlier triangles (attr_edge_wedges), and its slot's history: the
+// encoder's in, the decoder's out. False: a malformed section.
+template <class Coder>
+static inline bool attr_code_corner_wedge(Coder& c, WedgeModels& wm, const WedgeView& W, size_t t, uint32_t j, uint32_t v,
+                                          uint32_t k, uint32_t wa, uint32_t wb, uint32_t* xp) {
+  uint32_t x = *xp;
+  const uint32_t p = wa != kNoWedge ? wa : wb;
+  const uint32_t alt = (wa != kNoWedge && wb != kNoWedge && wa != wb) ? wb : kNoWedge;
+  if ((p != kNoWedge && p >= k) || (alt != kNoWedge && alt >= k)) return false;
+  bool done = false;
+  const uint32_t h = wedge_history_candidate(W, t, j, v, k);
+  if (h != kNoWedge) {  // header bit 21
+    int hit = Coder::kEnc ? (x == h) : 0;
+    c.b(wm.hist[p == kNoWedge ? 0 : p == h ? 1 : 2], hit);
+    if (hit) { x = h; done = true; }
+  }
+  if (!done && p != kNoWedge) {
+    const int ctx = alt != kNoWedge ? 2 : (wa != kNoWedge && wb != kNoWedge) ? 1 : 0;
+    int hit = Coder::kEnc ? (x == p) : 0;
+    c.b(wm.same[ctx], hit);
+    if (hit) { x = p; done = true; }
+    if (!done && alt != kNoWedge) {
+      int h2 = Coder::kEnc ? (x == alt) : 0;
+      c.b(wm.other, h2);
+      if (h2) { x = alt; done = true; }
+    }
+  }
+  if (!done) {
+    // The rank of x among the wedges other than p and alt.
+    const uint32_t lo = p == kNoWedge ? kNoWedge : (alt != kNoWedge && alt < p ? alt : p);
+    const uint32_t hi = alt == kNoWedge ? kNoWedge : (alt > p ? alt : p);
+    const uint32_t excluded = (p != kNoWedge) + (alt != kNoWedge);
+    if (k <= excluded) return false;
+    uint32_t r = 0;
+    if (Coder::kEnc) r = x - (lo != kNoWedge && x > lo) - (hi != kNoWedge && x > hi);
+    if (!c.u(wm.index, r) || r >= k - excluded) return false;
+    if (!Coder::kEnc) {
+      x = r;
+      if (lo != kNoWedge && x >= lo) ++x;
+      if (hi != kNoWedge && x >= hi) ++x;
+    }
+  }
+  *xp = x;
+  return true;
+}
+
 // The section of vertices [first, last) with seams (see above). xcap: the extra wedges the
 // stream may hold (wedge_count - V). The decoder sets xoff[first + 1 .. last], the records and
 // cw; the encoder reads them. preds: per channel, the encoder's choice in, the decoder's out.
@@ -898,7 +945,6 @@ strata_status attr_code_wedges_k(Coder& c, const Star& s, uint32_t nt, const uin
     K.stage = 2;
   }
   if (K.stage == 2) {
-    uint64_t w = 0;
     for (; K.t < nt; ++K.t) {
       if (*budget == 0) return kSuspended;
       const uint32_t t = K.t;
@@ -911,49 +957,10 @@ strata_status attr_code_wedges_k(Coder& c, const Star& s, uint32_t nt, const uin
         if (k == 1) continue;
         ++cost;
         uint32_t wa, wb;
-        attr_edge_wedges(s, W.cw, t, j, &wa, &wb, &w);
-        *work += w;
-        w = 0;
+        attr_edge_wedges(s, W.cw, t, j, &wa, &wb, work);
         if (*work > work_limit) return STRATA_E_LIMIT;
-        const size_t ci = 3 * (size_t)t + j;
-        uint8_t* o = W.cw + ci;
-        uint32_t x = Coder::kEnc ? *o : 0;
-        const uint32_t p = wa != kNoWedge ? wa : wb;
-        const uint32_t alt = (wa != kNoWedge && wb != kNoWedge && wa != wb) ? wb : kNoWedge;
-        if ((p != kNoWedge && p >= k) || (alt != kNoWedge && alt >= k)) return STRATA_E_CORRUPT;
-        bool done = false;
-        const uint32_t h = wedge_history_candidate(W, t, j, v, k);
-        if (h != kNoWedge) {  // header bit 21
-          int hit = Coder::kEnc ? (x == h) : 0;
-          c.b(wm.hist[p == kNoWedge ? 0 : p == h ? 1 : 2], hit);
-          if (hit) { x = h; done = true; }
-        }
-        if (!done && p != kNoWedge) {
-          const int ctx = alt != kNoWedge ? 2 : (wa != kNoWedge && wb != kNoWedge) ? 1 : 0;
-          int hit = Coder::kEnc ? (x == p) : 0;
-          c.b(wm.same[ctx], hit);
-          if (hit) { x = p; done = true; }
-          if (!done && alt != kNoWedge) {
-            int h2 = Coder::kEnc ? (x == alt) : 0;
-            c.b(wm.other, h2);
-            if (h2) { x = alt; done = true; }
-          }
-        }
-        if (!done) {
-          // The rank of x among the wedges other than p and alt.
-          const uint32_t lo = p == kNoWedge ? kNoWedge : (alt != kNoWedge && alt < p ? alt : p);
-          const uint32_t hi = alt == kNoWedge ? kNoWedge : (alt > p ? alt : p);
-          const uint32_t excluded = (p != kNoWedge) + (alt != kNoWedge);
-          if (k <= excluded) return STRATA_E_CORRUPT;
-          uint32_t r = 0;
-          if (Coder::kEnc) r = x - (lo != kNoWedge && x > lo) - (hi != kNoWedge && x > hi);
-          if (!c.u(wm.index, r) || r >= k - excluded) return STRATA_E_CORRUPT;
-          if (!Coder::kEnc) {
-            x = r;
-            if (lo != kNoWedge && x >= lo) ++x;
-            if (hi != kNoWedge && x >= hi) ++x;
-          }
-        }
+        uint32_t x = Coder::kEnc ? W.cw[3 * (size_t)t + j] : 0;
+        if (!attr_code_corner_wedge(c, wm, W, t, j, v, k, wa, wb, &x)) return STRATA_E_CORRUPT;
         xs[j] = x;
       }
       if (!Coder::kEnc)

@@ -692,8 +692,8 @@ struct NullLayeringOracle {
 struct LayeringCursor {
   uint32_t r, assigned;
   int64_t prev_layer;
-  int prev_present, started;
-  uint32_t cleared;  // the vertices whose layer and contour link are reset so far
+  int prev_present;
+  uint32_t cleared;  // the vertices whose layer and contour link are reset so far (all: started)
   // A section in progress (its ranks end before `end`), and a contour in progress: rank r's
   // walk is at vertex u (from st, layer lay, closed cl).
   int in_section, in_contour, cl;
@@ -702,7 +702,6 @@ struct LayeringCursor {
     r = assigned = 0;
     prev_layer = 0;
     prev_present = 1;
-    started = 0;
     cleared = 0;
     in_section = in_contour = cl = 0;
     end = st = u = lay = 0;
@@ -723,18 +722,15 @@ template <class Coder, class Oracle>
 strata_status layering_code_k(Coder& c, Oracle& o, DynMesh& m, LayeringModels& md, uint32_t* starts, uint32_t n_ranks,
                               LayeringCursor& K, bool parts, uint32_t part_ranks, bool* done, uint64_t* budget) {
   *done = false;
-  if (!K.started) {
-    while (K.cleared < m.vcount) {
-      if (*budget == 0) return kSuspended;
-      --*budget;
-      const uint32_t to = m.vcount - K.cleared > kLayeringResetPerUnit ? K.cleared + kLayeringResetPerUnit : m.vcount;
-      for (uint32_t v = K.cleared; v < to; ++v) {
-        m.layer[v] = kNone;
-        m.cnext[v] = kNone;
-      }
-      K.cleared = to;
+  while (K.cleared < m.vcount) {  // the first call (the mesh does not change between parts)
+    if (*budget == 0) return kSuspended;
+    --*budget;
+    const uint32_t to = m.vcount - K.cleared > kLayeringResetPerUnit ? K.cleared + kLayeringResetPerUnit : m.vcount;
+    for (uint32_t v = K.cleared; v < to; ++v) {
+      m.layer[v] = kNone;
+      m.cnext[v] = kNone;
     }
-    K.started = 1;
+    K.cleared = to;
   }
   if (!K.in_section) {
     uint32_t end = n_ranks;
