@@ -261,6 +261,23 @@ TEST_CASE("any work budget per step gives every level and the one-shot result", 
     strata::Mesh m = meshgen::sphere(12, 16);
     meshgen::with_seams(m);
     streams.push_back({"seams", strata::encode(m, strata::EncodeOptions{})});
+    strata::EncodeOptions single;
+    single.progressive = false;  // the whole mesh in the two base packets
+    streams.push_back({"seams, single-rate", strata::encode(m, single)});
+  }
+  {
+    strata::Mesh m = meshgen::sphere(16, 24);
+    strata::EncodeOptions single;
+    single.progressive = false;
+    streams.push_back({"positions, single-rate", strata::encode(m, single)});
+    strata::EncodeOptions topo;
+    topo.preserve_topology = true;  // a base of layering levels, larger than a contracted one
+    streams.push_back({"positions, topology preserved", strata::encode(m, topo)});
+    meshgen::with_attributes(m);
+    if (strata::encoder_has_zstd()) {
+      single.entropy = strata::EncodeOptions::Entropy::zstd;
+      streams.push_back({"attributes, single-rate, zstd", strata::encode(m, single)});
+    }
   }
   for (const auto& st : streams) {
     INFO(st.first);
@@ -268,7 +285,7 @@ TEST_CASE("any work budget per step gives every level and the one-shot result", 
     for (uint32_t budget : {1u, 3u, 50u, 1000u, 1u << 30}) {
       INFO("budget " << budget);
       const size_t paused = run_budget(st.second, budget);
-      if (budget == 1) CHECK(paused > 100);  // the level packets really pause
+      if (budget == 1) CHECK(paused > 100);  // the packets really pause
       if (budget == (1u << 30)) CHECK(paused == 0);
       CHECK(paused <= last_paused);  // more budget, fewer pauses
       last_paused = paused;
@@ -278,10 +295,12 @@ TEST_CASE("any work budget per step gives every level and the one-shot result", 
   CHECK(strata_decoder_step_budget(none, 10) == STRATA_E_ARG);
 }
 
-TEST_CASE("every packet after the base pauses under a work budget of 1", "[streaming]") {
+TEST_CASE("every packet pauses under a work budget of 1", "[streaming]") {
   // Fed one packet at a time, each packet decodes before the next one's bytes arrive, so every
-  // pause belongs to the packet just fed: the layering packet, a level's records and its
-  // attributes (seams included), a normals packet. Only the two base packets take one call.
+  // pause belongs to the packet just fed: the base connectivity (a unit per vertex of a layer
+  // after the first at least: its extra edges), the base geometry (a unit per vertex, then its
+  // attributes), the layering packet, a level's records and its attributes (seams included), a
+  // normals packet. A budget of 1 lets a call pass one pause point.
   std::vector<std::pair<std::string, Stream>> streams;
   streams.push_back({"contraction and layering", make_stream()});
   {
@@ -329,7 +348,9 @@ TEST_CASE("every packet after the base pauses under a work budget of 1", "[strea
     for (size_t i = 0; i < ps.size(); ++i) {
       INFO("packet " << i << " of type " << (int)ps[i].type << ", " << ps[i].bytes << " bytes");
       const size_t paused = feed_to(ps[i].end);
-      if (i < 2) CHECK(paused == 0);
+      const uint32_t vb = s.h.base_vertex_count;
+      if (i == 0) CHECK(paused + 2 >= vb);  // (the seed of each component has no extra-edge unit)
+      else if (i == 1) CHECK(paused + 1 >= vb);
       else CHECK(paused > 0);
     }
     CHECK(at == s.bytes.size());

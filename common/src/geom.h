@@ -118,7 +118,8 @@ constexpr uint32_t kMaxPlaneTriangles = 1u << 16;
 // Predicts vertex v from vertices < v. Returns the predictor kind (0: none, 1: neighbour
 // mean, 2: parallelograms). With sx and sd (plane residuals), also sums the first
 // kMaxPlaneTriangles triangles (v, a, b) with a, b < v into them (plane_add).
-static inline int geom_predict(uint32_t v, const uint32_t* tris, const uint32_t* off, const uint32_t* list,
+// (Inlined in speed builds: its one call sits in the loop over every base vertex.)
+static STRATA_RC_INLINE int geom_predict(uint32_t v, const uint32_t* tris, const uint32_t* off, const uint32_t* list,
                                const uint16_t* q, int32_t maxq, int32_t out[3], int64_t* sx = nullptr,
                                int64_t* sd = nullptr) {
   int64_t ps[3] = {0, 0, 0}, ns[3] = {0, 0, 0};
@@ -177,32 +178,52 @@ static inline int mag_class(int32_t r) {
   return a == 0 ? 0 : a < 4 ? 1 : a < 32 ? 2 : 3;
 }
 
+// Where geom_code_k is: the next vertex, the contexts, and the section's leading fields.
+struct GeomCursor {
+  uint32_t v;
+  int started, plane;
+  int prev_class[3];
+  void init() { started = 0; }
+};
+
 // Codes the quantized positions q (3 per vertex). off/list: incidence of tris. plane_bit
 // (header bit 9): the section starts with one bit, plane residuals for every vertex (the
 // encoder's plane_want), over the plane of its decoded triangles; the contexts' axis index is
 // then the slot (PlaneFrame). prime_field (header bit 16): then kBasePrimeBits equiprobable
 // bits, the scale the residual models start primed with (0: not primed; the encoder's
 // prime_want), GeomModels::prime_residuals. m: the models' storage, the caller's (as
-// conn_code's); geom_code sets it up.
+// conn_code's); the first call sets it up. Resumable (kSuspended, format.h): a vertex costs a
+// unit of *budget, it pauses before any vertex, and the next call, with the same coder, models
+// and cursor (K.init() before the first), goes on from there.
 template <class Coder>
-strata_status geom_code(Coder& c, GeomModels& m, uint32_t vertex_count, const uint32_t* tris, const uint32_t* off,
-                        const uint32_t* list, int bits, uint16_t* q, bool plane_bit = false, int plane_want = 0,
-                        bool prime_field = false, uint32_t prime_want = 0) {
-  m.init();
+strata_status geom_code_k(Coder& c, GeomModels& m, uint32_t vertex_count, const uint32_t* tris, const uint32_t* off,
+                          const uint32_t* list, int bits, uint16_t* q, bool plane_bit, int plane_want, bool prime_field,
+                          uint32_t prime_want, GeomCursor& K, uint64_t* budget) {
   const int32_t maxq = (int32_t)((1u << bits) - 1);
-  int plane = 0;
-  if (plane_bit) {
-    plane = Coder::kEnc ? plane_want : 0;
-    c.b(m.plane, plane);
+  if (!K.started) {
+    m.init();
+    K.plane = 0;
+    if (plane_bit) {
+      K.plane = Coder::kEnc ? plane_want : 0;
+      c.b(m.plane, K.plane);
+    }
+    if (prime_field) {
+      uint32_t prime = prime_want;
+      if constexpr (Coder::kEnc) c.direct(prime, kBasePrimeBits);
+      else prime = c.direct(kBasePrimeBits);
+      if (prime) m.prime_residuals(prime);
+    }
+    K.prev_class[0] = K.prev_class[1] = K.prev_class[2] = 0;
+    K.v = 0;
+    K.started = 1;
   }
-  if (prime_field) {
-    uint32_t prime = prime_want;
-    if constexpr (Coder::kEnc) c.direct(prime, kBasePrimeBits);
-    else prime = c.direct(kBasePrimeBits);
-    if (prime) m.prime_residuals(prime);
-  }
-  int prev_class[3] = {0, 0, 0};
-  for (uint32_t v = 0; v < vertex_count; ++v) {
+  const int plane = K.plane;
+  int prev_class[3] = {K.prev_class[0], K.prev_class[1], K.prev_class[2]};
+  // The budget's vertices, then the cursor's (in registers in the loop).
+  const uint32_t end = *budget < vertex_count - K.v ? K.v + (uint32_t)*budget : vertex_count;
+  *budget -= end - K.v;
+  uint32_t v = K.v;
+  for (; v < end; ++v) {
     int32_t pred[3];
     int64_t sx[3] = {0, 0, 0}, sd[3] = {0, 0, 0}, n[3] = {0, 0, 0};
     int kind = geom_predict(v, tris, off, list, q, maxq, pred, plane ? sx : nullptr, plane ? sd : nullptr);
@@ -223,7 +244,21 @@ strata_status geom_code(Coder& c, GeomModels& m, uint32_t vertex_count, const ui
       prev_class[k] = mag_class(coded);
     }
   }
-  return STRATA_OK;
+  K.v = v;
+  for (int k = 0; k < 3; ++k) K.prev_class[k] = prev_class[k];
+  return v < vertex_count ? kSuspended : STRATA_OK;
+}
+
+// The same in one call (the encoder's).
+template <class Coder>
+strata_status geom_code(Coder& c, GeomModels& m, uint32_t vertex_count, const uint32_t* tris, const uint32_t* off,
+                        const uint32_t* list, int bits, uint16_t* q, bool plane_bit = false, int plane_want = 0,
+                        bool prime_field = false, uint32_t prime_want = 0) {
+  GeomCursor K;
+  K.init();
+  uint64_t budget = kUnlimited;
+  return geom_code_k(c, m, vertex_count, tris, off, list, bits, q, plane_bit, plane_want, prime_field, prime_want, K,
+                     &budget);
 }
 
 }  // namespace strata

@@ -276,6 +276,9 @@ struct Session {
   AttrCursor ac;
   WedgeCursor wc;  // with seams: the level's attribute section
   uint32_t part_from, part_end;  // a normals packet's first vertex, and the end of its vertices (kNone: not begun)
+  ConnWork cwork;     // the base connectivity packet's traversal: its arrays and counts,
+  ConnCursor conn;    // and its place
+  GeomCursor gc;      // the base geometry packet's place in its positions
   uint32_t preds[kAttrKinds];
   ConnDecCoder rcoders[3];  // connectivity, geometry, attributes
 #if STRATA_HAVE_ZSTD
@@ -406,12 +409,60 @@ uint32_t first_normal_changed(const Session& S, uint32_t n, uint32_t first) {
   return first;
 }
 
+// A section's attributes begin: those of level lev (0: the base).
+void attributes_begin(Session& S, uint32_t lev) {
+  S.nmode = normal_mode(S, lev);
+  S.ac.init();
+  S.wc.init();
+  S.awork = 0;
+  S.phase = kPhaseAttributes;
+}
+
+// The attributes of vertices [first, last) of level lev, which has nt triangles (with seams
+// their corners' wedges, then the values), then the level's normal previews if it shows them:
+// kSuspended when the budget runs out (a unit per vertex, attr.h), else STRATA_OK with the
+// phase back at its start, or an error.
+template <class Dec>
+strata_status attributes_k(Session& S, Dec& ad, const AttrStar& star, uint32_t first, uint32_t last, uint32_t nt,
+                           uint32_t lev, uint64_t* budget) {
+  const Header& h = S.h;
+  Layout& l = S.l;
+  const uint32_t V = h.vertex_count, T = h.triangle_count;
+  if (S.phase == kPhaseAttributes) {
+    strata_status s;
+    if (l.xoff)
+      s = attr_code_wedges_k(ad, star, nt, l.q, S.al, *l.amodels, *l.wmodels, wedge_view(S), (uint64_t)h.wedge_count - V,
+                             first, last, S.preds, &S.awork, attr_work_limit(V, T), S.nmode, S.wc, budget);
+    else
+      s = attr_code_values_k(ad, star, l.q, S.al, *l.amodels, vertex_values(l.attr, S.al.comps), first, last, S.preds,
+                             &S.awork, attr_work_limit(V, T), S.nmode, S.ac, budget);
+    if (s == kSuspended) return s;
+    if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
+    if (s != STRATA_OK) return s;
+    S.preview_at = 0;
+    S.phase = S.nmode == kNormalsPreview && lev >= S.preview_from && lev < S.preview_to ? kPhasePreviews : kPhaseStart;
+  }
+  if (S.phase == kPhasePreviews) {  // the level's own normals, a budget unit per vertex
+    while (S.preview_at < last) {
+      if (*budget == 0) return kSuspended;
+      const uint64_t n = *budget < (uint64_t)(last - S.preview_at) ? *budget : (uint64_t)(last - S.preview_at);
+      attr_normal_previews_range(star, l.q, S.al, l.attr, S.preview_at, S.preview_at + (uint32_t)n,
+                                 normal_pred(S.al, S.preds), &S.awork, l.xoff, l.xval);
+      S.preview_at += (uint32_t)n;
+      *budget -= n;
+    }
+  }
+  S.phase = kPhaseStart;
+  return STRATA_OK;
+}
+
 // Processes the next packet of the stream (its type is checked against its place). Dec is the
 // sections' coder: ConnDecCoder (range profile) or ByteDecCoder (zstd profile). A level packet
 // (layering or contraction) spends at most about *budget work units (levels.h, contract.h,
 // attr.h) and returns kSuspended when they run out: the next call, with the same packet, goes
-// on from there. So do the layering packet (contract.h, layering_code_k) and a normals packet
-// (attr.h, attr_code_normal_part). The two base packets are decoded in one call.
+// on from there. So do the two base packets (conn.h, conn_code_k; geom.h, geom_code_k, and the
+// attributes as a level's), the layering packet (contract.h, layering_code_k) and a normals
+// packet (attr.h, attr_code_normal_part).
 template <class Dec>
 strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* budget) {
   const Header& h = S.h;
@@ -424,69 +475,83 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
   S.level_reached = 0;
   if (S.phase == kPhaseStart) S.zused = 0;
   if (S.packets_done == 0) {
-    if (pk.type != kPacketBaseConnectivity) return STRATA_E_CORRUPT;
-    ConnWork w{};
-    w.vertex_count = Vb;
-    w.triangle_count = Tb;
-    w.vflag = l.vflag;
-    w.first_a = l.first_a;
-    w.last_a = l.first_a + Vb;
-    w.tris = l.tri;
-    w.ext_off = l.ext_off;
-    w.ext_list = l.ext_list;
-    w.ext_cap = h.extra_edges;
-    w.layer_out = l.layer;
-    w.starts = l.starts;
-    w.n_ranks = contracted ? h.base_contour_count : h.contour_count;
-    for (uint32_t i = 0; i < w.n_ranks; ++i) l.starts[i] = kNone;
-    Dec cd;
-    if (!open_section(S, cd, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
+    // Resumable (conn_code_k): a unit per component, layer, contour, extra-edge vertex, pass
+    // edge, fan triangle and triangle.
+    Dec& cd = pending_coders<Dec>(S)[0];
+    ConnWork& w = S.cwork;
+    if (S.phase == kPhaseStart) {
+      if (pk.type != kPacketBaseConnectivity) return STRATA_E_CORRUPT;
+      w = ConnWork{};
+      w.vertex_count = Vb;
+      w.triangle_count = Tb;
+      w.vflag = l.vflag;
+      w.first_a = l.first_a;
+      w.last_a = l.first_a + Vb;
+      w.tris = l.tri;
+      w.ext_off = l.ext_off;
+      w.ext_list = l.ext_list;
+      w.ext_cap = h.extra_edges;
+      w.layer_out = l.layer;
+      w.starts = l.starts;
+      w.n_ranks = contracted ? h.base_contour_count : h.contour_count;
+      STRATA_MEMSET(l.starts, 0xFF, sizeof(uint32_t) * (size_t)w.n_ranks);  // kNone
+      if (!open_section(S, cd, pk.payload, pk.payload_bytes)) return STRATA_E_CORRUPT;
+      S.conn.init();
+      S.phase = kPhaseRecords;
+    }
     NullOracle none;
-    strata_status s = conn_code(cd, none, w, *l.conn_models);
+    strata_status s = conn_code_k(cd, none, w, *l.conn_models, S.conn, budget);
+    if (s == kSuspended) return s;
+    S.phase = kPhaseStart;
     if (s == STRATA_OK && cd.failed()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
   } else if (S.packets_done == 1) {
-    if (pk.type != kPacketBaseGeometry) return STRATA_E_CORRUPT;
-    Sections sec;
-    if (!split_base_geometry(pk, S.al.count != 0, &sec)) return STRATA_E_CORRUPT;
-    uint32_t* off = l.ext_off;  // Vb + 1 entries: the traversal's arrays are no longer needed
-    build_incidence(l.tri, Tb, Vb, off, l.corner_next);
-    Dec gd;
-    if (!open_section(S, gd, sec.geom, sec.geom_bytes)) return STRATA_E_CORRUPT;
-    strata_status s =
-        geom_code(gd, *l.geom_models, Vb, l.tri, off, l.corner_next, h.position_bits, l.q, (h.flags & kFlagPlaneResiduals) != 0, 0,
-                  (h.flags & kFlagPrimedBase) != 0);
-    if (s == STRATA_OK && gd.failed()) s = STRATA_E_CORRUPT;
-    if (s != STRATA_OK) return s;
-    if (S.al.count) {
-      // The attribute descriptor, then the base's attributes over its incidence lists.
-      if (!attr_descriptor_read(sec.attr, sec.attr_bytes, &S.al)) return STRATA_E_CORRUPT;
-      const uint32_t db = attr_descriptor_bytes(S.al);
-      l.amodels->init();
-      Dec ad;
-      if (!open_section(S, ad, sec.attr + db, sec.attr_bytes - db)) return STRATA_E_CORRUPT;
-      const AttrStar star = csr_star(l.tri, off, l.corner_next);
-      uint32_t preds[kAttrKinds];
-      uint64_t work = 0;
-      const uint32_t nm = normal_mode(S, 0);
-      if (l.xoff) {
-        l.xoff[0] = 0;
-        l.wmodels->init();
-        if (l.ctag) {  // header bit 21: no corner slot has been coded yet (attr.h, kWedgeUncoded)
-          STRATA_MEMSET(l.cw, kWedgeUncoded, 3 * (size_t)T);
-          STRATA_MEMSET(l.ctag, 0, 3 * (size_t)T);
-        }
-        const WedgeView W = wedge_view(S);
-        s = attr_code_wedges(ad, star, Tb, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V, 0, Vb, preds,
-                             &work, attr_work_limit(V, T), nm);
-      } else {
-        s = attr_code(ad, star, l.q, S.al, *l.amodels, l.attr, 0, Vb, preds, &work, attr_work_limit(V, T), nm);
+    // Resumable: the positions a unit per vertex (geom_code_k), the attributes as a level's.
+    Dec* const dc = pending_coders<Dec>(S);
+    Dec &gd = dc[1], &ad = dc[2];
+    uint32_t* const off = l.ext_off;  // Vb + 1 entries: the traversal's arrays are no longer needed
+    strata_status s = STRATA_OK;
+    if (S.phase == kPhaseStart) {
+      if (pk.type != kPacketBaseGeometry) return STRATA_E_CORRUPT;
+      Sections sec;
+      if (!split_base_geometry(pk, S.al.count != 0, &sec)) return STRATA_E_CORRUPT;
+      build_incidence(l.tri, Tb, Vb, off, l.corner_next);
+      if (!open_section(S, gd, sec.geom, sec.geom_bytes)) return STRATA_E_CORRUPT;
+      if (S.al.count) {
+        // The attribute descriptor, then the base's attributes over its incidence lists.
+        if (!attr_descriptor_read(sec.attr, sec.attr_bytes, &S.al)) return STRATA_E_CORRUPT;
+        const uint32_t db = attr_descriptor_bytes(S.al);
+        if (!open_section(S, ad, sec.attr + db, sec.attr_bytes - db)) return STRATA_E_CORRUPT;
       }
-      if (s == STRATA_OK && nm == kNormalsPreview && S.preview_from == 0 && S.preview_to > 0)
-        attr_normal_previews(star, l.q, S.al, l.attr, Vb, normal_pred(S.al, preds), &work, l.xoff, l.xval);
-      if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
+      S.gc.init();
+      S.phase = kPhaseRecords;
+    }
+    if (S.phase == kPhaseRecords) {
+      Dec c = gd;  // (a local coder can stay in registers; stored back where the call returns)
+      s = geom_code_k(c, *l.geom_models, Vb, l.tri, off, l.corner_next, h.position_bits, l.q,
+                      (h.flags & kFlagPlaneResiduals) != 0, 0, (h.flags & kFlagPrimedBase) != 0, 0, S.gc, budget);
+      gd = c;
+      if (s == kSuspended) return s;
+      if (s == STRATA_OK && gd.failed()) s = STRATA_E_CORRUPT;
+      if (s != STRATA_OK) return s;
+      if (S.al.count) {
+        l.amodels->init();
+        if (l.xoff) {
+          l.xoff[0] = 0;
+          l.wmodels->init();
+          if (l.ctag) {  // header bit 21: no corner slot has been coded yet (attr.h, kWedgeUncoded)
+            STRATA_MEMSET(l.cw, kWedgeUncoded, 3 * (size_t)T);
+            STRATA_MEMSET(l.ctag, 0, 3 * (size_t)T);
+          }
+        }
+        attributes_begin(S, 0);
+      }
+    }
+    if (S.phase == kPhaseAttributes || S.phase == kPhasePreviews) {
+      s = attributes_k(S, ad, csr_star(l.tri, off, l.corner_next), 0, Vb, Tb, 0, budget);
       if (s != STRATA_OK) return s;
     }
+    S.phase = kPhaseStart;
     DynMesh& m = S.m;
     m.vcap = V;
     m.tcap = T;
@@ -610,43 +675,14 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
         s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
       if (S.al.count) {
-        S.nmode = normal_mode(S, S.level + 1);
         save_normals(S, S.prev_vcount);
-        S.ac.init();
-        S.wc.init();
-        S.awork = 0;
-        S.phase = kPhaseAttributes;
+        attributes_begin(S, S.level + 1);
       }
     }
-    if (S.phase == kPhaseAttributes) {  // the attributes of the vertices the level added, over its corner lists
-      const AttrStar star = dyn_star(l.tri, &m);
-      if (l.xoff) {
-        const WedgeView W = wedge_view(S);
-        s = attr_code_wedges_k(ad, star, m.tcount, l.q, S.al, *l.amodels, *l.wmodels, W, (uint64_t)h.wedge_count - V,
-                               S.prev_vcount, m.vcount, S.preds, &S.awork, attr_work_limit(V, T), S.nmode, S.wc, budget);
-        if (s == kSuspended) return s;
-      } else {
-        s = attr_code_values_k(ad, star, l.q, S.al, *l.amodels, vertex_values(l.attr, S.al.comps), S.prev_vcount, m.vcount,
-                               S.preds, &S.awork, attr_work_limit(V, T), S.nmode, S.ac, budget);
-        if (s == kSuspended) return s;
-      }
-      if (s == STRATA_OK && ad.failed()) s = STRATA_E_CORRUPT;
+    if (S.phase == kPhaseAttributes || S.phase == kPhasePreviews) {
+      // The attributes of the vertices the level added, over its corner lists.
+      s = attributes_k(S, ad, dyn_star(l.tri, &m), S.prev_vcount, m.vcount, m.tcount, S.level + 1, budget);
       if (s != STRATA_OK) return s;
-      S.preview_at = 0;
-      S.phase = S.nmode == kNormalsPreview && S.level + 1 >= S.preview_from && S.level + 1 < S.preview_to
-                    ? kPhasePreviews
-                    : kPhaseStart;
-    }
-    if (S.phase == kPhasePreviews) {  // the coarse level's own normals, a budget unit per vertex
-      const AttrStar star = dyn_star(l.tri, &m);
-      while (S.preview_at < m.vcount) {
-        if (*budget == 0) return kSuspended;
-        const uint64_t n = *budget < (uint64_t)(m.vcount - S.preview_at) ? *budget : (uint64_t)(m.vcount - S.preview_at);
-        attr_normal_previews_range(star, l.q, S.al, l.attr, S.preview_at, S.preview_at + (uint32_t)n,
-                                   normal_pred(S.al, S.preds), &S.awork, l.xoff, l.xval);
-        S.preview_at += (uint32_t)n;
-        *budget -= n;
-      }
     }
     if (S.al.count) S.first_changed = first_normal_changed(S, S.prev_vcount, S.first_changed);
     S.phase = kPhaseStart;
