@@ -8,18 +8,55 @@
 
 namespace strata {
 
-// Vertex -> triangle incidence in CSR form, built from a triangle array.
-// off has vertex_count + 1 entries, list has 3 * triangle_count.
-static inline void build_incidence(const uint32_t* tris, uint32_t tri_count, uint32_t vertex_count,
-                                   uint32_t* off, uint32_t* list) {
-  for (uint32_t i = 0; i <= vertex_count; ++i) off[i] = 0;
-  for (size_t i = 0; i < 3 * (size_t)tri_count; ++i) off[tris[i] + 1]++;
-  for (uint32_t i = 0; i < vertex_count; ++i) off[i + 1] += off[i];
-  // Fill using off[v] as a cursor, then shift back.
-  for (uint32_t t = 0; t < tri_count; ++t)
-    for (int j = 0; j < 3; ++j) list[off[tris[3 * t + j]]++] = t;
-  for (uint32_t i = vertex_count; i > 0; --i) off[i] = off[i - 1];
+// Where build_incidence_k is: its pass (kIncidence*) and the element the pass is at.
+struct IncidenceCursor {
+  uint32_t pass, at;
+  void init() { pass = at = 0; }
+};
+enum : uint32_t {
+  kIncidenceClear = 0, kIncidenceCount = 1, kIncidenceSum = 2, kIncidenceFill = 3, kIncidenceShift = 4,
+  kIncidenceDone = 5,
+};
+constexpr uint32_t kIncidencePerUnit = 1024;  // elements of a pass per budget unit
+
+// Vertex -> triangle incidence in CSR form, built from a triangle array (its vertices below
+// vertex_count). off has vertex_count + 1 entries, list has 3 * triangle_count. Resumable
+// (kSuspended, format.h): a unit of *budget per kIncidencePerUnit elements of a pass; the next
+// call, with the same arrays and cursor (K.init() before the first), goes on from there.
+static inline strata_status build_incidence_k(const uint32_t* tris, uint32_t tri_count, uint32_t vertex_count,
+                                              uint32_t* off, uint32_t* list, IncidenceCursor& K, uint64_t* budget) {
+  for (; K.pass < kIncidenceDone; ++K.pass, K.at = 0) {
+    // clear off, count the corners of each vertex, prefix sums, fill (off[v] as a cursor), shift back
+    const uint32_t n = K.pass == kIncidenceClear ? vertex_count + 1
+                       : K.pass == kIncidenceCount ? 3 * tri_count
+                       : K.pass == kIncidenceFill  ? tri_count
+                                                   : vertex_count;
+    while (K.at < n) {
+      if (*budget == 0) return kSuspended;
+      --*budget;
+      const uint32_t from = K.at, to = n - from > kIncidencePerUnit ? from + kIncidencePerUnit : n;
+      switch (K.pass) {
+        case kIncidenceClear: for (uint32_t i = from; i < to; ++i) off[i] = 0; break;
+        case kIncidenceCount: for (uint32_t i = from; i < to; ++i) off[tris[i] + 1]++; break;
+        case kIncidenceSum: for (uint32_t i = from; i < to; ++i) off[i + 1] += off[i]; break;
+        case kIncidenceFill:
+          for (uint32_t t = from; t < to; ++t)
+            for (int j = 0; j < 3; ++j) list[off[tris[3 * (size_t)t + j]]++] = t;
+          break;
+        default: for (uint32_t i = from; i < to; ++i) off[vertex_count - i] = off[vertex_count - i - 1]; break;
+      }
+      K.at = to;
+    }
+  }
   off[0] = 0;
+  return STRATA_OK;
+}
+static inline void build_incidence(const uint32_t* tris, uint32_t tri_count, uint32_t vertex_count, uint32_t* off,
+                                   uint32_t* list) {
+  IncidenceCursor K;
+  K.init();
+  uint64_t budget = kUnlimited;
+  build_incidence_k(tris, tri_count, vertex_count, off, list, K, &budget);
 }
 
 static inline int64_t floor_div64(int64_t a, int64_t b) {

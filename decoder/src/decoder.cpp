@@ -278,7 +278,8 @@ struct Session {
   uint32_t part_from, part_end;  // a normals packet's first vertex, and the end of its vertices (kNone: not begun)
   ConnWork cwork;     // the base connectivity packet's traversal: its arrays and counts,
   ConnCursor conn;    // and its place
-  GeomCursor gc;      // the base geometry packet's place in its positions
+  IncidenceCursor inc;  // the base geometry packet's incidence lists, then
+  GeomCursor gc;        // its place in the positions
   uint32_t preds[kAttrKinds];
   ConnDecCoder rcoders[3];  // connectivity, geometry, attributes
 #if STRATA_HAVE_ZSTD
@@ -287,7 +288,7 @@ struct Session {
 };
 
 // The phases of a level packet.
-enum : uint32_t { kPhaseStart = 0, kPhaseRecords = 1, kPhaseAttributes = 2, kPhasePreviews = 3 };
+enum : uint32_t { kPhaseStart = 0, kPhaseRecords = 1, kPhaseAttributes = 2, kPhasePreviews = 3, kPhaseIncidence = 4 };
 
 template <class Dec>
 Dec* pending_coders(Session& S);
@@ -506,16 +507,21 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
     if (s == STRATA_OK && cd.failed()) s = STRATA_E_CORRUPT;
     if (s != STRATA_OK) return s;
   } else if (S.packets_done == 1) {
-    // Resumable: the positions a unit per vertex (geom_code_k), the attributes as a level's.
+    // Resumable: the incidence lists (build_incidence_k), the positions a unit per vertex
+    // (geom_code_k), the attributes as a level's.
     Dec* const dc = pending_coders<Dec>(S);
     Dec &gd = dc[1], &ad = dc[2];
     uint32_t* const off = l.ext_off;  // Vb + 1 entries: the traversal's arrays are no longer needed
     strata_status s = STRATA_OK;
     if (S.phase == kPhaseStart) {
       if (pk.type != kPacketBaseGeometry) return STRATA_E_CORRUPT;
+      S.inc.init();
+      S.phase = kPhaseIncidence;
+    }
+    if (S.phase == kPhaseIncidence) {
+      if ((s = build_incidence_k(l.tri, Tb, Vb, off, l.corner_next, S.inc, budget)) == kSuspended) return s;
       Sections sec;
       if (!split_base_geometry(pk, S.al.count != 0, &sec)) return STRATA_E_CORRUPT;
-      build_incidence(l.tri, Tb, Vb, off, l.corner_next);
       if (!open_section(S, gd, sec.geom, sec.geom_bytes)) return STRATA_E_CORRUPT;
       if (S.al.count) {
         // The attribute descriptor, then the base's attributes over its incidence lists.
