@@ -492,13 +492,25 @@ TEST_CASE("streaming errors are sticky until reset", "[streaming]") {
 
 TEST_CASE("a stream whose header differs from the decoder's is refused", "[streaming]") {
   Stream s = make_stream();
-  strata_header other = s.h;
-  other.stream_bytes += 1;
-  Decoder dec(other);
-  REQUIRE(strata_decoder_init(dec.mem, dec.size, &other, &dec.d) == STRATA_OK);
   size_t used = 0;
-  REQUIRE(strata_decoder_feed(dec.d, s.bytes.data(), s.bytes.size(), &used) == STRATA_OK);
-  CHECK(strata_decoder_step(dec.d) == STRATA_E_ARG);
+  // Any field the decoder uses: the sizes, the level and triangle counts of the base, the grid.
+  const std::vector<std::pair<const char*, void (*)(strata_header&)>> changes = {
+      {"stream_bytes", [](strata_header& x) { x.stream_bytes += 1; }},
+      {"level_count", [](strata_header& x) { x.level_count -= 1; }},
+      {"base_triangle_count", [](strata_header& x) { x.base_triangle_count -= 1; }},
+      {"position_bits", [](strata_header& x) { x.position_bits -= 1; }},
+      {"position_step", [](strata_header& x) { x.position_step *= 2; }},
+      {"position_min", [](strata_header& x) { x.position_min[2] += 1; }},
+  };
+  for (const auto& c : changes) {
+    INFO(c.first);
+    strata_header other = s.h;
+    c.second(other);
+    Decoder dec(other);
+    REQUIRE(strata_decoder_init(dec.mem, dec.size, &other, &dec.d) == STRATA_OK);
+    REQUIRE(strata_decoder_feed(dec.d, s.bytes.data(), s.bytes.size(), &used) == STRATA_OK);
+    CHECK(strata_decoder_step(dec.d) == STRATA_E_ARG);
+  }
   // The same packet count split otherwise: one normals packet fewer, one layering part more.
   strata::Mesh m;
   meshgen::append(m, meshgen::sphere(40, 60));

@@ -1163,7 +1163,11 @@ strata_status decoder_step(strata_decoder* d, uint64_t budget) {
                            g.flags != h.flags || g.base_contour_count != h.base_contour_count ||
                            g.contraction_levels != h.contraction_levels || g.unpacked_bytes != h.unpacked_bytes ||
                            g.wedge_count != h.wedge_count || g.refine_bits != h.refine_bits ||
-                           g.normal_packets != h.normal_packets || g.layering_packets != h.layering_packets))
+                           g.normal_packets != h.normal_packets || g.layering_packets != h.layering_packets ||
+                           g.level_count != h.level_count || g.base_triangle_count != h.base_triangle_count ||
+                           g.position_bits != h.position_bits || g.position_step != h.position_step ||
+                           g.position_min[0] != h.position_min[0] || g.position_min[1] != h.position_min[1] ||
+                           g.position_min[2] != h.position_min[2]))
       s = STRATA_E_ARG;
     if (s == STRATA_OK) d->have_header = 1;
   } else {

@@ -3,7 +3,7 @@
 #   tests/bench/run.sh [CORPUS_DIR] [extra strata_bench_corpus options...]
 # CORPUS_DIR defaults to ../shared/corpus (relative to the repo root); BUILD_DIR (environment)
 # defaults to build-bench in the repo root. BENCH (environment): "corpus", "rd", "attributes",
-# "seams", "decisions", "packets" or "all" (the default) picks the programs:
+# "seams", "decisions", "packets", "budget" or "all" (the default) picks the programs:
 #   strata_bench_corpus (Strata vs Draco) writes tests/bench/results.md, results.csv and rd.csv
 #     (rate-distortion, one row per level; not rewritten with --no-rd);
 #   strata_bench_rd (Strata's levels vs meshoptimizer) writes tests/bench/rd.md and rd.png and
@@ -19,6 +19,9 @@
 #   packets.py (what `strata encode --max-packet-bytes N` costs in bytes, decode time and step
 #     latency) writes tests/bench/packets.md; with SEAMS_OBJ_DIR also over the seams bench's OBJ
 #     files there (written by BENCH=seams with the same SEAMS_OBJ_DIR).
+#   budget.py (the longest strata_decoder_step_budget call against the longest packet, for
+#     progressive, single-rate and topology-preserving streams) writes tests/bench/budget.md;
+#     with SEAMS_OBJ_DIR also over the OBJ files there.
 # The extra options go to strata_bench_corpus, or to strata_bench_attributes with BENCH=attributes.
 set -euo pipefail
 
@@ -30,7 +33,7 @@ corpus="${1:-../shared/corpus}"
 [ $# -gt 0 ] && shift
 build="${BUILD_DIR:-build-bench}"
 which="${BENCH:-all}"
-case "$which" in corpus|rd|attributes|seams|decisions|packets|all) ;; *) echo "run.sh: BENCH must be corpus, rd, attributes, seams, decisions, packets or all, not '$which'" >&2; exit 2;; esac
+case "$which" in corpus|rd|attributes|seams|decisions|packets|budget|all) ;; *) echo "run.sh: BENCH must be corpus, rd, attributes, seams, decisions, packets, budget or all, not '$which'" >&2; exit 2;; esac
 
 generator=()
 if [ ! -f "$build/CMakeCache.txt" ] && command -v ninja >/dev/null 2>&1; then generator=(-G Ninja); fi
@@ -41,7 +44,7 @@ case "$which" in corpus|all) targets+=(strata_bench_corpus);; esac
 case "$which" in rd|all) targets+=(strata_bench_rd);; esac
 case "$which" in attributes|all) targets+=(strata_bench_attributes);; esac
 case "$which" in seams|all) targets+=(strata_bench_seams);; esac
-case "$which" in decisions|packets|all) targets+=(strata);; esac
+case "$which" in decisions|packets|budget|all) targets+=(strata);; esac
 cmake --build "$build" --target "${targets[@]}"
 
 status=0
@@ -85,6 +88,13 @@ if [ "$which" = packets ] || [ "$which" = all ]; then
   python3 "$here/packets.py" "$build/encoder/strata" "$corpus" --md "$here/packets.md" "${seams[@]}" >/dev/null ||
     { s=$?; [ $status -eq 0 ] && status=$s; }
   echo "wrote $here/packets.md" >&2
+fi
+if [ "$which" = budget ] || [ "$which" = all ]; then
+  seams=()
+  [ -n "${SEAMS_OBJ_DIR:-}" ] && seams=(--seams-obj "$SEAMS_OBJ_DIR")
+  python3 "$here/budget.py" "$build/encoder/strata" "$corpus" --md "$here/budget.md" "${seams[@]}" >/dev/null ||
+    { s=$?; [ $status -eq 0 ] && status=$s; }
+  echo "wrote $here/budget.md" >&2
 fi
 # 3: a mesh failed or a round trip was not exact (the results are still written).
 exit $status

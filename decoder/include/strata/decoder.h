@@ -309,10 +309,10 @@ strata_status strata_decoder_step(strata_decoder* d);
  * to go on (the stream's bytes and the results do not depend on the budgets). A unit is one
  * contour, or one vertex visited along a contour, added by an inter-layer record, given its
  * attributes or its computed normal, or half a triangle expansion: about 0.1 to 0.6
- * microseconds on a desktop core (with seams, also a coded corner's wedge). Every packet but the two base packets
- * pauses between any two of those; the base packets are decoded in one call each (a
- * contracted stream's base has at most 32 triangles with the encoder's default; a
- * single-level stream's base is its whole mesh).
+ * microseconds on a desktop core (with seams, also a coded corner's wedge; in the base
+ * packets, an edge or fan triangle of the traversal, a vertex's extra edges, 1,024 elements
+ * of an incidence pass, or a vertex's position). Every packet, the two base packets
+ * included, pauses between any two of those.
  * While a packet is in progress there is no level to export (STRATA_E_STATE). */
 strata_status strata_decoder_step_budget(strata_decoder* d, uint32_t max_ops);
 
