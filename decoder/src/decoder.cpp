@@ -410,6 +410,21 @@ uint32_t first_normal_changed(const Session& S, uint32_t n, uint32_t first) {
   return first;
 }
 
+// The base geometry packet's positions (geom_code_k), in a function of its own: the loop over
+// every base vertex compiles better outside session_packet_with (a single-rate stream's
+// decode is mostly this loop).
+template <class Dec>
+__attribute__((noinline)) strata_status base_positions(Session& S, Dec& gd, uint64_t* budget) {
+  const Header& h = S.h;
+  Layout& l = S.l;
+  Dec c = gd;  // (a local coder can stay in registers; stored back where the call returns)
+  const strata_status s =
+      geom_code_k(c, *l.geom_models, h.base_vertex_count, l.tri, l.ext_off, l.corner_next, h.position_bits, l.q,
+                  (h.flags & kFlagPlaneResiduals) != 0, 0, (h.flags & kFlagPrimedBase) != 0, 0, S.gc, budget);
+  gd = c;
+  return s;
+}
+
 // A section's attributes begin: those of level lev (0: the base).
 void attributes_begin(Session& S, uint32_t lev) {
   S.nmode = normal_mode(S, lev);
@@ -533,10 +548,7 @@ strata_status session_packet_with(Session& S, const PacketView& pk, uint64_t* bu
       S.phase = kPhaseRecords;
     }
     if (S.phase == kPhaseRecords) {
-      Dec c = gd;  // (a local coder can stay in registers; stored back where the call returns)
-      s = geom_code_k(c, *l.geom_models, Vb, l.tri, off, l.corner_next, h.position_bits, l.q,
-                      (h.flags & kFlagPlaneResiduals) != 0, 0, (h.flags & kFlagPrimedBase) != 0, 0, S.gc, budget);
-      gd = c;
+      s = base_positions(S, gd, budget);
       if (s == kSuspended) return s;
       if (s == STRATA_OK && gd.failed()) s = STRATA_E_CORRUPT;
       if (s != STRATA_OK) return s;
