@@ -259,3 +259,30 @@ TEST_CASE("the framing is smaller than format 1.0's", "[framing]") {
     CHECK(2 * st.header_bytes <= v1);
   }
 }
+
+TEST_CASE("packets that end elsewhere than the header's stream_bytes are corrupt to every decoder", "[framing]") {
+  // The header's stream_bytes and its CRC rewritten (the LEB128 may change the header's size,
+  // which stream_bytes counts): the packets end `delta` bytes before or after it.
+  const std::vector<uint8_t> s = encode(progressive_mesh());
+  strata::Header h;
+  REQUIRE(strata::header_read(s.data(), s.size(), &h) == STRATA_OK);
+  uint32_t levels = 0;
+  REQUIRE(stream(s, 1000, &levels) == STRATA_END);
+  for (int delta : {-3, 1, 40}) {
+    INFO("stream_bytes " << delta << " off");
+    strata::Header g = h;
+    std::vector<uint8_t> f(strata::kMaxHeaderBytes);
+    for (int pass = 0; pass < 2; ++pass) {
+      f.resize(strata::kMaxHeaderBytes);
+      f.resize(strata::header_write(g, f.data()));
+      g.stream_bytes = (uint64_t)((int64_t)(f.size() + s.size() - h.header_bytes) + delta);
+    }
+    f.insert(f.end(), s.begin() + h.header_bytes, s.end());
+    CHECK(decode(f).status == STRATA_E_CORRUPT);
+    CHECK(testutil::decode(f, f.size(), STRATA_ALL_LEVELS, true).status == STRATA_E_CORRUPT);
+    for (size_t chunk : {(size_t)1, (size_t)4096}) {
+      CHECK(stream(f, chunk, &levels) == STRATA_E_CORRUPT);
+      CHECK(levels + 1 == h.level_count);  // every level before the last packet's
+    }
+  }
+}

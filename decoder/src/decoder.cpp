@@ -879,7 +879,9 @@ strata_status decode_impl(const uint8_t* d, size_t size, void* ws, size_t ws_siz
     pos += used;
     if (S.level_reached) bytes_used = pos;
   }
-  if (S.packets_done == h.packet_count && !partial && (pos != size || pos != h.stream_bytes)) {
+  // The last packet ends where the header says the stream does; a strict decode's input ends
+  // there too (a partial one may go on).
+  if (S.packets_done == h.packet_count && (pos != h.stream_bytes || (!partial && pos != size))) {
     arena.release();
     return STRATA_E_CORRUPT;
   }
@@ -1195,6 +1197,8 @@ strata_status decoder_step(strata_decoder* d, uint64_t budget) {
       return STRATA_IN_PROGRESS;
     }
     d->in_packet = 0;
+    // The last packet ends where the header says the stream does (as for strata_decode).
+    if (s == STRATA_OK && d->S.packets_done == h.packet_count && d->consumed != h.stream_bytes) s = STRATA_E_CORRUPT;
     if (s == STRATA_OK && d->S.level_reached) d->level_pending = 1;
   }
   if (s != STRATA_OK) {
