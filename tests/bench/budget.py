@@ -15,7 +15,9 @@ rounds, the median of each figure):
   * calls, longest call: strata_decoder_step_budget(B) from the first byte to the finest level;
   * longest / step: how much shorter the longest budgeted call is than the longest packet;
   * total / one-shot: the budgeted decode's CPU time (all its calls, each timed) over
-    strata_decode's (the cost of pausing and of the timing itself).
+    strata_decode's: the cost of pausing and of the timing itself, and with normals at the
+    finest level (the seams OBJ files) the computed normals of every coarse level, which the
+    streaming decoder shows and a strict one-shot decode skips (about 10%).
 Medians over the meshes per stream kind.
 """
 import argparse
@@ -80,7 +82,8 @@ def main():
                "its docstring says what each column is. Times are thread CPU time of `strata bench`, the median of "
              f"{a.rounds} rounds; longest step: one whole packet (`strata_decoder_step`); calls and longest call: "
                "`strata_decoder_step_budget(B)` from the first byte to the finest level; total / one-shot: all the "
-               "budgeted calls over `strata_decode`.\n"]
+               "budgeted calls over `strata_decode` (with normals, as in the seams OBJ files, the streaming decoder "
+               "also computes every coarse level's normals, which a strict one-shot decode skips).\n"]
     for kind, items in rows.items():
         lines.append(f"## {kind}\n")
         head = "| mesh | triangles | levels | one-shot ms | longest step ms |"
