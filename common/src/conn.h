@@ -253,12 +253,11 @@ enum : uint32_t {
 };
 
 // A budget unit, at a pause point: kSuspended (the caller comes back to this point) or
-// STRATA_OK. A section read past its end is corrupt here, before it costs more.
-template <class Coder>
-static inline strata_status conn_unit(Coder& c, uint64_t* budget) {
+// STRATA_OK.
+static inline strata_status conn_unit(uint64_t* budget) {
   if (*budget == 0) return kSuspended;
   --*budget;
-  return c.exhausted() ? STRATA_E_CORRUPT : STRATA_OK;
+  return STRATA_OK;
 }
 // Work done between two pause points (triangles, contour vertices): charged, without pausing.
 static inline void conn_charge(uint64_t* budget, uint64_t n) { *budget = *budget > n ? *budget - n : 0; }
@@ -301,7 +300,7 @@ strata_status conn_code_pass(Coder& c, Oracle& o, ConnModels& m, ConnWork& w, Co
         v = w.ext_list[e0 + K.sub - 2];
         kind = 2;
       }
-      strata_status s = conn_unit(c, budget);
+      strata_status s = conn_unit(budget);
       if (s != STRATA_OK) return s;
       const uint32_t t0 = w.tri_written;
       s = conn_code_edge(c, o, m, w, pass, x, v, kind, alo, ahi, &K.prev_count, &K.prev_delta, &K.pointer, &K.prev_flip, in);
@@ -474,7 +473,7 @@ strata_status conn_code_at(Coder& c, Oracle& o, ConnWork& w, ConnModels& m, Conn
   for (; K.comp < K.ncomp; ++K.comp, K.stage = kConnComponent) {
     const uint32_t comp = K.comp;
     if (K.stage == kConnComponent) {
-      if ((s = conn_unit(c, budget)) != STRATA_OK) return s;
+      if ((s = conn_unit(budget)) != STRATA_OK) return s;
       if (K.next_vertex >= V) return STRATA_E_CORRUPT;
       K.a_lo = K.next_vertex;  // layer 0: the seed
       K.a_hi = K.a_lo + 1;
@@ -498,7 +497,8 @@ strata_status conn_code_at(Coder& c, Oracle& o, ConnWork& w, ConnModels& m, Conn
     for (; K.k < K.nl; ++K.k, K.stage = kConnLayer) {
       const uint32_t k = K.k;
       if (K.stage == kConnLayer) {
-        if ((s = conn_unit(c, budget)) != STRATA_OK) return s;
+        if ((s = conn_unit(budget)) != STRATA_OK) return s;
+        if (c.exhausted()) return STRATA_E_CORRUPT;  // a section read past its end, before it costs more
         K.b_lo = K.b_hi = K.next_vertex;
         K.lid_b = 0;
         K.stage = kConnPassA;
@@ -518,7 +518,7 @@ strata_status conn_code_at(Coder& c, Oracle& o, ConnWork& w, ConnModels& m, Conn
       if (K.stage == kConnContours) {
         for (; K.i < K.nc; ++K.i) {
           const uint32_t i = K.i;
-          if ((s = conn_unit(c, budget)) != STRATA_OK) return s;
+          if ((s = conn_unit(budget)) != STRATA_OK) return s;
           uint32_t len = 0;
           int closed = 0;
           if (Coder::kEnc) o.contour(comp, k + 1, i, &len, &closed);
@@ -550,7 +550,7 @@ strata_status conn_code_at(Coder& c, Oracle& o, ConnWork& w, ConnModels& m, Conn
       }
       if (K.stage == kConnExtras) {
         for (; K.x < K.b_hi; ++K.x) {
-          if ((s = conn_unit(c, budget)) != STRATA_OK) return s;
+          if ((s = conn_unit(budget)) != STRATA_OK) return s;
           const uint32_t t0 = w.tri_written;
           s = conn_code_extras(c, o, m, w, K, K.x, K.b_lo, K.b_hi);
           if (s != STRATA_OK) return s;
@@ -590,7 +590,7 @@ strata_status conn_code_at(Coder& c, Oracle& o, ConnWork& w, ConnModels& m, Conn
         K.stage = kConnFan;
       }
       for (; K.i < K.nc; ++K.i) {
-        if ((s = conn_unit(c, budget)) != STRATA_OK) return s;
+        if ((s = conn_unit(budget)) != STRATA_OK) return s;
         if ((s = conn_code_fan(c, o, m, w, K, K.i)) != STRATA_OK) return s;
       }
       K.a_lo = K.b_lo;
