@@ -249,7 +249,6 @@ enum : uint32_t {
   kConnPassB = 6,      // the B pass at vertex x's edge sub
   kConnFans = 7,       // before the fan count
   kConnFan = 8,        // fan triangle i
-  kConnDone = 9,
 };
 
 // A budget unit, at a pause point: kSuspended (the caller comes back to this point) or
@@ -598,7 +597,6 @@ strata_status conn_code_at(Coder& c, Oracle& o, ConnWork& w, ConnModels& m, Conn
       K.lid_a = K.lid_b;
     }
   }
-  K.stage = kConnDone;
   if (K.next_vertex != V || w.tri_written != w.triangle_count || w.ext_count != w.ext_cap) return STRATA_E_CORRUPT;
   return STRATA_OK;
 }
