@@ -15,7 +15,8 @@
 //     strata_decode_ex(max_level = K), and its symmetric sampled surface distance to the input
 //     (RMS and max, relative to the input's bounding-box diagonal); the same for the full
 //     single-rate and Draco decodes.
-// Default speeds: 10 and 0 (-cl 10 of draco_encoder).
+// Default speeds: 10 and 7 (the settings issue 8 names; 10 is -cl 10 of draco_encoder) and 0
+// (Draco's smallest streams).
 // Writes a Markdown report to stdout (and --md FILE), one CSV row per mesh to --csv FILE and one
 // row per level to --rd-csv FILE.
 // Not used by the tests; the corpus is only read from DIR.
@@ -1153,7 +1154,7 @@ int main(int argc, char** argv) {
   if (dir.empty() || cfg.bits < 8 || cfg.bits > 16 || cfg.repeat < 1 || cfg.enc_repeat < 1 || cfg.threads < 1 ||
       (cfg.rd && cfg.rd_samples < 1))
     return usage();
-  if (cfg.speeds.empty()) cfg.speeds = {10, 0};
+  if (cfg.speeds.empty()) cfg.speeds = {10, 7, 0};
 
   std::vector<std::string> files;
   std::error_code ec;

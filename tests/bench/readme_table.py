@@ -63,7 +63,12 @@ print(f"- inter-layer details / the paper's n0 + n1 + n2, median over the {len(i
       f"{statistics.median(inter):.2f} (range {min(inter):.2f}–{max(inter):.2f})")
 print(f"- decode time Draco speed 0 / Strata, median: single-rate "
       f"{statistics.median(float(r['draco_s0_single_decode_time_ratio']) for r in rows):.2f}, progressive (all levels) "
-      f"{statistics.median(float(r['draco_s0_prog_decode_time_ratio']) for r in rows):.2f}")
+      f"{statistics.median(float(r['draco_s0_prog_decode_time_ratio']) for r in rows):.2f}" +
+      "".join(f"; speed {sp}: "
+              f"{statistics.median(float(r[f'draco_s{sp}_single_decode_time_ratio']) for r in rows):.2f}, "
+              f"{statistics.median(float(r[f'draco_s{sp}_prog_decode_time_ratio']) for r in rows):.2f}"
+              for sp in (7, 10) if f"draco_s{sp}_single_decode_time_ratio" in rows[0]) +
+      " (issue 8 names speeds 7 and 10)")
 print(f"- workspace, median bytes per triangle: single-rate "
       f"{statistics.median(float(r['single_workspace_bpt']) for r in rows):.1f}, progressive "
       f"{statistics.median(float(r['prog_workspace_bpt']) for r in rows):.1f}; Draco speed 0 peak heap "
