@@ -74,6 +74,31 @@ for (const budget of [1, 200, 20000]) {
     `node, budget ${budget}: the same levels, decoded in ${slices} slices besides them (at least ${least})`);
 }
 
+// Geomorph parents (the level's `parents`): level 0's are its positions; on every later level
+// each older vertex starts where the level before had it, and every start is finite.
+{
+  const dec = await StrataStreamDecoder.load(readFileSync(opt.wasm), 512);
+  let prev = null, ok = true, moved = 0, born = 0, levels = 0;
+  for (let o = 0; o < stream.length; o += 1000)
+    for (const lv of dec.push(stream.subarray(o, o + 1000))) {
+      const par = lv.parents, pos = lv.positions;
+      levels++;
+      if (!par.every(Number.isFinite)) ok = false;
+      if (!prev) {
+        if (!same(Array.from(par), Array.from(pos))) ok = false;
+      } else {
+        for (let i = 0; i < prev.length; i++) if (par[i] !== prev[i]) ok = false;
+        for (let i = 0; i < prev.length; i++) if (pos[i] !== prev[i]) { moved++; break; }
+        for (let i = prev.length; i < pos.length; i++) if (par[i] !== pos[i]) { born++; break; }
+      }
+      prev = Float32Array.from(pos);
+    }
+  dec.finish();
+  check(ok && levels === expected.length && born > 0,
+    `node: geomorph parents of ${levels} levels: level 0's are its positions, older vertices start where the level before had them, ` +
+    `new ones away from their place on ${born} levels (old ones moved on ${moved})`);
+}
+
 // ---- 2. the page in chromium ------------------------------------------------------------
 const require = createRequire(path.join(webDir, 'package.json'));
 const { chromium } = require('playwright-core');
@@ -143,6 +168,9 @@ try {
   check(same(ui.demo.levels.map((l) => l.bytesConsumed), expected.map((l) => l.bytes)),
     "the decoder reached each level at strata info's byte offset");
   check(ui.demo.slices > 0, `the page decoded the large levels in slices, a frame each (${ui.demo.slices} slices)`);
+  check(ui.demo.morphs === last && ui.demo.morphFrames > last,
+    `every level after the first grew out of the one before in a geomorph (${ui.demo.morphs} geomorphs, ${ui.demo.morphFrames} frames)`);
+  check(ui.demo.finalDeviation === 0, `the last geomorph ended on the finest level's positions (largest difference ${ui.demo.finalDeviation})`);
 
   // Is the mesh drawn? Count the canvas pixels that are not the background.
   const px = await page.evaluate(() => {

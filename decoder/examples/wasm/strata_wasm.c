@@ -24,7 +24,8 @@
  *   // then every byte from the stream's first (the header's again), at most CAP at a time:
  *   x.strata_wasm_stream_feed(buf, n);               // ST_CONSUMED of them accepted
  *   while (x.strata_wasm_stream_step() === 2)        // STRATA_LEVEL_READY
- *     x.strata_wasm_stream_export();                 // ST_POSITIONS, ST_INDICES hold the level
+ *     x.strata_wasm_stream_export();                 // ST_POSITIONS, ST_INDICES hold the level,
+ *                                                    // ST_PARENTS its geomorph starts
  *   // step: NEED_INPUT (1): feed the rest; END (3): the finest level is decoded
  *
  * decoder/examples/web/strata.js does this. */
@@ -142,11 +143,14 @@ enum {
   ST_INDICES,           /* address of 3 * ST_HEADER_TRIANGLES uint32 */
   ST_WORKSPACE_BYTES,   /* the streaming decoder's workspace */
   ST_STREAM_BYTES,      /* the header's stream size (low 32 bits) */
+  ST_PARENTS,           /* address of 3 * ST_HEADER_VERTICES float32: each vertex's position in the
+                         * level before (strata_mesh_view.parent_positions), for a geomorph */
   STRATA_WASM_STREAM_RESULT_WORDS
 };
 static uint32_t stream_result[STRATA_WASM_STREAM_RESULT_WORDS];
 static strata_header stream_header;
 static float* stream_pos;
+static float* stream_parent;
 static uint32_t* stream_idx;
 
 const uint32_t* EXPORT(strata_wasm_stream_result)(void) { return stream_result; }
@@ -185,8 +189,9 @@ int32_t EXPORT(strata_wasm_stream_open)(const void* data, uint32_t size) {
   if (s == STRATA_OK) {
     ws = strata_wasm_alloc((uint32_t)ws_size);
     stream_pos = (float*)strata_wasm_alloc(stream_header.output_vertex_count * 12u);
+    stream_parent = (float*)strata_wasm_alloc(stream_header.output_vertex_count * 12u);
     stream_idx = (uint32_t*)strata_wasm_alloc(stream_header.triangle_count * 12u);
-    if (!ws || !stream_pos || !stream_idx) s = STRATA_E_WORKSPACE;
+    if (!ws || !stream_pos || !stream_parent || !stream_idx) s = STRATA_E_WORKSPACE;
   }
   if (s == STRATA_OK) s = strata_decoder_init(ws, ws_size, &stream_header, &stream_decoder);
   if (s == STRATA_OK) {
@@ -196,6 +201,7 @@ int32_t EXPORT(strata_wasm_stream_open)(const void* data, uint32_t size) {
     stream_result[ST_INDICES] = (uint32_t)(uintptr_t)stream_idx;
     stream_result[ST_WORKSPACE_BYTES] = (uint32_t)ws_size;
     stream_result[ST_STREAM_BYTES] = (uint32_t)stream_header.stream_bytes;
+    stream_result[ST_PARENTS] = (uint32_t)(uintptr_t)stream_parent;
   }
   return stream_done(s);
 }
@@ -219,11 +225,12 @@ int32_t EXPORT(strata_wasm_stream_step_budget)(uint32_t units) {
   return stream_done(stream_decoder ? strata_decoder_step_budget(stream_decoder, units) : STRATA_E_STATE);
 }
 
-/* strata_decoder_export into the buffers at ST_POSITIONS and ST_INDICES. */
+/* strata_decoder_export into the buffers at ST_POSITIONS, ST_PARENTS and ST_INDICES. */
 int32_t EXPORT(strata_wasm_stream_export)(void) {
   if (!stream_decoder) return stream_done(STRATA_E_STATE);
   strata_mesh_view out = {0};
   out.positions = stream_pos;
+  out.parent_positions = stream_parent;
   out.vertex_capacity = stream_header.output_vertex_count;
   out.indices = stream_idx;
   out.index_size = 4;

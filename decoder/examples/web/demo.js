@@ -2,7 +2,8 @@
 // gives into the wasm32 streaming decoder, and draw every level with three.js as it arrives.
 // Query: ?throttle=N (bytes per second, passed on to the server), ?stream=URL, ?edges=0,
 // ?budget=N (work units decoded per frame, strata_decoder_step_budget; default 20000, 0: a whole
-// packet per frame).
+// packet per frame), ?morph=MS (each level grows out of the one before in a geomorph of MS
+// milliseconds, from its vertices' parent positions; default 600, 0: no geomorph).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { StrataStreamDecoder } from './strata.js';
@@ -13,7 +14,8 @@ const fmt = (n) => n.toLocaleString('en-US');
 const status = (text, cls = '') => { $('status').textContent = text; $('status').className = cls; };
 
 // What the page showed, for tests and for the console.
-const demo = { levels: [], bytes: 0, done: false, error: null, slices: 0 };
+const demo = { levels: [], bytes: 0, done: false, error: null, slices: 0, morphs: 0, morphFrames: 0,
+  finalDeviation: null };
 window.strataDemo = demo;
 
 // ---- three.js scene --------------------------------------------------------------------
@@ -71,12 +73,53 @@ function makeGeometry(header) {
   }
 }
 
-function updateGeometry(lv) {
+function setPositions(values) {
   const pos = geometry.getAttribute('position');
-  pos.array.set(lv.positions);
+  pos.array.set(values);
   pos.clearUpdateRanges();
-  pos.addUpdateRange(0, lv.positions.length);
+  pos.addUpdateRange(0, values.length);
   pos.needsUpdate = true;
+}
+
+// The geomorph: a level is first drawn with every vertex at its parent (its place in the level
+// before: the coarse surface), then blended to its own positions over morphMs. A level that
+// arrives during a blend starts its older vertices where they are drawn (vertices only append:
+// the older ones keep their indices), its new ones at their parents.
+const morphMs = Math.max(0, Number(params.get('morph') ?? 600));
+const morph = { from: null, to: null, start: 0, blend: null, shown: null, running: false, done: null,
+  finished: Promise.resolve() };
+function morphFrame(now) {
+  const t = Math.min(1, (now - morph.start) / morphMs);
+  const s = t * t * (3 - 2 * t);  // smoothstep
+  const a = morph.from, b = morph.to, out = morph.blend;
+  for (let i = 0; i < b.length; i++) out[i] = a[i] + (b[i] - a[i]) * s;
+  morph.shown = t < 1 ? out : b;
+  setPositions(morph.shown);
+  render();
+  demo.morphFrames++;
+  if (t < 1) requestAnimationFrame(morphFrame);
+  else { morph.running = false; morph.done(); }
+}
+function startMorph(lv) {
+  const from = Float32Array.from(lv.parents);
+  if (morph.running) from.set(morph.shown.subarray(0, Math.min(morph.shown.length, from.length)));
+  morph.from = from;
+  morph.to = Float32Array.from(lv.positions);
+  morph.blend = new Float32Array(morph.to.length);
+  morph.start = performance.now();
+  demo.morphs++;
+  morph.shown = morph.from;
+  setPositions(morph.from);
+  if (!morph.running) {
+    morph.running = true;
+    morph.finished = new Promise((r) => { morph.done = r; });
+    requestAnimationFrame(morphFrame);
+  }
+}
+
+function updateGeometry(lv) {
+  if (morphMs > 0 && lv.level > 0) startMorph(lv);
+  else setPositions(lv.positions);
   geometry.index.array.set(lv.indices);
   geometry.index.clearUpdateRanges();
   geometry.index.addUpdateRange(0, lv.indices.length);
@@ -147,6 +190,14 @@ async function main() {
     }
   }
   dec.finish();
+  await morph.finished;  // the finest level, fully blended in
+  if (geometry) {  // how far the drawn positions are from the finest level's own (0: exactly there)
+    const drawn = geometry.getAttribute('position').array;
+    const want = morphMs > 0 && morph.to ? morph.to : drawn;
+    let d = 0;
+    for (let i = 0; i < want.length; i++) d = Math.max(d, Math.abs(drawn[i] - want[i]));
+    demo.finalDeviation = d;
+  }
   demo.done = true;
 }
 

@@ -10,8 +10,10 @@
 // slices: push then also yields null after each slice, so a render loop can give the browser a
 // frame (await one) before it asks for more. 0, the default: whole packets.
 //
-// A level's positions (Float32Array, 3 per vertex) and indices (Uint32Array, 3 per triangle)
-// are views into the module's memory, valid until the generator resumes: copy what you keep.
+// A level's positions (Float32Array, 3 per vertex), parents (the same, each vertex's position in
+// the level before: a geomorph blends from parents to positions) and indices (Uint32Array, 3 per
+// triangle) are views into the module's memory, valid until the generator resumes: copy what
+// you keep.
 
 // strata_status values (common/include/strata/common.h).
 export const STATUS = { OK: 0, NEED_INPUT: 1, LEVEL_READY: 2, END: 3, IN_PROGRESS: 4 };
@@ -19,7 +21,7 @@ export const STATUS = { OK: 0, NEED_INPUT: 1, LEVEL_READY: 2, END: 3, IN_PROGRES
 // Word order of strata_wasm_stream_result (strata_wasm.c, ST_*).
 const ST = { STATUS: 0, NEED: 1, CONSUMED: 2, BYTES_CONSUMED: 3, LEVEL: 4, LEVEL_COUNT: 5, VERTICES: 6,
   TRIANGLES: 7, FIRST_NEW_VERTEX: 8, HEADER_VERTICES: 9, HEADER_TRIANGLES: 10, POSITIONS: 11, INDICES: 12,
-  WORKSPACE_BYTES: 13, STREAM_BYTES: 14, WORDS: 15 };
+  WORKSPACE_BYTES: 13, STREAM_BYTES: 14, PARENTS: 15, WORDS: 16 };
 
 export class StrataError extends Error {
   constructor(status, name, what) {
@@ -139,6 +141,7 @@ export class StrataStreamDecoder {
       firstNewVertex: w[ST.FIRST_NEW_VERTEX], bytesConsumed: w[ST.BYTES_CONSUMED], bytesReceived: this.received,
       finest: w[ST.LEVEL] + 1 === w[ST.LEVEL_COUNT],
       positions: new Float32Array(this.x.memory.buffer, w[ST.POSITIONS], 3 * v),
+      parents: new Float32Array(this.x.memory.buffer, w[ST.PARENTS], 3 * v),
       indices: new Uint32Array(this.x.memory.buffer, w[ST.INDICES], 3 * t),
     };
   }
