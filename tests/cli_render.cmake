@@ -22,7 +22,14 @@ file(READ ${WORK}/r1.png head LIMIT 24 HEX)
 if(NOT head STREQUAL "89504e470d0a1a0a0000000d49484452000001f40000012c")
   message(FATAL_ERROR "not a 500x300 PNG: ${head}")
 endif()
-foreach(bad "--levels;0,99" "--levels;1,1" "--size;12x4000" "--size;9000x300" "--size;300" "--view;10" "--view;0,95")
+# --morph: each level once per geomorph parameter.
+execute_process(COMMAND ${STRATA} render ${WORK}/r.strata -o ${WORK}/m.png --levels 3,last --morph 0,0.5,1 --size 600x200
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "6 level\\(s\\) \\(3: [0-9]+ triangles.* -> .*m.png \\(600x200\\)")
+  message(FATAL_ERROR "render --morph failed (${rc}):\n${out}\n${err}")
+endif()
+foreach(bad "--levels;0,99" "--levels;1,1" "--size;12x4000" "--size;9000x300" "--size;300" "--view;10" "--view;0,95"
+            "--morph;2" "--morph;0,,1")
   execute_process(COMMAND ${STRATA} render ${WORK}/r.strata -o ${WORK}/bad.png ${bad}
                   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(rc EQUAL 0 OR NOT err MATCHES "strata: error: ")

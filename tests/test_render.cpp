@@ -1,6 +1,7 @@
 // strata render: pictures of a stream's levels, read back with libpng.
 #include <png.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstring>
 #include <set>
@@ -167,6 +168,70 @@ TEST_CASE("render: --stream-normals shades with the decoded normals, a coarse le
   INFO("mean differences: from smooth " << d_smooth / given.rgb.size() << ", from flat " << d_flat / given.rgb.size());
   CHECK(d_smooth < 0.25 * d_flat);
   CHECK(d_smooth / given.rgb.size() < 0.5);
+}
+
+TEST_CASE("render: --morph 0 draws the level before's surface, 1 the level itself", "[render]") {
+  // A geomorph starts every vertex at its parent. A contraction level's new vertices come out
+  // of the point they expand from and its survivors start where they were, so at t = 0 it is
+  // the level before, pixel for pixel (its new triangles are degenerate). A layering level's
+  // new vertex starts at the midpoint of the contour edge or band chord it splits, and its
+  // fans move with it: close to the level before, not exact, and never further from it than
+  // the level itself is. At t = 1 every level is itself. Every level of a sphere (layering
+  // levels), genus 3 and a voxel surface (contraction levels, then layering ones).
+  size_t contraction_levels = 0;
+  for (const strata::Mesh& m : {meshgen::sphere(24, 32), meshgen::genus3(),
+                                meshgen::voxel_surface(9, 5, 2, {{1, 1, 0}, {3, 3, 1}, {6, 2, 0}})}) {
+    const std::vector<uint8_t> s = stream_of(m);
+    const uint32_t L = level_count(s);
+    REQUIRE(L >= 3);
+    std::vector<strata_level_info> info(L);
+    uint32_t got = 0;
+    REQUIRE(strata_stream_levels(s.data(), s.size(), info.data(), L, &got) == STRATA_OK);
+    REQUIRE(got == L);
+    std::vector<uint32_t> all;
+    for (uint32_t k = 0; k < L; ++k) all.push_back(k);
+    const std::vector<strata::render::LevelMesh> lv = strata::render::decode_levels(s.data(), s.size(), all);
+    CHECK(lv[0].parents == lv[0].positions);  // the base has no level before
+    RenderOptions o;
+    o.width = 3 * 160;
+    o.height = 200;
+    const strata::render::Layout l = strata::render::layout_for(3, o.width, o.height);
+    const int pw = l.x_of(1);
+    size_t changed = 0;
+    for (uint32_t k = 1; k < L; ++k) {
+      // Panels: level k - 1, level k at t = 0, level k at t = 1 (one camera: the level-k frames').
+      const strata::render::LevelMesh t0 = strata::render::geomorph(lv[k], 0), t1 = strata::render::geomorph(lv[k], 1);
+      CHECK(t1.positions == lv[k].positions);
+      const Image img = strata::render::render_levels({lv[k - 1], t0, t1}, o);
+      // The mesh pixels of level k - 1's panel; of them, those where t = 0 and t = 1 differ.
+      size_t inked = 0, off_start = 0, off_level = 0;
+      auto far = [](strata::render::Rgb p, strata::render::Rgb q) {
+        return std::abs(p.r - q.r) > 3 || std::abs(p.g - q.g) > 3 || std::abs(p.b - q.b) > 3;
+      };
+      for (int y = 0; y < l.panel_h; ++y)
+        for (int x = 1; x < pw - 1; ++x) {
+          const strata::render::Rgb before = img.at(x, y);
+          inked += before != strata::render::kBackground;
+          off_start += far(before, img.at(l.x_of(1) + x, y));
+          off_level += far(before, img.at(l.x_of(2) + x, y));
+        }
+      INFO("level " << k << " (kind " << info[k].kind << "): " << inked << " mesh pixels, " << off_start
+                    << " differ at t = 0, " << off_level << " at t = 1");
+      REQUIRE(inked > 500);
+      if (info[k].kind == STRATA_LEVEL_CONTRACTION) {
+        ++contraction_levels;
+        CHECK(off_start * 1000 <= inked);  // (a few pixels of rounding at most)
+      } else {
+        CHECK(off_start <= std::max(inked / 100, off_level));
+      }
+      changed += off_level * 50 > inked;  // the level itself looks different (2% of the pixels)
+    }
+    CHECK(changed >= 1);  // so the comparisons can see a difference
+  }
+  CHECK(contraction_levels >= 5);
+  CHECK(strata::render::parse_morph("0,0.5,1") == std::vector<double>{0, 0.5, 1});
+  for (const char* bad : {"", "1.5", "-0.1", "0,,1", "x", "0.5x"})
+    CHECK_THROWS_WITH(strata::render::parse_morph(bad), Catch::Contains("--morph takes"));
 }
 
 TEST_CASE("render: level lists", "[render]") {

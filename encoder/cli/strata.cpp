@@ -3,7 +3,7 @@
 //   strata decode IN.strata -o OUT.{ply,obj,off} [--level K] [--bytes N]
 //   strata info IN.strata [--json]
 //   strata render IN.strata -o OUT.png [--levels 0,2,last|all] [--size WxH] [--edges] [--smooth] [--view az,el]
-//                 [--uv-checker N]
+//                 [--uv-checker N] [--stream-normals] [--morph T[,T...]]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -49,7 +49,8 @@ int usage(FILE* f) {
                "  strata bench IN.strata [--json] [--repeat R] [--budget UNITS]\n"
                "  strata render IN.strata -o OUT.png [--levels 0,2,last|all] [--size WxH] [--edges] [--smooth]\n"
                "                [--view AZ,EL] [--uv-checker N]  (N squares per uv unit: the texture mapping and its seams)\n"
-               "                [--stream-normals]  (shade with the stream's decoded normals)\n");
+               "                [--stream-normals]  (shade with the stream's decoded normals)\n"
+               "                [--morph T[,T...]]  (each level once per T in [0, 1]: its geomorph from the level before)\n");
   return f == stderr ? 2 : 0;
 }
 
@@ -229,6 +230,7 @@ Args parse(int argc, char** argv) {
     else if (s == "--smooth") a.render.smooth = true;
     else if (s == "--uv-checker") a.render.uv_checker = (int)std::stol(value());
     else if (s == "--stream-normals") a.render.stream_normals = true;
+    else if (s == "--morph") a.render.morph = strata::render::parse_morph(value());
     else if (!s.empty() && s[0] == '-') throw std::runtime_error("unknown option " + s);
     else a.pos.push_back(s);
   }

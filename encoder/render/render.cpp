@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <stdexcept>
@@ -74,7 +75,11 @@ std::vector<LevelMesh> decode_levels(const uint8_t* data, size_t size, const std
     if (h.flags & STRATA_FLAG_NORMALS) {
       m.normals.resize(3 * (size_t)h.output_vertex_count);
       v.normals = m.normals.data();
+      m.parent_normals.resize(3 * (size_t)h.output_vertex_count);
+      v.parent_normals = m.parent_normals.data();
     }
+    m.parents.resize(3 * (size_t)h.output_vertex_count);
+    v.parent_positions = m.parents.data();
     strata_decode_options o{k, 0};
     strata_decode_result r{};
     s = strata_decode_ex(data, size, ws.get(), ws_size, &o, &v, nullptr, &r);
@@ -91,9 +96,47 @@ std::vector<LevelMesh> decode_levels(const uint8_t* data, size_t size, const std
     m.indices.resize(3 * (size_t)v.triangle_count);
     if (!m.uvs.empty()) m.uvs.resize(2 * (size_t)v.vertex_count);
     if (!m.normals.empty()) m.normals.resize(3 * (size_t)v.vertex_count);
+    if (!m.parent_normals.empty()) m.parent_normals.resize(3 * (size_t)v.vertex_count);
+    m.parents.resize(3 * (size_t)v.vertex_count);
     out.push_back(std::move(m));
   }
   return out;
+}
+
+std::vector<double> parse_morph(const std::string& spec) {
+  std::vector<double> out;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = spec.find(',', start);
+    const std::string tok = spec.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    char* end = nullptr;
+    const double t = tok.empty() ? -1 : std::strtod(tok.c_str(), &end);
+    if (tok.empty() || *end != '\0' || !(t >= 0 && t <= 1))
+      throw std::runtime_error("--morph takes a comma-separated list of numbers from 0 to 1 (e.g. 0,0.5,1), got '" +
+                               spec + "'");
+    out.push_back(t);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+LevelMesh geomorph(const LevelMesh& m, double t) {
+  LevelMesh g = m;
+  g.morph = t;
+  const float f = (float)t;
+  for (size_t i = 0; i < g.positions.size(); ++i) g.positions[i] = m.parents[i] + f * (m.positions[i] - m.parents[i]);
+  if (!m.parent_normals.empty())
+    for (size_t i = 0; i + 2 < g.normals.size(); i += 3) {
+      float n[3], len2 = 0;
+      for (int k = 0; k < 3; ++k) {
+        n[k] = m.parent_normals[i + k] + f * (m.normals[i + k] - m.parent_normals[i + k]);
+        len2 += n[k] * n[k];
+      }
+      const float inv = len2 > 0 ? 1.0f / std::sqrt(len2) : 0.0f;
+      for (int k = 0; k < 3; ++k) g.normals[i + k] = n[k] * inv;
+    }
+  return g;
 }
 
 namespace {
@@ -328,8 +371,10 @@ Image render_levels(const std::vector<LevelMesh>& levels, const RenderOptions& o
     Image label(pw, l.label_h, kBackground);
     const int s = l.text_scale, pad = 3 * s;  // top and side margins
     const uint64_t pct = m.stream_bytes ? (uint64_t)std::llround(100.0 * (double)m.bytes / (double)m.stream_bytes) : 0;
+    char t[32] = "";
+    if (m.morph >= 0) std::snprintf(t, sizeof t, ", t = %g", m.morph);
     const std::string lines[kLabelLines] = {
-        "level " + std::to_string(m.level),
+        "level " + std::to_string(m.level) + t,
         thousands(m.triangles) + (m.triangles == 1 ? " triangle" : " triangles"),
         thousands(m.bytes) + " bytes (" + std::to_string(pct) + "%)"};
     for (int k = 0; k < kLabelLines; ++k) {
@@ -350,6 +395,12 @@ Image render_stream(const uint8_t* data, size_t size, const RenderOptions& o, st
   if (s == STRATA_NEED_INPUT) s = STRATA_E_TRUNCATED;
   if (s != STRATA_OK) throw std::runtime_error(std::string("not a valid Strata stream: ") + strata_status_name(s));
   std::vector<LevelMesh> lv = decode_levels(data, size, parse_levels(o.levels, h.level_count));
+  if (!o.morph.empty()) {  // each level once per geomorph parameter
+    std::vector<LevelMesh> frames;
+    for (const LevelMesh& m : lv)
+      for (double t : o.morph) frames.push_back(geomorph(m, t));
+    lv = std::move(frames);
+  }
   Image img = render_levels(lv, o);
   if (decoded) *decoded = std::move(lv);
   return img;

@@ -66,6 +66,11 @@ struct RenderOptions {
   int uv_checker = 0;         // > 0: modulate by a checkerboard of this many squares per uv unit
                               // (streams with uvs; shows the texture mapping and its seams)
   double azimuth = 30, elevation = 20;  // degrees: camera direction around the vertical (y) axis
+  // Geomorph parameters in [0, 1]: each level is drawn once per value t, its vertices at
+  // parent + t * (position - parent) (the export's parent positions, and parent normals with
+  // stream_normals): 0 is the level before's surface with this level's triangles, 1 the level.
+  // Empty: every level as it is.
+  std::vector<double> morph;
 };
 
 // One decoded level, as the panel label reports it.
@@ -78,7 +83,16 @@ struct LevelMesh {
   std::vector<uint32_t> indices;
   std::vector<float> uvs;      // 2 per vertex, when the stream has them
   std::vector<float> normals;  // 3 per vertex, when the stream has them
+  std::vector<float> parents;         // 3 per vertex: geomorph starts (strata_mesh_view.parent_positions)
+  std::vector<float> parent_normals;  // 3 per vertex, when the stream has normals
+  double morph = -1;  // >= 0: positions (and normals) blended from the parents by this much
 };
+
+// Parses a --morph list: comma-separated numbers in [0, 1]. Throws on a bad list.
+std::vector<double> parse_morph(const std::string& spec);
+
+// The level blended from its parents by t (geomorph), as RenderOptions::morph draws it.
+LevelMesh geomorph(const LevelMesh& m, double t);
 
 // Parses a level list against a stream with `level_count` levels. Throws on a bad list.
 std::vector<uint32_t> parse_levels(const std::string& spec, uint32_t level_count);
