@@ -15,8 +15,8 @@
 //     strata_decode_ex(max_level = K), and its symmetric sampled surface distance to the input
 //     (RMS and max, relative to the input's bounding-box diagonal); the same for the full
 //     single-rate and Draco decodes.
-// Default speeds: 10 and 7 (the settings issue 8 names; 10 is -cl 10 of draco_encoder) and 0
-// (Draco's smallest streams).
+// Default speeds: 10 and 7 (the settings issue 8 names) and 0 (Draco's smallest streams, -cl 10
+// of draco_encoder).
 // Writes a Markdown report to stdout (and --md FILE), one CSV row per mesh to --csv FILE and one
 // row per level to --rd-csv FILE.
 // Not used by the tests; the corpus is only read from DIR.
@@ -1104,8 +1104,9 @@ int usage() {
                "  --repeat R        decode timing samples, median reported (default 15)\n"
                "  --encode-repeat E encode timing samples, median reported (default 3)\n"
                "  --draco-speed L   Draco speed settings (encode = decode speed), comma-separated;\n"
-               "                    one table per speed (default 10,0: Draco's fastest setting,\n"
-               "                    which uses sequential connectivity, and its smallest, edgebreaker)\n"
+               "                    one table per speed (default 10,7,0: Draco's fastest setting,\n"
+               "                    which uses sequential connectivity, speed 7, and its smallest;\n"
+               "                    7 and 0 use edgebreaker)\n"
                "  --csv FILE        one row per mesh;  --md FILE: the Markdown report\n"
                "  --rd-csv FILE     rate-distortion: one row per level (mesh,codec,level,triangles,bytes,rms,max)\n"
                "  --rd-samples N    surface samples per side for the distance (default 20000)\n"

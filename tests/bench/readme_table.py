@@ -35,7 +35,7 @@ for r in rows:
           f"{f(r['prog_total_bpt'])} | {r['prog_levels']} | {r['prog_base_triangles']}, {r['prog_first_level_bytes']} | "
           f"{pct(r, 'prog_topology_level_triangles'):.1f} | {f(r['tp_total_bpt'])} | {f(r['tp_base_share_pct'], 1)} | "
           f"{f(r['draco_s0_bpt'])} | {f(r['draco_s0_single_size_ratio'])} | {f(r['draco_s0_prog_size_ratio'])} | "
-          f"{f(r['draco_s0_tp_size_ratio'])} | {r['input_vertices']} → {r['draco_s0_vertices_out']} |")
+          f"{f(r['draco_s0_tp_size_ratio'])} | {r['single_vertices']} → {r['draco_s0_vertices_out']} |")
 manifold = [r for r in rows if r["manifold_set"] == "1"]
 organic = [r for r in rows if r["organic_set"] == "1"]
 print()
