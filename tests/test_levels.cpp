@@ -219,6 +219,7 @@ TEST_CASE("geomorph parents: old vertices keep their place, new ones start on th
   void* mem = std::aligned_alloc(STRATA_WORKSPACE_ALIGN, (ws + 15) & ~(size_t)15);
   std::vector<float> prev_pos;
   std::vector<uint32_t> prev_idx;
+  size_t all_at_vertices = 0;
   for (uint32_t k = 0; k < h.level_count; ++k) {
     INFO("level " << k);
     std::vector<float> pos(3 * (size_t)h.vertex_count), par(3 * (size_t)h.vertex_count);
@@ -237,8 +238,9 @@ TEST_CASE("geomorph parents: old vertices keep their place, new ones start on th
     } else {
       CHECK(v.first_new_vertex == prev_pos.size() / 3);
       // Old vertices: parent = position. New ones: on the coarse mesh, so inside the bounding
-      // box of the previous level; one that splits an edge of the previous level (the common
-      // case) starts exactly at its midpoint.
+      // box of the previous level; one the level inserted into a coarse edge (the common case)
+      // starts exactly at a vertex of the previous level (at most two neighbours on each side:
+      // it takes that vertex's place) or at the edge's midpoint.
       for (uint32_t i = 0; i < v.first_new_vertex; ++i)
         for (int c = 0; c < 3; ++c) REQUIRE(par[3 * (size_t)i + c] == pos[3 * (size_t)i + c]);
       float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
@@ -252,8 +254,14 @@ TEST_CASE("geomorph parents: old vertices keep their place, new ones start on th
           uint32_t a = prev_idx[t + j], b = prev_idx[t + (j + 1) % 3];
           prev_edges.insert({std::min(a, b), std::max(a, b)});
         }
-      size_t on_edges = 0;
+      std::set<std::array<float, 3>> prev_points;
+      for (size_t i = 0; i < prev_pos.size(); i += 3) prev_points.insert({prev_pos[i], prev_pos[i + 1], prev_pos[i + 2]});
+      size_t on_edges = 0, at_vertices = 0;
       for (uint32_t i = v.first_new_vertex; i < v.vertex_count; ++i) {
+        if (prev_points.count({par[3 * (size_t)i], par[3 * (size_t)i + 1], par[3 * (size_t)i + 2]})) {
+          ++at_vertices;
+          continue;
+        }
         for (int c = 0; c < 3; ++c) {
           CHECK(par[3 * (size_t)i + c] >= lo[c] - 1e-6f);
           CHECK(par[3 * (size_t)i + c] <= hi[c] + 1e-6f);
@@ -265,11 +273,14 @@ TEST_CASE("geomorph parents: old vertices keep their place, new ones start on th
           if (mid) { ++on_edges; break; }
         }
       }
-      CHECK(2 * on_edges >= v.vertex_count - v.first_new_vertex);
+      INFO(at_vertices << " start at a vertex, " << on_edges << " at an edge's midpoint");
+      CHECK(2 * (on_edges + at_vertices) >= v.vertex_count - v.first_new_vertex);
+      all_at_vertices += at_vertices;
     }
     prev_pos.assign(pos.begin(), pos.begin() + 3 * (size_t)v.vertex_count);
     prev_idx.assign(idx.begin(), idx.begin() + 3 * (size_t)v.triangle_count);
   }
+  CHECK(all_at_vertices > 0);
   std::free(mem);
 }
 

@@ -174,13 +174,18 @@ TEST_CASE("render: --morph 0 draws the level before's surface, 1 the level itsel
   // A geomorph starts every vertex at its parent. A contraction level's new vertices come out
   // of the point they expand from and its survivors start where they were, so at t = 0 it is
   // the level before, pixel for pixel (its new triangles are degenerate). A layering level's
-  // new vertex starts at the midpoint of the contour edge or band chord it splits, and its
-  // fans move with it: close to the level before, not exact, and never further from it than
-  // the level itself is. At t = 1 every level is itself. Every level of a sphere (layering
-  // levels), genus 3 and a voxel surface (contraction levels, then layering ones).
+  // vertex with at most two neighbours on each side takes a coarse vertex's place (exact too);
+  // one with more moves into fans around both ends of the edge it splits and starts at its
+  // midpoint, and a returning contour's vertex at the middle chord of its gap: close to the
+  // level before (on a smooth sphere within 0.5% of the pixels), not exact (on the corners of
+  // blocky meshes, within 2% of the pixels or the level's own difference). At t = 1 every level
+  // is itself. Every level of a sphere (layering levels), genus 3 and a voxel surface
+  // (contraction levels, then layering ones).
   size_t contraction_levels = 0;
+  int mesh_index = 0;
   for (const strata::Mesh& m : {meshgen::sphere(24, 32), meshgen::genus3(),
                                 meshgen::voxel_surface(9, 5, 2, {{1, 1, 0}, {3, 3, 1}, {6, 2, 0}})}) {
+    const bool smooth = mesh_index++ == 0;
     const std::vector<uint8_t> s = stream_of(m);
     const uint32_t L = level_count(s);
     REQUIRE(L >= 3);
@@ -221,8 +226,10 @@ TEST_CASE("render: --morph 0 draws the level before's surface, 1 the level itsel
       if (info[k].kind == STRATA_LEVEL_CONTRACTION) {
         ++contraction_levels;
         CHECK(off_start * 1000 <= inked);  // (a few pixels of rounding at most)
+      } else if (smooth) {
+        CHECK(off_start * 200 <= inked);
       } else {
-        CHECK(off_start <= std::max(inked / 100, off_level));
+        CHECK(off_start <= std::max(inked / 50, off_level));
       }
       changed += off_level * 50 > inked;  // the level itself looks different (2% of the pixels)
     }

@@ -245,7 +245,14 @@ static inline strata_status intra_apply(DynMesh& m, uint32_t vL, uint32_t v, uin
   m.cnext[vL] = v;
   m.cnext[v] = vR;
   if (m.parent) {
-    m.parent[2 * (size_t)v] = vL;
+    // The geomorph start: vR. There vR's fans (floor(n / 2) triangles a side) stay as they
+    // were, and the rest of each side's polygon, (vL, p_1, ..., p_m, vR), which the coarse
+    // level fans from vL, is fanned from vR: the same polygon, triangulated the other way.
+    // With at most two neighbours a side that part is the side's one triangle, and the level
+    // starts exactly as the coarse surface. (At the edge's midpoint both fans would move by
+    // half the edge: on the corpus's layering levels 4 to 7 times the pixels that differ at
+    // t = 0 from vR, tests/bench/geomorph.md.)
+    m.parent[2 * (size_t)v] = vR;
     m.parent[2 * (size_t)v + 1] = vR;
   }
   return m.work > m.work_limit ? STRATA_E_LIMIT : STRATA_OK;

@@ -54,7 +54,16 @@ static inline strata_status inter_apply(DynMesh& m, const InterDetail& d, const 
   const uint32_t lb = m.layer[b0];
   const int sigma = tri_wound(m.tri + 3 * (size_t)t1, s, s2);
   const uint64_t limit = 2ull * m.vcap + 2;
+  // Geomorph starts (m.parent): c_j starts at the midpoint of the middle chord of its gap, on
+  // the band (at the chord that opens the gap, the fan of c_j would lean across the whole
+  // gap). The gaps' lengths need N, the band's triangle count, which the validate pass counts;
+  // the last gap (opened at k_n) runs on past chi_{N-1} to chi_{k_1 - 1}.
+  uint64_t band_n = 0, k_last = d.first;
+  for (uint32_t j = 0; j + 1 < d.n; ++j) k_last += d.run[j];
   for (int pass = 0; pass < 2; ++pass) {
+    const uint64_t last_len = band_n + d.first - k_last;  // pass 1: k_1 + N - k_n
+    const uint64_t last_mid = band_n ? (k_last + last_len / 2) % band_n : 0;
+    uint64_t mid = last_mid;  // the chord of the current gap whose midpoint its vertex starts at
     // T_i lies between chords chi_{i-1} = (cx, cy) and chi_i = (nx, ny); x: A side, y: B side.
     uint32_t cx = s, cy = b0, slot = t1, nx = s2, ny = b0;
     int a_type = 1;
@@ -67,7 +76,7 @@ static inline strata_status inter_apply(DynMesh& m, const InterDetail& d, const 
           const uint32_t cl = STRATA_CID(gap), cr = STRATA_CID(jr);
           if (sigma) { dm_append(m, cx, cr, cl); dm_append(m, cl, cr, cy); }
           else { dm_append(m, cx, cl, cr); dm_append(m, cl, cy, cr); }
-          if (m.parent) {  // the vertex of the gap this chord opens starts at the chord's midpoint
+          if (m.parent) {  // (until the walk reaches the middle of the gap this chord opens)
             m.parent[2 * (size_t)cr] = cx;
             m.parent[2 * (size_t)cr + 1] = cy;
           }
@@ -76,6 +85,12 @@ static inline strata_status inter_apply(DynMesh& m, const InterDetail& d, const 
         ++used;
         next_k = used < d.n ? next_k + d.run[used - 1] : kNone;
         if (used < d.n && d.run[used - 1] == 0) return STRATA_E_CORRUPT;
+        mid = used < d.n ? (i - 1) + (next_k - (i - 1)) / 2 : last_mid;
+      }
+      if (pass == 1 && m.parent && i - 1 == mid) {  // c_gap starts at this chord's midpoint
+        const uint32_t cg = STRATA_CID(gap);
+        m.parent[2 * (size_t)cg] = cx;
+        m.parent[2 * (size_t)cg + 1] = cy;
       }
       const uint32_t* tv = m.tri + 3 * (size_t)slot;
       const uint32_t cj = STRATA_CID(gap);
@@ -86,7 +101,10 @@ static inline strata_status inter_apply(DynMesh& m, const InterDetail& d, const 
         if (tri_wound(tv, ny, cy) != sigma) return STRATA_E_CORRUPT;
         if (pass == 1) dm_replace(m, slot, cx, cj);  // (cx, ny, cy) becomes (c_j, ny, cy)
       }
-      if (nx == s && ny == b0) break;  // chi_i is chi_0: the band is closed, N = i
+      if (nx == s && ny == b0) {  // chi_i is chi_0: the band is closed, N = i
+        band_n = i;
+        break;
+      }
       uint32_t t, z;
       if (dm_edge_others(m, nx, ny, pass == 0 ? slot : kNone, &t, &z) != 1 || z == kNone) return STRATA_E_CORRUPT;
       cx = nx;

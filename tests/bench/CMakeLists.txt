@@ -27,6 +27,10 @@ add_executable(strata_bench_rd bench_rd.cpp)
 target_link_libraries(strata_bench_rd PRIVATE strata_encoder strata_render strata_decoder
   meshoptimizer::meshoptimizer zstd::libzstd_shared)
 
+# Geomorph starts against the level before, in pictures drawn by the render tool.
+add_executable(strata_bench_geomorph bench_geomorph.cpp)
+target_link_libraries(strata_bench_geomorph PRIVATE strata_encoder strata_render strata_decoder)
+
 # Vertex attributes (normals, colors) against Draco: the marginal cost of each at the same
 # quantization, at several position bit counts and Draco speeds (bench_attributes.cpp).
 add_executable(strata_bench_attributes bench_attributes.cpp)

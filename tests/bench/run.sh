@@ -3,7 +3,7 @@
 #   tests/bench/run.sh [CORPUS_DIR] [extra strata_bench_corpus options...]
 # CORPUS_DIR defaults to ../shared/corpus (relative to the repo root); BUILD_DIR (environment)
 # defaults to build-bench in the repo root. BENCH (environment): "corpus", "rd", "attributes",
-# "seams", "decisions", "packets", "budget" or "all" (the default) picks the programs:
+# "seams", "decisions", "packets", "budget", "geomorph" or "all" (the default) picks the programs:
 #   strata_bench_corpus (Strata vs Draco) writes tests/bench/results.md, results.csv and rd.csv
 #     (rate-distortion, one row per level; not rewritten with --no-rd);
 #   strata_bench_rd (Strata's levels vs meshoptimizer) writes tests/bench/rd.md and rd.png and
@@ -22,6 +22,8 @@
 #   budget.py (the longest strata_decoder_step_budget call against the longest packet, for
 #     progressive, single-rate and topology-preserving streams) writes tests/bench/budget.md;
 #     with SEAMS_OBJ_DIR also over the OBJ files there.
+#   strata_bench_geomorph (each level's geomorph start against the level before, in pictures)
+#     writes tests/bench/geomorph.md and geomorph.csv.
 # The extra options go to strata_bench_corpus, or to strata_bench_attributes with BENCH=attributes.
 set -euo pipefail
 
@@ -33,7 +35,7 @@ corpus="${1:-../shared/corpus}"
 [ $# -gt 0 ] && shift
 build="${BUILD_DIR:-build-bench}"
 which="${BENCH:-all}"
-case "$which" in corpus|rd|attributes|seams|decisions|packets|budget|all) ;; *) echo "run.sh: BENCH must be corpus, rd, attributes, seams, decisions, packets, budget or all, not '$which'" >&2; exit 2;; esac
+case "$which" in corpus|rd|attributes|seams|decisions|packets|budget|geomorph|all) ;; *) echo "run.sh: BENCH must be corpus, rd, attributes, seams, decisions, packets, budget, geomorph or all, not '$which'" >&2; exit 2;; esac
 
 generator=()
 if [ ! -f "$build/CMakeCache.txt" ] && command -v ninja >/dev/null 2>&1; then generator=(-G Ninja); fi
@@ -44,6 +46,7 @@ case "$which" in corpus|all) targets+=(strata_bench_corpus);; esac
 case "$which" in rd|all) targets+=(strata_bench_rd);; esac
 case "$which" in attributes|all) targets+=(strata_bench_attributes);; esac
 case "$which" in seams|all) targets+=(strata_bench_seams);; esac
+case "$which" in geomorph|all) targets+=(strata_bench_geomorph);; esac
 case "$which" in decisions|packets|budget|all) targets+=(strata);; esac
 cmake --build "$build" --target "${targets[@]}"
 
@@ -95,6 +98,11 @@ if [ "$which" = budget ] || [ "$which" = all ]; then
   python3 "$here/budget.py" "$build/encoder/strata" "$corpus" --md "$here/budget.md" "${seams[@]}" >/dev/null ||
     { s=$?; [ $status -eq 0 ] && status=$s; }
   echo "wrote $here/budget.md" >&2
+fi
+if [ "$which" = geomorph ] || [ "$which" = all ]; then
+  "$build/tests/bench/strata_bench_geomorph" "$corpus" --md "$here/geomorph.md" --csv "$here/geomorph.csv" >/dev/null ||
+    { s=$?; [ $status -eq 0 ] && status=$s; }
+  echo "wrote $here/geomorph.md and $here/geomorph.csv" >&2
 fi
 # 3: a mesh failed or a round trip was not exact (the results are still written).
 exit $status

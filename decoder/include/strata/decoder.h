@@ -180,10 +180,12 @@ typedef struct strata_mesh_view {
   uint32_t vertex_count;     /* out */
   uint32_t triangle_count;   /* out */
   /* Optional (may be NULL): vertex_capacity * 3 floats. For a geomorph from the previous
-   * level: each vertex's position in that level (a vertex the last level added starts on the
-   * coarse surface, at the midpoint of the edge or chord it splits, or for a contraction level
-   * at the point it expands from; older vertices keep their position, and a contraction
-   * survivor the level moved starts where it was). */
+   * level: each vertex's position in that level. A vertex the last level added starts on the
+   * coarse surface: a contour vertex at the end (vR) of the contour edge it splits, a
+   * returning contour's vertex at the midpoint of the band chord in the middle of its gap, a
+   * contraction level's at the point it expands from. Older vertices keep their position, and
+   * a contraction survivor the level moved starts where it was. So a contraction level starts
+   * exactly as the previous level's surface, a layering level close to it. */
   float* parent_positions;
   uint32_t first_new_vertex; /* out: the data of vertices [first_new_vertex, vertex_count) changed
                               * with this level: the new ones, and with contraction levels the
