@@ -190,6 +190,48 @@ struct SmallMesh {
 
 }  // namespace
 
+TEST_CASE("contraction: a predicted vertex's star of more than kMaxRing corners takes the neighbours' mean and the whole plane", "[contraction]") {
+  // contract_predict walks a star's parallelograms only up to kMaxRing corners (each walks a
+  // neighbour's corner list); a larger star gives the mean of its corners' next vertices and
+  // the plane of its first kMaxPlaneTriangles triangles, each corner counted once in m.work.
+  // A fan of n triangles (0, i, i + 1) around vertex 0, rim on a tilted circle; the star just
+  // at and just above the bound, and well above it.
+  for (uint32_t n : {strata::kMaxRing, strata::kMaxRing + 1, 3 * strata::kMaxRing}) {
+    INFO("star of " << n << " corners");
+    std::vector<uint32_t> tris;
+    for (uint32_t i = 1; i <= n; ++i) tris.insert(tris.end(), {0, i, i + 1});
+    SmallMesh sm(n + 2, n, tris, n + 2);
+    for (uint32_t v = 0; v < n + 2; ++v) {
+      const double a = 6.283185307179586 * v / n;
+      sm.q[3 * v] = (uint16_t)(2000 + std::lround(900 * std::cos(a)));
+      sm.q[3 * v + 1] = (uint16_t)(2000 + std::lround(900 * std::sin(a)));
+      sm.q[3 * v + 2] = (uint16_t)(1000 + (v * 37) % 500);
+    }
+    const uint32_t ids[3] = {0, 1, 2};
+    const int32_t p[3] = {0, 0, 0};
+    int32_t pred[3];
+    int64_t sx[3] = {9, 9, 9}, sd[3] = {9, 9, 9};
+    sm.m.work = 0;
+    strata::contract_predict(sm.m, ids, 0, 6, n + 2, p, 4095, pred, sx, sd);
+    // The expected sums: the corners' next vertices (the rim but its last), the plane of all.
+    int64_t us[3] = {0, 0, 0}, ex[3] = {0, 0, 0}, ed[3] = {0, 0, 0};
+    for (uint32_t i = 1; i <= n; ++i) {
+      for (int k = 0; k < 3; ++k) us[k] += sm.q[3 * i + k];
+      strata::plane_add(&sm.q[3 * i], &sm.q[3 * (i + 1)], ex, ed);
+    }
+    for (int k = 0; k < 3; ++k) {
+      CHECK(sx[k] == ex[k]);
+      CHECK(sd[k] == ed[k]);
+      // (no triangle lies across a rim edge: no parallelogram, at or below the bound either)
+      CHECK(pred[k] == (int32_t)((2 * us[k] + n) / (2 * (int64_t)n)));
+    }
+    // At the bound: the parallelogram walk (each corner, then its next vertex's list);
+    // above it: the corners once.
+    if (n > strata::kMaxRing) CHECK(sm.m.work == n);
+    else CHECK(sm.m.work > n);
+  }
+}
+
 TEST_CASE("contraction: the inverse rebuilds a hole, type II/III triangles and isolated vertices", "[contraction]") {
   // Without vertex placement (the barycentre), and with it at each of t's three vertices.
   for (int variant = 0; variant < 4; ++variant) {
