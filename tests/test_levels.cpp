@@ -284,6 +284,58 @@ TEST_CASE("geomorph parents: old vertices keep their place, new ones start on th
   std::free(mem);
 }
 
+TEST_CASE("geomorph parents: a returning contour's vertex starts at the middle chord of its gap", "[levels][inter]") {
+  // A band of 5 + 5 vertices around a tube: chords chi_2i = (a_i, b_i), chi_2i+1 = (a_i+1, b_i).
+  // A contour of 3 vertices comes back between A and B, constrained by every choice of three
+  // chords k1 < k2 < k3; c_j's gap runs from its chord k_j to the next (the last one on past
+  // chi_9 to k1). Each c_j must start at the midpoint of its gap's middle chord, the last gap's
+  // too when its middle lies before k1.
+  const uint32_t NA = 5, NB = 5, N = NA + NB;
+  size_t wrapped = 0;
+  for (uint32_t k1 = 0; k1 < N; ++k1)
+    for (uint32_t k2 = k1 + 1; k2 < N; ++k2)
+      for (uint32_t k3 = k2 + 1; k3 < N; ++k3) {
+        INFO("chords " << k1 << ", " << k2 << ", " << k3);
+        const uint32_t V = N + 3, T = N + 6;
+        std::vector<uint32_t> tri(3 * T), cn(3 * T), vf(V), layer(V), cnext(V, strata::kNone), parent(2 * V, 0xDEADBEEFu);
+        std::vector<uint16_t> q(3 * V);
+        strata::DynMesh m{};
+        m.vcap = V;
+        m.tcap = T;
+        m.vcount = N;
+        m.tri = tri.data();
+        m.corner_next = cn.data();
+        m.vfirst = vf.data();
+        m.q = q.data();
+        m.layer = layer.data();
+        m.cnext = cnext.data();
+        m.parent = parent.data();
+        m.work_limit = 1u << 30;
+        for (uint32_t i = 0; i < NA; ++i) {
+          layer[i] = 0;
+          cnext[i] = (i + 1) % NA;
+          layer[NA + i] = 2;
+          cnext[NA + i] = NA + (i + 1) % NB;
+          const uint32_t a0 = i, a1 = (i + 1) % NA, b0 = NA + i, b1 = NA + (i + 1) % NB;
+          for (uint32_t v : {a0, a1, b0, a1, b1, b0}) tri[m.tcount++] = v;
+        }
+        m.tcount /= 3;
+        strata::dm_relink_all(m);
+        const uint32_t run[2] = {k2 - k1, k3 - k2};
+        const strata::InterDetail d{0, 3, k1, run, 1, 0};
+        REQUIRE(strata::inter_apply(m, d, nullptr, N) == STRATA_OK);
+        const uint32_t ks[3] = {k1, k2, k3};
+        for (uint32_t j = 0; j < 3; ++j) {
+          const uint32_t len = j < 2 ? ks[j + 1] - ks[j] : k1 + N - k3, mid = (ks[j] + len / 2) % N;
+          const uint32_t x = (mid / 2 + mid % 2) % NA, y = NA + mid / 2;  // chi_mid
+          CHECK(parent[2 * (size_t)(N + j)] == x);
+          CHECK(parent[2 * (size_t)(N + j) + 1] == y);
+          wrapped += j == 2 && mid < k1;
+        }
+      }
+  CHECK(wrapped > 0);  // the last gap's middle before k1 was among the cases
+}
+
 TEST_CASE("geomorph parents through contraction levels: every vertex starts at its place in the level before", "[levels]") {
   // A genus-3 surface contracts through topology-changing levels: survivors move, new
   // vertices come out of them. Each vertex's geomorph start must be its position in the

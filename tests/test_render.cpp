@@ -173,12 +173,13 @@ TEST_CASE("render: --stream-normals shades with the decoded normals, a coarse le
 TEST_CASE("render: --morph 0 draws the level before's surface, 1 the level itself", "[render]") {
   // A geomorph starts every vertex at its parent. A contraction level's new vertices come out
   // of the point they expand from and its survivors start where they were, so at t = 0 it is
-  // the level before, pixel for pixel (its new triangles are degenerate). A layering level's
-  // vertex with at most two neighbours on each side takes a coarse vertex's place (exact too);
-  // one with more moves into fans around both ends of the edge it splits and starts at its
-  // midpoint, and a returning contour's vertex at the middle chord of its gap: close to the
-  // level before (on a smooth sphere within 0.5% of the pixels), not exact (on the corners of
-  // blocky meshes, within 2% of the pixels or the level's own difference). At t = 1 every level
+  // the level before, pixel for pixel but for rounding (its new triangles are degenerate). A
+  // layering level's contour vertex starts at the end vR of the edge it splits: exact with at
+  // most two neighbours on each side; with more, the rest of each side's polygon is fanned
+  // from vR instead of vL. A returning contour's vertex starts at the middle chord of its gap.
+  // So a layering level starts close to the level before (on a smooth sphere within 0.5% of
+  // the pixels), not exactly (on the corners of blocky meshes, within 2% of the pixels or the
+  // level's own difference). At t = 1 every level
   // is itself. Every level of a sphere (layering levels), genus 3 and a voxel surface
   // (contraction levels, then layering ones).
   size_t contraction_levels = 0;
@@ -206,6 +207,7 @@ TEST_CASE("render: --morph 0 draws the level before's surface, 1 the level itsel
     for (uint32_t k = 1; k < L; ++k) {
       // Panels: level k - 1, level k at t = 0, level k at t = 1 (one camera: the level-k frames').
       const strata::render::LevelMesh t0 = strata::render::geomorph(lv[k], 0), t1 = strata::render::geomorph(lv[k], 1);
+      CHECK(t0.positions == lv[k].parents);
       CHECK(t1.positions == lv[k].positions);
       const Image img = strata::render::render_levels({lv[k - 1], t0, t1}, o);
       // The mesh pixels of level k - 1's panel; of them, those where t = 0 and t = 1 differ.
@@ -225,7 +227,7 @@ TEST_CASE("render: --morph 0 draws the level before's surface, 1 the level itsel
       REQUIRE(inked > 500);
       if (info[k].kind == STRATA_LEVEL_CONTRACTION) {
         ++contraction_levels;
-        CHECK(off_start * 1000 <= inked);  // (a few pixels of rounding at most)
+        CHECK(off_start * 1000 <= inked);  // (a few pixels of rounding at most: none here so far)
       } else if (smooth) {
         CHECK(off_start * 200 <= inked);
       } else {
@@ -237,7 +239,8 @@ TEST_CASE("render: --morph 0 draws the level before's surface, 1 the level itsel
   }
   CHECK(contraction_levels >= 5);
   CHECK(strata::render::parse_morph("0,0.5,1") == std::vector<double>{0, 0.5, 1});
-  for (const char* bad : {"", "1.5", "-0.1", "0,,1", "x", "0.5x"})
+  CHECK(strata::render::parse_morph("1,.25,0.") == std::vector<double>{1, 0.25, 0});
+  for (const char* bad : {"", "1.5", "-0.1", "0,,1", "x", "0.5x", " 0.5", "0x0.8", "1e-1", ".", "0..5", "nan"})
     CHECK_THROWS_WITH(strata::render::parse_morph(bad), Catch::Contains("--morph takes"));
 }
 

@@ -321,11 +321,11 @@ static inline void contract_predict(DynMesh& m, const uint32_t ids[3], uint32_t 
       m.q[3 * (size_t)ids[o] + k] = n ? (uint16_t)((2 * sum[k] + n) / (2 * (int64_t)n)) : (uint16_t)p[k];
   }
   int64_t ps[3], us[3] = {0, 0, 0};
-  uint32_t nu = 0;
-  // (each corner walks a neighbour's corner list: at most kMaxRing of them)
-  uint32_t np = level_parallelogram(m, ids[j], ps, us, &nu, sx, sd, kMaxRing);
-  if (np == kNone) {
-    np = 0;
+  uint32_t nu = 0, np = 0, deg = 0;
+  for (uint32_t cc = m.vfirst[ids[j]]; cc != kNone && deg <= kMaxRing; cc = m.corner_next[cc]) ++deg;
+  if (deg <= kMaxRing) {  // (each corner walks a neighbour's corner list: at most kMaxRing of them)
+    np = level_parallelogram(m, ids[j], ps, us, &nu, sx, sd);
+  } else {
     // (the plane from the first kMaxPlaneTriangles corners: a hostile record's n2 triangles
     // could otherwise take the sums past 64 bits)
     for (int k = 0; k < 3; ++k) sx[k] = sd[k] = 0;

@@ -143,10 +143,8 @@ enum LevelPredictor : uint32_t {
 // triangles (a, b, c) across their outer edges. Returns how many parallelograms were found.
 // Also sums the star's corners' next vertices into usum (*nu of them: the neighbour mean), and
 // for the star's plane (level_plane_code) a x b into sx and a - b into sd, in the same walk.
-// A star of more than max_corners corners returns kNone at once, with every sum 0 and m.work
-// as it was (contract_predict then takes the star another way).
 STRATA_SIZE_NOINLINE static inline uint32_t level_parallelogram(DynMesh& m, uint32_t v, int64_t sum[3], int64_t usum[3], uint32_t* nu,
-                                           int64_t sx[3], int64_t sd[3], uint32_t max_corners = kNone) {
+                                           int64_t sx[3], int64_t sd[3]) {
   uint32_t n = 0, cnt = 0;
   int64_t s0 = 0, s1 = 0, s2 = 0, u0 = 0, u1 = 0, u2 = 0;
   int64_t px[3] = {0, 0, 0}, pd[3] = {0, 0, 0};
@@ -154,11 +152,6 @@ STRATA_SIZE_NOINLINE static inline uint32_t level_parallelogram(DynMesh& m, uint
   const uint32_t* const tri = m.tri;
   const uint32_t* const next = m.corner_next;
   for (uint32_t c = m.vfirst[v]; c != kNone; c = next[c]) {
-    if (cnt == max_corners) {
-      for (int k = 0; k < 3; ++k) sum[k] = usum[k] = sx[k] = sd[k] = 0;
-      *nu = 0;
-      return kNone;
-    }
     ++steps;
     const uint32_t t = c / 3, j = c - 3 * t;
     const uint32_t a = tri[j == 2 ? c - 2 : c + 1], b = tri[j == 0 ? c + 2 : c - 1];  // corners (j + 1) % 3, (j + 2) % 3

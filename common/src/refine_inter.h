@@ -76,7 +76,9 @@ static inline strata_status inter_apply(DynMesh& m, const InterDetail& d, const 
           const uint32_t cl = STRATA_CID(gap), cr = STRATA_CID(jr);
           if (sigma) { dm_append(m, cx, cr, cl); dm_append(m, cl, cr, cy); }
           else { dm_append(m, cx, cl, cr); dm_append(m, cl, cy, cr); }
-          if (m.parent) {  // (until the walk reaches the middle of the gap this chord opens)
+          // (Until the walk reaches the middle of the gap this chord opens; the last gap's
+          // middle may lie before chi_{k_1}, passed already.)
+          if (m.parent && !(jr == d.n - 1 && last_mid < d.first)) {
             m.parent[2 * (size_t)cr] = cx;
             m.parent[2 * (size_t)cr + 1] = cy;
           }

@@ -109,9 +109,11 @@ std::vector<double> parse_morph(const std::string& spec) {
   while (true) {
     const size_t comma = spec.find(',', start);
     const std::string tok = spec.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    char* end = nullptr;
-    const double t = tok.empty() ? -1 : std::strtod(tok.c_str(), &end);
-    if (tok.empty() || *end != '\0' || !(t >= 0 && t <= 1))
+    // Decimal digits with at most one point (no sign, exponent, space or hex).
+    const bool plain = !tok.empty() && tok.find_first_not_of("0123456789.") == std::string::npos &&
+                       tok.find('.') == tok.rfind('.') && tok != ".";
+    const double t = plain ? std::strtod(tok.c_str(), nullptr) : -1;
+    if (!plain || !(t >= 0 && t <= 1))
       throw std::runtime_error("--morph takes a comma-separated list of numbers from 0 to 1 (e.g. 0,0.5,1), got '" +
                                spec + "'");
     out.push_back(t);
@@ -125,12 +127,14 @@ LevelMesh geomorph(const LevelMesh& m, double t) {
   LevelMesh g = m;
   g.morph = t;
   const float f = (float)t;
-  for (size_t i = 0; i < g.positions.size(); ++i) g.positions[i] = m.parents[i] + f * (m.positions[i] - m.parents[i]);
-  if (!m.parent_normals.empty())
+  // (1 - t) p + t x: exactly the parent at 0 and the position at 1.
+  for (size_t i = 0; i < g.positions.size(); ++i) g.positions[i] = (1 - f) * m.parents[i] + f * m.positions[i];
+  if (!m.parent_normals.empty() && f == 0) g.normals = m.parent_normals;
+  if (!m.parent_normals.empty() && f > 0 && f < 1)  // (at 1 the level's own)
     for (size_t i = 0; i + 2 < g.normals.size(); i += 3) {
       float n[3], len2 = 0;
       for (int k = 0; k < 3; ++k) {
-        n[k] = m.parent_normals[i + k] + f * (m.normals[i + k] - m.parent_normals[i + k]);
+        n[k] = (1 - f) * m.parent_normals[i + k] + f * m.normals[i + k];
         len2 += n[k] * n[k];
       }
       const float inv = len2 > 0 ? 1.0f / std::sqrt(len2) : 0.0f;
