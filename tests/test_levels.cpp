@@ -13,6 +13,7 @@
 #include <set>
 
 #include "decode_util.hpp"
+#include "small_mesh.hpp"
 #include "contract.h"
 #include "levels.h"
 #include "meshgen.hpp"
@@ -296,31 +297,20 @@ TEST_CASE("geomorph parents: a returning contour's vertex starts at the middle c
     for (uint32_t k2 = k1 + 1; k2 < N; ++k2)
       for (uint32_t k3 = k2 + 1; k3 < N; ++k3) {
         INFO("chords " << k1 << ", " << k2 << ", " << k3);
-        const uint32_t V = N + 3, T = N + 6;
-        std::vector<uint32_t> tri(3 * T), cn(3 * T), vf(V), layer(V), cnext(V, strata::kNone), parent(2 * V, 0xDEADBEEFu);
-        std::vector<uint16_t> q(3 * V);
-        strata::DynMesh m{};
-        m.vcap = V;
-        m.tcap = T;
-        m.vcount = N;
-        m.tri = tri.data();
-        m.corner_next = cn.data();
-        m.vfirst = vf.data();
-        m.q = q.data();
-        m.layer = layer.data();
-        m.cnext = cnext.data();
-        m.parent = parent.data();
-        m.work_limit = 1u << 30;
+        std::vector<uint32_t> tris;
         for (uint32_t i = 0; i < NA; ++i) {
-          layer[i] = 0;
-          cnext[i] = (i + 1) % NA;
-          layer[NA + i] = 2;
-          cnext[NA + i] = NA + (i + 1) % NB;
           const uint32_t a0 = i, a1 = (i + 1) % NA, b0 = NA + i, b1 = NA + (i + 1) % NB;
-          for (uint32_t v : {a0, a1, b0, a1, b1, b0}) tri[m.tcount++] = v;
+          tris.insert(tris.end(), {a0, a1, b0, a1, b1, b0});
         }
-        m.tcount /= 3;
-        strata::dm_relink_all(m);
+        testutil::SmallMesh sm(N + 3, N + 6, tris, N);
+        sm.with_parents();
+        for (uint32_t i = 0; i < NA; ++i) {
+          sm.cnext[i] = (i + 1) % NA;
+          sm.layer[NA + i] = 2;
+          sm.cnext[NA + i] = NA + (i + 1) % NB;
+        }
+        strata::DynMesh& m = sm.m;
+        const std::vector<uint32_t>& parent = sm.parent;
         const uint32_t run[2] = {k2 - k1, k3 - k2};
         const strata::InterDetail d{0, 3, k1, run, 1, 0};
         REQUIRE(strata::inter_apply(m, d, nullptr, N) == STRATA_OK);
