@@ -57,7 +57,8 @@ static inline strata_status inter_apply(DynMesh& m, const InterDetail& d, const 
   // Geomorph starts (m.parent): c_j starts at the midpoint of the middle chord of its gap, on
   // the band (at the chord that opens the gap, the fan of c_j would lean across the whole
   // gap). The gaps' lengths need N, the band's triangle count, which the validate pass counts;
-  // the last gap (opened at k_n) runs on past chi_{N-1} to chi_{k_1 - 1}.
+  // the last gap (opened at k_n) runs on past chi_{N-1} to chi_{k_1 - 1}, so its middle may
+  // come first. The apply pass walks every chord once: each c_j gets its start once.
   uint64_t band_n = 0, k_last = d.first;
   for (uint32_t j = 0; j + 1 < d.n; ++j) k_last += d.run[j];
   for (int pass = 0; pass < 2; ++pass) {
@@ -76,12 +77,6 @@ static inline strata_status inter_apply(DynMesh& m, const InterDetail& d, const 
           const uint32_t cl = STRATA_CID(gap), cr = STRATA_CID(jr);
           if (sigma) { dm_append(m, cx, cr, cl); dm_append(m, cl, cr, cy); }
           else { dm_append(m, cx, cl, cr); dm_append(m, cl, cy, cr); }
-          // (Until the walk reaches the middle of the gap this chord opens; the last gap's
-          // middle may lie before chi_{k_1}, passed already.)
-          if (m.parent && !(jr == d.n - 1 && last_mid < d.first)) {
-            m.parent[2 * (size_t)cr] = cx;
-            m.parent[2 * (size_t)cr + 1] = cy;
-          }
         }
         gap = jr;
         ++used;
