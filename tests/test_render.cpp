@@ -179,9 +179,8 @@ TEST_CASE("render: --morph 0 draws the level before's surface, 1 the level itsel
   // from vR instead of vL. A returning contour's vertex starts at the middle chord of its gap.
   // So a layering level starts close to the level before (on a smooth sphere within 0.5% of
   // the pixels), not exactly (on the corners of blocky meshes, within 2% of the pixels or the
-  // level's own difference). At t = 1 every level
-  // is itself. Every level of a sphere (layering levels), genus 3 and a voxel surface
-  // (contraction levels, then layering ones).
+  // level's own difference). At t = 1 every level is itself. Every level of a sphere
+  // (layering levels), genus 3 and a voxel surface (contraction levels, then layering ones).
   size_t contraction_levels = 0;
   int mesh_index = 0;
   for (const strata::Mesh& m : {meshgen::sphere(24, 32), meshgen::genus3(),
@@ -198,30 +197,14 @@ TEST_CASE("render: --morph 0 draws the level before's surface, 1 the level itsel
     for (uint32_t k = 0; k < L; ++k) all.push_back(k);
     const std::vector<strata::render::LevelMesh> lv = strata::render::decode_levels(s.data(), s.size(), all);
     CHECK(lv[0].parents == lv[0].positions);  // the base has no level before
-    RenderOptions o;
-    o.width = 3 * 160;
-    o.height = 200;
-    const strata::render::Layout l = strata::render::layout_for(3, o.width, o.height);
-    const int pw = l.x_of(1);
     size_t changed = 0;
     for (uint32_t k = 1; k < L; ++k) {
-      // Panels: level k - 1, level k at t = 0, level k at t = 1 (one camera: the level-k frames').
+      // The level before, level k at t = 0 and at t = 1, drawn with one camera.
       const strata::render::LevelMesh t0 = strata::render::geomorph(lv[k], 0), t1 = strata::render::geomorph(lv[k], 1);
       CHECK(t0.positions == lv[k].parents);
       CHECK(t1.positions == lv[k].positions);
-      const Image img = strata::render::render_levels({lv[k - 1], t0, t1}, o);
-      // The mesh pixels of level k - 1's panel; of them, those where t = 0 and t = 1 differ.
-      size_t inked = 0, off_start = 0, off_level = 0;
-      auto far = [](strata::render::Rgb p, strata::render::Rgb q) {
-        return std::abs(p.r - q.r) > 3 || std::abs(p.g - q.g) > 3 || std::abs(p.b - q.b) > 3;
-      };
-      for (int y = 0; y < l.panel_h; ++y)
-        for (int x = 1; x < pw - 1; ++x) {
-          const strata::render::Rgb before = img.at(x, y);
-          inked += before != strata::render::kBackground;
-          off_start += far(before, img.at(l.x_of(1) + x, y));
-          off_level += far(before, img.at(l.x_of(2) + x, y));
-        }
+      const strata::render::GeomorphPop p = strata::render::geomorph_pop(lv, k, 160, 200);
+      const size_t inked = p.mesh, off_start = p.at_start, off_level = p.at_level;
       INFO("level " << k << " (kind " << info[k].kind << "): " << inked << " mesh pixels, " << off_start
                     << " differ at t = 0, " << off_level << " at t = 1");
       REQUIRE(inked > 500);

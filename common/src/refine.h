@@ -250,8 +250,7 @@ static inline strata_status intra_apply(DynMesh& m, uint32_t vL, uint32_t v, uin
     // level fans from vL, is fanned from vR: the same polygon, triangulated the other way.
     // With at most two neighbours a side that part is the side's one triangle, and the level
     // starts exactly as the coarse surface. (At the edge's midpoint both fans would move by
-    // half the edge: on the corpus's layering levels 4 to 7 times the pixels that differ at
-    // t = 0 from vR, tests/bench/geomorph.md.)
+    // half the edge: README, "Pictures", gives what that cost on the corpus.)
     m.parent[2 * (size_t)v] = vR;
     m.parent[2 * (size_t)v + 1] = vR;
   }

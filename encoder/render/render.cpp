@@ -392,6 +392,25 @@ Image render_levels(const std::vector<LevelMesh>& levels, const RenderOptions& o
   return img;
 }
 
+GeomorphPop geomorph_pop(const std::vector<LevelMesh>& levels, size_t k, int panel_w, int height) {
+  if (k == 0 || k >= levels.size()) throw std::runtime_error("geomorph_pop: no level before level " + std::to_string(k));
+  RenderOptions o;
+  o.width = 3 * panel_w;
+  o.height = height;
+  const Layout l = layout_for(3, o.width, o.height);
+  const Image img = render_levels({levels[k - 1], geomorph(levels[k], 0), levels[k]}, o);
+  auto far = [](Rgb a, Rgb b) { return std::abs(a.r - b.r) > 3 || std::abs(a.g - b.g) > 3 || std::abs(a.b - b.b) > 3; };
+  GeomorphPop p;
+  for (int y = 0; y < l.panel_h; ++y)
+    for (int x = 1; x < l.x_of(1) - 1; ++x) {  // (not the panels' dividing rules)
+      const Rgb before = img.at(x, y);
+      p.mesh += before != kBackground;
+      p.at_start += far(before, img.at(l.x_of(1) + x, y));
+      p.at_level += far(before, img.at(l.x_of(2) + x, y));
+    }
+  return p;
+}
+
 Image render_stream(const uint8_t* data, size_t size, const RenderOptions& o, std::vector<LevelMesh>* decoded) {
   strata_header h;
   size_t need = 0;

@@ -94,6 +94,16 @@ std::vector<double> parse_morph(const std::string& spec);
 // The level blended from its parents by t (geomorph), as RenderOptions::morph draws it.
 LevelMesh geomorph(const LevelMesh& m, double t);
 
+// How far level k's geomorph starts from the level before, in pictures: the level before,
+// level k at t = 0 and level k itself drawn side by side with one camera (flat shading, no
+// edges; panels of panel_w x height). mesh: the level before's mesh pixels; at_start,
+// at_level: those where the t = 0 picture and level k's differ from it (a channel by more
+// than 3 of 255). levels: decode_levels of every level; 1 <= k < levels.size().
+struct GeomorphPop {
+  size_t mesh = 0, at_start = 0, at_level = 0;
+};
+GeomorphPop geomorph_pop(const std::vector<LevelMesh>& levels, size_t k, int panel_w, int height);
+
 // Parses a level list against a stream with `level_count` levels. Throws on a bad list.
 std::vector<uint32_t> parse_levels(const std::string& spec, uint32_t level_count);
 

@@ -29,9 +29,7 @@
 
 namespace {
 
-using strata::render::Image;
 using strata::render::LevelMesh;
-using strata::render::Rgb;
 
 struct LevelRow {
   std::string mesh, stream;
@@ -58,30 +56,17 @@ std::vector<LevelRow> measure(const std::string& name, const std::string& stream
   std::vector<uint32_t> all;
   for (uint32_t k = 0; k < h.level_count; ++k) all.push_back(k);
   const std::vector<LevelMesh> lv = strata::render::decode_levels(s.data(), s.size(), all);
-  strata::render::RenderOptions o;
-  o.width = 3 * width;
-  o.height = height;
-  const strata::render::Layout l = strata::render::layout_for(3, o.width, o.height);
-  auto far = [](Rgb a, Rgb b) { return std::abs(a.r - b.r) > 3 || std::abs(a.g - b.g) > 3 || std::abs(a.b - b.b) > 3; };
   std::vector<LevelRow> rows;
   for (uint32_t k = 1; k < h.level_count; ++k) {
-    const Image img = strata::render::render_levels({lv[k - 1], strata::render::geomorph(lv[k], 0), lv[k]}, o);
-    size_t inked = 0, off_start = 0, off_level = 0;
-    for (int y = 0; y < l.panel_h; ++y)
-      for (int x = 1; x < l.x_of(1) - 1; ++x) {
-        const Rgb before = img.at(x, y);
-        inked += before != strata::render::kBackground;
-        off_start += far(before, img.at(l.x_of(1) + x, y));
-        off_level += far(before, img.at(l.x_of(2) + x, y));
-      }
+    const strata::render::GeomorphPop p = strata::render::geomorph_pop(lv, k, width, height);
     LevelRow r;
     r.mesh = name;
     r.stream = stream_name;
     r.level = k;
     r.kind = info[k].kind;
     r.triangles = info[k].triangle_count;
-    r.start_pct = inked ? 100.0 * (double)off_start / (double)inked : 0;
-    r.level_pct = inked ? 100.0 * (double)off_level / (double)inked : 0;
+    r.start_pct = p.mesh ? 100.0 * (double)p.at_start / (double)p.mesh : 0;
+    r.level_pct = p.mesh ? 100.0 * (double)p.at_level / (double)p.mesh : 0;
     rows.push_back(r);
   }
   return rows;
